@@ -51,7 +51,7 @@
 #ifndef LG_AERO_H
 #define LG_AERO_H
 
-#include <complex.h>
+#include "complex_compat.h"
 #include <stdbool.h>
 #include <stddef.h>
 

@@ -22,7 +22,7 @@
 #ifndef LG_EIGEN_COMPLEX_H
 #define LG_EIGEN_COMPLEX_H
 
-#include <complex.h>
+#include "complex_compat.h"
 #include <stdbool.h>
 #include <stddef.h>
 

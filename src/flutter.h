@@ -38,7 +38,7 @@
 
 #include "aero.h"
 
-#include <complex.h>
+#include "complex_compat.h"
 #include <stdbool.h>
 #include <stddef.h>
 
