@@ -670,14 +670,7 @@ static bool beam_field(parser *p, const lg_beam *b, bool slope, const value *X, 
     lg_ex inv_l = lg_ex_powi(a, b->length, -1);
     lg_ex ratio = lg_ex_mul(a, X->c[0], inv_l);
     if (!built(p, ratio, fname) || !station_on_beam(p, b, ratio, X)) return false;
-    size_t top = p->stack.n;
-    for (int n = 0; n < b->nmodes; n++) {
-        lg_ex shape = lg_beam_shape_ex(a, b->basis, n, slope ? 1 : 0, ratio);
-        lg_ex term = lg_ex_mul(a, p->m->coords[b->first_coord + n].q, shape);
-        if (!push_ex(p, &p->stack, term)) return false;
-    }
-    lg_ex sum = lg_ex_sum(a, (size_t)b->nmodes, p->stack.v + top);
-    p->stack.n = top;
+    lg_ex sum = lg_beam_field_ex(a, b->basis, slope ? 1 : 0, ratio, p->qs + b->first_coord);
     *out = slope ? lg_ex_mul(a, sum, inv_l) : sum;
     return built(p, *out, fname);
 }
@@ -1745,26 +1738,41 @@ static bool length_in_metres(parser *p, lg_ex length)
     return known == 1 && lg_dim_equal(d, lg_dim_base(LG_DIM_LENGTH));
 }
 
+/* Declares the coordinates STEM_1 .. STEM_COUNT (a beam's mode amplitudes,
+ * a torsion field's twists), each in `unit` (NULL: none), owned by beam
+ * `owner`.  Every name is checked before the first is added: a statement
+ * that fails here leaves no half-declared field behind for later lines to
+ * reach (the parser goes on to the next statement after an error). */
+static bool add_numbered_coords(parser *p, const lg_token *at, const char *stem, int count,
+                                const char *unit, int owner, const char *field)
+{
+    if (p->m->ncoords + count > LG_MAX_COORDS)
+        return error_at(p, at, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
+    char cname[2 * LG_LEX_MAX_NAME];   /* stems are names plus "_theta" */
+    for (int n = 1; n <= count; n++) {
+        int len = snprintf(cname, sizeof cname, "%s_%d", stem, n);
+        const name_entry *e = names_find(&p->names, cname, (size_t)len);
+        if (e)
+            return error_at(p, at, "the %s's coordinate '%s' is already declared, as %s "
+                                   "at %d:%d", field, cname, kind_article(e->kind), e->line,
+                            e->col);
+    }
+    for (int n = 1; n <= count; n++) {
+        int len = snprintf(cname, sizeof cname, "%s_%d", stem, n);
+        char *u = unit ? lg_strdup(unit) : NULL;
+        if (unit && !u) return out_of_memory(p);
+        if (!add_coord_text(p, cname, (size_t)len, (lg_loc){at->line, at->col}, u, owner, at))
+            return false;
+    }
+    return true;
+}
+
 /* NAME_1 .. NAME_N, in order after the coordinates declared so far (they
  * are moved after later `coord`s at the end: beam_coords_last). */
 static bool beam_coords(parser *p, const lg_token *name, const lg_beam *b, int index)
 {
-    lg_loc at = {name->line, name->col};
-    if (p->m->ncoords + b->nmodes > LG_MAX_COORDS)
-        return error_at(p, name, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
-    bool metres = length_in_metres(p, b->length);
-    for (int n = 1; n <= b->nmodes; n++) {
-        char cname[300];
-        int len = snprintf(cname, sizeof cname, "%.*s_%d", (int)name->len, tok_text(p, name), n);
-        const name_entry *e = names_find(&p->names, cname, (size_t)len);
-        if (e)
-            return error_at(p, name, "the beam's coordinate '%s' is already declared, as %s "
-                                     "at %d:%d", cname, kind_article(e->kind), e->line, e->col);
-        char *unit = metres ? lg_strdup("m") : NULL;
-        if (metres && !unit) return out_of_memory(p);
-        if (!add_coord_text(p, cname, (size_t)len, at, unit, index, name)) return false;
-    }
-    return true;
+    const char *unit = length_in_metres(p, b->length) ? "m" : NULL;
+    return add_numbered_coords(p, name, b->name, b->nmodes, unit, index, "beam");
 }
 
 /* Pushes 1/2 sum_mn A_mn u_m u_n (the upper triangle, doubled off the
@@ -1832,8 +1840,9 @@ static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs, lg_be
     *b = (lg_beam){copy_token(p, name, ""), {name->line, name->col}, basis, bs->nmodes,
                    m->ncoords, bs->length, bs->mass, bs->EI};
     m->nbeams++;
-    return b->name && add_name(p, name, NAME_BEAM, k, LG_EX_NONE) &&
-           beam_coords(p, name, b, k) && beam_energies(p, name, &m->beams[k]);
+    /* The name last: a beam whose coordinates failed cannot be named later. */
+    return b->name && beam_coords(p, name, b, k) &&
+           add_name(p, name, NAME_BEAM, k, LG_EX_NONE) && beam_energies(p, name, &m->beams[k]);
 }
 
 /* beam_stmt = "beam" NAME beam_item { "," beam_item } */

@@ -220,25 +220,9 @@ static bool bilinear_form(parser *p, const lg_ex *A, int nr, int nc, const lg_ex
 static bool torsion_coords(parser *p, const lg_token *at, const lg_beam *b, int nmodes,
                            int beam)
 {
-    if (p->m->ncoords + nmodes > LG_MAX_COORDS)
-        return error_at(p, at, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
-    for (int n = 1; n <= nmodes; n++) {
-        char cname[300];
-        int len = snprintf(cname, sizeof cname, "%s_theta_%d", b->name, n);
-        const name_entry *e = names_find(&p->names, cname, (size_t)len);
-        if (e)
-            return error_at(p, at,
-                            "the torsion's coordinate '%s' is already declared, as %s "
-                            "at %d:%d",
-                            cname, kind_article(e->kind), e->line, e->col);
-        char *unit = lg_strdup("rad");
-        if (!unit)
-            return out_of_memory(p);
-        if (!add_coord_text(p, cname, (size_t)len, (lg_loc){at->line, at->col}, unit,
-                            beam, at))
-            return false;
-    }
-    return true;
+    char stem[LG_LEX_MAX_NAME + sizeof "_theta"];
+    snprintf(stem, sizeof stem, "%s_theta", b->name);
+    return add_numbered_coords(p, at, stem, nmodes, "rad", beam, "torsion");
 }
 
 /* The torsion field's T and V (lifting.c makes the matrices). */
