@@ -674,30 +674,33 @@ static lg_ex trig_exp_ex(lg_arena *a, const double c[4], double beta, lg_ex u)
     return lg_ex_sum(a, 4, terms);
 }
 
-static lg_ex polynomial_ex(lg_arena *a, const lg_beam_basis *b, int k, lg_ex xi)
+/* All N polynomial shapes in xi from one pass of the Jacobi recurrence:
+ * J_k is built from the shared J_{k-1} and J_{k-2}, so the N shapes cost
+ * O(N^2) nodes together rather than O(N^2) each. */
+static void polynomial_all_ex(lg_arena *a, const lg_beam_basis *b, lg_ex xi, lg_ex *out)
 {
     int ja = 2 * b->q, jb = 2 * b->p;
     lg_ex s = lg_ex_sub(a, lg_ex_mul(a, lg_ex_int(a, 2), xi), lg_ex_int(a, 1));
     lg_ex p0 = lg_ex_int(a, 1);
     lg_ex p1 = lg_ex_add(a, lg_ex_mul(a, lg_ex_rat(a, ja + jb + 2, 2), s), lg_ex_rat(a, ja - jb, 2));
-    lg_ex J = k == 0 ? p0 : p1;
-    for (int n = 2; n <= k; n++) {
-        double A, B, C;
-        jacobi_step(n, ja, jb, &A, &B, &C);
-        lg_ex L = lg_ex_add(a, lg_ex_mul(a, num(a, A), s), num(a, B));
-        J = lg_ex_sub(a, lg_ex_mul(a, L, p1), lg_ex_mul(a, num(a, C), p0));
-        p0 = p1;
-        p1 = J;
-    }
     lg_ex g = lg_ex_mul(a, lg_ex_powi(a, xi, b->p),
                         lg_ex_powi(a, lg_ex_sub(a, lg_ex_int(a, 1), xi), b->q));
-    return lg_ex_product(a, 3, (lg_ex[]){num(a, b->scale[k]), g, J});
+    for (int k = 0; k < b->n; k++) {
+        if (k >= 2) {
+            double A, B, C;
+            jacobi_step(k, ja, jb, &A, &B, &C);
+            lg_ex L = lg_ex_add(a, lg_ex_mul(a, num(a, A), s), num(a, B));
+            lg_ex J = lg_ex_sub(a, lg_ex_mul(a, L, p1), lg_ex_mul(a, num(a, C), p0));
+            p0 = p1;
+            p1 = J;
+        }
+        out[k] = lg_ex_product(a, 3, (lg_ex[]){num(a, b->scale[k]), g, k == 0 ? p0 : p1});
+    }
 }
 
 /* phi_n in the (symbol or expression) u, before mirroring. */
 static lg_ex base_shape_ex(lg_arena *a, const lg_beam_basis *b, int n, lg_ex u)
 {
-    if (b->kind == LG_BEAM_POLYNOMIAL) return polynomial_ex(a, b, n, u);
     if (b->kind == LG_BEAM_SINE || b->support == LG_BEAM_PINNED_PINNED)
         return lg_ex_mul(a, num(a, b->scale[n]),
                          lg_ex_fn1(a, LG_FN_SIN, lg_ex_mul(a, num(a, (n + 1) * PI), u)));
@@ -708,19 +711,42 @@ static lg_ex base_shape_ex(lg_arena *a, const lg_beam_basis *b, int n, lg_ex u)
     return trig_exp_ex(a, b->coef + 4 * n, b->beta[n], u);
 }
 
-lg_ex lg_beam_shape_ex(lg_arena *a, const lg_beam_basis *b, int n, int deriv, lg_ex xi)
+/* sum_n amp[n] phi_n^(deriv)(xi) with xi a number: one pass over the shapes. */
+static lg_ex field_at_number(lg_arena *a, const lg_beam_basis *b, int deriv, double xi,
+                             const lg_ex *amp, lg_ex *terms)
+{
+    double (*d)[4] = lg_malloc((size_t)b->n * sizeof *d);
+    if (!d) return lg_ex_fail(a, LG_EX_ENOMEM);
+    lg_beam_shapes(b, xi, d);
+    for (int n = 0; n < b->n; n++) terms[n] = lg_ex_mul(a, amp[n], num(a, d[n][deriv]));
+    lg_free(d);
+    return lg_ex_sum(a, (size_t)b->n, terms);
+}
+
+lg_ex lg_beam_field_ex(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex xi,
+                       const lg_ex *amp)
 {
     if (xi == LG_EX_NONE) return LG_EX_NONE;
+    lg_ex *terms = lg_malloc((size_t)b->n * sizeof *terms);
+    if (!terms) return lg_ex_fail(a, LG_EX_ENOMEM);
+    lg_ex r;
     if (lg_ex_is_num(a, xi)) {
-        double d[4];
-        lg_beam_shape(b, n, lg_ex_num_value(a, xi), d);
-        return num(a, d[deriv]);
+        r = field_at_number(a, b, deriv, lg_ex_num_value(a, xi), amp, terms);
+    } else {
+        /* Written in a placeholder u, differentiated in it, and then u := xi
+         * once for the whole sum (one substitution shares the work of the
+         * recurrence between the shapes). */
+        lg_ex u = lg_sym(a, "xi@beam", LG_SYM_OTHER, 0);
+        lg_ex arg = b->reversed ? lg_ex_sub(a, lg_ex_int(a, 1), u) : u;
+        if (b->kind == LG_BEAM_POLYNOMIAL) polynomial_all_ex(a, b, arg, terms);
+        else
+            for (int n = 0; n < b->n; n++) terms[n] = base_shape_ex(a, b, n, arg);
+        for (int n = 0; n < b->n; n++)
+            terms[n] = lg_ex_mul(a, amp[n], deriv ? lg_ex_diff(a, terms[n], u) : terms[n]);
+        r = lg_ex_subst(a, lg_ex_sum(a, (size_t)b->n, terms), 1, &u, &xi);
     }
-    lg_ex u = lg_sym(a, "xi@beam", LG_SYM_OTHER, 0);
-    lg_ex arg = b->reversed ? lg_ex_sub(a, lg_ex_int(a, 1), u) : u;
-    lg_ex e = base_shape_ex(a, b, n, arg);
-    if (deriv) e = lg_ex_diff(a, e, u);
-    return lg_ex_subst(a, e, 1, &u, &xi);
+    lg_free(terms);
+    return r;
 }
 
 /* ---------------------------------------------------------------------------
@@ -924,7 +950,21 @@ int lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
     int N = b->n;
     lg_ex scale = deriv == 0 ? length : lg_ex_powi(a, length, -3);
     if (scale == LG_EX_NONE || prop == LG_EX_NONE) return failed(a, err, errlen, "beam matrix");
-    if (!lg_ex_contains(a, prop, x)) {
+    bool varies = lg_ex_contains(a, prop, x);
+    if ((varies || (b->kind == LG_BEAM_POLYNOMIAL && deriv == 2)) && N > LG_BEAM_MAX_DENSE_MODES) {
+        /* Every pair of modes couples: N^2 terms in T or V, and the
+         * derivation's Hessian grows as N^3 (500 modes: about 10 s). */
+        snprintf(err, errlen, "%s couples every pair of modes (%d modes: %d distinct %s "
+                              "entries); such a beam takes at most %d modes (the normal basis "
+                              "of a uniform beam, whose matrices are diagonal, takes up to %d)",
+                 varies ? (deriv == 0 ? "a mass that varies along the beam"
+                                      : "a stiffness EI that varies along the beam")
+                        : "the polynomial basis",
+                 N, N * (N + 1) / 2, deriv == 0 ? "mass" : "stiffness", LG_BEAM_MAX_DENSE_MODES,
+                 LG_BEAM_MAX_MODES);
+        return -1;
+    }
+    if (!varies) {
         uniform_matrix(a, b, deriv, scale, prop, out);
         for (int i = 0; i < N * N; i++)
             if (out[i] == LG_EX_NONE) return failed(a, err, errlen, "beam matrix");

@@ -43,6 +43,9 @@
 #include <stddef.h>
 
 #define LG_BEAM_MAX_MODES 500
+/* Modes of a beam whose mass or stiffness matrix is dense (a property that
+ * varies along x, or the polynomial basis's stiffness): N^2 terms each. */
+#define LG_BEAM_MAX_DENSE_MODES 100
 /* A beam whose mass or EI varies with x in a way that does not separate
  * into a few param factors needs N(N+1)/2 times P terms; beyond this it is
  * refused (with a message) rather than left to fill the arena. */
@@ -124,12 +127,15 @@ void lg_beam_shapes(const lg_beam_basis *b, double xi, double (*d)[4]);
 const double *lg_beam_basis_gram(const lg_beam_basis *b, int deriv);
 
 /* ---- expressions ---------------------------------------------------------------- */
-/* phi_n^(deriv)(xi) (deriv 0 or 1) as an expression of the expression xi: a
- * number when xi is a number (computed in double), otherwise the shape
- * written out with cos, sin, exp or the Jacobi recurrence in xi (so a
- * station X/l that depends on params, coordinates or t stays exact under
- * --set and in time). */
-lg_ex lg_beam_shape_ex(lg_arena *a, const lg_beam_basis *b, int n, int deriv, lg_ex xi);
+/* The field sum_n amp[n] phi_n^(deriv)(xi) (deriv 0 or 1; amp[0..N-1], the
+ * modes' amplitudes) as an expression of the expression xi: the shapes are
+ * numbers when xi is a number (computed in double), otherwise written out
+ * with cos, sin, exp or the Jacobi recurrence in xi (so a station X/l that
+ * depends on params, coordinates or t stays exact under --set and in
+ * time).  Costs O(N) nodes for a number xi, O(N^2) for a polynomial basis
+ * at a symbolic xi. */
+lg_ex lg_beam_field_ex(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex xi,
+                       const lg_ex *amp);
 
 /* The generalized mass (deriv 0, scale = l) or stiffness (deriv 2, scale =
  * l^-3) matrix: out[m*N + n] = scale * int_0^1 prop(l xi) phi_m^(d) phi_n^(d).
