@@ -2,7 +2,8 @@
 #
 #   make          configure and build build/lagrange (installs nothing, runs nothing)
 #   make test     install missing packages, build and run every test in build/,
-#                 then again with ASan + UBSan in build-asan/
+#                 then again with ASan + UBSan in build-asan/, then run each
+#                 fuzz target 60 s (TEST_FUZZ_SECONDS) in build-fuzz/
 #   make demo     install missing packages, build, run the main job on an example
 #   make bench    build and run bench/run_all.sh
 #   make install  build, then install under PREFIX (default /usr/local), staged
@@ -32,7 +33,7 @@ PREFIX         ?= /usr/local
 DESTDIR        ?=
 DOXYGEN        ?= doxygen
 
-.PHONY: all build test test-build test-asan demo bench deps deps-test deps-bench clean
+.PHONY: all build test test-build test-asan test-fuzz demo bench deps deps-test deps-bench clean
 
 all: build
 
@@ -63,6 +64,15 @@ deps-bench:
 test: deps-test
 	@$(MAKE) test-build
 	@$(MAKE) test-asan
+	@$(MAKE) test-fuzz
+
+# Each libFuzzer target for TEST_FUZZ_SECONDS (the targets side by side, one
+# per core), from the seed corpus; a crash, leak, sanitizer report or input
+# slower than 10 s fails the run (scripts/fuzz.sh).
+TEST_FUZZ_SECONDS ?= 60
+test-fuzz:
+	@FUZZ_SECONDS=$(TEST_FUZZ_SECONDS) FUZZ_BUILD_DIR=$(FUZZ_BUILD_DIR) FUZZ_CONCURRENT=1 \
+	    bash scripts/fuzz.sh
 
 test-build: build
 	cd $(BUILD_DIR) && $(CTEST) $(CTEST_FLAGS)

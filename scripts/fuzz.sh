@@ -10,6 +10,8 @@
 #   FUZZ_CC         the compiler (default: clang, else clang-14)
 #   FUZZ_JOBS       parallel fuzzing processes per target (default 1; more
 #                   uses libFuzzer's -fork=N)
+#   FUZZ_CONCURRENT 1: run the targets side by side rather than in turn
+#                   (what `make test` does, 60 s each)
 #
 # The seed corpus is collected by fuzz/make_seeds.sh (examples, the
 # bad-input corpus, the unit tests' models); each target keeps its own
@@ -46,29 +48,62 @@ seeds=$build/seeds
 bash "$src/fuzz/make_seeds.sh" "$seeds"
 mkdir -p "$build/artifacts"
 
-status=0
-for target in "$build"/fuzz/fuzz_*; do
-    [ -x "$target" ] || continue
+# fuzz_target TARGET: runs one target; its exit status is libFuzzer's.
+fuzz_target() {
+    local target=$1 name corpus log parallel=()
     name=$(basename "$target")
     corpus=$build/corpus/$name
     log=$build/$name.log
     mkdir -p "$corpus"
-    parallel=()
     [ "$jobs" -gt 1 ] && parallel=(-fork="$jobs")
     echo "fuzz: $name for $seconds s ($jobs process(es)); log in $log"
-    if "$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
+    "$target" -max_total_time="$seconds" -timeout=10 -rss_limit_mb=2048 \
         -dict="$src/fuzz/model.dict" -print_final_stats=1 \
         -artifact_prefix="$build/artifacts/$name-" "${parallel[@]}" \
-        "$corpus" "$seeds" > "$log" 2>&1; then
-        :
-    else
-        status=1
+        "$corpus" "$seeds" > "$log" 2>&1
+}
+
+# report TARGET STATUS: what the run found, its executions and coverage.
+report() {
+    local name log last execs
+    name=$(basename "$1")
+    log=$build/$name.log
+    if [ "$2" -ne 0 ]; then
         echo "fuzz: $name FOUND A FAILURE:" >&2
         grep -E 'ERROR|SUMMARY|Test unit written' "$log" | head -n 10 >&2
-        echo "fuzz: reproduce with: $target ARTIFACT (artifacts in $build/artifacts/)" >&2
+        echo "fuzz: reproduce with: $1 ARTIFACT (artifacts in $build/artifacts/)" >&2
     fi
     last=$(grep -E 'cov: [0-9]+' "$log" | tail -n 1)
     execs=$(grep -E '^stat::number_of_executed_units' "$log" | awk '{s += $2} END {print s + 0}')
     echo "fuzz: $name: ${execs:-?} executions; last status: $last"
+}
+
+targets=()
+for target in "$build"/fuzz/fuzz_*; do
+    [ -x "$target" ] && targets+=("$target")
 done
+
+# FUZZ_CONCURRENT=1 runs the targets side by side (make test: one per core),
+# else one after another.
+status=0
+if [ "${FUZZ_CONCURRENT:-0}" = 1 ]; then
+    pids=()
+    for target in "${targets[@]}"; do
+        fuzz_target "$target" &
+        pids+=($!)
+    done
+    for i in "${!targets[@]}"; do
+        rc=0
+        wait "${pids[$i]}" || rc=$?
+        report "${targets[$i]}" "$rc"
+        [ "$rc" -eq 0 ] || status=1
+    done
+else
+    for target in "${targets[@]}"; do
+        rc=0
+        fuzz_target "$target" || rc=$?
+        report "$target" "$rc"
+        [ "$rc" -eq 0 ] || status=1
+    done
+fi
 exit "$status"

@@ -14,8 +14,9 @@ set -euo pipefail
 # gcc only recommends libc6-dev, and we install without recommends.
 BUILD_PACKAGES=(cmake gcc libc6-dev make pkg-config
                 liblapacke-dev libopenblas-dev libsundials-dev)
-# chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium
-TEST_PACKAGES=(python3 chromium)
+# chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium;
+# clang + libclang-rt-dev (libFuzzer): `make test` runs each fuzz target (fuzz/)
+TEST_PACKAGES=(python3 chromium clang libclang-rt-dev)
 BENCH_PACKAGES=(python3 python3-numpy python3-scipy python3-sympy)
 
 usage() {
