@@ -15,8 +15,18 @@ if(NOT CMAKE_C_COMPILER_ID MATCHES "Clang")
                         "a separate build dir with CC=clang.")
 endif()
 
-set(lg_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all
-                       -fno-omit-frame-pointer)
+# LG_FUZZ_ASAN=OFF leaves AddressSanitizer out (UBSan and libFuzzer's own
+# crash and leak-free checks stay): about 5x the executions per second, for
+# long campaigns whose corpus is then replayed under the ASan build
+# (TARGET -runs=0 CORPUS).
+option(LG_FUZZ_ASAN "Build the fuzz targets with AddressSanitizer" ON)
+if(LG_FUZZ_ASAN)
+    set(lg_fuzz_sanitizers -fsanitize=address,undefined -fno-sanitize-recover=all
+                           -fno-omit-frame-pointer)
+else()
+    set(lg_fuzz_sanitizers -fsanitize=undefined -fno-sanitize-recover=all
+                           -fno-omit-frame-pointer)
+endif()
 target_compile_options(lg_build_flags INTERFACE -fsanitize=fuzzer-no-link
                        ${lg_fuzz_sanitizers})
 target_link_options(lg_build_flags INTERFACE ${lg_fuzz_sanitizers})

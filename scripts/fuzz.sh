@@ -85,25 +85,22 @@ done
 
 # FUZZ_CONCURRENT=1 runs the targets side by side (make test: one per core),
 # else one after another.
+concurrent=${FUZZ_CONCURRENT:-0}
 status=0
-if [ "${FUZZ_CONCURRENT:-0}" = 1 ]; then
-    pids=()
-    for target in "${targets[@]}"; do
-        fuzz_target "$target" &
-        pids+=($!)
-    done
-    for i in "${!targets[@]}"; do
-        rc=0
-        wait "${pids[$i]}" || rc=$?
-        report "${targets[$i]}" "$rc"
-        [ "$rc" -eq 0 ] || status=1
-    done
-else
-    for target in "${targets[@]}"; do
-        rc=0
-        fuzz_target "$target" || rc=$?
-        report "$target" "$rc"
-        [ "$rc" -eq 0 ] || status=1
-    done
+pids=()
+# finish I: waits for target I and reports what it found.
+finish() {
+    local rc=0
+    wait "${pids[$1]}" || rc=$?
+    report "${targets[$1]}" "$rc"
+    [ "$rc" -eq 0 ] || status=1
+}
+for i in "${!targets[@]}"; do
+    fuzz_target "${targets[$i]}" &
+    pids+=($!)
+    [ "$concurrent" = 1 ] || finish "$i"
+done
+if [ "$concurrent" = 1 ]; then
+    for i in "${!targets[@]}"; do finish "$i"; done
 fi
 exit "$status"
