@@ -107,6 +107,30 @@ def run_peers(ns):
     return ({int(k): v for k, v in sp.items()}, {int(k): v for k, v in c_cases.items()})
 
 
+def print_budget(ns, models, sp, lag, reps):
+    """The 100x target beside what no run of the program can go below, in
+    the same minutes: starting any process (/bin/true), starting this one
+    (`lagrange --version`), and a run that loads, derives and compiles the
+    model but integrates for one output step (--t-end 0.01)."""
+    floor_true, _ = bl.median_wall_cpu(["/bin/true"], reps)
+    floor_version, _ = bl.median_wall_cpu([bl.LAGRANGE, "--version"], reps)
+    print(f"\nresults: the 100x budget (SciPy cse / 100) against the floor of a process"
+          f" (median of {reps}): /bin/true {1e3 * floor_true:.2f} ms,"
+          f" lagrange --version {1e3 * floor_version:.2f} ms")
+    headers = ["n", "budget ms", "setup ms", "CLI ms", "CLI/budget"]
+    rows = []
+    for n in ns:
+        cse = sp.get(n, {}).get("cse", {}).get("wall_s_median")
+        setup, _ = bl.median_wall_cpu([bl.LAGRANGE, "simulate", models[n], "--t-end", "0.01",
+                                       "--dt", "0.01", "--csv", "/dev/null"], reps)
+        budget = cse / 100 if cse else None
+        rows.append([n, bl.fmt(1e3 * budget if budget else None, ".2f"), f"{1e3 * setup:.2f}",
+                     f"{1e3 * lag[n]:.2f}", bl.fmt(bl.ratio(lag[n], budget), ".2f")])
+    bl.print_table(headers, rows, [3, 10, 9, 8, 10])
+    print("  setup = `lagrange simulate MODEL --t-end 0.01 --dt 0.01`: process start, load,"
+          " derive, compile, two rows")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__,
                                  formatter_class=argparse.RawDescriptionHelpFormatter)
@@ -190,6 +214,8 @@ def main():
                      bl.fmt(final[n]["vs_ref"], ".1e"),
                      bl.fmt(s.get("rk45_vs_reference_maxabs"), ".1e")])
     bl.print_table(headers, rows, [3, 8, 8, 8, 9, 7, 7, 7, 8, 9, 7, 8, 8])
+
+    print_budget(ns, models, sp, lag, max(a.reps, 11))
 
     print("\nresults: cost of one right-hand side (ns).  lag = the tape + Cholesky (what"
           " simulate runs); native = the jit's generated C; lag+integ = library"
