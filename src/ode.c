@@ -338,12 +338,6 @@ static lg_ode_status run_open(ode_run *r, const double *y0, double t0,
     r->y = N_VNew_Serial((sunindextype)r->n, r->ctx);
     if (!r->y)
         return LG_ODE_NOMEM;
-    /* The fused operations (one pass for a stage's linear combination
-     * instead of one N_VLinearSum per term) are off by default; ERKStep's
-     * per-stage vector work is most of its cost at small n.  Clones
-     * (N_VClone, the integrators' own vectors) inherit the setting. */
-    if (N_VEnableFusedOps_Serial(r->y, SUNTRUE) != 0)
-        return LG_ODE_NOMEM;
     memcpy(N_VGetArrayPointer(r->y), y0, (size_t)r->n * sizeof *y0);
     return o->method == LG_ODE_BDF ? bdf_setup(r, t0, t_end, o)
                                    : erk_setup(r, t0, t_end, o);
