@@ -6,6 +6,7 @@
 
 #include <stdarg.h>
 #include <stdbool.h>
+#include <stdio.h>
 
 #define CLI_MAX_OPTS 256
 
@@ -42,6 +43,23 @@ int cli_load(const cli_args *a, lg_system **out);
 /* Parses "q1=0.1,q1'=2,t=0.5" (velocities and t only when `full`). */
 int cli_parse_state(const lg_system *s, const char *text, bool full, cli_state *out);
 void cli_state_free(cli_state *st);
+
+/* An output file written whole or not at all (outfile.c): PATH.partial,
+ * renamed over PATH when complete; a PATH that is not a regular file (a
+ * FIFO, /dev/null) is written in place. */
+typedef struct cli_outfile {
+    FILE *f;
+    const char *path;
+    bool in_place;
+    char partial[4096];
+} cli_outfile;
+
+/* 0, or the exit code of a failure it has reported. */
+int cli_outfile_open(cli_outfile *o, const char *path);
+/* Closes the file; when st is LG_OK and all was written, puts it in place
+ * (LG_ERR_IO, reported, when that fails).  Otherwise removes the partial
+ * file unless keep_partial.  Returns the status. */
+lg_status cli_outfile_close(cli_outfile *o, lg_status st, bool keep_partial);
 
 int cli_cmd_modes(const cli_args *a);
 int cli_cmd_simulate(const cli_args *a);

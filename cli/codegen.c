@@ -13,19 +13,10 @@
 static lg_status write_to_file(lg_system *s, const lg_codegen_opts *o, const char *path,
                                char **err)
 {
-    char partial[4096];
-    if (snprintf(partial, sizeof partial, "%s.partial", path) >= (int)sizeof partial)
-        return (lg_status)cli_fail(LG_ERR_USAGE, "the file name is too long: %s", path);
-    FILE *f = fopen(partial, "w");
-    if (!f) return (lg_status)cli_fail(LG_ERR_IO, "cannot write %s", partial);
-    lg_status st = lg_system_write_c(s, o, f, err);
-    bool closed = fclose(f) == 0;
-    if (st == LG_OK && (!closed || rename(partial, path) != 0)) {
-        st = LG_ERR_IO;
-        cli_fail(st, "cannot write %s", path);
-    }
-    if (st != LG_OK) remove(partial);
-    return st;
+    cli_outfile out;
+    int rc = cli_outfile_open(&out, path);
+    if (rc) return (lg_status)rc;
+    return cli_outfile_close(&out, lg_system_write_c(s, o, out.f, err), false);
 }
 
 int cli_cmd_codegen(const cli_args *a)

@@ -59,24 +59,15 @@ static int parse_options(const cli_args *a, lg_flutter_run_opts *o)
     return 0;
 }
 
-/* The SVG to PATH.partial, renamed to PATH when all of it is written. */
+/* The SVG to PATH, whole or not at all (cli_outfile). */
 static int write_plot(const char *path, const lg_flutter *f, const char *title)
 {
-    char partial[4096];
-    if ((size_t)snprintf(partial, sizeof partial, "%s.partial", path) >= sizeof partial)
-        return cli_fail(LG_ERR_USAGE, "the file name '%s' is too long", path);
-    FILE *out = fopen(partial, "w");
-    if (!out)
-        return cli_fail(LG_ERR_IO, "cannot write %s", partial);
+    cli_outfile out;
+    int rc = cli_outfile_open(&out, path);
+    if (rc)
+        return rc;
     char *err = NULL;
-    lg_status st = lg_flutter_write_svg(f, title, out, &err);
-    bool closed = fclose(out) == 0;
-    if (st == LG_OK && (!closed || rename(partial, path) != 0)) {
-        remove(partial);
-        return cli_fail(LG_ERR_IO, "cannot write %s", path);
-    }
-    if (st != LG_OK)
-        remove(partial);
+    lg_status st = cli_outfile_close(&out, lg_flutter_write_svg(f, title, out.f, &err), false);
     return cli_report(st, err);
 }
 

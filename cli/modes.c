@@ -66,22 +66,14 @@ static lg_status write_shapes(const shape_file *sf, FILE *out, char **err)
     return lg_modes_write_beam_csv(sf->md, sf->points, out, err);
 }
 
-/* Writes to PATH.partial, renamed to PATH when all of it is written. */
+/* Writes PATH whole or not at all (cli_outfile). */
 static int write_file(const char *path, const shape_file *sf)
 {
-    char partial[4096];
-    if ((size_t)snprintf(partial, sizeof partial, "%s.partial", path) >= sizeof partial)
-        return cli_fail(LG_ERR_USAGE, "the file name '%s' is too long", path);
-    FILE *f = fopen(partial, "w");
-    if (!f) return cli_fail(LG_ERR_IO, "cannot write %s", partial);
+    cli_outfile out;
+    int rc = cli_outfile_open(&out, path);
+    if (rc) return rc;
     char *err = NULL;
-    lg_status st = write_shapes(sf, f, &err);
-    bool closed = fclose(f) == 0;
-    if (st == LG_OK && (!closed || rename(partial, path) != 0)) {
-        remove(partial);
-        return cli_fail(LG_ERR_IO, "cannot write %s", path);
-    }
-    if (st != LG_OK) remove(partial);
+    lg_status st = cli_outfile_close(&out, write_shapes(sf, out.f, &err), false);
     return cli_report(st, err);
 }
 

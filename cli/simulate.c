@@ -183,14 +183,11 @@ static lg_status write_units_sidecar(lg_system *s, const writer *w, const char *
 {
     struct stat st_path;
     if (stat(path, &st_path) != 0 || !S_ISREG(st_path.st_mode)) return LG_OK;
-    char name[4200], tmp[4300];
+    char name[4200];
     snprintf(name, sizeof name, "%s.units.json", path);
-    snprintf(tmp, sizeof tmp, "%s.partial", name);
-    FILE *f = fopen(tmp, "w");
-    if (!f) {
-        fprintf(stderr, "lagrange: cannot write %s\n", tmp);
-        return LG_ERR_IO;
-    }
+    cli_outfile out;
+    if (cli_outfile_open(&out, name) != 0) return LG_ERR_IO;
+    FILE *f = out.f;
     fputs("{\"columns\": [\"t\"", f);
     for (int k = 0; k < w->n; k++) fprintf(f, ", \"%s\"", lg_system_coord_name(s, k));
     for (int k = 0; k < w->n; k++) fprintf(f, ", \"%s'\"", lg_system_coord_name(s, k));
@@ -199,13 +196,7 @@ static lg_status write_units_sidecar(lg_system *s, const writer *w, const char *
     fputs("],\n \"units\": ", f);
     lg_status st = lg_system_write_column_units(s, w->energy, w->lambda != NULL, f, err);
     fputs("}\n", f);
-    bool closed = fclose(f) == 0;
-    if (st == LG_OK && (!closed || rename(tmp, name) != 0)) {
-        fprintf(stderr, "lagrange: cannot write %s\n", name);
-        st = LG_ERR_IO;
-    }
-    if (st != LG_OK) remove(tmp);
-    return st;
+    return cli_outfile_close(&out, st, false);
 }
 
 /* --outputs: the columns of the model's `output` statements (beam
@@ -243,29 +234,23 @@ int cli_cmd_simulate(const cli_args *a)
     }
     clock_gettime(CLOCK_MONOTONIC, &w.start);
     const char *path = cli_opt(a, "--csv");
-    char partial[4096];
-    /* A FIFO or a device (/dev/stdout) is written in place: renaming a
-     * temporary over it would replace it. */
-    struct stat sb;
-    bool in_place = path && stat(path, &sb) == 0 && !S_ISREG(sb.st_mode);
+    cli_outfile csv;
     if (path) {
-        snprintf(partial, sizeof partial, "%s%s", path, in_place ? "" : ".partial");
-        w.out = fopen(partial, "w");
-        if (!w.out) {
+        if ((rc = cli_outfile_open(&csv, path)) != 0) {
             lg_system_free(s);
             free(w.lambda);
-            return cli_fail(LG_ERR_IO, "cannot write %s", partial);
+            return rc;
         }
+        w.out = csv.f;
     }
     char *err = NULL;
     lg_status st = run(s, &o, &w, &err);
     if (path) {
-        bool closed = fclose(w.out) == 0;
-        if (st == LG_OK && (!closed || (!in_place && rename(partial, path) != 0)))
-            st = LG_ERR_IO;
-        if (st != LG_OK && !in_place)
+        st = cli_outfile_close(&csv, st, true);
+        /* Complete rows only (see writer): what was integrated stays usable. */
+        if (st != LG_OK && !csv.in_place)
             fprintf(stderr, "lagrange: %s not written; the %ld complete rows are in %s\n", path,
-                    w.rows, partial);
+                    w.rows, csv.partial);
         if (st == LG_OK) st = write_units_sidecar(s, &w, path, &err);
     }
     lg_outputs_free(w.outs);

@@ -307,18 +307,38 @@ expect "a failed run with --csv" 3 'out\.csv not written; the [0-9]+ complete ro
 expect "a run with --csv" 0 - simulate set.lgr --t-end 1 --dt 0.1 --csv ok.csv
 [ -f ok.csv ] && [ ! -e ok.csv.partial ] && [ "$(wc -l < ok.csv)" -eq 12 ] && pass ||
     fail "a run with --csv" "ok.csv missing, not 12 lines, or ok.csv.partial left behind"
-# --csv to something that is not a regular file (a FIFO here; /dev/null in
-# practice) must write to it, not replace it with a regular file.
-mkfifo fifo.csv
-timeout 25 cat fifo.csv > fifo-read.txt &   # bounded: if nothing ever opens the FIFO
-reader=$!
-expect "--csv to a FIFO" 0 - simulate set.lgr --t-end 1 --dt 0.1 --csv fifo.csv
-[ -p fifo.csv ] && pass || fail "--csv to a FIFO" "fifo.csv is no longer a FIFO (replaced by rename)"
-sleep 1
-kill "$reader" 2> /dev/null   # still blocked: the program never opened the FIFO
-wait "$reader" 2> /dev/null
+# An output file that is not a regular file (a FIFO here; /dev/null in
+# practice) must be written to, not replaced by renaming a temporary over
+# it: as root that turned /dev/null into a regular file for the machine.
+expect_fifo_written() {   # name, fifo, least lines the reader must get, arguments...
+    local name=$1 fifo=$2 least=$3 reader
+    shift 3
+    rm -f "$fifo" fifo-read.txt
+    mkfifo "$fifo"
+    timeout 25 cat "$fifo" > fifo-read.txt &   # bounded: if nothing ever opens the FIFO
+    reader=$!
+    expect "$name" 0 - "$@"
+    [ -p "$fifo" ] && pass || fail "$name" "$fifo is no longer a FIFO (replaced by rename)"
+    sleep 1
+    kill "$reader" 2> /dev/null   # still blocked: the program never opened the FIFO
+    wait "$reader" 2> /dev/null
+    [ "$(wc -l < fifo-read.txt)" -ge "$least" ] && pass ||
+        fail "$name" "the reader got $(wc -l < fifo-read.txt) lines, expected $least or more"
+    rm -f "$fifo"
+}
+examples=$SRCDIR/examples
+expect_fifo_written "simulate --csv to a FIFO" fifo.csv 12 \
+    simulate set.lgr --t-end 1 --dt 0.1 --csv fifo.csv
 [ "$(wc -l < fifo-read.txt)" -eq 12 ] && pass ||
-    fail "--csv to a FIFO" "the reader got $(wc -l < fifo-read.txt) lines, expected 12"
+    fail "simulate --csv to a FIFO" "the reader got $(wc -l < fifo-read.txt) lines, expected 12"
+expect_fifo_written "modes --shapes-csv to a FIFO" fifo.csv 202 \
+    modes "$examples/example5_cantilever_normal_modes.lgr" --shapes-csv fifo.csv
+expect_fifo_written "modes --plot to a FIFO" fifo.svg 10 \
+    modes "$examples/example5_cantilever_normal_modes.lgr" --plot fifo.svg
+expect_fifo_written "codegen -o to a FIFO" fifo.c 10 \
+    codegen "$examples/double_pendulum.lgr" -o fifo.c
+expect_fifo_written "flutter --plot to a FIFO" fifo.svg 10 \
+    flutter "$examples/hodges_pierce_section.lgr" --speeds 1:100:5 --plot fifo.svg
 
 echo "$passed passed, $failed failed"
 [ "$failed" -eq 0 ]
