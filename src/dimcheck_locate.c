@@ -237,18 +237,29 @@ static bool check_loads(locator *L)
     return any;
 }
 
-/* The statements that make up the root of problem p, checked one by one. */
+/* The statements that make up the root of problem p, checked one by one:
+ * every check runs (each reports what it finds), so no short circuit. */
 static bool attribute(locator *L, const lg_dimcheck_problem *p)
 {
+    bool found[3] = {false, false, false};
     switch (p->root) {
-    case LG_DIMCHECK_IN_T: return check_terms(L, LG_TERM_KINETIC, -1) | check_particles(L);
-    case LG_DIMCHECK_IN_V: return check_terms(L, LG_TERM_POTENTIAL, -1) | check_gravity(L);
-    case LG_DIMCHECK_IN_D: return check_terms(L, LG_TERM_DISSIPATION, -1);
+    case LG_DIMCHECK_IN_T:
+        found[0] = check_terms(L, LG_TERM_KINETIC, -1);
+        found[1] = check_particles(L);
+        break;
+    case LG_DIMCHECK_IN_V:
+        found[0] = check_terms(L, LG_TERM_POTENTIAL, -1);
+        found[1] = check_gravity(L);
+        break;
+    case LG_DIMCHECK_IN_D: found[0] = check_terms(L, LG_TERM_DISSIPATION, -1); break;
     case LG_DIMCHECK_IN_Q:
-        return check_terms(L, LG_TERM_FORCE, p->index) | check_loads(L) |
-               check_terms(L, LG_TERM_DISSIPATION, -1);
-    default: return false;
+        found[0] = check_terms(L, LG_TERM_FORCE, p->index);
+        found[1] = check_loads(L);
+        found[2] = check_terms(L, LG_TERM_DISSIPATION, -1);
+        break;
+    default: break;
     }
+    return found[0] || found[1] || found[2];
 }
 
 /* ---- where a root begins, when nothing more precise is known ----------------- */

@@ -571,7 +571,7 @@ TEST(registers_are_reused)
      * scheduler's look-ahead (256 instructions) bounds: not all 1000 */
     size_t temps = lg_tape_work_size(t) - 1 - lg_tape_nconst(t);
     CHECK(temps >= 2 && temps <= 300);
-    double in = 0.37, out, ref = 0;
+    double in = 0.37, out = NAN, ref = 0;   /* NaN fails the check if work is NULL */
     double *work = malloc(lg_tape_work_size(t) * sizeof *work);
     for (int k = 1; k <= 1000; k++) ref += sin(k * 0.37);
     if (work) lg_tape_eval(t, &in, &out, work);
