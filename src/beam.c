@@ -976,11 +976,11 @@ int lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
         return -1;
     }
     size_t pairs = (size_t)N * (size_t)(N + 1) / 2, nR = (size_t)q.s.nR;
-    if (pairs * nR > LG_BEAM_MAX_TERMS) {
+    if (pairs * nR > LG_BEAM_MAX_DENSE_TERMS) {
         snprintf(err, errlen, "the property varies with x in a way that splits into %zu "
                               "distinct factors at the %d quadrature points: %zu terms for %d "
                               "modes, beyond the limit of %d (use fewer modes)",
-                 nR, q.P, pairs * nR, N, LG_BEAM_MAX_TERMS);
+                 nR, q.P, pairs * nR, N, LG_BEAM_MAX_DENSE_TERMS);
         quad_free(&q);
         return -1;
     }
@@ -1026,10 +1026,10 @@ int lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex p, lg_
         return -1;
     }
     size_t nR = (size_t)q.s.nR;
-    if ((size_t)N * nR > LG_BEAM_MAX_TERMS) {
+    if ((size_t)N * nR > LG_BEAM_MAX_DENSE_TERMS) {
         snprintf(err, errlen, "the load splits into %zu distinct factors at the %d quadrature "
                               "points: %zu terms for %d modes, beyond the limit of %d",
-                 nR, q.P, (size_t)N * nR, N, LG_BEAM_MAX_TERMS);
+                 nR, q.P, (size_t)N * nR, N, LG_BEAM_MAX_DENSE_TERMS);
         quad_free(&q);
         return -1;
     }

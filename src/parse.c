@@ -1840,9 +1840,10 @@ static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs, lg_be
     *b = (lg_beam){copy_token(p, name, ""), {name->line, name->col}, basis, bs->nmodes,
                    m->ncoords, bs->length, bs->mass, bs->EI};
     m->nbeams++;
-    /* The name last: a beam whose coordinates failed cannot be named later. */
-    return b->name && beam_coords(p, name, b, k) &&
-           add_name(p, name, NAME_BEAM, k, LG_EX_NONE) && beam_energies(p, name, &m->beams[k]);
+    /* The name last: a beam that failed (its coordinates, or its matrices
+     * refused as too large) cannot be used by later lines. */
+    return b->name && beam_coords(p, name, b, k) && beam_energies(p, name, &m->beams[k]) &&
+           add_name(p, name, NAME_BEAM, k, LG_EX_NONE);
 }
 
 /* beam_stmt = "beam" NAME beam_item { "," beam_item } */
