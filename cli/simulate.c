@@ -10,7 +10,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 #include <time.h>
 #include <unistd.h>
 
@@ -170,19 +169,11 @@ static int reactions_columns(const cli_args *a, const lg_system *s, writer *w)
     return w->lambda ? 0 : cli_fail(LG_ERR_NOMEM, "out of memory");
 }
 
-/* In the library (src/api_units.c), not yet declared in lagrange.h: the
- * columns' units as a JSON array, in the order of the CSV's columns. */
-lg_status lg_system_write_column_units(lg_system *s, bool energy, bool reactions, FILE *out,
-                                       char **err);
-
 /* --csv FILE also writes FILE.units.json, {"columns": [...], "units": [...]}
  * (SI; null for a coordinate without a unit): the units stay out of the
- * CSV, whose header is the contract's.  Whole or absent, as FILE.  Only
- * beside a regular file: not for a FIFO or /dev/null. */
+ * CSV, whose header is the contract's.  Whole or absent, as FILE. */
 static lg_status write_units_sidecar(lg_system *s, const writer *w, const char *path, char **err)
 {
-    struct stat st_path;
-    if (stat(path, &st_path) != 0 || !S_ISREG(st_path.st_mode)) return LG_OK;
     char name[4200];
     snprintf(name, sizeof name, "%s.units.json", path);
     cli_outfile out;
@@ -197,6 +188,14 @@ static lg_status write_units_sidecar(lg_system *s, const writer *w, const char *
     lg_status st = lg_system_write_column_units(s, w->energy, w->lambda != NULL, f, err);
     fputs("}\n", f);
     return cli_outfile_close(&out, st, false);
+}
+
+/* What the writer owns (its columns' buffers), not the system. */
+static void writer_free(writer *w)
+{
+    lg_outputs_free(w->outs);
+    free(w->ovals);
+    free(w->lambda);
 }
 
 /* --outputs: the columns of the model's `output` statements (beam
@@ -228,8 +227,8 @@ int cli_cmd_simulate(const cli_args *a)
     writer w = {s, stdout, lg_system_ncoords(s), cli_flag(a, "--json"), o.energy,
                 isatty(2) != 0, 0, o.t_end, {0, 0}, -1, 0, NULL, NULL, NULL};
     if ((rc = reactions_columns(a, s, &w)) != 0 || (rc = output_columns(a, s, &w)) != 0) {
+        writer_free(&w);
         lg_system_free(s);
-        free(w.lambda);
         return rc;
     }
     clock_gettime(CLOCK_MONOTONIC, &w.start);
@@ -237,8 +236,8 @@ int cli_cmd_simulate(const cli_args *a)
     cli_outfile csv;
     if (path) {
         if ((rc = cli_outfile_open(&csv, path)) != 0) {
+            writer_free(&w);
             lg_system_free(s);
-            free(w.lambda);
             return rc;
         }
         w.out = csv.f;
@@ -251,11 +250,10 @@ int cli_cmd_simulate(const cli_args *a)
         if (st != LG_OK && !csv.in_place)
             fprintf(stderr, "lagrange: %s not written; the %ld complete rows are in %s\n", path,
                     w.rows, csv.partial);
-        if (st == LG_OK) st = write_units_sidecar(s, &w, path, &err);
+        /* Only beside a regular file: not beside a FIFO or /dev/null. */
+        if (st == LG_OK && !csv.in_place) st = write_units_sidecar(s, &w, path, &err);
     }
-    lg_outputs_free(w.outs);
-    free(w.ovals);
+    writer_free(&w);
     lg_system_free(s);
-    free(w.lambda);
     return cli_report(st, err);
 }

@@ -194,6 +194,13 @@ LG_API lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out,
  *  energies, forces, conservative/rheonomic, and the units verdicts. */
 LG_API lg_status lg_system_write_check(lg_system *s, FILE *out, char **err);
 
+/** Writes the units of simulate's CSV columns as a JSON array, in their
+ *  order: t, the coordinates, the velocities, the multipliers when
+ *  `reactions`, then T, V, T+V when `energy` (SI; null where a coordinate
+ *  has no unit).  What `simulate --csv FILE` puts in FILE.units.json. */
+LG_API lg_status lg_system_write_column_units(lg_system *s, bool energy, bool reactions,
+                                              FILE *out, char **err);
+
 /* ---- linearization ----------------------------------------------------------------- */
 
 /** The linearization about a static equilibrium: M, C, K and q0. */

@@ -58,11 +58,6 @@ void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b);
 void lg_api_units_text_comment(const lg_system *s, lg_strbuf *b);
 /* The units of M, C or K (which) under the modes table's matrix. */
 void lg_api_units_table_matrix(const lg_system *s, char which, lg_strbuf *b);
-/* simulate's column units as a JSON array (t, q, q', the multipliers when
- * reactions, then T, V, T+V when energy).  Not in lagrange.h yet:
- * cli/simulate.c declares it. */
-lg_status lg_system_write_column_units(lg_system *s, bool energy, bool reactions, FILE *out,
-                                       char **err);
 
 /* ---- constraints (api_constraint.c) ---- */
 /* Derives s->cons after s->eom (nothing without constraints); on failure
