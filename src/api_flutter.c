@@ -559,6 +559,13 @@ static void json_num(lg_strbuf *b, double v)
         lg_strbuf_puts(b, "null");
 }
 
+/* , "key": value */
+static void json_field(lg_strbuf *b, const char *key, double v)
+{
+    lg_strbuf_printf(b, ", \"%s\": ", key);
+    json_num(b, v);
+}
+
 static const char *point_status(int st)
 {
     switch (st) {
@@ -577,14 +584,10 @@ static void json_point(const lg_flutter *f, const lg_flutter_point *pt, lg_strbu
 {
     lg_strbuf_puts(b, "{\"speed\": ");
     json_num(b, display_speed(f, pt->speed));
-    lg_strbuf_puts(b, ", \"k\": ");
-    json_num(b, pt->k);
-    lg_strbuf_puts(b, ", \"omega\": ");
-    json_num(b, pt->omega);
-    lg_strbuf_puts(b, ", \"frequency_hz\": ");
-    json_num(b, pt->freq_hz);
-    lg_strbuf_puts(b, ", \"damping_g\": ");
-    json_num(b, pt->g);
+    json_field(b, "k", pt->k);
+    json_field(b, "omega", pt->omega);
+    json_field(b, "frequency_hz", pt->freq_hz);
+    json_field(b, "damping_g", pt->g);
     lg_strbuf_puts(b, ", \"p\": [");
     json_num(b, pt->p_re);
     lg_strbuf_puts(b, ", ");
@@ -596,14 +599,10 @@ static void json_crossing(const lg_flutter *f, const lg_flutter_crossing *c, lg_
 {
     lg_strbuf_printf(b, "{\"mode\": %d, \"speed\": ", c->mode + 1);
     json_num(b, display_speed(f, c->speed));
-    lg_strbuf_puts(b, ", \"speed_si\": ");
-    json_num(b, c->speed);
-    lg_strbuf_puts(b, ", \"k\": ");
-    json_num(b, c->k);
-    lg_strbuf_puts(b, ", \"omega\": ");
-    json_num(b, c->omega);
-    lg_strbuf_puts(b, ", \"frequency_hz\": ");
-    json_num(b, c->freq_hz);
+    json_field(b, "speed_si", c->speed);
+    json_field(b, "k", c->k);
+    json_field(b, "omega", c->omega);
+    json_field(b, "frequency_hz", c->freq_hz);
     lg_strbuf_printf(b, ", \"onset\": %s, \"divergence\": %s, \"refined\": %s}",
                      c->onset ? "true" : "false", c->divergence ? "true" : "false",
                      c->refined ? "true" : "false");
@@ -618,8 +617,7 @@ static void json_head(const lg_flutter *f, lg_strbuf *b)
     lg_print_json_string(f->speed_unit, b);
     lg_strbuf_puts(b, ",\n \"density\": ");
     json_num(b, f->rho);
-    lg_strbuf_puts(b, ", \"reference_semichord\": ");
-    json_num(b, f->bref);
+    json_field(b, "reference_semichord", f->bref);
     lg_strbuf_printf(b, ", \"strips\": %d,\n \"coordinates\": [", f->nstrips);
     for (int k = 0; k < f->n; k++) {
         if (k)
@@ -644,10 +642,8 @@ static void json_results(const lg_flutter *f, lg_strbuf *b)
     if (f->div.found) {
         lg_strbuf_puts(b, "{\"speed\": ");
         json_num(b, display_speed(f, f->div.speed));
-        lg_strbuf_puts(b, ", \"speed_si\": ");
-        json_num(b, f->div.speed);
-        lg_strbuf_puts(b, ", \"dynamic_pressure\": ");
-        json_num(b, f->div.qdyn);
+        json_field(b, "speed_si", f->div.speed);
+        json_field(b, "dynamic_pressure", f->div.qdyn);
         lg_strbuf_puts(b, "}");
     } else {
         lg_strbuf_puts(b, "null");
