@@ -16,6 +16,8 @@
 
 #define PI 3.14159265358979323846
 
+#include "goland_wing.h"   /* the Goland wing assembled by hand, needs PI */
+
 /* Hodges & Pierce's section with b = 1 m, omega_alpha = 50 rad/s, rho =
  * 1.225 (as examples/hodges_pierce_section.lgr); AIR is the air line. */
 #define HP_MODEL(AIR)                                                                   \
@@ -158,51 +160,6 @@ TEST(section_divergence_closed_form)
 /* --- a wing: beam + torsion + lifting surface ------------------------------------------
  */
 
-/* The Goland wing assembled by hand as in test_flutter.c: bending (y/l)^(j+1),
- * torsion sin((2j-1) pi y/(2l)), 40 Gauss strips. */
-typedef struct hand_wing {
-    int n;
-    double M[144], K[144];
-    lg_aero_model aero;
-} hand_wing;
-
-static int goland_by_hand(int nb, int nt, hand_wing *ws)
-{
-    enum { NQ = 40 };
-    const double l = 20.0, b = 3.0, m = 0.746, Ia = 1.943, EI = 23.65e6, GJ = 2.39e6;
-    double a = -0.34, d = 0.6;
-    int n = nb + nt;
-    double y[NQ], w[NQ], H[NQ][12] = {{0}}, AL[NQ][12] = {{0}};
-    lg_aero_strip strips[NQ];
-    if (n > 12 || lg_aero_gauss_legendre(NQ, 0.0, l, y, w) != LG_AERO_OK)
-        return -1;
-    ws->n = n;
-    memset(ws->M, 0, sizeof ws->M);
-    memset(ws->K, 0, sizeof ws->K);
-    for (int s = 0; s < NQ; s++) {
-        double hpp[12] = {0}, ap[12] = {0}, eta = y[s] / l;
-        for (int j = 0; j < nb; j++) {
-            H[s][j] = pow(eta, j + 2.0);
-            hpp[j] = (j + 2.0) * (j + 1.0) * pow(eta, j) / (l * l);
-        }
-        for (int j = 0; j < nt; j++) {
-            double om = (2.0 * j + 1.0) * PI / (2.0 * l);
-            AL[s][nb + j] = sin(om * y[s]);
-            ap[nb + j] = om * cos(om * y[s]);
-        }
-        for (int i = 0; i < n; i++)
-            for (int j = 0; j < n; j++) {
-                ws->M[i * n + j] +=
-                    w[s] * (m * H[s][i] * H[s][j] +
-                            m * d * (H[s][i] * AL[s][j] + AL[s][i] * H[s][j]) +
-                            Ia * AL[s][i] * AL[s][j]);
-                ws->K[i * n + j] += w[s] * (EI * hpp[i] * hpp[j] + GJ * ap[i] * ap[j]);
-            }
-        strips[s] = (lg_aero_strip){w[s], b, a, 0.0, H[s], AL[s]};
-    }
-    char err[200];
-    return lg_aero_strip_model(n, NQ, strips, b, &ws->aero, err, sizeof err);
-}
 
 /* In feet, slugs and pounds as numbers (the model is in whatever units its
  * numbers are: this one is consistent in US units). */
@@ -228,8 +185,8 @@ TEST(goland_matches_hand_assembly)
     char *text = goland_text(3, ", basis = polynomial", "air density = rho");
     lg_system *s = load(text);
     lg_flutter *f = s ? run(s, 300, 600, 31, LG_FLUTTER_KIND_PK, NULL) : NULL;
-    hand_wing hw;
-    CHECK(goland_by_hand(3, 3, &hw) == LG_AERO_OK);
+    wing_system hw;
+    CHECK(goland_wing(3, 3, &hw) == LG_AERO_OK);
     lg_flutter_problem p = {
         hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN, NULL};
     double U[31];
@@ -264,8 +221,8 @@ TEST(goland_matches_hand_assembly)
  * iteration, is the same root; so are the flutter points. */
 TEST(continuation_equals_qz)
 {
-    hand_wing hw;
-    CHECK(goland_by_hand(3, 3, &hw) == LG_AERO_OK);
+    wing_system hw;
+    CHECK(goland_wing(3, 3, &hw) == LG_AERO_OK);
     lg_flutter_opts on = lg_flutter_default_opts(), off = on;
     off.continuation = false;
     double U[120];
