@@ -59,6 +59,12 @@ file(GLOB LG_CLI_TEST_SCRIPTS CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/tests/cli
 file(MAKE_DIRECTORY "${PROJECT_BINARY_DIR}/tests/cli")
 foreach(script IN LISTS LG_CLI_TEST_SCRIPTS)
     get_filename_component(stem "${script}" NAME_WE)
+    # install.sh checks the installed liblagrange.so (exports, SONAME, an
+    # example linked against it): a build without one has nothing to check.
+    if(stem STREQUAL "install" AND NOT LG_BUILD_SHARED)
+        message(STATUS "lagrange: cli/install not registered (LG_BUILD_SHARED=OFF)")
+        continue()
+    endif()
     add_test(NAME cli/${stem} COMMAND "${LG_BASH}" "${script}"
              WORKING_DIRECTORY "${PROJECT_BINARY_DIR}/tests/cli")
     set_tests_properties(cli/${stem} PROPERTIES
