@@ -47,10 +47,11 @@
  * varies along x, or the polynomial basis's stiffness): N^2 terms each. */
 #define LG_BEAM_MAX_DENSE_MODES 100
 /* A beam whose mass or EI varies with x puts N(N+1)/2 entries times R
- * distinct param factors (1 for m0*(1 - x/(2*l)); 13 for (1 - x + 2*l)^6
- * with l a param) into T or V, and the derivation's cost grows with their
- * number times N: beyond this many (a load: N times R) the beam is refused
- * with a message.  40000 such terms (80 modes, R = 13) took 8 s to check. */
+ * distinct param factors at the quadrature points into T or V, and the
+ * derivation's cost grows with their number times N: beyond this many (a
+ * load: N times R) the beam is refused with a message.  An 80-mode
+ * EI = EI0*(1 - x + 2*l)^6 with l a param has R = 282: 913680 terms, which
+ * took 8 s to check (tests/bad case 112). */
 #define LG_BEAM_MAX_DENSE_TERMS 20000
 /* Quadrature terms of a varying torsion field (lifting.c): beyond this it
  * is refused rather than left to fill the arena. */
