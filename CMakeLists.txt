@@ -2,7 +2,7 @@
 #
 # Layout (files are globbed, so a new source or test is picked up by the
 # next build without editing this file):
-#   src/*.c, src/*.h      the library lagrange_core (private headers in src/)
+#   src/LAYER/*.c, *.h    the library lagrange_core, one folder per layer (docs/internals.md)
 #   include/              the public API, the only header dir the program sees
 #   cli/*.c               the program, built as <build dir>/lagrange
 #   tests/unit/test_*.c   one executable and one CTest test per file
@@ -51,9 +51,9 @@ option(LG_BUILD_TESTS "Build the unit and command-line tests" ON)
 option(LG_FUZZ "Build the libFuzzer targets in fuzz/ (needs Clang)" OFF)
 
 # --- the library -------------------------------------------------------------
-file(GLOB LG_LIBRARY_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*.c")
+file(GLOB LG_LIBRARY_SOURCES CONFIGURE_DEPENDS "${PROJECT_SOURCE_DIR}/src/*/*.c")
 file(GLOB LG_LIBRARY_HEADERS CONFIGURE_DEPENDS
-     "${PROJECT_SOURCE_DIR}/src/*.h" "${PROJECT_SOURCE_DIR}/include/*.h"
+     "${PROJECT_SOURCE_DIR}/src/*/*.h" "${PROJECT_SOURCE_DIR}/src/*/*.inc" "${PROJECT_SOURCE_DIR}/include/*.h"
      "${PROJECT_SOURCE_DIR}/include/*/*.h")
 if(NOT LG_LIBRARY_SOURCES)
     message(FATAL_ERROR "lagrange: no library sources in ${PROJECT_SOURCE_DIR}/src/*.c")

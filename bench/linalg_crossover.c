@@ -14,11 +14,11 @@
  *                     LG_EIG_BANDED_MAX_HALFBAND in eigen.c.
  *
  *   gcc -std=c11 -O2 -D_POSIX_C_SOURCE=200809L -Isrc bench/linalg_crossover.c \
- *       src/linalg.c src/eigen.c -llapacke -lopenblas -lm -o /tmp/linalg_crossover
+ *       src/num/linalg.c src/num/eigen.c -llapacke -lopenblas -lm -o /tmp/linalg_crossover
  *   /tmp/linalg_crossover chol | chain 500,1000,2000 | band 1000
  */
-#include "eigen.h"
-#include "linalg.h"
+#include "num/eigen.h"
+#include "num/linalg.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -30,10 +30,10 @@
  *   rhs_bench MODEL [NEVAL [T_END [RTOL [ATOL [DT]]]]]     -> JSON on stdout
  * Defaults: NEVAL 1000000, T_END 10, RTOL = ATOL = 1e-10, DT 0.01.
  */
-#include "api.h"
-#include "jit.h"
-#include "linalg.h"
-#include "program.h"
+#include "api/api.h"
+#include "exec/jit.h"
+#include "num/linalg.h"
+#include "mech/program.h"
 
 #include <math.h>
 #include <stdio.h>

@@ -23,8 +23,8 @@
  *
  *   build-fuzz/fuzz/fuzz_derive -max_total_time=60 corpus/ fuzz/seeds/
  */
-#include "api.h"
-#include "alloc.h"
+#include "api/api.h"
+#include "base/alloc.h"
 
 #include <stddef.h>
 #include <stdint.h>

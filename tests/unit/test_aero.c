@@ -3,9 +3,9 @@
  * references. */
 #include "../harness.h"
 
-#include "aero.h"
-#include "alloc.h"
-#include "eigen_complex.h"
+#include "num/aero.h"
+#include "base/alloc.h"
+#include "num/eigen_complex.h"
 
 #include <complex.h>
 #include <stdlib.h>

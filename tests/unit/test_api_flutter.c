@@ -6,9 +6,9 @@
  * the core's state-space flutter speeds, and the errors. */
 #include "../harness.h"
 
-#include "aero.h"
-#include "alloc.h"
-#include "flutter.h"
+#include "num/aero.h"
+#include "base/alloc.h"
+#include "num/flutter.h"
 #include "lagrange.h"
 
 #include <complex.h>

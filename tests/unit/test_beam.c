@@ -19,8 +19,8 @@
  *     parse errors, and allocation failures.
  */
 #include "harness.h"
-#include "alloc.h"
-#include "beam.h"
+#include "base/alloc.h"
+#include "model/beam.h"
 #include "lagrange.h"
 
 #include <float.h>

@@ -38,10 +38,10 @@
  */
 #include "harness.h"
 #include "lagrange.h"
-#include "alloc.h"
-#include "constraint.h"
-#include "dae.h"
-#include "model.h"
+#include "base/alloc.h"
+#include "mech/constraint.h"
+#include "num/dae.h"
+#include "model/model.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -8,14 +8,14 @@
  */
 #include "../harness.h"
 
-#include "../../src/alloc.h"
-#include "../../src/diag.h"
-#include "../../src/dimcheck.h"
-#include "../../src/eom.h"
-#include "../../src/expr.h"
-#include "../../src/model.h"
-#include "../../src/print.h"
-#include "../../src/units.h"
+#include "base/alloc.h"
+#include "base/diag.h"
+#include "mech/dimcheck.h"
+#include "mech/eom.h"
+#include "sym/expr.h"
+#include "model/model.h"
+#include "sym/print.h"
+#include "sym/units.h"
 
 #include <stdlib.h>
 #include <string.h>

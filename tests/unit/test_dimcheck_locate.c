@@ -13,12 +13,12 @@
  */
 #include "../harness.h"
 
-#include "../../src/alloc.h"
-#include "../../src/diag.h"
-#include "../../src/dimcheck.h"
-#include "../../src/eom.h"
-#include "../../src/model.h"
-#include "../../src/units.h"
+#include "base/alloc.h"
+#include "base/diag.h"
+#include "mech/dimcheck.h"
+#include "mech/eom.h"
+#include "model/model.h"
+#include "sym/units.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -1,6 +1,6 @@
 /* test_eigen.c - modes against closed forms and independent checks. */
 #include "../harness.h"
-#include "eigen.h"
+#include "num/eigen.h"
 
 #include <complex.h>
 #include <stdlib.h>

@@ -2,8 +2,8 @@
  * road against the Hessian road, and the linearization against central
  * finite differences of the nonlinear equations. */
 #include "../harness.h"
-#include "../../src/api.h"
-#include "../../src/linear.h"
+#include "api/api.h"
+#include "mech/linear.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -1,7 +1,7 @@
 /* test_expr.c - the symbolic engine: canonical forms, hash-consing,
  * derivatives against central finite differences, substitution. */
 #include "../harness.h"
-#include "../../src/expr.h"
+#include "sym/expr.h"
 
 #include <stdlib.h>
 

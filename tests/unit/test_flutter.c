@@ -2,10 +2,10 @@
  * flutter methods against closed forms and independent computations. */
 #include "../harness.h"
 
-#include "aero.h"
-#include "alloc.h"
-#include "eigen_complex.h"
-#include "flutter.h"
+#include "num/aero.h"
+#include "base/alloc.h"
+#include "num/eigen_complex.h"
+#include "num/flutter.h"
 
 #include <complex.h>
 #include <stdlib.h>

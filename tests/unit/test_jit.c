@@ -13,7 +13,7 @@
  * compiler once (about 0.3 s), so the cases are few.
  */
 #include "harness.h"
-#include "jit.h"
+#include "exec/jit.h"
 
 #include <stdlib.h>
 #include <string.h>

@@ -1,8 +1,8 @@
 /* test_lex.c - the model lexer (tokens, locations, bad bytes, limits) and
  * the diagnostics printer (exact text, carets under tabs and UTF-8). */
 #include "harness.h"
-#include "diag.h"
-#include "lex.h"
+#include "base/diag.h"
+#include "lang/lex.h"
 
 #include <stdint.h>
 #include <stdlib.h>

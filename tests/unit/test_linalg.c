@@ -1,6 +1,6 @@
 /* test_linalg.c - Cholesky and LU solves against constructed exact answers. */
 #include "../harness.h"
-#include "linalg.h"
+#include "num/linalg.h"
 
 #include <float.h>
 #include <stdlib.h>

@@ -6,7 +6,7 @@
  * while it still passes.
  */
 #include "../harness.h"
-#include "../../src/ode.h"
+#include "num/ode.h"
 
 #include <stdlib.h>
 

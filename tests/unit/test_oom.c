@@ -23,7 +23,7 @@
  */
 #include "harness.h"
 
-#include "alloc.h"
+#include "base/alloc.h"
 #include "lagrange.h"
 
 #include <stdio.h>

@@ -4,8 +4,8 @@
  * parameter overrides, the guards (deep nesting, huge names, random input,
  * failing allocations) and the printed form of a diagnostic. */
 #include "harness.h"
-#include "alloc.h"
-#include "model.h"
+#include "base/alloc.h"
+#include "model/model.h"
 
 #include <stdint.h>
 #include <stdlib.h>

@@ -9,9 +9,9 @@
  * change the value (so none is redundant); and the output must not depend
  * on the order in which nodes were created. */
 #include "../harness.h"
-#include "../../src/alloc.h"
-#include "../../src/expr.h"
-#include "../../src/print.h"
+#include "base/alloc.h"
+#include "sym/expr.h"
+#include "sym/print.h"
 
 #include <float.h>
 #include <stdint.h>

@@ -13,9 +13,9 @@
  *     magnifies (x^4 as x2*x2 vs pow(x, 4)) are not.
  */
 #include "../harness.h"
-#include "../../src/alloc.h"
-#include "../../src/expr.h"
-#include "../../src/tape.h"
+#include "base/alloc.h"
+#include "sym/expr.h"
+#include "sym/tape.h"
 
 #include <float.h>
 #include <stdint.h>

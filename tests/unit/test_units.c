@@ -3,7 +3,7 @@
  * (including format-then-parse round trips) and a table of bad units with
  * their offsets and messages. */
 #include "../harness.h"
-#include "../../src/units.h"
+#include "sym/units.h"
 
 #include <stdlib.h>
 

@@ -1,0 +1,113 @@
+/* api.h - what the public API's files share (not installed). */
+#ifndef LG_API_INTERNAL_H
+#define LG_API_INTERNAL_H
+
+#include "lagrange.h"
+#include "mech/eom.h"
+#include "model/model.h"
+#include "sym/print.h"
+
+#define LG_MAX_MODEL_BYTES (16 << 20)   /* the largest model text accepted */
+
+struct lg_system {
+    lg_model *model;
+    lg_eom *eom;                /* NULL until derived */
+    struct lg_cons *cons;       /* the constraints' G, w, gamma (constraint.h), derived
+                                   with eom when the model has constraints, else NULL */
+    char *file;                 /* the name used in messages */
+    char *text;                 /* the model text (for diagnostics) */
+    struct lg_api_units *units; /* the units of the outputs (api_units.c), made
+                                   on first use; NULL until then */
+};
+
+/* Sets *err to a formatted message (when err is not NULL); returns st. */
+lg_status lg_api_fail(char **err, lg_status st, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+/* The symbol values (params bound) at a state; lg_free the result. */
+double *lg_api_state_values(lg_system *s, lg_state st);
+void lg_api_json_number_vector(lg_strbuf *b, const double *f, int n);
+void lg_api_json_number_matrix(lg_strbuf *b, const double *M, int n);
+#define LG_PI 3.14159265358979323846
+
+/* Writes the buffer to out and frees it; an error when the buffer failed
+ * (nothing is written then) or the write failed. */
+lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err);
+/* ---- units (api_units.c) ---- */
+/* Appends the `units:` part of the check report, with located warnings
+ * (units missing).  LG_ERR_MODEL when the units are inconsistent: *err then
+ * holds the located errors; LG_ERR_NOMEM. */
+lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err);
+typedef struct lg_api_units lg_api_units;
+/* Makes s->units (derives first); LG_ERR_NOMEM. */
+lg_status lg_api_units_get(lg_system *s, char **err);
+void lg_api_units_free(lg_api_units *u);
+/* Coordinate j's unit ("m", "rad", inferred "kg^(1/2)*m"), or NULL when
+ * unknown or s->units is not made. */
+const char *lg_api_units_coord(const lg_system *s, int j);
+/* ",\n \"units\": {...}" for derive's and modes' JSON (nothing without
+ * s->units). */
+void lg_api_units_json_derive(const lg_system *s, lg_strbuf *b);
+void lg_api_units_json_modes(const lg_system *s, lg_strbuf *b);
+/* check's " [N*m^2]" after param k's value, or " [m] (48 [in])" when its
+ * unit is not SI (the value printed is SI). */
+void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b);
+/* derive's "# units (SI): q1 [m], ...; the equation of q1 in N, ..." line. */
+void lg_api_units_text_comment(const lg_system *s, lg_strbuf *b);
+/* The units of M, C or K (which) under the modes table's matrix. */
+void lg_api_units_table_matrix(const lg_system *s, char which, lg_strbuf *b);
+
+/* ---- constraints (api_constraint.c) ---- */
+/* Derives s->cons after s->eom (nothing without constraints); on failure
+ * s->eom is freed again, so the next lg_system_derive starts over. */
+lg_status lg_api_derive_constraints(lg_system *s, char **err);
+/* f_j + sum_i G_ij lambda_i with the multipliers' symbols (f_j when the
+ * model has no constraint): the right-hand side derive prints. */
+lg_ex lg_api_constrained_force(lg_system *s, int j);
+/* The constraint equations after the equations of motion: "c = 0" lines
+ * (text) or align rows (LaTeX: the caller ended its last equation with
+ * "\\" when constraints follow; the last row here ends with a newline). */
+void lg_api_write_constraint_equations(lg_system *s, lg_strbuf *b, bool latex);
+/* JSON members (each starting with ", "): the symbolic constraints, G and
+ * gamma, for an "equations" object. */
+void lg_api_json_constraint_exprs(lg_system *s, lg_strbuf *b);
+/* JSON members at a state, given M and f there: the constraints' values,
+ * G, gamma, and the multipliers and accelerations (null where the augmented
+ * system is singular). */
+lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double *M,
+                                        const double *f, lg_strbuf *b, char **err);
+/* The `constraints:` part of the check report (nothing without). */
+void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
+/* lg_system_simulate's option checks (api_simulate.c). */
+lg_status lg_api_check_sim_opts(const lg_sim_opts *o, char **err);
+/* The time response of a constrained model (SUNDIALS IDA, dae.h); the
+ * options are already checked. */
+lg_status lg_api_simulate_constrained(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
+                                      lg_sim_reactions_fn reactions, void *user,
+                                      lg_sim_stats *stats, char **err);
+
+/* What the modes of a holonomically constrained model add. */
+typedef struct lg_api_cons_modes {
+    int m, r;                   /* constraints; independent motions n - m */
+    double *lambda;             /* m: the multipliers at the equilibrium */
+    double *G;                  /* m*n: the constraint Jacobian there */
+} lg_api_cons_modes;
+struct lg_linear;
+struct lg_eig_result;
+/* The equilibrium f + G^T lambda = 0, c = 0 by Newton's method from start,
+ * the linearization (lin: M, C and the tangent stiffness with the
+ * constraints' curvature, all n x n) and the modes of the system projected
+ * onto the null space of G (eig: shapes of n entries).  0, or -1 (no
+ * equilibrium, non-holonomic constraints, an eigensolver failure) or -2
+ * (memory) with a message; lin, eig and cm are then empty. */
+int lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
+                             struct lg_linear *lin, struct lg_eig_result *eig,
+                             lg_api_cons_modes *cm, char *msg, size_t len);
+void lg_api_cons_modes_free(lg_api_cons_modes *cm);
+/* ",\n \"multipliers\": [...], \"constraint_jacobian\": [...]..." (nothing
+ * when cm->m is 0), and the table's lines. */
+void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_strbuf *b);
+void lg_api_cons_modes_table(const lg_api_cons_modes *cm, lg_strbuf *b);
+#endif

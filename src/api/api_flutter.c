@@ -1,0 +1,933 @@
+/* api_flutter.c - `flutter` through the public API (lagrange.h): the
+ * structure linearized without the air (linear.c on the model's structural
+ * T and Q), the strips' plunge and pitch rows from the gradients of their
+ * expressions at the equilibrium (lifting.h), the strip-theory model
+ * (aero.c), divergence and the p-k or k sweep (flutter.c), and the
+ * writers: a flutter summary table as Nastran prints it, JSON, and an SVG
+ * of the V-g and V-f diagrams.
+ */
+#include "base/alloc.h"
+#include "api/api.h"
+#include "num/eigen_complex.h"
+#include "num/flutter.h"
+#include "model/lifting.h"
+#include "mech/linear.h"
+#include "sym/units.h"
+
+#include <math.h>
+#include <string.h>
+
+struct lg_flutter {
+    const lg_system *sys;
+    int n; /* structural coordinates */
+    lg_flutter_kind kind;
+    lg_aero_theory theory;
+    double rho, bref;
+    int nstrips;
+    double speed_scale; /* SI per display unit */
+    char speed_unit[32];
+    lg_linear lin;
+    lg_aero_model aero;
+    lg_flutter_result res;
+    lg_flutter_divergence_result div;
+};
+
+lg_flutter_run_opts lg_flutter_default_run_opts(void)
+{
+    lg_flutter_run_opts o = {0.0, 0.0, 0, LG_FLUTTER_KIND_PK, NULL, NULL};
+    return o;
+}
+
+void lg_flutter_free(lg_flutter *f)
+{
+    if (!f)
+        return;
+    lg_linear_free(&f->lin);
+    lg_aero_model_free(&f->aero);
+    lg_flutter_result_free(&f->res);
+    lg_flutter_divergence_result_free(&f->div);
+    lg_free(f);
+}
+
+/* --- options ----------------------------------------------------------------------- */
+
+static lg_status speed_unit(lg_flutter *f, const char *text, char **err)
+{
+    if (!text)
+        text = "m/s";
+    lg_unit u;
+    char msg[200];
+    if (lg_unit_parse(text, strlen(text), &u, NULL, msg, sizeof msg) != LG_UNIT_OK)
+        return lg_api_fail(err, LG_ERR_USAGE, "error: the speed unit [%s]: %s", text,
+                           msg);
+    if (!lg_dim_equal(u.dim, lg_dim_make(0, 1, -1, 0, 0, 0, 0)))
+        return lg_api_fail(err, LG_ERR_USAGE, "error: [%s] is not a unit of speed", text);
+    f->speed_scale = u.scale;
+    snprintf(f->speed_unit, sizeof f->speed_unit, "%s", text);
+    return LG_OK;
+}
+
+static lg_status check_opts(const lg_flutter_run_opts *o, char **err)
+{
+    if (!(isfinite(o->speed_min) && isfinite(o->speed_max) && o->speed_min > 0 &&
+          o->speed_max > o->speed_min))
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "error: the speeds must satisfy 0 < U0 < U1 "
+                           "(got %g to %g)",
+                           o->speed_min, o->speed_max);
+    if (o->nspeeds < 2 || o->nspeeds > 100000)
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "error: the number of speeds must be 2 to 100000, "
+                           "not %d",
+                           o->nspeeds);
+    if (o->kind != LG_FLUTTER_KIND_PK && o->kind != LG_FLUTTER_KIND_K)
+        return lg_api_fail(err, LG_ERR_USAGE, "error: unknown flutter method %d",
+                           (int)o->kind);
+    return LG_OK;
+}
+
+static lg_status model_check(const lg_system *s, const lg_lifting *L, char **err)
+{
+    if (!L || L->nsurfaces == 0)
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "%s: error: the model has no `airfoil` or "
+                           "`lifting_surface`, so there is no flutter to "
+                           "find",
+                           s->file);
+    if (!L->has_air)
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "%s: error: flutter needs the air's density: "
+                           "add `air density = ...`",
+                           s->file);
+    if (s->model->nconstraints > 0)
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "%s: error: flutter of a model with constraint "
+                           "equations is not supported",
+                           s->file);
+    return LG_OK;
+}
+
+/* --- the structure
+ * ------------------------------------------------------------------------ */
+
+/* The model as it is without the air: its first nstructure coordinates
+ * (the lag coordinates come after) with the structural T and Q. */
+static lg_model structure_view(const lg_model *m)
+{
+    lg_model v = *m;
+    v.T = m->lifting->T_structure;
+    v.Q = m->lifting->Q_structure;
+    v.ncoords = m->lifting->nstructure;
+    return v;
+}
+
+static lg_status linearize_structure(lg_system *s, lg_flutter *f, char **err)
+{
+    const lg_model *m = s->model;
+    lg_model view = structure_view(m);
+    lg_eom *eom = NULL;
+    char msg[512];
+    if (lg_eom_derive(&view, &eom, msg, sizeof msg) != 0)
+        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+    double *start = lg_calloc((size_t)view.ncoords, sizeof *start);
+    if (!start) {
+        lg_eom_free(eom);
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    }
+    for (int k = 0; k < view.ncoords; k++)
+        start[k] = m->coords[k].q0;
+    lg_linear_opts lo = lg_linear_default_opts();
+    lo.q_start = start;
+    int rc = lg_linear_about(&view, eom, &lo, &f->lin, msg, sizeof msg);
+    lg_free(start);
+    lg_eom_free(eom);
+    if (rc != 0)
+        return lg_api_fail(err,
+                           strstr(msg, "out of memory") ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                           "%s: error: %s", s->file, msg);
+    f->n = view.ncoords;
+    return LG_OK;
+}
+
+/* --- the strips ------------------------------------------------------------------------
+ */
+
+typedef struct strip_rows {
+    lg_aero_strip *strips;
+    double *rows; /* per strip: h (n) then alpha (n) */
+} strip_rows;
+
+static double eval_at(const lg_model *m, lg_ex e, const double *vals)
+{
+    return lg_ex_eval(m->ar, e, vals);
+}
+
+/* Strip s's numbers at the equilibrium: its span weight, chord, axis and
+ * slope, and the plunge and pitch per unit of each coordinate. */
+static lg_status one_strip(const lg_system *s, const lg_lifting_strip *st,
+                           const double *vals, int n, lg_aero_strip *out, double *h,
+                           double *al, char **err)
+{
+    const lg_model *m = s->model;
+    const lg_lifting_surface *S = &m->lifting->surfaces[st->surface];
+    double wgt = eval_at(m, st->weight, vals), b = eval_at(m, st->b, vals);
+    double a = eval_at(m, st->a, vals), slope = eval_at(m, st->slope, vals);
+    if (!(isfinite(wgt) && wgt >= 0 && isfinite(b) && b > 0 && isfinite(a) &&
+          isfinite(slope) && slope > 0))
+        return lg_api_fail(
+            err, LG_ERR_NUMERIC,
+            "%s:%d:%d: error: lifting surface '%s': a strip has span weight %g, "
+            "semichord %g, axis %g and lift-curve slope %g (the weight must be "
+            ">= 0, the semichord and slope positive, all finite)",
+            s->file, S->loc.line, S->loc.col, S->name, wgt, b, a, slope);
+    for (int j = 0; j < n; j++) {
+        h[j] = eval_at(m, lg_ex_diff(m->ar, st->h, m->coords[j].q), vals);
+        al[j] = eval_at(m, lg_ex_diff(m->ar, st->alpha, m->coords[j].q), vals);
+        if (lg_ex_error(m->ar) != LG_EX_OK)
+            return lg_api_fail(err, LG_ERR_NOMEM, "error: %s",
+                               lg_ex_status_message(lg_ex_error(m->ar)));
+        if (!isfinite(h[j]) || !isfinite(al[j]))
+            return lg_api_fail(err, LG_ERR_NUMERIC,
+                               "%s:%d:%d: error: the plunge or pitch of "
+                               "'%s' has no finite derivative by %s at the "
+                               "equilibrium",
+                               s->file, S->loc.line, S->loc.col, S->name,
+                               m->coords[j].name);
+    }
+    *out = (lg_aero_strip){wgt, b, a, slope, h, al};
+    return LG_OK;
+}
+
+static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
+{
+    const lg_model *m = s->model;
+    const lg_lifting *L = m->lifting;
+    int n = f->n, S = L->nstrips;
+    /* the state has every coordinate: the lag ones (after the structure's) at 0 */
+    double *q = lg_calloc((size_t)m->ncoords, sizeof *q);
+    if (q)
+        memcpy(q, f->lin.q0, (size_t)n * sizeof *q);
+    lg_state at = {q, NULL, f->lin.t0};
+    double *vals = q ? lg_api_state_values(s, at) : NULL;
+    lg_free(q);
+    strip_rows sr = {lg_malloc((size_t)S * sizeof *sr.strips),
+                     lg_malloc((size_t)S * 2 * (size_t)n * sizeof *sr.rows)};
+    lg_status st = vals && sr.strips && sr.rows ? LG_OK
+                                                : lg_api_fail(err, LG_ERR_NOMEM,
+                                                              "out of "
+                                                              "memory");
+    double wsum = 0, bsum = 0;
+    for (int k = 0; st == LG_OK && k < S; k++) {
+        double *h = sr.rows + (size_t)k * 2 * (size_t)n;
+        st = one_strip(s, &L->strips[k], vals, n, &sr.strips[k], h, h + n, err);
+        if (st == LG_OK) {
+            wsum += sr.strips[k].weight;
+            bsum += sr.strips[k].weight * sr.strips[k].b;
+        }
+    }
+    if (st == LG_OK) {
+        f->rho = vals ? lg_ex_eval(m->ar, L->density, vals) : NAN;
+        f->bref = wsum > 0 ? bsum / wsum : sr.strips[0].b;
+        f->nstrips = S;
+        if (!(isfinite(f->rho) && f->rho > 0))
+            st = lg_api_fail(err, LG_ERR_NUMERIC,
+                             "%s: error: the air's density is %g, not "
+                             "positive",
+                             s->file, f->rho);
+    }
+    char msg[300];
+    int rc = st == LG_OK ? lg_aero_strip_model(n, S, sr.strips, f->bref, &f->aero, msg,
+                                               sizeof msg)
+                         : LG_AERO_OK;
+    if (rc != LG_AERO_OK)
+        st = lg_api_fail(err, rc == LG_AERO_ENOMEM ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                         "%s: error: %s", s->file, msg);
+    lg_free(vals);
+    lg_free(sr.strips);
+    lg_free(sr.rows);
+    return st;
+}
+
+/* --- the sweep
+ * -------------------------------------------------------------------------- */
+
+static lg_status from_flutter(const lg_system *s, int rc, const char *msg, char **err)
+{
+    lg_status st = rc == LG_FLUTTER_ENOMEM   ? LG_ERR_NOMEM
+                   : rc == LG_FLUTTER_EINVAL ? LG_ERR_USAGE
+                                             : LG_ERR_NUMERIC;
+    return lg_api_fail(err, st, "%s: error: %s", s->file, msg);
+}
+
+static lg_flutter_problem problem_of(const lg_flutter *f)
+{
+    lg_flutter_problem p = {f->n,      f->lin.M, f->lin.damped ? f->lin.C : NULL,
+                            f->lin.K,  f->rho,   &f->aero,
+                            f->theory, NULL};
+    return p;
+}
+
+/* The k method's reduced frequencies: from 1.5 omega_max b / U0 down to
+ * omega_min b / (2 U1), evenly spaced in 1/k (so evenly in speed for a
+ * mode of steady frequency). */
+static double *k_values(const lg_flutter *f, double U0, double U1, int count, char *msg,
+                        size_t msglen)
+{
+    int n = f->n;
+    double complex *lam = lg_malloc((size_t)n * sizeof *lam);
+    bool *fin = lg_malloc((size_t)n * sizeof *fin);
+    double *k = lg_malloc((size_t)count * sizeof *k);
+    double wmin = INFINITY, wmax = 0;
+    bool ok = lam && fin && k;
+    if (ok && lg_eig_pencil_real(n, f->lin.K, f->lin.M, lam, fin, NULL, msg, msglen) != 0)
+        ok = false;
+    for (int j = 0; ok && j < n; j++) {
+        double w2 = creal(lam[j]);
+        if (!fin[j] || !(w2 > 0))
+            continue;
+        wmin = fmin(wmin, sqrt(w2));
+        wmax = fmax(wmax, sqrt(w2));
+    }
+    if (ok && !(wmax > 0)) {
+        snprintf(msg, msglen,
+                 "the k method needs a structure with positive natural "
+                 "frequencies");
+        ok = false;
+    }
+    if (ok) {
+        double inv_hi = U0 / (1.5 * wmax * f->bref), inv_lo = 2.0 * U1 / (wmin * f->bref);
+        for (int i = 0; i < count; i++)
+            k[i] = 1.0 / (inv_hi + (inv_lo - inv_hi) * i / (count - 1));
+    }
+    lg_free(lam);
+    lg_free(fin);
+    if (!ok) {
+        lg_free(k);
+        return NULL;
+    }
+    return k;
+}
+
+static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_opts *o,
+                       char **err)
+{
+    lg_flutter_problem p = problem_of(f);
+    char msg[400] = "out of memory";
+    int count = o->nspeeds;
+    double U0 = o->speed_min * f->speed_scale, U1 = o->speed_max * f->speed_scale;
+    int rc = lg_flutter_divergence(&p, &f->div, msg, sizeof msg);
+    if (rc != LG_FLUTTER_OK)
+        return from_flutter(s, rc, msg, err);
+    double *x = f->kind == LG_FLUTTER_KIND_K ? k_values(f, U0, U1, count, msg, sizeof msg)
+                                             : lg_malloc((size_t)count * sizeof *x);
+    if (!x)
+        return lg_api_fail(err,
+                           strstr(msg, "out of memory") ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                           "%s: error: %s", s->file, msg);
+    if (f->kind == LG_FLUTTER_KIND_PK) {
+        for (int i = 0; i < count; i++)
+            x[i] = U0 + (U1 - U0) * i / (count - 1);
+        rc = lg_flutter_pk(&p, x, count, &f->res, msg, sizeof msg);
+    } else {
+        rc = lg_flutter_k(&p, x, count, &f->res, msg, sizeof msg);
+    }
+    lg_free(x);
+    return rc == LG_FLUTTER_OK ? LG_OK : from_flutter(s, rc, msg, err);
+}
+
+lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutter **out,
+                            char **err)
+{
+    *out = NULL;
+    lg_flutter_run_opts d = lg_flutter_default_run_opts();
+    if (!o)
+        o = &d;
+    lg_status st = check_opts(o, err);
+    if (st != LG_OK)
+        return st;
+    const lg_lifting *L = s->model->lifting;
+    if ((st = model_check(s, L, err)) != LG_OK)
+        return st;
+    lg_flutter *f = lg_calloc(1, sizeof *f);
+    if (!f)
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    f->sys = s;
+    f->kind = o->kind;
+    f->theory = L->theory;
+    if (o->theory && !lg_aero_theory_parse(o->theory, &f->theory))
+        st = lg_api_fail(err, LG_ERR_USAGE,
+                         "error: unknown aerodynamic theory '%s' (steady, "
+                         "quasi_steady, theodorsen or jones)",
+                         o->theory);
+    if (st == LG_OK)
+        st = speed_unit(f, o->speed_unit, err);
+    if (st == LG_OK)
+        st = linearize_structure(s, f, err);
+    if (st == LG_OK)
+        st = build_aero(s, f, err);
+    if (st == LG_OK)
+        st = sweep(s, f, o, err);
+    if (st != LG_OK) {
+        lg_flutter_free(f);
+        return st;
+    }
+    *out = f;
+    return LG_OK;
+}
+
+/* --- accessors
+ * ----------------------------------------------------------------------------- */
+
+bool lg_flutter_found(const lg_flutter *f)
+{
+    return f->res.flutter;
+}
+double lg_flutter_speed(const lg_flutter *f)
+{
+    return f->res.flutter ? f->res.first.speed : NAN;
+}
+double lg_flutter_omega(const lg_flutter *f)
+{
+    return f->res.flutter ? f->res.first.omega : NAN;
+}
+double lg_flutter_reduced_frequency(const lg_flutter *f)
+{
+    return f->res.flutter ? f->res.first.k : NAN;
+}
+int lg_flutter_mode(const lg_flutter *f)
+{
+    return f->res.flutter ? f->res.first.mode : -1;
+}
+double lg_flutter_divergence_speed(const lg_flutter *f)
+{
+    return f->div.found ? f->div.speed : NAN;
+}
+int lg_flutter_nmodes(const lg_flutter *f)
+{
+    return f->res.nmodes;
+}
+int lg_flutter_npoints(const lg_flutter *f)
+{
+    return f->res.npoints;
+}
+
+lg_flutter_sample lg_flutter_sample_at(const lg_flutter *f, int mode, int i)
+{
+    const lg_flutter_point *pt =
+        &f->res.points[(size_t)i * (size_t)f->res.nmodes + (size_t)mode];
+    lg_flutter_sample s = {pt->speed,
+                           pt->k,
+                           pt->omega,
+                           pt->g,
+                           pt->p_re,
+                           pt->p_im,
+                           pt->status == LG_FLUTTER_PT_REAL,
+                           pt->status != LG_FLUTTER_PT_NOCONV};
+    return s;
+}
+
+/* --- the table
+ * -------------------------------------------------------------------------------- */
+
+static const char *method_name(const lg_flutter *f)
+{
+    return f->kind == LG_FLUTTER_KIND_PK ? "PK" : "K";
+}
+
+static double display_speed(const lg_flutter *f, double U)
+{
+    return U / f->speed_scale;
+}
+
+static void table_header(const lg_flutter *f, lg_strbuf *b)
+{
+    const lg_model *m = f->sys->model;
+    lg_strbuf_printf(b,
+                     "flutter analysis of %s: %s method, %s aerodynamics, strip theory "
+                     "(%d strip%s)\n",
+                     f->sys->file, f->kind == LG_FLUTTER_KIND_PK ? "p-k" : "k (V-g)",
+                     lg_aero_theory_name(f->theory), f->nstrips,
+                     f->nstrips == 1 ? "" : "s");
+    lg_strbuf_printf(b,
+                     "air density %.6g kg/m^3, reference semichord b = %.6g m, speeds in "
+                     "%s; %d coordinate%s:",
+                     f->rho, f->bref, f->speed_unit, f->n, f->n == 1 ? "" : "s");
+    for (int k = 0; k < f->n && k < 12; k++)
+        lg_strbuf_printf(b, "%s %s", k ? "," : "", m->coords[k].name);
+    lg_strbuf_puts(b, f->n > 12 ? ", ...\n" : "\n");
+    lg_strbuf_puts(b, "in vacuo:");
+    for (int j = 0; j < f->res.nmodes; j++)
+        lg_strbuf_printf(b, "%s mode %d %.6g Hz", j ? "," : "", j + 1,
+                         f->res.omega0[j] / (2 * LG_PI));
+    lg_strbuf_puts(b, "\n\n");
+}
+
+static void table_row(const lg_flutter *f, const lg_flutter_point *pt, lg_strbuf *b)
+{
+    double inv_k = pt->k > 0 ? 1.0 / pt->k : 0.0;
+    if (pt->status == LG_FLUTTER_PT_NONE) { /* k method: no root left for the mode */
+        lg_strbuf_printf(b, "  %11.4E  %11.4E  %12s\n", pt->k, inv_k, "(no root)");
+        return;
+    }
+    lg_strbuf_printf(b, "  %11.4E  %11.4E  %12.5E  ", pt->k, inv_k,
+                     display_speed(f, pt->speed));
+    if (pt->status == LG_FLUTTER_PT_REAL)
+        lg_strbuf_printf(b, "%12s  ", "(real root)");
+    else
+        lg_strbuf_printf(b, "%12.5E  ", pt->g);
+    lg_strbuf_printf(b, "%12.5E  %12.5E  %12.5E%s\n", pt->freq_hz, pt->p_re + 0.0,
+                     pt->p_im + 0.0, pt->status == LG_FLUTTER_PT_NOCONV ? "  *" : "");
+}
+
+static void table_modes(const lg_flutter *f, lg_strbuf *b)
+{
+    const lg_flutter_result *r = &f->res;
+    for (int j = 0; j < r->nmodes; j++) {
+        lg_strbuf_printf(b,
+                         "                                 FLUTTER  SUMMARY\n"
+                         "    POINT = %4d     METHOD = %s     THEORY = %s     "
+                         "IN VACUO %.6g HZ\n\n",
+                         j + 1, method_name(f), lg_aero_theory_name(f->theory),
+                         r->omega0[j] / (2 * LG_PI));
+        lg_strbuf_printf(b, "  %11s  %11s  %12s  %12s  %12s  %25s\n", "KFREQ", "1./KFREQ",
+                         "VELOCITY", "DAMPING", "FREQUENCY", "COMPLEX   EIGENVALUE");
+        for (int i = 0; i < r->npoints; i++)
+            table_row(f, &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j], b);
+        lg_strbuf_puts(b, "\n");
+        lg_strbuf_drain(b);
+    }
+}
+
+static void table_crossing(const lg_flutter *f, const lg_flutter_crossing *c,
+                           lg_strbuf *b)
+{
+    lg_strbuf_printf(
+        b, "  mode %d at %.8g %s: %s, k = %.6g, omega = %.6g rad/s (%.6g Hz)%s\n",
+        c->mode + 1, display_speed(f, c->speed), f->speed_unit,
+        c->divergence ? "divergence (a real root through zero)"
+        : c->onset    ? "flutter onset"
+                      : "damping back below zero",
+        c->k, c->omega, c->freq_hz, c->refined ? "" : " (not refined)");
+}
+
+static void table_summary(const lg_flutter *f, lg_strbuf *b)
+{
+    const lg_flutter_result *r = &f->res;
+    char si[64] = "";
+    if (r->flutter) {
+        if (f->speed_scale != 1.0)
+            snprintf(si, sizeof si, " (%.8g m/s)", r->first.speed);
+        lg_strbuf_printf(b,
+                         "flutter: mode %d at U_F = %.8g %s%s, omega_F = %.8g rad/s "
+                         "(%.8g Hz), k_F = %.6g\n",
+                         r->first.mode + 1, display_speed(f, r->first.speed),
+                         f->speed_unit, si, r->first.omega, r->first.freq_hz, r->first.k);
+    } else
+        lg_strbuf_printf(
+            b, "flutter: none between %.6g and %.6g %s\n",
+            display_speed(f, r->points[0].speed),
+            display_speed(f,
+                          r->points[(size_t)(r->npoints - 1) * (size_t)r->nmodes].speed),
+            f->speed_unit);
+    if (f->div.found) {
+        if (f->speed_scale != 1.0)
+            snprintf(si, sizeof si, " (%.8g m/s)", f->div.speed);
+        lg_strbuf_printf(b, "divergence: U_D = %.8g %s%s, dynamic pressure %.8g Pa\n",
+                         display_speed(f, f->div.speed), f->speed_unit, si, f->div.qdyn);
+    } else
+        lg_strbuf_puts(b, "divergence: none (K - q A0 stays regular for every q > 0)\n");
+    if (r->ncrossings > 0)
+        lg_strbuf_puts(b, "zero-damping crossings:\n");
+    for (int c = 0; c < r->ncrossings; c++)
+        table_crossing(f, &r->crossings[c], b);
+    if (r->nunconverged > 0)
+        lg_strbuf_printf(b, "note: %d point%s (marked *) did not converge in k\n",
+                         r->nunconverged, r->nunconverged == 1 ? "" : "s");
+    if (r->nambiguous > 0)
+        lg_strbuf_printf(b, "note: at %d speed%s two modes converged on one root\n",
+                         r->nambiguous, r->nambiguous == 1 ? "" : "s");
+}
+
+/* --- JSON
+ * ----------------------------------------------------------------------------------- */
+
+static void json_num(lg_strbuf *b, double v)
+{
+    if (isfinite(v))
+        lg_print_json_number(v + 0.0, b);
+    else
+        lg_strbuf_puts(b, "null");
+}
+
+/* , "key": value */
+static void json_field(lg_strbuf *b, const char *key, double v)
+{
+    lg_strbuf_printf(b, ", \"%s\": ", key);
+    json_num(b, v);
+}
+
+static const char *point_status(int st)
+{
+    switch (st) {
+    case LG_FLUTTER_PT_REAL:
+        return "real";
+    case LG_FLUTTER_PT_NOCONV:
+        return "unconverged";
+    case LG_FLUTTER_PT_NONE:
+        return "none";
+    default:
+        return "ok";
+    }
+}
+
+static void json_point(const lg_flutter *f, const lg_flutter_point *pt, lg_strbuf *b)
+{
+    lg_strbuf_puts(b, "{\"speed\": ");
+    json_num(b, display_speed(f, pt->speed));
+    json_field(b, "k", pt->k);
+    json_field(b, "omega", pt->omega);
+    json_field(b, "frequency_hz", pt->freq_hz);
+    json_field(b, "damping_g", pt->g);
+    lg_strbuf_puts(b, ", \"p\": [");
+    json_num(b, pt->p_re);
+    lg_strbuf_puts(b, ", ");
+    json_num(b, pt->p_im);
+    lg_strbuf_printf(b, "], \"status\": \"%s\"}", point_status(pt->status));
+}
+
+static void json_crossing(const lg_flutter *f, const lg_flutter_crossing *c, lg_strbuf *b)
+{
+    lg_strbuf_printf(b, "{\"mode\": %d, \"speed\": ", c->mode + 1);
+    json_num(b, display_speed(f, c->speed));
+    json_field(b, "speed_si", c->speed);
+    json_field(b, "k", c->k);
+    json_field(b, "omega", c->omega);
+    json_field(b, "frequency_hz", c->freq_hz);
+    lg_strbuf_printf(b, ", \"onset\": %s, \"divergence\": %s, \"refined\": %s}",
+                     c->onset ? "true" : "false", c->divergence ? "true" : "false",
+                     c->refined ? "true" : "false");
+}
+
+static void json_head(const lg_flutter *f, lg_strbuf *b)
+{
+    const lg_model *m = f->sys->model;
+    lg_strbuf_printf(b, "{\"method\": \"%s\", \"theory\": \"%s\", \"speed_unit\": ",
+                     f->kind == LG_FLUTTER_KIND_PK ? "pk" : "k",
+                     lg_aero_theory_name(f->theory));
+    lg_print_json_string(f->speed_unit, b);
+    lg_strbuf_puts(b, ",\n \"density\": ");
+    json_num(b, f->rho);
+    json_field(b, "reference_semichord", f->bref);
+    lg_strbuf_printf(b, ", \"strips\": %d,\n \"coordinates\": [", f->nstrips);
+    for (int k = 0; k < f->n; k++) {
+        if (k)
+            lg_strbuf_puts(b, ", ");
+        lg_print_json_string(m->coords[k].name, b);
+    }
+    lg_strbuf_puts(b, "],\n \"equilibrium\": ");
+    lg_api_json_number_vector(b, f->lin.q0, f->n);
+    lg_strbuf_puts(b, ",\n \"in_vacuo_omega\": ");
+    lg_api_json_number_vector(b, f->res.omega0, f->res.nmodes);
+}
+
+static void json_results(const lg_flutter *f, lg_strbuf *b)
+{
+    const lg_flutter_result *r = &f->res;
+    lg_strbuf_puts(b, ",\n \"flutter\": ");
+    if (r->flutter)
+        json_crossing(f, &r->first, b);
+    else
+        lg_strbuf_puts(b, "null");
+    lg_strbuf_puts(b, ",\n \"divergence\": ");
+    if (f->div.found) {
+        lg_strbuf_puts(b, "{\"speed\": ");
+        json_num(b, display_speed(f, f->div.speed));
+        json_field(b, "speed_si", f->div.speed);
+        json_field(b, "dynamic_pressure", f->div.qdyn);
+        lg_strbuf_puts(b, "}");
+    } else {
+        lg_strbuf_puts(b, "null");
+    }
+    lg_strbuf_puts(b, ",\n \"crossings\": [");
+    for (int c = 0; c < r->ncrossings; c++) {
+        lg_strbuf_puts(b, c ? ",\n  " : "\n  ");
+        json_crossing(f, &r->crossings[c], b);
+    }
+    lg_strbuf_printf(b, "],\n \"unconverged\": %d, \"ambiguous\": %d, \"continued\": %d",
+                     r->nunconverged, r->nambiguous, r->ncontinued);
+}
+
+static void write_json(const lg_flutter *f, lg_strbuf *b)
+{
+    const lg_flutter_result *r = &f->res;
+    json_head(f, b);
+    json_results(f, b);
+    lg_strbuf_puts(b, ",\n \"modes\": [");
+    for (int j = 0; j < r->nmodes; j++) {
+        lg_strbuf_printf(b, "%s{\"mode\": %d, \"in_vacuo_hz\": ", j ? ",\n  " : "\n  ",
+                         j + 1);
+        json_num(b, r->omega0[j] / (2 * LG_PI));
+        lg_strbuf_puts(b, ", \"points\": [");
+        for (int i = 0; i < r->npoints; i++) {
+            lg_strbuf_puts(b, i ? ",\n    " : "\n    ");
+            json_point(f, &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j], b);
+        }
+        lg_strbuf_puts(b, "]}");
+        lg_strbuf_drain(b);
+    }
+    lg_strbuf_puts(b, "]}\n");
+}
+
+lg_status lg_flutter_write(const lg_flutter *f, lg_format fmt, FILE *out, char **err)
+{
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    b.sink = out;
+    if (fmt == LG_FORMAT_JSON) {
+        write_json(f, &b);
+    } else {
+        table_header(f, &b);
+        table_modes(f, &b);
+        table_summary(f, &b);
+    }
+    return lg_api_flush(&b, out, err);
+}
+
+/* --- SVG: V-g and V-f
+ * ----------------------------------------------------------------------- */
+
+#define SVG_W     760.0
+#define SVG_H     300.0
+#define SVG_LEFT  78.0
+#define SVG_RIGHT 150.0
+#define SVG_TOP   46.0
+#define SVG_GAP   70.0
+
+static const char *const svg_colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
+                                         "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
+
+typedef struct axis {
+    double lo, hi, step;
+} axis;
+
+/* A range widened to round ticks (1, 2 or 5 times a power of ten). */
+static axis nice_axis(double lo, double hi)
+{
+    if (!(hi > lo)) {
+        double d = fabs(lo) > 0 ? 0.1 * fabs(lo) : 1.0;
+        lo -= d;
+        hi += d;
+    }
+    double raw = (hi - lo) / 6.0, mag = pow(10.0, floor(log10(raw)));
+    double step = raw / mag < 1.5   ? mag
+                  : raw / mag < 3.5 ? 2 * mag
+                  : raw / mag < 7.5 ? 5 * mag
+                                    : 10 * mag;
+    axis a = {floor(lo / step) * step, ceil(hi / step) * step, step};
+    return a;
+}
+
+typedef struct frame {
+    double x0, y0, w, h;
+    axis xa, ya;
+} frame;
+
+static double fx(const frame *fr, double x)
+{
+    return fr->x0 + fr->w * (x - fr->xa.lo) / (fr->xa.hi - fr->xa.lo);
+}
+static double fy(const frame *fr, double y)
+{
+    return fr->y0 + fr->h * (fr->ya.hi - y) / (fr->ya.hi - fr->ya.lo);
+}
+
+static void svg_text(lg_strbuf *b, double x, double y, const char *anchor, int size,
+                     const char *text)
+{
+    lg_strbuf_printf(b,
+                     "  <text x=\"%.1f\" y=\"%.1f\" font-size=\"%d\" text-anchor=\"%s\">",
+                     x, y, size, anchor);
+    for (const char *s = text; *s; s++) {
+        if (*s == '<')
+            lg_strbuf_puts(b, "&lt;");
+        else if (*s == '>')
+            lg_strbuf_puts(b, "&gt;");
+        else if (*s == '&')
+            lg_strbuf_puts(b, "&amp;");
+        else
+            lg_strbuf_append(b, s, 1);
+    }
+    lg_strbuf_puts(b, "</text>\n");
+}
+
+static void svg_frame(lg_strbuf *b, const frame *fr, const char *title,
+                      const char *xlabel, const char *ylabel)
+{
+    lg_strbuf_printf(b,
+                     " <g class=\"panel\">\n  <rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" "
+                     "height=\"%.1f\" fill=\"#fbfbfb\" stroke=\"#999\"/>\n",
+                     fr->x0, fr->y0, fr->w, fr->h);
+    char t[64];
+    for (double x = fr->xa.lo; x <= fr->xa.hi + 1e-9 * fr->xa.step; x += fr->xa.step) {
+        lg_strbuf_printf(b,
+                         "  <line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
+                         "stroke=\"#e4e4e4\"/>\n",
+                         fx(fr, x), fr->y0, fx(fr, x), fr->y0 + fr->h);
+        snprintf(t, sizeof t, "%g", fabs(x) < 1e-12 * fr->xa.step ? 0.0 : x);
+        svg_text(b, fx(fr, x), fr->y0 + fr->h + 15, "middle", 11, t);
+    }
+    for (double y = fr->ya.lo; y <= fr->ya.hi + 1e-9 * fr->ya.step; y += fr->ya.step) {
+        bool zero = fabs(y) < 1e-9 * fr->ya.step;
+        lg_strbuf_printf(b,
+                         "  <line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
+                         "stroke=\"%s\"/>\n",
+                         fr->x0, fy(fr, y), fr->x0 + fr->w, fy(fr, y),
+                         zero ? "#888" : "#e4e4e4");
+        snprintf(t, sizeof t, "%g", zero ? 0.0 : y);
+        svg_text(b, fr->x0 - 6, fy(fr, y) + 4, "end", 11, t);
+    }
+    svg_text(b, fr->x0 + fr->w / 2, fr->y0 - 10, "middle", 14, title);
+    svg_text(b, fr->x0 + fr->w / 2, fr->y0 + fr->h + 34, "middle", 12, xlabel);
+    lg_strbuf_printf(
+        b,
+        "  <text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\" "
+        "transform=\"rotate(-90 %.1f %.1f)\">%s</text>\n",
+        fr->x0 - 52, fr->y0 + fr->h / 2, fr->x0 - 52, fr->y0 + fr->h / 2, ylabel);
+}
+
+/* Mode j's curve (which: 0 damping g, 1 frequency in Hz); real roots and
+ * points without a value break the line. */
+static void svg_curve(lg_strbuf *b, const lg_flutter *f, const frame *fr, int j,
+                      int which)
+{
+    const lg_flutter_result *r = &f->res;
+    const char *color =
+        svg_colors[(size_t)j % (sizeof svg_colors / sizeof svg_colors[0])];
+    bool open = false;
+    for (int i = 0; i < r->npoints; i++) {
+        const lg_flutter_point *pt =
+            &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j];
+        double y = which == 0 ? pt->g : pt->freq_hz, x = display_speed(f, pt->speed);
+        bool ok = isfinite(y) && isfinite(x) && pt->status != LG_FLUTTER_PT_NONE &&
+                  x >= fr->xa.lo && x <= fr->xa.hi && y >= fr->ya.lo && y <= fr->ya.hi;
+        if (!ok) {
+            if (open)
+                lg_strbuf_puts(b, "\"/>\n");
+            open = false;
+            continue;
+        }
+        if (!open)
+            lg_strbuf_printf(b,
+                             "  <polyline class=\"curve\" fill=\"none\" stroke=\"%s\" "
+                             "stroke-width=\"1.8\" points=\"",
+                             color);
+        lg_strbuf_printf(b, "%s%.2f,%.2f", open ? " " : "", fx(fr, x), fy(fr, y));
+        open = true;
+    }
+    if (open)
+        lg_strbuf_puts(b, "\"/>\n");
+}
+
+static void svg_ranges(const lg_flutter *f, axis *xa, axis *ga, axis *fa)
+{
+    const lg_flutter_result *r = &f->res;
+    double xlo = INFINITY, xhi = -INFINITY, glo = 0, ghi = 0, fhi = 0;
+    for (size_t i = 0; i < (size_t)r->npoints * (size_t)r->nmodes; i++) {
+        const lg_flutter_point *pt = &r->points[i];
+        if (pt->status == LG_FLUTTER_PT_NONE)
+            continue;
+        double x = display_speed(f, pt->speed);
+        if (isfinite(x)) {
+            xlo = fmin(xlo, x);
+            xhi = fmax(xhi, x);
+        }
+        if (isfinite(pt->g)) {
+            glo = fmin(glo, pt->g);
+            ghi = fmax(ghi, pt->g);
+        }
+        if (isfinite(pt->freq_hz))
+            fhi = fmax(fhi, pt->freq_hz);
+    }
+    if (!isfinite(xlo))
+        xlo = 0, xhi = 1;
+    /* a damping that runs off to -10 would flatten the crossing: show
+     * g from a little below the lowest to a little above zero or the
+     * highest, clipped to [-1, 1] */
+    *xa = nice_axis(xlo, xhi);
+    *ga = nice_axis(fmax(glo, -1.0), fmin(fmax(ghi, 0.05 * fabs(glo)), 1.0));
+    *fa = nice_axis(0.0, fhi > 0 ? 1.05 * fhi : 1.0);
+}
+
+static void svg_legend(lg_strbuf *b, const lg_flutter *f, double x, double y)
+{
+    for (int j = 0; j < f->res.nmodes; j++) {
+        const char *color =
+            svg_colors[(size_t)j % (sizeof svg_colors / sizeof svg_colors[0])];
+        lg_strbuf_printf(
+            b,
+            "  <line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
+            "stroke-width=\"2\"/>\n",
+            x, y + 16.0 * j, x + 22, y + 16.0 * j, color);
+        char t[64];
+        snprintf(t, sizeof t, "mode %d (%.4g Hz)", j + 1, f->res.omega0[j] / (2 * LG_PI));
+        lg_strbuf_printf(b, "  <text x=\"%.1f\" y=\"%.1f\" font-size=\"11\">%s</text>\n",
+                         x + 28, y + 16.0 * j + 4, t);
+    }
+}
+
+static void svg_flutter_mark(lg_strbuf *b, const lg_flutter *f, const frame *vg,
+                             const frame *vf)
+{
+    if (!f->res.flutter)
+        return;
+    double x = display_speed(f, f->res.first.speed);
+    if (x < vg->xa.lo || x > vg->xa.hi)
+        return;
+    lg_strbuf_printf(
+        b,
+        "  <circle class=\"flutter\" cx=\"%.2f\" cy=\"%.2f\" r=\"4\" fill=\"none\" "
+        "stroke=\"black\"/>\n",
+        fx(vg, x), fy(vg, 0.0));
+    lg_strbuf_printf(
+        b,
+        "  <circle class=\"flutter\" cx=\"%.2f\" cy=\"%.2f\" r=\"4\" fill=\"none\" "
+        "stroke=\"black\"/>\n",
+        fx(vf, x), fy(vf, f->res.first.freq_hz));
+}
+
+lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FILE *out,
+                               char **err)
+{
+    axis xa, ga, fa;
+    svg_ranges(f, &xa, &ga, &fa);
+    double pw = SVG_W - SVG_LEFT - SVG_RIGHT;
+    frame vg = {SVG_LEFT, SVG_TOP + 20, pw, SVG_H, xa, ga};
+    frame vf = {SVG_LEFT, vg.y0 + SVG_H + SVG_GAP, pw, SVG_H, xa, fa};
+    double height = vf.y0 + SVG_H + 50;
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_strbuf_printf(
+        &b,
+        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3."
+        "org/2000/svg\" version=\"1.1\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 "
+        "0 %.0f %.0f\" font-family=\"sans-serif\">\n  <rect width=\"100%%\" "
+        "height=\"100%%\" fill=\"white\"/>\n",
+        SVG_W, height, SVG_W, height);
+    char head[300], xl[64];
+    snprintf(head, sizeof head, "%s: %s method, %s", title ? title : "flutter",
+             f->kind == LG_FLUTTER_KIND_PK ? "p-k" : "k", lg_aero_theory_name(f->theory));
+    svg_text(&b, SVG_LEFT, 24, "start", 16, head);
+    snprintf(xl, sizeof xl, "speed [%s]", f->speed_unit);
+    svg_frame(&b, &vg, "V-g", xl, "damping g");
+    for (int j = 0; j < f->res.nmodes; j++)
+        svg_curve(&b, f, &vg, j, 0);
+    lg_strbuf_puts(&b, " </g>\n");
+    svg_frame(&b, &vf, "V-f", xl, "frequency [Hz]");
+    for (int j = 0; j < f->res.nmodes; j++)
+        svg_curve(&b, f, &vf, j, 1);
+    lg_strbuf_puts(&b, " </g>\n");
+    svg_flutter_mark(&b, f, &vg, &vf);
+    svg_legend(&b, f, SVG_LEFT + pw + 16, vg.y0 + 10);
+    lg_strbuf_puts(&b, "</svg>\n");
+    return lg_api_flush(&b, out, err);
+}

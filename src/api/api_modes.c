@@ -1,0 +1,575 @@
+/* api_modes.c - `modes` through the public API: equilibrium and
+ * linearization (linear.c), the eigenproblem (eigen.c), and the table and
+ * JSON writers; the beams' deflections and mode shapes (beam.c, svg.c) and
+ * the model's named outputs. */
+#include "api/api.h"
+#include "base/alloc.h"
+#include "model/beam.h"
+#include "num/eigen.h"
+#include "mech/linear.h"
+#include "mech/program.h"
+#include "base/svg.h"
+
+#include <math.h>
+#include <string.h>
+
+struct lg_modes {
+    const lg_system *sys;       /* for names; must outlive the result */
+    lg_linear lin;
+    lg_eig_result eig;
+    lg_api_cons_modes cons;     /* the multipliers and G (zeros without constraints) */
+};
+
+lg_modes_opts lg_modes_default_opts(void)
+{
+    lg_modes_opts o = {NULL, 0};
+    return o;
+}
+
+static const char *const *coord_names(const lg_system *s, const char **buf)
+{
+    for (int k = 0; k < s->model->ncoords; k++) buf[k] = s->model->coords[k].name;
+    return buf;
+}
+
+lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, char **err)
+{
+    *out = NULL;
+    lg_status st = lg_system_derive(s, err);
+    if (st == LG_OK) st = lg_api_units_get(s, err);   /* for the writers (const s) */
+    if (st != LG_OK) return st;
+    const lg_model *m = s->model;
+    int n = m->ncoords;
+    lg_modes *md = lg_calloc(1, sizeof *md);
+    double *start = lg_calloc((size_t)n, sizeof *start);
+    const char **names = lg_calloc((size_t)n, sizeof *names);
+    if (!md || !start || !names) {
+        lg_free(md);
+        lg_free(start);
+        lg_free(names);
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    }
+    md->sys = s;
+    for (int k = 0; k < n; k++) start[k] = o && o->about ? o->about[k] : m->coords[k].q0;
+    lg_linear_opts lo = lg_linear_default_opts();
+    lo.q_start = start;
+    char msg[512];
+    int crc = 0;
+    if (m->nconstraints > 0) {  /* projected onto the null space of G: api_constraint.c */
+        crc = lg_api_constrained_modes(s, start, o ? o->nlowest : 0, &md->lin, &md->eig,
+                                       &md->cons, msg, sizeof msg);
+        if (crc != 0)
+            st = lg_api_fail(err, crc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC, "%s: error: %s",
+                             s->file, msg);
+    } else if (lg_linear_about(m, s->eom, &lo, &md->lin, msg, sizeof msg) != 0) {
+        st = lg_api_fail(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
+    } else {
+        lg_eig_opts eo = lg_eig_default_opts();
+        eo.names = coord_names(s, names);
+        eo.nlowest = o ? o->nlowest : 0;
+        const double *C = md->lin.damped ? md->lin.C : NULL;
+        int rc = lg_eig_solve(n, md->lin.M, C, md->lin.K, &eo, &md->eig, msg, sizeof msg);
+        if (rc != 0)
+            st = lg_api_fail(err, rc == LG_EIG_ENOMEM ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                             "%s: error: %s", s->file, msg);
+    }
+    lg_free(start);
+    lg_free(names);
+    if (st != LG_OK) {
+        lg_modes_free(md);
+        return st;
+    }
+    *out = md;
+    return LG_OK;
+}
+
+void lg_modes_free(lg_modes *md)
+{
+    if (!md) return;
+    lg_linear_free(&md->lin);
+    lg_eig_result_free(&md->eig);
+    lg_api_cons_modes_free(&md->cons);
+    lg_free(md);
+}
+
+const double *lg_modes_multipliers(const lg_modes *md) { return md->cons.lambda; }
+
+int lg_modes_count(const lg_modes *md) { return md->eig.nmodes; }
+double lg_modes_omega(const lg_modes *md, int i) { return md->eig.modes[i].omega; }
+double lg_modes_damping_ratio(const lg_modes *md, int i) { return md->eig.modes[i].damping_ratio; }
+const double *lg_modes_shape(const lg_modes *md, int i) { return md->eig.modes[i].shape; }
+const double *lg_modes_equilibrium(const lg_modes *md) { return md->lin.q0; }
+
+const double *lg_modes_matrix(const lg_modes *md, char which)
+{
+    switch (which) {
+    case 'M': return md->lin.M;
+    case 'C': return md->lin.C;
+    case 'K': return md->lin.K;
+    default: return NULL;
+    }
+}
+
+/* ---- beams ---------------------------------------------------------------------- */
+
+int lg_system_nbeams(const lg_system *s) { return s->model->nbeams; }
+const char *lg_system_beam_name(const lg_system *s, int b) { return s->model->beams[b].name; }
+double lg_system_beam_length(const lg_system *s, int b) { return lg_model_beam_length(s->model, b); }
+int lg_system_beam_nmodes(const lg_system *s, int b) { return s->model->beams[b].nmodes; }
+int lg_system_beam_first_coord(const lg_system *s, int b) { return s->model->beams[b].first_coord; }
+
+/* sum_n q_n phi_n^(deriv)(xi), over the beam's slice of q. */
+static double beam_value(const lg_beam *b, const double *q, int deriv, double xi)
+{
+    double sum = 0, d[4];
+    for (int n = 0; n < b->nmodes; n++) {
+        lg_beam_shape(b->basis, n, xi, d);
+        sum += q[b->first_coord + n] * d[deriv];
+    }
+    return sum;
+}
+
+lg_status lg_system_beam_field(const lg_system *s, int b, const double *q, int deriv,
+                               int npoints, const double *x, double *out, char **err)
+{
+    const lg_model *m = s->model;
+    if (b < 0 || b >= m->nbeams || deriv < 0 || deriv > 1 || npoints < 0)
+        return lg_api_fail(err, LG_ERR_USAGE, "error: no beam %d or derivative %d", b, deriv);
+    double l = lg_model_beam_length(m, b);
+    for (int i = 0; i < npoints; i++) {
+        double xi = x[i] / l;
+        if (!(xi >= 0 && xi <= 1))
+            return lg_api_fail(err, LG_ERR_USAGE, "error: x = %g is not on the beam '%s' "
+                                                  "(0 <= x <= %g)", x[i], m->beams[b].name, l);
+        out[i] = beam_value(&m->beams[b], q, deriv, xi) / (deriv ? l : 1);
+    }
+    return LG_OK;
+}
+
+/* One beam sampled at `points` equally spaced stations: x, and rows of w
+ * (row 0 the equilibrium's deflection, row 1 + i mode i's). */
+typedef struct beam_samples {
+    double length;
+    double *x;                  /* points */
+    double *w;                  /* (1 + nmodes) * points */
+} beam_samples;
+
+static void samples_free(beam_samples *bs, int nbeams)
+{
+    for (int b = 0; bs && b < nbeams; b++) {
+        lg_free(bs[b].x);
+        lg_free(bs[b].w);
+    }
+    lg_free(bs);
+}
+
+static bool sample_beam(const lg_modes *md, const lg_beam *b, int points, beam_samples *out)
+{
+    int nm = md->eig.nmodes;
+    size_t P = (size_t)points, N = (size_t)b->nmodes;
+    out->length = lg_model_beam_length(md->sys->model, (int)(b - md->sys->model->beams));
+    out->x = lg_malloc(P * sizeof *out->x);
+    out->w = lg_malloc((size_t)(nm + 1) * P * sizeof *out->w);
+    double *phi = lg_malloc(P * N * sizeof *phi), (*d)[4] = lg_malloc(N * sizeof *d);
+    bool ok = out->x && out->w && phi && d;
+    for (size_t i = 0; ok && i < P; i++) {
+        double xi = (double)i / (double)(P - 1);
+        out->x[i] = xi * out->length;
+        lg_beam_shapes(b->basis, xi, d);
+        for (size_t n = 0; n < N; n++) phi[i * N + n] = d[n][0];
+    }
+    lg_free(d);
+    for (int r = 0; ok && r <= nm; r++) {
+        const double *q = r == 0 ? md->lin.q0 : md->eig.modes[r - 1].shape;
+        for (size_t i = 0; i < P; i++) {
+            double sum = 0;
+            for (size_t n = 0; n < N; n++) sum += q[b->first_coord + (int)n] * phi[i * N + n];
+            out->w[(size_t)r * P + i] = sum + 0.0;
+        }
+    }
+    lg_free(phi);
+    return ok;
+}
+
+static beam_samples *sample_beams(const lg_modes *md, int points)
+{
+    const lg_model *m = md->sys->model;
+    beam_samples *bs = lg_calloc((size_t)(m->nbeams ? m->nbeams : 1), sizeof *bs);
+    for (int b = 0; bs && b < m->nbeams; b++)
+        if (!sample_beam(md, &m->beams[b], points, &bs[b])) {
+            samples_free(bs, m->nbeams);
+            return NULL;
+        }
+    return bs;
+}
+
+static lg_status beam_output_check(const lg_modes *md, int points, char **err)
+{
+    if (md->sys->model->nbeams == 0)
+        return lg_api_fail(err, LG_ERR_USAGE, "error: the model has no beam whose shapes "
+                                              "could be sampled");
+    if (points < 2 || points > 1000000)
+        return lg_api_fail(err, LG_ERR_USAGE, "error: the number of points along a beam must "
+                                              "be 2 to 1000000, not %d", points);
+    return LG_OK;
+}
+
+static void json_beam_shapes(const lg_modes *md, const beam_samples *bs, int points,
+                             lg_strbuf *b)
+{
+    const lg_model *m = md->sys->model;
+    lg_strbuf_puts(b, ",\n \"beam_shapes\": {");
+    for (int k = 0; k < m->nbeams; k++) {
+        lg_strbuf_puts(b, k ? ",\n  " : "\n  ");
+        lg_print_json_string(m->beams[k].name, b);
+        lg_strbuf_puts(b, ": {\"length\": ");
+        lg_print_json_number(bs[k].length, b);
+        lg_strbuf_puts(b, ", \"x\": ");
+        lg_api_json_number_vector(b, bs[k].x, points);
+        lg_strbuf_puts(b, ",\n   \"equilibrium\": ");
+        lg_api_json_number_vector(b, bs[k].w, points);
+        lg_strbuf_puts(b, ",\n   \"modes\": [");
+        for (int i = 0; i < md->eig.nmodes; i++) {
+            lg_strbuf_puts(b, i ? ",\n    " : "\n    ");
+            lg_api_json_number_vector(b, bs[k].w + (size_t)(i + 1) * (size_t)points, points);
+        }
+        lg_strbuf_puts(b, "]}");
+    }
+    lg_strbuf_puts(b, "}");
+}
+
+static void table_beam_shapes(const lg_modes *md, const beam_samples *bs, int points,
+                              lg_strbuf *b)
+{
+    const lg_model *m = md->sys->model;
+    int shown = md->eig.nmodes < 8 ? md->eig.nmodes : 8;
+    for (int k = 0; k < m->nbeams; k++) {
+        lg_strbuf_printf(b, "beam %s: deflection w(x) at equilibrium and in mode 1..%d\n"
+                            "  %13s %15s", m->beams[k].name, shown, "x", "equilibrium");
+        for (int i = 0; i < shown; i++) lg_strbuf_printf(b, " %13s%-2d", "mode ", i + 1);
+        lg_strbuf_puts(b, "\n");
+        for (int j = 0; j < points; j++) {
+            lg_strbuf_printf(b, "  %13.6g", bs[k].x[j]);
+            for (int i = 0; i <= shown; i++)
+                lg_strbuf_printf(b, " %15.7g", bs[k].w[(size_t)i * (size_t)points + (size_t)j]);
+            lg_strbuf_puts(b, "\n");
+        }
+    }
+}
+
+lg_status lg_modes_write_beam_csv(const lg_modes *md, int points, FILE *out, char **err)
+{
+    lg_status st = beam_output_check(md, points, err);
+    if (st != LG_OK) return st;
+    beam_samples *bs = sample_beams(md, points);
+    if (!bs) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    const lg_model *m = md->sys->model;
+    int nm = md->eig.nmodes;
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_strbuf_puts(&b, "beam,x,equilibrium");
+    for (int i = 0; i < nm; i++) lg_strbuf_printf(&b, ",mode_%d", i + 1);
+    lg_strbuf_puts(&b, "\n");
+    for (int k = 0; k < m->nbeams; k++)
+        for (int j = 0; j < points; j++) {
+            lg_strbuf_printf(&b, "%s,%.17g", m->beams[k].name, bs[k].x[j]);
+            for (int i = 0; i <= nm; i++)
+                lg_strbuf_printf(&b, ",%.17g", bs[k].w[(size_t)i * (size_t)points + (size_t)j]);
+            lg_strbuf_puts(&b, "\n");
+        }
+    samples_free(bs, m->nbeams);
+    return lg_api_flush(&b, out, err);
+}
+
+static void panel_title(const lg_eig_mode *e, int i, char *buf, size_t n)
+{
+    if (e->rigid) snprintf(buf, n, "mode %d: 0 Hz (rigid)", i + 1);
+    else if (e->unstable) snprintf(buf, n, "mode %d: unstable (%.4g rad/s)", i + 1, e->omega);
+    else if (e->damping_ratio != 0)
+        snprintf(buf, n, "mode %d: %.6g Hz, zeta %.3g", i + 1, e->freq_hz, e->damping_ratio);
+    else snprintf(buf, n, "mode %d: %.6g Hz", i + 1, e->freq_hz);
+}
+
+lg_status lg_modes_write_beam_svg(const lg_modes *md, int points, const char *title, FILE *out,
+                                  char **err)
+{
+    lg_status st = beam_output_check(md, points, err);
+    if (st != LG_OK) return st;
+    const lg_model *m = md->sys->model;
+    int nm = md->eig.nmodes, nb = m->nbeams;
+    beam_samples *bs = sample_beams(md, points);
+    lg_svg_panel *panels = lg_calloc((size_t)(nm ? nm : 1), sizeof *panels);
+    lg_svg_curve *curves = lg_calloc((size_t)(nm ? nm : 1) * (size_t)nb, sizeof *curves);
+    char (*titles)[96] = lg_calloc((size_t)(nm ? nm : 1), sizeof *titles);
+    if (!bs || !panels || !curves || !titles) {
+        samples_free(bs, nb);
+        lg_free(panels);
+        lg_free(curves);
+        lg_free(titles);
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    }
+    lg_svg_layout lay = lg_svg_default_layout();
+    lay.title = title ? title : "mode shapes";
+    lay.xlabel = "x [m]";
+    lay.xmax = 0;
+    for (int k = 0; k < nb; k++) lay.xmax = fmax(lay.xmax, bs[k].length);
+    for (int i = 0; i < nm; i++) {
+        panel_title(&md->eig.modes[i], i, titles[i], sizeof titles[i]);
+        for (int k = 0; k < nb; k++)
+            curves[i * nb + k] = (lg_svg_curve){m->beams[k].name, points, bs[k].x,
+                                                bs[k].w + (size_t)(i + 1) * (size_t)points};
+        panels[i] = (lg_svg_panel){titles[i], nb, curves + i * nb};
+    }
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_svg_panels(&b, &lay, nm, panels);
+    samples_free(bs, nb);
+    lg_free(panels);
+    lg_free(curves);
+    lg_free(titles);
+    return lg_api_flush(&b, out, err);
+}
+
+/* ---- named outputs --------------------------------------------------------------- */
+
+struct lg_outputs {
+    const lg_system *sys;
+    lg_prog *prog;              /* NULL when there is no output */
+};
+
+int lg_system_noutputs(const lg_system *s) { return s->model->noutputs; }
+const char *lg_system_output_name(const lg_system *s, int k) { return s->model->outputs[k].name; }
+
+lg_status lg_outputs_new(lg_system *s, lg_outputs **out, char **err)
+{
+    const lg_model *m = s->model;
+    *out = NULL;
+    lg_outputs *o = lg_calloc(1, sizeof *o);
+    lg_ex *es = lg_malloc((size_t)(m->noutputs ? m->noutputs : 1) * sizeof *es);
+    if (!o || !es) {
+        lg_free(o);
+        lg_free(es);
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    }
+    o->sys = s;
+    for (int k = 0; k < m->noutputs; k++) es[k] = m->outputs[k].e;
+    char msg[256];
+    if (m->noutputs > 0) o->prog = lg_prog_new(m, (size_t)m->noutputs, es, msg, sizeof msg);
+    lg_free(es);
+    if (m->noutputs > 0 && !o->prog) {
+        lg_free(o);
+        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: compiling the outputs: %s", s->file, msg);
+    }
+    *out = o;
+    return LG_OK;
+}
+
+lg_status lg_outputs_eval(lg_outputs *o, lg_state st, double *values, char **err)
+{
+    const lg_model *m = o->sys->model;
+    if (!o->prog) return LG_OK;
+    lg_prog_eval(o->prog, st.q, st.v, st.t, values);
+    for (int k = 0; k < m->noutputs; k++)
+        if (!isfinite(values[k]))
+            return lg_api_fail(err, LG_ERR_NUMERIC, "error: the output '%s' is not finite at "
+                                                    "t = %g", m->outputs[k].name, st.t);
+    return LG_OK;
+}
+
+void lg_outputs_free(lg_outputs *o)
+{
+    if (!o) return;
+    lg_prog_free(o->prog);
+    lg_free(o);
+}
+
+/* ---- JSON ---------------------------------------------------------------------- */
+
+static void json_mode(lg_strbuf *b, const lg_eig_mode *md, int n)
+{
+    lg_strbuf_puts(b, "{\"omega\": ");
+    lg_print_json_number(md->omega, b);
+    lg_strbuf_puts(b, ", \"frequency_hz\": ");
+    lg_print_json_number(md->freq_hz, b);
+    lg_strbuf_puts(b, ", \"damping_ratio\": ");
+    lg_print_json_number(md->damping_ratio, b);
+    if (md->unstable) lg_strbuf_puts(b, ", \"unstable\": true");
+    if (md->rigid) lg_strbuf_puts(b, ", \"rigid\": true");
+    lg_strbuf_puts(b, ", \"generalized_mass\": ");
+    lg_print_json_number(md->gen_mass, b);
+    lg_strbuf_puts(b, ", \"generalized_stiffness\": ");
+    lg_print_json_number(md->gen_stiff, b);
+    lg_strbuf_puts(b, ",\n   \"shape\": ");
+    lg_api_json_number_vector(b, md->shape, n);
+    lg_strbuf_puts(b, "}");
+}
+
+static void write_json(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
+{
+    const lg_model *m = md->sys->model;
+    int n = m->ncoords;
+    lg_strbuf_puts(b, "{\"coordinates\": [");
+    for (int k = 0; k < n; k++) {
+        if (k) lg_strbuf_puts(b, ", ");
+        lg_print_json_string(m->coords[k].name, b);
+    }
+    lg_strbuf_puts(b, "],\n \"equilibrium\": ");
+    lg_api_json_number_vector(b, md->lin.q0, n);
+    lg_strbuf_puts(b, ",\n \"mass_matrix\": ");
+    lg_api_json_number_matrix(b, md->lin.M, n);
+    lg_strbuf_puts(b, ",\n \"damping_matrix\": ");
+    lg_api_json_number_matrix(b, md->lin.C, n);
+    lg_strbuf_puts(b, ",\n \"stiffness_matrix\": ");
+    lg_api_json_number_matrix(b, md->lin.K, n);
+    lg_strbuf_printf(b, ",\n \"method\": \"%s\", \"condensed\": %d, \"newton_iterations\": %d",
+                     lg_eig_method_name(md->eig.method), md->eig.ncondensed, md->lin.iterations);
+    lg_strbuf_puts(b, ",\n \"orthogonality_residual\": ");
+    lg_print_json_number(md->eig.ortho_residual, b);
+    lg_api_cons_modes_json(&md->cons, n, b);
+    lg_strbuf_puts(b, ",\n \"modes\": [");
+    for (int i = 0; i < md->eig.nmodes; i++) {
+        lg_strbuf_puts(b, i ? ",\n  " : "\n  ");
+        json_mode(b, &md->eig.modes[i], n);
+    }
+    lg_strbuf_puts(b, "]");
+    if (bs) json_beam_shapes(md, bs, points, b);
+    lg_api_units_json_modes(md->sys, b);
+    lg_strbuf_puts(b, "}\n");
+}
+
+/* ---- table ---------------------------------------------------------------------- */
+
+/* The names of the coordinates whose entries are at least half the largest. */
+static void dominant(const lg_model *m, const double *shape, int n, lg_strbuf *b)
+{
+    double big = 0;
+    for (int k = 0; k < n; k++) big = fmax(big, fabs(shape[k]));
+    int listed = 0;
+    for (int k = 0; k < n && listed < 3; k++) {
+        if (fabs(shape[k]) < 0.5 * big) continue;
+        lg_strbuf_printf(b, "%s%s", listed ? ", " : "", m->coords[k].name);
+        listed++;
+    }
+}
+
+static void table_matrix(lg_strbuf *b, const lg_model *m, const char *title, const double *A)
+{
+    int n = m->ncoords;
+    lg_strbuf_printf(b, "%s:\n", title);
+    for (int j = 0; j < n; j++) {
+        lg_strbuf_printf(b, "  %-10.10s", m->coords[j].name);
+        for (int k = 0; k < n; k++) lg_strbuf_printf(b, " %13.6g", A[j * n + k] + 0.0);
+        lg_strbuf_puts(b, "\n");
+    }
+}
+
+static void table_modes(const lg_modes *md, lg_strbuf *b)
+{
+    const lg_model *m = md->sys->model;
+    lg_strbuf_puts(b, "mode  omega [rad/s]   freq [Hz]      period [s]     damping  "
+                      "gen. mass     gen. stiffness  dominant\n");
+    for (int i = 0; i < md->eig.nmodes; i++) {
+        const lg_eig_mode *e = &md->eig.modes[i];
+        double period = e->omega != 0 ? 2 * LG_PI / fabs(e->omega) : INFINITY;
+        lg_strbuf_printf(b, "%4d  %-14.8g  %-13.7g  ", i + 1, e->omega, e->freq_hz);
+        if (isfinite(period) && !e->unstable) lg_strbuf_printf(b, "%-13.7g  ", period);
+        else lg_strbuf_printf(b, "%-13s  ", e->unstable ? "(unstable)" : "(rigid)");
+        lg_strbuf_printf(b, "%-7.4g  %-12.6g  %-14.6g  ", e->damping_ratio, e->gen_mass,
+                         e->gen_stiff);
+        dominant(m, e->shape, m->ncoords, b);
+        lg_strbuf_puts(b, "\n");
+    }
+}
+
+static void table_shapes(const lg_modes *md, lg_strbuf *b)
+{
+    const lg_model *m = md->sys->model;
+    int n = m->ncoords, shown = md->eig.nmodes < 8 ? md->eig.nmodes : 8;
+    lg_strbuf_printf(b, "shapes (%s):\n  %-10s", md->eig.damped ? "real parts, largest entry 1"
+                                                                : "mass-normalized", "");
+    for (int i = 0; i < shown; i++) lg_strbuf_printf(b, " %13s%-2d", "mode ", i + 1);
+    lg_strbuf_puts(b, "\n");
+    for (int k = 0; k < n; k++) {
+        lg_strbuf_printf(b, "  %-10.10s", m->coords[k].name);
+        for (int i = 0; i < shown; i++)
+            lg_strbuf_printf(b, " %15.7g", md->eig.modes[i].shape[k] + 0.0);
+        const char *unit = lg_api_units_coord(md->sys, k);
+        if (unit) lg_strbuf_printf(b, "  [%s]", unit);
+        lg_strbuf_puts(b, "\n");
+    }
+}
+
+static void write_table(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
+{
+    const lg_model *m = md->sys->model;
+    int n = m->ncoords;
+    lg_strbuf_printf(b, "equilibrium (Newton, %d iteration%s, max |f| = %.3g):",
+                     md->lin.iterations, md->lin.iterations == 1 ? "" : "s", md->lin.residual);
+    for (int k = 0; k < n && k < 12; k++) {
+        const char *unit = lg_api_units_coord(md->sys, k);
+        lg_strbuf_printf(b, "%s %s = %.10g%s%s", k ? "," : "", m->coords[k].name,
+                         md->lin.q0[k] + 0.0, unit ? " " : "", unit ? unit : "");
+    }
+    lg_strbuf_puts(b, n > 12 ? ", ...\n" : "\n");
+    lg_strbuf_printf(b, "eigenproblem: %s, %d mode%s", lg_eig_method_name(md->eig.method),
+                     md->eig.nmodes, md->eig.nmodes == 1 ? "" : "s");
+    if (md->eig.ncondensed)
+        lg_strbuf_printf(b, "; %d massless direction%s condensed out statically",
+                         md->eig.ncondensed, md->eig.ncondensed == 1 ? "" : "s");
+    lg_strbuf_puts(b, "\n");
+    if (md->eig.note[0]) lg_strbuf_printf(b, "note: %s\n", md->eig.note);
+    lg_api_cons_modes_table(&md->cons, b);
+    table_modes(md, b);
+    if (n <= 12) {
+        table_shapes(md, b);
+        table_matrix(b, m, "M (mass)", md->lin.M);
+        lg_api_units_table_matrix(md->sys, 'M', b);
+        if (md->lin.damped) {
+            table_matrix(b, m, "C (damping)", md->lin.C);
+            lg_api_units_table_matrix(md->sys, 'C', b);
+        }
+        table_matrix(b, m, "K (stiffness)", md->lin.K);
+        lg_api_units_table_matrix(md->sys, 'K', b);
+    } else {
+        lg_strbuf_puts(b, "(shapes and matrices: use --json)\n");
+    }
+    if (!md->eig.damped)
+        lg_strbuf_printf(b, "orthogonality residual max |phi_i^T M phi_j| (i != j) = %.3g\n",
+                         md->eig.ortho_residual);
+    if (bs) table_beam_shapes(md, bs, points, b);
+}
+
+lg_modes_write_opts lg_modes_default_write_opts(void)
+{
+    lg_modes_write_opts o = {LG_FORMAT_TEXT, 0};
+    return o;
+}
+
+lg_status lg_modes_write_ex(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
+                            char **err)
+{
+    lg_modes_write_opts d = lg_modes_default_write_opts();
+    if (!o) o = &d;
+    beam_samples *bs = NULL;
+    int nbeams = md->sys->model->nbeams;
+    if (o->shape_points != 0) {
+        lg_status st = beam_output_check(md, o->shape_points, err);
+        if (st != LG_OK) return st;
+        if (!(bs = sample_beams(md, o->shape_points)))
+            return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    }
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    b.sink = out;               /* a 2000-coordinate JSON streams, in bounded memory */
+    if (o->format == LG_FORMAT_JSON) write_json(md, bs, o->shape_points, &b);
+    else write_table(md, bs, o->shape_points, &b);
+    samples_free(bs, nbeams);
+    return lg_api_flush(&b, out, err);
+}
+
+lg_status lg_modes_write(const lg_modes *md, lg_format fmt, FILE *out, char **err)
+{
+    lg_modes_write_opts o = lg_modes_default_write_opts();
+    o.format = fmt;
+    return lg_modes_write_ex(md, &o, out, err);
+}

@@ -1,0 +1,219 @@
+#define _POSIX_C_SOURCE 200809L /* mkdtemp, posix_spawn, dlopen, clock_gettime */
+/* jit.c - the native right-hand side (jit.h).
+ *
+ * The compiler runs through posix_spawn with its output in a log file of the
+ * temporary directory, so that a library caller's standard streams stay
+ * untouched and a failure can quote the compiler.  The directory is made by
+ * mkdtemp (mode 0700) and emptied and removed as soon as the library is
+ * loaded: the loaded code stays mapped after its file is unlinked.
+ */
+#include "exec/jit.h"
+#include "base/alloc.h"
+#include "exec/codegen.h"
+
+#include <dlfcn.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <time.h>
+#include <unistd.h>
+
+extern char **environ;          /* POSIX: the application declares it */
+
+#define JIT_NAME "lg_jit_model"
+
+typedef struct workdir {
+    char dir[4096];
+    char source[4200], library[4200], log[4200];
+} workdir;
+
+static double now_seconds(void)
+{
+    struct timespec ts;
+    clock_gettime(CLOCK_MONOTONIC, &ts);
+    return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+static bool is_executable_file(const char *path)
+{
+    struct stat st;
+    return stat(path, &st) == 0 && S_ISREG(st.st_mode) && access(path, X_OK) == 0;
+}
+
+int lg_jit_find_compiler(char *buf, size_t len)
+{
+    const char *path = getenv("PATH");
+    if (!path) return -1;
+    for (const char *p = path;;) {
+        const char *colon = strchr(p, ':');
+        size_t dlen = colon ? (size_t)(colon - p) : strlen(p);
+        /* an empty entry is the current directory (POSIX) */
+        int w = dlen ? snprintf(buf, len, "%.*s/cc", (int)dlen, p) : snprintf(buf, len, "./cc");
+        if (w > 0 && (size_t)w < len && is_executable_file(buf)) return 0;
+        if (!colon) break;
+        p = colon + 1;
+    }
+    return -1;
+}
+
+static int make_workdir(workdir *w, char *why, size_t len)
+{
+    const char *tmp = getenv("TMPDIR");
+    if (!tmp || !*tmp) tmp = "/tmp";
+    int n = snprintf(w->dir, sizeof w->dir, "%s/lagrange-jit-XXXXXX", tmp);
+    if (n < 0 || (size_t)n >= sizeof w->dir || !mkdtemp(w->dir)) {
+        snprintf(why, len, "cannot make a temporary directory in %.200s: %s", tmp, strerror(errno));
+        return -1;
+    }
+    snprintf(w->source, sizeof w->source, "%s/rhs.c", w->dir);
+    snprintf(w->library, sizeof w->library, "%s/rhs.so", w->dir);
+    snprintf(w->log, sizeof w->log, "%s/cc.log", w->dir);
+    return 0;
+}
+
+static void remove_workdir(const workdir *w)
+{
+    remove(w->source);
+    remove(w->library);
+    remove(w->log);
+    rmdir(w->dir);
+}
+
+static int write_source(lg_system *s, const workdir *w, char *why, size_t len)
+{
+    FILE *f = fopen(w->source, "w");
+    if (!f) {
+        snprintf(why, len, "cannot write %.300s: %s", w->source, strerror(errno));
+        return -1;
+    }
+    lg_codegen_config cfg = {JIT_NAME, s->file, LAGRANGE_VERSION, false, true};
+    int rc = lg_codegen_write(s->model, s->eom, &cfg, f, why, len);
+    if (fclose(f) != 0 && rc == 0) {
+        snprintf(why, len, "cannot write %.300s", w->source);
+        rc = -1;
+    }
+    return rc;
+}
+
+/* The compiler's first line of complaint, for the message. */
+static void first_log_line(const char *log, char *buf, size_t len)
+{
+    buf[0] = '\0';
+    FILE *f = fopen(log, "r");
+    if (!f) return;
+    if (fgets(buf, (int)len, f)) buf[strcspn(buf, "\n")] = '\0';
+    fclose(f);
+}
+
+static int compile(const char *cc, const workdir *w, char *why, size_t len)
+{
+    char *argv[] = {(char *)cc, "-std=c99", "-O2", "-fPIC", "-shared", "-o",
+                    (char *)w->library, (char *)w->source, "-lm", NULL};
+    posix_spawn_file_actions_t fa;
+    if (posix_spawn_file_actions_init(&fa) != 0) {
+        snprintf(why, len, "out of memory");
+        return -1;
+    }
+    posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
+    posix_spawn_file_actions_addopen(&fa, 1, w->log, O_WRONLY | O_CREAT | O_TRUNC, 0600);
+    posix_spawn_file_actions_adddup2(&fa, 1, 2);
+    pid_t pid;
+    int rc = posix_spawn(&pid, cc, &fa, NULL, argv, environ);
+    posix_spawn_file_actions_destroy(&fa);
+    if (rc != 0) {
+        snprintf(why, len, "cannot run the C compiler %.300s: %s", cc, strerror(rc));
+        return -1;
+    }
+    int status = 0;
+    while (waitpid(pid, &status, 0) < 0)
+        if (errno != EINTR) {
+            snprintf(why, len, "waiting for the C compiler failed: %s", strerror(errno));
+            return -1;
+        }
+    if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;
+    char line[200];
+    first_log_line(w->log, line, sizeof line);
+    snprintf(why, len, "the C compiler %.200s failed (%s %d)%s%.160s", cc,
+             WIFEXITED(status) ? "exit status" : "signal",
+             WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status), line[0] ? ": " : "",
+             line);
+    return -1;
+}
+
+static int load(lg_jit *j, const workdir *w, char *why, size_t len)
+{
+    j->library = dlopen(w->library, RTLD_NOW | RTLD_LOCAL);
+    if (!j->library) {
+        const char *e = dlerror();
+        snprintf(why, len, "cannot load the compiled right-hand side: %s", e ? e : "dlopen failed");
+        return -1;
+    }
+    void *sym = dlsym(j->library, "lg_jit_entry");
+    if (!sym) {
+        snprintf(why, len, "the compiled right-hand side has no entry point");
+        return -1;
+    }
+    /* POSIX guarantees that a dlsym result converts to a function pointer;
+     * memcpy says so without a cast ISO C forbids. */
+    _Static_assert(sizeof j->fn == sizeof sym, "function and data pointers differ in size");
+    memcpy(&j->fn, &sym, sizeof j->fn);
+    return 0;
+}
+
+static int snapshot_params(lg_jit *j, const lg_model *m)
+{
+    j->params = lg_malloc(((size_t)m->nparams + 1) * sizeof *j->params);
+    if (!j->params) return -1;
+    for (int k = 0; k < m->nparams; k++) j->params[k] = m->params[k].value;
+    return 0;
+}
+
+lg_jit *lg_jit_open(lg_system *s, char *why, size_t len)
+{
+    double t0 = now_seconds();
+    char msg[512] = "", cc[4096];
+    if (lg_jit_find_compiler(cc, sizeof cc) != 0) {
+        snprintf(why, len, "no C compiler: 'cc' is not on PATH");
+        return NULL;
+    }
+    char *err = NULL;
+    if (lg_system_derive(s, &err) != LG_OK) {
+        snprintf(why, len, "%s", err ? err : "out of memory");
+        lg_string_free(err);
+        return NULL;
+    }
+    lg_jit *j = lg_calloc(1, sizeof *j);
+    if (!j || snapshot_params(j, s->model) != 0) {
+        lg_jit_close(j);
+        snprintf(why, len, "out of memory");
+        return NULL;
+    }
+    j->n = s->model->ncoords;
+    workdir w;
+    int rc = make_workdir(&w, msg, sizeof msg);
+    if (rc == 0) {
+        rc = write_source(s, &w, msg, sizeof msg);
+        if (rc == 0) rc = compile(cc, &w, msg, sizeof msg);
+        if (rc == 0) rc = load(j, &w, msg, sizeof msg);
+        remove_workdir(&w);
+    }
+    if (rc != 0) {
+        lg_jit_close(j);
+        snprintf(why, len, "%s", msg);
+        return NULL;
+    }
+    j->compile_seconds = now_seconds() - t0;
+    return j;
+}
+
+void lg_jit_close(lg_jit *j)
+{
+    if (!j) return;
+    if (j->library) dlclose(j->library);
+    lg_free(j->params);
+    lg_free(j);
+}

@@ -1,0 +1,56 @@
+/* jit.h - the right-hand side of simulate as native code.
+ *
+ * lg_jit_open writes the system's first-order right-hand side
+ * y' = (q', M^-1 f) as C (codegen.h, with the lg_jit_entry entry point),
+ * compiles it with the system's C compiler (`cc` found on PATH, run as
+ * `cc -std=c99 -O2 -fPIC -shared`) in a private temporary directory, loads
+ * the result with dlopen and removes the files.  The parameter values are
+ * those of the system when it is opened (a later lg_system_set_param does
+ * not reach an open jit).
+ *
+ * The function has the contract of the generated NAME_rhs: it returns 0,
+ * or non-zero when a value of f is not finite (1) or M is not positive
+ * definite (2; the same pivot test as lg_la_chol_factor), and then ydot is
+ * unspecified: the caller evaluates the tape at that state to find and
+ * name the fault.  A jit keeps no state: several threads may call it at
+ * once.
+ *
+ * Prefix: lg_jit_.
+ */
+#ifndef LG_JIT_H
+#define LG_JIT_H
+
+#include "api/api.h"
+
+#include <stddef.h>
+
+/* y = (q, q') (2n), ydot (2n); params in the model's declaration order. */
+typedef int (*lg_jit_fn)(const double *params, double t, const double *y, double *ydot);
+
+typedef struct lg_jit {
+    void *library;              /* the dlopen handle */
+    lg_jit_fn fn;
+    double *params;             /* the parameter values compiled for */
+    int n;                      /* coordinates */
+    double compile_seconds;     /* writing, compiling and loading */
+} lg_jit;
+
+/* Derives the system's equations if needed and builds its native
+ * right-hand side.  Returns NULL with the reason in why (len > 0): no C
+ * compiler on PATH, the compiler failed (its first message quoted), the
+ * library did not load, a mass matrix that depends on q', out of memory. */
+lg_jit *lg_jit_open(lg_system *s, char *why, size_t len);
+
+/* y' at (t, y); see above for the status. */
+static inline int lg_jit_rhs(const lg_jit *j, double t, const double *y, double *ydot)
+{
+    return j->fn(j->params, t, y, ydot);
+}
+
+/* Unloads the code (NULL is ignored). */
+void lg_jit_close(lg_jit *j);
+
+/* The full path of the C compiler lg_jit_open would run, into buf; 0, or
+ * -1 when there is none on PATH. */
+int lg_jit_find_compiler(char *buf, size_t len);
+#endif

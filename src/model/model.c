@@ -1,0 +1,186 @@
+/* model.c - a parsed model's life after parsing: lookup, parameter
+ * overrides (re-evaluating what depends on them), symbol values, freeing.
+ * The parser that builds a model is parse.c. */
+#include "model/model.h"
+#include "base/alloc.h"
+#include "model/lifting.h"
+
+#include <math.h>
+#include <string.h>
+
+void lg_model_free(lg_model *m)
+{
+    if (!m) return;
+    for (int i = 0; i < m->ncoords; i++) {
+        lg_free(m->coords[i].name);
+        lg_free(m->coords[i].unit);
+    }
+    for (int i = 0; i < m->nparams; i++) {
+        lg_free(m->params[i].name);
+        lg_free(m->params[i].unit);
+    }
+    for (int i = 0; i < m->npoints; i++) lg_free(m->points[i].name);
+    for (int i = 0; i < m->nbeams; i++) {
+        lg_free(m->beams[i].name);
+        lg_beam_basis_free(m->beams[i].basis);
+    }
+    for (int i = 0; i < m->noutputs; i++) lg_free(m->outputs[i].name);
+    lg_free(m->beams);
+    lg_free(m->outputs);
+    lg_free(m->constraints);
+    lg_lifting_free(m->lifting);
+    lg_free(m->terms);
+    lg_free(m->ex_locs);
+    lg_free(m->coords);
+    lg_free(m->params);
+    lg_free(m->points);
+    lg_free(m->masses);
+    lg_free(m->loads);
+    lg_free(m->inits);
+    lg_free(m->Q);
+    lg_free(m->file);
+    lg_arena_free(m->ar);
+    lg_free(m);
+}
+
+int lg_model_find_coord(const lg_model *m, const char *name)
+{
+    for (int i = 0; i < m->ncoords; i++)
+        if (strcmp(m->coords[i].name, name) == 0) return i;
+    return -1;
+}
+
+int lg_model_find_param(const lg_model *m, const char *name)
+{
+    for (int i = 0; i < m->nparams; i++)
+        if (m->params[i].name && strcmp(m->params[i].name, name) == 0) return i;
+    return -1;
+}
+
+double *lg_model_symbol_values(const lg_model *m)
+{
+    uint32_t n = lg_sym_count(m->ar);
+    double *v = lg_calloc(n ? n : 1, sizeof *v);
+    if (!v) return NULL;
+    for (int i = 0; i < m->nparams; i++) v[lg_sym_number(m->ar, m->params[i].sym)] = m->params[i].value;
+    return v;
+}
+
+double lg_model_beam_length(const lg_model *m, int b)
+{
+    double *vals = lg_model_symbol_values(m);
+    double l = vals ? lg_ex_eval(m->ar, m->beams[b].length, vals) : NAN;
+    lg_free(vals);
+    return l;
+}
+
+static void located_error(lg_diags *d, lg_loc at, size_t span, const char *what,
+                          const char *name, double value)
+{
+    if (!d) return;
+    lg_diag_add(d, LG_DIAG_ERROR, at.line, at.col, span > 0 ? (int)span : 1,
+                "%s '%s' becomes %g, which is not a finite number", what, name, value);
+}
+
+/* Re-evaluates, in declaration order, every param that is not overridden
+ * (a def refers to earlier params only, so one pass suffices), writing the
+ * new values into vals[] and newv[]. */
+static bool evaluate_params(const lg_model *m, double *vals, double *newv, lg_diags *d)
+{
+    for (int i = 0; i < m->nparams; i++) {
+        const lg_param *pa = &m->params[i];
+        double v = newv[i];
+        if (!pa->overridden) v = lg_ex_eval(m->ar, pa->def, vals) * pa->unit_scale;
+        if (!isfinite(v)) {
+            located_error(d, pa->loc, strlen(pa->name), "the param", pa->name, v);
+            return false;
+        }
+        newv[i] = v;
+        vals[lg_sym_number(m->ar, pa->sym)] = v;
+    }
+    return true;
+}
+
+static bool evaluate_inits(const lg_model *m, const double *vals, double *q0, double *v0,
+                           lg_diags *d)
+{
+    for (int i = 0; i < m->ninits; i++) {
+        const lg_init_item *it = &m->inits[i];
+        double x = lg_ex_eval(m->ar, it->value, vals);
+        const char *name = m->coords[it->coord].name;
+        if (!isfinite(x)) {
+            located_error(d, it->loc, strlen(name) + it->velocity, "the initial value of",
+                          name, x);
+            return false;
+        }
+        (it->velocity ? v0 : q0)[it->coord] = x;
+    }
+    return true;
+}
+
+/* A beam's shapes are in x / length: the length must stay positive. */
+static bool check_beams(const lg_model *m, const double *vals, lg_diags *d)
+{
+    for (int i = 0; i < m->nbeams; i++) {
+        const lg_beam *b = &m->beams[i];
+        double l = lg_ex_eval(m->ar, b->length, vals);
+        if (isfinite(l) && l > 0) continue;
+        if (d)
+            lg_diag_add(d, LG_DIAG_ERROR, b->loc.line, b->loc.col, (int)strlen(b->name),
+                        "the length of beam '%s' becomes %g, which is not positive", b->name, l);
+        return false;
+    }
+    return true;
+}
+
+/* Computes everything into scratch arrays first and commits only when all
+ * of it is finite, so a rejected override leaves the model as it was. */
+int lg_model_set_param(lg_model *m, const char *name, double value, lg_diags *diags)
+{
+    int k = lg_model_find_param(m, name);
+    if (k < 0) {
+        if (diags) lg_diag_add(diags, LG_DIAG_ERROR, 0, 0, 1, "the model has no param '%s'", name);
+        return -1;
+    }
+    lg_param *pk = &m->params[k];
+    double si = value * pk->unit_scale;
+    if (!isfinite(si)) {
+        if (diags)
+            lg_diag_add(diags, LG_DIAG_ERROR, 0, 0, 1, "the value %g for '%s' is not finite",
+                        value, name);
+        return -1;
+    }
+    size_t nc = (size_t)(m->ncoords > 0 ? m->ncoords : 1);
+    double *vals = lg_model_symbol_values(m);
+    double *newv = lg_malloc((size_t)(m->nparams) * sizeof *newv + sizeof *newv);
+    double *q0 = lg_malloc(2 * nc * sizeof *q0);
+    int rc = -1;
+    if (vals && newv && q0) {
+        double *v0 = q0 + nc;
+        for (int i = 0; i < m->nparams; i++) newv[i] = m->params[i].value;
+        for (int i = 0; i < m->ncoords; i++) {
+            q0[i] = m->coords[i].q0;
+            v0[i] = m->coords[i].v0;
+        }
+        bool was = pk->overridden;
+        pk->overridden = true;
+        newv[k] = si;
+        if (evaluate_params(m, vals, newv, diags) && evaluate_inits(m, vals, q0, v0, diags) &&
+            check_beams(m, vals, diags)) {
+            for (int i = 0; i < m->nparams; i++) m->params[i].value = newv[i];
+            for (int i = 0; i < m->ncoords; i++) {
+                m->coords[i].q0 = q0[i];
+                m->coords[i].v0 = v0[i];
+            }
+            rc = 0;
+        } else {
+            pk->overridden = was;
+        }
+    } else if (diags) {
+        diags->nomem = true;
+    }
+    lg_free(vals);
+    lg_free(newv);
+    lg_free(q0);
+    return rc;
+}

@@ -1,0 +1,527 @@
+/* aero.c - Theodorsen's function, Jones's approximation and strip-theory
+ * aerodynamic matrices (see aero.h for the models and sign conventions).
+ *
+ * j0, j1, y0, y1 are POSIX (XSI), not ISO C: hence the feature macro.
+ */
+#define _DEFAULT_SOURCE 1
+#define _XOPEN_SOURCE 700
+
+#include "base/errmsg.h"
+#include "num/aero.h"
+
+#include "base/alloc.h"
+
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <string.h>
+
+#define PI 3.14159265358979323846264338327950288
+/* Below this k, C(k) = 1 to within k |ln k| < 1e-245 and y1(k) ~ -2/(pi k)
+ * would overflow. */
+#define THEODORSEN_K_TINY 1e-250
+/* Above this k, C(k) = 1/2 + 1/(16 k^2) - i (1/(8k) - 7/(128 k^3)) to
+ * within O(1/k^4) = 1e-25, better than the Bessel functions, whose absolute
+ * errors (~1e-17) become relative errors of Im C ~ -1/(8k). */
+#define THEODORSEN_K_HUGE 1e6
+
+
+static size_t at(int i, int j, int ncols) { return (size_t)i * (size_t)ncols + (size_t)j; }
+
+const char *lg_aero_theory_name(lg_aero_theory t)
+{
+    switch (t) {
+    case LG_AERO_STEADY: return "steady";
+    case LG_AERO_QUASI_STEADY: return "quasi-steady";
+    case LG_AERO_THEODORSEN: return "theodorsen";
+    case LG_AERO_JONES: return "jones";
+    }
+    return "?";
+}
+
+bool lg_aero_theory_parse(const char *name, lg_aero_theory *out)
+{
+    static const struct { const char *name; lg_aero_theory t; } names[] = {
+        {"steady", LG_AERO_STEADY},         {"quasi-steady", LG_AERO_QUASI_STEADY},
+        {"quasi_steady", LG_AERO_QUASI_STEADY}, {"theodorsen", LG_AERO_THEODORSEN},
+        {"jones", LG_AERO_JONES},
+    };
+    if (!name || !out)
+        return false;
+    for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
+        if (strcmp(name, names[i].name) == 0) {
+            *out = names[i].t;
+            return true;
+        }
+    return false;
+}
+
+const char *lg_aero_status_name(int status)
+{
+    switch (status) {
+    case LG_AERO_OK: return "ok";
+    case LG_AERO_EINVAL: return "invalid argument";
+    case LG_AERO_ENONFINITE: return "non-finite input";
+    case LG_AERO_ENOMEM: return "out of memory";
+    case LG_AERO_ETHEORY: return "not available in this aerodynamic theory";
+    }
+    return "unknown status";
+}
+
+/* --- Theodorsen and Jones --------------------------------------------------- */
+
+double complex lg_aero_theodorsen(double k)
+{
+    if (isnan(k))
+        return CMPLX(NAN, NAN);
+    if (k < 0.0)
+        return conj(lg_aero_theodorsen(-k));
+    if (k < THEODORSEN_K_TINY)
+        return 1.0;
+    if (isinf(k))
+        return 0.5;
+    if (k > THEODORSEN_K_HUGE)
+        return CMPLX(0.5 + 0.0625 / (k * k), -0.125 / k + 0.0546875 / (k * k * k));
+    double complex h1 = CMPLX(j1(k), -y1(k));
+    double complex h0 = CMPLX(j0(k), -y0(k));
+    return h1 / (h1 + I * h0);
+}
+
+double complex lg_aero_jones(double complex s)
+{
+    return 1.0 - LG_AERO_JONES_A1 * s / (s + LG_AERO_JONES_B1)
+               - LG_AERO_JONES_A2 * s / (s + LG_AERO_JONES_B2);
+}
+
+/* 1 - A1 s/(s+B1) - A2 s/(s+B2) = (1 - A1 - A2) + A1 B1/(s+B1) + A2 B2/(s+B2):
+ * two first-order lags driven by the downwash. */
+void lg_aero_jones_state_space(double A[4], double B[2], double Cm[2], double *D)
+{
+    A[0] = -LG_AERO_JONES_B1;
+    A[1] = 0.0;
+    A[2] = 0.0;
+    A[3] = -LG_AERO_JONES_B2;
+    B[0] = 1.0;
+    B[1] = 1.0;
+    Cm[0] = LG_AERO_JONES_A1 * LG_AERO_JONES_B1;
+    Cm[1] = LG_AERO_JONES_A2 * LG_AERO_JONES_B2;
+    *D = LG_AERO_JONES_D;
+}
+
+/* --- models ---------------------------------------------------------------- */
+
+void lg_aero_model_free(lg_aero_model *m)
+{
+    if (!m)
+        return;
+    lg_free(m->E);
+    lg_free(m->W0);
+    lg_free(m->W1);
+    lg_free(m->chord_ratio);
+    lg_free(m->A1nc);
+    lg_free(m->A2nc);
+    memset(m, 0, sizeof *m);
+}
+
+static int model_alloc(lg_aero_model *m, int n, int r, double bref)
+{
+    memset(m, 0, sizeof *m);
+    m->n = n;
+    m->r = r;
+    m->bref = bref;
+    size_t nr = (size_t)n * (size_t)r, nn = (size_t)n * (size_t)n;
+    m->E = lg_calloc(nr, sizeof(double));
+    m->W0 = lg_calloc(nr, sizeof(double));
+    m->W1 = lg_calloc(nr, sizeof(double));
+    m->chord_ratio = lg_calloc((size_t)r, sizeof(double));
+    m->A1nc = lg_calloc(nn, sizeof(double));
+    m->A2nc = lg_calloc(nn, sizeof(double));
+    if (!m->E || !m->W0 || !m->W1 || !m->chord_ratio || !m->A1nc || !m->A2nc) {
+        lg_aero_model_free(m);
+        return LG_AERO_ENOMEM;
+    }
+    return LG_AERO_OK;
+}
+
+static int check_strip(int n, int s, const lg_aero_strip *st, char *err, size_t errlen)
+{
+    if (!st->h || !st->alpha)
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: strip %d has no mode values", s + 1);
+    bool finite = isfinite(st->weight) && isfinite(st->b) && isfinite(st->a) &&
+                  isfinite(st->lift_slope);
+    for (int j = 0; j < n && finite; j++)
+        finite = isfinite(st->h[j]) && isfinite(st->alpha[j]);
+    if (!finite)
+        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: strip %d: a NaN or infinite value",
+                    s + 1);
+    if (!(st->b > 0.0))
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: strip %d: semi-chord %g is not positive",
+                    s + 1, st->b);
+    if (st->weight < 0.0 || st->lift_slope < 0.0)
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL,
+                    "aero: strip %d: negative weight or lift-curve slope", s + 1);
+    return LG_AERO_OK;
+}
+
+/* Circulatory part of strip s: the lift q_dyn 2 b slope C u acts at the
+ * quarter chord, b (1/2 + a) ahead of the elastic axis; u is the
+ * three-quarter-chord downwash over U. */
+static void strip_circulatory(lg_aero_model *m, int s, const lg_aero_strip *st)
+{
+    int n = m->n, r = m->r;
+    double slope = st->lift_slope > 0.0 ? st->lift_slope : 2.0 * PI;
+    double beta = st->b / m->bref;
+    double lift = st->weight * 2.0 * st->b * slope;
+    for (int j = 0; j < n; j++) {
+        m->E[at(j, s, r)] = lift * (-st->h[j] + st->b * (0.5 + st->a) * st->alpha[j]);
+        m->W0[at(s, j, n)] = st->alpha[j];
+        m->W1[at(s, j, n)] = st->h[j] / m->bref + beta * (0.5 - st->a) * st->alpha[j];
+    }
+    m->chord_ratio[s] = beta;
+}
+
+/* Apparent-mass (non-circulatory) part of strip s, in units of q_dyn
+ * (bref/U) for the rates and q_dyn (bref/U)^2 for the accelerations. */
+static void strip_noncirculatory(lg_aero_model *m, const lg_aero_strip *st)
+{
+    int n = m->n;
+    double b = st->b, a = st->a, br = m->bref, w = st->weight;
+    double c2 = 2.0 * PI * b * b / (br * br);
+    for (int j = 0; j < n; j++) {
+        double hj = st->h[j], aj = st->alpha[j];
+        if (hj == 0.0 && aj == 0.0)
+            continue;
+        for (int l = 0; l < n; l++) {
+            double hl = st->h[l], al = st->alpha[l];
+            double lift_v = 2.0 * PI * b * b / br * al;
+            double mom_v = -2.0 * PI * b * b * b / br * (0.5 - a) * al;
+            double lift_a = c2 * (hl - b * a * al);
+            double mom_a = c2 * (b * a * hl - b * b * (0.125 + a * a) * al);
+            m->A1nc[at(j, l, n)] += w * (-hj * lift_v + aj * mom_v);
+            m->A2nc[at(j, l, n)] += w * (-hj * lift_a + aj * mom_a);
+        }
+    }
+}
+
+/* Strips of one semi-chord share C(k): E diag(C) (W0 + ik W1) = C E (W0 + ik
+ * W1), so n channels (E = I, W = E W) carry the same Q with fewer states. */
+static int condense(lg_aero_model *m)
+{
+    int n = m->n, r = m->r;
+    lg_aero_model c;
+    if (model_alloc(&c, n, n, m->bref) != LG_AERO_OK)
+        return LG_AERO_ENOMEM;
+    for (int i = 0; i < n; i++) {
+        c.E[at(i, i, n)] = 1.0;
+        c.chord_ratio[i] = m->chord_ratio[0];
+        for (int j = 0; j < n; j++) {
+            double s0 = 0.0, s1 = 0.0;
+            for (int s = 0; s < r; s++) {
+                s0 += m->E[at(i, s, r)] * m->W0[at(s, j, n)];
+                s1 += m->E[at(i, s, r)] * m->W1[at(s, j, n)];
+            }
+            c.W0[at(i, j, n)] = s0;
+            c.W1[at(i, j, n)] = s1;
+        }
+    }
+    memcpy(c.A1nc, m->A1nc, (size_t)n * (size_t)n * sizeof(double));
+    memcpy(c.A2nc, m->A2nc, (size_t)n * (size_t)n * sizeof(double));
+    lg_aero_model_free(m);
+    *m = c;
+    return LG_AERO_OK;
+}
+
+static bool uniform_chord(const lg_aero_model *m)
+{
+    for (int s = 1; s < m->r; s++)
+        if (m->chord_ratio[s] != m->chord_ratio[0])
+            return false;
+    return true;
+}
+
+int lg_aero_strip_model(int n, int nstrips, const lg_aero_strip *strips, double bref,
+                        lg_aero_model *out, char *err, size_t errlen)
+{
+    if (!out)
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: no output model");
+    memset(out, 0, sizeof *out);
+    if (n <= 0 || nstrips <= 0 || !strips)
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: need n > 0 coordinates and strips");
+    if (!isfinite(bref) || !(bref > 0.0))
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: reference semi-chord %g is not positive",
+                    bref);
+    for (int s = 0; s < nstrips; s++) {
+        int st = check_strip(n, s, &strips[s], err, errlen);
+        if (st != LG_AERO_OK)
+            return st;
+    }
+    lg_aero_model m;
+    if (model_alloc(&m, n, nstrips, bref) != LG_AERO_OK)
+        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+    for (int s = 0; s < nstrips; s++) {
+        strip_circulatory(&m, s, &strips[s]);
+        strip_noncirculatory(&m, &strips[s]);
+    }
+    if (nstrips > n && uniform_chord(&m) && condense(&m) != LG_AERO_OK) {
+        lg_aero_model_free(&m);
+        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+    }
+    *out = m;
+    return LG_AERO_OK;
+}
+
+int lg_aero_section_model(double b, double a, lg_aero_model *out, char *err, size_t errlen)
+{
+    static const double h[2] = {1.0, 0.0}, alpha[2] = {0.0, 1.0};
+    lg_aero_strip strip = {1.0, b, a, 0.0, h, alpha};
+    if (!isfinite(a))
+        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: elastic-axis position is not finite");
+    return lg_aero_strip_model(2, 1, &strip, b, out, err, errlen);
+}
+
+static int check_model(const lg_aero_model *m, char *err, size_t errlen)
+{
+    if (!m || m->n <= 0 || m->r < 0 || !(m->bref > 0.0) || !m->A1nc || !m->A2nc ||
+        (m->r > 0 && (!m->E || !m->W0 || !m->W1 || !m->chord_ratio)))
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: incomplete aerodynamic model");
+    return LG_AERO_OK;
+}
+
+/* E diag(c) W (n x n), c NULL meaning all ones. */
+static double complex circ_entry(const lg_aero_model *m, const double complex *c,
+                                 const double *W, int i, int j)
+{
+    double complex s = 0.0;
+    for (int ch = 0; ch < m->r; ch++) {
+        double e = m->E[at(i, ch, m->r)];
+        if (e != 0.0)   /* condensed models have E = I */
+            s += e * (c ? c[ch] : 1.0) * W[at(ch, j, m->n)];
+    }
+    return s;
+}
+
+int lg_aero_matrices(const lg_aero_model *m, lg_aero_theory t, double *A0, double *A1,
+                     double *A2, char *err, size_t errlen)
+{
+    int st = check_model(m, err, errlen);
+    if (st != LG_AERO_OK)
+        return st;
+    int n = m->n;
+    bool rates = t != LG_AERO_STEADY;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            size_t ij = at(i, j, n);
+            if (A0)
+                A0[ij] = creal(circ_entry(m, NULL, m->W0, i, j));
+            if (A1)
+                A1[ij] = rates ? creal(circ_entry(m, NULL, m->W1, i, j)) + m->A1nc[ij] : 0.0;
+            if (A2)
+                A2[ij] = rates ? m->A2nc[ij] : 0.0;
+        }
+    return LG_AERO_OK;
+}
+
+/* C of each channel at s (Laplace variable over bref); false for
+ * Theodorsen off the imaginary axis. */
+static bool channel_c(const lg_aero_model *m, lg_aero_theory t, double complex s,
+                      double complex *c)
+{
+    for (int ch = 0; ch < m->r; ch++) {
+        if (ch > 0 && m->chord_ratio[ch] == m->chord_ratio[ch - 1]) {
+            c[ch] = c[ch - 1];  /* strips of one chord share C: one Bessel evaluation */
+            continue;
+        }
+        double complex sj = s * m->chord_ratio[ch];
+        switch (t) {
+        case LG_AERO_STEADY:
+        case LG_AERO_QUASI_STEADY: c[ch] = 1.0; break;
+        case LG_AERO_JONES: c[ch] = lg_aero_jones(sj); break;
+        case LG_AERO_THEODORSEN:
+            if (creal(s) != 0.0)
+                return false;
+            c[ch] = lg_aero_theodorsen(cimag(sj));
+            break;
+        }
+    }
+    return true;
+}
+
+int lg_aero_Q_laplace(const lg_aero_model *m, lg_aero_theory t, double complex s,
+                      double complex *Q, char *err, size_t errlen)
+{
+    int st = check_model(m, err, errlen);
+    if (st != LG_AERO_OK)
+        return st;
+    if (!Q)
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: no output matrix");
+    if (!isfinite(creal(s)) || !isfinite(cimag(s)))
+        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: non-finite frequency");
+    int n = m->n;
+    double complex *c = lg_malloc((size_t)(m->r > 0 ? m->r : 1) * sizeof *c);
+    if (!c)
+        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+    if (!channel_c(m, t, s, c)) {
+        lg_free(c);
+        return lg_errmsg(err, errlen, LG_AERO_ETHEORY,
+                    "aero: Theodorsen's function is used for harmonic motion only "
+                    "(s = i k)");
+    }
+    bool rates = t != LG_AERO_STEADY;
+    for (int i = 0; i < n; i++)
+        for (int j = 0; j < n; j++) {
+            size_t ij = at(i, j, n);
+            double complex q = circ_entry(m, c, m->W0, i, j);
+            if (rates)
+                q += s * circ_entry(m, c, m->W1, i, j) + s * m->A1nc[ij] + s * s * m->A2nc[ij];
+            Q[ij] = q;
+        }
+    lg_free(c);
+    return LG_AERO_OK;
+}
+
+int lg_aero_Q(const lg_aero_model *m, lg_aero_theory t, double k, double complex *Q,
+              char *err, size_t errlen)
+{
+    if (!isfinite(k) || k < 0.0)
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: reduced frequency %g is not >= 0", k);
+    return lg_aero_Q_laplace(m, t, CMPLX(0.0, k), Q, err, errlen);
+}
+
+/* --- state space ------------------------------------------------------------- */
+
+typedef struct ss_layout {
+    int n, N, nlag;   /* nlag: lag states per channel (0 or 2) */
+    double qdyn, qb, qbb, U;
+} ss_layout;
+
+static void ss_structure(const lg_aero_model *m, lg_aero_theory t, const double *M,
+                         const double *C, const double *K, const ss_layout *L, double *Am,
+                         double *Bm)
+{
+    int n = L->n, N = L->N;
+    bool rates = t != LG_AERO_STEADY;
+    double d = t == LG_AERO_JONES ? LG_AERO_JONES_D : 1.0;
+    for (int i = 0; i < n; i++) {
+        Bm[at(i, i, N)] = 1.0;
+        Am[at(i, n + i, N)] = 1.0;
+        for (int l = 0; l < n; l++) {
+            size_t il = at(i, l, n);
+            double ew0 = creal(circ_entry(m, NULL, m->W0, i, l));
+            double ew1 = creal(circ_entry(m, NULL, m->W1, i, l));
+            Bm[at(n + i, n + l, N)] = M[il] - (rates ? L->qbb * m->A2nc[il] : 0.0);
+            Am[at(n + i, l, N)] = -K[il] + L->qdyn * d * ew0;
+            Am[at(n + i, n + l, N)] =
+                -(C ? C[il] : 0.0) + (rates ? L->qb * (d * ew1 + m->A1nc[il]) : 0.0);
+        }
+    }
+}
+
+/* Jones's lags, channel j, lag g: (bref chord_ratio_j / U) x' = -B_g x + u_j,
+ * feeding q_dyn E[:, j] A_g B_g x into the force. */
+static void ss_lags(const lg_aero_model *m, const ss_layout *L, double *Am, double *Bm)
+{
+    static const double lagA[2] = {LG_AERO_JONES_A1, LG_AERO_JONES_A2};
+    static const double lagB[2] = {LG_AERO_JONES_B1, LG_AERO_JONES_B2};
+    int n = L->n, N = L->N, r = m->r;
+    for (int g = 0; g < L->nlag; g++)
+        for (int ch = 0; ch < r; ch++) {
+            int row = 2 * n + g * r + ch;
+            double rate = L->U / (m->bref * m->chord_ratio[ch]);
+            Bm[at(row, row, N)] = 1.0;
+            Am[at(row, row, N)] = -rate * lagB[g];
+            for (int l = 0; l < n; l++) {
+                Am[at(row, l, N)] = rate * m->W0[at(ch, l, n)];
+                Am[at(row, n + l, N)] = m->W1[at(ch, l, n)] / m->chord_ratio[ch];
+            }
+            for (int i = 0; i < n; i++)
+                Am[at(n + i, row, N)] = L->qdyn * m->E[at(i, ch, r)] * lagA[g] * lagB[g];
+        }
+}
+
+static bool finite_matrix(int n, const double *A)
+{
+    for (size_t i = 0; i < (size_t)n * (size_t)n; i++)
+        if (!isfinite(A[i]))
+            return false;
+    return true;
+}
+
+int lg_aero_state_space(const lg_aero_model *m, lg_aero_theory t, const double *M,
+                        const double *C, const double *K, double rho, double U, int *N,
+                        double **Am, double **Bm, char *err, size_t errlen)
+{
+    int st = check_model(m, err, errlen);
+    if (st != LG_AERO_OK)
+        return st;
+    if (!M || !K || !N || !Am || !Bm)
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: state space: missing argument");
+    *Am = *Bm = NULL;
+    if (t == LG_AERO_THEODORSEN)
+        return lg_errmsg(err, errlen, LG_AERO_ETHEORY,
+                    "aero: Theodorsen's C(k) has no finite state space; use jones");
+    if (!isfinite(rho) || rho < 0.0 || !isfinite(U) || !(U > 0.0))
+        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: need rho >= 0 and U > 0");
+    int n = m->n;
+    if (!finite_matrix(n, M) || !finite_matrix(n, K) || (C && !finite_matrix(n, C)))
+        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: a NaN or infinite matrix entry");
+    ss_layout L = {n, 0, t == LG_AERO_JONES ? 2 : 0, 0.5 * rho * U * U,
+                   0.5 * rho * U * m->bref, 0.5 * rho * m->bref * m->bref, U};
+    L.N = 2 * n + L.nlag * m->r;
+    size_t NN = (size_t)L.N * (size_t)L.N;
+    double *a = lg_calloc(NN, sizeof *a), *b = lg_calloc(NN, sizeof *b);
+    if (!a || !b) {
+        lg_free(a);
+        lg_free(b);
+        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+    }
+    ss_structure(m, t, M, C, K, &L, a, b);
+    ss_lags(m, &L, a, b);
+    *N = L.N;
+    *Am = a;
+    *Bm = b;
+    return LG_AERO_OK;
+}
+
+/* --- quadrature ------------------------------------------------------------------ */
+
+/* P_n(x) and P_n'(x) by the three-term recurrence. */
+static void legendre(int n, double x, double *p, double *dp)
+{
+    double p0 = 1.0, p1 = x;
+    for (int k = 2; k <= n; k++) {
+        double p2 = ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k;
+        p0 = p1;
+        p1 = p2;
+    }
+    *p = n == 0 ? 1.0 : p1;
+    *dp = n * (x * p1 - p0) / (x * x - 1.0);
+}
+
+int lg_aero_gauss_legendre(int npts, double y0, double y1, double *x, double *w)
+{
+    if (npts < 1 || npts > 200 || !x || !w || !isfinite(y0) || !isfinite(y1))
+        return LG_AERO_EINVAL;
+    double mid = 0.5 * (y0 + y1), half = 0.5 * (y1 - y0);
+    if (npts == 1) {
+        x[0] = mid;
+        w[0] = 2.0 * half;
+        return LG_AERO_OK;
+    }
+    for (int i = 0; i < (npts + 1) / 2; i++) {
+        /* Newton from the asymptotic guess for the i-th largest root. */
+        double t = cos(PI * (i + 0.75) / (npts + 0.5)), p, dp;
+        for (int it = 0; it < 100; it++) {
+            legendre(npts, t, &p, &dp);
+            double dt = p / dp;
+            t -= dt;
+            if (fabs(dt) <= 1e-16)
+                break;
+        }
+        legendre(npts, t, &p, &dp);
+        double wt = 2.0 / ((1.0 - t * t) * dp * dp);
+        x[i] = mid - half * t;
+        x[npts - 1 - i] = mid + half * t;
+        w[i] = w[npts - 1 - i] = half * wt;
+    }
+    return LG_AERO_OK;
+}

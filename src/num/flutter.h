@@ -1,0 +1,185 @@
+/* flutter.h - divergence and flutter of a linear aeroelastic system
+ *
+ *     M q'' + C q' + K q = q_dyn Q(k) q,     q_dyn = rho U^2 / 2,
+ *
+ * n generalized coordinates (a typical section's h and alpha, or a wing's
+ * assumed modes), with the aerodynamic matrix Q(k) of an lg_aero_model
+ * (aero.h) under one aerodynamic theory; k = omega b / U with b the model's
+ * reference semi-chord (aero->bref).
+ *
+ * Methods:
+ *  - Divergence: K - q_dyn A0 singular, A0 = Q(0) (real): the generalized
+ *    eigenproblem K x = q_dyn A0 x (QZ), lowest positive real root.
+ *  - p-k (the default, as Nastran's PK): at each speed U and for each mode,
+ *    the aerodynamics split into stiffness and damping at the mode's own k,
+ *        [M p^2 + (C - q_dyn (b/U) Im Q(k)/k) p + (K - q_dyn Re Q(k))] phi = 0,
+ *    and k iterated to k = Im(p) b / U.  Reported per mode: p, the
+ *    frequency Im p, Nastran's damping g = 2 Re p / Im p, and the damping
+ *    ratio zeta = -Re p / |p|.  Exact wherever Re p = 0 (so at a flutter
+ *    point), an approximation of the true damping elsewhere.
+ *  - k (V-g): for each given k, harmonic motion with an artificial
+ *    structural damping g sustaining it,
+ *        [-omega^2 M + (1 + i g) K - q_dyn Q(k)] phi = 0,  U = omega b / k,
+ *    i.e. (M + rho b^2/(2 k^2) Q(k)) phi = lambda K phi (complex QZ) with
+ *    lambda = (1 + i g)/omega^2.  g > 0 means the real structure (g = 0) is
+ *    unstable there.  Viscous damping C must be zero (use g, or p-k).
+ *
+ * Modes are labelled by the in-vacuo natural modes (ascending frequency)
+ * and tracked from point to point by eigenvector correlation (MAC of the
+ * displacement part), never by sorting frequencies.  A crossing is where a
+ * tracked mode's damping (p-k: Re p; k: g) changes sign between two
+ * points; it is refined by Brent's method (p-k: on the speed; k: on the
+ * reduced frequency) to a relative tolerance opts.rtol on the speed.
+ *
+ * Prefix: lg_flutter_.
+ */
+#ifndef LG_FLUTTER_H
+#define LG_FLUTTER_H
+
+#include "num/aero.h"
+
+#include "base/complex_compat.h"
+#include <stdbool.h>
+#include <stddef.h>
+
+typedef enum lg_flutter_status {
+    LG_FLUTTER_OK = 0,
+    LG_FLUTTER_EINVAL,     /* bad arguments (sizes, speeds, density, C with the k method) */
+    LG_FLUTTER_ENONFINITE, /* a NaN or infinite input */
+    LG_FLUTTER_ENOMEM,
+    LG_FLUTTER_ESTRUCT,    /* M singular, or the structure unstable at U = 0 */
+    LG_FLUTTER_EEIGEN,     /* an eigen solution failed */
+    LG_FLUTTER_EAERO       /* the aerodynamic model failed */
+} lg_flutter_status;
+
+typedef enum lg_flutter_method { LG_FLUTTER_PK = 0, LG_FLUTTER_K } lg_flutter_method;
+
+typedef struct lg_flutter_opts {
+    double ktol;  /* p-k: |k_new - k| <= ktol max(k, kmin) is converged (1e-9) */
+    int maxiter;  /* p-k: iterations per mode and speed (200) */
+    double kmin;  /* p-k: floor on k; a root with Im p b/U below it is a real
+                   * (zero-frequency) root, its aerodynamics evaluated at kmin,
+                   * where Theodorsen's Im C(k)/k ~ ln k is finite (1e-4) */
+    double rtol;  /* crossing refinement: relative tolerance on the speed (1e-10) */
+    bool refine;  /* refine crossings (true) */
+    bool continuation; /* p-k: solve each speed from the last by Newton's method on
+                        * the bordered eigenproblem, verified, with QZ where it is in
+                        * doubt (true); false: QZ at every iteration */
+} lg_flutter_opts;
+
+lg_flutter_opts lg_flutter_default_opts(void);
+
+typedef struct lg_flutter_problem {
+    int n;
+    const double *M, *C, *K;     /* n x n row-major; C may be NULL */
+    double rho;                  /* air density, > 0 */
+    const lg_aero_model *aero;   /* aero->n == n; aero->bref is b */
+    lg_aero_theory theory;
+    const lg_flutter_opts *opts; /* NULL: lg_flutter_default_opts() */
+} lg_flutter_problem;
+
+typedef enum lg_flutter_point_status {
+    LG_FLUTTER_PT_OK = 0,
+    LG_FLUTTER_PT_REAL,    /* p-k: a real (zero-frequency) root; g undefined (NaN) */
+    LG_FLUTTER_PT_NOCONV,  /* p-k: k did not converge (values of the last iterate) */
+    LG_FLUTTER_PT_NONE     /* k method: no root with omega^2 > 0 left for the mode */
+} lg_flutter_point_status;
+
+typedef struct lg_flutter_point {
+    double speed;    /* U */
+    double k;        /* omega b / U */
+    double omega;    /* rad/s */
+    double freq_hz;
+    double g;        /* p-k: 2 Re p / Im p; k method: the required structural damping */
+    double zeta;     /* p-k: -Re p / |p|; k method: -g/2 */
+    double p_re, p_im; /* p-k: the root p; k method: (g omega / 2, omega) */
+    double mac;      /* correlation with the same mode at the previous point
+                      * (first point: with its in-vacuo mode) */
+    int status;      /* lg_flutter_point_status */
+} lg_flutter_point;
+
+typedef struct lg_flutter_crossing {
+    int mode;        /* 0-based, in the in-vacuo labelling */
+    bool onset;      /* the damping becomes positive as the speed increases */
+    bool divergence; /* p-k: a real root crossing zero (static divergence) */
+    bool refined;    /* refined to opts.rtol (else linear interpolation) */
+    double speed, k, omega, freq_hz;
+} lg_flutter_crossing;
+
+typedef struct lg_flutter_result {
+    lg_flutter_method method;
+    lg_aero_theory theory;
+    int n;
+    int nmodes;                 /* = n */
+    int npoints;                /* speeds (p-k) or reduced frequencies (k) */
+    lg_flutter_point *points;   /* point i of mode j at points[i*nmodes + j] */
+    double *omega0;             /* nmodes in-vacuo natural frequencies, rad/s */
+    int ncrossings;
+    lg_flutter_crossing *crossings; /* in order of speed */
+    bool flutter;               /* an onset crossing that is not divergence */
+    lg_flutter_crossing first;  /* when flutter: the lowest-speed such onset */
+    int nunconverged;           /* points with status NOCONV */
+    int nambiguous;             /* p-k: two modes converged on one root at a speed */
+    int ncontinued;             /* p-k: speeds solved by continuation (no QZ) */
+} lg_flutter_result;
+
+/* The p-k method at nspeeds strictly increasing positive speeds. */
+int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspeeds,
+                  lg_flutter_result *out, char *err, size_t errlen);
+
+/* The k method at nk positive reduced frequencies, in the order given
+ * (tracking follows that order; descending k is ascending speed). */
+int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
+                 lg_flutter_result *out, char *err, size_t errlen);
+
+void lg_flutter_result_free(lg_flutter_result *r);
+
+typedef struct lg_flutter_divergence_result {
+    bool found;
+    double qdyn;        /* lowest positive divergence dynamic pressure */
+    double speed;       /* sqrt(2 qdyn / rho) */
+    double *shape;      /* n: its shape (unit 2-norm, largest entry positive) */
+    int nroots;
+    double *roots;      /* all positive real divergence pressures, ascending */
+} lg_flutter_divergence_result;
+
+int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_result *out,
+                          char *err, size_t errlen);
+void lg_flutter_divergence_result_free(lg_flutter_divergence_result *d);
+
+/* --- the typical section ---------------------------------------------------- */
+
+/* Plunge h (down) and pitch alpha (nose up) about the elastic axis; per unit
+ * span.  m = mu pi rho b^2, S_alpha = m b x_alpha, I_alpha = m b^2 r_alpha2,
+ * K = diag(m omega_h^2, I_alpha omega_alpha^2), uncoupled viscous damping
+ * C = diag(2 zeta_h m omega_h, 2 zeta_alpha I_alpha omega_alpha). */
+typedef struct lg_flutter_section {
+    double b;           /* semi-chord */
+    double a;           /* elastic axis, semi-chords aft of mid-chord */
+    double x_alpha;     /* centre of mass, semi-chords aft of the elastic axis */
+    double r_alpha2;    /* (radius of gyration about the elastic axis / b)^2 */
+    double mu;          /* mass ratio m / (pi rho b^2) */
+    double omega_h, omega_alpha; /* uncoupled natural frequencies, rad/s */
+    double rho;         /* air density */
+    double zeta_h, zeta_alpha;   /* structural damping ratios (0 for none) */
+} lg_flutter_section;
+
+typedef struct lg_flutter_section_system {
+    double M[4], C[4], K[4];
+    double mass;        /* m per unit span */
+    lg_aero_model aero;
+} lg_flutter_section_system;
+
+int lg_flutter_section_build(const lg_flutter_section *s, lg_flutter_section_system *out,
+                             char *err, size_t errlen);
+void lg_flutter_section_system_free(lg_flutter_section_system *sys);
+
+/* A problem over a built section (pointers into *sys; C NULL when undamped).
+ * rho is the flight condition's density; the section's own rho fixed its
+ * mass through mu, so passing the same value keeps mu as given. */
+lg_flutter_problem lg_flutter_section_problem(const lg_flutter_section_system *sys, double rho,
+                                              lg_aero_theory theory);
+
+const char *lg_flutter_status_name(int status);
+
+#endif

@@ -1,0 +1,180 @@
+/* lapack_load.c - LAPACKE and CBLAS, loaded on first use.
+ *
+ * Why: loading OpenBLAS costs about 20 ms at every start of the program
+ * (measured: an empty program linked with -lopenblas takes 28 ms against
+ * 9 ms unlinked), which is ten times what `lagrange derive` of a 10-link
+ * pendulum needs.  Most runs (derive, check, small simulations, whose
+ * Cholesky factorization is inlined) never call LAPACK.  So the library is
+ * not linked against LAPACKE/OpenBLAS; instead this file defines the
+ * LAPACKE_* and cblas_* functions the eigen and linear-algebra modules call,
+ * each of which forwards to the real one, found with dlopen/dlsym the first
+ * time it is needed.  The callers include <lapacke.h> and <cblas.h> as
+ * usual, and so does this file, so the compiler checks every signature here
+ * against the real declarations.
+ *
+ * Entry points that need LAPACK (lg_eig_solve) call lg_lapack_require
+ * first and return a clean error when it cannot be loaded.  A forwarder
+ * reached anyway on a broken installation prints one line naming the library
+ * and the Debian package and exits with the numeric-failure status: a
+ * LAPACK routine has no way to report "not there" to its caller.
+ */
+#define _GNU_SOURCE 1 /* dlopen, RTLD_* */
+#include <cblas.h>
+#include <dlfcn.h>
+#include <lapacke.h>
+#include <pthread.h>
+#include <stdio.h>
+#include <stdlib.h>
+
+#include "num/linalg.h"
+
+/* The shared objects, tried in order. */
+static const char *const lapacke_names[] = {"liblapacke.so.3", "liblapacke.so", NULL};
+static const char *const blas_names[] = {"libopenblas.so.0", "libopenblas.so", "libcblas.so.3",
+                                         "libblas.so.3", NULL};
+
+static void *lapacke_handle, *blas_handle;
+static pthread_once_t load_once = PTHREAD_ONCE_INIT;
+
+static void *open_first(const char *const *names)
+{
+    for (int i = 0; names[i]; i++) {
+        void *h = dlopen(names[i], RTLD_NOW | RTLD_LOCAL);
+        if (h) return h;
+    }
+    return NULL;
+}
+
+static void load_libraries(void)
+{
+    lapacke_handle = open_first(lapacke_names);
+    blas_handle = open_first(blas_names);
+}
+
+int lg_lapack_require(char *why, size_t len)
+{
+    pthread_once(&load_once, load_libraries);
+    if (lapacke_handle && blas_handle) return 0;
+    snprintf(why, len, "cannot load %s (install the Debian packages liblapacke and "
+             "libopenblas0)", lapacke_handle ? "OpenBLAS" : "LAPACKE");
+    return -1;
+}
+
+static void *resolve(const char *name, int blas)
+{
+    pthread_once(&load_once, load_libraries);
+    void *h = blas ? blas_handle : lapacke_handle;
+    void *f = h ? dlsym(h, name) : NULL;
+    if (!f) {
+        fprintf(stderr,
+                "lagrange: error: cannot load %s from %s (%s); install the Debian packages "
+                "liblapacke and libopenblas0\n",
+                name, blas ? "OpenBLAS" : "LAPACKE", dlerror());
+        exit(3);
+    }
+    return f;
+}
+
+/* One forwarder: the pointer is looked up once and kept (dlsym's answer
+ * never changes, so a racing second lookup stores the same value). */
+#define FORWARD(blas, ret, name, params, args)                                 \
+    ret name params                                                            \
+    {                                                                          \
+        typedef ret(*fn_t) params;                                             \
+        static fn_t fn;                                                        \
+        fn_t f = __atomic_load_n(&fn, __ATOMIC_ACQUIRE);                       \
+        if (!f) {                                                              \
+            *(void **)(&f) = resolve(#name, blas);                             \
+            __atomic_store_n(&fn, f, __ATOMIC_RELEASE);                        \
+        }                                                                      \
+        return f args;                                                         \
+    }
+
+#define FORWARD_VOID(blas, name, params, args)                                 \
+    void name params                                                           \
+    {                                                                          \
+        typedef void(*fn_t) params;                                            \
+        static fn_t fn;                                                        \
+        fn_t f = __atomic_load_n(&fn, __ATOMIC_ACQUIRE);                       \
+        if (!f) {                                                              \
+            *(void **)(&f) = resolve(#name, blas);                             \
+            __atomic_store_n(&fn, f, __ATOMIC_RELEASE);                        \
+        }                                                                      \
+        f args;                                                                \
+    }
+
+typedef lapack_int li;
+typedef lapack_complex_double lcd;
+
+/* ---- LAPACKE ------------------------------------------------------------ */
+FORWARD(0, li, LAPACKE_dgecon, (int ml, char norm, li n, const double *a, li lda, double anorm,
+                                double *rcond), (ml, norm, n, a, lda, anorm, rcond))
+FORWARD(0, li, LAPACKE_dgetrf, (int ml, li m, li n, double *a, li lda, li *ipiv),
+        (ml, m, n, a, lda, ipiv))
+FORWARD(0, li, LAPACKE_dgetrf_work, (int ml, li m, li n, double *a, li lda, li *ipiv),
+        (ml, m, n, a, lda, ipiv))
+FORWARD(0, li, LAPACKE_dgetrs, (int ml, char trans, li n, li nrhs, const double *a, li lda,
+                                const li *ipiv, double *b, li ldb),
+        (ml, trans, n, nrhs, a, lda, ipiv, b, ldb))
+FORWARD(0, li, LAPACKE_dgetrs_work, (int ml, char trans, li n, li nrhs, const double *a,
+                                     li lda, const li *ipiv, double *b, li ldb),
+        (ml, trans, n, nrhs, a, lda, ipiv, b, ldb))
+FORWARD(0, li, LAPACKE_dggev, (int ml, char jobvl, char jobvr, li n, double *a, li lda,
+                               double *b, li ldb, double *alphar, double *alphai,
+                               double *beta, double *vl, li ldvl, double *vr, li ldvr),
+        (ml, jobvl, jobvr, n, a, lda, b, ldb, alphar, alphai, beta, vl, ldvl, vr, ldvr))
+FORWARD(0, li, LAPACKE_zggev, (int ml, char jobvl, char jobvr, li n, lcd *a, li lda, lcd *b,
+                               li ldb, lcd *alpha, lcd *beta, lcd *vl, li ldvl, lcd *vr,
+                               li ldvr),
+        (ml, jobvl, jobvr, n, a, lda, b, ldb, alpha, beta, vl, ldvl, vr, ldvr))
+FORWARD(0, double, LAPACKE_dlamch, (char cmach), (cmach))
+FORWARD(0, double, LAPACKE_dlange, (int ml, char norm, li m, li n, const double *a, li lda),
+        (ml, norm, m, n, a, lda))
+FORWARD(0, li, LAPACKE_dpotrf_work, (int ml, char uplo, li n, double *a, li lda),
+        (ml, uplo, n, a, lda))
+FORWARD(0, li, LAPACKE_dpotrs_work, (int ml, char uplo, li n, li nrhs, const double *a, li lda,
+                                     double *b, li ldb),
+        (ml, uplo, n, nrhs, a, lda, b, ldb))
+FORWARD(0, li, LAPACKE_dsbgvd, (int ml, char jobz, char uplo, li n, li ka, li kb, double *ab,
+                                li ldab, double *bb, li ldbb, double *w, double *z, li ldz),
+        (ml, jobz, uplo, n, ka, kb, ab, ldab, bb, ldbb, w, z, ldz))
+FORWARD(0, li, LAPACKE_dsbgvx, (int ml, char jobz, char range, char uplo, li n, li ka, li kb,
+                                double *ab, li ldab, double *bb, li ldbb, double *q, li ldq,
+                                double vl, double vu, li il, li iu, double abstol, li *m,
+                                double *w, double *z, li ldz, li *ifail),
+        (ml, jobz, range, uplo, n, ka, kb, ab, ldab, bb, ldbb, q, ldq, vl, vu, il, iu, abstol,
+         m, w, z, ldz, ifail))
+FORWARD(0, li, LAPACKE_dstevr, (int ml, char jobz, char range, li n, double *d, double *e,
+                                double vl, double vu, li il, li iu, double abstol, li *m,
+                                double *w, double *z, li ldz, li *isuppz),
+        (ml, jobz, range, n, d, e, vl, vu, il, iu, abstol, m, w, z, ldz, isuppz))
+FORWARD(0, li, LAPACKE_dsyevd, (int ml, char jobz, char uplo, li n, double *a, li lda,
+                                double *w), (ml, jobz, uplo, n, a, lda, w))
+FORWARD(0, li, LAPACKE_dsygvd, (int ml, li itype, char jobz, char uplo, li n, double *a,
+                                li lda, double *b, li ldb, double *w),
+        (ml, itype, jobz, uplo, n, a, lda, b, ldb, w))
+FORWARD(0, li, LAPACKE_dsygvx, (int ml, li itype, char jobz, char range, char uplo, li n,
+                                double *a, li lda, double *b, li ldb, double vl, double vu,
+                                li il, li iu, double abstol, li *m, double *w, double *z,
+                                li ldz, li *ifail),
+        (ml, itype, jobz, range, uplo, n, a, lda, b, ldb, vl, vu, il, iu, abstol, m, w, z,
+         ldz, ifail))
+
+/* ---- CBLAS ----------------------------------------------------------------- */
+#define C OPENBLAS_CONST
+FORWARD(1, double, cblas_ddot, (C blasint n, C double *x, C blasint incx, C double *y,
+                                C blasint incy), (n, x, incx, y, incy))
+FORWARD(1, double, cblas_dnrm2, (C blasint n, C double *x, C blasint incx), (n, x, incx))
+FORWARD_VOID(1, cblas_daxpy, (C blasint n, C double alpha, C double *x, C blasint incx,
+                              double *y, C blasint incy), (n, alpha, x, incx, y, incy))
+FORWARD_VOID(1, cblas_dgemm, (C enum CBLAS_ORDER order, C enum CBLAS_TRANSPOSE ta,
+                              C enum CBLAS_TRANSPOSE tb, C blasint m, C blasint n, C blasint k,
+                              C double alpha, C double *a, C blasint lda, C double *b,
+                              C blasint ldb, C double beta, double *c, C blasint ldc),
+             (order, ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc))
+FORWARD_VOID(1, cblas_dsymm, (C enum CBLAS_ORDER order, C enum CBLAS_SIDE side,
+                              C enum CBLAS_UPLO uplo, C blasint m, C blasint n, C double alpha,
+                              C double *a, C blasint lda, C double *b, C blasint ldb,
+                              C double beta, double *c, C blasint ldc),
+             (order, side, uplo, m, n, alpha, a, lda, b, ldb, beta, c, ldc))
+#undef C

@@ -1,0 +1,115 @@
+/* print.h - printers of expressions: plain text in the model language's own
+ * syntax, LaTeX, and JSON, into a growable string buffer.
+ *
+ * Text.  Parsing what lg_print_text prints gives back the same canonical
+ * node.  Parentheses appear only where precedence needs them (+ - below
+ * * / below unary minus below ^, ^ right-associative); a power with a
+ * negative numeric exponent goes to a denominator (x^-2 -> 1/x^2,
+ * a*b^-1 -> a/b); x^(1/2) is sqrt(x); negative coefficients become
+ * subtraction (a - 2*b); numbers are integers, rationals p/q, or the
+ * shortest decimal that reads back as the same double.  Where a number or
+ * minus sign would meet a sum factor, which reading back would distribute
+ * (2*(a + b)*c -> (2*a + 2*b)*c, another node), the rest of the product is
+ * grouped: 2*((a + b)*(c + d)), -((a + b)/x), 3/4/(a + b).
+ *
+ * Order.  Output never depends on node ids (creation order):
+ *   - a product prints its numeric coefficient first, then its factors
+ *     ordered by base, then exponent, where bases compare numbers < symbols
+ *     (by name, digit runs compared as numbers: q2 < q10) < functions (by
+ *     name, then arguments) < powers < products < sums (element-wise);
+ *   - a sum prints terms of higher degree first (the degree of a term is the
+ *     sum of its factors' numeric exponents; a symbol, function or sum factor
+ *     counts 1, a number 0), then by their factors in the product order,
+ *     then by coefficient; the numeric constant comes last.
+ *   So 1/2*m*q1'^2 + 1/2*I*q2'^2 prints as 1/2*I*q2'^2 + 1/2*m*q1'^2, and
+ *   k*x + 1 - c*x^3 prints as -c*x^3 + k*x + 1.
+ *
+ * LaTeX.  The same order; symbols are typeset from their names:
+ *   q1 -> q_{1}, th1 -> \theta_{1}, q1' -> \dot{q}_{1}, q1'' -> \ddot{q}_{1},
+ *   K_11 -> K_{11}, EI -> \mathrm{EI}, Greek names -> Greek letters;
+ * products with thin spaces (\,), \frac{}{} for rational coefficients and
+ * negative powers, \sqrt{}, \sin ... \ln, \left| \right| for abs.
+ *
+ * Errors.  A buffer carries a sticky status: after the first failure every
+ * call returns -1 and leaves it as it is.  A printer that fails removes what
+ * it had appended, so a buffer never holds half an expression.  Printing a
+ * DAG as a tree can take exponential room: the buffer's size limit
+ * (lg_strbuf_set_limit) bounds it, and printing past it fails with
+ * LG_PRINT_ETOOLARGE.  Nesting deeper than LG_PRINT_MAX_DEPTH fails with
+ * LG_PRINT_EDEPTH instead of exhausting the stack.
+ *
+ * Prefix: lg_print_ (printers), lg_strbuf_ (the buffer).
+ */
+#ifndef LG_PRINT_H
+#define LG_PRINT_H
+
+#include "sym/expr.h"
+
+#include <stddef.h>
+#include <stdio.h>
+
+#define LG_PRINT_MAX_DEPTH 10000                /* expression nesting */
+#define LG_STRBUF_DEFAULT_LIMIT ((size_t)1 << 26) /* 64 MiB */
+
+typedef enum lg_print_status {
+    LG_PRINT_OK = 0,
+    LG_PRINT_ENOMEM,     /* allocation failed                           */
+    LG_PRINT_ETOOLARGE,  /* the output would pass the buffer's limit     */
+    LG_PRINT_EDEPTH,     /* expression nested deeper than the printer goes */
+    LG_PRINT_ENONFINITE, /* a NaN or infinity cannot be printed          */
+    LG_PRINT_EINVAL      /* no expression (LG_EX_NONE, a bad id), bad format */
+} lg_print_status;
+
+typedef struct lg_strbuf {
+    char *data;              /* NUL-terminated; NULL until something is added */
+    size_t len, cap;
+    size_t limit;            /* most characters the buffer may hold */
+    lg_print_status status;  /* first failure; sticky */
+    char message[96];        /* that failure, in words */
+    FILE *sink;              /* optional: lg_strbuf_drain writes here */
+} lg_strbuf;
+
+/* ---- buffer ------------------------------------------------------------ */
+void lg_strbuf_init(lg_strbuf *b);        /* empty, default limit */
+void lg_strbuf_free(lg_strbuf *b);        /* frees the text; b is empty again */
+void lg_strbuf_reset(lg_strbuf *b);       /* empty, status cleared, memory kept */
+void lg_strbuf_set_limit(lg_strbuf *b, size_t max_chars);
+int lg_strbuf_append(lg_strbuf *b, const char *s, size_t n);
+int lg_strbuf_puts(lg_strbuf *b, const char *s);
+int lg_strbuf_printf(lg_strbuf *b, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+const char *lg_strbuf_cstr(const lg_strbuf *b);   /* "" when empty */
+/* At a point where no printer is half-way (between two items of a long
+ * output): when the buffer has a sink and holds more than 1 MiB, writes it
+ * there and empties it, so that outputs of any size stream in bounded
+ * memory.  Returns 0, or -1 on a write error (status LG_PRINT_EINVAL). */
+int lg_strbuf_drain(lg_strbuf *b);
+lg_print_status lg_strbuf_status(const lg_strbuf *b);
+/* The failure as a sentence, e.g. "expression too large to print (more than
+ * 67108864 characters)"; "" while the status is LG_PRINT_OK. */
+const char *lg_strbuf_message(const lg_strbuf *b);
+const char *lg_print_status_message(lg_print_status s);
+
+/* ---- printers: each appends to `out` and returns 0, or -1 (see out->status)
+ * ------------------------------------------------------------------------ */
+int lg_print_text(const lg_arena *a, lg_ex e, lg_strbuf *out);
+int lg_print_latex(const lg_arena *a, lg_ex e, lg_strbuf *out);
+/* A symbol name as LaTeX (th1' -> \dot{\theta}_{1}): for headings and
+ * left-hand sides the caller writes itself. */
+int lg_print_latex_name(const char *name, lg_strbuf *out);
+/* The text form as a JSON string, quotes included. */
+int lg_print_json_expr(const lg_arena *a, lg_ex e, lg_strbuf *out);
+/* A NUL-terminated string as a JSON string literal, quotes included. */
+int lg_print_json_string(const char *s, lg_strbuf *out);
+int lg_print_json_string_n(const char *s, size_t n, lg_strbuf *out);
+/* A finite double as a JSON number (shortest round trip, -0 as 0); a NaN or
+ * infinity fails with LG_PRINT_ENONFINITE. */
+int lg_print_json_number(double v, lg_strbuf *out);
+/* The shortest decimal that strtod reads back as exactly v ("0.1", "1e-300",
+ * "9007199254740994"); -0 prints as "0"; non-finite fails. */
+int lg_print_double(double v, lg_strbuf *out);
+
+#endif
