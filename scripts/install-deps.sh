@@ -16,7 +16,8 @@ BUILD_PACKAGES=(cmake gcc libc6-dev make pkg-config
                 liblapacke-dev libopenblas-dev libsundials-dev)
 # chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium;
 # clang + libclang-rt-dev (libFuzzer): `make test` runs each fuzz target (fuzz/)
-TEST_PACKAGES=(python3 chromium clang libclang-rt-dev)
+# clang-format: the format test (scripts/check_format.sh, .clang-format)
+TEST_PACKAGES=(python3 chromium clang libclang-rt-dev clang-format)
 BENCH_PACKAGES=(python3 python3-numpy python3-scipy python3-sympy)
 
 usage() {
