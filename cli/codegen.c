@@ -5,7 +5,10 @@
  * when it is complete, so FILE is whole or absent (and an older FILE stays
  * as it was when generation fails).
  */
-#include "cli.h"
+#include "commands.h"
+#include "load.h"
+#include "outfile.h"
+#include "report.h"
 
 #include <stdio.h>
 #include <string.h>
@@ -21,8 +24,7 @@ static lg_status write_to_file(lg_system *s, const lg_codegen_opts *o, const cha
 
 int cli_cmd_codegen(const cli_args *a)
 {
-    static const char *const known[] = {"-o", "--output", "--name", "--header", "--set", NULL};
-    int rc = cli_check_known(a, known);
+    int rc = cli_check_known(a);
     if (rc) return rc;
     lg_codegen_opts o = lg_codegen_default_opts();
     o.name = cli_opt(a, "--name");

@@ -4,14 +4,14 @@
  * model's lifting surfaces, and the V-g and V-f diagrams.  The SVG is
  * written to FILE.partial and renamed when complete, so FILE is whole or
  * absent. */
-#include "cli.h"
+#include "commands.h"
+#include "load.h"
+#include "outfile.h"
+#include "report.h"
 
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-static const char *const known[] = {"--speeds", "--method", "--theory", "--speed-unit",
-                                    "--json",   "--plot",   "--set",    NULL};
 
 /* "U0:U1:N" with 0 < U0 < U1 and N a whole number >= 2. */
 static int parse_speeds(const char *text, lg_flutter_run_opts *o)
@@ -40,7 +40,7 @@ static int parse_speeds(const char *text, lg_flutter_run_opts *o)
 
 static int parse_options(const cli_args *a, lg_flutter_run_opts *o)
 {
-    int rc = cli_check_known(a, known);
+    int rc = cli_check_known(a);
     if (rc)
         return rc;
     *o = lg_flutter_default_run_opts();

@@ -2,7 +2,11 @@
  * (sampled in the JSON or the table), --shapes-csv FILE and --plot FILE.svg.
  * Files are written to FILE.partial and renamed when complete, so FILE is
  * whole or absent. */
-#include "cli.h"
+#include "commands.h"
+#include "load.h"
+#include "outfile.h"
+#include "report.h"
+#include "state.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -10,7 +14,8 @@
 
 #define DEFAULT_POINTS 201      /* stations per beam for the CSV and the plot */
 
-static const char *const known[] = {"--json", "--about", "--set", NULL};
+/* The beam options take a file name or a count: an empty one (--shapes=)
+ * is an error here, where --about= is the empty list of the others. */
 static const char *const beam_options[] = {"--shapes", "--shapes-csv", "--plot", NULL};
 
 static bool is_beam_option(const char *key)
@@ -20,24 +25,16 @@ static bool is_beam_option(const char *key)
     return false;
 }
 
-/* The beam options need a value (--shapes=21, or --shapes 21 where the
- * argument splitter knows them); the others are checked as usual. */
+/* An empty beam option is reported before an unknown option, wherever the
+ * two are on the line. */
 static int check_options(const cli_args *a)
 {
-    cli_args *rest = malloc(sizeof *rest);
-    if (!rest) return cli_fail(LG_ERR_NOMEM, "out of memory");
-    *rest = *a;
-    rest->nopts = 0;
-    int rc = 0;
-    for (int i = 0; i < a->nopts && rc == 0; i++) {
+    for (int i = 0; i < a->nopts; i++) {
         const cli_opt_item *o = &a->opts[i];
-        if (!is_beam_option(o->key)) rest->opts[rest->nopts++] = *o;
-        else if (!o->value || !*o->value)
-            rc = cli_fail(LG_ERR_USAGE, "option %s needs a value (%s=VALUE)", o->key, o->key);
+        if (is_beam_option(o->key) && (!o->value || !*o->value))
+            return cli_fail(LG_ERR_USAGE, "option %s needs a value (%s=VALUE)", o->key, o->key);
     }
-    if (rc == 0) rc = cli_check_known(rest, known);
-    free(rest);
-    return rc;
+    return cli_check_known(a);
 }
 
 static int shape_points(const cli_args *a, int *points)

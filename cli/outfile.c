@@ -1,4 +1,4 @@
-/* outfile.c - output files written whole or not at all (see cli.h).
+/* outfile.c - output files written whole or not at all (see outfile.h).
  *
  * The text goes to PATH.partial and is renamed over PATH once it is all
  * written, so a reader never sees half a file and a failed run leaves an
@@ -6,7 +6,9 @@
  * FIFO, /dev/stdout, /dev/null -- is written in place instead: renaming
  * over it would replace it, and a program run as root would turn /dev/null
  * into a regular file for everyone. */
-#include "cli.h"
+#include "outfile.h"
+
+#include "report.h"
 
 #include <stdio.h>
 #include <sys/stat.h>

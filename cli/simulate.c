@@ -5,7 +5,10 @@
  * when the run succeeds, so FILE is whole or absent; a failed run leaves
  * FILE.partial with the complete rows up to the failure, and says so.
  */
-#include "cli.h"
+#include "commands.h"
+#include "load.h"
+#include "outfile.h"
+#include "report.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -215,10 +218,7 @@ static int output_columns(const cli_args *a, lg_system *s, writer *w)
 
 int cli_cmd_simulate(const cli_args *a)
 {
-    static const char *const known[] = {"--t-end", "--dt", "--rtol", "--atol", "--csv",
-                                        "--method", "--json", "--energy", "--jit",
-                                        "--reactions", "--outputs", "--set", NULL};
-    int rc = cli_check_known(a, known);
+    int rc = cli_check_known(a);
     lg_sim_opts o;
     if (!rc) rc = parse_sim_opts(a, &o);
     if (rc) return rc;

@@ -1,5 +1,8 @@
 /* state.c - parsing the NAME=VALUE lists of --at and --about. */
-#include "cli.h"
+#include "state.h"
+
+#include "args.h"
+#include "report.h"
 
 #include <stdlib.h>
 #include <string.h>

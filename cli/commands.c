@@ -1,0 +1,186 @@
+/* commands.c - the table of the subcommands (see commands.h).
+ *
+ * The help texts are kept as they are printed (their option lines wrap and
+ * group options, e.g. "--rtol R, --atol A", in ways a generator would have
+ * to be taught one by one); each option's entry in the lists below says
+ * what the checks need and a line about it.  Keep the two in step when an
+ * option is added.
+ */
+#include "commands.h"
+
+#include <string.h>
+
+#define SET_OPTION {"--set", "NAME=VALUE", "override a parameter (repeatable)"}
+#define END_OPTIONS {NULL, NULL, NULL}
+
+static const cli_option derive_options[] = {
+    {"--format", "text|latex|json", "output format (default text)"},
+    {"--at", "NAME=VALUE,...", "the state of --format json: q, q' and t"},
+    SET_OPTION,
+    END_OPTIONS};
+
+static const cli_option modes_options[] = {
+    {"--json", NULL, "the contract's JSON instead of the table"},
+    {"--about", "NAME=VALUE,...", "the Newton starting point (coordinates)"},
+    {"--shapes", "K", "beams: sample each mode's deflection at K points"},
+    {"--shapes-csv", "FILE", "beams: the mode shapes w(x) as CSV"},
+    {"--plot", "FILE.svg", "beams: the mode shapes drawn as SVG"},
+    SET_OPTION,
+    END_OPTIONS};
+
+static const cli_option simulate_options[] = {
+    {"--t-end", "T", "final time (required)"},
+    {"--dt", "D", "output interval (default T/1000)"},
+    {"--rtol", "R", "relative tolerance (default 1e-8)"},
+    {"--atol", "A", "absolute tolerance (default 1e-10)"},
+    {"--csv", "FILE", "write the CSV to FILE (whole or not at all)"},
+    {"--method", "rk|bdf|newmark", "the integrator (default rk)"},
+    {"--json", NULL, "JSON instead of CSV"},
+    {"--energy", NULL, "add columns T, V and T+V"},
+    {"--jit", NULL, "compile the right-hand side with the system's C compiler"},
+    {"--reactions", NULL, "add the Lagrange multipliers of the constraints"},
+    {"--outputs", NULL, "add a column per `output NAME = EXPR` statement"},
+    SET_OPTION,
+    END_OPTIONS};
+
+static const cli_option check_options[] = {SET_OPTION, END_OPTIONS};
+
+static const cli_option codegen_options[] = {
+    {"-o", "FILE", "write to FILE (whole or not at all), not stdout"},
+    {"--output", "FILE", "the same as -o"},
+    {"--name", "NAME", "the prefix of the identifiers"},
+    {"--header", NULL, "only the declarations, for a header file"},
+    SET_OPTION,
+    END_OPTIONS};
+
+static const cli_option flutter_options[] = {
+    {"--speeds", "U0:U1:N", "N speeds from U0 to U1 (required)"},
+    {"--method", "pk|k", "the p-k method (default) or the k method (V-g)"},
+    {"--theory", "T", "steady, quasi_steady, theodorsen or jones"},
+    {"--speed-unit", "UNIT", "the unit of the speeds in and out (default m/s)"},
+    {"--json", NULL, "JSON instead of the table"},
+    {"--plot", "FILE.svg", "the V-g and V-f diagrams as SVG"},
+    SET_OPTION,
+    END_OPTIONS};
+
+static const cli_command commands[] = {
+    {"derive", cli_cmd_derive,
+     "  lagrange derive   MODEL [--format text|latex|json] [--at NAME=VALUE,...] [--set NAME=VALUE]...\n",
+     "lagrange derive MODEL [options]\n"
+     "  Prints Lagrange's equations of motion M(q, t) q'' = f(q, q', t), one per\n"
+     "  coordinate.\n"
+     "  --format text|latex|json   output format (default text); json evaluates M\n"
+     "                             and f at the state given by --at (default all 0)\n"
+     "  --at NAME=VALUE,...        the state: coordinates q, velocities q', and t\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     derive_options},
+    {"modes", cli_cmd_modes,
+     "  lagrange modes    MODEL [--json] [--about NAME=VALUE,...] [--set NAME=VALUE]...\n"
+     "                          [--shapes K] [--shapes-csv FILE] [--plot FILE.svg]\n",
+     "lagrange modes MODEL [options]\n"
+     "  Finds the static equilibrium (Newton from the init values or --about),\n"
+     "  linearizes about it and prints the natural frequencies and mode shapes.\n"
+     "  --json                     the contract's JSON instead of the table\n"
+     "  --about NAME=VALUE,...     the Newton starting point (coordinates)\n"
+     "  --shapes K                 beams: sample each mode's deflection at K points\n"
+     "                             (in the JSON, or a section of the table)\n"
+     "  --shapes-csv FILE          beams: the mode shapes w(x) as CSV (201 points, or K)\n"
+     "  --plot FILE.svg            beams: the mode shapes drawn as SVG\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     modes_options},
+    {"simulate", cli_cmd_simulate,
+     "  lagrange simulate MODEL --t-end T [--dt D] [--rtol R] [--atol A] [--method rk|bdf|newmark]\n"
+     "                          [--csv FILE] [--json] [--energy] [--jit] [--set NAME=VALUE]...\n",
+     "lagrange simulate MODEL --t-end T [options]\n"
+     "  Integrates the equations from the init values to T and writes CSV rows\n"
+     "  t,q1..qn,q1'..qn' every --dt.\n"
+     "  --t-end T                  final time (required)\n"
+     "  --dt D                     output interval (default T/1000)\n"
+     "  --rtol R, --atol A         tolerances (default 1e-8, 1e-10)\n"
+     "  --method rk|bdf|newmark    adaptive Runge-Kutta (default), BDF for stiff\n"
+     "                             models, or Newmark average acceleration with\n"
+     "                             fixed step --dt (linear models)\n"
+     "  --csv FILE                 write the CSV to FILE (whole or not at all)\n"
+     "  --json                     JSON instead of CSV\n"
+     "  --energy                   add columns T, V and T+V\n"
+     "  --reactions                add the Lagrange multipliers lambda_1.. of the\n"
+     "                             model's constraints after the velocities\n"
+     "  --outputs                  add a column per `output NAME = EXPR` statement\n"
+     "  --jit                      compile the right-hand side with the system's C\n"
+     "                             compiler (cc on PATH) and run it natively; without\n"
+     "                             a compiler, a note on stderr and the usual tape\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     simulate_options},
+    {"check", cli_cmd_check,
+     "  lagrange check    MODEL [--set NAME=VALUE]...\n",
+     "lagrange check MODEL [options]\n"
+     "  Reports the coordinates, parameters, energies, generalized forces, whether\n"
+     "  the system is conservative and rheonomic, and the units verdicts.\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     check_options},
+    {"codegen", cli_cmd_codegen,
+     "  lagrange codegen  MODEL [-o FILE] [--name NAME] [--header] [--set NAME=VALUE]...\n",
+     "lagrange codegen MODEL [options]\n"
+     "  Writes the equations as one self-contained C99 file (needs only <math.h>,\n"
+     "  link with -lm): a NAME_params struct of the parameters with\n"
+     "  NAME_params_default(), NAME_mass() for M(q, t), NAME_forcing() for\n"
+     "  f(q, q', t), NAME_rhs() for y' = (q', M^-1 f) (an inlined Cholesky solve)\n"
+     "  and NAME_jacobians() for df/dq and df/dq'.  Straight-line code, common\n"
+     "  subexpressions computed once.\n"
+     "  -o FILE, --output FILE     write to FILE (whole or not at all), not stdout\n"
+     "  --name NAME                the prefix of the identifiers (default: the\n"
+     "                             model's file name, e.g. double_pendulum)\n"
+     "  --header                   only the declarations, for a header file\n"
+     "  --set NAME=VALUE           override a parameter: the default in\n"
+     "                             NAME_params_default (repeatable)\n",
+     codegen_options},
+    {"flutter", cli_cmd_flutter,
+     "  lagrange flutter  MODEL --speeds U0:U1:N [--method pk|k] [--theory T] [--speed-unit U]\n"
+     "                          [--json] [--plot FILE.svg] [--set NAME=VALUE]...\n",
+     "lagrange flutter MODEL --speeds U0:U1:N [options]\n"
+     "  Divergence and flutter of the model's airfoils and lifting surfaces: the\n"
+     "  structure linearized without the air, strip-theory aerodynamics, and a\n"
+     "  flutter summary per mode and speed (reduced frequency k, velocity, damping\n"
+     "  g, frequency in Hz, the root p) with the flutter and divergence speeds.\n"
+     "  --speeds U0:U1:N           N speeds from U0 to U1 (required)\n"
+     "  --method pk|k              the p-k method (default) or the k method (V-g)\n"
+     "  --theory T                 steady, quasi_steady, theodorsen or jones (default:\n"
+     "                             the model's `air` statement, else theodorsen)\n"
+     "  --speed-unit UNIT          the unit of the speeds in and out (default m/s;\n"
+     "                             ft/s, knot, mph, km/h, ...)\n"
+     "  --json                     JSON instead of the table\n"
+     "  --plot FILE.svg            the V-g and V-f diagrams as SVG\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     flutter_options},
+};
+
+#define NCOMMANDS (sizeof commands / sizeof commands[0])
+
+const cli_command *cli_command_find(const char *name)
+{
+    for (size_t i = 0; i < NCOMMANDS; i++)
+        if (strcmp(commands[i].name, name) == 0) return &commands[i];
+    return NULL;
+}
+
+/* The splitter runs before the options are checked against the command, so
+ * an option takes a value when it does for any command: `derive M --dt 1`
+ * is then reported as the unknown option --dt, not as a second MODEL '1'. */
+bool cli_command_takes_value(const char *name)
+{
+    for (size_t i = 0; i < NCOMMANDS; i++)
+        for (const cli_option *o = commands[i].options; o->name; o++)
+            if (o->value && strcmp(o->name, name) == 0) return true;
+    return false;
+}
+
+void cli_command_usage(FILE *out)
+{
+    fputs("usage:\n", out);
+    for (size_t i = 0; i < NCOMMANDS; i++) fputs(commands[i].synopsis, out);
+    fputs("  lagrange --help | --version\n"
+          "\n"
+          "MODEL is a model file, or - for standard input.  Run `lagrange COMMAND --help`\n"
+          "for the options of one command.\n",
+          out);
+}

@@ -1,0 +1,36 @@
+/* load.c - loading a command's model and applying --set (see load.h). */
+#include "load.h"
+
+#include "report.h"
+
+#include <stdio.h>
+#include <string.h>
+
+int cli_load(const cli_args *a, lg_system **out)
+{
+    *out = NULL;
+    if (!a->model) return cli_fail(LG_ERR_USAGE, "no MODEL given (see --help)");
+    char *err = NULL;
+    lg_status st = lg_system_load_file(a->model, out, &err);
+    if (st != LG_OK) return cli_report(st, err);
+    for (int i = 0; i < a->nopts; i++) {
+        if (strcmp(a->opts[i].key, "--set") != 0) continue;
+        const char *kv = a->opts[i].value;
+        const char *eq = strchr(kv, '=');
+        double v;
+        if (!eq || eq == kv || !cli_parse_double(eq + 1, &v)) {
+            lg_system_free(*out);
+            *out = NULL;
+            return cli_fail(LG_ERR_USAGE, "--set expects NAME=NUMBER, got '%s'", kv);
+        }
+        char name[256];
+        snprintf(name, sizeof name, "%.*s", (int)(eq - kv), kv);
+        st = lg_system_set_param(*out, name, v, &err);
+        if (st != LG_OK) {
+            lg_system_free(*out);
+            *out = NULL;
+            return cli_report(st, err);
+        }
+    }
+    return 0;
+}
