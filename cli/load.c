@@ -3,8 +3,18 @@
 
 #include "report.h"
 
+#include <stdbool.h>
 #include <stdio.h>
 #include <string.h>
+
+static bool has_param(const lg_system *s, const char *name)
+{
+    for (int k = 0; k < lg_system_nparams(s); k++) {
+        const char *p = lg_system_param_name(s, k);
+        if (p && strcmp(p, name) == 0) return true;
+    }
+    return false;
+}
 
 int cli_load(const cli_args *a, lg_system **out)
 {
@@ -25,6 +35,16 @@ int cli_load(const cli_args *a, lg_system **out)
         }
         char name[256];
         snprintf(name, sizeof name, "%.*s", (int)(eq - kv), kv);
+        /* The option's words are the program's: the library's message
+         * for an unknown name speaks of the parameter, not of --set.  (A
+         * value that is not finite never gets here: cli_parse_double
+         * refuses it above.) */
+        if (!has_param(*out, name)) {
+            lg_system_free(*out);
+            *out = NULL;
+            return cli_error(LG_ERR_USAGE, "--set %s: the model has no parameter '%s'", name,
+                             name);
+        }
         st = lg_system_set_param(*out, name, v, &err);
         if (st != LG_OK) {
             lg_system_free(*out);

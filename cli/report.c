@@ -16,6 +16,17 @@ int cli_fail(lg_status st, const char *fmt, ...)
     return (int)st;
 }
 
+int cli_error(lg_status st, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    fputs("error: ", stderr);
+    vfprintf(stderr, fmt, ap);
+    fputc('\n', stderr);
+    va_end(ap);
+    return (int)st;
+}
+
 int cli_report(lg_status st, char *err)
 {
     if (st != LG_OK) {

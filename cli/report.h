@@ -3,7 +3,9 @@
  *
  * Prefix cli_.  A message the program composes is written
  * "lagrange: MESSAGE"; an err string of the library is written as it is
- * (it carries its own "FILE:LINE:COL: error:" or "error:" prefix).  Every
+ * (it carries its own "FILE:LINE:COL: error:" or "error:" prefix), and
+ * the program's own checks of what the library would refuse are written as
+ * the library wrote them, "error: MESSAGE" (cli_error).  Every
  * function returns its st as an int, so a caller can `return cli_fail(...)`.
  */
 #ifndef LG_CLI_REPORT_H
@@ -12,6 +14,13 @@
 #include "lagrange.h"
 
 int cli_fail(lg_status st, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 2, 3)))
+#endif
+    ;
+/* "error: MESSAGE" on standard error: an option the library would refuse,
+ * in the words (and the form) the library used for it. */
+int cli_error(lg_status st, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))
 #endif

@@ -10,6 +10,7 @@
 #include "outfile.h"
 #include "report.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -136,6 +137,18 @@ static int parse_sim_opts(const cli_args *a, lg_sim_opts *o)
     return 0;
 }
 
+/* What the library would refuse in the options, in the options' words (its
+ * own message names the field, t_end, not the option), or NULL.  The same
+ * conditions as the library's: --dt 0 is the default interval T/1000. */
+static const char *sim_opts_problem(const lg_sim_opts *o)
+{
+    if (!(o->t_end > 0) || !isfinite(o->t_end)) return "--t-end must be a positive number";
+    if (!(o->dt >= 0) || !isfinite(o->dt)) return "--dt must be a positive number";
+    if (!(o->rtol > 0) || !(o->atol >= 0) || !isfinite(o->rtol) || !isfinite(o->atol))
+        return "--rtol must be > 0 and --atol >= 0";
+    return NULL;
+}
+
 /* --reactions: keeps the multipliers for the row that follows at once. */
 static int reactions(double t, const double *lambda, void *user)
 {
@@ -242,8 +255,11 @@ int cli_cmd_simulate(const cli_args *a)
         }
         w.out = csv.f;
     }
+    /* Checked here, where the library checked them before the program did:
+     * after the model's and the columns' errors, with the --csv note. */
+    const char *problem = sim_opts_problem(&o);
     char *err = NULL;
-    lg_status st = run(s, &o, &w, &err);
+    lg_status st = problem ? LG_ERR_USAGE : run(s, &o, &w, &err);
     if (path) {
         st = cli_outfile_close(&csv, st, true);
         /* Complete rows only (see writer): what was integrated stays usable. */
@@ -255,5 +271,5 @@ int cli_cmd_simulate(const cli_args *a)
     }
     writer_free(&w);
     lg_system_free(s);
-    return cli_report(st, err);
+    return problem ? cli_error(st, "%s", problem) : cli_report(st, err);
 }
