@@ -91,7 +91,8 @@ int cli_cmd_flutter(const cli_args *a)
     rc = plot ? write_plot(plot, f, a->model) : 0;
     if (rc == 0) {
         lg_format fmt = cli_flag(a, "--json") ? LG_FORMAT_JSON : LG_FORMAT_TEXT;
-        rc = cli_report(lg_flutter_write(f, fmt, stdout, &err), err);
+        st = lg_flutter_write(f, fmt, stdout, &err);   /* before err is read */
+        rc = cli_report(st, err);
     }
     lg_flutter_free(f);
     lg_system_free(s);

@@ -86,7 +86,8 @@ static int write_outputs(const cli_args *a, const lg_modes *md, int points)
     lg_modes_write_opts o = lg_modes_default_write_opts();
     o.format = cli_flag(a, "--json") ? LG_FORMAT_JSON : LG_FORMAT_TEXT;
     o.shape_points = cli_opt(a, "--shapes") ? points : 0;
-    return cli_report(lg_modes_write_ex(md, &o, stdout, &err), err);
+    lg_status st = lg_modes_write_ex(md, &o, stdout, &err);   /* before err is read */
+    return cli_report(st, err);
 }
 
 int cli_cmd_modes(const cli_args *a)
