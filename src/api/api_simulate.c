@@ -455,7 +455,7 @@ lg_status lg_system_simulate(lg_system *sy, const lg_sim_opts *o, lg_sim_row_fn 
     char note[256] = "";
     if (st == LG_OK && o->jit && o->method != LG_METHOD_NEWMARK) {
         char why[200];
-        s.jit = lg_jit_open(sy, why, sizeof why);
+        s.jit = lg_jit_open(sy->model, sy->eom, sy->file, why, sizeof why);
         if (!s.jit) snprintf(note, sizeof note, "--jit: %s; using the tape", why);
     } else if (o->jit) {
         snprintf(note, sizeof note, "--jit has no effect with --method newmark");

@@ -10,6 +10,7 @@
 #include "exec/jit.h"
 #include "base/alloc.h"
 #include "exec/codegen.h"
+#include "lagrange.h"  /* LAGRANGE_VERSION, in the generated source's comment */
 
 #include <dlfcn.h>
 #include <errno.h>
@@ -83,15 +84,16 @@ static void remove_workdir(const workdir *w)
     rmdir(w->dir);
 }
 
-static int write_source(lg_system *s, const workdir *w, char *why, size_t len)
+static int write_source(const lg_model *m, const lg_eom *e, const char *file, const workdir *w,
+                        char *why, size_t len)
 {
     FILE *f = fopen(w->source, "w");
     if (!f) {
         snprintf(why, len, "cannot write %.300s: %s", w->source, strerror(errno));
         return -1;
     }
-    lg_codegen_config cfg = {JIT_NAME, s->file, LAGRANGE_VERSION, false, true};
-    int rc = lg_codegen_write(s->model, s->eom, &cfg, f, why, len);
+    lg_codegen_config cfg = {JIT_NAME, file, LAGRANGE_VERSION, false, true};
+    int rc = lg_codegen_write(m, e, &cfg, f, why, len);
     if (fclose(f) != 0 && rc == 0) {
         snprintf(why, len, "cannot write %.300s", w->source);
         rc = -1;
@@ -172,7 +174,8 @@ static int snapshot_params(lg_jit *j, const lg_model *m)
     return 0;
 }
 
-lg_jit *lg_jit_open(lg_system *s, char *why, size_t len)
+lg_jit *lg_jit_open(const lg_model *m, const lg_eom *e, const char *file, char *why,
+                    size_t len)
 {
     double t0 = now_seconds();
     char msg[512] = "", cc[4096];
@@ -180,23 +183,17 @@ lg_jit *lg_jit_open(lg_system *s, char *why, size_t len)
         snprintf(why, len, "no C compiler: 'cc' is not on PATH");
         return NULL;
     }
-    char *err = NULL;
-    if (lg_system_derive(s, &err) != LG_OK) {
-        snprintf(why, len, "%s", err ? err : "out of memory");
-        lg_string_free(err);
-        return NULL;
-    }
     lg_jit *j = lg_calloc(1, sizeof *j);
-    if (!j || snapshot_params(j, s->model) != 0) {
+    if (!j || snapshot_params(j, m) != 0) {
         lg_jit_close(j);
         snprintf(why, len, "out of memory");
         return NULL;
     }
-    j->n = s->model->ncoords;
+    j->n = m->ncoords;
     workdir w;
     int rc = make_workdir(&w, msg, sizeof msg);
     if (rc == 0) {
-        rc = write_source(s, &w, msg, sizeof msg);
+        rc = write_source(m, e, file, &w, msg, sizeof msg);
         if (rc == 0) rc = compile(cc, &w, msg, sizeof msg);
         if (rc == 0) rc = load(j, &w, msg, sizeof msg);
         remove_workdir(&w);

@@ -1,11 +1,11 @@
 /* jit.h - the right-hand side of simulate as native code.
  *
- * lg_jit_open writes the system's first-order right-hand side
+ * lg_jit_open writes the model's first-order right-hand side
  * y' = (q', M^-1 f) as C (codegen.h, with the lg_jit_entry entry point),
  * compiles it with the system's C compiler (`cc` found on PATH, run as
  * `cc -std=c99 -O2 -fPIC -shared`) in a private temporary directory, loads
  * the result with dlopen and removes the files.  The parameter values are
- * those of the system when it is opened (a later lg_system_set_param does
+ * those of the model when it is opened (a later change of a parameter does
  * not reach an open jit).
  *
  * The function has the contract of the generated NAME_rhs: it returns 0,
@@ -20,7 +20,8 @@
 #ifndef LG_JIT_H
 #define LG_JIT_H
 
-#include "api/api.h"
+#include "mech/eom.h"
+#include "model/model.h"
 
 #include <stddef.h>
 
@@ -35,11 +36,14 @@ typedef struct lg_jit {
     double compile_seconds;     /* writing, compiling and loading */
 } lg_jit;
 
-/* Derives the system's equations if needed and builds its native
- * right-hand side.  Returns NULL with the reason in why (len > 0): no C
- * compiler on PATH, the compiler failed (its first message quoted), the
- * library did not load, a mass matrix that depends on q', out of memory. */
-lg_jit *lg_jit_open(lg_system *s, char *why, size_t len);
+/* Builds the native right-hand side of the model's derived equations e
+ * (the caller derives first; the jit keeps neither); file names the model
+ * in the generated source's comment.  Returns NULL with the reason in why
+ * (len > 0): no C compiler on PATH, the compiler failed (its first message
+ * quoted), the library did not load, a mass matrix that depends on q', out
+ * of memory. */
+lg_jit *lg_jit_open(const lg_model *m, const lg_eom *e, const char *file, char *why,
+                    size_t len);
 
 /* y' at (t, y); see above for the status. */
 static inline int lg_jit_rhs(const lg_jit *j, double t, const double *y, double *ydot)

@@ -13,6 +13,7 @@
  * compiler once (about 0.3 s), so the cases are few.
  */
 #include "harness.h"
+#include "api/api.h"
 #include "exec/jit.h"
 
 #include <stdlib.h>
@@ -39,9 +40,21 @@ static lg_system *load(const char *text)
     return s;
 }
 
+/* lg_jit_open takes the derived equations: derive first, as simulate does. */
+static lg_jit *jit_of(lg_system *s, char *why, size_t len)
+{
+    char *err = NULL;
+    if (lg_system_derive(s, &err) != LG_OK) {
+        snprintf(why, len, "%s", err ? err : "out of memory");
+        lg_string_free(err);
+        return NULL;
+    }
+    return lg_jit_open(s->model, s->eom, s->file, why, len);
+}
+
 static lg_jit *open_jit(lg_system *s, char *why, size_t len)
 {
-    lg_jit *j = lg_jit_open(s, why, len);
+    lg_jit *j = jit_of(s, why, len);
     if (!j) fprintf(stderr, "lg_jit_open: %s\n", why);
     return j;
 }
@@ -162,7 +175,7 @@ static lg_jit *open_with_path(lg_system *s, const char *dir, char *why, size_t l
     const char *old = getenv("PATH");
     char *saved = old ? strdup(old) : NULL;
     setenv("PATH", dir, 1);
-    lg_jit *j = lg_jit_open(s, why, len);
+    lg_jit *j = jit_of(s, why, len);
     if (saved) setenv("PATH", saved, 1);
     else unsetenv("PATH");
     free(saved);
@@ -206,7 +219,7 @@ TEST(jit_refuses_velocity_dependent_mass)
     CHECK(s != NULL);
     if (!s) return;
     char why[300] = "";
-    lg_jit *j = lg_jit_open(s, why, sizeof why);
+    lg_jit *j = jit_of(s, why, sizeof why);
     CHECK(j == NULL);
     CHECK(strstr(why, "depends on the velocities") != NULL);
     lg_jit_close(j);
