@@ -80,14 +80,6 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
                                         const double *f, lg_strbuf *b, char **err);
 /* The `constraints:` part of the check report (nothing without). */
 void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
-/* lg_system_simulate's option checks (api_simulate.c). */
-lg_status lg_api_check_sim_opts(const lg_sim_opts *o, char **err);
-/* The time response of a constrained model (SUNDIALS IDA, dae.h); the
- * options are already checked. */
-lg_status lg_api_simulate_constrained(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
-                                      lg_sim_reactions_fn reactions, void *user,
-                                      lg_sim_stats *stats, char **err);
-
 /* What the modes of a holonomically constrained model add. */
 typedef struct lg_api_cons_modes {
     int m, r;                   /* constraints; independent motions n - m */
