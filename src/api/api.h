@@ -3,6 +3,7 @@
 #define LG_API_INTERNAL_H
 
 #include "lagrange.h"
+#include "exec/constrained.h"
 #include "mech/eom.h"
 #include "model/model.h"
 #include "sym/print.h"
@@ -80,20 +81,11 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
                                         const double *f, lg_strbuf *b, char **err);
 /* The `constraints:` part of the check report (nothing without). */
 void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
-/* What the modes of a holonomically constrained model add. */
-typedef struct lg_api_cons_modes {
-    int m, r;                   /* constraints; independent motions n - m */
-    double *lambda;             /* m: the multipliers at the equilibrium */
-    double *G;                  /* m*n: the constraint Jacobian there */
-} lg_api_cons_modes;
+/* What the modes of a holonomically constrained model add (constrained.h). */
+typedef lg_constrained_result lg_api_cons_modes;
 struct lg_linear;
 struct lg_eig_result;
-/* The equilibrium f + G^T lambda = 0, c = 0 by Newton's method from start,
- * the linearization (lin: M, C and the tangent stiffness with the
- * constraints' curvature, all n x n) and the modes of the system projected
- * onto the null space of G (eig: shapes of n entries).  0, or -1 (no
- * equilibrium, non-holonomic constraints, an eigensolver failure) or -2
- * (memory) with a message; lin, eig and cm are then empty. */
+/* lg_constrained_modes on the system's derived equations and constraints. */
 int lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
                              struct lg_linear *lin, struct lg_eig_result *eig,
                              lg_api_cons_modes *cm, char *msg, size_t len);

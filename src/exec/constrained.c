@@ -1,0 +1,510 @@
+/* constrained.c - the equilibrium and modes of a holonomically
+ * constrained model (constrained.h).
+ *
+ * The equilibrium solves f + G^T lambda = 0, c = 0 by Newton's
+ * method on (q, lambda); linearized there, M dq'' + C dq' + K_t dq =
+ * G^T dlambda with K_t = -df/dq - sum_i lambda_i d2c_i/dq2 (the curvature
+ * of a constraint stiffens or softens it, a pendulum's m g / l); with dq =
+ * N eta, N an orthonormal basis of the null space of G, the reduced
+ * problem N^T M N, N^T C N, N^T K_t N has the n - m modes of the system
+ * reduced to its independent motions.
+ */
+#include "exec/constrained.h"
+#include "base/alloc.h"
+#include "num/linalg.h"
+#include "mech/program.h"
+
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+enum { E_M, E_DFDV, E_DFDQ, E_G, E_H, E_KINDS };
+
+typedef struct entry {
+    int kind;
+    size_t index;               /* M, df/dv, df/dq: j*n + k; G: i*n + k; H: (i*n + k)*n + l */
+} entry;
+
+typedef struct cmodes {
+    const lg_model *model;
+    const lg_eom *eom;
+    const lg_cons *cons;
+    int n, m;
+    lg_prog *prog;              /* f (n), c (m), then the entries */
+    entry *entries;
+    size_t count, cap;
+    lg_ex *outs;
+    double *out;
+    double *f, *c;              /* n, m (into out) */
+    double *mat[E_KINDS];       /* M, df/dv, df/dq (n*n), G (m*n), H (m*n*n) */
+} cmodes;
+
+static bool push_entry(cmodes *cm, lg_ex e, int kind, size_t index)
+{
+    if (e == LG_EX_NONE || lg_ex_is_zero(cm->model->ar, e)) return true;
+    if (cm->count == cm->cap) {
+        size_t nc = cm->cap ? 2 * cm->cap : 256;
+        entry *ne = lg_realloc(cm->entries, nc * sizeof *ne);
+        if (!ne) return false;
+        cm->entries = ne;
+        lg_ex *no = lg_realloc(cm->outs, (nc + (size_t)(cm->n + cm->m)) * sizeof *no);
+        if (!no) return false;
+        cm->outs = no;
+        cm->cap = nc;
+    }
+    cm->outs[(size_t)(cm->n + cm->m) + cm->count] = e;
+    cm->entries[cm->count++] = (entry){kind, index};
+    return true;
+}
+
+static lg_ex partial(lg_arena *a, lg_ex e, lg_ex by)
+{
+    return lg_ex_may_contain(a, e, by) ? lg_ex_diff(a, e, by) : LG_EX_NONE;
+}
+
+static bool collect_entries(cmodes *cm)
+{
+    const lg_model *m = cm->model;
+    const lg_eom *e = cm->eom;
+    const lg_cons *c = cm->cons;
+    lg_arena *a = m->ar;
+    size_t n = (size_t)cm->n;
+    bool ok = true;
+    for (size_t j = 0; ok && j < n; j++)
+        for (size_t k = 0; ok && k < n; k++) {
+            lg_ex q = m->coords[k].q, v = m->coords[k].v;
+            ok = push_entry(cm, e->M[j * n + k], E_M, j * n + k) &&
+                 push_entry(cm, partial(a, e->f[j], v), E_DFDV, j * n + k) &&
+                 push_entry(cm, partial(a, e->f[j], q), E_DFDQ, j * n + k);
+        }
+    for (size_t i = 0; ok && i < (size_t)cm->m; i++)
+        for (size_t k = 0; ok && k < n; k++) {
+            lg_ex g = c->G[i * n + k];
+            ok = push_entry(cm, g, E_G, i * n + k);
+            for (size_t l = 0; ok && l < n; l++)
+                ok = push_entry(cm, partial(a, g, m->coords[l].q), E_H, (i * n + k) * n + l);
+        }
+    return ok && lg_ex_error(a) == LG_EX_OK;
+}
+
+static void cmodes_free(cmodes *cm)
+{
+    lg_prog_free(cm->prog);
+    lg_free(cm->entries);
+    lg_free(cm->outs);
+    lg_free(cm->out);
+    for (int k = 0; k < E_KINDS; k++) lg_free(cm->mat[k]);
+}
+
+static bool cmodes_alloc(cmodes *cm)
+{
+    size_t n = (size_t)cm->n, mc = (size_t)cm->m;
+    size_t sizes[E_KINDS] = {n * n, n * n, n * n, mc * n, mc * n * n};
+    bool ok = true;
+    for (int k = 0; k < E_KINDS; k++) {
+        cm->mat[k] = lg_calloc(sizes[k] + 1, sizeof(double));
+        ok = ok && cm->mat[k];
+    }
+    cm->cap = 256;
+    cm->entries = lg_malloc(cm->cap * sizeof *cm->entries);
+    cm->outs = lg_malloc((n + mc + cm->cap) * sizeof *cm->outs);
+    return ok && cm->entries && cm->outs;
+}
+
+static int cmodes_build(cmodes *cm, char *msg, size_t len)
+{
+    size_t n = (size_t)cm->n, mc = (size_t)cm->m;
+    bool ok = cmodes_alloc(cm) && collect_entries(cm);
+    if (ok) cm->out = lg_malloc((n + mc + cm->count) * sizeof *cm->out);
+    if (!ok || !cm->out) {
+        snprintf(msg, len, "out of memory while linearizing the constrained system");
+        return -2;
+    }
+    memcpy(cm->outs, cm->eom->f, n * sizeof *cm->outs);
+    memcpy(cm->outs + n, cm->cons->c, mc * sizeof *cm->outs);
+    size_t total = n + mc + cm->count;
+    cm->prog = lg_prog_new(cm->model, total, cm->outs, msg, len);
+    return cm->prog ? 0 : -1;
+}
+
+/* Everything at (q, 0, t = 0); -1 with a message when a value is not finite. */
+static int cmodes_eval(cmodes *cm, const double *q, char *msg, size_t len)
+{
+    size_t n = (size_t)cm->n, mc = (size_t)cm->m;
+    size_t sizes[E_KINDS] = {n * n, n * n, n * n, mc * n, mc * n * n};
+    char why[200];
+    if (lg_prog_eval_checked(cm->prog, q, NULL, 0.0, cm->out, why, sizeof why) != 0) {
+        snprintf(msg, len, "a non-finite value while seeking the constrained equilibrium: %s",
+                 why);
+        return -1;
+    }
+    cm->f = cm->out;
+    cm->c = cm->out + n;
+    for (int k = 0; k < E_KINDS; k++) memset(cm->mat[k], 0, sizes[k] * sizeof(double));
+    for (size_t i = 0; i < cm->count; i++)
+        cm->mat[cm->entries[i].kind][cm->entries[i].index] = cm->out[n + mc + i];
+    return 0;
+}
+
+/* The tangent stiffness with its sign as a Jacobian: df/dq + sum_i lambda_i H_i. */
+static void tangent(const cmodes *cm, const double *lambda, double *J)
+{
+    size_t n = (size_t)cm->n;
+    memcpy(J, cm->mat[E_DFDQ], n * n * sizeof *J);
+    for (size_t i = 0; i < (size_t)cm->m; i++)
+        for (size_t jk = 0; jk < n * n; jk++) {
+            size_t k = jk / n, l = jk % n;  /* d(G_ik)/dq_l: row k of (G^T lambda), column l */
+            J[k * n + l] += lambda[i] * cm->mat[E_H][(i * n + k) * n + l];
+        }
+}
+
+typedef struct newton {
+    cmodes *cm;
+    double *z, *trial, *step, *F, *J;  /* z = (q, lambda) */
+    double tol_f;
+} newton;
+
+/* F = (f + G^T lambda, c) at z; 0 or -1. */
+static int residual_at(newton *nw, const double *z, char *msg, size_t len)
+{
+    cmodes *cm = nw->cm;
+    size_t n = (size_t)cm->n, mc = (size_t)cm->m;
+    if (cmodes_eval(cm, z, msg, len) != 0) return -1;
+    const double *G = cm->mat[E_G], *lam = z + n;
+    for (size_t j = 0; j < n; j++) {
+        double sum = cm->f[j];
+        for (size_t i = 0; i < mc; i++) sum += G[i * n + j] * lam[i];
+        nw->F[j] = sum;
+    }
+    for (size_t i = 0; i < mc; i++) nw->F[n + i] = cm->c[i];
+    return 0;
+}
+
+static double vmax_abs(const double *x, size_t n)
+{
+    double r = 0;
+    for (size_t i = 0; i < n; i++) r = fmax(r, fabs(x[i]));
+    return r;
+}
+
+/* Balanced when |f + G^T lambda| <= tol_f and every |c_i| is below the
+ * constraints' own relative level. */
+static bool balanced(const newton *nw)
+{
+    const cmodes *cm = nw->cm;
+    size_t n = (size_t)cm->n;
+    if (vmax_abs(nw->F, n) > nw->tol_f) return false;
+    double qmax = vmax_abs(nw->z, n);
+    for (size_t i = 0; i < (size_t)cm->m; i++) {
+        double g = 0;
+        for (size_t k = 0; k < n; k++) g += cm->mat[E_G][i * n + k] * cm->mat[E_G][i * n + k];
+        if (fabs(nw->F[n + i]) > 1e2 * LG_CONS_SATISFIED_RTOL * fmax(1.0, sqrt(g) * qmax))
+            return false;
+    }
+    return true;
+}
+
+/* The multipliers that balance f best at the starting point:
+ * (G G^T) lambda = -G f. */
+static int starting_multipliers(newton *nw, char *msg, size_t len)
+{
+    cmodes *cm = nw->cm;
+    size_t n = (size_t)cm->n, mc = (size_t)cm->m;
+    const double *G = cm->mat[E_G];
+    int dep = lg_cons_first_dependent(cm->m, cm->n, G);
+    if (dep == -2) return -2;
+    if (dep >= 0) {
+        snprintf(msg, len, "constraint %d is redundant or its Jacobian vanishes at the "
+                           "starting point of the equilibrium search (try --about)", dep + 1);
+        return -1;
+    }
+    double *A = nw->J, *y = nw->z + n;
+    for (size_t a = 0; a < mc; a++) {
+        double s = 0;
+        for (size_t k = 0; k < n; k++) s -= G[a * n + k] * cm->f[k];
+        y[a] = s;
+        for (size_t b = 0; b < mc; b++) {
+            double g = 0;
+            for (size_t k = 0; k < n; k++) g += G[a * n + k] * G[b * n + k];
+            A[a * mc + b] = g;
+        }
+    }
+    int rc = lg_la_lu_solve_once(cm->m, A, y);
+    return rc == 0 ? 0 : rc == -2 ? -2 : -1;
+}
+
+/* The Newton matrix [[df/dq + sum lambda H, G^T], [G, 0]] at nw->z. */
+static void newton_matrix(newton *nw)
+{
+    cmodes *cm = nw->cm;
+    size_t n = (size_t)cm->n, mc = (size_t)cm->m, N = n + mc;
+    double *K = lg_malloc(n * n * sizeof *K + sizeof *K);
+    memset(nw->J, 0, N * N * sizeof *nw->J);
+    if (!K) return;     /* caught by the solve of a zero matrix */
+    tangent(cm, nw->z + n, K);
+    for (size_t j = 0; j < n; j++)
+        for (size_t k = 0; k < n; k++) nw->J[j * N + k] = K[j * n + k];
+    for (size_t i = 0; i < mc; i++)
+        for (size_t k = 0; k < n; k++) {
+            double g = cm->mat[E_G][i * n + k];
+            nw->J[(n + i) * N + k] = g;
+            nw->J[k * N + n + i] = g;
+        }
+    lg_free(K);
+}
+
+#define MODES_MAX_NEWTON 100
+
+static int newton_iterate(newton *nw, int *iterations, char *msg, size_t len)
+{
+    cmodes *cm = nw->cm;
+    size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
+    double last_step = 0;
+    for (int it = 0;; it++) {
+        if (residual_at(nw, nw->z, msg, len) != 0) return -1;
+        double res = vmax_abs(nw->F, N);
+        bool settled = it == 0 || last_step <= 1e-6 * fmax(1.0, vmax_abs(nw->z, n));
+        if (balanced(nw) && settled) {
+            *iterations = it;
+            return 0;
+        }
+        if (it == MODES_MAX_NEWTON) {
+            snprintf(msg, len, "Newton's method found no constrained static equilibrium in %d "
+                               "iterations (max |f + G^T lambda|, |c| = %.3g); try another "
+                               "starting point with --about", it, res);
+            return -1;
+        }
+        newton_matrix(nw);
+        for (size_t i = 0; i < N; i++) nw->step[i] = -nw->F[i];
+        if (lg_la_lu_solve_once((int)N, nw->J, nw->step) != 0) {
+            snprintf(msg, len, "no constrained static equilibrium: [K_t G^T; G 0] is singular "
+                               "(a motion the constraints allow meets no stiffness, or the "
+                               "constraints are dependent)");
+            return -1;
+        }
+        double alpha = 1.0;
+        bool better = false;
+        for (int ls = 0; ls < 30 && !better; ls++, alpha *= 0.5) {
+            for (size_t i = 0; i < N; i++) nw->trial[i] = nw->z[i] + alpha * nw->step[i];
+            better = residual_at(nw, nw->trial, msg, len) == 0 && vmax_abs(nw->F, N) < res;
+        }
+        memcpy(nw->z, nw->trial, N * sizeof *nw->z);
+        last_step = alpha * 2 * vmax_abs(nw->step, n);
+    }
+}
+
+static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations, char *msg,
+                       size_t len)
+{
+    size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
+    newton nw = {cm, z, NULL, NULL, NULL, NULL, 0};
+    nw.trial = lg_malloc(N * sizeof *nw.trial);
+    nw.step = lg_malloc(N * sizeof *nw.step);
+    nw.F = lg_malloc(N * sizeof *nw.F);
+    nw.J = lg_malloc(N * N * sizeof *nw.J);
+    int rc = nw.trial && nw.step && nw.F && nw.J ? 0 : -2;
+    if (rc == 0) {
+        memcpy(z, start, n * sizeof *z);
+        rc = cmodes_eval(cm, z, msg, len);
+    }
+    if (rc == 0) rc = starting_multipliers(&nw, msg, len);
+    if (rc == 0) {
+        double *K = nw.J;   /* scratch: the scale of the stiffness fixes tol_f */
+        tangent(cm, z + n, K);
+        nw.tol_f = 1e-11 * fmax(1.0, vmax_abs(K, n * n) * fmax(1.0, vmax_abs(z, n)));
+        rc = newton_iterate(&nw, iterations, msg, len);
+    }
+    if (rc == -2) snprintf(msg, len, "out of memory while seeking the constrained equilibrium");
+    lg_free(nw.trial);
+    lg_free(nw.step);
+    lg_free(nw.F);
+    lg_free(nw.J);
+    return rc;
+}
+
+/* B = N^T A N (r x r) for A n x n and N n x r. */
+static int project_matrix(const double *A, const double *N, int n, int r, double *B)
+{
+    size_t nn = (size_t)n, rr = (size_t)r;
+    double *AN = lg_malloc(nn * rr * sizeof *AN + sizeof *AN);
+    if (!AN) return -2;
+    for (size_t i = 0; i < nn; i++)
+        for (size_t b = 0; b < rr; b++) {
+            double s = 0;
+            for (size_t k = 0; k < nn; k++) s += A[i * nn + k] * N[k * rr + b];
+            AN[i * rr + b] = s;
+        }
+    for (size_t a = 0; a < rr; a++)
+        for (size_t b = 0; b < rr; b++) {
+            double s = 0;
+            for (size_t i = 0; i < nn; i++) s += N[i * rr + a] * AN[i * rr + b];
+            B[a * rr + b] = s;
+        }
+    lg_free(AN);
+    return 0;
+}
+
+/* The reduced shapes psi (r entries) become phi = N psi (n entries),
+ * normalized as the contract says for the full coordinates: undamped
+ * shapes keep phi^T M phi = psi^T (N^T M N) psi = 1 and turn their
+ * largest-magnitude entry positive; damped ones are scaled so it is 1.
+ * The new storage comes from malloc because lg_eig_result_free releases
+ * it with free (eigen.c's allocator). */
+static int expand_shapes(lg_eig_result *eig, int n, int r, const double *N)
+{
+    size_t nn = (size_t)n, rr = (size_t)r, count = (size_t)eig->nmodes;
+    double *storage = malloc((count ? count : 1) * nn * sizeof *storage);
+    if (!storage) return -2;
+    for (size_t i = 0; i < count; i++) {
+        const double *psi = eig->modes[i].shape;
+        double *phi = storage + i * nn, big = 0;
+        for (size_t k = 0; k < nn; k++) {
+            double s = 0;
+            for (size_t b = 0; b < rr; b++) s += N[k * rr + b] * psi[b];
+            phi[k] = s;
+            if (fabs(s) > fabs(big)) big = s;
+        }
+        double scale = eig->damped ? (big != 0 ? 1.0 / big : 1.0) : (big < 0 ? -1.0 : 1.0);
+        for (size_t k = 0; k < nn; k++) phi[k] = phi[k] * scale + 0.0;
+    }
+    for (size_t i = 0; i < count; i++) eig->modes[i].shape = storage + i * nn;
+    free(eig->shape_storage);
+    eig->shape_storage = storage;
+    eig->n = n;
+    return 0;
+}
+
+static int holonomic_only(const lg_model *m, char *msg, size_t len)
+{
+    for (int i = 0; i < m->nconstraints; i++)
+        if (!m->constraints[i].holonomic) {
+            snprintf(msg, len, "modes need holonomic constraints, and constraint %d is "
+                               "non-holonomic (it restricts the velocities, not the "
+                               "configuration): simulate such a model instead", i + 1);
+            return -1;
+        }
+    return 0;
+}
+
+static int linear_alloc(lg_linear *lin, int n)
+{
+    size_t nn = (size_t)n * (size_t)n;
+    memset(lin, 0, sizeof *lin);
+    lin->n = n;
+    lin->q0 = lg_calloc((size_t)n, sizeof *lin->q0);
+    lin->M = lg_calloc(nn, sizeof *lin->M);
+    lin->C = lg_calloc(nn, sizeof *lin->C);
+    lin->K = lg_calloc(nn, sizeof *lin->K);
+    return lin->q0 && lin->M && lin->C && lin->K ? 0 : -2;
+}
+
+/* M, C = -df/dv, K_t = -(df/dq + sum lambda H) at the equilibrium z. */
+static void fill_linearization(cmodes *cm, const double *z, int iterations, lg_linear *lin)
+{
+    size_t n = (size_t)cm->n, nn = n * n;
+    tangent(cm, z + n, lin->K);
+    for (size_t i = 0; i < nn; i++) {
+        lin->K[i] = -lin->K[i] + 0.0;
+        lin->C[i] = -cm->mat[E_DFDV][i] + 0.0;
+        lin->M[i] = cm->mat[E_M][i];
+    }
+    memcpy(lin->q0, z, n * sizeof *lin->q0);
+    lin->iterations = iterations;
+    lin->damped = vmax_abs(lin->C, nn) > 0;
+}
+
+/* The reduced eigenproblem and the shapes back in the coordinates. */
+static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowest,
+                         lg_eig_result *eig, double *Nsp, char *msg, size_t len)
+{
+    int n = lin->n, r = n - m;
+    size_t rr = (size_t)r * (size_t)r;
+    if (r < 1) {
+        snprintf(msg, len, "the %d constraints leave no motion to the %d coordinates", m, n);
+        return -1;
+    }
+    int rc = lg_cons_null_space(m, n, G, Nsp);
+    if (rc == 1) snprintf(msg, len, "the constraints are dependent at the equilibrium");
+    double *Mr = lg_malloc(3 * rr * sizeof *Mr);
+    if (!Mr) rc = -2;
+    if (rc == 0) {
+        double *Cr = Mr + rr, *Kr = Cr + rr;
+        rc = project_matrix(lin->M, Nsp, n, r, Mr);
+        if (rc == 0) rc = project_matrix(lin->C, Nsp, n, r, Cr);
+        if (rc == 0) rc = project_matrix(lin->K, Nsp, n, r, Kr);
+        lg_eig_opts eo = lg_eig_default_opts();
+        eo.nlowest = nlowest < r ? nlowest : 0;
+        int er = rc == 0 ? lg_eig_solve(r, Mr, lin->damped ? Cr : NULL, Kr, &eo, eig, msg, len)
+                         : LG_EIG_OK;
+        if (er != LG_EIG_OK) rc = er == LG_EIG_ENOMEM ? -2 : -1;
+        if (rc == 0) rc = expand_shapes(eig, n, r, Nsp);
+    }
+    if (rc == -2) snprintf(msg, len, "out of memory in the constrained modes");
+    lg_free(Mr);
+    return rc;
+}
+
+/* max_j |f_j + (G^T lambda)_j| at the last evaluation (z = (q, lambda)). */
+static double balance_residual(const cmodes *cm, const double *z)
+{
+    size_t n = (size_t)cm->n;
+    double worst = 0;
+    for (size_t j = 0; j < n; j++) {
+        double sum = cm->f[j];
+        for (size_t i = 0; i < (size_t)cm->m; i++) sum += cm->mat[E_G][i * n + j] * z[n + i];
+        worst = fmax(worst, fabs(sum));
+    }
+    return worst;
+}
+
+int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
+                         const double *start, int nlowest, lg_linear *lin, lg_eig_result *eig,
+                         lg_constrained_result *out, char *msg, size_t len)
+{
+    int n = m->ncoords, mc = m->nconstraints;
+    memset(out, 0, sizeof *out);
+    memset(lin, 0, sizeof *lin);
+    memset(eig, 0, sizeof *eig);
+    if (holonomic_only(m, msg, len) != 0) return -1;
+    cmodes cm;
+    memset(&cm, 0, sizeof cm);
+    cm.model = m;
+    cm.eom = e;
+    cm.cons = c;
+    cm.n = n;
+    cm.m = mc;
+    double *z = lg_calloc((size_t)(n + mc), sizeof *z);
+    double *Nsp = lg_malloc((size_t)n * (size_t)n * sizeof *Nsp + sizeof *Nsp);
+    out->lambda = lg_malloc((size_t)mc * sizeof *out->lambda);
+    out->G = lg_malloc((size_t)mc * (size_t)n * sizeof *out->G);
+    int rc = z && Nsp && out->lambda && out->G ? linear_alloc(lin, n) : -2;
+    if (rc == -2) snprintf(msg, len, "out of memory in the constrained modes");
+    if (rc == 0) rc = cmodes_build(&cm, msg, len);
+    int iterations = 0;
+    if (rc == 0) rc = equilibrium(&cm, start, z, &iterations, msg, len);
+    if (rc == 0) {
+        fill_linearization(&cm, z, iterations, lin);
+        lin->residual = balance_residual(&cm, z);
+        memcpy(out->lambda, z + n, (size_t)mc * sizeof *out->lambda);
+        memcpy(out->G, cm.mat[E_G], (size_t)mc * (size_t)n * sizeof *out->G);
+        out->m = mc;
+        out->r = n - mc;
+        rc = reduced_modes(lin, out->G, mc, nlowest, eig, Nsp, msg, len);
+    }
+    cmodes_free(&cm);
+    lg_free(z);
+    lg_free(Nsp);
+    if (rc != 0) {
+        lg_linear_free(lin);
+        lg_eig_result_free(eig);
+        lg_constrained_result_free(out);
+    }
+    return rc;
+}
+
+void lg_constrained_result_free(lg_constrained_result *r)
+{
+    lg_free(r->lambda);
+    lg_free(r->G);
+    memset(r, 0, sizeof *r);
+}
