@@ -5,6 +5,7 @@
  */
 #include "api/api.h"
 #include "base/alloc.h"
+#include "exec/outunits.h"
 #include "mech/constraint.h"
 #include "mech/dimcheck.h"
 #include "sym/print.h"
@@ -139,7 +140,7 @@ void lg_system_free(lg_system *s)
     if (!s) return;
     lg_eom_free(s->eom);
     lg_cons_free(s->cons);
-    lg_api_units_free(s->units);
+    lg_outunits_free(s->units);
     lg_model_free(s->model);
     lg_free(s->file);
     lg_free(s->text);

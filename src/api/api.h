@@ -17,7 +17,7 @@ struct lg_system {
                                    with eom when the model has constraints, else NULL */
     char *file;                 /* the name used in messages */
     char *text;                 /* the model text (for diagnostics) */
-    struct lg_api_units *units; /* the units of the outputs (api_units.c), made
+    struct lg_outunits *units;  /* the units of the outputs (outunits.h), made
                                    on first use; NULL until then */
 };
 
@@ -41,10 +41,9 @@ lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err);
  * (units missing).  LG_ERR_MODEL when the units are inconsistent: *err then
  * holds the located errors; LG_ERR_NOMEM. */
 lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err);
-typedef struct lg_api_units lg_api_units;
+typedef struct lg_outunits lg_api_units;
 /* Makes s->units (derives first); LG_ERR_NOMEM. */
 lg_status lg_api_units_get(lg_system *s, char **err);
-void lg_api_units_free(lg_api_units *u);
 /* Coordinate j's unit ("m", "rad", inferred "kg^(1/2)*m"), or NULL when
  * unknown or s->units is not made. */
 const char *lg_api_units_coord(const lg_system *s, int j);
