@@ -1,7 +1,10 @@
 #define _POSIX_C_SOURCE 200809L /* open_memstream */
-/* api.c - the public API (include/lagrange.h): loading, deriving, writing
- * and evaluating the equations, and the `check` summary.  Modes and the
- * time response live in their own files (api_modes.c, api_simulate.c).
+/* api.c - the public API's core (include/lagrange.h): loading, the
+ * parameters, deriving (the equations of motion and the constraints) and
+ * evaluating at a state, the accessors, and what the other api_* files
+ * share (api.h).  It calls only the layers below: the writers (api_equations.c,
+ * api_check.c, api_units.c, api_constraint.c), modes and the time response
+ * live in their own files, which depend on this one, never the reverse.
  */
 #include "api/api.h"
 #include "base/alloc.h"
@@ -175,7 +178,7 @@ int lg_system_nparams(const lg_system *s) { return s->model->nparams; }
 const char *lg_system_param_name(const lg_system *s, int k) { return s->model->params[k].name; }
 double lg_system_param_value(const lg_system *s, int k) { return s->model->params[k].value; }
 
-/* ---- equations ------------------------------------------------------------------- */
+/* ---- deriving -------------------------------------------------------------------- */
 
 lg_status lg_system_derive(lg_system *s, char **err)
 {
@@ -183,25 +186,11 @@ lg_status lg_system_derive(lg_system *s, char **err)
     char msg[256];
     if (lg_eom_derive(s->model, &s->eom, msg, sizeof msg) != 0)
         return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
-    return lg_api_derive_constraints(s, err);
-}
-
-/* sum_k M_jk q_k'' as an expression (the zero entries cost nothing). */
-static lg_ex inertia_side(lg_system *s, int j)
-{
-    lg_model *m = s->model;
-    int n = m->ncoords;
-    size_t count = 0;
-    lg_ex *terms = lg_malloc((size_t)n * sizeof *terms);
-    if (!terms) return lg_ex_fail(m->ar, LG_EX_ENOMEM);
-    for (int k = 0; k < n; k++) {
-        lg_ex mjk = s->eom->M[j * n + k];
-        if (!lg_ex_is_zero(m->ar, mjk))
-            terms[count++] = lg_ex_mul(m->ar, mjk, lg_eom_accel_symbol(m, k));
-    }
-    lg_ex acc = lg_ex_sum(m->ar, count, terms);
-    lg_free(terms);
-    return acc;
+    if (s->model->nconstraints == 0 || s->cons) return LG_OK;
+    if (lg_cons_derive(s->model, &s->cons, msg, sizeof msg) == 0) return LG_OK;
+    lg_eom_free(s->eom);        /* the next lg_system_derive starts over */
+    s->eom = NULL;
+    return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
 }
 
 lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err)
@@ -214,97 +203,6 @@ lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err)
         st = lg_api_fail(err, LG_ERR_IO, "error: writing the output failed");
     lg_strbuf_free(b);
     return st;
-}
-
-static void write_text_equations(lg_system *s, lg_strbuf *b, bool latex)
-{
-    lg_model *m = s->model;
-    if (latex) lg_strbuf_puts(b, "\\begin{align*}\n");
-    else lg_strbuf_printf(b, "# M(q, t) q'' = f(q, q', t)%s for %s\n",
-                          s->cons ? " + G^T lambda" : "", s->file);
-    if (!latex) lg_api_units_text_comment(s, b);
-    for (int j = 0; j < m->ncoords; j++) {
-        lg_ex lhs = inertia_side(s, j);
-        if (latex) {
-            lg_print_latex(m->ar, lhs, b);
-            lg_strbuf_puts(b, " &= ");
-            lg_print_latex(m->ar, lg_api_constrained_force(s, j), b);
-            lg_strbuf_puts(b, j + 1 < m->ncoords || s->cons ? " \\\\\n" : "\n");
-        } else {
-            lg_print_text(m->ar, lhs, b);
-            lg_strbuf_puts(b, " = ");
-            lg_print_text(m->ar, lg_api_constrained_force(s, j), b);
-            lg_strbuf_puts(b, "\n");
-        }
-    }
-    lg_api_write_constraint_equations(s, b, latex);
-    if (latex) lg_strbuf_puts(b, "\\end{align*}\n");
-}
-
-static void json_string_list(lg_strbuf *b, int n, const char *(*name)(const lg_system *, int),
-                             const lg_system *s)
-{
-    lg_strbuf_puts(b, "[");
-    for (int k = 0; k < n; k++) {
-        if (k) lg_strbuf_puts(b, ", ");
-        lg_print_json_string(name(s, k), b);
-    }
-    lg_strbuf_puts(b, "]");
-}
-
-static void json_expr_matrix(lg_strbuf *b, const lg_arena *a, const lg_ex *M, int n)
-{
-    lg_strbuf_puts(b, "[");
-    for (int j = 0; j < n; j++) {
-        lg_strbuf_puts(b, j ? ", [" : "[");
-        for (int k = 0; k < n; k++) {
-            if (k) lg_strbuf_puts(b, ", ");
-            lg_print_json_expr(a, M[j * n + k], b);
-        }
-        lg_strbuf_puts(b, "]");
-    }
-    lg_strbuf_puts(b, "]");
-}
-
-static void json_expr_vector(lg_strbuf *b, const lg_arena *a, const lg_ex *f, int n)
-{
-    lg_strbuf_puts(b, "[");
-    for (int j = 0; j < n; j++) {
-        if (j) lg_strbuf_puts(b, ", ");
-        lg_print_json_expr(a, f[j], b);
-    }
-    lg_strbuf_puts(b, "]");
-}
-
-static void write_json_equations(lg_system *s, lg_strbuf *b)
-{
-    lg_model *m = s->model;
-    lg_strbuf_puts(b, "{\"coordinates\": ");
-    json_string_list(b, m->ncoords, lg_system_coord_name, s);
-    lg_strbuf_puts(b, ",\n \"mass_matrix\": ");
-    json_expr_matrix(b, m->ar, s->eom->M, m->ncoords);
-    lg_strbuf_puts(b, ",\n \"forcing\": ");
-    json_expr_vector(b, m->ar, s->eom->f, m->ncoords);
-    lg_api_json_constraint_exprs(s, b);
-    lg_api_units_json_derive(s, b);
-    lg_strbuf_puts(b, "}\n");
-}
-
-lg_status lg_system_write_equations(lg_system *s, lg_format fmt, FILE *out, char **err)
-{
-    lg_status st = lg_system_derive(s, err);
-    if (st == LG_OK && fmt != LG_FORMAT_LATEX) st = lg_api_units_get(s, err);
-    if (st != LG_OK) return st;
-    lg_strbuf b;
-    lg_strbuf_init(&b);
-    if (fmt == LG_FORMAT_JSON) write_json_equations(s, &b);
-    else write_text_equations(s, &b, fmt == LG_FORMAT_LATEX);
-    if (lg_ex_error(s->model->ar) != LG_EX_OK) {
-        lg_strbuf_free(&b);
-        return lg_api_fail(err, LG_ERR_NOMEM, "error: %s",
-                           lg_ex_status_message(lg_ex_error(s->model->ar)));
-    }
-    return lg_api_flush(&b, out, err);
 }
 
 /* ---- evaluation ------------------------------------------------------------------ */
@@ -381,116 +279,3 @@ void lg_api_json_number_matrix(lg_strbuf *b, const double *M, int n)
     json_number_matrix(b, M, n);
 }
 
-lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out, char **err)
-{
-    lg_status rc = lg_system_derive(s, err);
-    if (rc == LG_OK) rc = lg_api_units_get(s, err);
-    if (rc != LG_OK) return rc;
-    int n = s->model->ncoords;
-    double *M = lg_malloc((size_t)n * (size_t)n * sizeof *M);
-    double *f = lg_malloc((size_t)n * sizeof *f);
-    if (!M || !f) rc = lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
-    if (rc == LG_OK) rc = lg_system_eval(s, st, M, f, err);
-    if (rc == LG_OK) {
-        lg_strbuf b;
-        lg_strbuf_init(&b);
-        lg_strbuf_puts(&b, "{\"coordinates\": ");
-        json_string_list(&b, n, lg_system_coord_name, s);
-        lg_strbuf_puts(&b, ",\n \"t\": ");
-        lg_print_json_number(st.t, &b);
-        lg_strbuf_puts(&b, ",\n \"mass_matrix\": ");
-        json_number_matrix(&b, M, n);
-        lg_strbuf_puts(&b, ",\n \"forcing\": ");
-        lg_api_json_number_vector(&b, f, n);
-        lg_status cs = lg_api_json_constraint_values(s, st, M, f, &b, err);
-        lg_strbuf_puts(&b, ",\n \"equations\": {\"mass_matrix\": ");
-        json_expr_matrix(&b, s->model->ar, s->eom->M, n);
-        lg_strbuf_puts(&b, ", \"forcing\": ");
-        json_expr_vector(&b, s->model->ar, s->eom->f, n);
-        lg_api_json_constraint_exprs(s, &b);
-        lg_strbuf_puts(&b, "}");
-        lg_api_units_json_derive(s, &b);
-        lg_strbuf_puts(&b, "}\n");
-        if (cs == LG_OK) {
-            rc = lg_api_flush(&b, out, err);
-        } else {
-            lg_strbuf_free(&b);
-            rc = cs;
-        }
-    }
-    lg_free(M);
-    lg_free(f);
-    return rc;
-}
-
-/* ---- check ------------------------------------------------------------------------- */
-
-static void check_energy_line(lg_strbuf *b, const lg_arena *a, const char *label, lg_ex e)
-{
-    lg_strbuf_printf(b, "%s", label);
-    if (lg_ex_is_zero(a, e)) lg_strbuf_puts(b, "0\n");
-    else {
-        lg_print_text(a, e, b);
-        lg_strbuf_puts(b, "\n");
-    }
-}
-
-static void check_forces(lg_strbuf *b, const lg_system *s)
-{
-    const lg_model *m = s->model;
-    bool any = false;
-    for (int j = 0; j < m->ncoords; j++) {
-        if (lg_ex_is_zero(m->ar, s->eom->Q[j])) continue;
-        lg_strbuf_printf(b, "  Q[%s] = ", m->coords[j].name);
-        lg_print_text(m->ar, s->eom->Q[j], b);
-        lg_strbuf_puts(b, "\n");
-        any = true;
-    }
-    if (!any) lg_strbuf_puts(b, "  none\n");
-}
-
-lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
-{
-    lg_status rc = lg_system_derive(s, err);
-    if (rc != LG_OK) return rc;
-    const lg_model *m = s->model;
-    lg_strbuf b;
-    lg_strbuf_init(&b);
-    lg_strbuf_printf(&b, "model: %s\n", s->file);
-    lg_strbuf_printf(&b, "coordinates (%d):", m->ncoords);
-    for (int k = 0; k < m->ncoords; k++)
-        lg_strbuf_printf(&b, "%s %s%s%s%s", k ? "," : "", m->coords[k].name,
-                         m->coords[k].unit ? " [" : "", m->coords[k].unit ? m->coords[k].unit : "",
-                         m->coords[k].unit ? "]" : "");
-    lg_strbuf_printf(&b, "\nparameters (%d):", m->nparams);
-    for (int k = 0; k < m->nparams; k++) {
-        lg_strbuf_printf(&b, "%s %s = ", k ? "," : "", m->params[k].name);
-        lg_print_double(m->params[k].value, &b);
-        lg_api_units_param(s, k, &b);
-    }
-    lg_strbuf_puts(&b, "\n");
-    check_energy_line(&b, m->ar, "kinetic energy T = ", s->eom->T);
-    check_energy_line(&b, m->ar, "potential energy V = ", s->eom->V);
-    check_energy_line(&b, m->ar, "dissipation D = ", s->eom->D);
-    lg_strbuf_puts(&b, "non-conservative generalized forces:\n");
-    check_forces(&b, s);
-    lg_strbuf_printf(&b, "conservative: %s\n", s->eom->conservative ? "yes" : "no");
-    lg_strbuf_printf(&b, "rheonomic (T or M depends on t): %s\n", s->eom->rheonomic ? "yes" : "no");
-    if (s->eom->velocity_dependent_mass)
-        lg_strbuf_puts(&b, "note: T is not quadratic in the velocities: M depends on q'\n");
-    lg_api_write_constraints_check(s, &b);
-    /* The report is whole either way; inconsistent units make it a model
-     * error, with the located errors in *err (for standard error). */
-    char *units_err = NULL;
-    lg_status units = lg_api_write_units_check(s, &b, &units_err);
-    if (units != LG_OK && units != LG_ERR_MODEL) {
-        lg_strbuf_free(&b);
-        if (err) *err = units_err;
-        else lg_free(units_err);
-        return units;
-    }
-    lg_status st = lg_api_flush(&b, out, err);
-    if (st == LG_OK && units == LG_ERR_MODEL && err) *err = units_err;
-    else lg_free(units_err);
-    return st == LG_OK ? units : st;
-}

@@ -60,9 +60,6 @@ void lg_api_units_text_comment(const lg_system *s, lg_strbuf *b);
 void lg_api_units_table_matrix(const lg_system *s, char which, lg_strbuf *b);
 
 /* ---- constraints (api_constraint.c) ---- */
-/* Derives s->cons after s->eom (nothing without constraints); on failure
- * s->eom is freed again, so the next lg_system_derive starts over. */
-lg_status lg_api_derive_constraints(lg_system *s, char **err);
 /* f_j + sum_i G_ij lambda_i with the multipliers' symbols (f_j when the
  * model has no constraint): the right-hand side derive prints. */
 lg_ex lg_api_constrained_force(lg_system *s, int j);

@@ -16,16 +16,6 @@
 
 /* ---- derivation and printing ----------------------------------------------------- */
 
-lg_status lg_api_derive_constraints(lg_system *s, char **err)
-{
-    if (s->model->nconstraints == 0 || s->cons) return LG_OK;
-    char msg[256];
-    if (lg_cons_derive(s->model, &s->cons, msg, sizeof msg) == 0) return LG_OK;
-    lg_eom_free(s->eom);
-    s->eom = NULL;
-    return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
-}
-
 int lg_system_nconstraints(const lg_system *s) { return s->model->nconstraints; }
 
 bool lg_system_constraint_holonomic(const lg_system *s, int k)
