@@ -153,10 +153,10 @@ void lg_system_free(lg_system *s)
 lg_status lg_system_set_param(lg_system *s, const char *name, double value, char **err)
 {
     if (lg_model_find_param(s->model, name) < 0)
-        return lg_api_fail(err, LG_ERR_USAGE, "error: --set %s: the model has no parameter '%s'",
+        return lg_api_fail(err, LG_ERR_USAGE, "parameter '%s': the model has no parameter '%s'",
                            name, name);
     if (!isfinite(value))
-        return lg_api_fail(err, LG_ERR_USAGE, "error: --set %s: the value is not a finite number",
+        return lg_api_fail(err, LG_ERR_USAGE, "parameter '%s': the value is not a finite number",
                            name);
     lg_diags d;
     lg_diags_init(&d, s->file, s->text, strlen(s->text));
@@ -164,7 +164,7 @@ lg_status lg_system_set_param(lg_system *s, const char *name, double value, char
     lg_status st = LG_OK;
     if (rc != 0) {
         char *msg = diags_to_string(&d);
-        st = lg_api_fail(err, LG_ERR_USAGE, "error: --set %s=%g: %s", name, value,
+        st = lg_api_fail(err, LG_ERR_USAGE, "parameter '%s' = %g: %s", name, value,
                          msg ? msg : "rejected");
         lg_free(msg);
     }

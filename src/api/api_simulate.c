@@ -22,11 +22,11 @@ lg_sim_opts lg_sim_default_opts(void)
 static lg_status check_opts(const lg_sim_opts *o, char **err)
 {
     if (!(o->t_end > 0) || !isfinite(o->t_end))
-        return lg_api_fail(err, LG_ERR_USAGE, "error: --t-end must be a positive number");
+        return lg_api_fail(err, LG_ERR_USAGE, "t_end must be > 0");
     if (!(o->dt >= 0) || !isfinite(o->dt))
-        return lg_api_fail(err, LG_ERR_USAGE, "error: --dt must be a positive number");
+        return lg_api_fail(err, LG_ERR_USAGE, "dt must be > 0, or 0 for t_end/1000");
     if (!(o->rtol > 0) || !(o->atol >= 0) || !isfinite(o->rtol) || !isfinite(o->atol))
-        return lg_api_fail(err, LG_ERR_USAGE, "error: --rtol must be > 0 and --atol >= 0");
+        return lg_api_fail(err, LG_ERR_USAGE, "rtol must be > 0 and atol >= 0");
     double dt = o->dt > 0 ? o->dt : o->t_end / 1000;
     if (o->t_end / dt > 1e8)
         return lg_api_fail(err, LG_ERR_LIMIT, "error: more than 1e8 output rows (t_end/dt)");

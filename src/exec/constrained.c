@@ -215,7 +215,8 @@ static int starting_multipliers(newton *nw, char *msg, size_t len)
     if (dep == -2) return -2;
     if (dep >= 0) {
         snprintf(msg, len, "constraint %d is redundant or its Jacobian vanishes at the "
-                           "starting point of the equilibrium search (try --about)", dep + 1);
+                           "starting point of the equilibrium search; try another starting point "
+                           "(lg_modes_opts / about)", dep + 1);
         return -1;
     }
     double *A = nw->J, *y = nw->z + n;
@@ -271,7 +272,7 @@ static int newton_iterate(newton *nw, int *iterations, char *msg, size_t len)
         if (it == MODES_MAX_NEWTON) {
             snprintf(msg, len, "Newton's method found no constrained static equilibrium in %d "
                                "iterations (max |f + G^T lambda|, |c| = %.3g); try another "
-                               "starting point with --about", it, res);
+                               "starting point (lg_modes_opts / about)", it, res);
             return -1;
         }
         newton_matrix(nw);

@@ -454,9 +454,9 @@ lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
     if (st == LG_OK && o->jit && o->method != LG_SIMULATE_NEWMARK) {
         char why[200];
         s.jit = lg_jit_open(m, e, file, why, sizeof why);
-        if (!s.jit) snprintf(stats->note, sizeof stats->note, "--jit: %s; using the tape", why);
+        if (!s.jit) snprintf(stats->note, sizeof stats->note, "jit: %s; using the tape", why);
     } else if (o->jit) {
-        snprintf(stats->note, sizeof stats->note, "--jit has no effect with --method newmark");
+        snprintf(stats->note, sizeof stats->note, "jit has no effect with method newmark");
     }
     lg_ode_report rep;
     memset(&rep, 0, sizeof rep);

@@ -391,7 +391,7 @@ lg_status lg_simulate_dae_run(const lg_model *m, const lg_eom *e, const lg_cons 
     memset(&rep, 0, sizeof rep);
     lg_status st = prepare(&s, err, len);
     if (st == LG_OK) st = run_dae(&s, stats, &rep, err, len);
-    if (o->jit) append_note(stats, "--jit does not apply to a model with constraints");
+    if (o->jit) append_note(stats, "jit does not apply to a model with constraints");
     stats->steps = rep.steps;
     stats->rhs_evals = rep.rhs_evals;
     stats->rows = s.rows;
