@@ -1,4 +1,8 @@
-/* api.h - what the public API's files share (not installed). */
+/* api.h - what the public API's files share (not installed).
+ *
+ * api.c defines the system and these helpers and calls only the layers
+ * below; the other api_*.c files (writers, modes, simulate, flutter)
+ * depend on it and on the engines in exec/, never api.c on them. */
 #ifndef LG_API_INTERNAL_H
 #define LG_API_INTERNAL_H
 
@@ -79,8 +83,6 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
 void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
 /* What the modes of a holonomically constrained model add (constrained.h). */
 typedef lg_constrained_result lg_api_cons_modes;
-struct lg_linear;
-struct lg_eig_result;
 /* lg_constrained_modes on the system's derived equations and constraints. */
 int lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
                              struct lg_linear *lin, struct lg_eig_result *eig,

@@ -71,11 +71,12 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
     lg_simulate_opts eo = engine_opts(o);
     lg_simulate_stats es;
     char msg[1024] = "";
-    lg_status st =
-        s->model->nconstraints > 0 ? lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, row, reactions,
-                                      user, &es, msg, sizeof msg)
-                : lg_simulate_run(s->model, s->eom, s->file, &eo, row, user, &es, msg,
-                                  sizeof msg);
+    lg_status st;
+    if (s->model->nconstraints > 0)
+        st = lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, row, reactions, user,
+                                 &es, msg, sizeof msg);
+    else
+        st = lg_simulate_run(s->model, s->eom, s->file, &eo, row, user, &es, msg, sizeof msg);
     copy_stats(&es, stats);
     return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", msg);
 }

@@ -450,7 +450,8 @@ lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
     s.user = user;
     char msg[512] = "";
     lg_status st = LG_OK;
-    if (build(&s, msg, sizeof msg) != 0) st = fail(err, len, LG_ERR_NOMEM, "%s: error: %s", file, msg);
+    if (build(&s, msg, sizeof msg) != 0)
+        st = fail(err, len, LG_ERR_NOMEM, "%s: error: %s", file, msg);
     if (st == LG_OK && o->jit && o->method != LG_SIMULATE_NEWMARK) {
         char why[200];
         s.jit = lg_jit_open(m, e, file, why, sizeof why);

@@ -347,7 +347,8 @@ static lg_status prepare(csim *s, char *err, size_t len)
     return LG_OK;
 }
 
-static lg_status run_dae(csim *s, lg_simulate_stats *stats, lg_ode_report *rep, char *err, size_t len)
+static lg_status run_dae(csim *s, lg_simulate_stats *stats, lg_ode_report *rep, char *err,
+                         size_t len)
 {
     size_t N = (size_t)s->N;
     double *y0 = lg_calloc(2 * N, sizeof *y0);
