@@ -1,8 +1,13 @@
-/* api.h - what the public API's files share (not installed). */
+/* api.h - what the public API's files share (not installed).
+ *
+ * api.c defines the system and these helpers and calls only the layers
+ * below; the other api_*.c files (writers, modes, simulate, flutter)
+ * depend on it and on the engines in exec/, never api.c on them. */
 #ifndef LG_API_INTERNAL_H
 #define LG_API_INTERNAL_H
 
 #include "lagrange.h"
+#include "exec/constrained.h"
 #include "mech/eom.h"
 #include "model/model.h"
 #include "sym/print.h"
@@ -16,7 +21,7 @@ struct lg_system {
                                    with eom when the model has constraints, else NULL */
     char *file;                 /* the name used in messages */
     char *text;                 /* the model text (for diagnostics) */
-    struct lg_api_units *units; /* the units of the outputs (api_units.c), made
+    struct lg_outunits *units;  /* the units of the outputs (outunits.h), made
                                    on first use; NULL until then */
 };
 
@@ -40,10 +45,9 @@ lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err);
  * (units missing).  LG_ERR_MODEL when the units are inconsistent: *err then
  * holds the located errors; LG_ERR_NOMEM. */
 lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err);
-typedef struct lg_api_units lg_api_units;
+typedef struct lg_outunits lg_api_units;
 /* Makes s->units (derives first); LG_ERR_NOMEM. */
 lg_status lg_api_units_get(lg_system *s, char **err);
-void lg_api_units_free(lg_api_units *u);
 /* Coordinate j's unit ("m", "rad", inferred "kg^(1/2)*m"), or NULL when
  * unknown or s->units is not made. */
 const char *lg_api_units_coord(const lg_system *s, int j);
@@ -60,9 +64,6 @@ void lg_api_units_text_comment(const lg_system *s, lg_strbuf *b);
 void lg_api_units_table_matrix(const lg_system *s, char which, lg_strbuf *b);
 
 /* ---- constraints (api_constraint.c) ---- */
-/* Derives s->cons after s->eom (nothing without constraints); on failure
- * s->eom is freed again, so the next lg_system_derive starts over. */
-lg_status lg_api_derive_constraints(lg_system *s, char **err);
 /* f_j + sum_i G_ij lambda_i with the multipliers' symbols (f_j when the
  * model has no constraint): the right-hand side derive prints. */
 lg_ex lg_api_constrained_force(lg_system *s, int j);
@@ -80,28 +81,9 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
                                         const double *f, lg_strbuf *b, char **err);
 /* The `constraints:` part of the check report (nothing without). */
 void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
-/* lg_system_simulate's option checks (api_simulate.c). */
-lg_status lg_api_check_sim_opts(const lg_sim_opts *o, char **err);
-/* The time response of a constrained model (SUNDIALS IDA, dae.h); the
- * options are already checked. */
-lg_status lg_api_simulate_constrained(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
-                                      lg_sim_reactions_fn reactions, void *user,
-                                      lg_sim_stats *stats, char **err);
-
-/* What the modes of a holonomically constrained model add. */
-typedef struct lg_api_cons_modes {
-    int m, r;                   /* constraints; independent motions n - m */
-    double *lambda;             /* m: the multipliers at the equilibrium */
-    double *G;                  /* m*n: the constraint Jacobian there */
-} lg_api_cons_modes;
-struct lg_linear;
-struct lg_eig_result;
-/* The equilibrium f + G^T lambda = 0, c = 0 by Newton's method from start,
- * the linearization (lin: M, C and the tangent stiffness with the
- * constraints' curvature, all n x n) and the modes of the system projected
- * onto the null space of G (eig: shapes of n entries).  0, or -1 (no
- * equilibrium, non-holonomic constraints, an eigensolver failure) or -2
- * (memory) with a message; lin, eig and cm are then empty. */
+/* What the modes of a holonomically constrained model add (constrained.h). */
+typedef lg_constrained_result lg_api_cons_modes;
+/* lg_constrained_modes on the system's derived equations and constraints. */
 int lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
                              struct lg_linear *lin, struct lg_eig_result *eig,
                              lg_api_cons_modes *cm, char *msg, size_t len);
