@@ -56,7 +56,7 @@ file(GLOB LG_LIBRARY_HEADERS CONFIGURE_DEPENDS
      "${PROJECT_SOURCE_DIR}/src/*/*.h" "${PROJECT_SOURCE_DIR}/src/*/*.inc" "${PROJECT_SOURCE_DIR}/include/*.h"
      "${PROJECT_SOURCE_DIR}/include/*/*.h")
 if(NOT LG_LIBRARY_SOURCES)
-    message(FATAL_ERROR "lagrange: no library sources in ${PROJECT_SOURCE_DIR}/src/*.c")
+    message(FATAL_ERROR "lagrange: no library sources in ${PROJECT_SOURCE_DIR}/src/*/*.c")
 endif()
 
 # The sources are compiled once, into an object library, so the static
@@ -73,7 +73,7 @@ set_target_properties(lagrange_objects PROPERTIES
     C_VISIBILITY_PRESET hidden
     POSITION_INDEPENDENT_CODE ${LG_BUILD_SHARED})
 
-# CMAKE_DL_LIBS: dlopen, for `simulate --jit` (src/jit.c).
+# CMAKE_DL_LIBS: dlopen, for `simulate --jit` (src/exec/jit.c).
 set(LG_LINK_DEPENDENCIES lg::lapack lg::sundials ${LG_MATH_LIBRARY} ${CMAKE_DL_LIBS})
 
 add_library(lagrange_core STATIC $<TARGET_OBJECTS:lagrange_objects>)
