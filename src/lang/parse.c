@@ -21,11 +21,10 @@
  * statement keywords and function names are recognized by position (a
  * statement's first word; a name directly followed by '(').
  */
-#include "model/model.h"
+#include "lang/parse_internal.h"
 #include "model/beam.h"
 #include "mech/constraint.h"
 #include "mech/dimcheck.h"
-#include "lang/lex.h"
 #include "model/lifting.h"
 #include "sym/units.h"
 #include "base/alloc.h"
@@ -39,26 +38,10 @@
 
 #define MAX_DEPTH 200               /* nested subexpressions */
 #define MAX_STATEMENTS 1000000
-#define PI_VALUE 3.14159265358979323846
 
 /* ---------------------------------------------------------------------------
  * Names: an open-addressing hash table of everything declared.
  * ------------------------------------------------------------------------- */
-typedef enum name_kind { NAME_PARAM = 1, NAME_LET, NAME_COORD, NAME_POINT, NAME_BEAM } name_kind;
-
-typedef struct name_entry {
-    char *name;                 /* owned; NULL marks an empty slot */
-    size_t len;
-    name_kind kind;
-    int index;                  /* into params, coords or points */
-    lg_ex ex;                   /* a param's or coordinate's symbol, a let's expression */
-    int line, col;              /* where it was declared */
-} name_entry;
-
-typedef struct name_table {
-    name_entry *slots;
-    size_t cap, used;           /* cap is 0 or a power of two */
-} name_table;
 
 static uint64_t hash_name(const char *s, size_t n)
 {
@@ -129,79 +112,6 @@ static const char *kind_article(name_kind k)
     return "a name";
 }
 
-/* ---------------------------------------------------------------------------
- * The parser state.
- * ------------------------------------------------------------------------- */
-typedef struct span {           /* a stretch of one line */
-    int line, col;
-    size_t pos, end;            /* byte offsets */
-} span;
-
-typedef struct value {          /* what an expression denotes */
-    int dim;                    /* 0: a scalar in c[0]; 2 or 3: a vector */
-    lg_ex c[3];
-    int point;                  /* >= 0 when it is just a point's name */
-    span at;
-} value;
-
-typedef struct force_item {
-    int coord;
-    lg_ex e;
-} force_item;
-
-typedef struct ex_list {        /* a growable array of terms */
-    lg_ex *v;
-    size_t n, cap;
-} ex_list;
-
-typedef enum restriction {
-    ANY_NAME,                   /* coordinates, velocities, t, lets, points */
-    NUMERIC_ONLY                /* numbers and params (param and init values) */
-} restriction;
-
-typedef struct parser {
-    lg_lexer lx;
-    lg_diags *diags;
-    lg_model *m;
-    lg_arena *ar;
-    lg_token tok;               /* the current token */
-    lg_token ahead;             /* one token of lookahead, if has_ahead */
-    bool has_ahead;
-    size_t prev_end;            /* end of the last token consumed */
-    int depth;
-    bool nomem, fatal;
-    long statements;
-    name_table names;
-    ex_list stack;              /* terms of the + and * runs being collected */
-    ex_list T, V, D;            /* kinetic, potential, dissipation lines */
-    force_item *forces;
-    size_t nforces, capforces;
-    lg_ex *qs, *vs;             /* coordinate and velocity symbols, for der() */
-    int capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams, capoutputs;
-    int capconstraints;
-    double *values;             /* symbol values while params are evaluated */
-    size_t nvalues;
-    bool *initialized;          /* [2*k + velocity]: an init was given */
-    /* the restriction on names in the expression being parsed */
-    restriction allow;
-    const char *what;           /* "a param's value", for messages */
-    lg_ex beam_x;               /* in a beam's mass, EI or load: the symbol
-                                   that `x` names (else LG_EX_NONE) */
-    const char *defining;       /* the name being declared, for "used in its own" */
-    size_t defining_len;
-    bool vel_seen;              /* a velocity-dependent primary was parsed ... */
-    span vel_at;                /* ... here (the first) */
-    int dim;                    /* 2 or 3 once a vector statement fixed it */
-    lg_loc dim_loc;
-    const char *dim_what;
-    bool saw_coord;
-    lg_loc gravity_loc;
-    int errors_before;          /* diags->errors when the parse began */
-    int capterms;               /* of m->terms */
-    size_t capexlocs;           /* of m->ex_locs */
-    unsigned char *ex_seen;     /* by node id: already in m->ex_locs */
-    size_t ex_seen_cap;
-} parser;
 
 /* ---- errors --------------------------------------------------------------- */
 
@@ -214,11 +124,6 @@ static void report(parser *p, int line, int col, size_t len, const char *fmt, va
     if (p->diags->nomem) p->nomem = true;
 }
 
-#if defined(__GNUC__)
-#define PRINTF_LIKE(f, a) __attribute__((format(printf, f, a)))
-#else
-#define PRINTF_LIKE(f, a)
-#endif
 
 /* An error at a token; silent for an LG_TK_ERROR token (already reported).
  * Returns false, so a parse function can `return error_at(...)`. */
