@@ -20,6 +20,11 @@
  * Names must be declared before use, and only t and pi are reserved: the
  * statement keywords and function names are recognized by position (a
  * statement's first word; a name directly followed by '(').
+ *
+ * This file is the parser proper: names, errors, tokens, expressions, and
+ * the statement table with its dispatch.  The statements themselves are in
+ * stmt_core.c, stmt_beam.c and stmt_aero.c; parse_internal.h is what they
+ * share with this file.
  */
 #include "lang/parse_internal.h"
 #include "model/beam.h"
@@ -62,7 +67,7 @@ static name_entry *names_slot(const name_table *t, const char *s, size_t n)
     }
 }
 
-static const name_entry *names_find(const name_table *t, const char *s, size_t n)
+const name_entry *lg_parse_names_find(const name_table *t, const char *s, size_t n)
 {
     if (t->cap == 0) return NULL;
     const name_entry *e = names_slot(t, s, n);
@@ -100,7 +105,7 @@ static void names_free(name_table *t)
     lg_free(t->slots);
 }
 
-static const char *kind_article(name_kind k)
+const char *lg_parse_kind_article(name_kind k)
 {
     switch (k) {
     case NAME_PARAM: return "a param";
@@ -127,8 +132,7 @@ static void report(parser *p, int line, int col, size_t len, const char *fmt, va
 
 /* An error at a token; silent for an LG_TK_ERROR token (already reported).
  * Returns false, so a parse function can `return error_at(...)`. */
-static bool error_at(parser *p, const lg_token *t, const char *fmt, ...) PRINTF_LIKE(3, 4);
-static bool error_at(parser *p, const lg_token *t, const char *fmt, ...)
+bool lg_parse_error_at(parser *p, const lg_token *t, const char *fmt, ...)
 {
     if (t->kind == LG_TK_ERROR) return false;
     va_list ap;
@@ -138,8 +142,7 @@ static bool error_at(parser *p, const lg_token *t, const char *fmt, ...)
     return false;
 }
 
-static bool error_span(parser *p, span s, const char *fmt, ...) PRINTF_LIKE(3, 4);
-static bool error_span(parser *p, span s, const char *fmt, ...)
+bool lg_parse_error_span(parser *p, span s, const char *fmt, ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -148,7 +151,7 @@ static bool error_span(parser *p, span s, const char *fmt, ...)
     return false;
 }
 
-static bool out_of_memory(parser *p)
+bool lg_parse_out_of_memory(parser *p)
 {
     p->nomem = true;
     return false;
@@ -156,35 +159,35 @@ static bool out_of_memory(parser *p)
 
 /* Checks a builder's result; maps the arena's error to a located one at
  * `at` (the operator or function name that built it). */
-static bool built(parser *p, lg_ex e, const lg_token *at)
+bool lg_parse_built(parser *p, lg_ex e, const lg_token *at)
 {
     if (e != LG_EX_NONE) return true;
     lg_ex_status s = lg_ex_error(p->ar);
     lg_ex_clear_error(p->ar);
     switch (s) {
     case LG_EX_EDIV0:
-        return error_at(p, at, "division by zero");
+        return lg_parse_error_at(p, at, "division by zero");
     case LG_EX_EDOMAIN:
-        return error_at(p, at, "the value is not a finite real number (%s)",
+        return lg_parse_error_at(p, at, "the value is not a finite real number (%s)",
                         lg_ex_status_message(s));
     case LG_EX_EVEL:
-        return error_at(p, at, "der() of an expression that depends on a velocity would "
+        return lg_parse_error_at(p, at, "der() of an expression that depends on a velocity would "
                                "need accelerations, which a model cannot use");
     case LG_EX_ETOOBIG:
         p->fatal = true;
-        return error_at(p, at, "the expressions grew too large (%s)", lg_ex_status_message(s));
+        return lg_parse_error_at(p, at, "the expressions grew too large (%s)", lg_ex_status_message(s));
     case LG_EX_ENOMEM:
     case LG_EX_OK:
         break;
     }
-    return out_of_memory(p);
+    return lg_parse_out_of_memory(p);
 }
 
 /* ---- tokens ------------------------------------------------------------------ */
 
-static const char *tok_text(const parser *p, const lg_token *t) { return p->lx.text + t->pos; }
+const char *lg_parse_tok_text(const parser *p, const lg_token *t) { return p->lx.text + t->pos; }
 
-static void advance(parser *p)
+void lg_parse_advance(parser *p)
 {
     p->prev_end = p->tok.pos + p->tok.len;
     if (p->has_ahead) {
@@ -195,7 +198,7 @@ static void advance(parser *p)
     }
 }
 
-static const lg_token *peek(parser *p)
+const lg_token *lg_parse_peek(parser *p)
 {
     if (!p->has_ahead) {
         p->ahead = lg_lex_next(&p->lx);
@@ -204,14 +207,14 @@ static const lg_token *peek(parser *p)
     return &p->ahead;
 }
 
-static bool text_is(const char *s, size_t n, const char *word)
+bool lg_parse_text_is(const char *s, size_t n, const char *word)
 {
     return strlen(word) == n && memcmp(s, word, n) == 0;
 }
 
-static bool tok_is(const parser *p, const lg_token *t, const char *word)
+bool lg_parse_tok_is(const parser *p, const lg_token *t, const char *word)
 {
-    return t->kind == LG_TK_NAME && text_is(tok_text(p, t), t->len, word);
+    return t->kind == LG_TK_NAME && lg_parse_text_is(lg_parse_tok_text(p, t), t->len, word);
 }
 
 static bool at_statement_end(const parser *p)
@@ -221,7 +224,7 @@ static bool at_statement_end(const parser *p)
 }
 
 /* "'x'", "end of line", ... : what was found, for "expected ..., got %s". */
-static const char *describe(const parser *p, const lg_token *t, char *buf, size_t n)
+const char *lg_parse_describe(const parser *p, const lg_token *t, char *buf, size_t n)
 {
     switch (t->kind) {
     case LG_TK_NAME:
@@ -229,7 +232,7 @@ static const char *describe(const parser *p, const lg_token *t, char *buf, size_
     case LG_TK_NUMBER:
     case LG_TK_UNIT: {
         int shown = t->len > 40 ? 40 : (int)t->len;
-        snprintf(buf, n, "'%.*s%s'", shown, tok_text(p, t), t->len > 40 ? "..." : "");
+        snprintf(buf, n, "'%.*s%s'", shown, lg_parse_tok_text(p, t), t->len > 40 ? "..." : "");
         return buf;
     }
     default:
@@ -237,18 +240,18 @@ static const char *describe(const parser *p, const lg_token *t, char *buf, size_
     }
 }
 
-static bool expect(parser *p, lg_tok_kind k, const char *context)
+bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context)
 {
     if (p->tok.kind == k) {
-        advance(p);
+        lg_parse_advance(p);
         return true;
     }
     char buf[64];
-    return error_at(p, &p->tok, "expected %s %s, got %s", lg_lex_kind_name(k), context,
-                    describe(p, &p->tok, buf, sizeof buf));
+    return lg_parse_error_at(p, &p->tok, "expected %s %s, got %s", lg_lex_kind_name(k), context,
+                    lg_parse_describe(p, &p->tok, buf, sizeof buf));
 }
 
-static span span_from(const parser *p, const lg_token *first)
+span lg_parse_span_from(const parser *p, const lg_token *first)
 {
     span s = {first->line, first->col, first->pos, p->prev_end};
     if (s.end < s.pos) s.end = s.pos + first->len;
@@ -257,7 +260,7 @@ static span span_from(const parser *p, const lg_token *first)
 
 /* ---- growable arrays ------------------------------------------------------ */
 
-static bool grow_int(void **arr, int *cap, int need, size_t elem)
+bool lg_parse_grow_int(void **arr, int *cap, int need, size_t elem)
 {
     if (need <= *cap) return true;
     if (*cap > INT_MAX / 2) return false;
@@ -270,7 +273,7 @@ static bool grow_int(void **arr, int *cap, int need, size_t elem)
     return true;
 }
 
-static bool grow_size(void **arr, size_t *cap, size_t need, size_t elem)
+bool lg_parse_grow_size(void **arr, size_t *cap, size_t need, size_t elem)
 {
     if (need <= *cap) return true;
     size_t nc = *cap ? 2 * *cap : 16;
@@ -283,20 +286,20 @@ static bool grow_size(void **arr, size_t *cap, size_t need, size_t elem)
     return true;
 }
 
-static bool push_ex(parser *p, ex_list *l, lg_ex e)
+bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e)
 {
-    if (!grow_size((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return out_of_memory(p);
+    if (!lg_parse_grow_size((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return lg_parse_out_of_memory(p);
     l->v[l->n++] = e;
     return true;
 }
 
 /* The values array covers every symbol made so far (new ones are 0). */
-static bool values_cover_symbols(parser *p)
+bool lg_parse_values_cover_symbols(parser *p)
 {
     size_t need = lg_sym_count(p->ar);
     if (need <= p->nvalues) return true;
     double *nv = lg_realloc(p->values, need * sizeof *nv);
-    if (!nv) return out_of_memory(p);
+    if (!nv) return lg_parse_out_of_memory(p);
     for (size_t i = p->nvalues; i < need; i++) nv[i] = 0.0;
     p->values = nv;
     p->nvalues = need;
@@ -306,15 +309,14 @@ static bool values_cover_symbols(parser *p)
 /* ---------------------------------------------------------------------------
  * Expressions.
  * ------------------------------------------------------------------------- */
-static bool expr(parser *p, value *out);
 
-static value scalar_value(lg_ex e, span at)
+value lg_parse_scalar_value(lg_ex e, span at)
 {
     value v = {0, {e, LG_EX_NONE, LG_EX_NONE}, -1, at};
     return v;
 }
 
-static unsigned value_flags(const parser *p, const value *v)
+unsigned lg_parse_value_flags(const parser *p, const value *v)
 {
     unsigned f = 0;
     for (int i = 0; i < (v->dim ? v->dim : 1); i++) f |= lg_ex_flags(p->ar, v->c[i]);
@@ -325,7 +327,7 @@ static unsigned value_flags(const parser *p, const value *v)
  * "depends on a velocity" error on the whole statement. */
 static void note_velocity(parser *p, const value *v)
 {
-    if (!p->vel_seen && (value_flags(p, v) & LG_DEP_VEL)) {
+    if (!p->vel_seen && (lg_parse_value_flags(p, v) & LG_DEP_VEL)) {
         p->vel_seen = true;
         p->vel_at = v->at;
     }
@@ -344,7 +346,7 @@ static bool seen_fit(parser *p, size_t need)
 {
     size_t old = p->ex_seen_cap, cap = old;
     if (need <= old) return true;
-    if (!grow_size((void **)&p->ex_seen, &cap, need, 1)) return false;
+    if (!lg_parse_grow_size((void **)&p->ex_seen, &cap, need, 1)) return false;
     memset(p->ex_seen + old, 0, cap - old);
     p->ex_seen_cap = cap;
     return true;
@@ -359,13 +361,13 @@ static void note_node(parser *p, lg_ex e, span at)
     lg_op op = lg_ex_op(p->ar, e);
     if (op == LG_OP_NUM || op == LG_OP_SYM) return;
     if (!seen_fit(p, (size_t)e + 1)) {
-        out_of_memory(p);
+        lg_parse_out_of_memory(p);
         return;
     }
     lg_model *m = p->m;
     if (p->ex_seen[e]) return;
-    if (!grow_size((void **)&m->ex_locs, &p->capexlocs, m->nex_locs + 1, sizeof *m->ex_locs)) {
-        out_of_memory(p);
+    if (!lg_parse_grow_size((void **)&m->ex_locs, &p->capexlocs, m->nex_locs + 1, sizeof *m->ex_locs)) {
+        lg_parse_out_of_memory(p);
         return;
     }
     p->ex_seen[e] = 1;
@@ -378,19 +380,19 @@ static void note_value(parser *p, const value *v)
 }
 
 /* Which statement added e to T, V, D or Q[coord] (m->terms). */
-static bool note_term(parser *p, lg_term_kind kind, int coord, lg_ex e, span at)
+bool lg_parse_note_term(parser *p, lg_term_kind kind, int coord, lg_ex e, span at)
 {
     lg_model *m = p->m;
-    if (!grow_int((void **)&m->terms, &p->capterms, m->nterms + 1, sizeof *m->terms))
-        return out_of_memory(p);
+    if (!lg_parse_grow_int((void **)&m->terms, &p->capterms, m->nterms + 1, sizeof *m->terms))
+        return lg_parse_out_of_memory(p);
     m->terms[m->nterms++] = (lg_term){kind, coord, e, {at.line, at.col}, span_length(at)};
     return true;
 }
 
-static bool restricted(parser *p, const lg_token *t, const char *kind)
+bool lg_parse_restricted(parser *p, const lg_token *t, const char *kind)
 {
-    return error_at(p, t, "'%.*s' is %s; %s may use only numbers%s and earlier params",
-                    (int)t->len, tok_text(p, t), kind, p->what,
+    return lg_parse_error_at(p, t, "'%.*s' is %s; %s may use only numbers%s and earlier params",
+                    (int)t->len, lg_parse_tok_text(p, t), kind, p->what,
                     p->beam_x != LG_EX_NONE ? ", x (the position along the beam)" : "");
 }
 
@@ -398,12 +400,12 @@ static bool restricted(parser *p, const lg_token *t, const char *kind)
  * declared x would make it ambiguous, so that is an error where it is used. */
 static bool beam_position(parser *p, const lg_token *t, value *out)
 {
-    const name_entry *e = names_find(&p->names, tok_text(p, t), t->len);
+    const name_entry *e = lg_parse_names_find(&p->names, lg_parse_tok_text(p, t), t->len);
     if (e)
-        return error_at(p, t, "in %s, x is the position along the beam, but 'x' is also "
+        return lg_parse_error_at(p, t, "in %s, x is the position along the beam, but 'x' is also "
                               "declared, as %s at %d:%d: rename that", p->what,
-                        kind_article(e->kind), e->line, e->col);
-    *out = scalar_value(p->beam_x, span_from(p, t));
+                        lg_parse_kind_article(e->kind), e->line, e->col);
+    *out = lg_parse_scalar_value(p->beam_x, lg_parse_span_from(p, t));
     return true;
 }
 
@@ -416,27 +418,27 @@ static bool is_defining(const parser *p, const char *s, size_t n)
 static bool name_value(parser *p, value *out)
 {
     lg_token t = p->tok;
-    const char *s = tok_text(p, &t);
-    advance(p);
-    span at = span_from(p, &t);
-    if (tok_is(p, &t, "pi")) {
-        *out = scalar_value(lg_ex_num(p->ar, PI_VALUE), at);
-        return built(p, out->c[0], &t);
+    const char *s = lg_parse_tok_text(p, &t);
+    lg_parse_advance(p);
+    span at = lg_parse_span_from(p, &t);
+    if (lg_parse_tok_is(p, &t, "pi")) {
+        *out = lg_parse_scalar_value(lg_ex_num(p->ar, PI_VALUE), at);
+        return lg_parse_built(p, out->c[0], &t);
     }
-    if (tok_is(p, &t, "t")) {
-        if (p->allow == NUMERIC_ONLY) return restricted(p, &t, "time");
-        *out = scalar_value(p->m->t, at);
+    if (lg_parse_tok_is(p, &t, "t")) {
+        if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, &t, "time");
+        *out = lg_parse_scalar_value(p->m->t, at);
         return true;
     }
-    if (p->beam_x != LG_EX_NONE && tok_is(p, &t, "x")) return beam_position(p, &t, out);
-    const name_entry *e = names_find(&p->names, s, t.len);
+    if (p->beam_x != LG_EX_NONE && lg_parse_tok_is(p, &t, "x")) return beam_position(p, &t, out);
+    const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e && is_defining(p, s, t.len))
-        return error_at(p, &t, "'%.*s' is used in its own definition", (int)t.len, s);
-    if (!e) return error_at(p, &t, "unknown name '%.*s'", (int)t.len, s);
+        return lg_parse_error_at(p, &t, "'%.*s' is used in its own definition", (int)t.len, s);
+    if (!e) return lg_parse_error_at(p, &t, "unknown name '%.*s'", (int)t.len, s);
     if (p->allow == NUMERIC_ONLY && e->kind != NAME_PARAM)
-        return restricted(p, &t, kind_article(e->kind));
+        return lg_parse_restricted(p, &t, lg_parse_kind_article(e->kind));
     if (e->kind == NAME_BEAM)
-        return error_at(p, &t, "'%.*s' is a beam; its deflection is w(%.*s, X) and its "
+        return lg_parse_error_at(p, &t, "'%.*s' is a beam; its deflection is w(%.*s, X) and its "
                                "rotation slope(%.*s, X)", (int)t.len, s, (int)t.len, s,
                         (int)t.len, s);
     if (e->kind == NAME_POINT) {
@@ -444,7 +446,7 @@ static bool name_value(parser *p, value *out)
         *out = (value){r->dim, {r->c[0], r->c[1], r->c[2]}, e->index, at};
         return true;
     }
-    *out = scalar_value(e->ex, at);
+    *out = lg_parse_scalar_value(e->ex, at);
     return true;
 }
 
@@ -452,19 +454,19 @@ static bool name_value(parser *p, value *out)
 static bool velocity_value(parser *p, value *out)
 {
     lg_token t = p->tok;
-    const char *s = tok_text(p, &t);
+    const char *s = lg_parse_tok_text(p, &t);
     int n = (int)t.len - 1;
-    advance(p);
-    const name_entry *e = names_find(&p->names, s, (size_t)n);
-    if (!e && (text_is(s, (size_t)n, "t") || text_is(s, (size_t)n, "pi")))
-        return error_at(p, &t, "'%.*s' is reserved, not a coordinate: it has no velocity", n, s);
-    if (!e) return error_at(p, &t, "unknown coordinate '%.*s' in %.*s'", n, s, n, s);
+    lg_parse_advance(p);
+    const name_entry *e = lg_parse_names_find(&p->names, s, (size_t)n);
+    if (!e && (lg_parse_text_is(s, (size_t)n, "t") || lg_parse_text_is(s, (size_t)n, "pi")))
+        return lg_parse_error_at(p, &t, "'%.*s' is reserved, not a coordinate: it has no velocity", n, s);
+    if (!e) return lg_parse_error_at(p, &t, "unknown coordinate '%.*s' in %.*s'", n, s, n, s);
     if (e->kind != NAME_COORD)
-        return error_at(p, &t, "'%.*s' is %s, not a coordinate: only a coordinate has a "
+        return lg_parse_error_at(p, &t, "'%.*s' is %s, not a coordinate: only a coordinate has a "
                                "velocity (der(EXPR) is the time derivative of an expression)",
-                        n, s, kind_article(e->kind));
-    if (p->allow == NUMERIC_ONLY) return restricted(p, &t, "a velocity");
-    *out = scalar_value(p->m->coords[e->index].v, span_from(p, &t));
+                        n, s, lg_parse_kind_article(e->kind));
+    if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, &t, "a velocity");
+    *out = lg_parse_scalar_value(p->m->coords[e->index].v, lg_parse_span_from(p, &t));
     return true;
 }
 
@@ -493,29 +495,29 @@ static const struct function {
 static const struct function *find_function(const parser *p, const lg_token *t)
 {
     for (size_t i = 0; i < sizeof functions / sizeof functions[0]; i++)
-        if (tok_is(p, t, functions[i].name)) return &functions[i];
+        if (lg_parse_tok_is(p, t, functions[i].name)) return &functions[i];
     return NULL;
 }
 
 /* args = "(" [ expr { "," expr } ] ")"   (scalars; the first 3 are kept) */
 static bool call_args(parser *p, const lg_token *name, lg_ex args[3], int *count)
 {
-    advance(p);                         /* '(' */
+    lg_parse_advance(p);                         /* '(' */
     *count = 0;
     if (p->tok.kind != LG_TK_RPAREN) {
         for (;;) {
             value a;
-            if (!expr(p, &a)) return false;
+            if (!lg_parse_expr(p, &a)) return false;
             if (a.dim)
-                return error_span(p, a.at, "the arguments of %.*s() are scalars; this is a "
-                                           "vector", (int)name->len, tok_text(p, name));
+                return lg_parse_error_span(p, a.at, "the arguments of %.*s() are scalars; this is a "
+                                           "vector", (int)name->len, lg_parse_tok_text(p, name));
             if (*count < 3) args[*count] = a.c[0];
             if (*count < INT_MAX) (*count)++;
             if (p->tok.kind != LG_TK_COMMA) break;
-            advance(p);
+            lg_parse_advance(p);
         }
     }
-    return expect(p, LG_TK_RPAREN, "to close the arguments");
+    return lg_parse_expect(p, LG_TK_RPAREN, "to close the arguments");
 }
 
 static bool apply_function(parser *p, const struct function *f, const lg_token *name,
@@ -531,107 +533,28 @@ static bool apply_function(parser *p, const struct function *f, const lg_token *
         break;
     case FN_BEAM: *out = LG_EX_NONE; break;
     }
-    return built(p, *out, name);
+    return lg_parse_built(p, *out, name);
 }
-
-/* The beam named by the current token, which is consumed. */
-static bool beam_named(parser *p, const char *what, int *index)
-{
-    lg_token t = p->tok;
-    char buf[64];
-    if (t.kind != LG_TK_NAME)
-        return error_at(p, &t, "expected a beam's name %s, got %s", what,
-                        describe(p, &t, buf, sizeof buf));
-    const char *s = tok_text(p, &t);
-    const name_entry *e = names_find(&p->names, s, t.len);
-    if (!e) return error_at(p, &t, "unknown beam '%.*s'", (int)t.len, s);
-    if (e->kind != NAME_BEAM)
-        return error_at(p, &t, "'%.*s' is %s, not a beam", (int)t.len, s, kind_article(e->kind));
-    advance(p);
-    *index = e->index;
-    return true;
-}
-
-/* Where X lies on the beam: the stations must be on it.  A station X/l
- * that is a number, or one of params only (checked at their values now),
- * outside [0, 1] is an error; one that moves (coordinates, t) is not
- * checked. */
-static bool station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const value *X)
-{
-    if (lg_ex_flags(p->ar, ratio) & ~(unsigned)LG_DEP_PARAM) return true;
-    if (!values_cover_symbols(p)) return false;
-    double r = lg_ex_eval(p->ar, ratio, p->values);
-    if (r >= 0 && r <= 1) return true;
-    double l = lg_ex_eval(p->ar, b->length, p->values);
-    return error_span(p, X->at, "this position, %g, is not on the beam '%s' (0 <= X <= %g, "
-                                "its length)", r * l, b->name, l);
-}
-
-/* w(BEAM, X) = sum_n q_n phi_n(X/l), slope(BEAM, X) = sum_n q_n phi_n'(X/l)/l */
-static bool beam_field(parser *p, const lg_beam *b, bool slope, const value *X, lg_ex *out,
-                       const lg_token *fname)
-{
-    lg_arena *a = p->ar;
-    lg_ex inv_l = lg_ex_powi(a, b->length, -1);
-    lg_ex ratio = lg_ex_mul(a, X->c[0], inv_l);
-    if (!built(p, ratio, fname) || !station_on_beam(p, b, ratio, X)) return false;
-    lg_ex sum = lg_beam_field_ex(a, b->basis, slope ? 1 : 0, ratio, p->qs + b->first_coord);
-    *out = slope ? lg_ex_mul(a, sum, inv_l) : sum;
-    return built(p, *out, fname);
-}
-
-/* beam_call = ( "w" | "slope" ) "(" NAME "," expr ")" */
-static bool beam_call(parser *p, const lg_token *fname, value *out)
-{
-    bool slope = tok_is(p, fname, "slope");
-    if (p->m->nbeams == 0)
-        return error_at(p, fname, "%s() needs a beam declared with `beam` (%s(BEAM, X)), and "
-                                  "none is declared before this line", slope ? "slope" : "w",
-                        slope ? "slope" : "w");
-    if (p->allow == NUMERIC_ONLY)
-        return restricted(p, fname, slope ? "a beam's rotation" : "a beam's deflection");
-    advance(p);                         /* '(' */
-    int k;
-    char what[40];
-    snprintf(what, sizeof what, "first in %s()", slope ? "slope" : "w");
-    if (!beam_named(p, what, &k)) return false;
-    if (!expect(p, LG_TK_COMMA, "after the beam's name (the position X comes next)"))
-        return false;
-    value X;
-    if (!expr(p, &X)) return false;
-    if (X.dim) return error_span(p, X.at, "the position on the beam is a scalar; this is a vector");
-    if (value_flags(p, &X) & LG_DEP_VEL)
-        return error_span(p, X.at, "the position on the beam depends on a velocity; it may "
-                                   "depend on params, coordinates and t");
-    if (!expect(p, LG_TK_RPAREN, "to close the arguments")) return false;
-    lg_ex e;
-    if (!beam_field(p, &p->m->beams[k], slope, &X, &e, fname)) return false;
-    *out = scalar_value(e, span_from(p, fname));
-    return true;
-}
-
-/* twist(BEAM, X): a torsion field's angle (parse_lifting.inc) */
-static bool twist_call(parser *p, const lg_token *fname, value *out);
 
 /* call = NAME "(" [ expr { "," expr } ] ")" */
 static bool call_value(parser *p, value *out)
 {
     lg_token name = p->tok;
-    const char *s = tok_text(p, &name);
-    advance(p);
+    const char *s = lg_parse_tok_text(p, &name);
+    lg_parse_advance(p);
     const struct function *f = find_function(p, &name);
-    if (!f) return error_at(p, &name, "unknown function '%.*s'", (int)name.len, s);
-    if (f->kind == FN_BEAM && tok_is(p, &name, "twist")) return twist_call(p, &name, out);
-    if (f->kind == FN_BEAM) return beam_call(p, &name, out);
+    if (!f) return lg_parse_error_at(p, &name, "unknown function '%.*s'", (int)name.len, s);
+    if (f->kind == FN_BEAM && lg_parse_tok_is(p, &name, "twist")) return lg_parse_twist_call(p, &name, out);
+    if (f->kind == FN_BEAM) return lg_parse_beam_call(p, &name, out);
     lg_ex args[3];
     int count;
     if (!call_args(p, &name, args, &count)) return false;
     if (count != f->arity)
-        return error_at(p, &name, "%s takes %d argument%s, got %d", f->name, f->arity,
+        return lg_parse_error_at(p, &name, "%s takes %d argument%s, got %d", f->name, f->arity,
                         f->arity == 1 ? "" : "s", count);
     lg_ex e;
     if (!apply_function(p, f, &name, args, &e)) return false;
-    *out = scalar_value(e, span_from(p, &name));
+    *out = lg_parse_scalar_value(e, lg_parse_span_from(p, &name));
     return true;
 }
 
@@ -643,28 +566,28 @@ static bool call_value(parser *p, value *out)
 static bool group_value(parser *p, value *out)
 {
     lg_token open = p->tok;
-    advance(p);
+    lg_parse_advance(p);
     value first;
-    if (!expr(p, &first)) return false;
+    if (!lg_parse_expr(p, &first)) return false;
     if (p->tok.kind != LG_TK_COMMA) {
-        if (!expect(p, LG_TK_RPAREN, "to close the '('")) return false;
+        if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the '('")) return false;
         *out = first;
-        out->at = span_from(p, &open);
+        out->at = lg_parse_span_from(p, &open);
         return true;
     }
     value v = {0, {LG_EX_NONE, LG_EX_NONE, LG_EX_NONE}, -1, first.at};
     int count = 0;
     for (value c = first;;) {
-        if (c.dim) return error_span(p, c.at, "a vector's components are scalars; this is a vector");
+        if (c.dim) return lg_parse_error_span(p, c.at, "a vector's components are scalars; this is a vector");
         if (count < 3) v.c[count] = c.c[0];
         if (count < INT_MAX) count++;
         if (p->tok.kind != LG_TK_COMMA) break;
-        advance(p);
-        if (!expr(p, &c)) return false;
+        lg_parse_advance(p);
+        if (!lg_parse_expr(p, &c)) return false;
     }
-    if (!expect(p, LG_TK_RPAREN, "to close the vector")) return false;
-    v.at = span_from(p, &open);
-    if (count > 3) return error_span(p, v.at, "a vector has 2 or 3 components, got %d", count);
+    if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the vector")) return false;
+    v.at = lg_parse_span_from(p, &open);
+    if (count > 3) return lg_parse_error_span(p, v.at, "a vector has 2 or 3 components, got %d", count);
     v.dim = count;
     *out = v;
     return true;
@@ -677,18 +600,18 @@ static bool primary(parser *p, value *out)
     bool ok;
     switch (t.kind) {
     case LG_TK_NUMBER:
-        advance(p);
-        *out = scalar_value(lg_ex_num(p->ar, t.number), span_from(p, &t));
-        ok = built(p, out->c[0], &t);
+        lg_parse_advance(p);
+        *out = lg_parse_scalar_value(lg_ex_num(p->ar, t.number), lg_parse_span_from(p, &t));
+        ok = lg_parse_built(p, out->c[0], &t);
         break;
     case LG_TK_NAME:
-        ok = peek(p)->kind == LG_TK_LPAREN ? call_value(p, out) : name_value(p, out);
+        ok = lg_parse_peek(p)->kind == LG_TK_LPAREN ? call_value(p, out) : name_value(p, out);
         break;
     case LG_TK_VELOCITY: ok = velocity_value(p, out); break;
     case LG_TK_LPAREN: ok = group_value(p, out); break;
     default: {
         char buf[64];
-        return error_at(p, &t, "expected an expression, got %s", describe(p, &t, buf, sizeof buf));
+        return lg_parse_error_at(p, &t, "expected an expression, got %s", lg_parse_describe(p, &t, buf, sizeof buf));
     }
     }
     if (ok) {
@@ -727,7 +650,7 @@ static bool negate(parser *p, value *v, const lg_token *op)
 {
     for (int i = 0; i < (v->dim ? v->dim : 1); i++) {
         v->c[i] = lg_ex_neg(p->ar, v->c[i]);
-        if (!built(p, v->c[i], op)) return false;
+        if (!lg_parse_built(p, v->c[i], op)) return false;
     }
     v->point = -1;
     return true;
@@ -736,11 +659,11 @@ static bool negate(parser *p, value *v, const lg_token *op)
 static bool power(parser *p, value *base, const lg_token *op, const value *expo)
 {
     if (base->dim || expo->dim)
-        return error_at(p, op, "'^' needs scalars; its %s is a vector",
+        return lg_parse_error_at(p, op, "'^' needs scalars; its %s is a vector",
                         base->dim ? "base" : "exponent");
     base->c[0] = lg_ex_pow(p->ar, base->c[0], expo->c[0]);
     base->point = -1;
-    return built(p, base->c[0], op);
+    return lg_parse_built(p, base->c[0], op);
 }
 
 /* A run of operands joined by + and - (a sum) or by * and / (a product),
@@ -761,7 +684,7 @@ typedef struct run {
 static bool push_components(parser *p, const value *v)
 {
     for (int i = 0; i < (v->dim ? v->dim : 1); i++)
-        if (!push_ex(p, &p->stack, v->c[i])) return false;
+        if (!lg_parse_push_ex(p, &p->stack, v->c[i])) return false;
     return true;
 }
 
@@ -774,9 +697,9 @@ static bool run_add_term(parser *p, run *r, binop op, const lg_token *optok, val
 {
     if (r->n > 0 && w->dim != r->dim) {
         if (r->dim && w->dim)
-            return error_at(p, optok, "cannot %s a %d-D and a %d-D vector",
+            return lg_parse_error_at(p, optok, "cannot %s a %d-D and a %d-D vector",
                             op == OP_ADD ? "add" : "subtract", r->dim, w->dim);
-        return error_at(p, optok, "cannot %s a scalar and a vector",
+        return lg_parse_error_at(p, optok, "cannot %s a scalar and a vector",
                         op == OP_ADD ? "add" : "subtract");
     }
     if (op == OP_SUB && !negate(p, w, optok)) return false;
@@ -789,20 +712,20 @@ static bool run_add_term(parser *p, run *r, binop op, const lg_token *optok, val
 static bool run_add_factor(parser *p, run *r, binop op, const lg_token *optok, value *w)
 {
     if (op == OP_DIV) {
-        if (w->dim) return error_at(p, optok, "cannot divide by a vector");
+        if (w->dim) return lg_parse_error_at(p, optok, "cannot divide by a vector");
         w->c[0] = lg_ex_powi(p->ar, w->c[0], -1);
-        if (!built(p, w->c[0], optok)) return false;
+        if (!lg_parse_built(p, w->c[0], optok)) return false;
     }
     if (w->dim) {
         if (r->dim)
-            return error_at(p, optok, "cannot multiply two vectors (there is no dot or cross "
+            return lg_parse_error_at(p, optok, "cannot multiply two vectors (there is no dot or cross "
                                       "product in the language)");
         r->dim = w->dim;
         memcpy(r->vec, w->c, sizeof r->vec);
         return true;
     }
     r->n++;
-    return push_ex(p, &p->stack, w->c[0]);
+    return lg_parse_push_ex(p, &p->stack, w->c[0]);
 }
 
 /* Builds component i of a sum of vectors: its terms are every dim-th entry. */
@@ -810,7 +733,7 @@ static lg_ex sum_component(parser *p, const run *r, int i)
 {
     size_t top = p->stack.n;
     for (size_t k = 0; k < r->n; k++)
-        if (!push_ex(p, &p->stack, p->stack.v[r->base + k * (size_t)r->dim + (size_t)i]))
+        if (!lg_parse_push_ex(p, &p->stack, p->stack.v[r->base + k * (size_t)r->dim + (size_t)i]))
             return LG_EX_NONE;
     lg_ex e = lg_ex_sum(p->ar, r->n, p->stack.v + top);
     p->stack.n = top;
@@ -819,7 +742,7 @@ static lg_ex sum_component(parser *p, const run *r, int i)
 
 static lg_ex product_component(parser *p, const run *r, int i)
 {
-    if (!push_ex(p, &p->stack, r->vec[i])) return LG_EX_NONE;
+    if (!lg_parse_push_ex(p, &p->stack, r->vec[i])) return LG_EX_NONE;
     lg_ex e = lg_ex_product(p->ar, r->n + 1, p->stack.v + r->base);
     p->stack.n--;
     return e;
@@ -833,14 +756,14 @@ static bool run_finish(parser *p, run *r, value *v)
     bool ok = true;
     if (r->kind == RUN_SUM && r->dim == 0) {
         out.c[0] = lg_ex_sum(p->ar, r->n, p->stack.v + r->base);
-        ok = built(p, out.c[0], &r->first_op);
+        ok = lg_parse_built(p, out.c[0], &r->first_op);
     } else if (r->kind == RUN_PRODUCT && r->dim == 0) {
         out.c[0] = lg_ex_product(p->ar, r->n, p->stack.v + r->base);
-        ok = built(p, out.c[0], &r->first_op);
+        ok = lg_parse_built(p, out.c[0], &r->first_op);
     } else {
         for (int i = 0; ok && i < r->dim; i++) {
             out.c[i] = r->kind == RUN_SUM ? sum_component(p, r, i) : product_component(p, r, i);
-            ok = !p->nomem && built(p, out.c[i], &r->first_op);
+            ok = !p->nomem && lg_parse_built(p, out.c[i], &r->first_op);
         }
     }
     p->stack.n = r->base;
@@ -889,9 +812,9 @@ static bool subexpr_body(parser *p, int limit, value *out)
     value v;
     if (p->tok.kind == LG_TK_MINUS) {
         lg_token minus = p->tok;
-        advance(p);
+        lg_parse_advance(p);
         if (!subexpr(p, UNARY_PRIORITY, &v) || !negate(p, &v, &minus)) return false;
-        v.at = span_from(p, &minus);
+        v.at = lg_parse_span_from(p, &minus);
         note_value(p, &v);
     } else if (!primary(p, &v)) {
         return false;
@@ -899,7 +822,7 @@ static bool subexpr_body(parser *p, int limit, value *out)
     run r = {RUN_NONE, 0, 0, 0, {0, 0, 0}, p->tok, v.at, 0};
     for (binop op; (op = binop_of(p->tok.kind)) != OP_NONE && priority[op].left > limit;) {
         lg_token optok = p->tok;
-        advance(p);
+        lg_parse_advance(p);
         value w;
         if (!subexpr(p, priority[op].right, &w) || !combine(p, &r, &v, op, &optok, &w)) {
             if (r.kind != RUN_NONE) p->stack.n = r.base;
@@ -914,7 +837,7 @@ static bool subexpr_body(parser *p, int limit, value *out)
 static bool subexpr(parser *p, int limit, value *out)
 {
     if (p->depth >= MAX_DEPTH)
-        return error_at(p, &p->tok, "expression nested too deeply (more than %d levels)",
+        return lg_parse_error_at(p, &p->tok, "expression nested too deeply (more than %d levels)",
                         MAX_DEPTH);
     p->depth++;
     bool ok = subexpr_body(p, limit, out);
@@ -923,7 +846,7 @@ static bool subexpr(parser *p, int limit, value *out)
 }
 
 /* expr = subexpr */
-static bool expr(parser *p, value *out) { return subexpr(p, 0, out); }
+bool lg_parse_expr(parser *p, value *out) { return subexpr(p, 0, out); }
 
 /* An expression in a statement: resets the per-expression state first. */
 static bool statement_expr(parser *p, restriction allow, const char *what, value *out)
@@ -931,29 +854,29 @@ static bool statement_expr(parser *p, restriction allow, const char *what, value
     p->allow = allow;
     p->what = what;
     p->vel_seen = false;
-    bool ok = expr(p, out);
+    bool ok = lg_parse_expr(p, out);
     p->allow = ANY_NAME;
     return ok;
 }
 
-static bool scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at)
+bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at)
 {
     value v;
     if (!statement_expr(p, allow, what, &v)) return false;
     if (at) *at = v.at;
     if (v.dim && v.point >= 0)
-        return error_span(p, v.at, "'%s' is a point (a vector); %s is a scalar",
+        return lg_parse_error_span(p, v.at, "'%s' is a point (a vector); %s is a scalar",
                           p->m->points[v.point].name, what);
-    if (v.dim) return error_span(p, v.at, "%s is a scalar, but this is a %d-D vector", what, v.dim);
+    if (v.dim) return lg_parse_error_span(p, v.at, "%s is a scalar, but this is a %d-D vector", what, v.dim);
     *out = v.c[0];
     return true;
 }
 
-static bool vector_expr(parser *p, const char *what, value *out)
+bool lg_parse_vector_expr(parser *p, const char *what, value *out)
 {
     if (!statement_expr(p, ANY_NAME, what, out)) return false;
     if (!out->dim)
-        return error_span(p, out->at, "%s is a vector, such as (x, y) or a point's name; "
+        return lg_parse_error_span(p, out->at, "%s is a vector, such as (x, y) or a point's name; "
                                       "this is a scalar", what);
     return true;
 }
@@ -961,7 +884,7 @@ static bool vector_expr(parser *p, const char *what, value *out)
 /* The model's vectors are all 2-D or all 3-D: the first one decides.
  * `what` names this vector ("this point"), `first` the same kind of
  * vector when it is the first one ("the point"). */
-static bool check_dimension(parser *p, const value *v, const char *what, const char *first)
+bool lg_parse_check_dimension(parser *p, const value *v, const char *what, const char *first)
 {
     if (p->dim == 0) {
         p->dim = v->dim;
@@ -970,15 +893,15 @@ static bool check_dimension(parser *p, const value *v, const char *what, const c
         return true;
     }
     if (v->dim == p->dim) return true;
-    return error_span(p, v->at, "%s is %d-D, but %s at %d:%d is %d-D: a model's vectors are "
+    return lg_parse_error_span(p, v->at, "%s is %d-D, but %s at %d:%d is %d-D: a model's vectors are "
                                 "all 2-D or all 3-D", what, v->dim, p->dim_what,
                       p->dim_loc.line, p->dim_loc.col, p->dim);
 }
 
-static bool no_velocity(parser *p, unsigned flags, span whole, const char *rule)
+bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rule)
 {
     if (!(flags & LG_DEP_VEL)) return true;
-    return error_span(p, p->vel_seen ? p->vel_at : whole, "%s", rule);
+    return lg_parse_error_span(p, p->vel_seen ? p->vel_at : whole, "%s", rule);
 }
 
 /* ---------------------------------------------------------------------------
@@ -986,39 +909,39 @@ static bool no_velocity(parser *p, unsigned flags, span whole, const char *rule)
  * ------------------------------------------------------------------------- */
 
 /* The current token must be a NAME that may be declared; it is consumed. */
-static bool declared_name(parser *p, const char *what, lg_token *out)
+bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
 {
     lg_token t = p->tok;
     char buf[64];
     if (t.kind != LG_TK_NAME)
-        return error_at(p, &t, "expected the name of %s, got %s", what,
-                        describe(p, &t, buf, sizeof buf));
-    const char *s = tok_text(p, &t);
-    if (tok_is(p, &t, "t") || tok_is(p, &t, "pi"))
-        return error_at(p, &t, "'%.*s' is reserved (%s) and cannot be declared", (int)t.len, s,
+        return lg_parse_error_at(p, &t, "expected the name of %s, got %s", what,
+                        lg_parse_describe(p, &t, buf, sizeof buf));
+    const char *s = lg_parse_tok_text(p, &t);
+    if (lg_parse_tok_is(p, &t, "t") || lg_parse_tok_is(p, &t, "pi"))
+        return lg_parse_error_at(p, &t, "'%.*s' is reserved (%s) and cannot be declared", (int)t.len, s,
                         s[0] == 't' ? "time" : "the number pi");
-    const name_entry *e = names_find(&p->names, s, t.len);
+    const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (e)
-        return error_at(p, &t, "'%.*s' is already declared, as %s at %d:%d", (int)t.len, s,
-                        kind_article(e->kind), e->line, e->col);
-    advance(p);
+        return lg_parse_error_at(p, &t, "'%.*s' is already declared, as %s at %d:%d", (int)t.len, s,
+                        lg_parse_kind_article(e->kind), e->line, e->col);
+    lg_parse_advance(p);
     *out = t;
     return true;
 }
 
-static bool add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
+bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
                           int index, lg_ex ex)
 {
     name_entry e = {(char *)s, len, kind, index, ex, at.line, at.col};
-    return names_add(&p->names, e) || out_of_memory(p);
+    return names_add(&p->names, e) || lg_parse_out_of_memory(p);
 }
 
-static bool add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex)
+bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex)
 {
-    return add_name_text(p, tok_text(p, t), t->len, (lg_loc){t->line, t->col}, kind, index, ex);
+    return lg_parse_add_name_text(p, lg_parse_tok_text(p, t), t->len, (lg_loc){t->line, t->col}, kind, index, ex);
 }
 
-static char *copy_token(parser *p, const lg_token *t, const char *suffix)
+char *lg_parse_copy_token(parser *p, const lg_token *t, const char *suffix)
 {
     size_t n = strlen(suffix);
     char *s = lg_malloc(t->len + n + 1);
@@ -1026,14 +949,14 @@ static char *copy_token(parser *p, const lg_token *t, const char *suffix)
         p->nomem = true;
         return NULL;
     }
-    memcpy(s, tok_text(p, t), t->len);
+    memcpy(s, lg_parse_tok_text(p, t), t->len);
     memcpy(s + t->len, suffix, n + 1);
     return s;
 }
 
 /* UNIT: parses the text between the brackets; *scale is its factor to SI.
  * A unit error is reported at the column of the offending part. */
-static bool unit_of(parser *p, const lg_token *u, double *scale, char **text)
+bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text)
 {
     size_t n;
     const char *s = lg_lex_unit_text(&p->lx, u, &n);
@@ -1053,844 +976,77 @@ static bool unit_of(parser *p, const lg_token *u, double *scale, char **text)
         at.col = col > INT_MAX ? INT_MAX : (int)col;
         at.pos = u->pos + 1 + lead + (size_t)off;
         at.len = 1;
-        return error_at(p, &at, "in the unit [%.*s]: %s", (int)(n > 60 ? 60 : n), s, msg);
+        return lg_parse_error_at(p, &at, "in the unit [%.*s]: %s", (int)(n > 60 ? 60 : n), s, msg);
     }
     *scale = unit.scale;
     *text = lg_strndup(s, n);
-    return *text || out_of_memory(p);
+    return *text || lg_parse_out_of_memory(p);
 }
 
 /* The value of a numeric expression (numbers and params), checked finite. */
-static bool numeric_value(parser *p, lg_ex e, span at, const char *what, double *out)
+bool lg_parse_numeric_value(parser *p, lg_ex e, span at, const char *what, double *out)
 {
-    if (!values_cover_symbols(p)) return false;
+    if (!lg_parse_values_cover_symbols(p)) return false;
     double v = lg_ex_eval(p->ar, e, p->values);
     /* lg_ex_eval gives NaN for anything non-finite, so the cause is a guess */
     if (!isfinite(v))
-        return error_span(p, at, "%s is not a finite number (a division by zero, an overflow, "
+        return lg_parse_error_span(p, at, "%s is not a finite number (a division by zero, an overflow, "
                                  "or the log or square root of a negative number)", what);
     *out = v;
     return true;
 }
 
 /* An expression that defines `name`, which may not refer to itself. */
-static bool defining_expr(parser *p, const lg_token *name, restriction allow,
+bool lg_parse_defining_expr(parser *p, const lg_token *name, restriction allow,
                           const char *what, lg_ex *out, span *at)
 {
-    p->defining = tok_text(p, name);
+    p->defining = lg_parse_tok_text(p, name);
     p->defining_len = name->len;
-    bool ok = scalar_expr(p, allow, what, out, at);
+    bool ok = lg_parse_scalar_expr(p, allow, what, out, at);
     p->defining = NULL;
     return ok;
 }
-
-/* The unit after a param's value (the current token). */
-static bool param_unit(parser *p, lg_ex def, double *scale, char **unit)
-{
-    lg_token u = p->tok;
-    advance(p);
-    if (!unit_of(p, &u, scale, unit)) return false;
-    if (*scale == 1.0 || !(lg_ex_flags(p->ar, def) & LG_DEP_PARAM)) return true;
-    lg_free(*unit);
-    *unit = NULL;
-    return error_at(p, &u, "a unit with a scale (this one is %g in SI) cannot follow an "
-                           "expression of params, which are in SI already: give the value "
-                           "as a number, or in SI units", *scale);
-}
-
-static bool param_value(parser *p, const lg_token *name, lg_ex def, span at, double scale,
-                        double *out)
-{
-    char what[300];
-    snprintf(what, sizeof what, "the value of '%.*s'", (int)name->len, tok_text(p, name));
-    double v = 0.0;
-    if (!numeric_value(p, def, at, what, &v)) return false;
-    if (!isfinite(v * scale)) return error_span(p, at, "%s in SI units overflows", what);
-    *out = v * scale;
-    return true;
-}
-
-/* Appends the param to the model (which then owns `unit`) and declares it. */
-static bool add_param(parser *p, const lg_token *name, lg_ex def, double si, double scale,
-                      char *unit)
-{
-    lg_model *m = p->m;
-    if (!grow_int((void **)&m->params, &p->capparams, m->nparams + 1, sizeof *m->params)) {
-        lg_free(unit);
-        return out_of_memory(p);
-    }
-    int k = m->nparams++;
-    lg_param *pa = &m->params[k];
-    *pa = (lg_param){copy_token(p, name, ""), LG_EX_NONE, def, si, scale, unit, false,
-                     {name->line, name->col}};
-    if (!pa->name) return false;
-    pa->sym = lg_sym(p->ar, pa->name, LG_SYM_PARAM, k);
-    if (!built(p, pa->sym, name) || !values_cover_symbols(p)) return false;
-    p->values[lg_sym_number(p->ar, pa->sym)] = si;
-    return add_name(p, name, NAME_PARAM, k, pa->sym);
-}
-
-/* param_item = NAME "=" expr [ UNIT ] */
-static bool param_item(parser *p)
-{
-    lg_token name;
-    if (!declared_name(p, "a param", &name)) return false;
-    if (!expect(p, LG_TK_EQUALS, "after the param's name")) return false;
-    lg_ex def;
-    span at;
-    if (!defining_expr(p, &name, NUMERIC_ONLY, "a param's value", &def, &at)) return false;
-    double scale = 1.0, si = 0.0;
-    char *unit = NULL;
-    if (p->tok.kind == LG_TK_UNIT && !param_unit(p, def, &scale, &unit)) return false;
-    if (!param_value(p, &name, def, at, scale, &si)) {
-        lg_free(unit);
-        return false;
-    }
-    return add_param(p, &name, def, si, scale, unit);
-}
-
-/* param_stmt = "param" param_item { "," param_item } */
-static bool param_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    for (;;) {
-        if (!param_item(p)) return false;
-        if (p->tok.kind != LG_TK_COMMA) return true;
-        advance(p);
-    }
-}
-
-/* let_stmt = "let" NAME "=" expr */
-static bool let_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    lg_token name;
-    if (!declared_name(p, "a let", &name)) return false;
-    if (!expect(p, LG_TK_EQUALS, "after the let's name")) return false;
-    lg_ex e;
-    return defining_expr(p, &name, ANY_NAME, "a let", &e, NULL) &&
-           add_name(p, &name, NAME_LET, 0, e);
-}
-
-/* Grows the per-coordinate arrays together (the model's and der()'s). */
-static bool grow_coords(parser *p, int need)
-{
-    if (need <= p->capcoords) return true;
-    if (p->capcoords > INT_MAX / 2) return out_of_memory(p);
-    int nc = p->capcoords ? 2 * p->capcoords : 8;
-    lg_coord *c = lg_realloc(p->m->coords, (size_t)nc * sizeof *c);
-    if (!c) return out_of_memory(p);
-    p->m->coords = c;
-    lg_ex *q = lg_realloc(p->qs, (size_t)nc * sizeof *q);
-    if (!q) return out_of_memory(p);
-    p->qs = q;
-    lg_ex *v = lg_realloc(p->vs, (size_t)nc * sizeof *v);
-    if (!v) return out_of_memory(p);
-    p->vs = v;
-    bool *b = lg_realloc(p->initialized, 2 * (size_t)nc * sizeof *b);
-    if (!b) return out_of_memory(p);
-    p->initialized = b;
-    p->capcoords = nc;
-    return true;
-}
-
-/* The unit after a coordinate's name (the current token). */
-static bool coord_unit(parser *p, char **unit)
-{
-    lg_token u = p->tok;
-    advance(p);
-    double scale;
-    if (!unit_of(p, &u, &scale, unit)) return false;
-    if (scale == 1.0) return true;
-    lg_free(*unit);
-    *unit = NULL;
-    size_t n;
-    const char *text = lg_lex_unit_text(&p->lx, &u, &n);
-    return error_at(p, &u, "a coordinate's unit must be coherent SI, such as m or rad (the "
-                           "equations are in SI), but 1 %.*s is %g in SI units",
-                    (int)(n > 60 ? 60 : n), text, scale);
-}
-
-static char *concat(parser *p, const char *s, size_t n, const char *suffix)
-{
-    size_t ns = strlen(suffix);
-    char *r = lg_malloc(n + ns + 1);
-    if (!r) {
-        p->nomem = true;
-        return NULL;
-    }
-    memcpy(r, s, n);
-    memcpy(r + n, suffix, ns + 1);
-    return r;
-}
-
-/* Appends coordinate k named s[0..n) with its symbols q and q' (the model
- * then owns `unit`); `beam` is the beam it belongs to, or -1. */
-static bool add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit, int beam,
-                           const lg_token *where)
-{
-    lg_model *m = p->m;
-    int k = m->ncoords;
-    if (!grow_coords(p, k + 1)) {
-        lg_free(unit);
-        return false;
-    }
-    lg_coord c = {concat(p, s, n, ""), LG_EX_NONE, LG_EX_NONE, unit, at, 0.0, 0.0, beam};
-    char *vname = concat(p, s, n, "'");
-    bool ok = c.name && vname;
-    if (ok) {
-        c.q = lg_sym(p->ar, c.name, LG_SYM_COORD, k);
-        c.v = lg_sym(p->ar, vname, LG_SYM_VEL, k);
-        ok = built(p, c.q, where) && built(p, c.v, where);
-    }
-    lg_free(vname);
-    if (!ok) {
-        lg_free(c.name);
-        lg_free(c.unit);
-        return false;
-    }
-    m->coords[k] = c;
-    m->ncoords++;
-    p->qs[k] = c.q;
-    p->vs[k] = c.v;
-    p->initialized[2 * k] = p->initialized[2 * k + 1] = false;
-    return add_name_text(p, c.name, n, at, NAME_COORD, k, c.q);
-}
-
-static bool add_coord(parser *p, const lg_token *name, char *unit)
-{
-    return add_coord_text(p, tok_text(p, name), name->len, (lg_loc){name->line, name->col}, unit,
-                          -1, name);
-}
-
-/* coord_item = NAME [ UNIT ] */
-static bool coord_item(parser *p)
-{
-    lg_token name;
-    if (!declared_name(p, "a coordinate", &name)) return false;
-    if (p->m->ncoords >= LG_MAX_COORDS)
-        return error_at(p, &name, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
-    char *unit = NULL;
-    if (p->tok.kind == LG_TK_UNIT && !coord_unit(p, &unit)) return false;
-    return add_coord(p, &name, unit);
-}
-
-/* coord_stmt = "coord" coord_item { "," coord_item } */
-static bool coord_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    p->saw_coord = true;
-    for (;;) {
-        if (!coord_item(p)) return false;
-        if (p->tok.kind != LG_TK_COMMA) return true;
-        advance(p);
-    }
-}
-
-/* ---- energies and forces -------------------------------------------------- */
-
-static bool energy(parser *p, const lg_token *kw, ex_list *terms, lg_loc *first,
-                   const char *what, const char *velocity_rule)
-{
-    lg_ex e;
-    span at;
-    if (!scalar_expr(p, ANY_NAME, what, &e, &at)) return false;
-    if (velocity_rule && !no_velocity(p, lg_ex_flags(p->ar, e), at, velocity_rule))
-        return false;
-    if (first->line == 0) *first = (lg_loc){kw->line, kw->col};
-    lg_term_kind kind = terms == &p->T ? LG_TERM_KINETIC
-                        : terms == &p->V ? LG_TERM_POTENTIAL : LG_TERM_DISSIPATION;
-    return push_ex(p, terms, e) && note_term(p, kind, -1, e, at);
-}
-
-/* kinetic_stmt = "kinetic" expr */
-static bool kinetic_stmt(parser *p, const lg_token *kw)
-{
-    return energy(p, kw, &p->T, &p->m->kinetic_loc, "the kinetic energy", NULL);
-}
-
-/* potential_stmt = "potential" expr   (no velocities) */
-static bool potential_stmt(parser *p, const lg_token *kw)
-{
-    return energy(p, kw, &p->V, &p->m->potential_loc, "the potential",
-                  "the potential depends on a velocity, but V is a function of position "
-                  "only (velocity terms belong in kinetic, dissipation or force)");
-}
-
-/* dissipation_stmt = "dissipation" expr */
-static bool dissipation_stmt(parser *p, const lg_token *kw)
-{
-    return energy(p, kw, &p->D, &p->m->dissipation_loc, "the dissipation function", NULL);
-}
-
-/* The coordinate named by the current NAME token, for `force` and `init`. */
-static bool coordinate_named(parser *p, const lg_token *t, size_t n, const char *what, int *k)
-{
-    const char *s = tok_text(p, t);
-    const name_entry *e = names_find(&p->names, s, n);
-    if (!e) return error_at(p, t, "%s unknown coordinate '%.*s'", what, (int)n, s);
-    if (e->kind != NAME_COORD)
-        return error_at(p, t, "%s '%.*s', which is %s, not a coordinate", what, (int)n, s,
-                        kind_article(e->kind));
-    *k = e->index;
-    return true;
-}
-
-/* force_stmt = "force" NAME ":" expr */
-static bool force_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    lg_token t = p->tok;
-    char buf[64];
-    int k;
-    if (t.kind != LG_TK_NAME)
-        return error_at(p, &t, "expected a coordinate's name after 'force', got %s",
-                        describe(p, &t, buf, sizeof buf));
-    if (!coordinate_named(p, &t, t.len, "force on", &k)) return false;
-    advance(p);
-    if (!expect(p, LG_TK_COLON, "after the force's coordinate")) return false;
-    lg_ex e;
-    span at;
-    if (!scalar_expr(p, ANY_NAME, "a generalized force", &e, &at)) return false;
-    if (!grow_size((void **)&p->forces, &p->capforces, p->nforces + 1, sizeof *p->forces))
-        return out_of_memory(p);
-    p->forces[p->nforces++] = (force_item){k, e};
-    return note_term(p, LG_TERM_FORCE, k, e, at);
-}
-
-/* ---- points, masses, gravity, loads ------------------------------------------ */
-
-/* point_stmt = "point" NAME "=" expr   (a vector of coordinates and t) */
-static bool point_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    lg_token name;
-    if (!declared_name(p, "a point", &name)) return false;
-    if (!expect(p, LG_TK_EQUALS, "after the point's name")) return false;
-    value v;
-    p->defining = tok_text(p, &name);
-    p->defining_len = name.len;
-    bool ok = vector_expr(p, "a point's position", &v);
-    p->defining = NULL;
-    if (!ok || !no_velocity(p, value_flags(p, &v), v.at,
-                            "a point's position depends on a velocity, but it may depend on "
-                            "the coordinates and t only") ||
-        !check_dimension(p, &v, "this point", "the point"))
-        return false;
-    lg_model *m = p->m;
-    if (!grow_int((void **)&m->points, &p->cappoints, m->npoints + 1, sizeof *m->points))
-        return out_of_memory(p);
-    lg_point pt = {copy_token(p, &name, ""), {v.dim, {v.c[0], v.c[1], v.c[2]}},
-                   {name.line, name.col}};
-    if (!pt.name) return false;
-    m->points[m->npoints] = pt;
-    return add_name(p, &name, NAME_POINT, m->npoints++, LG_EX_NONE);
-}
-
-/* at_point = "at" NAME   (a declared point) */
-static bool at_point(parser *p, const char *what, int *k)
-{
-    char buf[64];
-    if (!tok_is(p, &p->tok, "at"))
-        return error_at(p, &p->tok, "expected 'at' and a point after the %s, got %s", what,
-                        describe(p, &p->tok, buf, sizeof buf));
-    advance(p);
-    lg_token t = p->tok;
-    if (t.kind != LG_TK_NAME)
-        return error_at(p, &t, "expected a point's name after 'at', got %s",
-                        describe(p, &t, buf, sizeof buf));
-    const char *s = tok_text(p, &t);
-    const name_entry *e = names_find(&p->names, s, t.len);
-    if (!e) return error_at(p, &t, "%s at unknown point '%.*s'", what, (int)t.len, s);
-    if (e->kind != NAME_POINT)
-        return error_at(p, &t, "%s at '%.*s', which is %s, not a point", what, (int)t.len, s,
-                        kind_article(e->kind));
-    advance(p);
-    *k = e->index;
-    return true;
-}
-
-/* mass_stmt = "mass" expr "at" NAME */
-static bool mass_stmt(parser *p, const lg_token *kw)
-{
-    lg_ex mass;
-    int k;
-    if (!scalar_expr(p, ANY_NAME, "a mass", &mass, NULL) || !at_point(p, "mass", &k))
-        return false;
-    lg_model *m = p->m;
-    if (!grow_int((void **)&m->masses, &p->capmasses, m->nmasses + 1, sizeof *m->masses))
-        return out_of_memory(p);
-    m->masses[m->nmasses++] = (lg_mass){mass, k, {kw->line, kw->col}};
-    return true;
-}
-
-/* gravity_stmt = "gravity" expr   (a vector, at most once) */
-static bool gravity_stmt(parser *p, const lg_token *kw)
-{
-    lg_model *m = p->m;
-    if (m->has_gravity)
-        return error_at(p, kw, "gravity is already given at %d:%d (at most one gravity "
-                               "statement)", p->gravity_loc.line, p->gravity_loc.col);
-    value v;
-    if (!vector_expr(p, "gravity", &v) ||
-        !no_velocity(p, value_flags(p, &v), v.at,
-                     "gravity depends on a velocity, but it adds to the potential, a "
-                     "function of position only") ||
-        !check_dimension(p, &v, "gravity", "gravity"))
-        return false;
-    m->has_gravity = true;
-    m->gravity = (lg_vec){v.dim, {v.c[0], v.c[1], v.c[2]}};
-    p->gravity_loc = (lg_loc){kw->line, kw->col};
-    m->gravity_loc = (lg_loc){v.at.line, v.at.col};
-    return true;
-}
-
-/* load_stmt = "load" expr "at" NAME */
-static bool load_stmt(parser *p, const lg_token *kw)
-{
-    value v;
-    int k;
-    if (!vector_expr(p, "a load", &v) || !check_dimension(p, &v, "this load", "the load") ||
-        !at_point(p, "load", &k))
-        return false;
-    lg_model *m = p->m;
-    if (!grow_int((void **)&m->loads, &p->caploads, m->nloads + 1, sizeof *m->loads))
-        return out_of_memory(p);
-    m->loads[m->nloads++] = (lg_load){{v.dim, {v.c[0], v.c[1], v.c[2]}}, k, {kw->line, kw->col}};
-    return true;
-}
-
-/* ---- initial values ------------------------------------------------------------ */
-
-/* init_item = ( NAME | NAME "'" ) "=" expr   (numbers and params) */
-static bool init_item(parser *p)
-{
-    lg_token t = p->tok;
-    char buf[64];
-    if (t.kind != LG_TK_NAME && t.kind != LG_TK_VELOCITY)
-        return error_at(p, &t, "expected a coordinate (q) or a velocity (q') to initialize, "
-                               "got %s", describe(p, &t, buf, sizeof buf));
-    bool velocity = t.kind == LG_TK_VELOCITY;
-    int k;
-    if (!coordinate_named(p, &t, velocity ? t.len - 1 : t.len, "init of", &k)) return false;
-    if (p->initialized[2 * k + velocity])
-        return error_at(p, &t, "'%.*s' is already initialized", (int)t.len, tok_text(p, &t));
-    advance(p);
-    if (!expect(p, LG_TK_EQUALS, "after the name to initialize")) return false;
-    lg_ex e;
-    span at;
-    double x = 0.0;
-    if (!scalar_expr(p, NUMERIC_ONLY, "an initial value", &e, &at) ||
-        !numeric_value(p, e, at, "the initial value", &x))
-        return false;
-    lg_model *m = p->m;
-    if (!grow_int((void **)&m->inits, &p->capinits, m->ninits + 1, sizeof *m->inits))
-        return out_of_memory(p);
-    m->inits[m->ninits++] = (lg_init_item){k, velocity, e, {t.line, t.col}};
-    if (velocity) m->coords[k].v0 = x;
-    else m->coords[k].q0 = x;
-    p->initialized[2 * k + velocity] = true;
-    return true;
-}
-
-/* init_stmt = "init" init_item { "," init_item } */
-static bool init_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    for (;;) {
-        if (!init_item(p)) return false;
-        if (p->tok.kind != LG_TK_COMMA) return true;
-        advance(p);
-    }
-}
-
-/* ---- beams ------------------------------------------------------------------ */
-
-enum { KEY_LENGTH, KEY_MASS, KEY_EI, KEY_SUPPORT, KEY_MODES, KEY_BASIS, KEY_COUNT };
-static const char *const beam_keys[KEY_COUNT] = {"length", "mass",  "EI",
-                                                 "support", "modes", "basis"};
-
-typedef struct beam_spec {
-    bool have[KEY_COUNT];
-    lg_token at[KEY_COUNT];     /* each property's value, for messages */
-    lg_ex length, mass, EI;
-    int support, kind, nmodes;
-} beam_spec;
-
-/* The symbol `x` stands for in a beam's expressions.  Its name cannot be
- * written in a model, so it never meets a declared name; one symbol serves
- * every beam, since each beam substitutes it away at once. */
-static lg_ex beam_x_symbol(parser *p) { return lg_sym(p->ar, "x@beam", LG_SYM_OTHER, 0); }
-
-/* An expression in which `x` is the position along the beam. */
-static bool beam_expr(parser *p, restriction allow, const char *what, lg_ex *out)
-{
-    p->beam_x = beam_x_symbol(p);
-    bool ok = built(p, p->beam_x, &p->tok) && scalar_expr(p, allow, what, out, NULL);
-    p->beam_x = LG_EX_NONE;
-    return ok;
-}
-
-static bool beam_length(parser *p, lg_ex *out)
-{
-    span at;
-    double l = 0;
-    if (!scalar_expr(p, NUMERIC_ONLY, "a beam's length", out, &at) ||
-        !numeric_value(p, *out, at, "the beam's length", &l))
-        return false;
-    if (l > 0) return true;
-    return error_span(p, at, "a beam's length must be positive, not %g", l);
-}
-
-/* support = NAME { "-" NAME }   (clamped-free, ..., the end at x = 0 first) */
-static bool beam_support(parser *p, int *out)
-{
-    lg_token first = p->tok;
-    char text[80];
-    size_t n = 0;
-    for (;;) {
-        if (p->tok.kind != LG_TK_NAME) break;
-        int w = snprintf(text + n, sizeof text - n, "%s%.*s", n ? "-" : "", (int)p->tok.len,
-                         tok_text(p, &p->tok));
-        n = w < 0 || (size_t)w >= sizeof text - n ? sizeof text - 1 : n + (size_t)w;
-        advance(p);
-        if (p->tok.kind != LG_TK_MINUS || peek(p)->kind != LG_TK_NAME) break;
-        advance(p);
-    }
-    int s = n ? lg_beam_support_lookup(text, n) : -1;
-    if (s >= 0) {
-        *out = s;
-        return true;
-    }
-    char buf[64];
-    return error_span(p, span_from(p, &first), "expected a support, the end at x = 0 first: "
-                      "clamped-free, free-clamped, pinned-pinned, clamped-clamped, "
-                      "clamped-pinned, pinned-clamped or free-free; got %s",
-                      n ? text : describe(p, &first, buf, sizeof buf));
-}
-
-static bool beam_modes(parser *p, int *out)
-{
-    lg_token t = p->tok;
-    char buf[64];
-    if (t.kind != LG_TK_NUMBER || t.number != floor(t.number) || t.number < 1 ||
-        t.number > LG_BEAM_MAX_MODES)
-        return error_at(p, &t, "the number of modes is a whole number from 1 to %d; got %s",
-                        LG_BEAM_MAX_MODES, describe(p, &t, buf, sizeof buf));
-    advance(p);
-    *out = (int)t.number;
-    return true;
-}
-
-static bool beam_basis(parser *p, int *out)
-{
-    lg_token t = p->tok;
-    char buf[64];
-    int k = t.kind == LG_TK_NAME ? lg_beam_kind_lookup(tok_text(p, &t), t.len) : -1;
-    if (k < 0)
-        return error_at(p, &t, "expected a basis (normal, sine or polynomial), got %s",
-                        describe(p, &t, buf, sizeof buf));
-    advance(p);
-    *out = k;
-    return true;
-}
-
-/* beam_item = KEY "=" value   (KEY one of beam_keys) */
-static bool beam_item(parser *p, beam_spec *b)
-{
-    lg_token key = p->tok;
-    char buf[64];
-    int k = -1;
-    for (int i = 0; i < KEY_COUNT && key.kind == LG_TK_NAME; i++)
-        if (tok_is(p, &key, beam_keys[i])) k = i;
-    if (k < 0)
-        return error_at(p, &key, "expected a beam property (length, mass, EI, support, modes "
-                                 "or basis), got %s", describe(p, &key, buf, sizeof buf));
-    if (b->have[k]) return error_at(p, &key, "the beam's %s is already given", beam_keys[k]);
-    advance(p);
-    if (!expect(p, LG_TK_EQUALS, "after the beam property's name")) return false;
-    b->have[k] = true;
-    b->at[k] = p->tok;
-    switch (k) {
-    case KEY_LENGTH: return beam_length(p, &b->length);
-    case KEY_MASS:
-        return beam_expr(p, NUMERIC_ONLY, "a beam's mass per unit length", &b->mass);
-    case KEY_EI: return beam_expr(p, NUMERIC_ONLY, "a beam's bending stiffness EI", &b->EI);
-    case KEY_SUPPORT: return beam_support(p, &b->support);
-    case KEY_MODES: return beam_modes(p, &b->nmodes);
-    default: return beam_basis(p, &b->kind);
-    }
-}
-
-/* A failure of beam.c: the arena's error, memory, or a message. */
-static bool beam_failure(parser *p, const lg_token *at, const char *name, const char *msg)
-{
-    if (lg_ex_error(p->ar) != LG_EX_OK) return built(p, LG_EX_NONE, at);
-    if (strstr(msg, "out of memory")) return out_of_memory(p);
-    return error_at(p, at, "beam '%s': %s", name, msg);
-}
-
-/* The beam's coordinates are deflections: in m when the length is known to
- * be a length; otherwise without a unit (check infers one from T). */
-static bool length_in_metres(parser *p, lg_ex length)
-{
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(p->m);
-    if (!c) return false;
-    lg_dim d;
-    char msg[8];
-    int known = lg_dimcheck_expr(c, length, &d, NULL, msg, sizeof msg);
-    lg_dimcheck_ctx_free(c);
-    return known == 1 && lg_dim_equal(d, lg_dim_base(LG_DIM_LENGTH));
-}
-
-/* Declares the coordinates STEM_1 .. STEM_COUNT (a beam's mode amplitudes,
- * a torsion field's twists), each in `unit` (NULL: none), owned by beam
- * `owner`.  Every name is checked before the first is added: a statement
- * that fails here leaves no half-declared field behind for later lines to
- * reach (the parser goes on to the next statement after an error). */
-static bool add_numbered_coords(parser *p, const lg_token *at, const char *stem, int count,
-                                const char *unit, int owner, const char *field)
-{
-    if (p->m->ncoords + count > LG_MAX_COORDS)
-        return error_at(p, at, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
-    char cname[2 * LG_LEX_MAX_NAME];   /* stems are names plus "_theta" */
-    for (int n = 1; n <= count; n++) {
-        int len = snprintf(cname, sizeof cname, "%s_%d", stem, n);
-        const name_entry *e = names_find(&p->names, cname, (size_t)len);
-        if (e)
-            return error_at(p, at, "the %s's coordinate '%s' is already declared, as %s "
-                                   "at %d:%d", field, cname, kind_article(e->kind), e->line,
-                            e->col);
-    }
-    for (int n = 1; n <= count; n++) {
-        int len = snprintf(cname, sizeof cname, "%s_%d", stem, n);
-        char *u = unit ? lg_strdup(unit) : NULL;
-        if (unit && !u) return out_of_memory(p);
-        if (!add_coord_text(p, cname, (size_t)len, (lg_loc){at->line, at->col}, u, owner, at))
-            return false;
-    }
-    return true;
-}
-
-/* NAME_1 .. NAME_N, in order after the coordinates declared so far (they
- * are moved after later `coord`s at the end: beam_coords_last). */
-static bool beam_coords(parser *p, const lg_token *name, const lg_beam *b, int index)
-{
-    const char *unit = length_in_metres(p, b->length) ? "m" : NULL;
-    return add_numbered_coords(p, name, b->name, b->nmodes, unit, index, "beam");
-}
-
-/* Pushes 1/2 sum_mn A_mn u_m u_n (the upper triangle, doubled off the
- * diagonal) onto an energy's terms. */
-static bool quadratic_form(parser *p, const lg_ex *A, int N, const lg_ex *u, ex_list *terms,
-                           const lg_token *at)
-{
-    lg_arena *a = p->ar;
-    lg_ex half = lg_ex_rat(a, 1, 2);
-    for (int m = 0; m < N; m++)
-        for (int n = m; n < N; n++) {
-            lg_ex c = A[m * N + n];
-            if (lg_ex_is_zero(p->ar, c)) continue;
-            lg_ex term = lg_ex_product(a, 3, (lg_ex[]){m == n ? lg_ex_mul(a, half, c) : c,
-                                                       u[m], u[n]});
-            if (!built(p, term, at) || !push_ex(p, terms, term)) return false;
-            span where = {at->line, at->col, at->pos, at->pos + at->len};
-            if (!note_term(p, terms == &p->T ? LG_TERM_KINETIC : LG_TERM_POTENTIAL, -1, term,
-                           where))
-                return false;
-        }
-    return true;
-}
-
-/* T = 1/2 q'^T M q', V = 1/2 q^T K q of the beam's generalized matrices. */
-static bool beam_energies(parser *p, const lg_token *name, const lg_beam *b)
-{
-    lg_model *m = p->m;
-    size_t N = (size_t)b->nmodes;
-    lg_ex *M = lg_malloc(2 * N * N * sizeof *M), *u = lg_malloc(2 * N * sizeof *u);
-    if (!M || !u) {
-        lg_free(M);
-        lg_free(u);
-        return out_of_memory(p);
-    }
-    lg_ex *K = M + N * N, x = beam_x_symbol(p);
-    for (size_t n = 0; n < N; n++) {
-        u[n] = m->coords[b->first_coord + (int)n].v;
-        u[N + n] = m->coords[b->first_coord + (int)n].q;
-    }
-    char err[400];
-    bool ok = true;
-    if (lg_beam_matrix(p->ar, b->basis, 0, b->length, b->mass, x, M, err, sizeof err) != 0 ||
-        lg_beam_matrix(p->ar, b->basis, 2, b->length, b->EI, x, K, err, sizeof err) != 0)
-        ok = beam_failure(p, name, b->name, err);
-    ok = ok && quadratic_form(p, M, b->nmodes, u, &p->T, name) &&
-         quadratic_form(p, K, b->nmodes, u + N, &p->V, name);
-    if (m->kinetic_loc.line == 0) m->kinetic_loc = b->loc;
-    if (m->potential_loc.line == 0) m->potential_loc = b->loc;
-    lg_free(M);
-    lg_free(u);
-    return ok;
-}
-
-/* Appends the beam to the model, which then owns `basis`. */
-static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs, lg_beam_basis *basis)
-{
-    lg_model *m = p->m;
-    if (!grow_int((void **)&m->beams, &p->capbeams, m->nbeams + 1, sizeof *m->beams)) {
-        lg_beam_basis_free(basis);
-        return out_of_memory(p);
-    }
-    int k = m->nbeams;
-    lg_beam *b = &m->beams[k];
-    *b = (lg_beam){copy_token(p, name, ""), {name->line, name->col}, basis, bs->nmodes,
-                   m->ncoords, bs->length, bs->mass, bs->EI};
-    m->nbeams++;
-    /* The name last: a beam that failed (its coordinates, or its matrices
-     * refused as too large) cannot be used by later lines. */
-    return b->name && beam_coords(p, name, b, k) && beam_energies(p, name, &m->beams[k]) &&
-           add_name(p, name, NAME_BEAM, k, LG_EX_NONE);
-}
-
-/* beam_stmt = "beam" NAME beam_item { "," beam_item } */
-static bool beam_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    p->saw_coord = true;                /* it declares coordinates, even if it fails */
-    lg_token name;
-    if (!declared_name(p, "a beam", &name)) return false;
-    beam_spec bs;
-    memset(&bs, 0, sizeof bs);
-    bs.kind = LG_BEAM_NORMAL;
-    for (;;) {
-        if (!beam_item(p, &bs)) return false;
-        if (p->tok.kind != LG_TK_COMMA) break;
-        advance(p);
-    }
-    for (int k = 0; k < KEY_COUNT; k++)
-        if (!bs.have[k] && k != KEY_BASIS)
-            return error_at(p, &name, "the beam has no %s (a beam gives length, mass, EI, "
-                                      "support and modes)", beam_keys[k]);
-    char err[300];
-    lg_beam_basis *basis = lg_beam_basis_new((lg_beam_support)bs.support, (lg_beam_kind)bs.kind,
-                                             bs.nmodes, err, sizeof err);
-    if (!basis) {
-        char bname[300];
-        snprintf(bname, sizeof bname, "%.*s", (int)name.len, tok_text(p, &name));
-        return beam_failure(p, bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name, bname, err);
-    }
-    return add_beam(p, &name, &bs, basis);
-}
-
-/* beam_load_stmt = "beam_load" NAME ":" expr   (force per unit length, of x, t, ...) */
-static bool beam_load_stmt(parser *p, const lg_token *kw)
-{
-    (void)kw;
-    int k;
-    lg_token at = p->tok;
-    if (!beam_named(p, "after 'beam_load'", &k) ||
-        !expect(p, LG_TK_COLON, "after the beam's name"))
-        return false;
-    lg_ex load;
-    if (!beam_expr(p, ANY_NAME, "a beam's distributed load", &load)) return false;
-    const lg_beam *b = &p->m->beams[k];
-    size_t N = (size_t)b->nmodes;
-    if (!grow_size((void **)&p->forces, &p->capforces, p->nforces + N, sizeof *p->forces))
-        return out_of_memory(p);
-    lg_ex *Q = lg_malloc(N * sizeof *Q);
-    if (!Q) return out_of_memory(p);
-    char err[400];
-    bool ok = true;
-    if (lg_beam_load(p->ar, b->basis, b->length, load, beam_x_symbol(p), Q, err, sizeof err) != 0)
-        ok = beam_failure(p, &at, b->name, err);
-    span where = {at.line, at.col, at.pos, at.pos + at.len};
-    for (size_t n = 0; ok && n < N; n++)
-        if (!lg_ex_is_zero(p->ar, Q[n])) {
-            p->forces[p->nforces++] = (force_item){b->first_coord + (int)n, Q[n]};
-            ok = note_term(p, LG_TERM_FORCE, b->first_coord + (int)n, Q[n], where);
-        }
-    lg_free(Q);
-    return ok;
-}
-
-/* output_stmt = "output" NAME "=" expr
- * A named quantity for the writers (a deflection at a station, a tip
- * velocity); like a let, the name stands for the expression afterwards. */
-static bool output_stmt(parser *p, const lg_token *kw)
-{
-    lg_token name;
-    if (!declared_name(p, "an output", &name) ||
-        !expect(p, LG_TK_EQUALS, "after the output's name"))
-        return false;
-    lg_ex e;
-    if (!defining_expr(p, &name, ANY_NAME, "an output", &e, NULL)) return false;
-    lg_model *m = p->m;
-    if (!grow_int((void **)&m->outputs, &p->capoutputs, m->noutputs + 1, sizeof *m->outputs))
-        return out_of_memory(p);
-    lg_output o = {copy_token(p, &name, ""), e, {kw->line, kw->col}};
-    if (!o.name) return false;
-    m->outputs[m->noutputs++] = o;
-    return add_name(p, &name, NAME_LET, 0, e);
-}
-
-/* constraint_stmt = "constraint" expr
- * EXPR = 0, with the multiplier lambda_K (K: the statement's place among
- * the constraints): holonomic when EXPR depends on the coordinates and t
- * only, non-holonomic when it is linear in the velocities.  Whether the
- * constraints are independent at the initial state is tested once the
- * whole model is read (check_constraints). */
-static bool constraint_stmt(parser *p, const lg_token *kw)
-{
-    lg_ex e;
-    span at;
-    if (!scalar_expr(p, ANY_NAME, "a constraint", &e, &at)) return false;
-    lg_model *m = p->m;
-    int which = -1;
-    lg_cons_kind kind = lg_cons_classify(p->ar, e, m->ncoords, m->coords, &which);
-    if (kind == LG_CONS_FAILED) return built(p, LG_EX_NONE, kw);
-    if (kind == LG_CONS_NO_COORDINATE)
-        return error_span(p, at, "the constraint depends on no coordinate and no velocity, "
-                                 "so it constrains no motion");
-    if (kind == LG_CONS_NONLINEAR)
-        return error_span(p, at, "the constraint is neither holonomic (a function of the "
-                                 "coordinates and t) nor linear in the velocities: its "
-                                 "coefficient of %s' depends on a velocity",
-                          m->coords[which].name);
-    if (!grow_int((void **)&m->constraints, &p->capconstraints, m->nconstraints + 1,
-                  sizeof *m->constraints))
-        return out_of_memory(p);
-    size_t len = at.end > at.pos ? at.end - at.pos : 1;
-    m->constraints[m->nconstraints++] =
-        (lg_constraint){e, kind == LG_CONS_HOLONOMIC, {at.line, at.col},
-                        len > INT_MAX ? INT_MAX : (int)len};
-    return true;
-}
-
-/* airfoil, torsion, lifting_surface, air: parse_lifting.inc */
-#include "lang/parse_lifting.inc"
 
 /* ---------------------------------------------------------------------------
  * Statements and the model.
  * ------------------------------------------------------------------------- */
+
+/* Every statement, by its keyword.  A statement's parse function lives in
+ * the stmt_*.c file of its family (declared in parse_internal.h): a new
+ * statement is a function there and a line here. */
 static const struct statement {
     const char *keyword;
     bool (*parse)(parser *p, const lg_token *kw);
 } statements[] = {
-    {"param", param_stmt},         {"let", let_stmt},
-    {"coord", coord_stmt},         {"kinetic", kinetic_stmt},
-    {"potential", potential_stmt}, {"dissipation", dissipation_stmt},
-    {"force", force_stmt},         {"point", point_stmt},
-    {"mass", mass_stmt},           {"gravity", gravity_stmt},
-    {"load", load_stmt},           {"init", init_stmt},
-    {"beam", beam_stmt},           {"beam_load", beam_load_stmt},
-    {"output", output_stmt},       {"constraint", constraint_stmt},
-    {"airfoil", airfoil_stmt},     {"torsion", torsion_stmt},
-    {"lifting_surface", lifting_surface_stmt}, {"air", air_stmt},
+    /* stmt_core.c */
+    {"param", lg_parse_param_stmt},
+    {"let", lg_parse_let_stmt},
+    {"coord", lg_parse_coord_stmt},
+    {"kinetic", lg_parse_kinetic_stmt},
+    {"potential", lg_parse_potential_stmt},
+    {"dissipation", lg_parse_dissipation_stmt},
+    {"force", lg_parse_force_stmt},
+    {"point", lg_parse_point_stmt},
+    {"mass", lg_parse_mass_stmt},
+    {"gravity", lg_parse_gravity_stmt},
+    {"load", lg_parse_load_stmt},
+    {"init", lg_parse_init_stmt},
+    {"output", lg_parse_output_stmt},
+    {"constraint", lg_parse_constraint_stmt},
+    /* stmt_beam.c */
+    {"beam", lg_parse_beam_stmt},
+    {"beam_load", lg_parse_beam_load_stmt},
+    /* stmt_aero.c */
+    {"airfoil", lg_parse_airfoil_stmt},
+    {"torsion", lg_parse_torsion_stmt},
+    {"lifting_surface", lg_parse_lifting_surface_stmt},
+    {"air", lg_parse_air_stmt},
 };
 
 static const struct statement *find_statement(const parser *p, const lg_token *t)
 {
     for (size_t i = 0; i < sizeof statements / sizeof statements[0]; i++)
-        if (tok_is(p, t, statements[i].keyword)) return &statements[i];
+        if (lg_parse_tok_is(p, t, statements[i].keyword)) return &statements[i];
     return NULL;
 }
 
@@ -1898,9 +1054,9 @@ static bool unknown_statement(parser *p, const lg_token *t)
 {
     char buf[64];
     if (t->kind != LG_TK_NAME)
-        return error_at(p, t, "expected a statement (param, let, coord, kinetic, potential, "
-                              "...), got %s", describe(p, t, buf, sizeof buf));
-    return error_at(p, t, "unknown statement '%.*s'", (int)t->len, tok_text(p, t));
+        return lg_parse_error_at(p, t, "expected a statement (param, let, coord, kinetic, potential, "
+                              "...), got %s", lg_parse_describe(p, t, buf, sizeof buf));
+    return lg_parse_error_at(p, t, "unknown statement '%.*s'", (int)t->len, lg_parse_tok_text(p, t));
 }
 
 /* statement = param_stmt | let_stmt | coord_stmt | kinetic_stmt | ... */
@@ -1911,17 +1067,17 @@ static bool statement(parser *p)
     if (!st) return unknown_statement(p, &kw);
     if (++p->statements > MAX_STATEMENTS) {
         p->fatal = true;
-        return error_at(p, &kw, "too many statements (the limit is %d)", MAX_STATEMENTS);
+        return lg_parse_error_at(p, &kw, "too many statements (the limit is %d)", MAX_STATEMENTS);
     }
-    advance(p);
+    lg_parse_advance(p);
     if (!st->parse(p, &kw)) return false;
     if (at_statement_end(p)) return true;
     char buf[64];
     if (p->tok.kind == LG_TK_UNIT)
-        return error_at(p, &p->tok, "a unit may follow only a param's value or a coordinate's "
+        return lg_parse_error_at(p, &p->tok, "a unit may follow only a param's value or a coordinate's "
                                     "name");
-    return error_at(p, &p->tok, "expected an operator or the end of the statement, got %s",
-                    describe(p, &p->tok, buf, sizeof buf));
+    return lg_parse_error_at(p, &p->tok, "expected an operator or the end of the statement, got %s",
+                    lg_parse_describe(p, &p->tok, buf, sizeof buf));
 }
 
 static bool stopped(const parser *p)
@@ -1933,17 +1089,17 @@ static bool stopped(const parser *p)
 static void skip_statement(parser *p)
 {
     p->lx.quiet = true;
-    while (!at_statement_end(p)) advance(p);
+    while (!at_statement_end(p)) lg_parse_advance(p);
     p->lx.quiet = false;
 }
 
 /* model = { [ statement ] ( NEWLINE | ";" ) } EOF */
 static void model_body(parser *p)
 {
-    advance(p);
+    lg_parse_advance(p);
     while (p->tok.kind != LG_TK_EOF && !stopped(p)) {
         if (p->tok.kind == LG_TK_NEWLINE || p->tok.kind == LG_TK_SEMI) {
-            advance(p);
+            lg_parse_advance(p);
             continue;
         }
         p->depth = 0;
@@ -1967,10 +1123,10 @@ static bool build_forces(parser *p)
             sorted[start[p->forces[i].coord]++] = p->forces[i].e;
         for (size_t k = 0, from = 0; ok && k < n; from = start[k++]) {
             m->Q[k] = lg_ex_sum(p->ar, start[k] - from, sorted + from);
-            ok = built(p, m->Q[k], &p->tok);
+            ok = lg_parse_built(p, m->Q[k], &p->tok);
         }
     } else {
-        out_of_memory(p);
+        lg_parse_out_of_memory(p);
     }
     lg_free(start);
     lg_free(sorted);
@@ -1992,14 +1148,14 @@ static bool beam_coords_last(parser *p)
     if (!to || !c) {
         lg_free(to);
         lg_free(c);
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     }
     int next = 0;
     for (int k = 0; k < m->ncoords; k++)
         if (m->coords[k].beam < 0) to[k] = next++;
     for (int b = 0; b < m->nbeams; b++)
         for (int j = 0; j < m->beams[b].nmodes; j++) to[m->beams[b].first_coord + j] = next++;
-    next = torsion_coords_last(p, to, next);
+    next = lg_parse_torsion_coords_last(p, to, next);
     for (int k = 0; k < m->ncoords; k++) c[to[k]] = m->coords[k];
     memcpy(m->coords, c, n * sizeof *c);
     for (int b = 0; b < m->nbeams; b++) m->beams[b].first_coord = to[m->beams[b].first_coord];
@@ -2017,7 +1173,7 @@ static bool beam_coords_last(parser *p)
 static bool check_constraints(parser *p)
 {
     int rc = lg_cons_validate(p->m, p->diags);
-    if (rc == LG_DIAG_NOMEM) return out_of_memory(p);
+    if (rc == LG_DIAG_NOMEM) return lg_parse_out_of_memory(p);
     return rc == 0;
 }
 
@@ -2025,15 +1181,15 @@ static bool finish_model(parser *p)
 {
     lg_model *m = p->m;
     if (!p->saw_coord && m->nbeams == 0 && !stopped(p))
-        return error_at(p, &p->tok, "the model declares no coordinates (a `coord` or `beam` "
+        return lg_parse_error_at(p, &p->tok, "the model declares no coordinates (a `coord` or `beam` "
                                     "statement is needed)");
     if (p->diags->errors > p->errors_before || stopped(p)) return false;
     if (!beam_coords_last(p)) return false;
     m->T = lg_ex_sum(p->ar, p->T.n, p->T.v);
     m->V = lg_ex_sum(p->ar, p->V.n, p->V.v);
     m->D = lg_ex_sum(p->ar, p->D.n, p->D.v);
-    return built(p, m->T, &p->tok) && built(p, m->V, &p->tok) && built(p, m->D, &p->tok) &&
-           build_forces(p) && aero_finish(p) && check_constraints(p);
+    return lg_parse_built(p, m->T, &p->tok) && lg_parse_built(p, m->V, &p->tok) && lg_parse_built(p, m->D, &p->tok) &&
+           build_forces(p) && lg_parse_aero_finish(p) && check_constraints(p);
 }
 
 static void parser_free(parser *p)

@@ -125,4 +125,85 @@ typedef struct parser {
     size_t ex_seen_cap;
 } parser;
 
+/* ---- the shared helpers, by the file that defines them --------------------- */
+
+/* ---- parse.c */
+const name_entry *lg_parse_names_find(const name_table *t, const char *s, size_t n);
+const char *lg_parse_kind_article(name_kind k);
+bool lg_parse_error_at(parser *p, const lg_token *t, const char *fmt, ...) PRINTF_LIKE(3, 4);
+bool lg_parse_error_span(parser *p, span s, const char *fmt, ...) PRINTF_LIKE(3, 4);
+bool lg_parse_out_of_memory(parser *p);
+bool lg_parse_built(parser *p, lg_ex e, const lg_token *at);
+const char *lg_parse_tok_text(const parser *p, const lg_token *t);
+void lg_parse_advance(parser *p);
+const lg_token *lg_parse_peek(parser *p);
+bool lg_parse_text_is(const char *s, size_t n, const char *word);
+bool lg_parse_tok_is(const parser *p, const lg_token *t, const char *word);
+const char *lg_parse_describe(const parser *p, const lg_token *t, char *buf, size_t n);
+bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context);
+span lg_parse_span_from(const parser *p, const lg_token *first);
+bool lg_parse_grow_int(void **arr, int *cap, int need, size_t elem);
+bool lg_parse_grow_size(void **arr, size_t *cap, size_t need, size_t elem);
+bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e);
+bool lg_parse_values_cover_symbols(parser *p);
+value lg_parse_scalar_value(lg_ex e, span at);
+unsigned lg_parse_value_flags(const parser *p, const value *v);
+bool lg_parse_note_term(parser *p, lg_term_kind kind, int coord, lg_ex e, span at);
+bool lg_parse_restricted(parser *p, const lg_token *t, const char *kind);
+bool lg_parse_expr(parser *p, value *out);
+bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at);
+bool lg_parse_vector_expr(parser *p, const char *what, value *out);
+bool lg_parse_check_dimension(parser *p, const value *v, const char *what, const char *first);
+bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rule);
+bool lg_parse_declared_name(parser *p, const char *what, lg_token *out);
+bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
+                            int index, lg_ex ex);
+bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex);
+char *lg_parse_copy_token(parser *p, const lg_token *t, const char *suffix);
+bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text);
+bool lg_parse_numeric_value(parser *p, lg_ex e, span at, const char *what, double *out);
+bool lg_parse_defining_expr(parser *p, const lg_token *name, restriction allow,
+                            const char *what, lg_ex *out, span *at);
+
+/* ---- stmt_core.c */
+bool lg_parse_param_stmt(parser *p, const lg_token *kw);
+bool lg_parse_let_stmt(parser *p, const lg_token *kw);
+bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit, int beam,
+                             const lg_token *where);
+bool lg_parse_coord_stmt(parser *p, const lg_token *kw);
+bool lg_parse_kinetic_stmt(parser *p, const lg_token *kw);
+bool lg_parse_potential_stmt(parser *p, const lg_token *kw);
+bool lg_parse_dissipation_stmt(parser *p, const lg_token *kw);
+bool lg_parse_force_stmt(parser *p, const lg_token *kw);
+bool lg_parse_point_stmt(parser *p, const lg_token *kw);
+bool lg_parse_mass_stmt(parser *p, const lg_token *kw);
+bool lg_parse_gravity_stmt(parser *p, const lg_token *kw);
+bool lg_parse_load_stmt(parser *p, const lg_token *kw);
+bool lg_parse_init_stmt(parser *p, const lg_token *kw);
+bool lg_parse_output_stmt(parser *p, const lg_token *kw);
+bool lg_parse_constraint_stmt(parser *p, const lg_token *kw);
+
+/* ---- stmt_beam.c */
+bool lg_parse_beam_named(parser *p, const char *what, int *index);
+bool lg_parse_station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const value *X);
+bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out);
+lg_ex lg_parse_beam_x_symbol(parser *p);
+bool lg_parse_beam_expr(parser *p, restriction allow, const char *what, lg_ex *out);
+bool lg_parse_beam_failure(parser *p, const lg_token *at, const char *name, const char *msg);
+bool lg_parse_add_numbered_coords(parser *p, const lg_token *at, const char *stem, int count,
+                                  const char *unit, int owner, const char *field);
+bool lg_parse_quadratic_form(parser *p, const lg_ex *A, int N, const lg_ex *u, ex_list *terms,
+                             const lg_token *at);
+bool lg_parse_beam_stmt(parser *p, const lg_token *kw);
+bool lg_parse_beam_load_stmt(parser *p, const lg_token *kw);
+
+/* ---- stmt_aero.c */
+bool lg_parse_airfoil_stmt(parser *p, const lg_token *kw);
+bool lg_parse_torsion_stmt(parser *p, const lg_token *kw);
+bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out);
+bool lg_parse_lifting_surface_stmt(parser *p, const lg_token *kw);
+bool lg_parse_air_stmt(parser *p, const lg_token *kw);
+int lg_parse_torsion_coords_last(parser *p, int *to, int next);
+bool lg_parse_aero_finish(parser *p);
+
 #endif

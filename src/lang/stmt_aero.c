@@ -1,12 +1,19 @@
-/* parse_lifting.inc - the model-language statements of lifting surfaces
- * and the air: airfoil, torsion, lifting_surface, air.
+/* stmt_aero.c - the model-language statements of lifting surfaces and
+ * the air: airfoil, torsion, lifting_surface, air, and twist(BEAM, X) in
+ * expressions.
  *
- * Included by parse.c (at the end of its declarations section) because
- * these statements use the parser's own helpers (expressions, names,
- * coordinates, energies); kept in a file of their own so that parse.c
- * grows by one line.  lifting.c builds the expressions they add;
- * docs/aeroelasticity.md is the story, docs/language.md the reference.
+ * lifting.c builds the expressions they add; docs/aeroelasticity.md is the
+ * story, docs/language.md the reference.  Conventions: those of
+ * parse_internal.h.
  */
+#include "lang/parse_internal.h"
+#include "model/beam.h"
+#include "model/lifting.h"
+#include "base/alloc.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
 
 typedef enum aero_key_type {
     AK_PARAMS, /* numbers and params */
@@ -38,7 +45,7 @@ static lg_lifting *lifting_of(parser *p)
     if (!p->m->lifting)
         p->m->lifting = lg_lifting_new();
     if (!p->m->lifting)
-        out_of_memory(p);
+        lg_parse_out_of_memory(p);
     return p->m->lifting;
 }
 
@@ -52,15 +59,15 @@ static bool aero_value(parser *p, const char *owner, const aero_key *k, aero_ite
     bool ok;
     switch (k->type) {
     case AK_PARAMS:
-        ok = scalar_expr(p, NUMERIC_ONLY, what, &it->ex[i], NULL);
+        ok = lg_parse_scalar_expr(p, NUMERIC_ONLY, what, &it->ex[i], NULL);
         break;
     case AK_ALONG:
-        ok = beam_expr(p, NUMERIC_ONLY, what, &it->ex[i]);
+        ok = lg_parse_beam_expr(p, NUMERIC_ONLY, what, &it->ex[i]);
         break;
     case AK_MOTION:
-        ok = scalar_expr(p, ANY_NAME, what, &it->ex[i], NULL);
+        ok = lg_parse_scalar_expr(p, ANY_NAME, what, &it->ex[i], NULL);
         if (ok && (lg_ex_flags(p->ar, it->ex[i]) & LG_DEP_VEL))
-            ok = error_span(p, span_from(p, &first),
+            ok = lg_parse_error_span(p, lg_parse_span_from(p, &first),
                             "%s depends on a velocity; it is a "
                             "function of the coordinates (and t)",
                             what);
@@ -70,23 +77,23 @@ static bool aero_value(parser *p, const char *owner, const aero_key *k, aero_ite
              first.number >= 1 && first.number <= k->max;
         if (!ok) {
             char buf[64];
-            return error_at(p, &first, "%s is a whole number from 1 to %d; got %s", what,
-                            k->max, describe(p, &first, buf, sizeof buf));
+            return lg_parse_error_at(p, &first, "%s is a whole number from 1 to %d; got %s", what,
+                            k->max, lg_parse_describe(p, &first, buf, sizeof buf));
         }
         it->whole[i] = (int)first.number;
-        advance(p);
+        lg_parse_advance(p);
         break;
     default:
         ok = first.kind == LG_TK_NAME;
         if (!ok) {
             char buf[64];
-            return error_at(p, &first, "%s is a name; got %s", what,
-                            describe(p, &first, buf, sizeof buf));
+            return lg_parse_error_at(p, &first, "%s is a name; got %s", what,
+                            lg_parse_describe(p, &first, buf, sizeof buf));
         }
-        advance(p);
+        lg_parse_advance(p);
         break;
     }
-    it->where[i] = span_from(p, &first);
+    it->where[i] = lg_parse_span_from(p, &first);
     return ok;
 }
 
@@ -99,31 +106,31 @@ static bool aero_items_parse(parser *p, const char *owner, const aero_key *keys,
         lg_token key = p->tok;
         int k = -1;
         for (int i = 0; i < nkeys && key.kind == LG_TK_NAME; i++)
-            if (tok_is(p, &key, keys[i].name))
+            if (lg_parse_tok_is(p, &key, keys[i].name))
                 k = i;
         if (k < 0) {
             char list[200] = "", buf[64];
             for (int i = 0, used = 0; i < nkeys && used < (int)sizeof list; i++)
                 used += snprintf(list + used, sizeof list - (size_t)used, "%s%s",
                                  i ? ", " : "", keys[i].name);
-            return error_at(p, &key, "expected a property of %s (%s), got %s", owner,
-                            list, describe(p, &key, buf, sizeof buf));
+            return lg_parse_error_at(p, &key, "expected a property of %s (%s), got %s", owner,
+                            list, lg_parse_describe(p, &key, buf, sizeof buf));
         }
         if (it->have[k])
-            return error_at(p, &key, "%s's %s is already given", owner, keys[k].name);
-        advance(p);
-        if (!expect(p, LG_TK_EQUALS, "after the property's name"))
+            return lg_parse_error_at(p, &key, "%s's %s is already given", owner, keys[k].name);
+        lg_parse_advance(p);
+        if (!lg_parse_expect(p, LG_TK_EQUALS, "after the property's name"))
             return false;
         it->have[k] = true;
         if (!aero_value(p, owner, &keys[k], it, k))
             return false;
         if (p->tok.kind != LG_TK_COMMA)
             break;
-        advance(p);
+        lg_parse_advance(p);
     }
     for (int k = 0; k < nkeys; k++)
         if (keys[k].required && !it->have[k])
-            return error_at(p, &p->tok, "%s has no %s", owner, keys[k].name);
+            return lg_parse_error_at(p, &p->tok, "%s has no %s", owner, keys[k].name);
     return true;
 }
 
@@ -134,11 +141,11 @@ static bool aero_positive(parser *p, const aero_items *it, int k, const char *wh
     if (!it->have[k])
         return true;
     double v = 0;
-    if (!numeric_value(p, it->ex[k], it->where[k], what, &v))
+    if (!lg_parse_numeric_value(p, it->ex[k], it->where[k], what, &v))
         return false;
     if (v > 0 || (zero_ok && v == 0))
         return true;
-    return error_span(p, it->where[k], "%s must be %s, not %g", what,
+    return lg_parse_error_span(p, it->where[k], "%s must be %s, not %g", what,
                       zero_ok ? "zero or positive" : "positive", v);
 }
 
@@ -153,15 +160,15 @@ static bool surface_name_free(parser *p, const lg_token *t)
 {
     const lg_lifting *L = p->m->lifting;
     for (int i = 0; L && i < L->nsurfaces; i++)
-        if (text_is(tok_text(p, t), t->len, L->surfaces[i].name))
-            return error_at(p, t, "'%.*s' already names a lifting surface", (int)t->len,
-                            tok_text(p, t));
+        if (lg_parse_text_is(lg_parse_tok_text(p, t), t->len, L->surfaces[i].name))
+            return lg_parse_error_at(p, t, "'%.*s' already names a lifting surface", (int)t->len,
+                            lg_parse_tok_text(p, t));
     return true;
 }
 
 /* airfoil_stmt = "airfoil" NAME items   (plunge, pitch, semichord, axis [, slope] [,
  * span]) */
-static bool airfoil_stmt(parser *p, const lg_token *kw)
+bool lg_parse_airfoil_stmt(parser *p, const lg_token *kw)
 {
     static const aero_key keys[] = {
         {"plunge", AK_MOTION, true, 0},    {"pitch", AK_MOTION, true, 0},
@@ -169,7 +176,7 @@ static bool airfoil_stmt(parser *p, const lg_token *kw)
         {"slope", AK_PARAMS, false, 0},    {"span", AK_PARAMS, false, 0}};
     lg_token name;
     aero_items it;
-    if (!declared_name(p, "an airfoil", &name) || !surface_name_free(p, &name) ||
+    if (!lg_parse_declared_name(p, "an airfoil", &name) || !surface_name_free(p, &name) ||
         !aero_items_parse(p, "an airfoil", keys, 6, &it) ||
         !aero_positive(p, &it, 2, "the airfoil's semichord", false) ||
         !aero_positive(p, &it, 4, "the airfoil's lift-curve slope", false) ||
@@ -179,7 +186,7 @@ static bool airfoil_stmt(parser *p, const lg_token *kw)
     if (!L)
         return false;
     lg_lifting_surface s = {LG_LIFTING_AIRFOIL,
-                            copy_token(p, &name, ""),
+                            lg_parse_copy_token(p, &name, ""),
                             {kw->line, kw->col},
                             -1,
                             it.ex[0],
@@ -195,9 +202,9 @@ static bool airfoil_stmt(parser *p, const lg_token *kw)
         return false;
     if (!lg_lifting_add_surface(L, &s)) {
         lg_free(s.name);
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     }
-    return built(p, s.slope, kw) && built(p, s.span, kw);
+    return lg_parse_built(p, s.slope, kw) && lg_parse_built(p, s.span, kw);
 }
 
 /* T += sum_mn A_mn u_m v_n for an nr x nc matrix A. */
@@ -209,7 +216,7 @@ static bool bilinear_form(parser *p, const lg_ex *A, int nr, int nc, const lg_ex
             if (lg_ex_is_zero(p->ar, A[m * nc + n]))
                 continue;
             lg_ex term = lg_ex_product(p->ar, 3, (lg_ex[]){A[m * nc + n], u[m], v[n]});
-            if (!built(p, term, at) || !push_ex(p, terms, term))
+            if (!lg_parse_built(p, term, at) || !lg_parse_push_ex(p, terms, term))
                 return false;
         }
     return true;
@@ -222,7 +229,7 @@ static bool torsion_coords(parser *p, const lg_token *at, const lg_beam *b, int 
 {
     char stem[LG_LEX_MAX_NAME + sizeof "_theta"];
     snprintf(stem, sizeof stem, "%s_theta", b->name);
-    return add_numbered_coords(p, at, stem, nmodes, "rad", beam, "torsion");
+    return lg_parse_add_numbered_coords(p, at, stem, nmodes, "rad", beam, "torsion");
 }
 
 /* The torsion field's T and V (lifting.c makes the matrices). */
@@ -236,7 +243,7 @@ static bool torsion_energies(parser *p, const lg_token *at, const lg_lifting_tor
     if (!C || !u) {
         lg_free(C);
         lg_free(u);
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     }
     lg_ex *J = C + nb * nt, *G = J + nt * nt, *wv = u, *tv = u + nb, *tq = u + nb + nt;
     for (size_t n = 0; n < nb; n++)
@@ -246,20 +253,20 @@ static bool torsion_energies(parser *p, const lg_token *at, const lg_lifting_tor
         tq[n] = m->coords[t->first_coord + (int)n].q;
     }
     char err[300];
-    bool ok = lg_lifting_torsion_matrices(p->ar, b, t, beam_x_symbol(p), C, J, G, err,
+    bool ok = lg_lifting_torsion_matrices(p->ar, b, t, lg_parse_beam_x_symbol(p), C, J, G, err,
                                           sizeof err) == 0;
     if (!ok)
-        ok = beam_failure(p, at, b->name, err);
+        ok = lg_parse_beam_failure(p, at, b->name, err);
     ok = ok && bilinear_form(p, C, (int)nb, (int)nt, wv, tv, &p->T, at) &&
-         quadratic_form(p, J, (int)nt, tv, &p->T, at) &&
-         quadratic_form(p, G, (int)nt, tq, &p->V, at);
+         lg_parse_quadratic_form(p, J, (int)nt, tv, &p->T, at) &&
+         lg_parse_quadratic_form(p, G, (int)nt, tq, &p->V, at);
     lg_free(C);
     lg_free(u);
     return ok;
 }
 
 /* torsion_stmt = "torsion" BEAM items   (GJ, inertia [, offset], modes) */
-static bool torsion_stmt(parser *p, const lg_token *kw)
+bool lg_parse_torsion_stmt(parser *p, const lg_token *kw)
 {
     static const aero_key keys[] = {{"GJ", AK_ALONG, true, 0},
                                     {"inertia", AK_ALONG, true, 0},
@@ -268,10 +275,10 @@ static bool torsion_stmt(parser *p, const lg_token *kw)
     lg_token at = p->tok;
     int k;
     aero_items it;
-    if (!beam_named(p, "after 'torsion'", &k))
+    if (!lg_parse_beam_named(p, "after 'torsion'", &k))
         return false;
     if (lg_lifting_torsion_of(p->m->lifting, k))
-        return error_at(p, &at, "beam '%s' already has a torsion field",
+        return lg_parse_error_at(p, &at, "beam '%s' already has a torsion field",
                         p->m->beams[k].name);
     if (!aero_items_parse(p, "a torsion field", keys, 4, &it))
         return false;
@@ -285,63 +292,63 @@ static bool torsion_stmt(parser *p, const lg_token *kw)
                             it.ex[1],
                             it.have[2] ? it.ex[2] : lg_ex_int(p->ar, 0),
                             {kw->line, kw->col}};
-    if (!built(p, t.offset, kw) ||
+    if (!lg_parse_built(p, t.offset, kw) ||
         !torsion_coords(p, &at, &p->m->beams[k], t.nmodes, k) ||
         !torsion_energies(p, &at, &t))
         return false;
-    return lg_lifting_add_torsion(L, &t) || out_of_memory(p);
+    return lg_lifting_add_torsion(L, &t) || lg_parse_out_of_memory(p);
 }
 
 /* twist_call = "twist" "(" BEAM "," expr ")": sum_n theta_n psi_n(X/l), the
  * torsion field's angle at X (as w() is the deflection). */
-static bool twist_call(parser *p, const lg_token *fname, value *out)
+bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out)
 {
     if (p->m->nbeams == 0)
-        return error_at(p, fname, "twist() needs a beam with a torsion field (twist(BEAM, "
+        return lg_parse_error_at(p, fname, "twist() needs a beam with a torsion field (twist(BEAM, "
                                   "X)), and no beam is declared before this line");
     if (p->allow == NUMERIC_ONLY)
-        return restricted(p, fname, "a beam's twist");
-    advance(p); /* '(' */
+        return lg_parse_restricted(p, fname, "a beam's twist");
+    lg_parse_advance(p); /* '(' */
     int k;
     lg_token at = p->tok;
-    if (!beam_named(p, "first in twist()", &k) ||
-        !expect(p, LG_TK_COMMA, "after the beam's name (the position X comes next)"))
+    if (!lg_parse_beam_named(p, "first in twist()", &k) ||
+        !lg_parse_expect(p, LG_TK_COMMA, "after the beam's name (the position X comes next)"))
         return false;
     const lg_lifting_torsion *t = lg_lifting_torsion_of(p->m->lifting, k);
     if (!t)
-        return error_at(p, &at, "beam '%s' has no torsion field (a `torsion %s ...` "
+        return lg_parse_error_at(p, &at, "beam '%s' has no torsion field (a `torsion %s ...` "
                                 "statement before this line)", p->m->beams[k].name,
                         p->m->beams[k].name);
     value X;
-    if (!expr(p, &X))
+    if (!lg_parse_expr(p, &X))
         return false;
-    if (X.dim || (value_flags(p, &X) & LG_DEP_VEL))
-        return error_span(p, X.at, "the position on the beam is a scalar of params, "
+    if (X.dim || (lg_parse_value_flags(p, &X) & LG_DEP_VEL))
+        return lg_parse_error_span(p, X.at, "the position on the beam is a scalar of params, "
                                    "coordinates and t");
-    if (!expect(p, LG_TK_RPAREN, "to close the arguments"))
+    if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the arguments"))
         return false;
     lg_arena *a = p->ar;
     const lg_beam *b = &p->m->beams[k];
     lg_ex ratio = lg_ex_mul(a, X.c[0], lg_ex_powi(a, b->length, -1));
-    if (!built(p, ratio, fname) || !station_on_beam(p, b, ratio, &X))
+    if (!lg_parse_built(p, ratio, fname) || !lg_parse_station_on_beam(p, b, ratio, &X))
         return false;
     size_t top = p->stack.n;
     lg_beam_support sup = lg_beam_basis_support(b->basis);
     for (int n = 0; n < t->nmodes; n++) {
         lg_ex term = lg_ex_mul(a, p->m->coords[t->first_coord + n].q,
                                lg_lifting_torsion_shape_ex(a, sup, n, ratio));
-        if (!push_ex(p, &p->stack, term))
+        if (!lg_parse_push_ex(p, &p->stack, term))
             return false;
     }
     lg_ex sum = lg_ex_sum(a, (size_t)t->nmodes, p->stack.v + top);
     p->stack.n = top;
-    *out = scalar_value(sum, span_from(p, fname));
-    return built(p, sum, fname);
+    *out = lg_parse_scalar_value(sum, lg_parse_span_from(p, fname));
+    return lg_parse_built(p, sum, fname);
 }
 
 /* lifting_surface_stmt = "lifting_surface" BEAM items
  *   (semichord, axis [, slope] [, strips]) */
-static bool lifting_surface_stmt(parser *p, const lg_token *kw)
+bool lg_parse_lifting_surface_stmt(parser *p, const lg_token *kw)
 {
     static const aero_key keys[] = {{"semichord", AK_ALONG, true, 0},
                                     {"axis", AK_ALONG, true, 0},
@@ -350,7 +357,7 @@ static bool lifting_surface_stmt(parser *p, const lg_token *kw)
     lg_token at = p->tok;
     int k;
     aero_items it;
-    if (!beam_named(p, "after 'lifting_surface'", &k) || !surface_name_free(p, &at) ||
+    if (!lg_parse_beam_named(p, "after 'lifting_surface'", &k) || !surface_name_free(p, &at) ||
         !aero_items_parse(p, "a lifting surface", keys, 4, &it))
         return false;
     lg_lifting *L = lifting_of(p);
@@ -370,23 +377,23 @@ static bool lifting_surface_stmt(parser *p, const lg_token *kw)
                             0,
                             0};
     if (!s.name)
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     if (!lg_lifting_add_surface(L, &s)) {
         lg_free(s.name);
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     }
-    return built(p, s.slope, kw);
+    return lg_parse_built(p, s.slope, kw);
 }
 
 /* air_stmt = "air" items   (density [, speed] [, theory]) */
-static bool air_stmt(parser *p, const lg_token *kw)
+bool lg_parse_air_stmt(parser *p, const lg_token *kw)
 {
     static const aero_key keys[] = {{"density", AK_PARAMS, true, 0},
                                     {"speed", AK_PARAMS, false, 0},
                                     {"theory", AK_WORD, false, 0}};
     lg_lifting *L = p->m->lifting;
     if (L && L->has_air)
-        return error_at(p, kw,
+        return lg_parse_error_at(p, kw,
                         "the air is already given at %d:%d (at most one air statement)",
                         L->air_loc.line, L->air_loc.col);
     aero_items it;
@@ -398,15 +405,15 @@ static bool air_stmt(parser *p, const lg_token *kw)
     if (it.have[2]) {
         char word[64];
         snprintf(word, sizeof word, "%.*s", (int)(it.at[2].len < 63 ? it.at[2].len : 63),
-                 tok_text(p, &it.at[2]));
+                 lg_parse_tok_text(p, &it.at[2]));
         if (!lg_aero_theory_parse(word, &th))
-            return error_at(p, &it.at[2],
+            return lg_parse_error_at(p, &it.at[2],
                             "expected an aerodynamic theory (steady, quasi_steady, "
                             "theodorsen or jones), got '%s'",
                             word);
     }
     if (it.have[1] && th == LG_AERO_THEODORSEN)
-        return error_at(p, &it.at[2],
+        return lg_parse_error_at(p, &it.at[2],
                         "Theodorsen's C(k) has no form in time, so the air at a "
                         "speed cannot use it: give theory = jones (R. T. Jones's "
                         "approximation of it), quasi_steady or steady, or leave "
@@ -424,7 +431,7 @@ static bool air_stmt(parser *p, const lg_token *kw)
 
 /* The torsion coordinates follow the beams' (called by beam_coords_last
  * with the renumbering being built); their records are renumbered too. */
-static int torsion_coords_last(parser *p, int *to, int next)
+int lg_parse_torsion_coords_last(parser *p, int *to, int next)
 {
     lg_lifting *L = p->m->lifting;
     for (int i = 0; L && i < L->ntorsions; i++) {
@@ -439,9 +446,9 @@ static int torsion_coords_last(parser *p, int *to, int next)
 static bool aero_error(parser *p, lg_loc at, const char *msg)
 {
     if (lg_ex_error(p->ar) != LG_EX_OK)
-        return built(p, LG_EX_NONE, &p->tok);
+        return lg_parse_built(p, LG_EX_NONE, &p->tok);
     if (strstr(msg, "out of memory"))
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     lg_diag_add(p->diags, LG_DIAG_ERROR, at.line, at.col, 1, "%s", msg);
     return false;
 }
@@ -451,7 +458,7 @@ static bool lag_coords(parser *p, lg_lifting *L)
 {
     int nlag = lg_lifting_plan_lags(L, p->m);
     if (nlag < 0)
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     if (p->m->ncoords + nlag > LG_MAX_COORDS)
         return aero_error(p, L->air_loc,
                           "too many coordinates with the air's lag states");
@@ -459,18 +466,18 @@ static bool lag_coords(parser *p, lg_lifting *L)
         char cname[300];
         lg_lifting_lag_name(L, p->m, i, cname, sizeof cname);
         size_t len = strlen(cname);
-        if (names_find(&p->names, cname, len)) {
+        if (lg_parse_names_find(&p->names, cname, len)) {
             char msg[400];
             snprintf(msg, sizeof msg, "the air's lag coordinate '%s' is already declared",
                      cname);
             return aero_error(p, L->air_loc, msg);
         }
-        if (!add_coord_text(p, cname, len, L->air_loc, NULL, -1, &p->tok))
+        if (!lg_parse_add_coord_text(p, cname, len, L->air_loc, NULL, -1, &p->tok))
             return false;
     }
     lg_ex *Q = lg_realloc(p->m->Q, (size_t)p->m->ncoords * sizeof *Q);
     if (!Q)
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     p->m->Q = Q;
     for (int k = L->nstructure; k < p->m->ncoords; k++)
         Q[k] = lg_ex_int(p->ar, 0);
@@ -479,7 +486,7 @@ static bool lag_coords(parser *p, lg_lifting *L)
 
 /* The structure's T and Q are kept (flutter linearizes them alone); with a
  * speed, the air's terms and lag coordinates join the model's. */
-static bool aero_finish(parser *p)
+bool lg_parse_aero_finish(parser *p)
 {
     lg_model *m = p->m;
     lg_lifting *L = m->lifting;
@@ -487,13 +494,13 @@ static bool aero_finish(parser *p)
         return true;
     char err[300];
     lg_loc at = L->nsurfaces ? L->surfaces[0].loc : L->air_loc;
-    if (lg_lifting_build_strips(L, m, beam_x_symbol(p), err, sizeof err) != 0)
+    if (lg_lifting_build_strips(L, m, lg_parse_beam_x_symbol(p), err, sizeof err) != 0)
         return aero_error(p, at, err);
     L->nstructure = m->ncoords;
     L->T_structure = m->T;
     L->Q_structure = lg_malloc((size_t)m->ncoords * sizeof *L->Q_structure);
     if (!L->Q_structure)
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     memcpy(L->Q_structure, m->Q, (size_t)m->ncoords * sizeof *m->Q);
     if (!L->has_speed || L->nsurfaces == 0)
         return true;
@@ -501,13 +508,13 @@ static bool aero_finish(parser *p)
         return false;
     lg_ex T_air, *Q_air = lg_malloc((size_t)m->ncoords * sizeof *Q_air);
     if (!Q_air)
-        return out_of_memory(p);
+        return lg_parse_out_of_memory(p);
     bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, err, sizeof err) == 0;
     if (!ok)
         ok = aero_error(p, L->air_loc, err);
     for (int k = 0; ok && k < m->ncoords; k++) {
         m->Q[k] = lg_ex_add(p->ar, m->Q[k], Q_air[k]);
-        ok = built(p, m->Q[k], &p->tok);
+        ok = lg_parse_built(p, m->Q[k], &p->tok);
     }
     lg_free(Q_air);
     if (!ok)
@@ -515,5 +522,5 @@ static bool aero_finish(parser *p)
     m->T = lg_ex_add(p->ar, m->T, T_air);
     if (m->kinetic_loc.line == 0)
         m->kinetic_loc = L->air_loc;
-    return built(p, m->T, &p->tok);
+    return lg_parse_built(p, m->T, &p->tok);
 }

@@ -1,0 +1,491 @@
+/* stmt_core.c - the core statements of the model language: param, let,
+ * coord, kinetic, potential, dissipation, force, point, mass, gravity,
+ * load, init, output and constraint.
+ *
+ * Each NAME_stmt parses what follows its keyword and records it in the
+ * model (p->m); the table in parse.c lists them.  Conventions: those of
+ * parse_internal.h.  docs/language.md is the reference.
+ */
+#include "lang/parse_internal.h"
+#include "mech/constraint.h"
+#include "base/alloc.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* ---- params and lets -------------------------------------------------------- */
+
+/* The unit after a param's value (the current token). */
+static bool param_unit(parser *p, lg_ex def, double *scale, char **unit)
+{
+    lg_token u = p->tok;
+    lg_parse_advance(p);
+    if (!lg_parse_unit_of(p, &u, scale, unit)) return false;
+    if (*scale == 1.0 || !(lg_ex_flags(p->ar, def) & LG_DEP_PARAM)) return true;
+    lg_free(*unit);
+    *unit = NULL;
+    return lg_parse_error_at(p, &u, "a unit with a scale (this one is %g in SI) cannot follow an "
+                           "expression of params, which are in SI already: give the value "
+                           "as a number, or in SI units", *scale);
+}
+
+static bool param_value(parser *p, const lg_token *name, lg_ex def, span at, double scale,
+                        double *out)
+{
+    char what[300];
+    snprintf(what, sizeof what, "the value of '%.*s'", (int)name->len, lg_parse_tok_text(p, name));
+    double v = 0.0;
+    if (!lg_parse_numeric_value(p, def, at, what, &v)) return false;
+    if (!isfinite(v * scale)) return lg_parse_error_span(p, at, "%s in SI units overflows", what);
+    *out = v * scale;
+    return true;
+}
+
+/* Appends the param to the model (which then owns `unit`) and declares it. */
+static bool add_param(parser *p, const lg_token *name, lg_ex def, double si, double scale,
+                      char *unit)
+{
+    lg_model *m = p->m;
+    if (!lg_parse_grow_int((void **)&m->params, &p->capparams, m->nparams + 1, sizeof *m->params)) {
+        lg_free(unit);
+        return lg_parse_out_of_memory(p);
+    }
+    int k = m->nparams++;
+    lg_param *pa = &m->params[k];
+    *pa = (lg_param){lg_parse_copy_token(p, name, ""), LG_EX_NONE, def, si, scale, unit, false,
+                     {name->line, name->col}};
+    if (!pa->name) return false;
+    pa->sym = lg_sym(p->ar, pa->name, LG_SYM_PARAM, k);
+    if (!lg_parse_built(p, pa->sym, name) || !lg_parse_values_cover_symbols(p)) return false;
+    p->values[lg_sym_number(p->ar, pa->sym)] = si;
+    return lg_parse_add_name(p, name, NAME_PARAM, k, pa->sym);
+}
+
+/* param_item = NAME "=" expr [ UNIT ] */
+static bool param_item(parser *p)
+{
+    lg_token name;
+    if (!lg_parse_declared_name(p, "a param", &name)) return false;
+    if (!lg_parse_expect(p, LG_TK_EQUALS, "after the param's name")) return false;
+    lg_ex def;
+    span at;
+    if (!lg_parse_defining_expr(p, &name, NUMERIC_ONLY, "a param's value", &def, &at)) return false;
+    double scale = 1.0, si = 0.0;
+    char *unit = NULL;
+    if (p->tok.kind == LG_TK_UNIT && !param_unit(p, def, &scale, &unit)) return false;
+    if (!param_value(p, &name, def, at, scale, &si)) {
+        lg_free(unit);
+        return false;
+    }
+    return add_param(p, &name, def, si, scale, unit);
+}
+
+/* param_stmt = "param" param_item { "," param_item } */
+bool lg_parse_param_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    for (;;) {
+        if (!param_item(p)) return false;
+        if (p->tok.kind != LG_TK_COMMA) return true;
+        lg_parse_advance(p);
+    }
+}
+
+/* let_stmt = "let" NAME "=" expr */
+bool lg_parse_let_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    lg_token name;
+    if (!lg_parse_declared_name(p, "a let", &name)) return false;
+    if (!lg_parse_expect(p, LG_TK_EQUALS, "after the let's name")) return false;
+    lg_ex e;
+    return lg_parse_defining_expr(p, &name, ANY_NAME, "a let", &e, NULL) &&
+           lg_parse_add_name(p, &name, NAME_LET, 0, e);
+}
+
+/* Grows the per-coordinate arrays together (the model's and der()'s). */
+static bool grow_coords(parser *p, int need)
+{
+    if (need <= p->capcoords) return true;
+    if (p->capcoords > INT_MAX / 2) return lg_parse_out_of_memory(p);
+    int nc = p->capcoords ? 2 * p->capcoords : 8;
+    lg_coord *c = lg_realloc(p->m->coords, (size_t)nc * sizeof *c);
+    if (!c) return lg_parse_out_of_memory(p);
+    p->m->coords = c;
+    lg_ex *q = lg_realloc(p->qs, (size_t)nc * sizeof *q);
+    if (!q) return lg_parse_out_of_memory(p);
+    p->qs = q;
+    lg_ex *v = lg_realloc(p->vs, (size_t)nc * sizeof *v);
+    if (!v) return lg_parse_out_of_memory(p);
+    p->vs = v;
+    bool *b = lg_realloc(p->initialized, 2 * (size_t)nc * sizeof *b);
+    if (!b) return lg_parse_out_of_memory(p);
+    p->initialized = b;
+    p->capcoords = nc;
+    return true;
+}
+
+/* The unit after a coordinate's name (the current token). */
+static bool coord_unit(parser *p, char **unit)
+{
+    lg_token u = p->tok;
+    lg_parse_advance(p);
+    double scale;
+    if (!lg_parse_unit_of(p, &u, &scale, unit)) return false;
+    if (scale == 1.0) return true;
+    lg_free(*unit);
+    *unit = NULL;
+    size_t n;
+    const char *text = lg_lex_unit_text(&p->lx, &u, &n);
+    return lg_parse_error_at(p, &u, "a coordinate's unit must be coherent SI, such as m or rad (the "
+                           "equations are in SI), but 1 %.*s is %g in SI units",
+                    (int)(n > 60 ? 60 : n), text, scale);
+}
+
+static char *concat(parser *p, const char *s, size_t n, const char *suffix)
+{
+    size_t ns = strlen(suffix);
+    char *r = lg_malloc(n + ns + 1);
+    if (!r) {
+        p->nomem = true;
+        return NULL;
+    }
+    memcpy(r, s, n);
+    memcpy(r + n, suffix, ns + 1);
+    return r;
+}
+
+/* Appends coordinate k named s[0..n) with its symbols q and q' (the model
+ * then owns `unit`); `beam` is the beam it belongs to, or -1. */
+bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit, int beam,
+                           const lg_token *where)
+{
+    lg_model *m = p->m;
+    int k = m->ncoords;
+    if (!grow_coords(p, k + 1)) {
+        lg_free(unit);
+        return false;
+    }
+    lg_coord c = {concat(p, s, n, ""), LG_EX_NONE, LG_EX_NONE, unit, at, 0.0, 0.0, beam};
+    char *vname = concat(p, s, n, "'");
+    bool ok = c.name && vname;
+    if (ok) {
+        c.q = lg_sym(p->ar, c.name, LG_SYM_COORD, k);
+        c.v = lg_sym(p->ar, vname, LG_SYM_VEL, k);
+        ok = lg_parse_built(p, c.q, where) && lg_parse_built(p, c.v, where);
+    }
+    lg_free(vname);
+    if (!ok) {
+        lg_free(c.name);
+        lg_free(c.unit);
+        return false;
+    }
+    m->coords[k] = c;
+    m->ncoords++;
+    p->qs[k] = c.q;
+    p->vs[k] = c.v;
+    p->initialized[2 * k] = p->initialized[2 * k + 1] = false;
+    return lg_parse_add_name_text(p, c.name, n, at, NAME_COORD, k, c.q);
+}
+
+static bool add_coord(parser *p, const lg_token *name, char *unit)
+{
+    return lg_parse_add_coord_text(p, lg_parse_tok_text(p, name), name->len, (lg_loc){name->line, name->col}, unit,
+                          -1, name);
+}
+
+/* coord_item = NAME [ UNIT ] */
+static bool coord_item(parser *p)
+{
+    lg_token name;
+    if (!lg_parse_declared_name(p, "a coordinate", &name)) return false;
+    if (p->m->ncoords >= LG_MAX_COORDS)
+        return lg_parse_error_at(p, &name, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
+    char *unit = NULL;
+    if (p->tok.kind == LG_TK_UNIT && !coord_unit(p, &unit)) return false;
+    return add_coord(p, &name, unit);
+}
+
+/* coord_stmt = "coord" coord_item { "," coord_item } */
+bool lg_parse_coord_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    p->saw_coord = true;
+    for (;;) {
+        if (!coord_item(p)) return false;
+        if (p->tok.kind != LG_TK_COMMA) return true;
+        lg_parse_advance(p);
+    }
+}
+
+/* ---- energies and forces -------------------------------------------------- */
+
+static bool energy(parser *p, const lg_token *kw, ex_list *terms, lg_loc *first,
+                   const char *what, const char *velocity_rule)
+{
+    lg_ex e;
+    span at;
+    if (!lg_parse_scalar_expr(p, ANY_NAME, what, &e, &at)) return false;
+    if (velocity_rule && !lg_parse_no_velocity(p, lg_ex_flags(p->ar, e), at, velocity_rule))
+        return false;
+    if (first->line == 0) *first = (lg_loc){kw->line, kw->col};
+    lg_term_kind kind = terms == &p->T ? LG_TERM_KINETIC
+                        : terms == &p->V ? LG_TERM_POTENTIAL : LG_TERM_DISSIPATION;
+    return lg_parse_push_ex(p, terms, e) && lg_parse_note_term(p, kind, -1, e, at);
+}
+
+/* kinetic_stmt = "kinetic" expr */
+bool lg_parse_kinetic_stmt(parser *p, const lg_token *kw)
+{
+    return energy(p, kw, &p->T, &p->m->kinetic_loc, "the kinetic energy", NULL);
+}
+
+/* potential_stmt = "potential" expr   (no velocities) */
+bool lg_parse_potential_stmt(parser *p, const lg_token *kw)
+{
+    return energy(p, kw, &p->V, &p->m->potential_loc, "the potential",
+                  "the potential depends on a velocity, but V is a function of position "
+                  "only (velocity terms belong in kinetic, dissipation or force)");
+}
+
+/* dissipation_stmt = "dissipation" expr */
+bool lg_parse_dissipation_stmt(parser *p, const lg_token *kw)
+{
+    return energy(p, kw, &p->D, &p->m->dissipation_loc, "the dissipation function", NULL);
+}
+
+/* The coordinate named by the current NAME token, for `force` and `init`. */
+static bool coordinate_named(parser *p, const lg_token *t, size_t n, const char *what, int *k)
+{
+    const char *s = lg_parse_tok_text(p, t);
+    const name_entry *e = lg_parse_names_find(&p->names, s, n);
+    if (!e) return lg_parse_error_at(p, t, "%s unknown coordinate '%.*s'", what, (int)n, s);
+    if (e->kind != NAME_COORD)
+        return lg_parse_error_at(p, t, "%s '%.*s', which is %s, not a coordinate", what, (int)n, s,
+                        lg_parse_kind_article(e->kind));
+    *k = e->index;
+    return true;
+}
+
+/* force_stmt = "force" NAME ":" expr */
+bool lg_parse_force_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    lg_token t = p->tok;
+    char buf[64];
+    int k;
+    if (t.kind != LG_TK_NAME)
+        return lg_parse_error_at(p, &t, "expected a coordinate's name after 'force', got %s",
+                        lg_parse_describe(p, &t, buf, sizeof buf));
+    if (!coordinate_named(p, &t, t.len, "force on", &k)) return false;
+    lg_parse_advance(p);
+    if (!lg_parse_expect(p, LG_TK_COLON, "after the force's coordinate")) return false;
+    lg_ex e;
+    span at;
+    if (!lg_parse_scalar_expr(p, ANY_NAME, "a generalized force", &e, &at)) return false;
+    if (!lg_parse_grow_size((void **)&p->forces, &p->capforces, p->nforces + 1, sizeof *p->forces))
+        return lg_parse_out_of_memory(p);
+    p->forces[p->nforces++] = (force_item){k, e};
+    return lg_parse_note_term(p, LG_TERM_FORCE, k, e, at);
+}
+
+/* ---- points, masses, gravity, loads ------------------------------------------ */
+
+/* point_stmt = "point" NAME "=" expr   (a vector of coordinates and t) */
+bool lg_parse_point_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    lg_token name;
+    if (!lg_parse_declared_name(p, "a point", &name)) return false;
+    if (!lg_parse_expect(p, LG_TK_EQUALS, "after the point's name")) return false;
+    value v;
+    p->defining = lg_parse_tok_text(p, &name);
+    p->defining_len = name.len;
+    bool ok = lg_parse_vector_expr(p, "a point's position", &v);
+    p->defining = NULL;
+    if (!ok || !lg_parse_no_velocity(p, lg_parse_value_flags(p, &v), v.at,
+                            "a point's position depends on a velocity, but it may depend on "
+                            "the coordinates and t only") ||
+        !lg_parse_check_dimension(p, &v, "this point", "the point"))
+        return false;
+    lg_model *m = p->m;
+    if (!lg_parse_grow_int((void **)&m->points, &p->cappoints, m->npoints + 1, sizeof *m->points))
+        return lg_parse_out_of_memory(p);
+    lg_point pt = {lg_parse_copy_token(p, &name, ""), {v.dim, {v.c[0], v.c[1], v.c[2]}},
+                   {name.line, name.col}};
+    if (!pt.name) return false;
+    m->points[m->npoints] = pt;
+    return lg_parse_add_name(p, &name, NAME_POINT, m->npoints++, LG_EX_NONE);
+}
+
+/* at_point = "at" NAME   (a declared point) */
+static bool at_point(parser *p, const char *what, int *k)
+{
+    char buf[64];
+    if (!lg_parse_tok_is(p, &p->tok, "at"))
+        return lg_parse_error_at(p, &p->tok, "expected 'at' and a point after the %s, got %s", what,
+                        lg_parse_describe(p, &p->tok, buf, sizeof buf));
+    lg_parse_advance(p);
+    lg_token t = p->tok;
+    if (t.kind != LG_TK_NAME)
+        return lg_parse_error_at(p, &t, "expected a point's name after 'at', got %s",
+                        lg_parse_describe(p, &t, buf, sizeof buf));
+    const char *s = lg_parse_tok_text(p, &t);
+    const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
+    if (!e) return lg_parse_error_at(p, &t, "%s at unknown point '%.*s'", what, (int)t.len, s);
+    if (e->kind != NAME_POINT)
+        return lg_parse_error_at(p, &t, "%s at '%.*s', which is %s, not a point", what, (int)t.len, s,
+                        lg_parse_kind_article(e->kind));
+    lg_parse_advance(p);
+    *k = e->index;
+    return true;
+}
+
+/* mass_stmt = "mass" expr "at" NAME */
+bool lg_parse_mass_stmt(parser *p, const lg_token *kw)
+{
+    lg_ex mass;
+    int k;
+    if (!lg_parse_scalar_expr(p, ANY_NAME, "a mass", &mass, NULL) || !at_point(p, "mass", &k))
+        return false;
+    lg_model *m = p->m;
+    if (!lg_parse_grow_int((void **)&m->masses, &p->capmasses, m->nmasses + 1, sizeof *m->masses))
+        return lg_parse_out_of_memory(p);
+    m->masses[m->nmasses++] = (lg_mass){mass, k, {kw->line, kw->col}};
+    return true;
+}
+
+/* gravity_stmt = "gravity" expr   (a vector, at most once) */
+bool lg_parse_gravity_stmt(parser *p, const lg_token *kw)
+{
+    lg_model *m = p->m;
+    if (m->has_gravity)
+        return lg_parse_error_at(p, kw, "gravity is already given at %d:%d (at most one gravity "
+                               "statement)", p->gravity_loc.line, p->gravity_loc.col);
+    value v;
+    if (!lg_parse_vector_expr(p, "gravity", &v) ||
+        !lg_parse_no_velocity(p, lg_parse_value_flags(p, &v), v.at,
+                     "gravity depends on a velocity, but it adds to the potential, a "
+                     "function of position only") ||
+        !lg_parse_check_dimension(p, &v, "gravity", "gravity"))
+        return false;
+    m->has_gravity = true;
+    m->gravity = (lg_vec){v.dim, {v.c[0], v.c[1], v.c[2]}};
+    p->gravity_loc = (lg_loc){kw->line, kw->col};
+    m->gravity_loc = (lg_loc){v.at.line, v.at.col};
+    return true;
+}
+
+/* load_stmt = "load" expr "at" NAME */
+bool lg_parse_load_stmt(parser *p, const lg_token *kw)
+{
+    value v;
+    int k;
+    if (!lg_parse_vector_expr(p, "a load", &v) || !lg_parse_check_dimension(p, &v, "this load", "the load") ||
+        !at_point(p, "load", &k))
+        return false;
+    lg_model *m = p->m;
+    if (!lg_parse_grow_int((void **)&m->loads, &p->caploads, m->nloads + 1, sizeof *m->loads))
+        return lg_parse_out_of_memory(p);
+    m->loads[m->nloads++] = (lg_load){{v.dim, {v.c[0], v.c[1], v.c[2]}}, k, {kw->line, kw->col}};
+    return true;
+}
+
+/* ---- initial values ------------------------------------------------------------ */
+
+/* init_item = ( NAME | NAME "'" ) "=" expr   (numbers and params) */
+static bool init_item(parser *p)
+{
+    lg_token t = p->tok;
+    char buf[64];
+    if (t.kind != LG_TK_NAME && t.kind != LG_TK_VELOCITY)
+        return lg_parse_error_at(p, &t, "expected a coordinate (q) or a velocity (q') to initialize, "
+                               "got %s", lg_parse_describe(p, &t, buf, sizeof buf));
+    bool velocity = t.kind == LG_TK_VELOCITY;
+    int k;
+    if (!coordinate_named(p, &t, velocity ? t.len - 1 : t.len, "init of", &k)) return false;
+    if (p->initialized[2 * k + velocity])
+        return lg_parse_error_at(p, &t, "'%.*s' is already initialized", (int)t.len, lg_parse_tok_text(p, &t));
+    lg_parse_advance(p);
+    if (!lg_parse_expect(p, LG_TK_EQUALS, "after the name to initialize")) return false;
+    lg_ex e;
+    span at;
+    double x = 0.0;
+    if (!lg_parse_scalar_expr(p, NUMERIC_ONLY, "an initial value", &e, &at) ||
+        !lg_parse_numeric_value(p, e, at, "the initial value", &x))
+        return false;
+    lg_model *m = p->m;
+    if (!lg_parse_grow_int((void **)&m->inits, &p->capinits, m->ninits + 1, sizeof *m->inits))
+        return lg_parse_out_of_memory(p);
+    m->inits[m->ninits++] = (lg_init_item){k, velocity, e, {t.line, t.col}};
+    if (velocity) m->coords[k].v0 = x;
+    else m->coords[k].q0 = x;
+    p->initialized[2 * k + velocity] = true;
+    return true;
+}
+
+/* init_stmt = "init" init_item { "," init_item } */
+bool lg_parse_init_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    for (;;) {
+        if (!init_item(p)) return false;
+        if (p->tok.kind != LG_TK_COMMA) return true;
+        lg_parse_advance(p);
+    }
+}
+
+/* output_stmt = "output" NAME "=" expr
+ * A named quantity for the writers (a deflection at a station, a tip
+ * velocity); like a let, the name stands for the expression afterwards. */
+bool lg_parse_output_stmt(parser *p, const lg_token *kw)
+{
+    lg_token name;
+    if (!lg_parse_declared_name(p, "an output", &name) ||
+        !lg_parse_expect(p, LG_TK_EQUALS, "after the output's name"))
+        return false;
+    lg_ex e;
+    if (!lg_parse_defining_expr(p, &name, ANY_NAME, "an output", &e, NULL)) return false;
+    lg_model *m = p->m;
+    if (!lg_parse_grow_int((void **)&m->outputs, &p->capoutputs, m->noutputs + 1, sizeof *m->outputs))
+        return lg_parse_out_of_memory(p);
+    lg_output o = {lg_parse_copy_token(p, &name, ""), e, {kw->line, kw->col}};
+    if (!o.name) return false;
+    m->outputs[m->noutputs++] = o;
+    return lg_parse_add_name(p, &name, NAME_LET, 0, e);
+}
+
+/* constraint_stmt = "constraint" expr
+ * EXPR = 0, with the multiplier lambda_K (K: the statement's place among
+ * the constraints): holonomic when EXPR depends on the coordinates and t
+ * only, non-holonomic when it is linear in the velocities.  Whether the
+ * constraints are independent at the initial state is tested once the
+ * whole model is read (check_constraints). */
+bool lg_parse_constraint_stmt(parser *p, const lg_token *kw)
+{
+    lg_ex e;
+    span at;
+    if (!lg_parse_scalar_expr(p, ANY_NAME, "a constraint", &e, &at)) return false;
+    lg_model *m = p->m;
+    int which = -1;
+    lg_cons_kind kind = lg_cons_classify(p->ar, e, m->ncoords, m->coords, &which);
+    if (kind == LG_CONS_FAILED) return lg_parse_built(p, LG_EX_NONE, kw);
+    if (kind == LG_CONS_NO_COORDINATE)
+        return lg_parse_error_span(p, at, "the constraint depends on no coordinate and no velocity, "
+                                 "so it constrains no motion");
+    if (kind == LG_CONS_NONLINEAR)
+        return lg_parse_error_span(p, at, "the constraint is neither holonomic (a function of the "
+                                 "coordinates and t) nor linear in the velocities: its "
+                                 "coefficient of %s' depends on a velocity",
+                          m->coords[which].name);
+    if (!lg_parse_grow_int((void **)&m->constraints, &p->capconstraints, m->nconstraints + 1,
+                  sizeof *m->constraints))
+        return lg_parse_out_of_memory(p);
+    size_t len = at.end > at.pos ? at.end - at.pos : 1;
+    m->constraints[m->nconstraints++] =
+        (lg_constraint){e, kind == LG_CONS_HOLONOMIC, {at.line, at.col},
+                        len > INT_MAX ? INT_MAX : (int)len};
+    return true;
+}
