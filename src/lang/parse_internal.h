@@ -4,18 +4,21 @@
  * the parser includes it (the model-building code, elaborate.h, never sees
  * a token).
  *
- * Files:
- *   parse.c       the parser proper: names, errors, tokens, the expression
- *                 core, the statement table and its dispatch, the entry
- *                 point lg_model_parse (model/model.h)
- *   stmt_*.c      the statements, by family; each `NAME_stmt(p, kw)` parses
- *                 one statement after its keyword `kw` and is listed in the
- *                 table in parse.c
+ * Files, each using only those above it:
+ *   parse_util.c  names, errors, tokens, arrays, declarations' helpers
+ *   parse_expr.c  the expressions (with w(), slope() and twist())
+ *   stmt_*.c      the statements, by family; each lg_parse_NAME_stmt(p, kw)
+ *                 parses one statement after its keyword `kw` and is
+ *                 listed in the table in parse.c
+ *   parse.c       the statement table, the loop over the statements and
+ *                 the entry point lg_model_parse (model/model.h)
+ * What the statements record goes to elaborate.c (p->el), which builds
+ * the model and never sees a token.
  *
  * Prefix: lg_parse_ for the shared helpers (file-local ones are static and
  * unprefixed).  Conventions: a parse function returns false after it has
  * reported an error (or silently, on a token the lexer already reported,
- * or when memory ran out: p->nomem); the parser then skips to the end of
+ * or when memory ran out: p->el.nomem); the parser then skips to the end of
  * the statement.  The model (p->m) owns everything added to it.
  */
 #ifndef LG_PARSE_INTERNAL_H
@@ -23,6 +26,7 @@
 
 #include "model/model.h"
 #include "lang/lex.h"
+#include "lang/elaborate.h"
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -66,11 +70,6 @@ typedef struct value {          /* what an expression denotes */
     span at;
 } value;
 
-typedef struct force_item {
-    int coord;
-    lg_ex e;
-} force_item;
-
 typedef struct ex_list {        /* a growable array of terms */
     lg_ex *v;
     size_t n, cap;
@@ -91,13 +90,10 @@ typedef struct parser {
     bool has_ahead;
     size_t prev_end;            /* end of the last token consumed */
     int depth;
-    bool nomem, fatal;
+    lg_elab el;                 /* the model being built; el.nomem, el.fatal */
     long statements;
     name_table names;
     ex_list stack;              /* terms of the + and * runs being collected */
-    ex_list T, V, D;            /* kinetic, potential, dissipation lines */
-    force_item *forces;
-    size_t nforces, capforces;
     lg_ex *qs, *vs;             /* coordinate and velocity symbols, for der() */
     int capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams, capoutputs;
     int capconstraints;
@@ -119,7 +115,6 @@ typedef struct parser {
     bool saw_coord;
     lg_loc gravity_loc;
     int errors_before;          /* diags->errors when the parse began */
-    int capterms;               /* of m->terms */
     size_t capexlocs;           /* of m->ex_locs */
     unsigned char *ex_seen;     /* by node id: already in m->ex_locs */
     size_t ex_seen_cap;
@@ -127,8 +122,9 @@ typedef struct parser {
 
 /* ---- the shared helpers, by the file that defines them --------------------- */
 
-/* ---- parse.c */
+/* parse_util.c */
 const name_entry *lg_parse_names_find(const name_table *t, const char *s, size_t n);
+void lg_parse_names_free(name_table *t);
 const char *lg_parse_kind_article(name_kind k);
 bool lg_parse_error_at(parser *p, const lg_token *t, const char *fmt, ...) PRINTF_LIKE(3, 4);
 bool lg_parse_error_span(parser *p, span s, const char *fmt, ...) PRINTF_LIKE(3, 4);
@@ -142,19 +138,11 @@ bool lg_parse_tok_is(const parser *p, const lg_token *t, const char *word);
 const char *lg_parse_describe(const parser *p, const lg_token *t, char *buf, size_t n);
 bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context);
 span lg_parse_span_from(const parser *p, const lg_token *first);
-bool lg_parse_grow_int(void **arr, int *cap, int need, size_t elem);
-bool lg_parse_grow_size(void **arr, size_t *cap, size_t need, size_t elem);
+int lg_parse_span_length(span s);
+lg_elab_at lg_parse_at_token(const lg_token *t);
+lg_elab_at lg_parse_at_span(span s);
 bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e);
 bool lg_parse_values_cover_symbols(parser *p);
-value lg_parse_scalar_value(lg_ex e, span at);
-unsigned lg_parse_value_flags(const parser *p, const value *v);
-bool lg_parse_note_term(parser *p, lg_term_kind kind, int coord, lg_ex e, span at);
-bool lg_parse_restricted(parser *p, const lg_token *t, const char *kind);
-bool lg_parse_expr(parser *p, value *out);
-bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at);
-bool lg_parse_vector_expr(parser *p, const char *what, value *out);
-bool lg_parse_check_dimension(parser *p, const value *v, const char *what, const char *first);
-bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rule);
 bool lg_parse_declared_name(parser *p, const char *what, lg_token *out);
 bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
                             int index, lg_ex ex);
@@ -162,10 +150,24 @@ bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, 
 char *lg_parse_copy_token(parser *p, const lg_token *t, const char *suffix);
 bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text);
 bool lg_parse_numeric_value(parser *p, lg_ex e, span at, const char *what, double *out);
+
+/* parse_expr.c */
+value lg_parse_scalar_value(lg_ex e, span at);
+unsigned lg_parse_value_flags(const parser *p, const value *v);
+bool lg_parse_restricted(parser *p, const lg_token *t, const char *kind);
+bool lg_parse_beam_named(parser *p, const char *what, int *index);
+bool lg_parse_station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const value *X);
+bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out);
+bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out);
+bool lg_parse_expr(parser *p, value *out);
+bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at);
+bool lg_parse_vector_expr(parser *p, const char *what, value *out);
+bool lg_parse_check_dimension(parser *p, const value *v, const char *what, const char *first);
+bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rule);
 bool lg_parse_defining_expr(parser *p, const lg_token *name, restriction allow,
                             const char *what, lg_ex *out, span *at);
 
-/* ---- stmt_core.c */
+/* stmt_core.c */
 bool lg_parse_param_stmt(parser *p, const lg_token *kw);
 bool lg_parse_let_stmt(parser *p, const lg_token *kw);
 bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit, int beam,
@@ -183,27 +185,18 @@ bool lg_parse_init_stmt(parser *p, const lg_token *kw);
 bool lg_parse_output_stmt(parser *p, const lg_token *kw);
 bool lg_parse_constraint_stmt(parser *p, const lg_token *kw);
 
-/* ---- stmt_beam.c */
-bool lg_parse_beam_named(parser *p, const char *what, int *index);
-bool lg_parse_station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const value *X);
-bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out);
-lg_ex lg_parse_beam_x_symbol(parser *p);
+/* stmt_beam.c */
 bool lg_parse_beam_expr(parser *p, restriction allow, const char *what, lg_ex *out);
-bool lg_parse_beam_failure(parser *p, const lg_token *at, const char *name, const char *msg);
 bool lg_parse_add_numbered_coords(parser *p, const lg_token *at, const char *stem, int count,
                                   const char *unit, int owner, const char *field);
-bool lg_parse_quadratic_form(parser *p, const lg_ex *A, int N, const lg_ex *u, ex_list *terms,
-                             const lg_token *at);
 bool lg_parse_beam_stmt(parser *p, const lg_token *kw);
 bool lg_parse_beam_load_stmt(parser *p, const lg_token *kw);
 
-/* ---- stmt_aero.c */
+/* stmt_aero.c */
 bool lg_parse_airfoil_stmt(parser *p, const lg_token *kw);
 bool lg_parse_torsion_stmt(parser *p, const lg_token *kw);
-bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out);
 bool lg_parse_lifting_surface_stmt(parser *p, const lg_token *kw);
 bool lg_parse_air_stmt(parser *p, const lg_token *kw);
-int lg_parse_torsion_coords_last(parser *p, int *to, int next);
-bool lg_parse_aero_finish(parser *p);
+bool lg_parse_aero_lags(parser *p, lg_elab_at end);
 
 #endif

@@ -1,8 +1,8 @@
 /* stmt_aero.c - the model-language statements of lifting surfaces and
- * the air: airfoil, torsion, lifting_surface, air, and twist(BEAM, X) in
- * expressions.
+ * the air: airfoil, torsion, lifting_surface, air (twist(BEAM, X) is
+ * parse_expr.c's), and the air's lag coordinates once the model is read.
  *
- * lifting.c builds the expressions they add; docs/aeroelasticity.md is the
+ * lifting.c builds the expressions they add, elaborate.c sums them; docs/aeroelasticity.md is the
  * story, docs/language.md the reference.  Conventions: those of
  * parse_internal.h.
  */
@@ -207,62 +207,14 @@ bool lg_parse_airfoil_stmt(parser *p, const lg_token *kw)
     return lg_parse_built(p, s.slope, kw) && lg_parse_built(p, s.span, kw);
 }
 
-/* T += sum_mn A_mn u_m v_n for an nr x nc matrix A. */
-static bool bilinear_form(parser *p, const lg_ex *A, int nr, int nc, const lg_ex *u,
-                          const lg_ex *v, ex_list *terms, const lg_token *at)
-{
-    for (int m = 0; m < nr; m++)
-        for (int n = 0; n < nc; n++) {
-            if (lg_ex_is_zero(p->ar, A[m * nc + n]))
-                continue;
-            lg_ex term = lg_ex_product(p->ar, 3, (lg_ex[]){A[m * nc + n], u[m], v[n]});
-            if (!lg_parse_built(p, term, at) || !lg_parse_push_ex(p, terms, term))
-                return false;
-        }
-    return true;
-}
-
 /* NAME_theta_1 .. NAME_theta_N, in rad, after the coordinates so far (moved
- * after the beam's own at the end: torsion_coords_last). */
+ * after the beam's own at the end, elaborate.c). */
 static bool torsion_coords(parser *p, const lg_token *at, const lg_beam *b, int nmodes,
                            int beam)
 {
     char stem[LG_LEX_MAX_NAME + sizeof "_theta"];
     snprintf(stem, sizeof stem, "%s_theta", b->name);
     return lg_parse_add_numbered_coords(p, at, stem, nmodes, "rad", beam, "torsion");
-}
-
-/* The torsion field's T and V (lifting.c makes the matrices). */
-static bool torsion_energies(parser *p, const lg_token *at, const lg_lifting_torsion *t)
-{
-    const lg_model *m = p->m;
-    const lg_beam *b = &m->beams[t->beam];
-    size_t nb = (size_t)b->nmodes, nt = (size_t)t->nmodes;
-    lg_ex *C = lg_malloc((nb * nt + 2 * nt * nt) * sizeof *C);
-    lg_ex *u = lg_malloc((nb + 2 * nt) * sizeof *u);
-    if (!C || !u) {
-        lg_free(C);
-        lg_free(u);
-        return lg_parse_out_of_memory(p);
-    }
-    lg_ex *J = C + nb * nt, *G = J + nt * nt, *wv = u, *tv = u + nb, *tq = u + nb + nt;
-    for (size_t n = 0; n < nb; n++)
-        wv[n] = m->coords[b->first_coord + (int)n].v;
-    for (size_t n = 0; n < nt; n++) {
-        tv[n] = m->coords[t->first_coord + (int)n].v;
-        tq[n] = m->coords[t->first_coord + (int)n].q;
-    }
-    char err[300];
-    bool ok = lg_lifting_torsion_matrices(p->ar, b, t, lg_parse_beam_x_symbol(p), C, J, G, err,
-                                          sizeof err) == 0;
-    if (!ok)
-        ok = lg_parse_beam_failure(p, at, b->name, err);
-    ok = ok && bilinear_form(p, C, (int)nb, (int)nt, wv, tv, &p->T, at) &&
-         lg_parse_quadratic_form(p, J, (int)nt, tv, &p->T, at) &&
-         lg_parse_quadratic_form(p, G, (int)nt, tq, &p->V, at);
-    lg_free(C);
-    lg_free(u);
-    return ok;
 }
 
 /* torsion_stmt = "torsion" BEAM items   (GJ, inertia [, offset], modes) */
@@ -294,56 +246,9 @@ bool lg_parse_torsion_stmt(parser *p, const lg_token *kw)
                             {kw->line, kw->col}};
     if (!lg_parse_built(p, t.offset, kw) ||
         !torsion_coords(p, &at, &p->m->beams[k], t.nmodes, k) ||
-        !torsion_energies(p, &at, &t))
+        !lg_elab_torsion_energies(&p->el, &t, lg_parse_at_token(&at)))
         return false;
     return lg_lifting_add_torsion(L, &t) || lg_parse_out_of_memory(p);
-}
-
-/* twist_call = "twist" "(" BEAM "," expr ")": sum_n theta_n psi_n(X/l), the
- * torsion field's angle at X (as w() is the deflection). */
-bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out)
-{
-    if (p->m->nbeams == 0)
-        return lg_parse_error_at(p, fname, "twist() needs a beam with a torsion field (twist(BEAM, "
-                                  "X)), and no beam is declared before this line");
-    if (p->allow == NUMERIC_ONLY)
-        return lg_parse_restricted(p, fname, "a beam's twist");
-    lg_parse_advance(p); /* '(' */
-    int k;
-    lg_token at = p->tok;
-    if (!lg_parse_beam_named(p, "first in twist()", &k) ||
-        !lg_parse_expect(p, LG_TK_COMMA, "after the beam's name (the position X comes next)"))
-        return false;
-    const lg_lifting_torsion *t = lg_lifting_torsion_of(p->m->lifting, k);
-    if (!t)
-        return lg_parse_error_at(p, &at, "beam '%s' has no torsion field (a `torsion %s ...` "
-                                "statement before this line)", p->m->beams[k].name,
-                        p->m->beams[k].name);
-    value X;
-    if (!lg_parse_expr(p, &X))
-        return false;
-    if (X.dim || (lg_parse_value_flags(p, &X) & LG_DEP_VEL))
-        return lg_parse_error_span(p, X.at, "the position on the beam is a scalar of params, "
-                                   "coordinates and t");
-    if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the arguments"))
-        return false;
-    lg_arena *a = p->ar;
-    const lg_beam *b = &p->m->beams[k];
-    lg_ex ratio = lg_ex_mul(a, X.c[0], lg_ex_powi(a, b->length, -1));
-    if (!lg_parse_built(p, ratio, fname) || !lg_parse_station_on_beam(p, b, ratio, &X))
-        return false;
-    size_t top = p->stack.n;
-    lg_beam_support sup = lg_beam_basis_support(b->basis);
-    for (int n = 0; n < t->nmodes; n++) {
-        lg_ex term = lg_ex_mul(a, p->m->coords[t->first_coord + n].q,
-                               lg_lifting_torsion_shape_ex(a, sup, n, ratio));
-        if (!lg_parse_push_ex(p, &p->stack, term))
-            return false;
-    }
-    lg_ex sum = lg_ex_sum(a, (size_t)t->nmodes, p->stack.v + top);
-    p->stack.n = top;
-    *out = lg_parse_scalar_value(sum, lg_parse_span_from(p, fname));
-    return lg_parse_built(p, sum, fname);
 }
 
 /* lifting_surface_stmt = "lifting_surface" BEAM items
@@ -429,38 +334,19 @@ bool lg_parse_air_stmt(parser *p, const lg_token *kw)
     return true;
 }
 
-/* The torsion coordinates follow the beams' (called by beam_coords_last
- * with the renumbering being built); their records are renumbered too. */
-int lg_parse_torsion_coords_last(parser *p, int *to, int next)
+/* The lag coordinates of Jones's approximation, after every other one
+ * (once lg_elab_assemble has the structure's; lg_elab_air adds their
+ * terms).  They are declared here, as names: no other may be theirs. */
+bool lg_parse_aero_lags(parser *p, lg_elab_at end)
 {
     lg_lifting *L = p->m->lifting;
-    for (int i = 0; L && i < L->ntorsions; i++) {
-        lg_lifting_torsion *t = &L->torsions[i];
-        for (int j = 0; j < t->nmodes; j++)
-            to[t->first_coord + j] = next++;
-        t->first_coord = to[t->first_coord];
-    }
-    return next;
-}
-
-static bool aero_error(parser *p, lg_loc at, const char *msg)
-{
-    if (lg_ex_error(p->ar) != LG_EX_OK)
-        return lg_parse_built(p, LG_EX_NONE, &p->tok);
-    if (strstr(msg, "out of memory"))
-        return lg_parse_out_of_memory(p);
-    lg_diag_add(p->diags, LG_DIAG_ERROR, at.line, at.col, 1, "%s", msg);
-    return false;
-}
-
-/* The lag coordinates of Jones's approximation, after every other one. */
-static bool lag_coords(parser *p, lg_lifting *L)
-{
+    if (!L || !L->has_speed || L->nsurfaces == 0)
+        return true;
     int nlag = lg_lifting_plan_lags(L, p->m);
     if (nlag < 0)
         return lg_parse_out_of_memory(p);
     if (p->m->ncoords + nlag > LG_MAX_COORDS)
-        return aero_error(p, L->air_loc,
+        return lg_elab_aero_failure(&p->el, L->air_loc, end,
                           "too many coordinates with the air's lag states");
     for (int i = 0; i < nlag; i++) {
         char cname[300];
@@ -470,57 +356,11 @@ static bool lag_coords(parser *p, lg_lifting *L)
             char msg[400];
             snprintf(msg, sizeof msg, "the air's lag coordinate '%s' is already declared",
                      cname);
-            return aero_error(p, L->air_loc, msg);
+            return lg_elab_aero_failure(&p->el, L->air_loc, end, msg);
         }
         if (!lg_parse_add_coord_text(p, cname, len, L->air_loc, NULL, -1, &p->tok))
             return false;
     }
-    lg_ex *Q = lg_realloc(p->m->Q, (size_t)p->m->ncoords * sizeof *Q);
-    if (!Q)
-        return lg_parse_out_of_memory(p);
-    p->m->Q = Q;
-    for (int k = L->nstructure; k < p->m->ncoords; k++)
-        Q[k] = lg_ex_int(p->ar, 0);
     return true;
 }
 
-/* The structure's T and Q are kept (flutter linearizes them alone); with a
- * speed, the air's terms and lag coordinates join the model's. */
-bool lg_parse_aero_finish(parser *p)
-{
-    lg_model *m = p->m;
-    lg_lifting *L = m->lifting;
-    if (!L)
-        return true;
-    char err[300];
-    lg_loc at = L->nsurfaces ? L->surfaces[0].loc : L->air_loc;
-    if (lg_lifting_build_strips(L, m, lg_parse_beam_x_symbol(p), err, sizeof err) != 0)
-        return aero_error(p, at, err);
-    L->nstructure = m->ncoords;
-    L->T_structure = m->T;
-    L->Q_structure = lg_malloc((size_t)m->ncoords * sizeof *L->Q_structure);
-    if (!L->Q_structure)
-        return lg_parse_out_of_memory(p);
-    memcpy(L->Q_structure, m->Q, (size_t)m->ncoords * sizeof *m->Q);
-    if (!L->has_speed || L->nsurfaces == 0)
-        return true;
-    if (!lag_coords(p, L))
-        return false;
-    lg_ex T_air, *Q_air = lg_malloc((size_t)m->ncoords * sizeof *Q_air);
-    if (!Q_air)
-        return lg_parse_out_of_memory(p);
-    bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, err, sizeof err) == 0;
-    if (!ok)
-        ok = aero_error(p, L->air_loc, err);
-    for (int k = 0; ok && k < m->ncoords; k++) {
-        m->Q[k] = lg_ex_add(p->ar, m->Q[k], Q_air[k]);
-        ok = lg_parse_built(p, m->Q[k], &p->tok);
-    }
-    lg_free(Q_air);
-    if (!ok)
-        return false;
-    m->T = lg_ex_add(p->ar, m->T, T_air);
-    if (m->kinetic_loc.line == 0)
-        m->kinetic_loc = L->air_loc;
-    return lg_parse_built(p, m->T, &p->tok);
-}

@@ -48,7 +48,7 @@ static bool add_param(parser *p, const lg_token *name, lg_ex def, double si, dou
                       char *unit)
 {
     lg_model *m = p->m;
-    if (!lg_parse_grow_int((void **)&m->params, &p->capparams, m->nparams + 1, sizeof *m->params)) {
+    if (!lg_elab_grow_int((void **)&m->params, &p->capparams, m->nparams + 1, sizeof *m->params)) {
         lg_free(unit);
         return lg_parse_out_of_memory(p);
     }
@@ -149,7 +149,7 @@ static char *concat(parser *p, const char *s, size_t n, const char *suffix)
     size_t ns = strlen(suffix);
     char *r = lg_malloc(n + ns + 1);
     if (!r) {
-        p->nomem = true;
+        p->el.nomem = true;
         return NULL;
     }
     memcpy(r, s, n);
@@ -222,7 +222,7 @@ bool lg_parse_coord_stmt(parser *p, const lg_token *kw)
 
 /* ---- energies and forces -------------------------------------------------- */
 
-static bool energy(parser *p, const lg_token *kw, ex_list *terms, lg_loc *first,
+static bool energy(parser *p, const lg_token *kw, lg_term_kind kind, lg_loc *first,
                    const char *what, const char *velocity_rule)
 {
     lg_ex e;
@@ -231,21 +231,19 @@ static bool energy(parser *p, const lg_token *kw, ex_list *terms, lg_loc *first,
     if (velocity_rule && !lg_parse_no_velocity(p, lg_ex_flags(p->ar, e), at, velocity_rule))
         return false;
     if (first->line == 0) *first = (lg_loc){kw->line, kw->col};
-    lg_term_kind kind = terms == &p->T ? LG_TERM_KINETIC
-                        : terms == &p->V ? LG_TERM_POTENTIAL : LG_TERM_DISSIPATION;
-    return lg_parse_push_ex(p, terms, e) && lg_parse_note_term(p, kind, -1, e, at);
+    return lg_elab_energy(&p->el, kind, e, lg_parse_at_span(at));
 }
 
 /* kinetic_stmt = "kinetic" expr */
 bool lg_parse_kinetic_stmt(parser *p, const lg_token *kw)
 {
-    return energy(p, kw, &p->T, &p->m->kinetic_loc, "the kinetic energy", NULL);
+    return energy(p, kw, LG_TERM_KINETIC, &p->m->kinetic_loc, "the kinetic energy", NULL);
 }
 
 /* potential_stmt = "potential" expr   (no velocities) */
 bool lg_parse_potential_stmt(parser *p, const lg_token *kw)
 {
-    return energy(p, kw, &p->V, &p->m->potential_loc, "the potential",
+    return energy(p, kw, LG_TERM_POTENTIAL, &p->m->potential_loc, "the potential",
                   "the potential depends on a velocity, but V is a function of position "
                   "only (velocity terms belong in kinetic, dissipation or force)");
 }
@@ -253,7 +251,7 @@ bool lg_parse_potential_stmt(parser *p, const lg_token *kw)
 /* dissipation_stmt = "dissipation" expr */
 bool lg_parse_dissipation_stmt(parser *p, const lg_token *kw)
 {
-    return energy(p, kw, &p->D, &p->m->dissipation_loc, "the dissipation function", NULL);
+    return energy(p, kw, LG_TERM_DISSIPATION, &p->m->dissipation_loc, "the dissipation function", NULL);
 }
 
 /* The coordinate named by the current NAME token, for `force` and `init`. */
@@ -285,10 +283,7 @@ bool lg_parse_force_stmt(parser *p, const lg_token *kw)
     lg_ex e;
     span at;
     if (!lg_parse_scalar_expr(p, ANY_NAME, "a generalized force", &e, &at)) return false;
-    if (!lg_parse_grow_size((void **)&p->forces, &p->capforces, p->nforces + 1, sizeof *p->forces))
-        return lg_parse_out_of_memory(p);
-    p->forces[p->nforces++] = (force_item){k, e};
-    return lg_parse_note_term(p, LG_TERM_FORCE, k, e, at);
+    return lg_elab_force(&p->el, k, e, lg_parse_at_span(at));
 }
 
 /* ---- points, masses, gravity, loads ------------------------------------------ */
@@ -311,7 +306,7 @@ bool lg_parse_point_stmt(parser *p, const lg_token *kw)
         !lg_parse_check_dimension(p, &v, "this point", "the point"))
         return false;
     lg_model *m = p->m;
-    if (!lg_parse_grow_int((void **)&m->points, &p->cappoints, m->npoints + 1, sizeof *m->points))
+    if (!lg_elab_grow_int((void **)&m->points, &p->cappoints, m->npoints + 1, sizeof *m->points))
         return lg_parse_out_of_memory(p);
     lg_point pt = {lg_parse_copy_token(p, &name, ""), {v.dim, {v.c[0], v.c[1], v.c[2]}},
                    {name.line, name.col}};
@@ -351,7 +346,7 @@ bool lg_parse_mass_stmt(parser *p, const lg_token *kw)
     if (!lg_parse_scalar_expr(p, ANY_NAME, "a mass", &mass, NULL) || !at_point(p, "mass", &k))
         return false;
     lg_model *m = p->m;
-    if (!lg_parse_grow_int((void **)&m->masses, &p->capmasses, m->nmasses + 1, sizeof *m->masses))
+    if (!lg_elab_grow_int((void **)&m->masses, &p->capmasses, m->nmasses + 1, sizeof *m->masses))
         return lg_parse_out_of_memory(p);
     m->masses[m->nmasses++] = (lg_mass){mass, k, {kw->line, kw->col}};
     return true;
@@ -387,7 +382,7 @@ bool lg_parse_load_stmt(parser *p, const lg_token *kw)
         !at_point(p, "load", &k))
         return false;
     lg_model *m = p->m;
-    if (!lg_parse_grow_int((void **)&m->loads, &p->caploads, m->nloads + 1, sizeof *m->loads))
+    if (!lg_elab_grow_int((void **)&m->loads, &p->caploads, m->nloads + 1, sizeof *m->loads))
         return lg_parse_out_of_memory(p);
     m->loads[m->nloads++] = (lg_load){{v.dim, {v.c[0], v.c[1], v.c[2]}}, k, {kw->line, kw->col}};
     return true;
@@ -417,7 +412,7 @@ static bool init_item(parser *p)
         !lg_parse_numeric_value(p, e, at, "the initial value", &x))
         return false;
     lg_model *m = p->m;
-    if (!lg_parse_grow_int((void **)&m->inits, &p->capinits, m->ninits + 1, sizeof *m->inits))
+    if (!lg_elab_grow_int((void **)&m->inits, &p->capinits, m->ninits + 1, sizeof *m->inits))
         return lg_parse_out_of_memory(p);
     m->inits[m->ninits++] = (lg_init_item){k, velocity, e, {t.line, t.col}};
     if (velocity) m->coords[k].v0 = x;
@@ -449,7 +444,7 @@ bool lg_parse_output_stmt(parser *p, const lg_token *kw)
     lg_ex e;
     if (!lg_parse_defining_expr(p, &name, ANY_NAME, "an output", &e, NULL)) return false;
     lg_model *m = p->m;
-    if (!lg_parse_grow_int((void **)&m->outputs, &p->capoutputs, m->noutputs + 1, sizeof *m->outputs))
+    if (!lg_elab_grow_int((void **)&m->outputs, &p->capoutputs, m->noutputs + 1, sizeof *m->outputs))
         return lg_parse_out_of_memory(p);
     lg_output o = {lg_parse_copy_token(p, &name, ""), e, {kw->line, kw->col}};
     if (!o.name) return false;
@@ -480,7 +475,7 @@ bool lg_parse_constraint_stmt(parser *p, const lg_token *kw)
                                  "coordinates and t) nor linear in the velocities: its "
                                  "coefficient of %s' depends on a velocity",
                           m->coords[which].name);
-    if (!lg_parse_grow_int((void **)&m->constraints, &p->capconstraints, m->nconstraints + 1,
+    if (!lg_elab_grow_int((void **)&m->constraints, &p->capconstraints, m->nconstraints + 1,
                   sizeof *m->constraints))
         return lg_parse_out_of_memory(p);
     size_t len = at.end > at.pos ? at.end - at.pos : 1;

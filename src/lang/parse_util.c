@@ -1,0 +1,339 @@
+/* parse_util.c - the parser's ground floor: the table of declared names,
+ * errors, tokens, growable arrays and the helpers of declarations (a name
+ * to declare, a unit, a numeric value).  Nothing here parses an
+ * expression: parse_expr.c builds on this file, the statements
+ * (stmt_*.c) on both.  Conventions: parse_internal.h.
+ */
+#include "lang/parse_internal.h"
+#include "sym/units.h"
+#include "base/alloc.h"
+
+#include <limits.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdint.h>
+#include <stdio.h>
+#include <string.h>
+
+/* ---------------------------------------------------------------------------
+ * Names: an open-addressing hash table of everything declared.
+ * ------------------------------------------------------------------------- */
+
+static uint64_t hash_name(const char *s, size_t n)
+{
+    uint64_t h = 1469598103934665603ULL;
+    for (size_t i = 0; i < n; i++) {
+        h ^= (unsigned char)s[i];
+        h *= 1099511628211ULL;
+    }
+    return h;
+}
+
+static name_entry *names_slot(const name_table *t, const char *s, size_t n)
+{
+    size_t mask = t->cap - 1;
+    for (size_t j = hash_name(s, n) & mask;; j = (j + 1) & mask) {
+        name_entry *e = &t->slots[j];
+        if (!e->name || (e->len == n && memcmp(e->name, s, n) == 0)) return e;
+    }
+}
+
+const name_entry *lg_parse_names_find(const name_table *t, const char *s, size_t n)
+{
+    if (t->cap == 0) return NULL;
+    const name_entry *e = names_slot(t, s, n);
+    return e->name ? e : NULL;
+}
+
+static bool names_grow(name_table *t)
+{
+    size_t nc = t->cap ? 2 * t->cap : 64;
+    name_entry *ns = lg_calloc(nc, sizeof *ns);
+    if (!ns) return false;
+    name_table nt = {ns, nc, t->used};
+    for (size_t i = 0; i < t->cap; i++)
+        if (t->slots[i].name) *names_slot(&nt, t->slots[i].name, t->slots[i].len) = t->slots[i];
+    lg_free(t->slots);
+    *t = nt;
+    return true;
+}
+
+/* Adds a name known to be absent; false when out of memory. */
+static bool names_add(name_table *t, name_entry e)
+{
+    if (2 * (t->used + 1) > t->cap && !names_grow(t)) return false;
+    char *copy = lg_strndup(e.name, e.len);
+    if (!copy) return false;
+    e.name = copy;
+    *names_slot(t, copy, e.len) = e;
+    t->used++;
+    return true;
+}
+
+void lg_parse_names_free(name_table *t)
+{
+    for (size_t i = 0; i < t->cap; i++) lg_free(t->slots[i].name);
+    lg_free(t->slots);
+}
+
+const char *lg_parse_kind_article(name_kind k)
+{
+    switch (k) {
+    case NAME_PARAM: return "a param";
+    case NAME_LET: return "a let";
+    case NAME_COORD: return "a coordinate";
+    case NAME_POINT: return "a point";
+    case NAME_BEAM: return "a beam";
+    }
+    return "a name";
+}
+
+
+/* ---- errors --------------------------------------------------------------- */
+
+static void report(parser *p, int line, int col, size_t len, const char *fmt, va_list ap)
+{
+    char msg[1024];
+    vsnprintf(msg, sizeof msg, fmt, ap);
+    int span_len = len > INT_MAX ? INT_MAX : (int)len;
+    lg_diag_add(p->diags, LG_DIAG_ERROR, line, col, span_len, "%s", msg);
+    if (p->diags->nomem) p->el.nomem = true;
+}
+
+
+/* An error at a token; silent for an LG_TK_ERROR token (already reported).
+ * Returns false, so a parse function can `return error_at(...)`. */
+bool lg_parse_error_at(parser *p, const lg_token *t, const char *fmt, ...)
+{
+    if (t->kind == LG_TK_ERROR) return false;
+    va_list ap;
+    va_start(ap, fmt);
+    report(p, t->line, t->col, t->len ? t->len : 1, fmt, ap);
+    va_end(ap);
+    return false;
+}
+
+bool lg_parse_error_span(parser *p, span s, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    report(p, s.line, s.col, s.end > s.pos ? s.end - s.pos : 1, fmt, ap);
+    va_end(ap);
+    return false;
+}
+
+bool lg_parse_out_of_memory(parser *p)
+{
+    p->el.nomem = true;
+    return false;
+}
+
+/* Checks a builder's result; maps the arena's error to a located one at
+ * `at` (the operator or function name that built it). */
+bool lg_parse_built(parser *p, lg_ex e, const lg_token *at)
+{
+    if (e != LG_EX_NONE) return true;
+    char msg[256];
+    return lg_elab_ex_failure(&p->el, msg, sizeof msg) && lg_parse_error_at(p, at, "%s", msg);
+}
+
+/* ---- tokens ------------------------------------------------------------------ */
+
+const char *lg_parse_tok_text(const parser *p, const lg_token *t) { return p->lx.text + t->pos; }
+
+void lg_parse_advance(parser *p)
+{
+    p->prev_end = p->tok.pos + p->tok.len;
+    if (p->has_ahead) {
+        p->tok = p->ahead;
+        p->has_ahead = false;
+    } else {
+        p->tok = lg_lex_next(&p->lx);
+    }
+}
+
+const lg_token *lg_parse_peek(parser *p)
+{
+    if (!p->has_ahead) {
+        p->ahead = lg_lex_next(&p->lx);
+        p->has_ahead = true;
+    }
+    return &p->ahead;
+}
+
+bool lg_parse_text_is(const char *s, size_t n, const char *word)
+{
+    return strlen(word) == n && memcmp(s, word, n) == 0;
+}
+
+bool lg_parse_tok_is(const parser *p, const lg_token *t, const char *word)
+{
+    return t->kind == LG_TK_NAME && lg_parse_text_is(lg_parse_tok_text(p, t), t->len, word);
+}
+
+/* "'x'", "end of line", ... : what was found, for "expected ..., got %s". */
+const char *lg_parse_describe(const parser *p, const lg_token *t, char *buf, size_t n)
+{
+    switch (t->kind) {
+    case LG_TK_NAME:
+    case LG_TK_VELOCITY:
+    case LG_TK_NUMBER:
+    case LG_TK_UNIT: {
+        int shown = t->len > 40 ? 40 : (int)t->len;
+        snprintf(buf, n, "'%.*s%s'", shown, lg_parse_tok_text(p, t), t->len > 40 ? "..." : "");
+        return buf;
+    }
+    default:
+        return lg_lex_kind_name(t->kind);
+    }
+}
+
+bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context)
+{
+    if (p->tok.kind == k) {
+        lg_parse_advance(p);
+        return true;
+    }
+    char buf[64];
+    return lg_parse_error_at(p, &p->tok, "expected %s %s, got %s", lg_lex_kind_name(k), context,
+                    lg_parse_describe(p, &p->tok, buf, sizeof buf));
+}
+
+span lg_parse_span_from(const parser *p, const lg_token *first)
+{
+    span s = {first->line, first->col, first->pos, p->prev_end};
+    if (s.end < s.pos) s.end = s.pos + first->len;
+    return s;
+}
+
+int lg_parse_span_length(span s)
+{
+    size_t n = s.end > s.pos ? s.end - s.pos : 1;
+    return n > INT_MAX ? INT_MAX : (int)n;
+}
+
+/* Where elaborate.c reports an error: at a token, or over a span. */
+lg_elab_at lg_parse_at_token(const lg_token *t)
+{
+    int len = t->len > INT_MAX ? INT_MAX : (int)t->len;
+    return (lg_elab_at){t->line, t->col, len ? len : 1};
+}
+
+lg_elab_at lg_parse_at_span(span s)
+{
+    return (lg_elab_at){s.line, s.col, lg_parse_span_length(s)};
+}
+
+/* ---- growable arrays ------------------------------------------------------ */
+
+bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e)
+{
+    if (!lg_elab_grow_size((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return lg_parse_out_of_memory(p);
+    l->v[l->n++] = e;
+    return true;
+}
+
+/* The values array covers every symbol made so far (new ones are 0). */
+bool lg_parse_values_cover_symbols(parser *p)
+{
+    size_t need = lg_sym_count(p->ar);
+    if (need <= p->nvalues) return true;
+    double *nv = lg_realloc(p->values, need * sizeof *nv);
+    if (!nv) return lg_parse_out_of_memory(p);
+    for (size_t i = p->nvalues; i < need; i++) nv[i] = 0.0;
+    p->values = nv;
+    p->nvalues = need;
+    return true;
+}
+
+/* ---------------------------------------------------------------------------
+ * Declarations.
+ * ------------------------------------------------------------------------- */
+
+/* The current token must be a NAME that may be declared; it is consumed. */
+bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
+{
+    lg_token t = p->tok;
+    char buf[64];
+    if (t.kind != LG_TK_NAME)
+        return lg_parse_error_at(p, &t, "expected the name of %s, got %s", what,
+                        lg_parse_describe(p, &t, buf, sizeof buf));
+    const char *s = lg_parse_tok_text(p, &t);
+    if (lg_parse_tok_is(p, &t, "t") || lg_parse_tok_is(p, &t, "pi"))
+        return lg_parse_error_at(p, &t, "'%.*s' is reserved (%s) and cannot be declared", (int)t.len, s,
+                        s[0] == 't' ? "time" : "the number pi");
+    const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
+    if (e)
+        return lg_parse_error_at(p, &t, "'%.*s' is already declared, as %s at %d:%d", (int)t.len, s,
+                        lg_parse_kind_article(e->kind), e->line, e->col);
+    lg_parse_advance(p);
+    *out = t;
+    return true;
+}
+
+bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
+                          int index, lg_ex ex)
+{
+    name_entry e = {(char *)s, len, kind, index, ex, at.line, at.col};
+    return names_add(&p->names, e) || lg_parse_out_of_memory(p);
+}
+
+bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex)
+{
+    return lg_parse_add_name_text(p, lg_parse_tok_text(p, t), t->len, (lg_loc){t->line, t->col}, kind, index, ex);
+}
+
+char *lg_parse_copy_token(parser *p, const lg_token *t, const char *suffix)
+{
+    size_t n = strlen(suffix);
+    char *s = lg_malloc(t->len + n + 1);
+    if (!s) {
+        p->el.nomem = true;
+        return NULL;
+    }
+    memcpy(s, lg_parse_tok_text(p, t), t->len);
+    memcpy(s + t->len, suffix, n + 1);
+    return s;
+}
+
+/* UNIT: parses the text between the brackets; *scale is its factor to SI.
+ * A unit error is reported at the column of the offending part. */
+bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text)
+{
+    size_t n;
+    const char *s = lg_lex_unit_text(&p->lx, u, &n);
+    size_t lead = 0;                    /* [ kg ] is [kg] */
+    while (lead < n && (s[lead] == ' ' || s[lead] == '\t')) lead++;
+    s += lead;
+    n -= lead;
+    while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t')) n--;
+    lg_unit unit;
+    int off = 0;
+    char msg[256];
+    lg_unit_status st = lg_unit_parse(s, n, &unit, &off, msg, sizeof msg);
+    if (st != LG_UNIT_OK) {
+        if (off < 0 || (size_t)off > n) off = 0;
+        lg_token at = *u;
+        size_t col = (size_t)u->col + 1 + lead + (size_t)off;
+        at.col = col > INT_MAX ? INT_MAX : (int)col;
+        at.pos = u->pos + 1 + lead + (size_t)off;
+        at.len = 1;
+        return lg_parse_error_at(p, &at, "in the unit [%.*s]: %s", (int)(n > 60 ? 60 : n), s, msg);
+    }
+    *scale = unit.scale;
+    *text = lg_strndup(s, n);
+    return *text || lg_parse_out_of_memory(p);
+}
+
+/* The value of a numeric expression (numbers and params), checked finite. */
+bool lg_parse_numeric_value(parser *p, lg_ex e, span at, const char *what, double *out)
+{
+    if (!lg_parse_values_cover_symbols(p)) return false;
+    double v = lg_ex_eval(p->ar, e, p->values);
+    /* lg_ex_eval gives NaN for anything non-finite, so the cause is a guess */
+    if (!isfinite(v))
+        return lg_parse_error_span(p, at, "%s is not a finite number (a division by zero, an overflow, "
+                                 "or the log or square root of a negative number)", what);
+    *out = v;
+    return true;
+}
