@@ -2,8 +2,8 @@
  * coord, kinetic, potential, dissipation, force, point, mass, gravity,
  * load, init, output and constraint.
  *
- * Each NAME_stmt parses what follows its keyword and records it in the
- * model (p->m); the table in parse.c lists them.  Conventions: those of
+ * Each lg_parse_NAME_stmt parses what follows its keyword and records it in
+ * the model (p->m); the table in parse.c lists them.  Conventions: those of
  * parse_internal.h.  docs/language.md is the reference.
  */
 #include "lang/parse_internal.h"
