@@ -1,0 +1,202 @@
+/* parse_internal.h - what the parser's files share: the parser state, the
+ * name table, the values expressions denote, and the helpers that the
+ * statement files (stmt_*.c) call.  Private to src/lang/: nothing outside
+ * the parser includes it (the model-building code, elaborate.h, never sees
+ * a token).
+ *
+ * Files, each using only those above it:
+ *   parse_util.c  names, errors, tokens, arrays, declarations' helpers
+ *   parse_expr.c  the expressions (with w(), slope() and twist())
+ *   stmt_*.c      the statements, by family; each lg_parse_NAME_stmt(p, kw)
+ *                 parses one statement after its keyword `kw` and is
+ *                 listed in the table in parse.c
+ *   parse.c       the statement table, the loop over the statements and
+ *                 the entry point lg_model_parse (model/model.h)
+ * What the statements record goes to elaborate.c (p->el), which builds
+ * the model and never sees a token.
+ *
+ * Prefix: lg_parse_ for the shared helpers (file-local ones are static and
+ * unprefixed).  Conventions: a parse function returns false after it has
+ * reported an error (or silently, on a token the lexer already reported,
+ * or when memory ran out: p->el.nomem); the parser then skips to the end of
+ * the statement.  The model (p->m) owns everything added to it.
+ */
+#ifndef LG_PARSE_INTERNAL_H
+#define LG_PARSE_INTERNAL_H
+
+#include "model/model.h"
+#include "lang/lex.h"
+#include "lang/elaborate.h"
+
+#include <stdbool.h>
+#include <stddef.h>
+
+#define PI_VALUE 3.14159265358979323846
+
+#if defined(__GNUC__)
+#define PRINTF_LIKE(f, a) __attribute__((format(printf, f, a)))
+#else
+#define PRINTF_LIKE(f, a)
+#endif
+
+/* ---- names: an open-addressing hash table of everything declared ---------- */
+
+typedef enum name_kind { NAME_PARAM = 1, NAME_LET, NAME_COORD, NAME_POINT, NAME_BEAM } name_kind;
+
+typedef struct name_entry {
+    char *name;                 /* owned; NULL marks an empty slot */
+    size_t len;
+    name_kind kind;
+    int index;                  /* into params, coords or points */
+    lg_ex ex;                   /* a param's or coordinate's symbol, a let's expression */
+    int line, col;              /* where it was declared */
+} name_entry;
+
+typedef struct name_table {
+    name_entry *slots;
+    size_t cap, used;           /* cap is 0 or a power of two */
+} name_table;
+
+/* ---- the parser state ------------------------------------------------------ */
+typedef struct span {           /* a stretch of one line */
+    int line, col;
+    size_t pos, end;            /* byte offsets */
+} span;
+
+typedef struct value {          /* what an expression denotes */
+    int dim;                    /* 0: a scalar in c[0]; 2 or 3: a vector */
+    lg_ex c[3];
+    int point;                  /* >= 0 when it is just a point's name */
+    span at;
+} value;
+
+typedef struct ex_list {        /* a growable array of terms */
+    lg_ex *v;
+    size_t n, cap;
+} ex_list;
+
+typedef enum restriction {
+    ANY_NAME,                   /* coordinates, velocities, t, lets, points */
+    NUMERIC_ONLY                /* numbers and params (param and init values) */
+} restriction;
+
+typedef struct parser {
+    lg_lexer lx;
+    lg_diags *diags;
+    lg_model *m;
+    lg_arena *ar;
+    lg_token tok;               /* the current token */
+    lg_token ahead;             /* one token of lookahead, if has_ahead */
+    bool has_ahead;
+    size_t prev_end;            /* end of the last token consumed */
+    int depth;
+    lg_elab el;                 /* the model being built; el.nomem, el.fatal */
+    long statements;
+    name_table names;
+    ex_list stack;              /* terms of the + and * runs being collected */
+    lg_ex *qs, *vs;             /* coordinate and velocity symbols, for der() */
+    int capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams, capoutputs;
+    int capconstraints;
+    double *values;             /* symbol values while params are evaluated */
+    size_t nvalues;
+    bool *initialized;          /* [2*k + velocity]: an init was given */
+    /* the restriction on names in the expression being parsed */
+    restriction allow;
+    const char *what;           /* "a param's value", for messages */
+    lg_ex beam_x;               /* in a beam's mass, EI or load: the symbol
+                                   that `x` names (else LG_EX_NONE) */
+    const char *defining;       /* the name being declared, for "used in its own" */
+    size_t defining_len;
+    bool vel_seen;              /* a velocity-dependent primary was parsed ... */
+    span vel_at;                /* ... here (the first) */
+    int dim;                    /* 2 or 3 once a vector statement fixed it */
+    lg_loc dim_loc;
+    const char *dim_what;
+    bool saw_coord;
+    lg_loc gravity_loc;
+    int errors_before;          /* diags->errors when the parse began */
+    size_t capexlocs;           /* of m->ex_locs */
+    unsigned char *ex_seen;     /* by node id: already in m->ex_locs */
+    size_t ex_seen_cap;
+} parser;
+
+/* ---- the shared helpers, by the file that defines them --------------------- */
+
+/* parse_util.c */
+const name_entry *lg_parse_names_find(const name_table *t, const char *s, size_t n);
+void lg_parse_names_free(name_table *t);
+const char *lg_parse_kind_article(name_kind k);
+bool lg_parse_error_at(parser *p, const lg_token *t, const char *fmt, ...) PRINTF_LIKE(3, 4);
+bool lg_parse_error_span(parser *p, span s, const char *fmt, ...) PRINTF_LIKE(3, 4);
+bool lg_parse_out_of_memory(parser *p);
+bool lg_parse_built(parser *p, lg_ex e, const lg_token *at);
+const char *lg_parse_tok_text(const parser *p, const lg_token *t);
+void lg_parse_advance(parser *p);
+const lg_token *lg_parse_peek(parser *p);
+bool lg_parse_text_is(const char *s, size_t n, const char *word);
+bool lg_parse_tok_is(const parser *p, const lg_token *t, const char *word);
+const char *lg_parse_describe(const parser *p, const lg_token *t, char *buf, size_t n);
+bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context);
+span lg_parse_span_from(const parser *p, const lg_token *first);
+int lg_parse_span_length(span s);
+lg_elab_at lg_parse_at_token(const lg_token *t);
+lg_elab_at lg_parse_at_span(span s);
+bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e);
+bool lg_parse_values_cover_symbols(parser *p);
+bool lg_parse_declared_name(parser *p, const char *what, lg_token *out);
+bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
+                            int index, lg_ex ex);
+bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex);
+char *lg_parse_copy_token(parser *p, const lg_token *t, const char *suffix);
+bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text);
+bool lg_parse_numeric_value(parser *p, lg_ex e, span at, const char *what, double *out);
+
+/* parse_expr.c */
+value lg_parse_scalar_value(lg_ex e, span at);
+unsigned lg_parse_value_flags(const parser *p, const value *v);
+bool lg_parse_restricted(parser *p, const lg_token *t, const char *kind);
+bool lg_parse_beam_named(parser *p, const char *what, int *index);
+bool lg_parse_station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const value *X);
+bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out);
+bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out);
+bool lg_parse_expr(parser *p, value *out);
+bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at);
+bool lg_parse_vector_expr(parser *p, const char *what, value *out);
+bool lg_parse_check_dimension(parser *p, const value *v, const char *what, const char *first);
+bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rule);
+bool lg_parse_defining_expr(parser *p, const lg_token *name, restriction allow,
+                            const char *what, lg_ex *out, span *at);
+
+/* stmt_core.c */
+bool lg_parse_param_stmt(parser *p, const lg_token *kw);
+bool lg_parse_let_stmt(parser *p, const lg_token *kw);
+bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit, int beam,
+                             const lg_token *where);
+bool lg_parse_coord_stmt(parser *p, const lg_token *kw);
+bool lg_parse_kinetic_stmt(parser *p, const lg_token *kw);
+bool lg_parse_potential_stmt(parser *p, const lg_token *kw);
+bool lg_parse_dissipation_stmt(parser *p, const lg_token *kw);
+bool lg_parse_force_stmt(parser *p, const lg_token *kw);
+bool lg_parse_point_stmt(parser *p, const lg_token *kw);
+bool lg_parse_mass_stmt(parser *p, const lg_token *kw);
+bool lg_parse_gravity_stmt(parser *p, const lg_token *kw);
+bool lg_parse_load_stmt(parser *p, const lg_token *kw);
+bool lg_parse_init_stmt(parser *p, const lg_token *kw);
+bool lg_parse_output_stmt(parser *p, const lg_token *kw);
+bool lg_parse_constraint_stmt(parser *p, const lg_token *kw);
+
+/* stmt_beam.c */
+bool lg_parse_beam_expr(parser *p, restriction allow, const char *what, lg_ex *out);
+bool lg_parse_add_numbered_coords(parser *p, const lg_token *at, const char *stem, int count,
+                                  const char *unit, int owner, const char *field);
+bool lg_parse_beam_stmt(parser *p, const lg_token *kw);
+bool lg_parse_beam_load_stmt(parser *p, const lg_token *kw);
+
+/* stmt_aero.c */
+bool lg_parse_airfoil_stmt(parser *p, const lg_token *kw);
+bool lg_parse_torsion_stmt(parser *p, const lg_token *kw);
+bool lg_parse_lifting_surface_stmt(parser *p, const lg_token *kw);
+bool lg_parse_air_stmt(parser *p, const lg_token *kw);
+bool lg_parse_aero_lags(parser *p, lg_elab_at end);
+
+#endif
