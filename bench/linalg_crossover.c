@@ -121,7 +121,6 @@ static double time_eig(int n, const double *M, const double *K, lg_eig_method me
                        lg_eig_result *res)
 {
     double samples[REPEATS];
-    char err[256];
     lg_eig_opts o = lg_eig_default_opts();
     o.method = method;
     if (reps > REPEATS)
@@ -129,10 +128,11 @@ static double time_eig(int n, const double *M, const double *K, lg_eig_method me
     for (int r = 0; r < reps; r++) {
         lg_eig_result_free(res);
         double t0 = now_seconds();
-        int st = lg_eig_solve(n, M, NULL, K, &o, res, err, sizeof err);
+        lg_err err = LG_ERR_INIT;
+        int st = lg_eig_solve(n, M, NULL, K, &o, res, &err);
         samples[r] = now_seconds() - t0;
         if (st != LG_EIG_OK) {
-            fprintf(stderr, "lg_eig_solve (%s): %s\n", lg_eig_method_name(method), err);
+            fprintf(stderr, "lg_eig_solve (%s): %s\n", lg_eig_method_name(method), err.msg);
             exit(1);
         }
     }

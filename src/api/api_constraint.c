@@ -1096,9 +1096,10 @@ static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowe
         if (rc == 0) rc = project_matrix(lin->K, Nsp, n, r, Kr);
         lg_eig_opts eo = lg_eig_default_opts();
         eo.nlowest = nlowest < r ? nlowest : 0;
-        int er = rc == 0 ? lg_eig_solve(r, Mr, lin->damped ? Cr : NULL, Kr, &eo, eig, msg, len)
+        lg_err e = LG_ERR_INIT;
+        int er = rc == 0 ? lg_eig_solve(r, Mr, lin->damped ? Cr : NULL, Kr, &eo, eig, &e)
                          : LG_EIG_OK;
-        if (er != LG_EIG_OK) rc = er == LG_EIG_ENOMEM ? -2 : -1;
+        if (er != LG_EIG_OK) rc = lg_err_copy(&e, msg, len) == LG_ERR_NOMEM ? -2 : -1;
         if (rc == 0) rc = expand_shapes(eig, n, r, Nsp);
     }
     if (rc == -2) snprintf(msg, len, "out of memory in the constrained modes");

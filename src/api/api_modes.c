@@ -68,10 +68,9 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
         eo.names = coord_names(s, names);
         eo.nlowest = o ? o->nlowest : 0;
         const double *C = md->lin.damped ? md->lin.C : NULL;
-        int rc = lg_eig_solve(n, md->lin.M, C, md->lin.K, &eo, &md->eig, msg, sizeof msg);
-        if (rc != 0)
-            st = lg_api_fail(err, rc == LG_EIG_ENOMEM ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
-                             "%s: error: %s", s->file, msg);
+        lg_err e = LG_ERR_INIT;
+        if (lg_eig_solve(n, md->lin.M, C, md->lin.K, &eo, &md->eig, &e) != 0)
+            st = lg_api_fail(err, e.code, "%s: error: %s", s->file, e.msg);
     }
     lg_free(start);
     lg_free(names);

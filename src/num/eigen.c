@@ -44,22 +44,17 @@
 
 #define TWO_PI 6.283185307179586476925286766559
 
-typedef struct errsink {
-    char *buf;
-    size_t len;
-} errsink;
-
+/* Every failure goes through here: err gets the message and the public
+ * code of status (lg_eig_status_code); returns status. */
 #if defined(__GNUC__)
 __attribute__((format(printf, 3, 4)))
 #endif
-static int fail(errsink *e, int status, const char *fmt, ...)
+static int fail(lg_err *e, int status, const char *fmt, ...)
 {
-    if (e->buf && e->len > 0) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(e->buf, e->len, fmt, ap);
-        va_end(ap);
-    }
+    va_list ap;
+    va_start(ap, fmt);
+    lg_err_setv(e, lg_eig_status_code(status), fmt, ap);
+    va_end(ap);
     return status;
 }
 
@@ -110,6 +105,15 @@ const char *lg_eig_status_name(int status)
     }
 }
 
+lg_status lg_eig_status_code(int status)
+{
+    switch (status) {
+    case LG_EIG_OK: return LG_OK;
+    case LG_EIG_ENOMEM: return LG_ERR_NOMEM;
+    default: return LG_ERR_NUMERIC;
+    }
+}
+
 void lg_eig_result_free(lg_eig_result *r)
 {
     if (!r)
@@ -135,7 +139,7 @@ static int alloc_modes(lg_eig_result *out, int n, int nmodes)
 
 /* ---- input checks ---------------------------------------------------- */
 
-static int check_finite(const char *what, const double *A, int n, const lg_eig_opts *o, errsink *e)
+static int check_finite(const char *what, const double *A, int n, const lg_eig_opts *o, lg_err *e)
 {
     char a[64], b[64];
     for (int i = 0; i < n; i++)
@@ -160,7 +164,7 @@ static void mark_active(const double *A, int n, unsigned char *active)
 /* A coordinate whose rows and columns of M, C and K are all zero does not
  * take part in the dynamics: almost always a modelling mistake. */
 static int check_idle_coordinates(int n, const double *M, const double *C, const double *K,
-                                  const lg_eig_opts *o, errsink *e)
+                                  const lg_eig_opts *o, lg_err *e)
 {
     unsigned char *active = calloc((size_t)n, 1);
     if (!active)
@@ -363,7 +367,7 @@ static int condense(int r, int s, double *Kmm, const double *Ksm, double *Kss, d
 }
 
 static int condense_message(int status, const reduction *rd, int bad, const lg_eig_opts *o,
-                            errsink *e)
+                            lg_err *e)
 {
     if (status == LG_EIG_ENOMEM)
         return fail(e, status, "out of memory");
@@ -475,7 +479,7 @@ static int condense_rotated(reduction *rd, const double *Kt, const double *mu, i
 
 /* The general case: the null space of M from its eigendecomposition. */
 static int reduce_rotated(const double *Ms, const double *Ks, int n, reduction *rd,
-                          const lg_eig_opts *o, errsink *e)
+                          const lg_eig_opts *o, lg_err *e)
 {
     rd->n = n;
     rd->rotated = true;
@@ -718,7 +722,7 @@ static lg_eig_method choose_method(int r, int bm, int bk)
 
 /* The lowest k eigenpairs of the reduced problem, vectors into Z (r x k). */
 static int solve_reduced(const reduction *rd, int k, lg_eig_method want, double *Z,
-                         reduced_solution *sol, int *halfband_out, errsink *e)
+                         reduced_solution *sol, int *halfband_out, lg_err *e)
 {
     int r = rd->r;
     int bm = halfband(rd->Mr, r), bk = halfband(rd->Kr, r);
@@ -841,7 +845,7 @@ static void fill_undamped_modes(const reduced_solution *sol, double scale, lg_ei
     }
 }
 
-static int solve_message(int status, const reduced_solution *sol, errsink *e)
+static int solve_message(int status, const reduced_solution *sol, lg_err *e)
 {
     if (status == LG_EIG_ENOMEM)
         return fail(e, status, "out of memory");
@@ -854,7 +858,7 @@ static int solve_message(int status, const reduced_solution *sol, errsink *e)
 /* One attempt: reduce (split or rotated), allocate the modes, solve into
  * them (directly when nothing was condensed), recover the full shapes. */
 static int attempt(const double *Ms, const double *Ks, int n, const lg_eig_opts *o, bool rotated,
-                   reduction *rd, reduced_solution *sol, lg_eig_result *out, errsink *e)
+                   reduction *rd, reduced_solution *sol, lg_eig_result *out, lg_err *e)
 {
     int bad = -1, status;
     if (rotated) {
@@ -886,7 +890,7 @@ static int attempt(const double *Ms, const double *Ks, int n, const lg_eig_opts 
  * with pivots above LG_EIG_MASSLESS_RTOL) is rotated into its eigenbasis and
  * solved again. */
 static int reduce_and_solve(const double *Ms, const double *Ks, int n, const lg_eig_opts *o,
-                            reduction *rd, reduced_solution *sol, lg_eig_result *out, errsink *e)
+                            reduction *rd, reduced_solution *sol, lg_eig_result *out, lg_err *e)
 {
     int status = attempt(Ms, Ks, n, o, false, rd, sol, out, e);
     if (status != RS_MASS_SINGULAR)
@@ -902,7 +906,7 @@ static int reduce_and_solve(const double *Ms, const double *Ks, int n, const lg_
 
 /* exact_m, exact_k: the input is bit-for-bit symmetric and used in place. */
 static int solve_undamped(int n, const double *M, const double *K, bool exact_m, bool exact_k,
-                          const lg_eig_opts *o, lg_eig_result *out, errsink *e)
+                          const lg_eig_opts *o, lg_eig_result *out, lg_err *e)
 {
     double *Ms_own = exact_m ? NULL : symmetric_part(M, n);
     double *Ks_own = exact_k ? NULL : symmetric_part(K, n);
@@ -935,7 +939,7 @@ done:
 
 /* M's symmetric part must be positive semi-definite (its massless
  * directions show up as infinite eigenvalues of the pencil, dropped). */
-static int check_mass_psd(const double *M, int n, errsink *e)
+static int check_mass_psd(const double *M, int n, lg_err *e)
 {
     double *S = symmetric_part(M, n), *mu = alloc_doubles((size_t)n);
     int status = LG_EIG_OK;
@@ -1135,7 +1139,7 @@ static int ss_modes(int n, const double *M, const double *K, const double *VR, c
 }
 
 static int solve_state_space(int n, const double *M, const double *C, const double *K,
-                             const lg_eig_opts *o, lg_eig_result *out, errsink *e)
+                             const lg_eig_opts *o, lg_eig_result *out, lg_err *e)
 {
     int status = check_mass_psd(M, n, e);
     if (status != LG_EIG_OK)
@@ -1185,7 +1189,7 @@ done:
 /* ---- entry point ------------------------------------------------------- */
 
 static int check_inputs(int n, const double *M, const double *C, const double *K,
-                        const lg_eig_opts *o, errsink *e)
+                        const lg_eig_opts *o, lg_err *e)
 {
     if (n < 1 || !M || !K)
         return fail(e, LG_EIG_EINVAL, "lg_eig_solve: need n >= 1 and M, K (got n = %d)", n);
@@ -1203,21 +1207,18 @@ static int check_inputs(int n, const double *M, const double *C, const double *K
 }
 
 int lg_eig_solve(int n, const double *M, const double *C, const double *K,
-                 const lg_eig_opts *opts, lg_eig_result *out, char *err, size_t errlen)
+                 const lg_eig_opts *opts, lg_eig_result *out, lg_err *err)
 {
-    errsink e = {err, errlen};
-    if (err && errlen > 0)
-        err[0] = '\0';
     if (!out)
-        return fail(&e, LG_EIG_EINVAL, "lg_eig_solve: no result given");
+        return fail(err, LG_EIG_EINVAL, "lg_eig_solve: no result given");
     memset(out, 0, sizeof *out);
     lg_eig_opts o = opts ? *opts : lg_eig_default_opts();
-    int status = check_inputs(n, M, C, K, &o, &e);
+    int status = check_inputs(n, M, C, K, &o, err);
     if (status != LG_EIG_OK)
         return status;
     char why[160];
     if (lg_lapack_require(why, sizeof why) != 0)
-        return fail(&e, LG_EIG_ELAPACK, "%s", why);
+        return fail(err, LG_EIG_ELAPACK, "%s", why);
     out->n = n;
     out->damped = C && !all_zero(C, count2(n, n));
     bool exact_m = false, exact_k = false;
@@ -1225,15 +1226,15 @@ int lg_eig_solve(int n, const double *M, const double *C, const double *K,
                      is_symmetric("K", K, n, &o, out->note, sizeof out->note, &exact_k);
     bool state_space = out->damped || !symmetric || o.method == LG_EIG_STATE_SPACE;
     if (state_space && o.method != LG_EIG_AUTO && o.method != LG_EIG_STATE_SPACE) {
-        status = fail(&e, LG_EIG_EINVAL, "method '%s' needs an undamped symmetric system%s%s",
+        status = fail(err, LG_EIG_EINVAL, "method '%s' needs an undamped symmetric system%s%s",
                       lg_eig_method_name(o.method), out->note[0] ? ": " : "", out->note);
         memset(out, 0, sizeof *out);
         return status;
     }
     if (!state_space)
-        status = solve_undamped(n, M, K, exact_m, exact_k, &o, out, &e);
+        status = solve_undamped(n, M, K, exact_m, exact_k, &o, out, err);
     else
-        status = solve_state_space(n, M, out->damped ? C : NULL, K, &o, out, &e);
+        status = solve_state_space(n, M, out->damped ? C : NULL, K, &o, out, err);
     if (status != LG_EIG_OK) {
         lg_eig_result_free(out);
         memset(out, 0, sizeof *out);

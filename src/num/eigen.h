@@ -28,6 +28,9 @@
  *    Costs O((2n)^3) with a large constant: 0.5 s at n = 200, 4 s at
  *    n = 400, minutes at n = 2000.
  *
+ * Errors: the lg_eig_status enum (tests and callers tell its cases apart)
+ * with err filled as base/error.h says.
+ *
  * Prefix: lg_eig_.
  */
 #ifndef LG_EIGEN_H
@@ -35,6 +38,8 @@
 
 #include <stdbool.h>
 #include <stddef.h>
+
+#include "base/error.h"
 
 /* |A_ij - A_ji| <= LG_EIG_SYM_RTOL * max|A| counts as symmetric. */
 #define LG_EIG_SYM_RTOL 1e-10
@@ -115,16 +120,19 @@ typedef struct lg_eig_result {
                            * state-space sort: use modes[i].shape) */
 } lg_eig_result;
 
-/* Solves for the modes.  Returns LG_EIG_OK, or a status with a message in
- * err (when err is not NULL; errlen bytes, always terminated) and *out
+/* Solves for the modes.  Returns LG_EIG_OK, or a status with err filled
+ * (base/error.h; its code is lg_eig_status_code of the status) and *out
  * empty.  opts may be NULL for the defaults.  Either way, free *out with
  * lg_eig_result_free. */
 int lg_eig_solve(int n, const double *M, const double *C, const double *K,
-                 const lg_eig_opts *opts, lg_eig_result *out, char *err, size_t errlen);
+                 const lg_eig_opts *opts, lg_eig_result *out, lg_err *err);
 
 void lg_eig_result_free(lg_eig_result *r);
 
 const char *lg_eig_method_name(lg_eig_method m);
 const char *lg_eig_status_name(int status);
+/* The public code of a status (err->code after a failure): LG_ERR_NOMEM for
+ * LG_EIG_ENOMEM, LG_ERR_NUMERIC for every other failure. */
+lg_status lg_eig_status_code(int status);
 
 #endif

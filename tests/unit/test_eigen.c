@@ -71,11 +71,11 @@ static void check_fixed_free(int N, double m, double k, lg_eig_method method, in
     o.method = method;
     o.nlowest = nlowest;
     lg_eig_result r;
-    char err[256];
-    int st = lg_eig_solve(N, M, NULL, K, &o, &r, err, sizeof err);
+    lg_err err = LG_ERR_INIT;
+    int st = lg_eig_solve(N, M, NULL, K, &o, &r, &err);
     CHECK(st == LG_EIG_OK);
     if (st != LG_EIG_OK) {
-        fprintf(stderr, "  %s\n", err);
+        fprintf(stderr, "  %s\n", err.msg);
         goto done;
     }
     CHECK(r.method == expect);
@@ -144,8 +144,8 @@ TEST(fixed_free_chain_through_state_space)
     lg_eig_opts o = lg_eig_default_opts();
     o.method = LG_EIG_STATE_SPACE;
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(N, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(N, M, NULL, K, &o, &r, &err) == LG_EIG_OK);
     CHECK(r.method == LG_EIG_STATE_SPACE && r.nmodes == N);
     for (int j = 0; j < r.nmodes && j < N; j++) {
         CHECK_REL(r.modes[j].omega, fixed_free_omega(N, 3.0, 12.0, j + 1), 1e-10);
@@ -168,8 +168,8 @@ TEST(two_dof_against_characteristic_equation)
         lg_eig_opts o = lg_eig_default_opts();
         o.method = methods[t];
         lg_eig_result r;
-        char err[256];
-        CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_OK);
+        lg_err err = LG_ERR_INIT;
+        CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, &err) == LG_EIG_OK);
         CHECK(r.nmodes == 2 && r.method == methods[t] && r.halfband == 1);
         if (r.nmodes != 2)
             continue;
@@ -204,8 +204,8 @@ TEST(free_free_chain_rigid_mode)
         lg_eig_opts o = lg_eig_default_opts();
         o.method = methods[t];
         lg_eig_result r;
-        char err[256];
-        CHECK(lg_eig_solve(N, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_OK);
+        lg_err err = LG_ERR_INIT;
+        CHECK(lg_eig_solve(N, M, NULL, K, &o, &r, &err) == LG_EIG_OK);
         CHECK(r.nmodes == N);
         if (r.nmodes != N)
             continue;
@@ -230,10 +230,10 @@ TEST(damped_single_oscillator)
 {
     const double m = 2.0, c = 3.0, k = 50.0;
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(1, &m, &c, &k, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(1, &m, &c, &k, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.damped && r.method == LG_EIG_STATE_SPACE && r.nmodes == 1);
-    CHECK_STR(err, "");
+    CHECK_STR(err.msg, "");
     if (r.nmodes != 1)
         return;
     double wn = sqrt(k / m), zeta = c / (2 * sqrt(k * m));
@@ -253,8 +253,8 @@ TEST(overdamped_single_oscillator_lists_both_real_roots)
 {
     const double m = 1.0, c = 10.0, k = 9.0;   /* roots -1 and -9 */
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(1, &m, &c, &k, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(1, &m, &c, &k, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
     if (r.nmodes == 2) {
         CHECK_REL(r.modes[0].omega, 1.0, 1e-13);
@@ -305,8 +305,8 @@ TEST(damped_two_dof_against_determinant)
     double p[5];
     char_poly_2x2(M, C, K, p);
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, C, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, C, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2 && r.damped);
     if (r.nmodes != 2)
         return;
@@ -345,8 +345,8 @@ TEST(unstable_negative_stiffness)
 {
     const double M[4] = {1, 0, 0, 4}, K[4] = {-4, 0, 0, 36};
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
     if (r.nmodes != 2)
         return;
@@ -371,8 +371,8 @@ TEST(singular_mass_massless_middle_node)
     const double K[9] = {k1, -k1, 0, -k1, k1 + k2, -k2, 0, -k2, k2};
     double keq = k1 * k2 / (k1 + k2);
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(3, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(3, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.ncondensed == 1 && r.nmodes == 2);
     if (r.nmodes != 2)
         return;
@@ -398,10 +398,10 @@ TEST(singular_mass_rotated_null_space)
     const double m = 2.0, k1 = 3.0, k2 = 6.0;
     const double M[4] = {m, m, m, m}, K[4] = {k1, 0, 0, k2};
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.ncondensed == 1 && r.nmodes == 1);
-    CHECK_STR(err, "");
+    CHECK_STR(err.msg, "");
     if (r.nmodes != 1)
         return;
     CHECK_REL(r.modes[0].omega, sqrt(k1 * k2 / ((k1 + k2) * m)), 1e-13);
@@ -419,12 +419,13 @@ TEST(neither_inertia_nor_stiffness_names_the_coordinate)
     lg_eig_opts o = lg_eig_default_opts();
     o.names = names;
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(3, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EDEGENERATE);
-    CHECK_STR(err, "coordinate 'q3' has neither inertia nor stiffness");
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(3, M, NULL, K, &o, &r, &err) == LG_EIG_EDEGENERATE);
+    CHECK_STR(err.msg, "coordinate 'q3' has neither inertia nor stiffness");
     CHECK(r.nmodes == 0 && r.modes == NULL);
-    CHECK(lg_eig_solve(3, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_EDEGENERATE);
-    CHECK_STR(err, "coordinate 3 has neither inertia nor stiffness");
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(3, M, NULL, K, NULL, &r, &err) == LG_EIG_EDEGENERATE);
+    CHECK_STR(err.msg, "coordinate 3 has neither inertia nor stiffness");
     lg_eig_result_free(&r);
 }
 
@@ -441,8 +442,8 @@ TEST(dense_pair_normalization_orthogonality_residual)
             K[i * n + j] = (i == j ? 50.0 + i : 0.0) + 10.0 * cos(0.3 * (i + j)) / (1.0 + d);
         }
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(n, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(n, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == n && r.method == LG_EIG_DENSE && r.halfband == n - 1);
     CHECK(r.ortho_residual < 1e-10);
     double worst_res = 0.0, worst_ortho = 0.0;
@@ -485,12 +486,12 @@ TEST(banded_agrees_with_dense_on_pentadiagonal)
             K[i * n + i + 2] = K[(i + 2) * n + i] = 1.0;
     }
     lg_eig_result rb, rd;
-    char err[256];
+    lg_err err = LG_ERR_INIT;
     lg_eig_opts o = lg_eig_default_opts();
-    CHECK(lg_eig_solve(n, M, NULL, K, &o, &rb, err, sizeof err) == LG_EIG_OK);
+    CHECK(lg_eig_solve(n, M, NULL, K, &o, &rb, &err) == LG_EIG_OK);
     CHECK(rb.method == LG_EIG_BANDED && rb.halfband == 2);
     o.method = LG_EIG_DENSE;
-    CHECK(lg_eig_solve(n, M, NULL, K, &o, &rd, err, sizeof err) == LG_EIG_OK);
+    CHECK(lg_eig_solve(n, M, NULL, K, &o, &rd, &err) == LG_EIG_OK);
     CHECK(rb.nmodes == n && rd.nmodes == n);
     for (int j = 0; j < rb.nmodes && j < rd.nmodes; j++) {
         CHECK_NEAR(rb.modes[j].eig_re, rd.modes[j].eig_re, 1e-12 * rd.modes[n - 1].eig_re);
@@ -513,8 +514,8 @@ TEST(nonsymmetric_follower_force_stable)
     lg_eig_opts o = lg_eig_default_opts();
     o.names = names;
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, &err) == LG_EIG_OK);
     CHECK(r.method == LG_EIG_STATE_SPACE && !r.damped && r.nmodes == 2);
     CHECK_STR(r.note, "K is not symmetric: K('b', 'a') = 0.5 but K('a', 'b') = -1");
     if (r.nmodes != 2)
@@ -531,8 +532,8 @@ TEST(nonsymmetric_follower_force_stable)
     /* forcing a symmetric solver on it is refused, naming the entry */
     o.method = LG_EIG_DENSE;
     lg_eig_result r2;
-    CHECK(lg_eig_solve(2, M, NULL, K, &o, &r2, err, sizeof err) == LG_EIG_EINVAL);
-    CHECK(strstr(err, "K('b', 'a')") != NULL);
+    CHECK(lg_eig_solve(2, M, NULL, K, &o, &r2, &err) == LG_EIG_EINVAL);
+    CHECK(strstr(err.msg, "K('b', 'a')") != NULL);
     lg_eig_result_free(&r);
     lg_eig_result_free(&r2);
 }
@@ -546,8 +547,8 @@ TEST(nonsymmetric_follower_force_flutter)
     double complex l = csqrt(-mu);
     double zeta = fabs(creal(l)) / cabs(l);
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
     if (r.nmodes != 2)
         return;
@@ -569,8 +570,8 @@ TEST(damped_massless_node_gives_infinite_eigenvalue)
     const double m = 1.0, c = 2.0, k = 4.0;
     const double M[4] = {m, 0, 0, 0}, C[4] = {0, 0, 0, c}, K[4] = {k, -k, -k, k};
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, C, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, C, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.ninfinite == 1 && r.ncondensed == 0 && r.halfband == -1);
     double disc = m * m * k * k - 4 * m * c * c * k;   /* < 0: a complex pair */
     CHECK(disc < 0);
@@ -596,8 +597,8 @@ TEST(damped_free_pair_lists_rigid_mode_once)
     double mu = m1 * m2 / (m1 + m2);
     double complex root = (-c + I * sqrt(4 * mu * k - c * c)) / (2 * mu);
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, C, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, C, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
     if (r.nmodes != 2)
         return;
@@ -618,36 +619,46 @@ TEST(errors_are_statuses_with_messages)
     lg_eig_opts o = lg_eig_default_opts();
     o.names = names;
     lg_eig_result r;
-    char err[256];
+    lg_err err = LG_ERR_INIT;
     const double Mn[4] = {1, 0, 0, NAN}, K[4] = {1, 0, 0, 1};
-    CHECK(lg_eig_solve(2, Mn, NULL, K, &o, &r, err, sizeof err) == LG_EIG_ENONFINITE);
-    CHECK_STR(err, "mass matrix entry ('y', 'y') is not finite: nan");
+    CHECK(lg_eig_solve(2, Mn, NULL, K, &o, &r, &err) == LG_EIG_ENONFINITE);
+    CHECK_STR(err.msg, "mass matrix entry ('y', 'y') is not finite: nan");
     CHECK(r.nmodes == 0 && r.modes == NULL);
     const double Cn[4] = {0, INFINITY, 0, 0}, M[4] = {1, 0, 0, 1};
-    CHECK(lg_eig_solve(2, M, Cn, K, &o, &r, err, sizeof err) == LG_EIG_ENONFINITE);
-    CHECK_STR(err, "damping matrix entry ('x', 'y') is not finite: inf");
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, M, Cn, K, &o, &r, &err) == LG_EIG_ENONFINITE);
+    CHECK_STR(err.msg, "damping matrix entry ('x', 'y') is not finite: inf");
     /* indefinite M: eigenvalues 3 and -1 */
     const double Mi[4] = {1, 2, 2, 1};
-    CHECK(lg_eig_solve(2, Mi, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EMASS);
-    CHECK(strstr(err, "not positive semi-definite: eigenvalue -1") != NULL);
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, Mi, NULL, K, &o, &r, &err) == LG_EIG_EMASS);
+    CHECK(strstr(err.msg, "not positive semi-definite: eigenvalue -1") != NULL);
     const double Cd[4] = {0.1, 0, 0, 0.1};   /* the state-space path checks M too */
-    CHECK(lg_eig_solve(2, Mi, Cd, K, &o, &r, err, sizeof err) == LG_EIG_EMASS);
-    CHECK(strstr(err, "not positive semi-definite: eigenvalue -1") != NULL);
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, Mi, Cd, K, &o, &r, &err) == LG_EIG_EMASS);
+    CHECK(strstr(err.msg, "not positive semi-definite: eigenvalue -1") != NULL);
     const double Z[4] = {0, 0, 0, 0};
-    CHECK(lg_eig_solve(2, Z, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EMASS);
-    CHECK_STR(err, "the mass matrix is zero: no coordinate has inertia");
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, Z, NULL, K, &o, &r, &err) == LG_EIG_EMASS);
+    CHECK_STR(err.msg, "the mass matrix is zero: no coordinate has inertia");
     o.nlowest = -1;
-    CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EINVAL);
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, &err) == LG_EIG_EINVAL);
     o.nlowest = 0;
-    CHECK(lg_eig_solve(0, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EINVAL);
-    CHECK(lg_eig_solve(2, NULL, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EINVAL);
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(0, M, NULL, K, &o, &r, &err) == LG_EIG_EINVAL);
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, NULL, NULL, K, &o, &r, &err) == LG_EIG_EINVAL);
     /* tridiagonal forced on a dense M */
     const double Md[4] = {2, 1, 1, 2};
     o.method = LG_EIG_TRIDIAGONAL;
-    CHECK(lg_eig_solve(2, Md, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EINVAL);
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, Md, NULL, K, &o, &r, &err) == LG_EIG_EINVAL);
     /* a tiny error buffer still terminates */
     char tiny[8];
-    CHECK(lg_eig_solve(2, Mn, NULL, K, NULL, &r, tiny, sizeof tiny) == LG_EIG_ENONFINITE);
+    lg_err_clear(&err);
+    CHECK(lg_eig_solve(2, Mn, NULL, K, NULL, &r, &err) == LG_EIG_ENONFINITE);
+    lg_err_copy(&err, tiny, sizeof tiny);
     CHECK(strlen(tiny) == 7);
     lg_eig_result_free(&r);
 }
@@ -662,9 +673,9 @@ TEST(massless_mechanism_is_an_error)
     lg_eig_opts o = lg_eig_default_opts();
     o.names = names;
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(3, M, NULL, K, &o, &r, err, sizeof err) == LG_EIG_EDEGENERATE);
-    CHECK(strstr(err, "coordinate 'c'") != NULL);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(3, M, NULL, K, &o, &r, &err) == LG_EIG_EDEGENERATE);
+    CHECK(strstr(err.msg, "coordinate 'c'") != NULL);
     lg_eig_result_free(&r);
 }
 
@@ -674,10 +685,10 @@ TEST(nearly_symmetric_takes_symmetric_path)
 {
     const double M[4] = {1, 0, 0, 1}, K[4] = {2, -1, -1 * (1 + 1e-14), 2};
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.method != LG_EIG_STATE_SPACE && r.note[0] == '\0' && r.nmodes == 2);
-    CHECK_STR(err, "");   /* nothing written on success */
+    CHECK_STR(err.msg, "");   /* nothing written on success */
     if (r.nmodes != 2)
         return;
     CHECK_REL(r.modes[0].omega, 1.0, 1e-13);
@@ -690,8 +701,8 @@ TEST(single_dof_and_all_rigid)
 {
     const double m = 4.0, k = 16.0;
     lg_eig_result r;
-    char err[256];
-    CHECK(lg_eig_solve(1, &m, NULL, &k, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_solve(1, &m, NULL, &k, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 1);
     if (r.nmodes == 1) {
         CHECK_REL(r.modes[0].omega, 2.0, 1e-15);
@@ -699,7 +710,7 @@ TEST(single_dof_and_all_rigid)
     }
     lg_eig_result_free(&r);
     const double M[4] = {2, 0, 0, 8}, K[4] = {0, 0, 0, 0};
-    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, err, sizeof err) == LG_EIG_OK);
+    CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
     for (int j = 0; j < r.nmodes; j++)
         CHECK(r.modes[j].rigid && r.modes[j].omega == 0.0);
