@@ -235,13 +235,11 @@ static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
                              "positive",
                              s->file, f->rho);
     }
-    char msg[300];
-    int rc = st == LG_OK ? lg_aero_strip_model(n, S, sr.strips, f->bref, &f->aero, msg,
-                                               sizeof msg)
+    lg_err e = LG_ERR_INIT;
+    int rc = st == LG_OK ? lg_aero_strip_model(n, S, sr.strips, f->bref, &f->aero, &e)
                          : LG_AERO_OK;
     if (rc != LG_AERO_OK)
-        st = lg_api_fail(err, rc == LG_AERO_ENOMEM ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
-                         "%s: error: %s", s->file, msg);
+        st = lg_api_fail(err, e.code, "%s: error: %s", s->file, e.msg);
     lg_free(vals);
     lg_free(sr.strips);
     lg_free(sr.rows);
@@ -279,8 +277,9 @@ static double *k_values(const lg_flutter *f, double U0, double U1, int count, ch
     double *k = lg_malloc((size_t)count * sizeof *k);
     double wmin = INFINITY, wmax = 0;
     bool ok = lam && fin && k;
-    if (ok && lg_eig_pencil_real(n, f->lin.K, f->lin.M, lam, fin, NULL, msg, msglen) != 0)
-        ok = false;
+    lg_err e = LG_ERR_INIT;
+    if (ok && lg_eig_pencil_real(n, f->lin.K, f->lin.M, lam, fin, NULL, &e) != 0)
+        ok = lg_err_copy(&e, msg, msglen) == LG_OK;
     for (int j = 0; ok && j < n; j++) {
         double w2 = creal(lam[j]);
         if (!fin[j] || !(w2 > 0))
@@ -315,9 +314,10 @@ static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_o
     char msg[400] = "out of memory";
     int count = o->nspeeds;
     double U0 = o->speed_min * f->speed_scale, U1 = o->speed_max * f->speed_scale;
-    int rc = lg_flutter_divergence(&p, &f->div, msg, sizeof msg);
+    lg_err e = LG_ERR_INIT;
+    int rc = lg_flutter_divergence(&p, &f->div, &e);
     if (rc != LG_FLUTTER_OK)
-        return from_flutter(s, rc, msg, err);
+        return from_flutter(s, rc, e.msg, err);
     double *x = f->kind == LG_FLUTTER_KIND_K ? k_values(f, U0, U1, count, msg, sizeof msg)
                                              : lg_malloc((size_t)count * sizeof *x);
     if (!x)
@@ -327,12 +327,12 @@ static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_o
     if (f->kind == LG_FLUTTER_KIND_PK) {
         for (int i = 0; i < count; i++)
             x[i] = U0 + (U1 - U0) * i / (count - 1);
-        rc = lg_flutter_pk(&p, x, count, &f->res, msg, sizeof msg);
+        rc = lg_flutter_pk(&p, x, count, &f->res, &e);
     } else {
-        rc = lg_flutter_k(&p, x, count, &f->res, msg, sizeof msg);
+        rc = lg_flutter_k(&p, x, count, &f->res, &e);
     }
     lg_free(x);
-    return rc == LG_FLUTTER_OK ? LG_OK : from_flutter(s, rc, msg, err);
+    return rc == LG_FLUTTER_OK ? LG_OK : from_flutter(s, rc, e.msg, err);
 }
 
 lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutter **out,

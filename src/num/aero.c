@@ -6,7 +6,6 @@
 #define _DEFAULT_SOURCE 1
 #define _XOPEN_SOURCE 700
 
-#include "base/errmsg.h"
 #include "num/aero.h"
 
 #include "base/alloc.h"
@@ -15,6 +14,20 @@
 #include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
+
+/* Every failure goes through here: err gets the message and the public
+ * code of status (lg_aero_status_code); returns status. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int fail(lg_err *err, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    lg_err_setv(err, lg_aero_status_code(status), fmt, ap);
+    va_end(ap);
+    return status;
+}
 
 #define PI 3.14159265358979323846264338327950288
 /* Below this k, C(k) = 1 to within k |ln k| < 1e-245 and y1(k) ~ -2/(pi k)
@@ -66,6 +79,17 @@ const char *lg_aero_status_name(int status)
     case LG_AERO_ETHEORY: return "not available in this aerodynamic theory";
     }
     return "unknown status";
+}
+
+/* What api/ reports: the strips come from the model, so a bad one is a
+ * numerical failure of the model, not a bad argument of the user's. */
+lg_status lg_aero_status_code(int status)
+{
+    switch (status) {
+    case LG_AERO_OK: return LG_OK;
+    case LG_AERO_ENOMEM: return LG_ERR_NOMEM;
+    default: return LG_ERR_NUMERIC;
+    }
 }
 
 /* --- Theodorsen and Jones --------------------------------------------------- */
@@ -143,22 +167,22 @@ static int model_alloc(lg_aero_model *m, int n, int r, double bref)
     return LG_AERO_OK;
 }
 
-static int check_strip(int n, int s, const lg_aero_strip *st, char *err, size_t errlen)
+static int check_strip(int n, int s, const lg_aero_strip *st, lg_err *err)
 {
     if (!st->h || !st->alpha)
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: strip %d has no mode values", s + 1);
+        return fail(err, LG_AERO_EINVAL, "aero: strip %d has no mode values", s + 1);
     bool finite = isfinite(st->weight) && isfinite(st->b) && isfinite(st->a) &&
                   isfinite(st->lift_slope);
     for (int j = 0; j < n && finite; j++)
         finite = isfinite(st->h[j]) && isfinite(st->alpha[j]);
     if (!finite)
-        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: strip %d: a NaN or infinite value",
+        return fail(err, LG_AERO_ENONFINITE, "aero: strip %d: a NaN or infinite value",
                     s + 1);
     if (!(st->b > 0.0))
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: strip %d: semi-chord %g is not positive",
+        return fail(err, LG_AERO_EINVAL, "aero: strip %d: semi-chord %g is not positive",
                     s + 1, st->b);
     if (st->weight < 0.0 || st->lift_slope < 0.0)
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL,
+        return fail(err, LG_AERO_EINVAL,
                     "aero: strip %d: negative weight or lift-curve slope", s + 1);
     return LG_AERO_OK;
 }
@@ -240,50 +264,50 @@ static bool uniform_chord(const lg_aero_model *m)
 }
 
 int lg_aero_strip_model(int n, int nstrips, const lg_aero_strip *strips, double bref,
-                        lg_aero_model *out, char *err, size_t errlen)
+                        lg_aero_model *out, lg_err *err)
 {
     if (!out)
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: no output model");
+        return fail(err, LG_AERO_EINVAL, "aero: no output model");
     memset(out, 0, sizeof *out);
     if (n <= 0 || nstrips <= 0 || !strips)
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: need n > 0 coordinates and strips");
+        return fail(err, LG_AERO_EINVAL, "aero: need n > 0 coordinates and strips");
     if (!isfinite(bref) || !(bref > 0.0))
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: reference semi-chord %g is not positive",
+        return fail(err, LG_AERO_EINVAL, "aero: reference semi-chord %g is not positive",
                     bref);
     for (int s = 0; s < nstrips; s++) {
-        int st = check_strip(n, s, &strips[s], err, errlen);
+        int st = check_strip(n, s, &strips[s], err);
         if (st != LG_AERO_OK)
             return st;
     }
     lg_aero_model m;
     if (model_alloc(&m, n, nstrips, bref) != LG_AERO_OK)
-        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+        return fail(err, LG_AERO_ENOMEM, "aero: out of memory");
     for (int s = 0; s < nstrips; s++) {
         strip_circulatory(&m, s, &strips[s]);
         strip_noncirculatory(&m, &strips[s]);
     }
     if (nstrips > n && uniform_chord(&m) && condense(&m) != LG_AERO_OK) {
         lg_aero_model_free(&m);
-        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+        return fail(err, LG_AERO_ENOMEM, "aero: out of memory");
     }
     *out = m;
     return LG_AERO_OK;
 }
 
-int lg_aero_section_model(double b, double a, lg_aero_model *out, char *err, size_t errlen)
+int lg_aero_section_model(double b, double a, lg_aero_model *out, lg_err *err)
 {
     static const double h[2] = {1.0, 0.0}, alpha[2] = {0.0, 1.0};
     lg_aero_strip strip = {1.0, b, a, 0.0, h, alpha};
     if (!isfinite(a))
-        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: elastic-axis position is not finite");
-    return lg_aero_strip_model(2, 1, &strip, b, out, err, errlen);
+        return fail(err, LG_AERO_ENONFINITE, "aero: elastic-axis position is not finite");
+    return lg_aero_strip_model(2, 1, &strip, b, out, err);
 }
 
-static int check_model(const lg_aero_model *m, char *err, size_t errlen)
+static int check_model(const lg_aero_model *m, lg_err *err)
 {
     if (!m || m->n <= 0 || m->r < 0 || !(m->bref > 0.0) || !m->A1nc || !m->A2nc ||
         (m->r > 0 && (!m->E || !m->W0 || !m->W1 || !m->chord_ratio)))
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: incomplete aerodynamic model");
+        return fail(err, LG_AERO_EINVAL, "aero: incomplete aerodynamic model");
     return LG_AERO_OK;
 }
 
@@ -301,9 +325,9 @@ static double complex circ_entry(const lg_aero_model *m, const double complex *c
 }
 
 int lg_aero_matrices(const lg_aero_model *m, lg_aero_theory t, double *A0, double *A1,
-                     double *A2, char *err, size_t errlen)
+                     double *A2, lg_err *err)
 {
-    int st = check_model(m, err, errlen);
+    int st = check_model(m, err);
     if (st != LG_AERO_OK)
         return st;
     int n = m->n;
@@ -347,22 +371,22 @@ static bool channel_c(const lg_aero_model *m, lg_aero_theory t, double complex s
 }
 
 int lg_aero_Q_laplace(const lg_aero_model *m, lg_aero_theory t, double complex s,
-                      double complex *Q, char *err, size_t errlen)
+                      double complex *Q, lg_err *err)
 {
-    int st = check_model(m, err, errlen);
+    int st = check_model(m, err);
     if (st != LG_AERO_OK)
         return st;
     if (!Q)
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: no output matrix");
+        return fail(err, LG_AERO_EINVAL, "aero: no output matrix");
     if (!isfinite(creal(s)) || !isfinite(cimag(s)))
-        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: non-finite frequency");
+        return fail(err, LG_AERO_ENONFINITE, "aero: non-finite frequency");
     int n = m->n;
     double complex *c = lg_malloc((size_t)(m->r > 0 ? m->r : 1) * sizeof *c);
     if (!c)
-        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+        return fail(err, LG_AERO_ENOMEM, "aero: out of memory");
     if (!channel_c(m, t, s, c)) {
         lg_free(c);
-        return lg_errmsg(err, errlen, LG_AERO_ETHEORY,
+        return fail(err, LG_AERO_ETHEORY,
                     "aero: Theodorsen's function is used for harmonic motion only "
                     "(s = i k)");
     }
@@ -380,11 +404,11 @@ int lg_aero_Q_laplace(const lg_aero_model *m, lg_aero_theory t, double complex s
 }
 
 int lg_aero_Q(const lg_aero_model *m, lg_aero_theory t, double k, double complex *Q,
-              char *err, size_t errlen)
+              lg_err *err)
 {
     if (!isfinite(k) || k < 0.0)
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: reduced frequency %g is not >= 0", k);
-    return lg_aero_Q_laplace(m, t, CMPLX(0.0, k), Q, err, errlen);
+        return fail(err, LG_AERO_EINVAL, "aero: reduced frequency %g is not >= 0", k);
+    return lg_aero_Q_laplace(m, t, CMPLX(0.0, k), Q, err);
 }
 
 /* --- state space ------------------------------------------------------------- */
@@ -448,22 +472,22 @@ static bool finite_matrix(int n, const double *A)
 
 int lg_aero_state_space(const lg_aero_model *m, lg_aero_theory t, const double *M,
                         const double *C, const double *K, double rho, double U, int *N,
-                        double **Am, double **Bm, char *err, size_t errlen)
+                        double **Am, double **Bm, lg_err *err)
 {
-    int st = check_model(m, err, errlen);
+    int st = check_model(m, err);
     if (st != LG_AERO_OK)
         return st;
     if (!M || !K || !N || !Am || !Bm)
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: state space: missing argument");
+        return fail(err, LG_AERO_EINVAL, "aero: state space: missing argument");
     *Am = *Bm = NULL;
     if (t == LG_AERO_THEODORSEN)
-        return lg_errmsg(err, errlen, LG_AERO_ETHEORY,
+        return fail(err, LG_AERO_ETHEORY,
                     "aero: Theodorsen's C(k) has no finite state space; use jones");
     if (!isfinite(rho) || rho < 0.0 || !isfinite(U) || !(U > 0.0))
-        return lg_errmsg(err, errlen, LG_AERO_EINVAL, "aero: need rho >= 0 and U > 0");
+        return fail(err, LG_AERO_EINVAL, "aero: need rho >= 0 and U > 0");
     int n = m->n;
     if (!finite_matrix(n, M) || !finite_matrix(n, K) || (C && !finite_matrix(n, C)))
-        return lg_errmsg(err, errlen, LG_AERO_ENONFINITE, "aero: a NaN or infinite matrix entry");
+        return fail(err, LG_AERO_ENONFINITE, "aero: a NaN or infinite matrix entry");
     ss_layout L = {n, 0, t == LG_AERO_JONES ? 2 : 0, 0.5 * rho * U * U,
                    0.5 * rho * U * m->bref, 0.5 * rho * m->bref * m->bref, U};
     L.N = 2 * n + L.nlag * m->r;
@@ -472,7 +496,7 @@ int lg_aero_state_space(const lg_aero_model *m, lg_aero_theory t, const double *
     if (!a || !b) {
         lg_free(a);
         lg_free(b);
-        return lg_errmsg(err, errlen, LG_AERO_ENOMEM, "aero: out of memory");
+        return fail(err, LG_AERO_ENOMEM, "aero: out of memory");
     }
     ss_structure(m, t, M, C, K, &L, a, b);
     ss_lags(m, &L, a, b);

@@ -46,6 +46,9 @@
  * with h in metres and alpha in radians, f_aero is force and moment per
  * unit span (typical section) or the generalized forces (strips).
  *
+ * Errors: the lg_aero_status enum (tests and callers tell its cases apart)
+ * with err filled as base/error.h says.
+ *
  * Prefix: lg_aero_.
  */
 #ifndef LG_AERO_H
@@ -54,6 +57,8 @@
 #include "base/complex_compat.h"
 #include <stdbool.h>
 #include <stddef.h>
+
+#include "base/error.h"
 
 /* R. T. Jones's coefficients: C(s) ~ 1 - A1 s/(s + B1) - A2 s/(s + B2),
  * s = p b / U (s = i k for harmonic motion). */
@@ -134,28 +139,28 @@ typedef struct lg_aero_strip {
  * more strips than coordinates, the circulatory part is condensed to r = n
  * channels (E = I), which keeps Jones's lag states at 2n. */
 int lg_aero_strip_model(int n, int nstrips, const lg_aero_strip *strips, double bref,
-                        lg_aero_model *out, char *err, size_t errlen);
+                        lg_aero_model *out, lg_err *err);
 
 /* The typical section per unit span, q = (h, alpha): one strip of unit
  * weight, b = bref. */
-int lg_aero_section_model(double b, double a, lg_aero_model *out, char *err, size_t errlen);
+int lg_aero_section_model(double b, double a, lg_aero_model *out, lg_err *err);
 
 /* Real matrices of the time-domain form q_dyn (A0 q + (b/U) A1 q' +
  * (b/U)^2 A2 q'') for STEADY (A1 = A2 = 0) and QUASI_STEADY; for THEODORSEN
  * and JONES the zero-frequency (C = 1) values, the limit the divergence
  * analysis needs.  Any of A0, A1, A2 may be NULL. */
 int lg_aero_matrices(const lg_aero_model *m, lg_aero_theory t, double *A0, double *A1,
-                     double *A2, char *err, size_t errlen);
+                     double *A2, lg_err *err);
 
 /* Q(k), n x n complex, for reduced frequency k >= 0. */
 int lg_aero_Q(const lg_aero_model *m, lg_aero_theory t, double k, double complex *Q,
-              char *err, size_t errlen);
+              lg_err *err);
 
 /* Q as a function of the Laplace variable s = p b / U (Q(k) = Q(i k)) for
  * the rational theories STEADY, QUASI_STEADY and JONES; THEODORSEN only on
  * the imaginary axis (else LG_AERO_ETHEORY). */
 int lg_aero_Q_laplace(const lg_aero_model *m, lg_aero_theory t, double complex s,
-                      double complex *Q, char *err, size_t errlen);
+                      double complex *Q, lg_err *err);
 
 /* The aeroelastic system at air density rho and speed U > 0 as a real
  * first-order pencil  Bm z' = Am z,  z = (q, q', x1, x2):  N = 2n (STEADY,
@@ -164,7 +169,7 @@ int lg_aero_Q_laplace(const lg_aero_model *m, lg_aero_theory t, double complex s
  * NULL.  *Am and *Bm (N x N, row-major) are allocated; free with lg_free. */
 int lg_aero_state_space(const lg_aero_model *m, lg_aero_theory t, const double *M,
                         const double *C, const double *K, double rho, double U, int *N,
-                        double **Am, double **Bm, char *err, size_t errlen);
+                        double **Am, double **Bm, lg_err *err);
 
 /* Gauss-Legendre nodes x and weights w (npts each, 1 <= npts <= 200) on
  * [y0, y1]: exact for polynomials of degree 2 npts - 1.  For laying strips
@@ -172,5 +177,8 @@ int lg_aero_state_space(const lg_aero_model *m, lg_aero_theory t, const double *
 int lg_aero_gauss_legendre(int npts, double y0, double y1, double *x, double *w);
 
 const char *lg_aero_status_name(int status);
+/* The public code of a status (err->code after a failure): LG_ERR_NOMEM for
+ * LG_AERO_ENOMEM, LG_ERR_NUMERIC for every other failure. */
+lg_status lg_aero_status_code(int status);
 
 #endif

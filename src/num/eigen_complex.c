@@ -4,7 +4,6 @@
  * QZ driver runs, and the eigenvalues alpha/beta and right eigenvectors are
  * unpacked into the caller's arrays.
  */
-#include "base/errmsg.h"
 #include "num/eigen_complex.h"
 
 #include "base/alloc.h"
@@ -17,6 +16,19 @@
 #include <stdio.h>
 #include <string.h>
 
+/* Every failure goes through here: err gets the message and the public
+ * code of status (lg_eig_status_code); returns status. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int fail(lg_err *err, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    lg_err_setv(err, lg_eig_status_code(status), fmt, ap);
+    va_end(ap);
+    return status;
+}
 
 static size_t sq(int n) { return (size_t)n * (size_t)n; }
 
@@ -37,10 +49,10 @@ static bool all_finite_complex(size_t count, const double complex *a)
 }
 
 static int check_args(int n, const void *A, const void *B, const void *lambda,
-                      const void *finite, char *err, size_t errlen)
+                      const void *finite, lg_err *err)
 {
     if (n <= 0 || !A || !B || !lambda || !finite)
-        return lg_errmsg(err, errlen, LG_EIG_EINVAL, "eigen: bad arguments (n = %d)", n);
+        return fail(err, LG_EIG_EINVAL, "eigen: bad arguments (n = %d)", n);
     return LG_EIG_OK;
 }
 
@@ -134,18 +146,18 @@ static void unpack_real_vectors(int n, const double *vr, const double *alphai,
 }
 
 int lg_eig_pencil_real(int n, const double *A, const double *B, double complex *lambda,
-                       bool *finite, double complex *vectors, char *err, size_t errlen)
+                       bool *finite, double complex *vectors, lg_err *err)
 {
-    int st = check_args(n, A, B, lambda, finite, err, errlen);
+    int st = check_args(n, A, B, lambda, finite, err);
     if (st != LG_EIG_OK)
         return st;
     size_t nn = sq(n);
     if (!all_finite_real(nn, A) || !all_finite_real(nn, B))
-        return lg_errmsg(err, errlen, LG_EIG_ENONFINITE, "eigen: a NaN or infinite matrix entry");
+        return fail(err, LG_EIG_ENONFINITE, "eigen: a NaN or infinite matrix entry");
 
     double *work = lg_malloc((3 * nn + 3 * (size_t)n) * sizeof *work);
     if (!work)
-        return lg_errmsg(err, errlen, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
+        return fail(err, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
     double *a = work, *b = a + nn, *vr = b + nn;
     double *ar = vr + nn, *ai = ar + n, *be = ai + n;
     for (int i = 0; i < n; i++)
@@ -160,12 +172,12 @@ int lg_eig_pencil_real(int n, const double *A, const double *B, double complex *
                                     vectors ? n : 1);
     if (info != 0) {
         lg_free(work);
-        return lg_errmsg(err, errlen, LG_EIG_ELAPACK, "eigen: dggev failed (info %d)", (int)info);
+        return fail(err, LG_EIG_ELAPACK, "eigen: dggev failed (info %d)", (int)info);
     }
     for (int j = 0; j < n; j++)
         if (classify(n, CMPLX(ar[j], ai[j]), be[j], normA, normB, &lambda[j], &finite[j]) < 0) {
             lg_free(work);
-            return lg_errmsg(err, errlen, LG_EIG_EDEGENERATE,
+            return fail(err, LG_EIG_EDEGENERATE,
                         "eigen: singular pencil (det(A - lambda B) is identically 0)");
         }
     if (vectors)
@@ -176,18 +188,18 @@ int lg_eig_pencil_real(int n, const double *A, const double *B, double complex *
 
 int lg_eig_pencil_complex(int n, const double complex *A, const double complex *B,
                           double complex *lambda, bool *finite, double complex *vectors,
-                          char *err, size_t errlen)
+                          lg_err *err)
 {
-    int st = check_args(n, A, B, lambda, finite, err, errlen);
+    int st = check_args(n, A, B, lambda, finite, err);
     if (st != LG_EIG_OK)
         return st;
     size_t nn = sq(n);
     if (!all_finite_complex(nn, A) || !all_finite_complex(nn, B))
-        return lg_errmsg(err, errlen, LG_EIG_ENONFINITE, "eigen: a NaN or infinite matrix entry");
+        return fail(err, LG_EIG_ENONFINITE, "eigen: a NaN or infinite matrix entry");
 
     double complex *work = lg_malloc((3 * nn + 2 * (size_t)n) * sizeof *work);
     if (!work)
-        return lg_errmsg(err, errlen, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
+        return fail(err, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
     double complex *a = work, *b = a + nn, *vr = b + nn, *al = vr + nn, *be = al + n;
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
@@ -200,12 +212,12 @@ int lg_eig_pencil_complex(int n, const double complex *A, const double complex *
                                     al, be, &dummy, 1, vectors ? vr : &dummy, vectors ? n : 1);
     if (info != 0) {
         lg_free(work);
-        return lg_errmsg(err, errlen, LG_EIG_ELAPACK, "eigen: zggev failed (info %d)", (int)info);
+        return fail(err, LG_EIG_ELAPACK, "eigen: zggev failed (info %d)", (int)info);
     }
     for (int j = 0; j < n; j++)
         if (classify(n, al[j], be[j], normA, normB, &lambda[j], &finite[j]) < 0) {
             lg_free(work);
-            return lg_errmsg(err, errlen, LG_EIG_EDEGENERATE,
+            return fail(err, LG_EIG_EDEGENERATE,
                         "eigen: singular pencil (det(A - lambda B) is identically 0)");
         }
     if (vectors) {

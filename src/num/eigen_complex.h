@@ -26,14 +26,16 @@
 #include <stdbool.h>
 #include <stddef.h>
 
+#include "base/error.h"
+
 /* A x = lambda B x for real A, B (dggev). */
 int lg_eig_pencil_real(int n, const double *A, const double *B, double complex *lambda,
-                       bool *finite, double complex *vectors, char *err, size_t errlen);
+                       bool *finite, double complex *vectors, lg_err *err);
 
 /* A x = lambda B x for complex A, B (zggev). */
 int lg_eig_pencil_complex(int n, const double complex *A, const double complex *B,
                           double complex *lambda, bool *finite, double complex *vectors,
-                          char *err, size_t errlen);
+                          lg_err *err);
 
 /* The modal assurance criterion |a^H b|^2 / ((a^H a)(b^H b)) of two complex
  * n-vectors: 1 for parallel vectors, 0 for orthogonal ones (0 when either

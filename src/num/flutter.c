@@ -6,7 +6,6 @@
  * method; the two sweeps with their crossing refinement; divergence; the
  * typical section.
  */
-#include "base/errmsg.h"
 #include "num/flutter.h"
 
 #include "base/alloc.h"
@@ -19,6 +18,20 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+
+/* Every failure goes through here: err gets the message and the public
+ * code of status (lg_flutter_status_code); returns status. */
+#if defined(__GNUC__)
+__attribute__((format(printf, 3, 4)))
+#endif
+static int fail(lg_err *err, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    lg_err_setv(err, lg_flutter_status_code(status), fmt, ap);
+    va_end(ap);
+    return status;
+}
 
 #define TWO_PI 6.283185307179586476925286766559
 /* Re p > UNSTABLE_RTOL |p| (p-k), or g > UNSTABLE_RTOL (k method), counts as
@@ -65,6 +78,24 @@ const char *lg_flutter_status_name(int status)
     return "unknown status";
 }
 
+/* What api/ reports: bad arguments are the caller's, the rest numerical. */
+lg_status lg_flutter_status_code(int status)
+{
+    switch (status) {
+    case LG_FLUTTER_OK: return LG_OK;
+    case LG_FLUTTER_ENOMEM: return LG_ERR_NOMEM;
+    case LG_FLUTTER_EINVAL: return LG_ERR_USAGE;
+    default: return LG_ERR_NUMERIC;
+    }
+}
+
+/* A point that did not converge is a numerical failure of that point; a
+ * real root or no root is an answer. */
+lg_status lg_flutter_point_status_code(int status)
+{
+    return status == LG_FLUTTER_PT_NOCONV ? LG_ERR_NUMERIC : LG_OK;
+}
+
 static int from_eig(int st) { return st == LG_EIG_ENOMEM ? LG_FLUTTER_ENOMEM : LG_FLUTTER_EEIGEN; }
 static int from_aero(int st) { return st == LG_AERO_ENOMEM ? LG_FLUTTER_ENOMEM : LG_FLUTTER_EAERO; }
 
@@ -96,40 +127,39 @@ static bool any_nonzero(int n, const double *A)
     return false;
 }
 
-static int check_problem(const lg_flutter_problem *P, lg_flutter_opts *o, char *err,
-                         size_t errlen)
+static int check_problem(const lg_flutter_problem *P, lg_flutter_opts *o, lg_err *err)
 {
     if (!P || P->n <= 0 || !P->M || !P->K || !P->aero)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: incomplete problem");
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: incomplete problem");
     if (P->aero->n != P->n)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL,
+        return fail(err, LG_FLUTTER_EINVAL,
                     "flutter: the aerodynamic model has %d coordinates, the structure %d",
                     P->aero->n, P->n);
     if (!finite_square(P->n, P->M) || !finite_square(P->n, P->K) ||
         (P->C && !finite_square(P->n, P->C)))
-        return lg_errmsg(err, errlen, LG_FLUTTER_ENONFINITE, "flutter: a NaN or infinite matrix entry");
+        return fail(err, LG_FLUTTER_ENONFINITE, "flutter: a NaN or infinite matrix entry");
     if (!isfinite(P->rho) || !(P->rho > 0.0))
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: air density %g is not positive",
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: air density %g is not positive",
                     P->rho);
     if ((int)P->theory < (int)LG_AERO_STEADY || (int)P->theory > (int)LG_AERO_JONES)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: unknown aerodynamic theory");
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: unknown aerodynamic theory");
     *o = P->opts ? *P->opts : lg_flutter_default_opts();
     if (!(o->ktol > 0.0) || o->maxiter < 1 || !(o->kmin > 0.0) || !(o->rtol > 0.0))
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: bad options");
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: bad options");
     return LG_FLUTTER_OK;
 }
 
 static int check_sweep(const double *x, int count, bool increasing, const char *what,
-                       char *err, size_t errlen)
+                       lg_err *err)
 {
     if (!x || count < 1)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: no %s given", what);
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: no %s given", what);
     for (int i = 0; i < count; i++) {
         if (!isfinite(x[i]) || !(x[i] > 0.0))
-            return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: %s %d (%g) is not positive",
+            return fail(err, LG_FLUTTER_EINVAL, "flutter: %s %d (%g) is not positive",
                         what, i + 1, x[i]);
         if (increasing && i > 0 && !(x[i] > x[i - 1]))
-            return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL,
+            return fail(err, LG_FLUTTER_EINVAL,
                         "flutter: %s must be strictly increasing (%g after %g)", what, x[i],
                         x[i - 1]);
     }
@@ -166,8 +196,7 @@ typedef struct flutter_ws {
     int *lstatus;             /* n: its status (OK or REAL) */
     double mass_scale;        /* max |M_ij| */
     double freq_scale;        /* sqrt(max |K_ij| / max |M_ij|), or 1 */
-    char *err;
-    size_t errlen;
+    lg_err *err;              /* the caller's (may be NULL) */
 } flutter_ws;
 
 /* Where a mode is tracked from: every mode's reference vector and root. */
@@ -188,7 +217,7 @@ static void ws_free(flutter_ws *w)
 }
 
 static int ws_init(flutter_ws *w, const lg_flutter_problem *P, const lg_flutter_opts *o,
-                   bool pk, char *err, size_t errlen)
+                   bool pk, lg_err *err)
 {
     memset(w, 0, sizeof *w);
     w->P = P;
@@ -202,7 +231,6 @@ static int ws_init(flutter_ws *w, const lg_flutter_problem *P, const lg_flutter_
     if (!(w->mass_scale > 0.0))
         w->mass_scale = 1.0;
     w->err = err;
-    w->errlen = errlen;
     size_t n = (size_t)w->n, N = (size_t)w->N;
     if (pk) {
         w->A = lg_malloc(N * N * sizeof *w->A);
@@ -242,7 +270,7 @@ static int ws_init(flutter_ws *w, const lg_flutter_problem *P, const lg_flutter_
                       w->lstatus));
     if (!ok) {
         ws_free(w);
-        return lg_errmsg(err, errlen, LG_FLUTTER_ENOMEM, "flutter: out of memory");
+        return fail(err, LG_FLUTTER_ENOMEM, "flutter: out of memory");
     }
     return LG_FLUTTER_OK;
 }
@@ -262,13 +290,13 @@ static int vacuo_modes(flutter_ws *w)
 {
     const lg_flutter_problem *P = w->P;
     int n = w->n;
-    int st = lg_eig_pencil_real(n, P->K, P->M, w->lam, w->fin, w->vec, w->err, w->errlen);
+    int st = lg_eig_pencil_real(n, P->K, P->M, w->lam, w->fin, w->vec, w->err);
     if (st != LG_EIG_OK)
         return from_eig(st);
     double top = 0.0;
     for (int j = 0; j < n; j++) {
         if (!w->fin[j])
-            return lg_errmsg(w->err, w->errlen, LG_FLUTTER_ESTRUCT,
+            return fail(w->err, LG_FLUTTER_ESTRUCT,
                         "flutter: the mass matrix is singular (a massless coordinate)");
         top = fmax(top, cabs(w->lam[j]));
         w->taken[j] = false;
@@ -281,7 +309,7 @@ static int vacuo_modes(flutter_ws *w)
         w->taken[best] = true;
         double w2 = creal(w->lam[best]);
         if (w2 < -VACUO_NEG_RTOL * top)
-            return lg_errmsg(w->err, w->errlen, LG_FLUTTER_ESTRUCT,
+            return fail(w->err, LG_FLUTTER_ESTRUCT,
                         "flutter: the structure is unstable at zero speed (omega^2 = %g)", w2);
         w->omega0[m] = sqrt(fmax(w2, 0.0));
         memcpy(w->phi + (size_t)m * (size_t)n, w->vec + (size_t)best * (size_t)n,
@@ -362,10 +390,10 @@ static int pk_split(flutter_ws *w, double U, double k)
 {
     const lg_flutter_problem *P = w->P;
     int n = w->n;
-    int st = lg_aero_Q(P->aero, P->theory, k, w->Q, w->err, w->errlen);
+    int st = lg_aero_Q(P->aero, P->theory, k, w->Q, w->err);
     const double complex *stiff = w->Q;
     if (st == LG_AERO_OK && k <= w->o.kmin) {
-        st = lg_aero_Q(P->aero, P->theory, 0.0, w->Q0, w->err, w->errlen);
+        st = lg_aero_Q(P->aero, P->theory, 0.0, w->Q0, w->err);
         stiff = w->Q0;
     }
     if (st != LG_AERO_OK)
@@ -403,7 +431,7 @@ static int pk_eig(flutter_ws *w, double U, double k)
             w->A[at(n + i, n + l, N)] = -w->Cb[il] * sc;
         }
     }
-    st = lg_eig_pencil_real(N, w->A, w->B, w->lam, w->fin, w->vec, w->err, w->errlen);
+    st = lg_eig_pencil_real(N, w->A, w->B, w->lam, w->fin, w->vec, w->err);
     if (st != LG_EIG_OK)
         return from_eig(st);
     for (int j = 0; j < N; j++)
@@ -449,7 +477,7 @@ static int pk_track(flutter_ws *w, double U, double k0, int j, const track_ref *
         assign_roots(w, w->N, w->N, true, ref);
         int r = w->assign[j];
         if (r < 0)
-            return lg_errmsg(w->err, w->errlen, LG_FLUTTER_EEIGEN,
+            return fail(w->err, LG_FLUTTER_EEIGEN,
                         "flutter: p-k: fewer roots than modes at U = %g", U);
         out->p = w->lam[r];
         out->mac = w->amac[j];
@@ -502,7 +530,7 @@ static int k_eig(flutter_ws *w, double k)
 {
     const lg_flutter_problem *P = w->P;
     int n = w->n;
-    int st = lg_aero_Q(P->aero, P->theory, k, w->Q, w->err, w->errlen);
+    int st = lg_aero_Q(P->aero, P->theory, k, w->Q, w->err);
     if (st != LG_AERO_OK)
         return from_aero(st);
     double c = P->rho * w->b * w->b / (2.0 * k * k);
@@ -510,7 +538,7 @@ static int k_eig(flutter_ws *w, double k)
         w->CA[i] = P->M[i] + c * w->Q[i];
         w->CB[i] = P->K[i];
     }
-    st = lg_eig_pencil_complex(n, w->CA, w->CB, w->lam, w->fin, w->vec, w->err, w->errlen);
+    st = lg_eig_pencil_complex(n, w->CA, w->CB, w->lam, w->fin, w->vec, w->err);
     return st == LG_EIG_OK ? LG_FLUTTER_OK : from_eig(st);
 }
 
@@ -543,6 +571,17 @@ static bool k_unstable(const lg_flutter_point *pt) { return pt->g - UNSTABLE_RTO
 /* --- Brent's method ------------------------------------------------------------ */
 
 typedef int (*root_fn)(void *ctx, double x, double *fx);
+
+/* f(x) == 0, with w->err left alone: the last evaluation at a refined
+ * crossing, whose failure only leaves the crossing unrefined (no error). */
+static bool quietly_ok(flutter_ws *w, root_fn f, void *ctx, double x, double *fx)
+{
+    lg_err *keep = w->err;
+    w->err = NULL;
+    bool ok = f(ctx, x, fx) == 0;
+    w->err = keep;
+    return ok;
+}
 
 /* A zero of f in [a, b] given f(a) f(b) <= 0, to |dx| <= xtol (Brent's
  * inverse-quadratic / secant steps, safeguarded by bisection).  Returns 0,
@@ -784,6 +823,17 @@ static bool pk_newton(flutter_ws *w, double complex *p, const double complex *v,
  * by Newton from (p, phi), v the mode's last vector.  False when Newton
  * does not settle, the root nears the real axis (QZ handles real roots),
  * or k does not converge: the caller falls back to QZ. */
+/* pk_split for the local solution, whose failure is no error (the caller
+ * falls back to QZ): it leaves w->err alone. */
+static int pk_split_quiet(flutter_ws *w, double U, double k)
+{
+    lg_err *keep = w->err;
+    w->err = NULL;
+    int st = pk_split(w, U, k);
+    w->err = keep;
+    return st;
+}
+
 static bool pk_local(flutter_ws *w, double U, double k0, const double complex *v,
                      double complex *p, double complex *phi)
 {
@@ -793,7 +843,7 @@ static bool pk_local(flutter_ws *w, double U, double k0, const double complex *v
         /* One Newton step per k while k still moves (it squares the root's
          * error, and k's fixed point converges only linearly anyway); once
          * k is consistent, Newton to the end at that k and check again. */
-        if (pk_split(w, U, k) != LG_FLUTTER_OK || !isfinite(pk_newton_step(w, p, v, phi)))
+        if (pk_split_quiet(w, U, k) != LG_FLUTTER_OK || !isfinite(pk_newton_step(w, p, v, phi)))
             return false;
         double kp = cimag(*p) * w->b / U;
         double f = kp - k;
@@ -821,7 +871,7 @@ static bool pk_local_real(flutter_ws *w, double U, const double complex *v, doub
                           double complex *phi)
 {
     memcpy(phi, v, (size_t)w->n * sizeof *phi);
-    return pk_split(w, U, w->o.kmin) == LG_FLUTTER_OK && pk_newton(w, p, v, phi) &&
+    return pk_split_quiet(w, U, w->o.kmin) == LG_FLUTTER_OK && pk_newton(w, p, v, phi) &&
            cimag(*p) == 0.0;
 }
 
@@ -923,7 +973,7 @@ static int pk_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
                        w->o.rtol * pb->speed, &root);
         if (st > 0)
             return st;
-        if (st == 0 && pk_refine_eval(&c, root, &fx) == 0) {
+        if (st == 0 && quietly_ok(w, pk_refine_eval, &c, root, &fx)) {
             lg_flutter_point pt = pk_point(root, w->b, &c.last);
             cr->refined = true;
             cr->speed = root;
@@ -1041,23 +1091,23 @@ static void pk_start(flutter_ws *w)
 }
 
 int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspeeds,
-                  lg_flutter_result *out, char *err, size_t errlen)
+                  lg_flutter_result *out, lg_err *err)
 {
     if (!out)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: no result");
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: no result");
     memset(out, 0, sizeof *out);
     lg_flutter_opts o;
-    int st = check_problem(prob, &o, err, errlen);
+    int st = check_problem(prob, &o, err);
     if (st == LG_FLUTTER_OK)
-        st = check_sweep(speeds, nspeeds, true, "speeds", err, errlen);
+        st = check_sweep(speeds, nspeeds, true, "speeds", err);
     if (st != LG_FLUTTER_OK)
         return st;
     flutter_ws w;
-    if ((st = ws_init(&w, prob, &o, true, err, errlen)) != LG_FLUTTER_OK)
+    if ((st = ws_init(&w, prob, &o, true, err)) != LG_FLUTTER_OK)
         return st;
     if ((st = result_alloc(out, LG_FLUTTER_PK, prob, nspeeds)) != LG_FLUTTER_OK) {
         ws_free(&w);
-        return lg_errmsg(err, errlen, st, "flutter: out of memory");
+        return fail(err, st, "flutter: out of memory");
     }
     st = vacuo_modes(&w);
     if (st == LG_FLUTTER_OK)
@@ -1071,8 +1121,11 @@ int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspe
         finish_result(out, &w);
     else
         lg_flutter_result_free(out);
-    if (st == LG_FLUTTER_ENOMEM)
-        lg_errmsg(err, errlen, st, "flutter: out of memory");
+    if (st == LG_FLUTTER_ENOMEM) {
+        /* one message for every allocation that failed, inner ones too */
+        lg_err_clear(err);
+        fail(err, st, "flutter: out of memory");
+    }
     ws_free(&w);
     return st;
 }
@@ -1124,7 +1177,7 @@ static int k_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
         int st = brent(k_refine_eval, &c, pa->k, pb->k, fa, fb, xtol, &root);
         if (st > 0)
             return st;
-        if (st == 0 && k_refine_eval(&c, root, &fx) == 0) {
+        if (st == 0 && quietly_ok(w, k_refine_eval, &c, root, &fx)) {
             lg_flutter_point pt = k_point(root, w->b, c.lam, c.mac);
             cr->refined = true;
             cr->k = root;
@@ -1185,27 +1238,27 @@ static void k_start(flutter_ws *w)
 }
 
 int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
-                 lg_flutter_result *out, char *err, size_t errlen)
+                 lg_flutter_result *out, lg_err *err)
 {
     if (!out)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: no result");
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: no result");
     memset(out, 0, sizeof *out);
     lg_flutter_opts o;
-    int st = check_problem(prob, &o, err, errlen);
+    int st = check_problem(prob, &o, err);
     if (st == LG_FLUTTER_OK)
-        st = check_sweep(kvals, nk, false, "reduced frequencies", err, errlen);
+        st = check_sweep(kvals, nk, false, "reduced frequencies", err);
     if (st != LG_FLUTTER_OK)
         return st;
     if (any_nonzero(prob->n, prob->C))
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL,
+        return fail(err, LG_FLUTTER_EINVAL,
                     "flutter: the k method models damping as structural g only; "
                     "viscous damping C needs the p-k method");
     flutter_ws w;
-    if ((st = ws_init(&w, prob, &o, false, err, errlen)) != LG_FLUTTER_OK)
+    if ((st = ws_init(&w, prob, &o, false, err)) != LG_FLUTTER_OK)
         return st;
     if (result_alloc(out, LG_FLUTTER_K, prob, nk) != LG_FLUTTER_OK) {
         ws_free(&w);
-        return lg_errmsg(err, errlen, LG_FLUTTER_ENOMEM, "flutter: out of memory");
+        return fail(err, LG_FLUTTER_ENOMEM, "flutter: out of memory");
     }
     st = vacuo_modes(&w);
     if (st == LG_FLUTTER_OK)
@@ -1219,8 +1272,11 @@ int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
         finish_result(out, &w);
     else
         lg_flutter_result_free(out);
-    if (st == LG_FLUTTER_ENOMEM)
-        lg_errmsg(err, errlen, st, "flutter: out of memory");
+    if (st == LG_FLUTTER_ENOMEM) {
+        /* one message for every allocation that failed, inner ones too */
+        lg_err_clear(err);
+        fail(err, st, "flutter: out of memory");
+    }
     ws_free(&w);
     return st;
 }
@@ -1275,13 +1331,13 @@ static void divergence_roots(int n, const double complex *lam, const bool *fin,
 }
 
 int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_result *out,
-                          char *err, size_t errlen)
+                          lg_err *err)
 {
     if (!out)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: no result");
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: no result");
     memset(out, 0, sizeof *out);
     lg_flutter_opts o;
-    int st = check_problem(prob, &o, err, errlen);
+    int st = check_problem(prob, &o, err);
     if (st != LG_FLUTTER_OK)
         return st;
     int n = prob->n;
@@ -1293,11 +1349,11 @@ int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_
     out->shape = lg_calloc((size_t)n, sizeof *out->shape);
     out->roots = lg_calloc((size_t)n, sizeof *out->roots);
     if (!A0 || !lam || !vec || !fin || !out->shape || !out->roots) {
-        st = lg_errmsg(err, errlen, LG_FLUTTER_ENOMEM, "flutter: out of memory");
-    } else if ((st = lg_aero_matrices(prob->aero, prob->theory, A0, NULL, NULL, err, errlen)) !=
+        st = fail(err, LG_FLUTTER_ENOMEM, "flutter: out of memory");
+    } else if ((st = lg_aero_matrices(prob->aero, prob->theory, A0, NULL, NULL, err)) !=
                LG_AERO_OK) {
         st = from_aero(st);
-    } else if ((st = lg_eig_pencil_real(n, prob->K, A0, lam, fin, vec, err, errlen)) !=
+    } else if ((st = lg_eig_pencil_real(n, prob->K, A0, lam, fin, vec, err)) !=
                LG_EIG_OK) {
         st = from_eig(st);
     } else {
@@ -1327,20 +1383,20 @@ static bool section_finite(const lg_flutter_section *s)
 }
 
 int lg_flutter_section_build(const lg_flutter_section *s, lg_flutter_section_system *out,
-                             char *err, size_t errlen)
+                             lg_err *err)
 {
     if (!s || !out)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL, "flutter: section: missing argument");
+        return fail(err, LG_FLUTTER_EINVAL, "flutter: section: missing argument");
     memset(out, 0, sizeof *out);
     if (!section_finite(s))
-        return lg_errmsg(err, errlen, LG_FLUTTER_ENONFINITE, "flutter: section: a non-finite parameter");
+        return fail(err, LG_FLUTTER_ENONFINITE, "flutter: section: a non-finite parameter");
     if (!(s->b > 0.0) || !(s->mu > 0.0) || !(s->rho > 0.0) || !(s->omega_alpha > 0.0) ||
         s->omega_h < 0.0 || s->zeta_h < 0.0 || s->zeta_alpha < 0.0)
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL,
+        return fail(err, LG_FLUTTER_EINVAL,
                     "flutter: section: b, mu, rho, omega_alpha must be positive, "
                     "omega_h and the damping ratios not negative");
     if (!(s->r_alpha2 > s->x_alpha * s->x_alpha))
-        return lg_errmsg(err, errlen, LG_FLUTTER_EINVAL,
+        return fail(err, LG_FLUTTER_EINVAL,
                     "flutter: section: r_alpha^2 (%g) must exceed x_alpha^2 (%g) for a "
                     "positive-definite mass matrix", s->r_alpha2, s->x_alpha * s->x_alpha);
     double m = s->mu * 3.14159265358979323846 * s->rho * s->b * s->b;
@@ -1353,7 +1409,7 @@ int lg_flutter_section_build(const lg_flutter_section *s, lg_flutter_section_sys
     out->K[3] = Ia * s->omega_alpha * s->omega_alpha;
     out->C[0] = 2.0 * s->zeta_h * m * s->omega_h;
     out->C[3] = 2.0 * s->zeta_alpha * Ia * s->omega_alpha;
-    int st = lg_aero_section_model(s->b, s->a, &out->aero, err, errlen);
+    int st = lg_aero_section_model(s->b, s->a, &out->aero, err);
     return st == LG_AERO_OK ? LG_FLUTTER_OK : from_aero(st);
 }
 

@@ -31,6 +31,9 @@
  * points; it is refined by Brent's method (p-k: on the speed; k: on the
  * reduced frequency) to a relative tolerance opts.rtol on the speed.
  *
+ * Errors: the lg_flutter_status enum (tests and callers tell its cases apart)
+ * with err filled as base/error.h says.
+ *
  * Prefix: lg_flutter_.
  */
 #ifndef LG_FLUTTER_H
@@ -41,6 +44,8 @@
 #include "base/complex_compat.h"
 #include <stdbool.h>
 #include <stddef.h>
+
+#include "base/error.h"
 
 typedef enum lg_flutter_status {
     LG_FLUTTER_OK = 0,
@@ -125,12 +130,12 @@ typedef struct lg_flutter_result {
 
 /* The p-k method at nspeeds strictly increasing positive speeds. */
 int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspeeds,
-                  lg_flutter_result *out, char *err, size_t errlen);
+                  lg_flutter_result *out, lg_err *err);
 
 /* The k method at nk positive reduced frequencies, in the order given
  * (tracking follows that order; descending k is ascending speed). */
 int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
-                 lg_flutter_result *out, char *err, size_t errlen);
+                 lg_flutter_result *out, lg_err *err);
 
 void lg_flutter_result_free(lg_flutter_result *r);
 
@@ -144,7 +149,7 @@ typedef struct lg_flutter_divergence_result {
 } lg_flutter_divergence_result;
 
 int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_result *out,
-                          char *err, size_t errlen);
+                          lg_err *err);
 void lg_flutter_divergence_result_free(lg_flutter_divergence_result *d);
 
 /* --- the typical section ---------------------------------------------------- */
@@ -171,7 +176,7 @@ typedef struct lg_flutter_section_system {
 } lg_flutter_section_system;
 
 int lg_flutter_section_build(const lg_flutter_section *s, lg_flutter_section_system *out,
-                             char *err, size_t errlen);
+                             lg_err *err);
 void lg_flutter_section_system_free(lg_flutter_section_system *sys);
 
 /* A problem over a built section (pointers into *sys; C NULL when undamped).
@@ -181,5 +186,13 @@ lg_flutter_problem lg_flutter_section_problem(const lg_flutter_section_system *s
                                               lg_aero_theory theory);
 
 const char *lg_flutter_status_name(int status);
+/* The public code of a status: LG_ERR_NOMEM, LG_ERR_USAGE for
+ * LG_FLUTTER_EINVAL, else LG_ERR_NUMERIC.  After a failure err->code is
+ * that of the innermost failure (an eigen or aero one, see their
+ * lg_*_status_code), which the first-error rule keeps. */
+lg_status lg_flutter_status_code(int status);
+/* A point's status as a public code: LG_ERR_NUMERIC for
+ * LG_FLUTTER_PT_NOCONV, LG_OK for the others (answers, not failures). */
+lg_status lg_flutter_point_status_code(int status);
 
 #endif

@@ -53,8 +53,8 @@ static int goland_wing(int nb, int nt, wing_system *ws)
             }
         strips[s] = (lg_aero_strip){w[s], b, a, 0.0, H[s], AL[s]};
     }
-    char err[200];
-    return lg_aero_strip_model(n, NQ, strips, b, &ws->aero, err, sizeof err);
+    lg_err err = LG_ERR_INIT;
+    return lg_aero_strip_model(n, NQ, strips, b, &ws->aero, &err);
 }
 
 #endif

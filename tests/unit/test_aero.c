@@ -140,17 +140,17 @@ static void section_Q_by_hand(double b, double a, double k, double complex C, do
 TEST(section_theodorsen_matrix)
 {
     lg_aero_model m;
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     const double bs[] = {1.0, 0.35}, as[] = {-0.2, 0.4}, ks[] = {0.0, 0.05, 0.3, 1.7};
     for (int ib = 0; ib < 2; ib++) {
-        CHECK(lg_aero_section_model(bs[ib], as[ib], &m, err, sizeof err) == LG_AERO_OK);
+        CHECK(lg_aero_section_model(bs[ib], as[ib], &m, &err) == LG_AERO_OK);
         for (int ik = 0; ik < 4; ik++) {
             double complex Q[4], R[4];
-            CHECK(lg_aero_Q(&m, LG_AERO_THEODORSEN, ks[ik], Q, err, sizeof err) == LG_AERO_OK);
+            CHECK(lg_aero_Q(&m, LG_AERO_THEODORSEN, ks[ik], Q, &err) == LG_AERO_OK);
             section_Q_by_hand(bs[ib], as[ib], ks[ik], lg_aero_theodorsen(ks[ik]), R);
             for (int e = 0; e < 4; e++)
                 CHECK_NEAR(cdist(Q[e], R[e]), 0.0, 1e-13 * (1.0 + cabs(R[e])));
-            CHECK(lg_aero_Q(&m, LG_AERO_QUASI_STEADY, ks[ik], Q, err, sizeof err) == LG_AERO_OK);
+            CHECK(lg_aero_Q(&m, LG_AERO_QUASI_STEADY, ks[ik], Q, &err) == LG_AERO_OK);
             section_Q_by_hand(bs[ib], as[ib], ks[ik], 1.0, R);
             for (int e = 0; e < 4; e++)
                 CHECK_NEAR(cdist(Q[e], R[e]), 0.0, 1e-13 * (1.0 + cabs(R[e])));
@@ -164,21 +164,21 @@ TEST(section_theodorsen_matrix)
 TEST(section_steady_and_time_domain)
 {
     lg_aero_model m;
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     double b = 0.8, a = -0.3;
-    CHECK(lg_aero_section_model(b, a, &m, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_section_model(b, a, &m, &err) == LG_AERO_OK);
     double complex Q[4];
-    CHECK(lg_aero_Q(&m, LG_AERO_STEADY, 0.7, Q, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_Q(&m, LG_AERO_STEADY, 0.7, Q, &err) == LG_AERO_OK);
     const double steady[4] = {0.0, -4.0 * PI * b, 0.0, 4.0 * PI * b * b * (0.5 + a)};
     for (int e = 0; e < 4; e++)
         CHECK_NEAR(cdist(Q[e], steady[e]), 0.0, 1e-14);
     double A0[4], A1[4], A2[4];
-    CHECK(lg_aero_matrices(&m, LG_AERO_QUASI_STEADY, A0, A1, A2, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_matrices(&m, LG_AERO_QUASI_STEADY, A0, A1, A2, &err) == LG_AERO_OK);
     const double complex s = CMPLX(-0.13, 0.61);
-    CHECK(lg_aero_Q_laplace(&m, LG_AERO_QUASI_STEADY, s, Q, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_Q_laplace(&m, LG_AERO_QUASI_STEADY, s, Q, &err) == LG_AERO_OK);
     for (int e = 0; e < 4; e++)
         CHECK_NEAR(cdist(Q[e], A0[e] + s * A1[e] + s * s * A2[e]), 0.0, 1e-13);
-    CHECK(lg_aero_matrices(&m, LG_AERO_STEADY, A0, A1, A2, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_matrices(&m, LG_AERO_STEADY, A0, A1, A2, &err) == LG_AERO_OK);
     for (int e = 0; e < 4; e++) {
         CHECK_NEAR(A0[e], steady[e], 1e-14);
         CHECK(A1[e] == 0.0 && A2[e] == 0.0);
@@ -205,14 +205,14 @@ TEST(strip_model_sums_sections)
                                     s == 2 ? 5.5 : 0.0, h[s], al[s]};
     }
     lg_aero_model m;
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     double bref = 1.0;
-    CHECK(lg_aero_strip_model(N, S, strips, bref, &m, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_strip_model(N, S, strips, bref, &m, &err) == LG_AERO_OK);
     CHECK(m.r == S);   /* chords differ: no condensation */
     const double ks[] = {0.0, 0.2, 1.1};
     for (int ik = 0; ik < 3; ik++) {
         double complex Q[N * N], R[N * N] = {0};
-        CHECK(lg_aero_Q(&m, LG_AERO_THEODORSEN, ks[ik], Q, err, sizeof err) == LG_AERO_OK);
+        CHECK(lg_aero_Q(&m, LG_AERO_THEODORSEN, ks[ik], Q, &err) == LG_AERO_OK);
         for (int s = 0; s < S; s++) {
             /* The section with lift-curve slope 2 pi, by the aero module, and
              * its apparent-mass part by hand (C = 0); the strip's own slope
@@ -220,9 +220,9 @@ TEST(strip_model_sums_sections)
             lg_aero_model sec;
             double complex Qfull[4], Qnc[4], Qs[4];
             double kstrip = ks[ik] * strips[s].b / bref;
-            CHECK(lg_aero_section_model(strips[s].b, strips[s].a, &sec, err, sizeof err) ==
+            CHECK(lg_aero_section_model(strips[s].b, strips[s].a, &sec, &err) ==
                   LG_AERO_OK);
-            CHECK(lg_aero_Q(&sec, LG_AERO_THEODORSEN, kstrip, Qfull, err, sizeof err) == LG_AERO_OK);
+            CHECK(lg_aero_Q(&sec, LG_AERO_THEODORSEN, kstrip, Qfull, &err) == LG_AERO_OK);
             section_Q_by_hand(strips[s].b, strips[s].a, kstrip, 0.0, Qnc);
             double scale = strips[s].lift_slope > 0.0 ? strips[s].lift_slope / (2.0 * PI) : 1.0;
             for (int e = 0; e < 4; e++)
@@ -253,14 +253,14 @@ TEST(strip_model_condenses_uniform_chord)
     for (int s = 0; s < S; s++)
         strips[s] = (lg_aero_strip){l / S, 0.6, -0.1, 0.0, h, al};
     lg_aero_model wing, sec;
-    char err[200];
-    CHECK(lg_aero_strip_model(2, S, strips, 0.6, &wing, err, sizeof err) == LG_AERO_OK);
-    CHECK(lg_aero_section_model(0.6, -0.1, &sec, err, sizeof err) == LG_AERO_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_aero_strip_model(2, S, strips, 0.6, &wing, &err) == LG_AERO_OK);
+    CHECK(lg_aero_section_model(0.6, -0.1, &sec, &err) == LG_AERO_OK);
     CHECK(wing.r == 2);
     double complex Qw[4], Qs[4];
     for (int t = LG_AERO_STEADY; t <= LG_AERO_JONES; t++) {
-        CHECK(lg_aero_Q(&wing, (lg_aero_theory)t, 0.4, Qw, err, sizeof err) == LG_AERO_OK);
-        CHECK(lg_aero_Q(&sec, (lg_aero_theory)t, 0.4, Qs, err, sizeof err) == LG_AERO_OK);
+        CHECK(lg_aero_Q(&wing, (lg_aero_theory)t, 0.4, Qw, &err) == LG_AERO_OK);
+        CHECK(lg_aero_Q(&sec, (lg_aero_theory)t, 0.4, Qs, &err) == LG_AERO_OK);
         for (int e = 0; e < 4; e++)
             CHECK_NEAR(cdist(Qw[e], l * Qs[e]), 0.0, 1e-13 * (1.0 + cabs(l * Qs[e])));
     }
@@ -290,24 +290,24 @@ static void check_state_space_roots(lg_aero_theory t, int expect_N)
     double K[4] = {m * 0.16, 0.0, 0.0, m * b * b * r2};
     double C[4] = {0.01, 0.0, 0.0, 0.02};
     lg_aero_model am;
-    char err[200];
-    CHECK(lg_aero_section_model(b, a, &am, err, sizeof err) == LG_AERO_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_aero_section_model(b, a, &am, &err) == LG_AERO_OK);
     const double speeds[] = {0.5, 1.9, 2.6};
     for (int iu = 0; iu < 3; iu++) {
         double U = speeds[iu], q = 0.5 * rho * U * U;
         int N = 0;
         double *Am = NULL, *Bm = NULL;
-        CHECK(lg_aero_state_space(&am, t, M, C, K, rho, U, &N, &Am, &Bm, err, sizeof err) ==
+        CHECK(lg_aero_state_space(&am, t, M, C, K, rho, U, &N, &Am, &Bm, &err) ==
               LG_AERO_OK);
         CHECK(N == expect_N);
         double complex lam[8];
         bool fin[8];
         CHECK(N <= 8);
-        CHECK(lg_eig_pencil_real(N, Am, Bm, lam, fin, NULL, err, sizeof err) == 0);
+        CHECK(lg_eig_pencil_real(N, Am, Bm, lam, fin, NULL, &err) == 0);
         for (int j = 0; j < N; j++) {
             CHECK(fin[j]);
             double complex p = lam[j], Q[4], D[4];
-            CHECK(lg_aero_Q_laplace(&am, t, p * b / U, Q, err, sizeof err) == LG_AERO_OK);
+            CHECK(lg_aero_Q_laplace(&am, t, p * b / U, Q, &err) == LG_AERO_OK);
             for (int e = 0; e < 4; e++)
                 D[e] = p * p * M[e] + p * C[e] + K[e] - q * Q[e];
             CHECK_NEAR(rel_det2(D), 0.0, 1e-10);
@@ -348,25 +348,23 @@ TEST(gauss_legendre_exact_degree)
 TEST(errors)
 {
     lg_aero_model m;
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     static const double h[1] = {1.0}, al[1] = {0.5};
     lg_aero_strip bad = {1.0, -1.0, 0.0, 0.0, h, al};
-    CHECK(lg_aero_strip_model(1, 1, &bad, 1.0, &m, err, sizeof err) == LG_AERO_EINVAL);
-    CHECK(strstr(err, "semi-chord") != NULL);
+    CHECK(lg_aero_strip_model(1, 1, &bad, 1.0, &m, &err) == LG_AERO_EINVAL);
+    CHECK(strstr(err.msg, "semi-chord") != NULL);
     bad.b = NAN;
-    CHECK(lg_aero_strip_model(1, 1, &bad, 1.0, &m, err, sizeof err) == LG_AERO_ENONFINITE);
-    CHECK(lg_aero_section_model(0.0, 0.0, &m, err, sizeof err) == LG_AERO_EINVAL);
-    CHECK(lg_aero_section_model(1.0, 0.0, &m, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_strip_model(1, 1, &bad, 1.0, &m, &err) == LG_AERO_ENONFINITE);
+    CHECK(lg_aero_section_model(0.0, 0.0, &m, &err) == LG_AERO_EINVAL);
+    CHECK(lg_aero_section_model(1.0, 0.0, &m, &err) == LG_AERO_OK);
     double complex Q[4];
-    CHECK(lg_aero_Q_laplace(&m, LG_AERO_THEODORSEN, CMPLX(-0.1, 0.5), Q, err, sizeof err) ==
+    CHECK(lg_aero_Q_laplace(&m, LG_AERO_THEODORSEN, CMPLX(-0.1, 0.5), Q, &err) ==
           LG_AERO_ETHEORY);
-    CHECK(lg_aero_Q(&m, LG_AERO_THEODORSEN, -1.0, Q, err, sizeof err) == LG_AERO_EINVAL);
+    CHECK(lg_aero_Q(&m, LG_AERO_THEODORSEN, -1.0, Q, &err) == LG_AERO_EINVAL);
     double M[4] = {1, 0, 0, 1}, K[4] = {1, 0, 0, 1}, *A = NULL, *B = NULL;
     int N = 0;
-    CHECK(lg_aero_state_space(&m, LG_AERO_THEODORSEN, M, NULL, K, 1.0, 1.0, &N, &A, &B, err,
-                              sizeof err) == LG_AERO_ETHEORY);
-    CHECK(lg_aero_state_space(&m, LG_AERO_JONES, M, NULL, K, 1.0, 0.0, &N, &A, &B, err,
-                              sizeof err) == LG_AERO_EINVAL);
+    CHECK(lg_aero_state_space(&m, LG_AERO_THEODORSEN, M, NULL, K, 1.0, 1.0, &N, &A, &B, &err) == LG_AERO_ETHEORY);
+    CHECK(lg_aero_state_space(&m, LG_AERO_JONES, M, NULL, K, 1.0, 0.0, &N, &A, &B, &err) == LG_AERO_EINVAL);
     CHECK(A == NULL && B == NULL);
     lg_aero_model_free(&m);
 
@@ -383,15 +381,15 @@ TEST(allocation_failures)
 {
     static const double h[2] = {1.0, 0.0}, al[2] = {0.0, 1.0};
     lg_aero_strip strips[3] = {{1, 1, 0, 0, h, al}, {1, 1, 0, 0, h, al}, {1, 1, 0, 0, h, al}};
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     int failures = 0;
     for (long n = 0; n < 100; n++) {
         lg_aero_model m;
         lg_alloc_fail_after(n);
-        int st = lg_aero_strip_model(2, 3, strips, 1.0, &m, err, sizeof err);
+        int st = lg_aero_strip_model(2, 3, strips, 1.0, &m, &err);
         double complex Q[4];
         if (st == LG_AERO_OK)
-            st = lg_aero_Q(&m, LG_AERO_JONES, 0.3, Q, err, sizeof err);
+            st = lg_aero_Q(&m, LG_AERO_JONES, 0.3, Q, &err);
         lg_alloc_fail_after(-1);
         lg_aero_model_free(&m);
         if (st == LG_AERO_OK)

@@ -76,14 +76,14 @@ TEST(section_matches_core)
     lg_flutter_section sec = {1.0,        -0.2, 0.1,   0.24, 20.0,
                               0.4 * 50.0, 50.0, 1.225, 0.0,  0.0};
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&sec, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&sec, &sys, &err) == LG_FLUTTER_OK);
     lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.225, LG_AERO_THEODORSEN);
     double U[57];
     for (int i = 0; i < 57; i++)
         U[i] = 10.0 + 140.0 * i / 56.0;
     lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, U, 57, &r, err, sizeof err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_pk(&p, U, 57, &r, &err) == LG_FLUTTER_OK);
     if (f) {
         CHECK(lg_flutter_found(f) && r.flutter);
         CHECK_REL(lg_flutter_speed(f), r.first.speed, 1e-10);
@@ -193,8 +193,8 @@ TEST(goland_matches_hand_assembly)
     for (int i = 0; i < 31; i++)
         U[i] = 300.0 + 10.0 * i;
     lg_flutter_result r;
-    char err[200];
-    CHECK(lg_flutter_pk(&p, U, 31, &r, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_pk(&p, U, 31, &r, &err) == LG_FLUTTER_OK);
     CHECK(f != NULL);
     if (f) {
         double qD = PI * PI * 2.39e6 / (4.0 * 0.48 * 6.0 * 2.0 * PI * 400.0);
@@ -231,10 +231,10 @@ TEST(continuation_equals_qz)
     lg_flutter_problem p = {
         hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN, &on};
     lg_flutter_result a, b;
-    char err[200];
-    CHECK(lg_flutter_pk(&p, U, 120, &a, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_pk(&p, U, 120, &a, &err) == LG_FLUTTER_OK);
     p.opts = &off;
-    CHECK(lg_flutter_pk(&p, U, 120, &b, err, sizeof err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_pk(&p, U, 120, &b, &err) == LG_FLUTTER_OK);
     CHECK(a.ncontinued > 100 && b.ncontinued == 0);
     double worst = 0;
     int reals = 0;

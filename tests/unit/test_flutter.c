@@ -68,8 +68,8 @@ TEST(pencil_real_known_roots)
     }
     double complex lam[N], vec[N * N];
     bool fin[N];
-    char err[200];
-    CHECK(lg_eig_pencil_real(N, A, B, lam, fin, vec, err, sizeof err) == 0);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_pencil_real(N, A, B, lam, fin, vec, &err) == 0);
     const double complex roots[N] = {1.0, 2.0, CMPLX(0, 3), CMPLX(0, -3), CMPLX(-0.5, 2),
                                      CMPLX(-0.5, -2)};
     for (int r = 0; r < N; r++) {
@@ -93,11 +93,11 @@ TEST(pencil_real_known_roots)
     }
     /* A singular B: infinite eigenvalues are flagged, the finite ones kept. */
     double A2[4] = {2.0, 0.0, 0.0, 3.0}, B2[4] = {1.0, 0.0, 0.0, 0.0};
-    CHECK(lg_eig_pencil_real(2, A2, B2, lam, fin, NULL, err, sizeof err) == 0);
+    CHECK(lg_eig_pencil_real(2, A2, B2, lam, fin, NULL, &err) == 0);
     CHECK((fin[0] && !fin[1]) || (!fin[0] && fin[1]));
     CHECK_NEAR(creal(fin[0] ? lam[0] : lam[1]), 2.0, 1e-15);
     double Z[4] = {0};
-    CHECK(lg_eig_pencil_real(2, Z, Z, lam, fin, NULL, err, sizeof err) != 0);
+    CHECK(lg_eig_pencil_real(2, Z, Z, lam, fin, NULL, &err) != 0);
 }
 
 /* X diag(d) X^-1 as a complex pencil against B = I, and scaled. */
@@ -132,8 +132,8 @@ TEST(pencil_complex_known_roots)
         }
     double complex lam[3], vec[9];
     bool fin[3];
-    char err[200];
-    CHECK(lg_eig_pencil_complex(3, A, B, lam, fin, vec, err, sizeof err) == 0);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_eig_pencil_complex(3, A, B, lam, fin, vec, &err) == 0);
     for (int r = 0; r < 3; r++) {
         int hit = -1;
         for (int j = 0; j < 3; j++)
@@ -166,11 +166,11 @@ TEST(section_divergence_closed_form)
     for (int c = 0; c < 3; c++) {
         const lg_flutter_section *s = &cases[c];
         lg_flutter_section_system sys;
-        char err[200];
-        CHECK(lg_flutter_section_build(s, &sys, err, sizeof err) == LG_FLUTTER_OK);
+        lg_err err = LG_ERR_INIT;
+        CHECK(lg_flutter_section_build(s, &sys, &err) == LG_FLUTTER_OK);
         lg_flutter_problem p = lg_flutter_section_problem(&sys, s->rho, LG_AERO_THEODORSEN);
         lg_flutter_divergence_result d;
-        CHECK(lg_flutter_divergence(&p, &d, err, sizeof err) == LG_FLUTTER_OK);
+        CHECK(lg_flutter_divergence(&p, &d, &err) == LG_FLUTTER_OK);
         double Ka = sys.M[3] * s->omega_alpha * s->omega_alpha;
         double qD = Ka / (4.0 * PI * s->b * s->b * (0.5 + s->a));
         double UD = s->b * s->omega_alpha * sqrt(s->mu * s->r_alpha2 / (1.0 + 2.0 * s->a));
@@ -192,11 +192,11 @@ TEST(section_divergence_closed_form)
     fwd.a = -0.6;
     fwd.x_alpha = 0.1;
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&fwd, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&fwd, &sys, &err) == LG_FLUTTER_OK);
     lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_STEADY);
     lg_flutter_divergence_result d;
-    CHECK(lg_flutter_divergence(&p, &d, err, sizeof err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_divergence(&p, &d, &err) == LG_FLUTTER_OK);
     CHECK(!d.found && d.nroots == 0);
     lg_flutter_divergence_result_free(&d);
     lg_flutter_section_system_free(&sys);
@@ -244,11 +244,11 @@ static int torsion_divergence(int N, shape_fn f, lg_flutter_divergence_result *d
         strips[s] = (lg_aero_strip){w[s], b, a, slope, h0, alpha[s]};
     }
     lg_aero_model am;
-    char err[200];
-    if (lg_aero_strip_model(N, NQ, strips, b, &am, err, sizeof err) != LG_AERO_OK)
+    lg_err err = LG_ERR_INIT;
+    if (lg_aero_strip_model(N, NQ, strips, b, &am, &err) != LG_AERO_OK)
         return -1;
     lg_flutter_problem p = {N, M, NULL, K, rho, &am, LG_AERO_STEADY, NULL};
-    int st = lg_flutter_divergence(&p, d, err, sizeof err);
+    int st = lg_flutter_divergence(&p, d, &err);
     lg_aero_model_free(&am);
     return st;
 }
@@ -295,12 +295,12 @@ static void run_both(lg_aero_theory t, flutter_pair *out)
 {
     lg_flutter_section s = hp_section();
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&s, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
     lg_flutter_problem p = lg_flutter_section_problem(&sys, s.rho, t);
     double *U = linspace(0.05, 3.0, 60), *k = kspace(3.0, 0.03, 120);
-    CHECK(lg_flutter_pk(&p, U, 60, &out->pk, err, sizeof err) == LG_FLUTTER_OK);
-    CHECK(lg_flutter_k(&p, k, 120, &out->k, err, sizeof err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_pk(&p, U, 60, &out->pk, &err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_k(&p, k, 120, &out->k, &err) == LG_FLUTTER_OK);
     free(U);
     free(k);
     lg_flutter_section_system_free(&sys);
@@ -343,8 +343,8 @@ TEST(pk_and_k_agree_theodorsen)
 static double complex flutter_det(const lg_flutter_section_system *sys, double U, double w)
 {
     double complex Q[4], D[4];
-    char err[200];
-    lg_aero_Q(&sys->aero, LG_AERO_THEODORSEN, w / U, Q, err, sizeof err);
+    lg_err err = LG_ERR_INIT;
+    lg_aero_Q(&sys->aero, LG_AERO_THEODORSEN, w / U, Q, &err);
     for (int e = 0; e < 4; e++)
         D[e] = sys->K[e] - w * w * sys->M[e] - 0.5 * U * U * Q[e];
     return D[0] * D[3] - D[1] * D[2];
@@ -354,8 +354,8 @@ TEST(theodorsen_flutter_by_determinant)
 {
     lg_flutter_section s = hp_section();
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&s, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
     double U = 2.2, w = 0.65, h = 1e-7;
     for (int it = 0; it < 50; it++) {
         double complex f = flutter_det(&sys, U, w);
@@ -373,7 +373,7 @@ TEST(theodorsen_flutter_by_determinant)
     lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
     double *speeds = linspace(0.05, 3.0, 60);
     lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, speeds, 60, &r, err, sizeof err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_pk(&p, speeds, 60, &r, &err) == LG_FLUTTER_OK);
     CHECK(r.flutter);
     CHECK_REL(r.first.speed, U, 1e-8);
     CHECK_REL(r.first.omega, w, 1e-8);
@@ -419,8 +419,8 @@ static double qs_max_real(const lg_flutter_section *s, double U)
         }
     double complex lam[4];
     bool fin[4];
-    char err[200];
-    lg_eig_pencil_real(4, A, B, lam, fin, NULL, err, sizeof err);
+    lg_err err = LG_ERR_INIT;
+    lg_eig_pencil_real(4, A, B, lam, fin, NULL, &err);
     double top = -INFINITY;
     for (int j = 0; j < 4; j++)
         top = fmax(top, creal(lam[j]));
@@ -471,13 +471,13 @@ static double jones_max_real(const void *vctx, double U)
     const jones_ctx *c = vctx;
     int N = 0;
     double *A = NULL, *B = NULL;
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     lg_aero_state_space(&c->sys->aero, LG_AERO_JONES, c->sys->M, NULL, c->sys->K, 1.0, U, &N, &A,
-                        &B, err, sizeof err);
+                        &B, &err);
     double complex lam[8];
     bool fin[8];
     double top = -INFINITY;
-    if (N <= 8 && lg_eig_pencil_real(N, A, B, lam, fin, NULL, err, sizeof err) == 0)
+    if (N <= 8 && lg_eig_pencil_real(N, A, B, lam, fin, NULL, &err) == 0)
         for (int j = 0; j < N; j++)
             if (fin[j])
                 top = fmax(top, creal(lam[j]));
@@ -490,8 +490,8 @@ TEST(jones_flutter_state_space)
 {
     lg_flutter_section s = hp_section();
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&s, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
     jones_ctx c = {&sys};
     double UF = bisect(jones_max_real, &c, 1.5, 2.5);
     flutter_pair r;
@@ -562,16 +562,16 @@ TEST(cantilever_bending_torsion_goland)
     for (int c = 0; c < 2; c++) {
         int nm = 3 + c;
         wing_system ws;
-        char err[200];
+        lg_err err = LG_ERR_INIT;
         CHECK(goland_wing(nm, nm, &ws) == LG_AERO_OK);
         lg_flutter_problem p = {ws.n, ws.M, NULL, ws.K, rho, &ws.aero, LG_AERO_THEODORSEN, NULL};
         lg_flutter_divergence_result d;
-        CHECK(lg_flutter_divergence(&p, &d, err, sizeof err) == LG_FLUTTER_OK);
+        CHECK(lg_flutter_divergence(&p, &d, &err) == LG_FLUTTER_OK);
         CHECK(d.found);
         CHECK_REL(d.qdyn, qD, 1e-10);
         lg_flutter_result rp, rk;
-        CHECK(lg_flutter_pk(&p, U, 60, &rp, err, sizeof err) == LG_FLUTTER_OK);
-        CHECK(lg_flutter_k(&p, k, 100, &rk, err, sizeof err) == LG_FLUTTER_OK);
+        CHECK(lg_flutter_pk(&p, U, 60, &rp, &err) == LG_FLUTTER_OK);
+        CHECK(lg_flutter_k(&p, k, 100, &rk, &err) == LG_FLUTTER_OK);
         CHECK(rp.flutter && rk.flutter);
         CHECK(rp.nunconverged == 0 && rp.nambiguous == 0);
         CHECK_REL(rp.first.speed, rk.first.speed, 1e-6);
@@ -607,15 +607,15 @@ TEST(tracking_through_frequency_crossing)
 {
     double M[4] = {1, 0, 0, 1}, K[4] = {1.0, 0, 0, 0.25};   /* omega 1 (q0), 0.5 (q1) */
     lg_aero_model am;
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     static const double h[2] = {0.0, 0.0}, al[2] = {0.0, 1.0};
     /* a = -0.75: the lift acts b/4 behind the axis and stiffens q1 */
     lg_aero_strip strip = {1.0, 1.0, -0.75, 0.0, h, al};
-    CHECK(lg_aero_strip_model(2, 1, &strip, 1.0, &am, err, sizeof err) == LG_AERO_OK);
+    CHECK(lg_aero_strip_model(2, 1, &strip, 1.0, &am, &err) == LG_AERO_OK);
     lg_flutter_problem p = {2, M, NULL, K, 1.0, &am, LG_AERO_STEADY, NULL};
     double *U = linspace(0.1, 1.5, 29);
     lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, U, 29, &r, err, sizeof err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_pk(&p, U, 29, &r, &err) == LG_FLUTTER_OK);
     CHECK_NEAR(r.omega0[0], 0.5, 1e-14);
     CHECK_NEAR(r.omega0[1], 1.0, 1e-14);
     /* omega_1^2 = 0.25 + q pi (4 * 0.25... ) exactly: K - q A0, A0[1][1] = 4 pi b^2 (1/2 + a) */
@@ -644,12 +644,12 @@ TEST(pk_structural_damping)
     s.zeta_alpha = 0.05;
     s.mu = 1e12;   /* next to no air: aerodynamic forces 1e-12 of the inertia */
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&s, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
     lg_flutter_problem p = lg_flutter_section_problem(&sys, s.rho, LG_AERO_THEODORSEN);
     double U[1] = {1.0};
     lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, U, 1, &r, err, sizeof err) == LG_FLUTTER_OK);
+    CHECK(lg_flutter_pk(&p, U, 1, &r, &err) == LG_FLUTTER_OK);
     const double z[2] = {0.03, 0.05}, w[2] = {0.4, 1.0};
     for (int j = 0; j < 2; j++) {
         CHECK_NEAR(r.points[j].p_re, -z[j] * w[j], 1e-10);
@@ -658,8 +658,8 @@ TEST(pk_structural_damping)
     }
     lg_flutter_result_free(&r);
     /* the k method refuses viscous damping */
-    CHECK(lg_flutter_k(&p, U, 1, &r, err, sizeof err) == LG_FLUTTER_EINVAL);
-    CHECK(strstr(err, "p-k") != NULL);
+    CHECK(lg_flutter_k(&p, U, 1, &r, &err) == LG_FLUTTER_EINVAL);
+    CHECK(strstr(err.msg, "p-k") != NULL);
     lg_flutter_section_system_free(&sys);
 }
 
@@ -667,31 +667,31 @@ TEST(argument_errors)
 {
     lg_flutter_section s = hp_section();
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&s, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
     lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
     lg_flutter_result r;
     double down[2] = {2.0, 1.0}, neg[2] = {-1.0, 1.0};
-    CHECK(lg_flutter_pk(&p, down, 2, &r, err, sizeof err) == LG_FLUTTER_EINVAL);
-    CHECK(strstr(err, "increasing") != NULL);
-    CHECK(lg_flutter_pk(&p, neg, 2, &r, err, sizeof err) == LG_FLUTTER_EINVAL);
-    CHECK(lg_flutter_k(&p, neg, 2, &r, err, sizeof err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_flutter_pk(&p, down, 2, &r, &err) == LG_FLUTTER_EINVAL);
+    CHECK(strstr(err.msg, "increasing") != NULL);
+    CHECK(lg_flutter_pk(&p, neg, 2, &r, &err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_flutter_k(&p, neg, 2, &r, &err) == LG_FLUTTER_EINVAL);
     p.rho = 0.0;
-    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, err, sizeof err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, &err) == LG_FLUTTER_EINVAL);
     p.rho = 1.0;
     double Msing[4] = {1.0, 0.0, 0.0, 0.0};
     p.M = Msing;
-    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, err, sizeof err) == LG_FLUTTER_ESTRUCT);
+    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, &err) == LG_FLUTTER_ESTRUCT);
     p.M = sys.M;
     p.n = 3;
-    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, err, sizeof err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, &err) == LG_FLUTTER_EINVAL);
     lg_flutter_section_system_free(&sys);
     lg_flutter_section bad = hp_section();
     bad.r_alpha2 = 0.005;   /* below x_alpha^2: M not positive definite */
-    CHECK(lg_flutter_section_build(&bad, &sys, err, sizeof err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_flutter_section_build(&bad, &sys, &err) == LG_FLUTTER_EINVAL);
     bad = hp_section();
     bad.mu = NAN;
-    CHECK(lg_flutter_section_build(&bad, &sys, err, sizeof err) == LG_FLUTTER_ENONFINITE);
+    CHECK(lg_flutter_section_build(&bad, &sys, &err) == LG_FLUTTER_ENONFINITE);
 }
 
 /* Every allocation failure is a clean ENOMEM (ASan reports any leak). */
@@ -699,8 +699,8 @@ TEST(allocation_failures)
 {
     lg_flutter_section s = hp_section();
     lg_flutter_section_system sys;
-    char err[200];
-    CHECK(lg_flutter_section_build(&s, &sys, err, sizeof err) == LG_FLUTTER_OK);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
     lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
     lg_flutter_opts o = lg_flutter_default_opts();
     o.refine = false;   /* keeps the count of allocations, and so the test, small */
@@ -712,9 +712,9 @@ TEST(allocation_failures)
             lg_flutter_result r;
             lg_flutter_divergence_result d;
             lg_alloc_fail_after(n);
-            int st = method == 0   ? lg_flutter_pk(&p, U, 2, &r, err, sizeof err)
-                     : method == 1 ? lg_flutter_k(&p, k, 3, &r, err, sizeof err)
-                                   : lg_flutter_divergence(&p, &d, err, sizeof err);
+            int st = method == 0   ? lg_flutter_pk(&p, U, 2, &r, &err)
+                     : method == 1 ? lg_flutter_k(&p, k, 3, &r, &err)
+                                   : lg_flutter_divergence(&p, &d, &err);
             lg_alloc_fail_after(-1);
             if (st == LG_FLUTTER_OK) {
                 if (method < 2) {
