@@ -26,15 +26,21 @@
 /* ---- statuses ---- */
 
 static const char *const status_names[] = {
-#define LG_ODE_NAME_(name, summary) #name,
+#define LG_ODE_NAME_(name, code, summary) #name,
     LG_ODE_STATUS_LIST(LG_ODE_NAME_)
 #undef LG_ODE_NAME_
 };
 
 static const char *const status_summaries[] = {
-#define LG_ODE_SUMMARY_(name, summary) summary,
+#define LG_ODE_SUMMARY_(name, code, summary) summary,
     LG_ODE_STATUS_LIST(LG_ODE_SUMMARY_)
 #undef LG_ODE_SUMMARY_
+};
+
+static const lg_status status_codes[] = {
+#define LG_ODE_CODE_(name, code, summary) code,
+    LG_ODE_STATUS_LIST(LG_ODE_CODE_)
+#undef LG_ODE_CODE_
 };
 
 const char *lg_ode_status_name(lg_ode_status s)
@@ -49,6 +55,13 @@ const char *lg_ode_status_summary(lg_ode_status s)
     if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT)
         return "unknown status";
     return status_summaries[s];
+}
+
+lg_status lg_ode_status_code(lg_ode_status s)
+{
+    if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT)
+        return LG_ERR_NUMERIC;
+    return status_codes[s];
 }
 
 lg_ode_options lg_ode_default_options(void)

@@ -20,12 +20,18 @@
  * return interpolated values at the output times; they never step past
  * t_end (it is set as their stop time).
  *
+ * Errors: the report (lg_ode_report: status, time reached, message), not
+ * an lg_err, because it carries the time and the counters too; the status
+ * list below gives each status its public code (lg_ode_status_code).
+ *
  * Prefix: lg_ode_.
  */
 #ifndef LG_ODE_H
 #define LG_ODE_H
 
 #include <stddef.h>
+
+#include "base/error.h"
 
 /* Size of the message buffers: the report's and the one handed to the
  * callbacks. */
@@ -41,29 +47,30 @@
  * points to BDF. */
 #define LG_ODE_DEFAULT_MAX_STEPS 100000L
 
-/* Every status, with the summary that starts its message.  One list: the
- * enum, lg_ode_status_name and the messages all come from it. */
-#define LG_ODE_STATUS_LIST(X)                                                 \
-    X(LG_ODE_OK,             "ok")                                           \
-    X(LG_ODE_BAD_INPUT,      "invalid input")                                \
-    X(LG_ODE_NOMEM,          "out of memory")                                \
-    X(LG_ODE_OUTPUT_STOPPED, "the output callback stopped the integration")  \
-    X(LG_ODE_RHS_FAILED,     "the right-hand side failed")                   \
-    X(LG_ODE_RHS_REPEATED,   "the right-hand side kept failing (recoverable errors) although the step was reduced") \
-    X(LG_ODE_JAC_FAILED,     "the Jacobian callback failed")                 \
-    X(LG_ODE_FORCE_FAILED,   "the force callback failed")                    \
-    X(LG_ODE_NONFINITE,      "the solution became non-finite")               \
-    X(LG_ODE_TOO_MUCH_WORK,  "too much work: the maximum number of steps per output interval was reached") \
-    X(LG_ODE_TOO_MUCH_ACC,   "too much accuracy requested for the machine precision") \
-    X(LG_ODE_ERR_FAILURE,    "the error test failed repeatedly")             \
-    X(LG_ODE_CONV_FAILURE,   "the Newton iteration failed to converge repeatedly") \
-    X(LG_ODE_STEP_UNDERFLOW, "the step size underflowed")                    \
-    X(LG_ODE_LINSOL_FAILED,  "the linear solver failed (singular iteration matrix)") \
-    X(LG_ODE_SINGULAR,       "the matrix is singular")                       \
-    X(LG_ODE_SOLVER_ERROR,   "internal integrator error")
+/* Every status, with its public code (what api/ reports it as) and the
+ * summary that starts its message.  One list: the enum, lg_ode_status_name,
+ * lg_ode_status_code and the messages all come from it. */
+#define LG_ODE_STATUS_LIST(X)                                                \
+    X(LG_ODE_OK,             LG_OK,          "ok")                            \
+    X(LG_ODE_BAD_INPUT,      LG_ERR_NUMERIC, "invalid input")                 \
+    X(LG_ODE_NOMEM,          LG_ERR_NOMEM,   "out of memory")                 \
+    X(LG_ODE_OUTPUT_STOPPED, LG_ERR_IO,      "the output callback stopped the integration") \
+    X(LG_ODE_RHS_FAILED,     LG_ERR_NUMERIC, "the right-hand side failed")    \
+    X(LG_ODE_RHS_REPEATED,   LG_ERR_NUMERIC, "the right-hand side kept failing (recoverable errors) although the step was reduced") \
+    X(LG_ODE_JAC_FAILED,     LG_ERR_NUMERIC, "the Jacobian callback failed")  \
+    X(LG_ODE_FORCE_FAILED,   LG_ERR_NUMERIC, "the force callback failed")     \
+    X(LG_ODE_NONFINITE,      LG_ERR_NUMERIC, "the solution became non-finite") \
+    X(LG_ODE_TOO_MUCH_WORK,  LG_ERR_NUMERIC, "too much work: the maximum number of steps per output interval was reached") \
+    X(LG_ODE_TOO_MUCH_ACC,   LG_ERR_NUMERIC, "too much accuracy requested for the machine precision") \
+    X(LG_ODE_ERR_FAILURE,    LG_ERR_NUMERIC, "the error test failed repeatedly") \
+    X(LG_ODE_CONV_FAILURE,   LG_ERR_NUMERIC, "the Newton iteration failed to converge repeatedly") \
+    X(LG_ODE_STEP_UNDERFLOW, LG_ERR_NUMERIC, "the step size underflowed")     \
+    X(LG_ODE_LINSOL_FAILED,  LG_ERR_NUMERIC, "the linear solver failed (singular iteration matrix)") \
+    X(LG_ODE_SINGULAR,       LG_ERR_NUMERIC, "the matrix is singular")        \
+    X(LG_ODE_SOLVER_ERROR,   LG_ERR_NUMERIC, "internal integrator error")
 
 typedef enum lg_ode_status {
-#define LG_ODE_ENUM_(name, summary) name,
+#define LG_ODE_ENUM_(name, code, summary) name,
     LG_ODE_STATUS_LIST(LG_ODE_ENUM_)
 #undef LG_ODE_ENUM_
     LG_ODE_STATUS_COUNT
@@ -73,6 +80,8 @@ typedef enum lg_ode_status {
 const char *lg_ode_status_name(lg_ode_status s);
 /* The summary text of the list above. */
 const char *lg_ode_status_summary(lg_ode_status s);
+/* The public code of the list above; LG_ERR_NUMERIC outside it. */
+lg_status lg_ode_status_code(lg_ode_status s);
 
 typedef enum lg_ode_method { LG_ODE_ERK, LG_ODE_BDF } lg_ode_method;
 
