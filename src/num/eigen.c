@@ -1216,9 +1216,8 @@ int lg_eig_solve(int n, const double *M, const double *C, const double *K,
     int status = check_inputs(n, M, C, K, &o, err);
     if (status != LG_EIG_OK)
         return status;
-    char why[160];
-    if (lg_lapack_require(why, sizeof why) != 0)
-        return fail(err, LG_EIG_ELAPACK, "%s", why);
+    if (lg_lapack_require(err) != LG_OK)
+        return LG_EIG_ELAPACK;   /* err says why (LG_ERR_NUMERIC, as fail would) */
     out->n = n;
     out->damped = C && !all_zero(C, count2(n, n));
     bool exact_m = false, exact_k = false;

@@ -51,13 +51,14 @@ static void load_libraries(void)
     blas_handle = open_first(blas_names);
 }
 
-int lg_lapack_require(char *why, size_t len)
+lg_status lg_lapack_require(lg_err *err)
 {
     pthread_once(&load_once, load_libraries);
-    if (lapacke_handle && blas_handle) return 0;
-    snprintf(why, len, "cannot load %s (install the Debian packages liblapacke and "
-             "libopenblas0)", lapacke_handle ? "OpenBLAS" : "LAPACKE");
-    return -1;
+    if (lapacke_handle && blas_handle) return LG_OK;
+    return lg_err_set(err, LG_ERR_NUMERIC,
+                      "cannot load %s (install the Debian packages liblapacke and "
+                      "libopenblas0)",
+                      lapacke_handle ? "OpenBLAS" : "LAPACKE");
 }
 
 static void *resolve(const char *name, int blas)

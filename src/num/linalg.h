@@ -18,6 +18,8 @@
 
 #include <stddef.h>
 
+#include "base/error.h"
+
 /* Sizes n >= LG_LA_CHOL_CROSSOVER use LAPACK.  Measured with
  * bench/linalg_crossover.c chol (one factor + one solve, median, gcc -O2,
  * OpenBLAS 0.3.21, 2-core AMD EPYC), unblocked vs LAPACK in microseconds:
@@ -82,6 +84,6 @@ void lg_la_lu_solve(lg_la_lu *lu, double *b_inout);
 int lg_la_lu_solve_once(int n, const double *A, double *b_inout);
 
 /* Loads LAPACKE and OpenBLAS (once; they are opened on first use, see
- * lapack_load.c).  Returns 0, or -1 with the reason in why. */
-int lg_lapack_require(char *why, size_t len);
+ * lapack_load.c).  Returns LG_OK, or LG_ERR_NUMERIC with the reason in err. */
+lg_status lg_lapack_require(lg_err *err);
 #endif
