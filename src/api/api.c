@@ -179,9 +179,9 @@ double lg_system_param_value(const lg_system *s, int k) { return s->model->param
 lg_status lg_system_derive(lg_system *s, char **err)
 {
     if (s->eom) return LG_OK;
-    char msg[256];
-    if (lg_eom_derive(s->model, &s->eom, msg, sizeof msg) != 0)
-        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+    lg_err e = LG_ERR_INIT;
+    if (lg_eom_derive(s->model, &s->eom, &e) != LG_OK)
+        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, e.msg);
     return lg_api_derive_constraints(s, err);
 }
 

@@ -126,9 +126,9 @@ static lg_status linearize_structure(lg_system *s, lg_flutter *f, char **err)
     const lg_model *m = s->model;
     lg_model view = structure_view(m);
     lg_eom *eom = NULL;
-    char msg[512];
-    if (lg_eom_derive(&view, &eom, msg, sizeof msg) != 0)
-        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+    lg_err e = LG_ERR_INIT;
+    if (lg_eom_derive(&view, &eom, &e) != LG_OK)
+        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, e.msg);
     double *start = lg_calloc((size_t)view.ncoords, sizeof *start);
     if (!start) {
         lg_eom_free(eom);
@@ -138,13 +138,13 @@ static lg_status linearize_structure(lg_system *s, lg_flutter *f, char **err)
         start[k] = m->coords[k].q0;
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
-    int rc = lg_linear_about(&view, eom, &lo, &f->lin, msg, sizeof msg);
+    int rc = lg_linear_about(&view, eom, &lo, &f->lin, &e);
     lg_free(start);
     lg_eom_free(eom);
     if (rc != 0)
         return lg_api_fail(err,
-                           strstr(msg, "out of memory") ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
-                           "%s: error: %s", s->file, msg);
+                           strstr(e.msg, "out of memory") ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                           "%s: error: %s", s->file, e.msg);
     f->n = view.ncoords;
     return LG_OK;
 }

@@ -49,9 +49,9 @@ lg_status lg_system_linearize(lg_system *s, const lg_linearize_opts *o,
     lo.q_start = q;
     lo.t0 = o->t;
     lo.max_iterations = o->max_iterations;
-    char msg[512];
-    if (lg_linear_about(s->model, s->eom, &lo, &l->lin, msg, sizeof msg) != 0) {
-        st = lg_api_fail(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
+    lg_err e = LG_ERR_INIT;
+    if (lg_linear_about(s->model, s->eom, &lo, &l->lin, &e) != LG_OK) {
+        st = lg_api_fail(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, e.msg);
         lg_free(l);
         l = NULL;
     }

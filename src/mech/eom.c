@@ -290,7 +290,15 @@ static int alloc_eom(build *b)
     return 0;
 }
 
-int lg_eom_derive(const lg_model *m, lg_eom **out, char *err, size_t errlen)
+/* The public code of the arena's sticky error.  (It belongs next to
+ * lg_ex_status in sym/expr.h, as lg_ex_status_code, when that file's owner
+ * adds it; base/error.c cannot see sym/.) */
+static lg_status arena_code(lg_ex_status st)
+{
+    return st == LG_EX_ENOMEM || st == LG_EX_ETOOBIG ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
+}
+
+lg_status lg_eom_derive(const lg_model *m, lg_eom **out, lg_err *err)
 {
     build b;
     memset(&b, 0, sizeof b);
@@ -315,18 +323,19 @@ int lg_eom_derive(const lg_model *m, lg_eom **out, char *err, size_t errlen)
     lg_free(b.pend);
     lg_ex_status st = lg_ex_error(b.a);
     if (rc != 0 || st != LG_EX_OK) {
-        snprintf(err, errlen, "deriving the equations of motion failed: %s",
-                 rc != 0 ? "out of memory" : lg_ex_status_message(st));
+        lg_status code = rc != 0 ? LG_ERR_NOMEM : arena_code(st);
+        lg_err_set(err, code, "deriving the equations of motion failed: %s",
+                   rc != 0 ? "out of memory" : lg_ex_status_message(st));
         lg_eom_free(b.e);
         lg_free(b.q);
         lg_free(b.v);
-        return -1;
+        return code;
     }
     mirror_and_classify(&b);
     lg_free(b.q);
     lg_free(b.v);
     *out = b.e;
-    return 0;
+    return LG_OK;
 }
 
 void lg_eom_free(lg_eom *e)

@@ -16,6 +16,7 @@
 #ifndef LG_EOM_H
 #define LG_EOM_H
 
+#include "base/error.h"
 #include "model/model.h"
 
 typedef struct lg_eom {
@@ -32,9 +33,10 @@ typedef struct lg_eom {
     bool velocity_dependent_mass; /* M depends on q' (T not quadratic in q') */
 } lg_eom;
 
-/* Derives the equations in the model's arena.  Returns 0, or -1 with a
- * message in err (memory, or expressions beyond the arena's limit). */
-int lg_eom_derive(const lg_model *m, lg_eom **out, char *err, size_t errlen);
+/* Derives the equations in the model's arena.  Returns LG_OK, or
+ * LG_ERR_NOMEM (memory, or expressions beyond the arena's limit) or
+ * LG_ERR_NUMERIC (a number fold failed) with err filled (base/error.h). */
+lg_status lg_eom_derive(const lg_model *m, lg_eom **out, lg_err *err);
 void lg_eom_free(lg_eom *e);
 
 /* The acceleration symbol of coordinate k ("q''"), for printing equations. */

@@ -87,12 +87,13 @@ typedef struct newton {
     int n;
     double t0;
     double *vals, *f, *mats[3], *q, *trial, *step;
-    char *err;
-    size_t errlen;
+    lg_err *err;
 } newton;
 
-/* Evaluates everything at q; -1 with a message when a value is not finite. */
-static int eval_at(newton *nw, const double *q)
+/* Evaluates everything at q; -1 with a message in err (may be NULL: the
+ * line search's trial points, whose failure is no error) when a value is
+ * not finite. */
+static int eval_at(newton *nw, const double *q, lg_err *err)
 {
     char why[200];
     if (lg_prog_eval_checked(nw->prog, q, NULL, nw->t0, nw->vals, why, sizeof why)) {
@@ -101,8 +102,8 @@ static int eval_at(newton *nw, const double *q)
         for (int k = 0; k < nw->n && k < 6 && used < sizeof at; k++)
             used += (size_t)snprintf(at + used, sizeof at - used, "%s%s = %.6g", k ? ", " : "",
                                      nw->m->coords[k].name, q[k]);
-        snprintf(nw->err, nw->errlen, "a non-finite value at the state %s%s: %s", at,
-                 nw->n > 6 ? ", ..." : "", why);
+        lg_err_set(err, LG_ERR_NUMERIC, "a non-finite value at the state %s%s: %s", at,
+                   nw->n > 6 ? ", ..." : "", why);
         return -1;
     }
     scatter(nw->es, nw->vals, nw->n, nw->f, nw->mats);
@@ -125,7 +126,7 @@ static int newton_solve(newton *nw, int max_iter, int *iters)
     bool fresh = false;         /* the last evaluation was at nw->q */
     double tol = 0, last_step = 0;
     for (int it = 0;; it++) {
-        if (!fresh && eval_at(nw, nw->q) != 0) return -1;
+        if (!fresh && eval_at(nw, nw->q, nw->err) != 0) return -1;
         if (it == 0) tol = tolerance(nw, nw->q);
         double res = max_abs(nw->f, n);
         bool settled = it == 0 || last_step <= 1e-6 * fmax(1.0, max_abs(nw->q, n));
@@ -134,18 +135,19 @@ static int newton_solve(newton *nw, int max_iter, int *iters)
             return 0;
         }
         if (it == max_iter) {
-            snprintf(nw->err, nw->errlen,
-                     "Newton's method found no static equilibrium in %d iterations "
-                     "(max |f| = %.3g); try another starting point with --about",
-                     max_iter, res);
+            lg_err_set(nw->err, LG_ERR_NUMERIC,
+                       "Newton's method found no static equilibrium in %d iterations "
+                       "(max |f| = %.3g); try another starting point (the `about` option)",
+                       max_iter, res);
             return -1;
         }
         memcpy(nw->step, nw->f, (size_t)n * sizeof *nw->step);
         if (lg_la_lu_solve_once(n, nw->mats[MAT_K], nw->step) != 0) {
-            snprintf(nw->err, nw->errlen,
-                     "no static equilibrium: the stiffness matrix is singular and the "
-                     "generalized forces do not vanish (max |f| = %.3g); a constant force "
-                     "on a coordinate without stiffness?", res);
+            lg_err_set(nw->err, LG_ERR_NUMERIC,
+                       "no static equilibrium: the stiffness matrix is singular and the "
+                       "generalized forces do not vanish (max |f| = %.3g); a constant force "
+                       "on a coordinate without stiffness?",
+                       res);
             return -1;
         }
         /* backtrack until |f| decreases */
@@ -153,7 +155,7 @@ static int newton_solve(newton *nw, int max_iter, int *iters)
         fresh = false;
         for (int ls = 0; ls < 30 && !fresh; ls++, alpha *= 0.5) {
             for (int k = 0; k < n; k++) nw->trial[k] = nw->q[k] + alpha * nw->step[k];
-            fresh = eval_at(nw, nw->trial) == 0 && max_abs(nw->f, n) < res;
+            fresh = eval_at(nw, nw->trial, NULL) == 0 && max_abs(nw->f, n) < res;
         }
         memcpy(nw->q, nw->trial, (size_t)n * sizeof *nw->q);
         last_step = alpha * 2 * max_abs(nw->step, n); /* alpha was halved once more */
@@ -178,18 +180,25 @@ static int alloc_linear(lg_linear *l, int n)
     return l->q0 && l->M && l->C && l->K ? 0 : -1;
 }
 
-int lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
-                    lg_linear *out, char *err, size_t errlen)
+/* lg_prog_new still reports in a buffer (its tape compiler does). */
+static lg_prog *new_prog(const lg_model *m, const entries *es, lg_err *err)
+{
+    char why[LG_ERR_MSG_MAX];
+    lg_prog *p = lg_prog_new(m, es->count, es->ex, why, sizeof why);
+    if (!p) lg_err_set(err, LG_ERR_NOMEM, "%s", why);
+    return p;
+}
+
+lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
+                          lg_linear *out, lg_err *err)
 {
     int n = e->n;
     entries es = {0};
-    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, NULL, NULL, NULL,
-                 err, errlen};
-    int rc = alloc_linear(out, n);
-    if (rc == 0 && !collect(m, e, &es)) rc = -1;
-    if (rc != 0) snprintf(err, errlen, "out of memory while linearizing");
-    if (rc == 0 && !(nw.prog = lg_prog_new(m, es.count, es.ex, err, errlen))) rc = -1;
-    if (rc == 0) {
+    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, NULL, NULL, NULL, err};
+    lg_status st = alloc_linear(out, n) == 0 && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
+    if (st != LG_OK) lg_err_set(err, st, "out of memory while linearizing");
+    if (st == LG_OK && !(nw.prog = new_prog(m, &es, err))) st = LG_ERR_NOMEM;
+    if (st == LG_OK) {
         nw.vals = lg_malloc(es.count * sizeof *nw.vals);
         nw.f = lg_malloc((size_t)n * sizeof *nw.f);
         nw.q = lg_calloc((size_t)n, sizeof *nw.q);
@@ -198,16 +207,14 @@ int lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
         nw.mats[MAT_M] = out->M;
         nw.mats[MAT_C] = out->C;
         nw.mats[MAT_K] = out->K;
-        if (!nw.vals || !nw.f || !nw.q || !nw.trial || !nw.step) {
-            snprintf(err, errlen, "out of memory while linearizing");
-            rc = -1;
-        }
+        if (!nw.vals || !nw.f || !nw.q || !nw.trial || !nw.step)
+            st = lg_err_set(err, LG_ERR_NOMEM, "out of memory while linearizing");
     }
-    if (rc == 0) {
+    if (st == LG_OK) {
         if (o->q_start) memcpy(nw.q, o->q_start, (size_t)n * sizeof *nw.q);
-        rc = newton_solve(&nw, o->max_iterations, &out->iterations);
+        if (newton_solve(&nw, o->max_iterations, &out->iterations) != 0) st = LG_ERR_NUMERIC;
     }
-    if (rc == 0) {
+    if (st == LG_OK) {
         memcpy(out->q0, nw.q, (size_t)n * sizeof *nw.q);
         out->t0 = o->t0;
         out->residual = max_abs(nw.f, n);
@@ -223,7 +230,7 @@ int lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
     lg_free(nw.step);
     lg_free(es.ex);
     lg_free(es.where);
-    return rc;
+    return st;
 }
 
 void lg_linear_free(lg_linear *l)

@@ -30,9 +30,10 @@ typedef struct lg_linear_opts {
 } lg_linear_opts;
 
 lg_linear_opts lg_linear_default_opts(void);
-/* Returns 0, or -1 with a message (no convergence, no equilibrium, a
- * non-finite value at some state). */
-int lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
-                    lg_linear *out, char *err, size_t errlen);
+/* Returns LG_OK, or with err filled (base/error.h) LG_ERR_NUMERIC (no
+ * convergence, no equilibrium, a non-finite value at some state) or
+ * LG_ERR_NOMEM. */
+lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
+                          lg_linear *out, lg_err *err);
 void lg_linear_free(lg_linear *l);
 #endif

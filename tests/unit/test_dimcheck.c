@@ -96,9 +96,9 @@ static lg_ex param_def(fixture *f, const char *name, lg_ex def, const char *unit
 
 static int derive(fixture *f)
 {
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     if (lg_ex_error(f->m.ar) != LG_EX_OK) return -1;
-    return lg_eom_derive(&f->m, &f->e, err, sizeof err);
+    return lg_eom_derive(&f->m, &f->e, &err);
 }
 
 /* Shorthands over the fixture's arena. */
@@ -631,12 +631,12 @@ static bool parse_and_check(parsed *p, const char *text)
     memset(p, 0, sizeof *p);
     size_t len = strlen(text);
     lg_diags_init(&p->diags, "m.lgr", text, len);
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     if (lg_model_parse("m.lgr", text, len, &p->diags, &p->m) != 0) {
         lg_diags_print(&p->diags, stderr);
         return false;
     }
-    if (lg_eom_derive(p->m, &p->e, err, sizeof err) != 0 || lg_dimcheck_run(p->m, p->e, &p->d) != 0) return false;
+    if (lg_eom_derive(p->m, &p->e, &err) != 0 || lg_dimcheck_run(p->m, p->e, &p->d) != 0) return false;
     lg_strbuf b;
     lg_strbuf_init(&b);
     int rc = lg_dimcheck_write(p->m, &p->d, &b);

@@ -36,12 +36,12 @@ static bool parse(parsed *p, const char *text)
     memset(p, 0, sizeof *p);
     size_t len = strlen(text);
     lg_diags_init(&p->diags, "m.lgr", text, len);
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     if (lg_model_parse("m.lgr", text, len, &p->diags, &p->m) != 0) {
         lg_diags_print(&p->diags, stderr);
         return false;
     }
-    p->ok = lg_eom_derive(p->m, &p->e, err, sizeof err) == 0 && lg_dimcheck_run(p->m, p->e, &p->d) == 0;
+    p->ok = lg_eom_derive(p->m, &p->e, &err) == 0 && lg_dimcheck_run(p->m, p->e, &p->d) == 0;
     return p->ok;
 }
 

@@ -143,9 +143,9 @@ TEST(linearization_vs_finite_differences)
     CHECK(s != NULL);
     if (!s) return;
     lg_linear lin;
-    char msg[300];
+    lg_err msg = LG_ERR_INIT;
     lg_linear_opts o = lg_linear_default_opts();
-    CHECK(lg_linear_about(s->model, s->eom, &o, &lin, msg, sizeof msg) == 0);
+    CHECK(lg_linear_about(s->model, s->eom, &o, &lin, &msg) == 0);
     double M[4], f0[2], fp[2], fm[2], h = 1e-6;
     eval(s, lin.q0, NULL, 0, M, f0);
     CHECK_NEAR(f0[0], 0, 1e-10);
@@ -180,10 +180,10 @@ TEST(no_equilibrium)
     CHECK(s != NULL);
     if (!s) return;
     lg_linear lin;
-    char msg[300] = "";
+    lg_err msg = LG_ERR_INIT;
     lg_linear_opts o = lg_linear_default_opts();
-    CHECK(lg_linear_about(s->model, s->eom, &o, &lin, msg, sizeof msg) != 0);
-    CHECK(strstr(msg, "no static equilibrium") != NULL);
+    CHECK(lg_linear_about(s->model, s->eom, &o, &lin, &msg) != 0);
+    CHECK(strstr(msg.msg, "no static equilibrium") != NULL);
     lg_system_free(s);
 }
 
