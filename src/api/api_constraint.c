@@ -55,9 +55,11 @@ lg_status lg_api_derive_constraints(lg_system *s, char **err)
 {
     if (s->model->nconstraints == 0 || s->cons) return LG_OK;
     char msg[256];
-    if (lg_cons_derive(s->model, &s->cons, msg, sizeof msg) == 0) return LG_OK;
+    lg_err e = LG_ERR_INIT;
+    if (lg_cons_derive(s->model, &s->cons, &e) == LG_OK) return LG_OK;
     lg_eom_free(s->eom);
     s->eom = NULL;
+    lg_err_copy(&e, msg, sizeof msg);
     return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
 }
 
@@ -489,8 +491,7 @@ static int out_fn(double t, const double *y, const double *yp, void *user)
     size_t n = (size_t)s->n;
     double *q = s->qv, *v = s->qv + n;
     memcpy(q, y, 2 * n * sizeof *q);
-    char msg[256];
-    if (lg_cons_project(s->ce, q, v, t, NULL, msg, sizeof msg) != 0)
+    if (lg_cons_project(s->ce, q, v, t, NULL, NULL) != LG_OK)
         memcpy(q, y, 2 * n * sizeof *q);    /* singular there: the state as it is */
     if (s->reactions && s->reactions(t, row_multipliers(s, t, q, v, yp), s->user) != 0)
         return 1;
@@ -555,9 +556,11 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_sim_stats *s
     }
     char msg[300];
     lg_cons_projection rep;
-    int rc = lg_cons_project(s->ce, q, v, 0.0, &rep, msg, sizeof msg);
-    if (rc == -2) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
-    if (rc != 0)
+    lg_err e = LG_ERR_INIT;
+    int rc = lg_cons_project(s->ce, q, v, 0.0, &rep, &e);
+    lg_err_copy(&e, msg, sizeof msg);
+    if (rc == LG_ERR_NOMEM) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    if (rc != LG_OK)
         return lg_api_fail(err, LG_ERR_NUMERIC, "%s: error: the initial values cannot be "
                            "projected onto the constraints: %s", s->sys->file, msg);
     if ((rep.moved_q || rep.moved_v) && stats) projection_note(s, &rep, q, v, stats);
@@ -605,7 +608,11 @@ static lg_status prepare(csim *s, char **err)
                            "integrated by IDA", sy->file);
     if (csim_alloc(s) != 0) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     int rc = build_program(s, msg, sizeof msg);
-    if (rc == 0) rc = (s->ce = lg_cons_eval_new(sy->model, s->cons, msg, sizeof msg)) ? 0 : -1;
+    lg_err e = LG_ERR_INIT;
+    if (rc == 0 && !(s->ce = lg_cons_eval_new(sy->model, s->cons, &e))) {
+        lg_err_copy(&e, msg, sizeof msg);
+        rc = -1;
+    }
     if (rc == 0 && s->opts->energy) {
         lg_ex tv[2] = {sy->eom->T, sy->eom->V};
         s->energy = lg_prog_new(sy->model, 2, tv, msg, sizeof msg);

@@ -104,26 +104,25 @@ static void derive_one(const lg_model *m, lg_cons *c, int i)
     c->lambda[i] = lg_sym(a, name, LG_SYM_OTHER, i);
 }
 
-int lg_cons_derive(const lg_model *m, lg_cons **out, char *err, size_t errlen)
+lg_status lg_cons_derive(const lg_model *m, lg_cons **out, lg_err *err)
 {
     *out = NULL;
     lg_cons *c = cons_alloc(m->nconstraints, m->ncoords);
-    if (!c) {
-        snprintf(err, errlen, "deriving the constraints failed: out of memory");
-        return -1;
-    }
+    if (!c) return lg_err_set(err, LG_ERR_NOMEM, "deriving the constraints failed: out of memory");
     for (int i = 0; i < m->nconstraints; i++) {
         derive_one(m, c, i);
         if (m->constraints[i].holonomic) c->holonomic[c->mh++] = i;
     }
     lg_ex_status st = lg_ex_error(m->ar);
     if (st != LG_EX_OK) {
-        snprintf(err, errlen, "deriving the constraints failed: %s", lg_ex_status_message(st));
         lg_cons_free(c);
-        return -1;
+        /* ENOMEM or ETOOBIG as in eom.c's arena_code (see the note there) */
+        lg_status code = st == LG_EX_ENOMEM || st == LG_EX_ETOOBIG ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
+        return lg_err_set(err, code, "deriving the constraints failed: %s",
+                          lg_ex_status_message(st));
     }
     *out = c;
-    return 0;
+    return LG_OK;
 }
 
 /* ---- evaluation -------------------------------------------------------------------- */
@@ -140,7 +139,7 @@ void lg_cons_eval_free(lg_cons_eval *e)
 }
 
 /* Outputs: c (m), w (m), gamma (m), then the nonzero entries of G. */
-lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, char *err, size_t errlen)
+lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, lg_err *err)
 {
     size_t mm = (size_t)c->m, mn = mm * (size_t)c->n, cap = 3 * mm + mn + 1;
     lg_cons_eval *e = lg_calloc(1, sizeof *e);
@@ -155,7 +154,7 @@ lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, char *err, s
     if (!e || !outs || !e->g_where || !e->out || !e->c || !e->G) {
         lg_free(outs);
         lg_cons_eval_free(e);
-        snprintf(err, errlen, "out of memory");
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         return NULL;
     }
     e->w = e->c + mm;
@@ -172,30 +171,33 @@ lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, char *err, s
         e->g_where[count++] = (int)i;
     }
     e->g_count = count;
-    e->prog = lg_prog_new(m, 3 * mm + count, outs, err, errlen);
+    char why[LG_ERR_MSG_MAX];   /* lg_prog_new still reports in a buffer */
+    e->prog = lg_prog_new(m, 3 * mm + count, outs, why, sizeof why);
     lg_free(outs);
     if (!e->prog) {
+        lg_err_set(err, LG_ERR_NOMEM, "%s", why);
         lg_cons_eval_free(e);
         return NULL;
     }
     return e;
 }
 
-int lg_cons_eval_at(lg_cons_eval *e, const double *q, const double *v, double t, char *msg,
-                    size_t msglen)
+lg_status lg_cons_eval_at(lg_cons_eval *e, const double *q, const double *v, double t,
+                          lg_err *err)
 {
     size_t mm = (size_t)e->cons->m, total = 3 * mm + e->g_count;
     lg_prog_eval(e->prog, q, v, t, e->out);
     for (size_t i = 0; i < total; i++) {
         if (isfinite(e->out[i])) continue;
-        if (lg_prog_eval_checked(e->prog, q, v, t, e->out, msg, msglen) == 0)
-            snprintf(msg, msglen, "a constraint is not finite");
-        return 1;
+        char why[LG_ERR_MSG_MAX];
+        if (lg_prog_eval_checked(e->prog, q, v, t, e->out, why, sizeof why) == 0)
+            snprintf(why, sizeof why, "a constraint is not finite");
+        return lg_err_set(err, LG_ERR_NUMERIC, "%s", why);
     }
     memcpy(e->c, e->out, 3 * mm * sizeof *e->c);
     memset(e->G, 0, mm * (size_t)e->cons->n * sizeof *e->G);
     for (size_t i = 0; i < e->g_count; i++) e->G[e->g_where[i]] = e->out[3 * mm + i];
-    return 0;
+    return LG_OK;
 }
 
 /* ---- dense numerics ------------------------------------------------------------------ */
@@ -394,81 +396,80 @@ static int least_change(const lg_cons_eval *e, const rows *r, const double *valu
 
 /* Gauss-Newton on the holonomic constraints: on to a residual 100 times
  * below the acceptance level, or until it stops decreasing. */
-static int project_positions(lg_cons_eval *e, double *q, const double *v, double t,
-                             lg_cons_projection *rep, char *err, size_t errlen)
+static lg_status project_positions(lg_cons_eval *e, double *q, const double *v, double t,
+                                   lg_cons_projection *rep, lg_err *err)
 {
     const lg_cons *c = e->cons;
     rows hr = {c->mh, c->holonomic};
     double last = INFINITY;
     for (int it = 0;; it++) {
-        if (lg_cons_eval_at(e, q, v, t, err, errlen) != 0) return 1;
+        lg_status st = lg_cons_eval_at(e, q, v, t, err);
+        if (st != LG_OK) return st;
         int which = -1;
         double worst = worst_of(e, &hr, e->c, q, &which);
         if (it == 0 && worst > LG_CONS_SATISFIED_RTOL) {
             rep->worst = which;
             rep->worst_residual = e->c[which];
         }
-        if (it == 0 && worst <= LG_CONS_SATISFIED_RTOL) return 0;
+        if (it == 0 && worst <= LG_CONS_SATISFIED_RTOL) return LG_OK;
         bool good = worst <= LG_CONS_SATISFIED_RTOL;
         if (good && (worst <= 1e-2 * LG_CONS_SATISFIED_RTOL || worst >= 0.5 * last)) {
             rep->iterations = it;
-            return 0;
+            return LG_OK;
         }
-        if (it == PROJECT_MAX_ITER) {
-            snprintf(err, errlen, "the projection onto the constraints did not converge in "
-                                  "%d iterations (relative residual %.3g)", it, worst);
-            return 1;
-        }
+        if (it == PROJECT_MAX_ITER)
+            return lg_err_set(err, LG_ERR_NUMERIC,
+                              "the projection onto the constraints did not converge in "
+                              "%d iterations (relative residual %.3g)",
+                              it, worst);
         int rc = least_change(e, &hr, e->c, q);
-        if (rc != 0) {
-            if (rc == 1)
-                snprintf(err, errlen, "the constraints' Jacobian became rank deficient "
-                                      "while projecting onto them");
-            return rc;
-        }
+        if (rc == 1)
+            return lg_err_set(err, LG_ERR_NUMERIC, "the constraints' Jacobian became rank "
+                                                   "deficient while projecting onto them");
+        if (rc != 0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         rep->moved_q = true;
         last = worst;
     }
 }
 
 /* The velocity level is linear in v: one least change, then a check. */
-static int project_velocities(lg_cons_eval *e, const double *q, double *v, double t,
-                              lg_cons_projection *rep, char *err, size_t errlen)
+static lg_status project_velocities(lg_cons_eval *e, const double *q, double *v, double t,
+                                    lg_cons_projection *rep, lg_err *err)
 {
     const lg_cons *c = e->cons;
     rows all = {c->m, NULL};
     for (int pass = 0; pass < 3; pass++) {
-        if (lg_cons_eval_at(e, q, v, t, err, errlen) != 0) return 1;
+        lg_status st = lg_cons_eval_at(e, q, v, t, err);
+        if (st != LG_OK) return st;
         int which = -1;
         double worst = worst_of(e, &all, e->w, v, &which);
-        if (worst <= LG_CONS_SATISFIED_RTOL) return 0;
+        if (worst <= LG_CONS_SATISFIED_RTOL) return LG_OK;
         if (pass == 0 && rep->worst < 0) {
             rep->worst = which;
             rep->worst_residual = e->w[which];
         }
         int rc = least_change(e, &all, e->w, v);
-        if (rc != 0) {
-            if (rc == 1)
-                snprintf(err, errlen, "the constraints' Jacobian is rank deficient, so the "
-                                      "velocities cannot be projected onto them");
-            return rc;
-        }
+        if (rc == 1)
+            return lg_err_set(err, LG_ERR_NUMERIC,
+                              "the constraints' Jacobian is rank deficient, so the "
+                              "velocities cannot be projected onto them");
+        if (rc != 0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         rep->moved_v = true;
     }
-    snprintf(err, errlen, "the velocities could not be projected onto the constraints");
-    return 1;
+    return lg_err_set(err, LG_ERR_NUMERIC,
+                      "the velocities could not be projected onto the constraints");
 }
 
-int lg_cons_project(lg_cons_eval *e, double *q, double *v, double t, lg_cons_projection *rep,
-                    char *err, size_t errlen)
+lg_status lg_cons_project(lg_cons_eval *e, double *q, double *v, double t,
+                          lg_cons_projection *rep, lg_err *err)
 {
     lg_cons_projection local;
     if (!rep) rep = &local;
     memset(rep, 0, sizeof *rep);
     rep->worst = -1;
-    int rc = e->cons->mh > 0 ? project_positions(e, q, v, t, rep, err, errlen) : 0;
-    if (rc == 0) rc = project_velocities(e, q, v, t, rep, err, errlen);
-    return rc;
+    lg_status st = e->cons->mh > 0 ? project_positions(e, q, v, t, rep, err) : LG_OK;
+    if (st == LG_OK) st = project_velocities(e, q, v, t, rep, err);
+    return st;
 }
 
 /* ---- the parser's check ------------------------------------------------------------------ */
@@ -523,8 +524,10 @@ static int check_at_initial_state(const lg_model *m, lg_cons_eval *e, lg_diags *
         v[k] = m->coords[k].v0;
     }
     char why[300], msg[600];
+    lg_err err = LG_ERR_INIT;
     int errors = 0;
-    if (lg_cons_eval_at(e, q, v, 0.0, why, sizeof why) != 0) {
+    if (lg_cons_eval_at(e, q, v, 0.0, &err) != LG_OK) {
+        lg_err_copy(&err, why, sizeof why);
         snprintf(msg, sizeof msg, "a constraint or its derivatives is not finite at the "
                                   "initial state: %s", why);
         located(d, &m->constraints[0], msg);
@@ -537,9 +540,10 @@ static int check_at_initial_state(const lg_model *m, lg_cons_eval *e, lg_diags *
         errors = 1;
     }
     lg_cons_projection rep;
-    int rc = errors ? 0 : lg_cons_project(e, q, v, 0.0, &rep, why, sizeof why);
-    if (rc == -2) errors = LG_DIAG_NOMEM;
-    else if (rc != 0) {
+    lg_status st = errors ? LG_OK : lg_cons_project(e, q, v, 0.0, &rep, &err);
+    if (st == LG_ERR_NOMEM) errors = LG_DIAG_NOMEM;
+    else if (st != LG_OK) {
+        lg_err_copy(&err, why, sizeof why);
         int i = rep.worst >= 0 ? rep.worst : 0;
         snprintf(msg, sizeof msg, "the initial values violate constraint %d and cannot be "
                                   "projected onto the constraints: %s", i + 1, why);
@@ -553,16 +557,18 @@ static int check_at_initial_state(const lg_model *m, lg_cons_eval *e, lg_diags *
 int lg_cons_validate(const lg_model *m, lg_diags *d)
 {
     if (m->nconstraints == 0) return 0;
-    char err[300];
+    char why[300];
+    lg_err err = LG_ERR_INIT;
     lg_cons *c = NULL;
-    if (lg_cons_derive(m, &c, err, sizeof err) != 0) {
+    if (lg_cons_derive(m, &c, &err) != LG_OK) {
         d->nomem = true;
         return LG_DIAG_NOMEM;
     }
-    lg_cons_eval *e = lg_cons_eval_new(m, c, err, sizeof err);
+    lg_cons_eval *e = lg_cons_eval_new(m, c, &err);
     int errors;
     if (!e) {
-        located(d, &m->constraints[0], err);
+        lg_err_copy(&err, why, sizeof why);
+        located(d, &m->constraints[0], why);
         errors = 1;
     } else {
         errors = check_at_initial_state(m, e, d);

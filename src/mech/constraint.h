@@ -39,6 +39,7 @@
 #define LG_CONSTRAINT_H
 
 #include "base/diag.h"
+#include "base/error.h"
 #include "model/model.h"
 #include "mech/program.h"
 
@@ -70,9 +71,9 @@ typedef struct lg_cons {
     lg_ex *lambda;              /* m: the multipliers' symbols lambda_1 .. */
 } lg_cons;
 
-/* Derives the expressions in the model's arena.  Returns 0, or -1 with a
- * message (memory, or the arena's limit). */
-int lg_cons_derive(const lg_model *m, lg_cons **out, char *err, size_t errlen);
+/* Derives the expressions in the model's arena.  Returns LG_OK, or with err
+ * filled LG_ERR_NOMEM (memory, or the arena's limit) or LG_ERR_NUMERIC. */
+lg_status lg_cons_derive(const lg_model *m, lg_cons **out, lg_err *err);
 void lg_cons_free(lg_cons *c);  /* NULL is a no-op */
 
 /* ---- evaluation --------------------------------------------------------------- */
@@ -88,13 +89,13 @@ typedef struct lg_cons_eval {
     double *G;                  /* m*n */
 } lg_cons_eval;
 
-/* NULL with a message when compiling fails. */
-lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, char *err, size_t errlen);
+/* NULL with err filled (LG_ERR_NOMEM) when compiling fails. */
+lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, lg_err *err);
 void lg_cons_eval_free(lg_cons_eval *e);
-/* Fills e->c, w, gamma and G at the state.  Returns 0, or 1 when a value is
- * not finite (with a description in msg). */
-int lg_cons_eval_at(lg_cons_eval *e, const double *q, const double *v, double t, char *msg,
-                    size_t msglen);
+/* Fills e->c, w, gamma and G at the state.  Returns LG_OK, or
+ * LG_ERR_NUMERIC when a value is not finite (described in err). */
+lg_status lg_cons_eval_at(lg_cons_eval *e, const double *q, const double *v, double t,
+                          lg_err *err);
 
 /* ---- dense numerics ------------------------------------------------------------- */
 
@@ -136,11 +137,12 @@ typedef struct lg_cons_projection {
 /* Moves q (n) by the least change onto the holonomic constraints (Gauss-
  * Newton, minimum-norm steps), then v by the least change onto every
  * constraint's velocity level, at time t.  A state that already satisfies
- * them (LG_CONS_SATISFIED_RTOL) is left exactly as it is.  Returns 0; 1
- * when no state nearby satisfies them (G rank deficient on the way, or no
- * convergence) with a message; -2 when out of memory.  rep may be NULL. */
-int lg_cons_project(lg_cons_eval *e, double *q, double *v, double t, lg_cons_projection *rep,
-                    char *err, size_t errlen);
+ * them (LG_CONS_SATISFIED_RTOL) is left exactly as it is.  Returns LG_OK;
+ * LG_ERR_NUMERIC when no state nearby satisfies them (G rank deficient on
+ * the way, or no convergence); LG_ERR_NOMEM; err filled (may be NULL).
+ * rep may be NULL. */
+lg_status lg_cons_project(lg_cons_eval *e, double *q, double *v, double t,
+                          lg_cons_projection *rep, lg_err *err);
 
 /* ---- the parser's check at the initial state -------------------------------------- */
 
