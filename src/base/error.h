@@ -12,10 +12,13 @@
  *
  * Rules: err may be NULL (no message wanted).  The first error wins: a set
  * on an err that already failed is ignored, so the innermost, most precise
- * message survives; an outer layer adds context with lg_err_prefix
- * ("while X: ").  A caller starts with LG_ERR_INIT (or lg_err_clear) and
- * reuses an err only after lg_err_clear.  The message lives in a fixed
- * buffer: no allocation, so out-of-memory is reported too.
+ * message survives (a step whose failure is no error, such as a trial that
+ * has a fallback, runs with err NULL).  A caller starts with LG_ERR_INIT
+ * (or lg_err_clear) and reuses an err only after lg_err_clear.  The message
+ * lives in a fixed buffer: no allocation, so out-of-memory is reported too.
+ *
+ * In this convention: num/ (eigen, eigen_complex, aero, flutter, lapack_load;
+ * ode and dae keep their report), mech/ (eom, linear, constraint).
  *
  * Prefix: lg_err_.
  */
@@ -46,17 +49,12 @@ typedef struct lg_err {
 /* Records code (not LG_OK) and the formatted message unless err is NULL or
  * already failed; returns code either way, so `return lg_err_set(...)`. */
 lg_status lg_err_set(lg_err *err, lg_status code, const char *fmt, ...) LG_ERR_PRINTF(3, 4);
-lg_status lg_err_setv(lg_err *err, lg_status code, const char *fmt, va_list ap);
-/* Returns `ret` after lg_err_set(err, code, ...): for modules that return
- * their own status enum (see above). */
-int lg_err_fail(lg_err *err, int ret, lg_status code, const char *fmt, ...) LG_ERR_PRINTF(4, 5);
+lg_status lg_err_setv(lg_err *err, lg_status code, const char *fmt, va_list ap)
+    LG_ERR_PRINTF(3, 0);
 
 /* True when err is NULL or has not failed. */
 bool lg_err_ok(const lg_err *err);
 void lg_err_clear(lg_err *err);
-/* Puts "context: " (formatted) in front of a failed err's message
- * (truncating at the end); nothing on NULL or a clean err. */
-void lg_err_prefix(lg_err *err, const char *fmt, ...) LG_ERR_PRINTF(2, 3);
 /* Copies the message to buf (len bytes, always terminated when len > 0),
  * for callers that still hand out a plain buffer; returns err->code. */
 lg_status lg_err_copy(const lg_err *err, char *buf, size_t len);
