@@ -183,14 +183,14 @@ double lg_system_param_value(const lg_system *s, int k) { return s->model->param
 lg_status lg_system_derive(lg_system *s, char **err)
 {
     if (s->eom) return LG_OK;
-    char msg[256];
-    if (lg_eom_derive(s->model, &s->eom, msg, sizeof msg) != 0)
-        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+    lg_err e = LG_ERR_INIT;
+    if (lg_eom_derive(s->model, &s->eom, &e) != LG_OK)
+        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, e.msg);
     if (s->model->nconstraints == 0 || s->cons) return LG_OK;
-    if (lg_cons_derive(s->model, &s->cons, msg, sizeof msg) == 0) return LG_OK;
+    if (lg_cons_derive(s->model, &s->cons, &e) == LG_OK) return LG_OK;
     lg_eom_free(s->eom);        /* the next lg_system_derive starts over */
     s->eom = NULL;
-    return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+    return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, e.msg);
 }
 
 lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err)

@@ -26,6 +26,7 @@
  */
 #include "exec/simulate_dae.h"
 #include "base/alloc.h"
+#include "base/error.h"
 #include "num/dae.h"
 #include "mech/program.h"
 
@@ -227,8 +228,7 @@ static int out_fn(double t, const double *y, const double *yp, void *user)
     size_t n = (size_t)s->n;
     double *q = s->qv, *v = s->qv + n;
     memcpy(q, y, 2 * n * sizeof *q);
-    char msg[256];
-    if (lg_cons_project(s->ce, q, v, t, NULL, msg, sizeof msg) != 0)
+    if (lg_cons_project(s->ce, q, v, t, NULL, NULL) != LG_OK)
         memcpy(q, y, 2 * n * sizeof *q);    /* singular there: the state as it is */
     if (s->reactions && s->reactions(t, row_multipliers(s, t, q, v, yp), s->user) != 0)
         return 1;
@@ -293,9 +293,11 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     }
     char msg[300];
     lg_cons_projection rep;
-    int rc = lg_cons_project(s->ce, q, v, 0.0, &rep, msg, sizeof msg);
-    if (rc == -2) return fail(err, len, LG_ERR_NOMEM, "out of memory");
-    if (rc != 0)
+    lg_err e = LG_ERR_INIT;
+    int rc = lg_cons_project(s->ce, q, v, 0.0, &rep, &e);
+    lg_err_copy(&e, msg, sizeof msg);
+    if (rc == LG_ERR_NOMEM) return fail(err, len, LG_ERR_NOMEM, "out of memory");
+    if (rc != LG_OK)
         return fail(err, len, LG_ERR_NUMERIC, "%s: error: the initial values cannot be "
                            "projected onto the constraints: %s", s->file, msg);
     if ((rep.moved_q || rep.moved_v) && stats) projection_note(s, &rep, q, v, stats);
@@ -337,7 +339,11 @@ static lg_status prepare(csim *s, char *err, size_t len)
                            "integrated by IDA", s->file);
     if (csim_alloc(s) != 0) return fail(err, len, LG_ERR_NOMEM, "out of memory");
     int rc = build_program(s, msg, sizeof msg);
-    if (rc == 0) rc = (s->ce = lg_cons_eval_new(s->model, s->cons, msg, sizeof msg)) ? 0 : -1;
+    lg_err e = LG_ERR_INIT;
+    if (rc == 0 && !(s->ce = lg_cons_eval_new(s->model, s->cons, &e))) {
+        lg_err_copy(&e, msg, sizeof msg);
+        rc = -1;
+    }
     if (rc == 0 && s->opts->energy) {
         lg_ex tv[2] = {s->eom->T, s->eom->V};
         s->energy = lg_prog_new(s->model, 2, tv, msg, sizeof msg);
