@@ -123,5 +123,5 @@ int lg_svg_panels(lg_strbuf *out, const lg_svg_layout *l, int npanels, const lg_
         panel(out, l, &panels[i], x0, y0);
     }
     lg_strbuf_puts(out, "</svg>\n");
-    return lg_strbuf_status(out) == LG_PRINT_OK ? 0 : -1;
+    return lg_strbuf_status(out) == LG_STRBUF_OK ? 0 : -1;
 }

@@ -12,7 +12,7 @@
 #ifndef LG_SVG_H
 #define LG_SVG_H
 
-#include "sym/print.h"
+#include "base/strbuf.h"
 
 typedef struct lg_svg_curve {
     const char *label;          /* for the legend (may be NULL) */

@@ -1,6 +1,6 @@
 /* print.c - text, LaTeX and JSON printers of expressions (see print.h).
  *
- * Layout: the string buffer; number formatting; JSON; the print order (a
+ * Layout: number formatting; JSON; the print order (a
  * structural comparison, with each sum's and product's sorted operand list
  * memoized per call, since node ids follow creation order and must not show
  * in the output); the text printer; the LaTeX printer.
@@ -20,126 +20,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* ---------------------------------------------------------------------------
- * String buffer.
- * ------------------------------------------------------------------------- */
-void lg_strbuf_init(lg_strbuf *b)
-{
-    memset(b, 0, sizeof *b);
-    b->limit = LG_STRBUF_DEFAULT_LIMIT;
-}
-
-void lg_strbuf_free(lg_strbuf *b)
-{
-    if (!b) return;
-    size_t limit = b->limit;
-    lg_free(b->data);
-    lg_strbuf_init(b);
-    b->limit = limit;
-}
-
-static void strbuf_truncate(lg_strbuf *b, size_t len)
-{
-    b->len = len;
-    if (b->data) b->data[len] = '\0';
-}
-
-void lg_strbuf_reset(lg_strbuf *b)
-{
-    strbuf_truncate(b, 0);
-    b->status = LG_PRINT_OK;
-    b->message[0] = '\0';
-}
-
-void lg_strbuf_set_limit(lg_strbuf *b, size_t max_chars)
-{
-    /* Half the address space keeps len + n + 1 from overflowing. */
-    b->limit = max_chars < SIZE_MAX / 2 ? max_chars : SIZE_MAX / 2;
-}
-
-/* Records the first failure only: later ones are consequences. */
-static int strbuf_fail(lg_strbuf *b, lg_print_status s, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static int strbuf_fail(lg_strbuf *b, lg_print_status s, const char *fmt, ...)
-{
-    if (b->status != LG_PRINT_OK) return -1;
-    b->status = s;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(b->message, sizeof b->message, fmt, ap);
-    va_end(ap);
-    return -1;
-}
-
-static int strbuf_reserve(lg_strbuf *b, size_t extra)
-{
-    if (b->status != LG_PRINT_OK) return -1;
-    if (extra > b->limit || b->len > b->limit - extra)
-        return strbuf_fail(b, LG_PRINT_ETOOLARGE,
-                           "text too large (more than %zu characters)", b->limit);
-    size_t need = b->len + extra + 1;
-    if (need <= b->cap) return 0;
-    size_t cap = b->cap ? b->cap : 64;
-    while (cap < need) cap = cap <= SIZE_MAX / 2 ? cap * 2 : need;
-    char *p = lg_realloc(b->data, cap);
-    if (!p) return strbuf_fail(b, LG_PRINT_ENOMEM, "out of memory while printing");
-    b->data = p;
-    b->cap = cap;
-    return 0;
-}
-
-int lg_strbuf_append(lg_strbuf *b, const char *s, size_t n)
-{
-    if (strbuf_reserve(b, n) != 0) return -1;
-    if (n) memcpy(b->data + b->len, s, n);
-    strbuf_truncate(b, b->len + n);
-    return 0;
-}
-
-int lg_strbuf_puts(lg_strbuf *b, const char *s) { return lg_strbuf_append(b, s, strlen(s)); }
-
-int lg_strbuf_printf(lg_strbuf *b, const char *fmt, ...)
-{
-    if (b->status != LG_PRINT_OK) return -1;
-    char small[256];
-    va_list ap, again;
-    va_start(ap, fmt);
-    va_copy(again, ap);
-    int n = vsnprintf(small, sizeof small, fmt, ap);
-    va_end(ap);
-    int rc;
-    if (n < 0)
-        rc = strbuf_fail(b, LG_PRINT_EINVAL, "bad format string");
-    else if ((size_t)n < sizeof small)
-        rc = lg_strbuf_append(b, small, (size_t)n);
-    else if ((rc = strbuf_reserve(b, (size_t)n)) == 0) {
-        vsnprintf(b->data + b->len, (size_t)n + 1, fmt, again);
-        strbuf_truncate(b, b->len + (size_t)n);
-    }
-    va_end(again);
-    return rc;
-}
-
-int lg_strbuf_drain(lg_strbuf *b)
-{
-    if (!b->sink || b->status != LG_PRINT_OK || b->len < ((size_t)1 << 20)) return 0;
-    if (fwrite(b->data, 1, b->len, b->sink) != b->len)
-        return strbuf_fail(b, LG_PRINT_EINVAL, "writing the output failed");
-    b->len = 0;
-    b->data[0] = '\0';
-    return 0;
-}
-
-const char *lg_strbuf_cstr(const lg_strbuf *b) { return b->data ? b->data : ""; }
-lg_print_status lg_strbuf_status(const lg_strbuf *b) { return b->status; }
-const char *lg_strbuf_message(const lg_strbuf *b)
-{
-    return b->status == LG_PRINT_OK ? "" : b->message;
-}
 
 const char *lg_print_status_message(lg_print_status s)
 {
@@ -241,7 +121,7 @@ static void format_double(double v, char buf[DOUBLE_CHARS])
 static int require_finite(double v, lg_strbuf *out)
 {
     if (isfinite(v)) return 0;
-    return strbuf_fail(out, LG_PRINT_ENONFINITE, "cannot print the non-finite number %s",
+    return lg_strbuf_fail(out, LG_PRINT_ENONFINITE, "cannot print the non-finite number %s",
                        isnan(v) ? "NaN" : v > 0 ? "inf" : "-inf");
 }
 
@@ -295,7 +175,7 @@ int lg_print_json_string_n(const char *s, size_t n, lg_strbuf *out)
     }
     if (rc == 0) rc = lg_strbuf_append(out, s + n - run, run);
     if (rc == 0) rc = lg_strbuf_puts(out, "\"");
-    if (rc != 0 && out->data) strbuf_truncate(out, start);
+    if (rc != 0 && out->data) lg_strbuf_truncate(out, start);
     return rc;
 }
 
@@ -327,7 +207,7 @@ static void put(printer *pr, const char *s) { (void)lg_strbuf_puts(pr->out, s); 
 
 static bool nomem(printer *pr)
 {
-    (void)strbuf_fail(pr->out, LG_PRINT_ENOMEM, "out of memory while printing");
+    (void)lg_strbuf_fail(pr->out, LG_PRINT_ENOMEM, "out of memory while printing");
     return false;
 }
 
@@ -337,7 +217,7 @@ static bool enter(printer *pr)
 {
     if (!ok(pr)) return false;
     if (pr->depth >= LG_PRINT_MAX_DEPTH) {
-        (void)strbuf_fail(pr->out, LG_PRINT_EDEPTH,
+        (void)lg_strbuf_fail(pr->out, LG_PRINT_EDEPTH,
                           "expression too deeply nested to print (more than %d levels)",
                           LG_PRINT_MAX_DEPTH);
         return false;
@@ -1046,7 +926,7 @@ int lg_print_latex_name(const char *name, lg_strbuf *out)
 {
     size_t start = out->len;
     int rc = tex_name(out, name, strlen(name), 0);
-    if (rc != 0 && out->data) strbuf_truncate(out, start);
+    if (rc != 0 && out->data) lg_strbuf_truncate(out, start);
     return rc;
 }
 
@@ -1278,7 +1158,7 @@ static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
 {
     if (out->status != LG_PRINT_OK) return -1;
     if (e == LG_EX_NONE || e > lg_arena_size(a))
-        return strbuf_fail(out, LG_PRINT_EINVAL, "nothing to print (no expression)");
+        return lg_strbuf_fail(out, LG_PRINT_EINVAL, "nothing to print (no expression)");
     printer pr = {0};
     pr.a = a;
     pr.out = out;
@@ -1291,7 +1171,7 @@ static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
     if (out->status == LG_PRINT_ETOOLARGE)
         snprintf(out->message, sizeof out->message,
                  "expression too large to print (more than %zu characters)", out->limit);
-    if (out->data) strbuf_truncate(out, start);
+    if (out->data) lg_strbuf_truncate(out, start);
     return -1;
 }
 

@@ -1,5 +1,5 @@
 /* print.h - printers of expressions: plain text in the model language's own
- * syntax, LaTeX, and JSON, into a growable string buffer.
+ * syntax, LaTeX, and JSON, into a growable string buffer (base/strbuf.h).
  *
  * Text.  Parsing what lg_print_text prints gives back the same canonical
  * node.  Parentheses appear only where precedence needs them (+ - below
@@ -38,59 +38,31 @@
  * LG_PRINT_ETOOLARGE.  Nesting deeper than LG_PRINT_MAX_DEPTH fails with
  * LG_PRINT_EDEPTH instead of exhausting the stack.
  *
- * Prefix: lg_print_ (printers), lg_strbuf_ (the buffer).
+ * The buffer itself is base/strbuf.h (included here for the printers' users).
+ *
+ * Prefix: lg_print_.
  */
 #ifndef LG_PRINT_H
 #define LG_PRINT_H
 
+#include "base/strbuf.h"
 #include "sym/expr.h"
 
 #include <stddef.h>
 #include <stdio.h>
 
 #define LG_PRINT_MAX_DEPTH 10000                /* expression nesting */
-#define LG_STRBUF_DEFAULT_LIMIT ((size_t)1 << 26) /* 64 MiB */
 
-typedef enum lg_print_status {
-    LG_PRINT_OK = 0,
-    LG_PRINT_ENOMEM,     /* allocation failed                           */
-    LG_PRINT_ETOOLARGE,  /* the output would pass the buffer's limit     */
-    LG_PRINT_EDEPTH,     /* expression nested deeper than the printer goes */
-    LG_PRINT_ENONFINITE, /* a NaN or infinity cannot be printed          */
-    LG_PRINT_EINVAL      /* no expression (LG_EX_NONE, a bad id), bad format */
-} lg_print_status;
+/* The printers' status is the buffer's (base/strbuf.h), under the names the
+ * printers have always used. */
+typedef lg_strbuf_code lg_print_status;
+#define LG_PRINT_OK LG_STRBUF_OK
+#define LG_PRINT_ENOMEM LG_STRBUF_ENOMEM         /* allocation failed */
+#define LG_PRINT_ETOOLARGE LG_STRBUF_ETOOLARGE   /* past the buffer's limit */
+#define LG_PRINT_EDEPTH LG_STRBUF_EDEPTH         /* nested past LG_PRINT_MAX_DEPTH */
+#define LG_PRINT_ENONFINITE LG_STRBUF_ENONFINITE /* a NaN or infinity */
+#define LG_PRINT_EINVAL LG_STRBUF_EINVAL         /* no expression, bad format */
 
-typedef struct lg_strbuf {
-    char *data;              /* NUL-terminated; NULL until something is added */
-    size_t len, cap;
-    size_t limit;            /* most characters the buffer may hold */
-    lg_print_status status;  /* first failure; sticky */
-    char message[96];        /* that failure, in words */
-    FILE *sink;              /* optional: lg_strbuf_drain writes here */
-} lg_strbuf;
-
-/* ---- buffer ------------------------------------------------------------ */
-void lg_strbuf_init(lg_strbuf *b);        /* empty, default limit */
-void lg_strbuf_free(lg_strbuf *b);        /* frees the text; b is empty again */
-void lg_strbuf_reset(lg_strbuf *b);       /* empty, status cleared, memory kept */
-void lg_strbuf_set_limit(lg_strbuf *b, size_t max_chars);
-int lg_strbuf_append(lg_strbuf *b, const char *s, size_t n);
-int lg_strbuf_puts(lg_strbuf *b, const char *s);
-int lg_strbuf_printf(lg_strbuf *b, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
-const char *lg_strbuf_cstr(const lg_strbuf *b);   /* "" when empty */
-/* At a point where no printer is half-way (between two items of a long
- * output): when the buffer has a sink and holds more than 1 MiB, writes it
- * there and empties it, so that outputs of any size stream in bounded
- * memory.  Returns 0, or -1 on a write error (status LG_PRINT_EINVAL). */
-int lg_strbuf_drain(lg_strbuf *b);
-lg_print_status lg_strbuf_status(const lg_strbuf *b);
-/* The failure as a sentence, e.g. "expression too large to print (more than
- * 67108864 characters)"; "" while the status is LG_PRINT_OK. */
-const char *lg_strbuf_message(const lg_strbuf *b);
 const char *lg_print_status_message(lg_print_status s);
 
 /* ---- printers: each appends to `out` and returns 0, or -1 (see out->status)
