@@ -11,6 +11,8 @@
  */
 #include "sym/expr.h"
 #include "base/alloc.h"
+#include "base/grow.h"
+#include "base/hash.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -196,39 +198,6 @@ static lg_ex fail(lg_arena *a, lg_ex_status s)
     return LG_EX_NONE;
 }
 
-static uint32_t mix32(uint64_t h)
-{
-    h ^= h >> 33;
-    h *= 0xff51afd7ed558ccdULL;
-    h ^= h >> 33;
-    h *= 0xc4ceb9fe1a85ec53ULL;
-    h ^= h >> 33;
-    return (uint32_t)h;
-}
-
-static uint64_t hash_bytes(const void *p, size_t n)
-{
-    const unsigned char *s = p;
-    uint64_t h = 1469598103934665603ULL;
-    for (size_t i = 0; i < n; i++) {
-        h ^= s[i];
-        h *= 1099511628211ULL;
-    }
-    return h;
-}
-
-static bool grow(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap) return true;
-    size_t nc = *cap ? *cap : 64;
-    while (nc < need) nc *= 2;
-    void *np = lg_realloc(*p, nc * elem);
-    if (!np) return false;
-    *p = np;
-    *cap = nc;
-    return true;
-}
-
 lg_arena *lg_arena_new(void)
 {
     lg_arena *a = lg_calloc(1, sizeof *a);
@@ -301,10 +270,10 @@ static uint32_t node_hash(uint8_t op, uint8_t fn, const uint32_t *args,
     for (uint32_t i = 0; i < nargs; i++) h = (h ^ args[i]) * 0x100000001B3ULL + i;
     if (val) {
         h ^= val->exact ? (uint64_t)val->p * 31 + (uint64_t)val->q
-                        : hash_bytes(&val->d, sizeof val->d) ^ 0x5555;
+                        : lg_hash_bytes(&val->d, sizeof val->d) ^ 0x5555;
     }
     h ^= (uint64_t)sym << 17;
-    return mix32(h);
+    return (uint32_t)lg_hash_mix64(h);
 }
 
 static bool node_equal(const lg_arena *a, const node *n, uint8_t op, uint8_t fn,
@@ -385,8 +354,8 @@ static lg_ex intern(lg_arena *a, uint8_t op, uint8_t fn, const uint32_t *args,
         memcpy(copy, args, nargs * sizeof *copy);
         args = copy;
     }
-    bool grown = grow((void **)&a->nodes, &a->capnodes, a->nnodes + 1, sizeof(node)) &&
-                 grow((void **)&a->pool, &a->cappool, a->npool + nargs + 1, sizeof(uint32_t));
+    bool grown = lg_grow((void **)&a->nodes, &a->capnodes, a->nnodes + 1, sizeof(node)) &&
+                 lg_grow((void **)&a->pool, &a->cappool, a->npool + nargs + 1, sizeof(uint32_t));
     if (!grown) {
         if (copy && copy != tmp) lg_free(copy);
         return fail(a, LG_EX_ENOMEM);
@@ -447,7 +416,7 @@ lg_ex lg_ex_num(lg_arena *a, double v)
  * ------------------------------------------------------------------------- */
 static uint64_t sym_bloom_bit(uint32_t number)
 {
-    return 1ULL << (mix32((uint64_t)number * 0x9E3779B97F4A7C15ULL + 7) & 63);
+    return 1ULL << ((uint32_t)lg_hash_mix64((uint64_t)number * 0x9E3779B97F4A7C15ULL + 7) & 63);
 }
 
 static uint8_t sym_dep(lg_sym_kind k)
@@ -472,7 +441,7 @@ static bool symtable_insert(lg_arena *a, uint32_t number)
             uint32_t s = a->symtable[i];
             if (!s) continue;
             const char *nm = a->syms[s - 1].name;
-            size_t j = hash_bytes(nm, strlen(nm)) & (nc - 1);
+            size_t j = lg_hash_bytes(nm, strlen(nm)) & (nc - 1);
             while (nt[j]) j = (j + 1) & (nc - 1);
             nt[j] = s;
         }
@@ -481,7 +450,7 @@ static bool symtable_insert(lg_arena *a, uint32_t number)
         a->symtablecap = nc;
     }
     const char *nm = a->syms[number].name;
-    size_t j = hash_bytes(nm, strlen(nm)) & (a->symtablecap - 1);
+    size_t j = lg_hash_bytes(nm, strlen(nm)) & (a->symtablecap - 1);
     while (a->symtable[j]) j = (j + 1) & (a->symtablecap - 1);
     a->symtable[j] = number + 1;
     return true;
@@ -490,7 +459,7 @@ static bool symtable_insert(lg_arena *a, uint32_t number)
 static int64_t symtable_find(const lg_arena *a, const char *name)
 {
     if (!a->symtablecap) return -1;
-    size_t j = hash_bytes(name, strlen(name)) & (a->symtablecap - 1);
+    size_t j = lg_hash_bytes(name, strlen(name)) & (a->symtablecap - 1);
     for (uint32_t s; (s = a->symtable[j]) != 0; j = (j + 1) & (a->symtablecap - 1))
         if (strcmp(a->syms[s - 1].name, name) == 0) return s - 1;
     return -1;
@@ -500,7 +469,7 @@ lg_ex lg_sym(lg_arena *a, const char *name, lg_sym_kind kind, int index)
 {
     int64_t found = symtable_find(a, name);
     if (found >= 0) return a->syms[found].id;
-    if (!grow((void **)&a->syms, &a->capsyms, a->nsyms + 1, sizeof(symbol)))
+    if (!lg_grow((void **)&a->syms, &a->capsyms, a->nsyms + 1, sizeof(symbol)))
         return fail(a, LG_EX_ENOMEM);
     size_t len = strlen(name);
     char *copy = lg_malloc(len + 1);
@@ -592,7 +561,7 @@ int lg_fn_lookup(const char *name, size_t len)
  * ------------------------------------------------------------------------- */
 static size_t memo_slot(const memo *m, uint32_t k1, uint32_t k2)
 {
-    return mix32(((uint64_t)k1 << 32) | k2) & (m->cap - 1);
+    return (uint32_t)lg_hash_mix64(((uint64_t)k1 << 32) | k2) & (m->cap - 1);
 }
 
 static bool memo_get(const memo *m, uint32_t k1, uint32_t k2, uint32_t *v)
@@ -651,7 +620,7 @@ typedef struct idvec {          /* a growable list of ids, on the heap */
 static void iv_push(idvec *s, uint32_t x)
 {
     if (s->oom) return;
-    if (!grow((void **)&s->v, &s->cap, s->n + 1, sizeof *s->v)) {
+    if (!lg_grow((void **)&s->v, &s->cap, s->n + 1, sizeof *s->v)) {
         s->oom = true;
         return;
     }
@@ -741,7 +710,7 @@ static bool collect_factors(lg_arena *a, size_t n, const lg_ex *fs, num *coef,
             if (args != tmp) lg_free(args);
             if (!ok) return false;
         } else {
-            if (!grow((void **)out, cap, *nout + 1, sizeof **out)) return false;
+            if (!lg_grow((void **)out, cap, *nout + 1, sizeof **out)) return false;
             lg_ex b, e;
             split_pow(a, f, &b, &e, one);
             (*out)[(*nout)++] = (bexp){b, e};
@@ -931,7 +900,7 @@ static bool flatten_sum(lg_arena *a, size_t n, const lg_ex *ts, num *cst,
             if (args != tmp) lg_free(args);
             if (!ok) return false;
         } else {
-            if (!grow((void **)out, cap, *nout + 1, sizeof **out)) return false;
+            if (!lg_grow((void **)out, cap, *nout + 1, sizeof **out)) return false;
             num c;
             lg_ex rest = split_coef(a, t, &c);
             if (!rest) return false;
@@ -1515,7 +1484,7 @@ static double eval_rec(eval_ctx *c, lg_ex e)
     default: r = NAN;
     }
     if (!isfinite(r)) r = NAN;
-    if (!grow((void **)&c->cache, &c->capcache, c->ncache + 1, sizeof(double)) ||
+    if (!lg_grow((void **)&c->cache, &c->capcache, c->ncache + 1, sizeof(double)) ||
         !memo_put(&c->seen, e, 1, (uint32_t)c->ncache)) {
         c->oom = true;
         return r;
@@ -1562,7 +1531,7 @@ static uint64_t tree_rec(const lg_arena *a, memo *seen, uint64_t **vals, size_t 
     uint64_t r = own_ops(a, e);
     for (uint32_t i = 0; i < n->nargs; i++)
         r = sat_add(r, tree_rec(a, seen, vals, nv, cap, ARGS(a, e)[i], oom));
-    if (!grow((void **)vals, cap, *nv + 1, sizeof **vals) ||
+    if (!lg_grow((void **)vals, cap, *nv + 1, sizeof **vals) ||
         !memo_put(seen, e, 1, (uint32_t)*nv)) {
         *oom = true;
         return r;

@@ -10,6 +10,8 @@
  */
 #include "sym/print.h"
 #include "base/alloc.h"
+#include "base/grow.h"
+#include "base/hash.h"
 
 #include <inttypes.h>
 #include <float.h>
@@ -377,7 +379,7 @@ static void sort_range(printer *pr, lg_ex *v, lg_ex *tmp, size_t n, cmp_fn cmp)
 
 static size_t map_slot(const printer *pr, lg_ex e)
 {
-    size_t mask = pr->map_cap - 1, i = ((size_t)e * 2654435761u) & mask;
+    size_t mask = pr->map_cap - 1, i = (size_t)lg_hash_mix64(e) & mask;
     while (pr->keys[i] && pr->keys[i] != e) i = (i + 1) & mask;
     return i;
 }
@@ -410,14 +412,8 @@ static bool map_grow(printer *pr)
 
 static bool remember(printer *pr, lg_ex e, const lg_ex *v, size_t n, size_t *off)
 {
-    if (pr->pool_len + n > pr->pool_cap) {
-        size_t cap = pr->pool_cap ? pr->pool_cap : 256;
-        while (cap < pr->pool_len + n) cap *= 2;
-        lg_ex *p = lg_realloc(pr->pool, cap * sizeof *p);
-        if (!p) return nomem(pr);
-        pr->pool = p;
-        pr->pool_cap = cap;
-    }
+    if (!lg_grow((void **)&pr->pool, &pr->pool_cap, pr->pool_len + n, sizeof *pr->pool))
+        return nomem(pr);
     if (2 * (pr->map_used + 1) > pr->map_cap && !map_grow(pr)) return false;
     *off = pr->pool_len;
     memcpy(pr->pool + pr->pool_len, v, n * sizeof *v);

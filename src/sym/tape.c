@@ -26,6 +26,8 @@
  */
 #include "sym/tape.h"
 #include "base/alloc.h"
+#include "base/grow.h"
+#include "base/hash.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -55,19 +57,9 @@ typedef struct u64map {
     size_t cap, n;
 } u64map;
 
-static uint64_t mix64(uint64_t x)
-{
-    x ^= x >> 33;
-    x *= 0xff51afd7ed558ccdULL;
-    x ^= x >> 33;
-    x *= 0xc4ceb9fe1a85ec53ULL;
-    x ^= x >> 33;
-    return x;
-}
-
 static size_t map_slot(const u64map *m, uint64_t key)
 {
-    size_t mask = m->cap - 1, i = (size_t)mix64(key) & mask;
+    size_t mask = m->cap - 1, i = (size_t)lg_hash_mix64(key) & mask;
     while (m->vals[i] && m->keys[i] != key) i = (i + 1) & mask;
     return i;
 }
@@ -117,20 +109,6 @@ static void map_free(u64map *m)
 {
     lg_free(m->keys);
     lg_free(m->vals);
-}
-
-/* Grows *p to hold at least `need` elements. */
-static bool grow(void **p, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap) return true;
-    size_t nc = *cap ? *cap : 16;
-    while (nc < need) nc *= 2;
-    if (nc > SIZE_MAX / elem) return false;
-    void *np = lg_realloc(*p, nc * elem);
-    if (!np) return false;
-    *p = np;
-    *cap = nc;
-    return true;
 }
 
 /* ---------------------------------------------------------------------------
@@ -222,7 +200,7 @@ static uint32_t new_vreg(compiler *c, vkind kind, uint32_t aux)
              (unsigned long)MAX_VREGS);
         return 0;
     }
-    if (!grow((void **)&c->v, &c->capv, c->nv + 1, sizeof *c->v)) {
+    if (!lg_grow((void **)&c->v, &c->capv, c->nv + 1, sizeof *c->v)) {
         fail_nomem(c);
         return 0;
     }
@@ -239,7 +217,7 @@ static uint32_t const_reg(compiler *c, double v)
     memcpy(&bits, &v, sizeof bits);
     uint32_t r;
     if (map_get(&c->cmap, bits, &r)) return r;
-    if (!grow((void **)&c->consts, &c->capconst, c->nconst + 1, sizeof *c->consts)) {
+    if (!lg_grow((void **)&c->consts, &c->capconst, c->nconst + 1, sizeof *c->consts)) {
         fail_nomem(c);
         return 0;
     }
@@ -286,8 +264,8 @@ static uint32_t emit(compiler *c, lg_tape_op op, uint32_t x, uint32_t y)
     uint64_t key = (uint64_t)op << 56 | (uint64_t)x << 28 | y;
     uint32_t r;
     if (map_get(&c->vn, key, &r)) return r;
-    if (!grow((void **)&c->code, &c->capcode, c->ncode + 1, sizeof *c->code) ||
-        !grow((void **)&c->cnode, &c->capcnode, c->ncode + 1, sizeof *c->cnode)) {
+    if (!lg_grow((void **)&c->code, &c->capcode, c->ncode + 1, sizeof *c->code) ||
+        !lg_grow((void **)&c->cnode, &c->capcnode, c->ncode + 1, sizeof *c->cnode)) {
         fail_nomem(c);
         return 0;
     }
@@ -533,7 +511,7 @@ static bool enter(compiler *c, lg_ex e, sref ref, bool done)
 {
     uint32_t k;
     if (map_get(&c->nodes, e, &k)) return false;
-    if (!grow((void **)&c->info, &c->capinfo, c->ninfo + 1, sizeof *c->info) ||
+    if (!lg_grow((void **)&c->info, &c->capinfo, c->ninfo + 1, sizeof *c->info) ||
         !map_put(&c->nodes, e, (uint32_t)c->ninfo)) {
         fail_nomem(c);
         return false;
@@ -544,7 +522,7 @@ static bool enter(compiler *c, lg_ex e, sref ref, bool done)
 
 static bool push(compiler *c, lg_ex e)
 {
-    if (!grow((void **)&c->stack, &c->capstack, c->nstack + 1, sizeof *c->stack)) {
+    if (!lg_grow((void **)&c->stack, &c->capstack, c->nstack + 1, sizeof *c->stack)) {
         fail_nomem(c);
         return false;
     }
@@ -654,7 +632,7 @@ typedef struct heap {
 
 static bool heap_push(heap *h, size_t x)
 {
-    if (!grow((void **)&h->v, &h->cap, h->n + 1, sizeof *h->v)) return false;
+    if (!lg_grow((void **)&h->v, &h->cap, h->n + 1, sizeof *h->v)) return false;
     size_t i = h->n++;
     while (i && h->v[(i - 1) / 2] > x) {
         h->v[i] = h->v[(i - 1) / 2];

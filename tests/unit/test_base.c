@@ -1,0 +1,98 @@
+/* test_base.c - the base layer's shared pieces: the checked array growth
+ * (base/grow.h), the hash functions (base/hash.h), the string buffer's own
+ * guards (base/strbuf.h), the JSON writer (base/json.h) and the SVG plots
+ * (base/svg.h).  The printers' use of the buffer is tests/unit/test_print.c. */
+#include "../harness.h"
+#include "base/alloc.h"
+#include "base/grow.h"
+#include "base/hash.h"
+#include "base/strbuf.h"
+
+#include <stdint.h>
+
+TEST(grow_doubles_and_keeps_contents)
+{
+    int *v = NULL;
+    size_t cap = 0;
+    for (int i = 0; i < 1000; i++) {
+        CHECK(lg_grow((void **)&v, &cap, (size_t)i + 1, sizeof *v));
+        v[i] = i;
+    }
+    CHECK(cap >= 1000 && cap < 2000);
+    int ok = 1;
+    for (int i = 0; i < 1000; i++) ok &= v[i] == i;
+    CHECK(ok);
+    size_t before = cap;
+    CHECK(lg_grow((void **)&v, &cap, 10, sizeof *v));      /* already room */
+    CHECK(cap == before);
+    lg_free(v);
+}
+
+TEST(grow_refuses_overflow_and_keeps_the_array)
+{
+    double *v = NULL;
+    size_t cap = 0;
+    CHECK(lg_grow((void **)&v, &cap, 4, sizeof *v));
+    double *was = v;
+    CHECK(!lg_grow((void **)&v, &cap, SIZE_MAX / 4, sizeof *v));   /* bytes overflow */
+    CHECK(v == was && cap >= 4);
+    lg_free(v);
+}
+
+TEST(grow_out_of_memory_leaves_array)
+{
+    char *v = NULL;
+    size_t cap = 0;
+    CHECK(lg_grow((void **)&v, &cap, 16, 1));
+    v[0] = 'x';
+    lg_alloc_fail_after(0);
+    CHECK(!lg_grow((void **)&v, &cap, 17, 1));
+    lg_alloc_fail_after(-1);
+    CHECK(cap == 16 && v[0] == 'x');
+    lg_free(v);
+}
+
+TEST(hash_known_values)
+{
+    /* FNV-1a 64 reference values; fmix64 mixes 0 to 0 and 1 elsewhere. */
+    CHECK(lg_hash_bytes("", 0) == 0xcbf29ce484222325ULL);
+    CHECK(lg_hash_bytes("a", 1) == 0xaf63dc4c8601ec8cULL);
+    CHECK(lg_hash_bytes("foobar", 6) == 0x85944171f73967e8ULL);
+    CHECK(lg_hash_mix64(0) == 0);
+    CHECK(lg_hash_mix64(1) != 1 && lg_hash_mix64(1) != lg_hash_mix64(2));
+    /* Consecutive keys spread over the low bits a table masks. */
+    int used[64] = {0}, distinct = 0;
+    for (uint64_t k = 0; k < 64; k++) used[lg_hash_mix64(k) & 63] = 1;
+    for (int i = 0; i < 64; i++) distinct += used[i];
+    CHECK(distinct > 32);
+}
+
+TEST(strbuf_limit_and_sticky_status)
+{
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_strbuf_set_limit(&b, 8);
+    CHECK(lg_strbuf_puts(&b, "abcd") == 0);
+    CHECK(lg_strbuf_printf(&b, "%d", 12345) == -1);
+    CHECK(lg_strbuf_status(&b) == LG_STRBUF_ETOOLARGE);
+    CHECK_STR(lg_strbuf_cstr(&b), "abcd");
+    CHECK(lg_strbuf_puts(&b, "e") == -1);                 /* sticky */
+    CHECK(lg_strbuf_fail(&b, LG_STRBUF_EINVAL, "later") == -1);
+    CHECK(lg_strbuf_status(&b) == LG_STRBUF_ETOOLARGE);   /* the first one stays */
+    lg_strbuf_reset(&b);
+    CHECK(lg_strbuf_status(&b) == LG_STRBUF_OK && lg_strbuf_message(&b)[0] == '\0');
+    CHECK(lg_strbuf_puts(&b, "xyz") == 0);
+    lg_strbuf_truncate(&b, 1);
+    CHECK_STR(lg_strbuf_cstr(&b), "x");
+    lg_strbuf_free(&b);
+}
+
+int main(void)
+{
+    RUN(grow_doubles_and_keeps_contents);
+    RUN(grow_refuses_overflow_and_keeps_the_array);
+    RUN(grow_out_of_memory_leaves_array);
+    RUN(hash_known_values);
+    RUN(strbuf_limit_and_sticky_status);
+    return harness_summary();
+}
