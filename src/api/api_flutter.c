@@ -7,6 +7,7 @@
  * of the V-g and V-f diagrams.
  */
 #include "base/alloc.h"
+#include "base/json.h"
 #include "api/api.h"
 #include "num/eigen_complex.h"
 #include "num/flutter.h"
@@ -551,19 +552,11 @@ static void table_summary(const lg_flutter *f, lg_strbuf *b)
 /* --- JSON
  * ----------------------------------------------------------------------------------- */
 
-static void json_num(lg_strbuf *b, double v)
+/* Numbers as numbers, a non-finite one (a point without a root) as null. */
+static void field(lg_json *j, const char *key, double v)
 {
-    if (isfinite(v))
-        lg_print_json_number(v + 0.0, b);
-    else
-        lg_strbuf_puts(b, "null");
-}
-
-/* , "key": value */
-static void json_field(lg_strbuf *b, const char *key, double v)
-{
-    lg_strbuf_printf(b, ", \"%s\": ", key);
-    json_num(b, v);
+    lg_json_key(j, key);
+    lg_json_number(j, v);
 }
 
 static const char *point_status(int st)
@@ -580,102 +573,140 @@ static const char *point_status(int st)
     }
 }
 
-static void json_point(const lg_flutter *f, const lg_flutter_point *pt, lg_strbuf *b)
+static void json_point(const lg_flutter *f, const lg_flutter_point *pt, lg_json *j)
 {
-    lg_strbuf_puts(b, "{\"speed\": ");
-    json_num(b, display_speed(f, pt->speed));
-    json_field(b, "k", pt->k);
-    json_field(b, "omega", pt->omega);
-    json_field(b, "frequency_hz", pt->freq_hz);
-    json_field(b, "damping_g", pt->g);
-    lg_strbuf_puts(b, ", \"p\": [");
-    json_num(b, pt->p_re);
-    lg_strbuf_puts(b, ", ");
-    json_num(b, pt->p_im);
-    lg_strbuf_printf(b, "], \"status\": \"%s\"}", point_status(pt->status));
+    lg_json_begin_object(j);
+    field(j, "speed", display_speed(f, pt->speed));
+    field(j, "k", pt->k);
+    field(j, "omega", pt->omega);
+    field(j, "frequency_hz", pt->freq_hz);
+    field(j, "damping_g", pt->g);
+    lg_json_key(j, "p");
+    lg_json_begin_array(j);
+    lg_json_number(j, pt->p_re);
+    lg_json_number(j, pt->p_im);
+    lg_json_end_array(j);
+    lg_json_key(j, "status");
+    lg_json_string(j, point_status(pt->status));
+    lg_json_end_object(j);
 }
 
-static void json_crossing(const lg_flutter *f, const lg_flutter_crossing *c, lg_strbuf *b)
+static void json_crossing(const lg_flutter *f, const lg_flutter_crossing *c, lg_json *j)
 {
-    lg_strbuf_printf(b, "{\"mode\": %d, \"speed\": ", c->mode + 1);
-    json_num(b, display_speed(f, c->speed));
-    json_field(b, "speed_si", c->speed);
-    json_field(b, "k", c->k);
-    json_field(b, "omega", c->omega);
-    json_field(b, "frequency_hz", c->freq_hz);
-    lg_strbuf_printf(b, ", \"onset\": %s, \"divergence\": %s, \"refined\": %s}",
-                     c->onset ? "true" : "false", c->divergence ? "true" : "false",
-                     c->refined ? "true" : "false");
+    lg_json_begin_object(j);
+    lg_json_key(j, "mode");
+    lg_json_int(j, c->mode + 1);
+    field(j, "speed", display_speed(f, c->speed));
+    field(j, "speed_si", c->speed);
+    field(j, "k", c->k);
+    field(j, "omega", c->omega);
+    field(j, "frequency_hz", c->freq_hz);
+    lg_json_key(j, "onset");
+    lg_json_bool(j, c->onset);
+    lg_json_key(j, "divergence");
+    lg_json_bool(j, c->divergence);
+    lg_json_key(j, "refined");
+    lg_json_bool(j, c->refined);
+    lg_json_end_object(j);
 }
 
-static void json_head(const lg_flutter *f, lg_strbuf *b)
+/* A member on a line of its own, one space in. */
+static void member(lg_json *j, const char *key)
+{
+    lg_json_break(j, 1);
+    lg_json_key(j, key);
+}
+
+static void json_head(const lg_flutter *f, lg_json *j)
 {
     const lg_model *m = f->sys->model;
-    lg_strbuf_printf(b, "{\"method\": \"%s\", \"theory\": \"%s\", \"speed_unit\": ",
-                     f->kind == LG_FLUTTER_KIND_PK ? "pk" : "k",
-                     lg_aero_theory_name(f->theory));
-    lg_print_json_string(f->speed_unit, b);
-    lg_strbuf_puts(b, ",\n \"density\": ");
-    json_num(b, f->rho);
-    json_field(b, "reference_semichord", f->bref);
-    lg_strbuf_printf(b, ", \"strips\": %d,\n \"coordinates\": [", f->nstrips);
-    for (int k = 0; k < f->n; k++) {
-        if (k)
-            lg_strbuf_puts(b, ", ");
-        lg_print_json_string(m->coords[k].name, b);
-    }
-    lg_strbuf_puts(b, "],\n \"equilibrium\": ");
-    lg_api_json_number_vector(b, f->lin.q0, f->n);
-    lg_strbuf_puts(b, ",\n \"in_vacuo_omega\": ");
-    lg_api_json_number_vector(b, f->res.omega0, f->res.nmodes);
+    lg_json_key(j, "method");
+    lg_json_string(j, f->kind == LG_FLUTTER_KIND_PK ? "pk" : "k");
+    lg_json_key(j, "theory");
+    lg_json_string(j, lg_aero_theory_name(f->theory));
+    lg_json_key(j, "speed_unit");
+    lg_json_string(j, f->speed_unit);
+    member(j, "density");
+    lg_json_number(j, f->rho);
+    field(j, "reference_semichord", f->bref);
+    lg_json_key(j, "strips");
+    lg_json_int(j, f->nstrips);
+    member(j, "coordinates");
+    lg_json_begin_array(j);
+    for (int k = 0; k < f->n; k++) lg_json_string(j, m->coords[k].name);
+    lg_json_end_array(j);
+    /* The structure's vectors are finite (linearization and eigen-analysis
+     * fail otherwise) and have always been written as strict numbers. */
+    j->nonfinite = LG_JSON_NONFINITE_FAIL;
+    member(j, "equilibrium");
+    lg_json_number_array(j, f->lin.q0, (size_t)f->n);
+    member(j, "in_vacuo_omega");
+    lg_json_number_array(j, f->res.omega0, (size_t)f->res.nmodes);
+    j->nonfinite = LG_JSON_NONFINITE_NULL;
 }
 
-static void json_results(const lg_flutter *f, lg_strbuf *b)
+static void json_results(const lg_flutter *f, lg_json *j)
 {
     const lg_flutter_result *r = &f->res;
-    lg_strbuf_puts(b, ",\n \"flutter\": ");
+    member(j, "flutter");
     if (r->flutter)
-        json_crossing(f, &r->first, b);
+        json_crossing(f, &r->first, j);
     else
-        lg_strbuf_puts(b, "null");
-    lg_strbuf_puts(b, ",\n \"divergence\": ");
+        lg_json_null(j);
+    member(j, "divergence");
     if (f->div.found) {
-        lg_strbuf_puts(b, "{\"speed\": ");
-        json_num(b, display_speed(f, f->div.speed));
-        json_field(b, "speed_si", f->div.speed);
-        json_field(b, "dynamic_pressure", f->div.qdyn);
-        lg_strbuf_puts(b, "}");
+        lg_json_begin_object(j);
+        field(j, "speed", display_speed(f, f->div.speed));
+        field(j, "speed_si", f->div.speed);
+        field(j, "dynamic_pressure", f->div.qdyn);
+        lg_json_end_object(j);
     } else {
-        lg_strbuf_puts(b, "null");
+        lg_json_null(j);
     }
-    lg_strbuf_puts(b, ",\n \"crossings\": [");
+    member(j, "crossings");
+    lg_json_begin_array(j);
     for (int c = 0; c < r->ncrossings; c++) {
-        lg_strbuf_puts(b, c ? ",\n  " : "\n  ");
-        json_crossing(f, &r->crossings[c], b);
+        lg_json_break(j, 2);
+        json_crossing(f, &r->crossings[c], j);
     }
-    lg_strbuf_printf(b, "],\n \"unconverged\": %d, \"ambiguous\": %d, \"continued\": %d",
-                     r->nunconverged, r->nambiguous, r->ncontinued);
+    lg_json_end_array(j);
+    member(j, "unconverged");
+    lg_json_int(j, r->nunconverged);
+    lg_json_key(j, "ambiguous");
+    lg_json_int(j, r->nambiguous);
+    lg_json_key(j, "continued");
+    lg_json_int(j, r->ncontinued);
 }
 
 static void write_json(const lg_flutter *f, lg_strbuf *b)
 {
     const lg_flutter_result *r = &f->res;
-    json_head(f, b);
-    json_results(f, b);
-    lg_strbuf_puts(b, ",\n \"modes\": [");
-    for (int j = 0; j < r->nmodes; j++) {
-        lg_strbuf_printf(b, "%s{\"mode\": %d, \"in_vacuo_hz\": ", j ? ",\n  " : "\n  ",
-                         j + 1);
-        json_num(b, r->omega0[j] / (2 * LG_PI));
-        lg_strbuf_puts(b, ", \"points\": [");
+    lg_json j;
+    lg_json_init(&j, b, LG_JSON_NONFINITE_NULL);
+    lg_json_begin_object(&j);
+    json_head(f, &j);
+    json_results(f, &j);
+    member(&j, "modes");
+    lg_json_begin_array(&j);
+    for (int m = 0; m < r->nmodes; m++) {
+        lg_json_break(&j, 2);
+        lg_json_begin_object(&j);
+        lg_json_key(&j, "mode");
+        lg_json_int(&j, m + 1);
+        field(&j, "in_vacuo_hz", r->omega0[m] / (2 * LG_PI));
+        lg_json_key(&j, "points");
+        lg_json_begin_array(&j);
         for (int i = 0; i < r->npoints; i++) {
-            lg_strbuf_puts(b, i ? ",\n    " : "\n    ");
-            json_point(f, &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j], b);
+            lg_json_break(&j, 4);
+            json_point(f, &r->points[(size_t)i * (size_t)r->nmodes + (size_t)m], &j);
         }
-        lg_strbuf_puts(b, "]}");
+        lg_json_end_array(&j);
+        lg_json_end_object(&j);
         lg_strbuf_drain(b);
     }
-    lg_strbuf_puts(b, "]}\n");
+    lg_json_end_array(&j);
+    lg_json_end_object(&j);
+    lg_strbuf_puts(b, "\n");
 }
 
 lg_status lg_flutter_write(const lg_flutter *f, lg_format fmt, FILE *out, char **err)

@@ -4,6 +4,7 @@
  * the model's named outputs. */
 #include "api/api.h"
 #include "base/alloc.h"
+#include "base/json.h"
 #include "model/beam.h"
 #include "num/eigen.h"
 #include "mech/linear.h"
@@ -215,27 +216,35 @@ static lg_status beam_output_check(const lg_modes *md, int points, char **err)
 }
 
 static void json_beam_shapes(const lg_modes *md, const beam_samples *bs, int points,
-                             lg_strbuf *b)
+                             lg_json *j)
 {
     const lg_model *m = md->sys->model;
-    lg_strbuf_puts(b, ",\n \"beam_shapes\": {");
+    size_t np = (size_t)points;
+    lg_json_break(j, 1);
+    lg_json_key(j, "beam_shapes");
+    lg_json_begin_object(j);
     for (int k = 0; k < m->nbeams; k++) {
-        lg_strbuf_puts(b, k ? ",\n  " : "\n  ");
-        lg_print_json_string(m->beams[k].name, b);
-        lg_strbuf_puts(b, ": {\"length\": ");
-        lg_print_json_number(bs[k].length, b);
-        lg_strbuf_puts(b, ", \"x\": ");
-        lg_api_json_number_vector(b, bs[k].x, points);
-        lg_strbuf_puts(b, ",\n   \"equilibrium\": ");
-        lg_api_json_number_vector(b, bs[k].w, points);
-        lg_strbuf_puts(b, ",\n   \"modes\": [");
+        lg_json_break(j, 2);
+        lg_json_key(j, m->beams[k].name);
+        lg_json_begin_object(j);
+        lg_json_key(j, "length");
+        lg_json_number(j, bs[k].length);
+        lg_json_key(j, "x");
+        lg_json_number_array(j, bs[k].x, np);
+        lg_json_break(j, 3);
+        lg_json_key(j, "equilibrium");
+        lg_json_number_array(j, bs[k].w, np);
+        lg_json_break(j, 3);
+        lg_json_key(j, "modes");
+        lg_json_begin_array(j);
         for (int i = 0; i < md->eig.nmodes; i++) {
-            lg_strbuf_puts(b, i ? ",\n    " : "\n    ");
-            lg_api_json_number_vector(b, bs[k].w + (size_t)(i + 1) * (size_t)points, points);
+            lg_json_break(j, 4);
+            lg_json_number_array(j, bs[k].w + (size_t)(i + 1) * np, np);
         }
-        lg_strbuf_puts(b, "]}");
+        lg_json_end_array(j);
+        lg_json_end_object(j);
     }
-    lg_strbuf_puts(b, "}");
+    lg_json_end_object(j);
 }
 
 static void table_beam_shapes(const lg_modes *md, const beam_samples *bs, int points,
@@ -385,56 +394,81 @@ void lg_outputs_free(lg_outputs *o)
 
 /* ---- JSON ---------------------------------------------------------------------- */
 
-static void json_mode(lg_strbuf *b, const lg_eig_mode *md, int n)
+static void json_mode(lg_json *j, const lg_eig_mode *md, int n)
 {
-    lg_strbuf_puts(b, "{\"omega\": ");
-    lg_print_json_number(md->omega, b);
-    lg_strbuf_puts(b, ", \"frequency_hz\": ");
-    lg_print_json_number(md->freq_hz, b);
-    lg_strbuf_puts(b, ", \"damping_ratio\": ");
-    lg_print_json_number(md->damping_ratio, b);
-    if (md->unstable) lg_strbuf_puts(b, ", \"unstable\": true");
-    if (md->rigid) lg_strbuf_puts(b, ", \"rigid\": true");
-    lg_strbuf_puts(b, ", \"generalized_mass\": ");
-    lg_print_json_number(md->gen_mass, b);
-    lg_strbuf_puts(b, ", \"generalized_stiffness\": ");
-    lg_print_json_number(md->gen_stiff, b);
-    lg_strbuf_puts(b, ",\n   \"shape\": ");
-    lg_api_json_number_vector(b, md->shape, n);
-    lg_strbuf_puts(b, "}");
+    lg_json_begin_object(j);
+    lg_json_key(j, "omega");
+    lg_json_number(j, md->omega);
+    lg_json_key(j, "frequency_hz");
+    lg_json_number(j, md->freq_hz);
+    lg_json_key(j, "damping_ratio");
+    lg_json_number(j, md->damping_ratio);
+    if (md->unstable) {
+        lg_json_key(j, "unstable");
+        lg_json_bool(j, true);
+    }
+    if (md->rigid) {
+        lg_json_key(j, "rigid");
+        lg_json_bool(j, true);
+    }
+    lg_json_key(j, "generalized_mass");
+    lg_json_number(j, md->gen_mass);
+    lg_json_key(j, "generalized_stiffness");
+    lg_json_number(j, md->gen_stiff);
+    lg_json_break(j, 3);
+    lg_json_key(j, "shape");
+    lg_json_number_array(j, md->shape, (size_t)n);
+    lg_json_end_object(j);
+}
+
+/* One member per line, one space in; the members written by other modules
+ * (constraints, units) are raw text that starts with its own ",\n ". */
+static void member(lg_json *j, const char *key)
+{
+    lg_json_break(j, 1);
+    lg_json_key(j, key);
 }
 
 static void write_json(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
 {
     const lg_model *m = md->sys->model;
     int n = m->ncoords;
-    lg_strbuf_puts(b, "{\"coordinates\": [");
-    for (int k = 0; k < n; k++) {
-        if (k) lg_strbuf_puts(b, ", ");
-        lg_print_json_string(m->coords[k].name, b);
-    }
-    lg_strbuf_puts(b, "],\n \"equilibrium\": ");
-    lg_api_json_number_vector(b, md->lin.q0, n);
-    lg_strbuf_puts(b, ",\n \"mass_matrix\": ");
-    lg_api_json_number_matrix(b, md->lin.M, n);
-    lg_strbuf_puts(b, ",\n \"damping_matrix\": ");
-    lg_api_json_number_matrix(b, md->lin.C, n);
-    lg_strbuf_puts(b, ",\n \"stiffness_matrix\": ");
-    lg_api_json_number_matrix(b, md->lin.K, n);
-    lg_strbuf_printf(b, ",\n \"method\": \"%s\", \"condensed\": %d, \"newton_iterations\": %d",
-                     lg_eig_method_name(md->eig.method), md->eig.ncondensed, md->lin.iterations);
-    lg_strbuf_puts(b, ",\n \"orthogonality_residual\": ");
-    lg_print_json_number(md->eig.ortho_residual, b);
+    size_t nn = (size_t)n;
+    lg_json j;
+    lg_json_init(&j, b, LG_JSON_NONFINITE_FAIL);
+    lg_json_begin_object(&j);
+    lg_json_key(&j, "coordinates");
+    lg_json_begin_array(&j);
+    for (int k = 0; k < n; k++) lg_json_string(&j, m->coords[k].name);
+    lg_json_end_array(&j);
+    member(&j, "equilibrium");
+    lg_json_number_array(&j, md->lin.q0, nn);
+    member(&j, "mass_matrix");
+    lg_json_number_matrix(&j, md->lin.M, nn, nn);
+    member(&j, "damping_matrix");
+    lg_json_number_matrix(&j, md->lin.C, nn, nn);
+    member(&j, "stiffness_matrix");
+    lg_json_number_matrix(&j, md->lin.K, nn, nn);
+    member(&j, "method");
+    lg_json_string(&j, lg_eig_method_name(md->eig.method));
+    lg_json_key(&j, "condensed");
+    lg_json_int(&j, md->eig.ncondensed);
+    lg_json_key(&j, "newton_iterations");
+    lg_json_int(&j, md->lin.iterations);
+    member(&j, "orthogonality_residual");
+    lg_json_number(&j, md->eig.ortho_residual);
     lg_api_cons_modes_json(&md->cons, n, b);
-    lg_strbuf_puts(b, ",\n \"modes\": [");
+    member(&j, "modes");
+    lg_json_begin_array(&j);
     for (int i = 0; i < md->eig.nmodes; i++) {
-        lg_strbuf_puts(b, i ? ",\n  " : "\n  ");
-        json_mode(b, &md->eig.modes[i], n);
+        lg_json_break(&j, 2);
+        json_mode(&j, &md->eig.modes[i], n);
     }
-    lg_strbuf_puts(b, "]");
-    if (bs) json_beam_shapes(md, bs, points, b);
+    lg_json_end_array(&j);
+    if (bs) json_beam_shapes(md, bs, points, &j);
     lg_api_units_json_modes(md->sys, b);
-    lg_strbuf_puts(b, "}\n");
+    lg_json_end_object(&j);
+    lg_strbuf_puts(b, "\n");
 }
 
 /* ---- table ---------------------------------------------------------------------- */

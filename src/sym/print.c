@@ -12,9 +12,10 @@
 #include "base/alloc.h"
 #include "base/grow.h"
 #include "base/hash.h"
+#include "base/json.h"
+#include "base/numfmt.h"
 
 #include <inttypes.h>
-#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -39,87 +40,6 @@ const char *lg_print_status_message(lg_print_status s)
 /* ---------------------------------------------------------------------------
  * Numbers.
  * ------------------------------------------------------------------------- */
-#define DOUBLE_CHARS 40         /* "-1.2345678901234567e-308" and room */
-
-/* "1e+20" -> "1e20", "1e-05" -> "1e-5": what people write, and what every
- * reader of numbers (strtod, JSON, the model lexer) accepts. */
-static void tidy_exponent(char *s)
-{
-    char *e = strchr(s, 'e');
-    if (!e) return;
-    char *src = e + 1, *dst = e + 1;
-    if (*src == '+') src++;
-    else if (*src == '-') *dst++ = *src++;
-    while (*src == '0' && src[1] != '\0') src++;
-    memmove(dst, src, strlen(src) + 1);
-}
-
-/* An integral value in exponent form as plain digits, the shortest digits
- * padded with zeros (2^60 -> 1152921504606847000), when that is no longer. */
-static void prefer_plain_integer(char buf[DOUBLE_CHARS])
-{
-    char *e = strchr(buf, 'e');
-    if (!e || e[1] == '-') return;
-    long x = strtol(e + 1, NULL, 10);
-    char plain[DOUBLE_CHARS];
-    size_t n = 0, digits = 0;
-    for (const char *c = buf; c < e; c++) {
-        if (*c == '.') continue;
-        if (*c != '-') digits++;
-        plain[n++] = *c;
-    }
-    if (x < 0 || (size_t)x + 1 < digits || (size_t)x + 1 - digits + n >= DOUBLE_CHARS) return;
-    for (size_t k = digits; k < (size_t)x + 1; k++) plain[n++] = '0';
-    plain[n] = '\0';
-    if (n <= strlen(buf)) strcpy(buf, plain);
-}
-
-/* The shortest %g form that reads back exactly (digit counts 1..17 tried in
- * turn; 17 always does), exponent tidied, integers written out when that is
- * no longer (9007199254740994 rather than 9.007199254740994e15).  v must be
- * finite. */
-/* The fewest significant digits that read back as v.  A normal double
- * whose shortest form has k <= 15 digits rounds to exactly that form at 15
- * digits (it is far closer to it than half a unit of the 15th digit), so
- * the 15-digit mantissa with its trailing zeros dropped has k digits; only
- * 16 and 17 need trying beyond it.  Subnormals have less precision: search. */
-static int shortest_digits(double v)
-{
-    char tmp[DOUBLE_CHARS];
-    if (fabs(v) < DBL_MIN) {
-        for (int digits = 1; digits < 17; digits++) {
-            snprintf(tmp, sizeof tmp, "%.*g", digits, v);
-            if (strtod(tmp, NULL) == v) return digits;
-        }
-        return 17;
-    }
-    snprintf(tmp, sizeof tmp, "%.14e", v);
-    if (strtod(tmp, NULL) != v) {
-        snprintf(tmp, sizeof tmp, "%.15e", v);
-        return strtod(tmp, NULL) == v ? 16 : 17;
-    }
-    const char *mant = tmp + (tmp[0] == '-');
-    const char *e = strchr(mant, 'e');
-    int digits = 0, last = 0;
-    for (const char *c = mant; c < e; c++) {
-        if (*c < '0' || *c > '9') continue;
-        digits++;
-        if (*c != '0') last = digits;
-    }
-    return last > 0 ? last : 1;
-}
-
-static void format_double(double v, char buf[DOUBLE_CHARS])
-{
-    if (v == 0.0) {             /* -0 too: one zero in the output */
-        strcpy(buf, "0");
-        return;
-    }
-    snprintf(buf, DOUBLE_CHARS, "%.*g", shortest_digits(v), v);
-    tidy_exponent(buf);
-    if (v == floor(v)) prefer_plain_integer(buf);
-}
-
 static int require_finite(double v, lg_strbuf *out)
 {
     if (isfinite(v)) return 0;
@@ -130,60 +50,28 @@ static int require_finite(double v, lg_strbuf *out)
 int lg_print_double(double v, lg_strbuf *out)
 {
     if (out->status != LG_PRINT_OK || require_finite(v, out) != 0) return -1;
-    char buf[DOUBLE_CHARS];
-    format_double(v, buf);
+    char buf[LG_NUMFMT_CHARS];
+    lg_numfmt_shortest(v, buf);
     return lg_strbuf_puts(out, buf);
 }
 
 /* ---------------------------------------------------------------------------
  * JSON.
  * ------------------------------------------------------------------------- */
+/* The JSON forms live in base/json.h; these names are the printers' own. */
 int lg_print_json_number(double v, lg_strbuf *out)
 {
-    /* format_double's forms ("0.1", "-2", "1e-300") are all JSON numbers. */
-    return lg_print_double(v, out);
-}
-
-static const char *json_escape_of(unsigned char c)
-{
-    switch (c) {
-    case '"': return "\\\"";
-    case '\\': return "\\\\";
-    case '\b': return "\\b";
-    case '\f': return "\\f";
-    case '\n': return "\\n";
-    case '\r': return "\\r";
-    case '\t': return "\\t";
-    default: return NULL;
-    }
+    return lg_json_put_number(out, v, LG_JSON_NONFINITE_FAIL);
 }
 
 int lg_print_json_string_n(const char *s, size_t n, lg_strbuf *out)
 {
-    size_t start = out->len;
-    int rc = lg_strbuf_puts(out, "\"");
-    size_t run = 0;             /* bytes copied as they are, in one append */
-    for (size_t i = 0; i < n && rc == 0; i++) {
-        unsigned char c = (unsigned char)s[i];
-        const char *esc = json_escape_of(c);
-        if (!esc && c >= 0x20) {
-            run++;
-            continue;
-        }
-        rc = lg_strbuf_append(out, s + i - run, run);
-        run = 0;
-        if (rc == 0 && esc) rc = lg_strbuf_puts(out, esc);
-        else if (rc == 0) rc = lg_strbuf_printf(out, "\\u%04x", (unsigned)c);
-    }
-    if (rc == 0) rc = lg_strbuf_append(out, s + n - run, run);
-    if (rc == 0) rc = lg_strbuf_puts(out, "\"");
-    if (rc != 0 && out->data) lg_strbuf_truncate(out, start);
-    return rc;
+    return lg_json_put_string_n(out, s, n);
 }
 
 int lg_print_json_string(const char *s, lg_strbuf *out)
 {
-    return lg_print_json_string_n(s, strlen(s), out);
+    return lg_json_put_string_n(out, s, strlen(s));
 }
 
 /* ---------------------------------------------------------------------------
@@ -611,8 +499,8 @@ enum {
 
 static bool latex_double_is_product(double v)
 {
-    char buf[DOUBLE_CHARS];
-    format_double(v, buf);
+    char buf[LG_NUMFMT_CHARS];
+    lg_numfmt_shortest(v, buf);
     return strchr(buf, 'e') != NULL;  /* m \cdot 10^{e} */
 }
 
@@ -930,8 +818,8 @@ static void tex_node(printer *pr, lg_ex e, int min_prec);
 
 static void tex_double(printer *pr, double v)
 {
-    char buf[DOUBLE_CHARS];
-    format_double(v, buf);
+    char buf[LG_NUMFMT_CHARS];
+    lg_numfmt_shortest(v, buf);
     char *e = strchr(buf, 'e');
     if (!e) {
         put(pr, buf);

@@ -6,6 +6,8 @@
 #include "base/alloc.h"
 #include "base/grow.h"
 #include "base/hash.h"
+#include "base/json.h"
+#include "base/numfmt.h"
 #include "base/strbuf.h"
 
 #include <stdint.h>
@@ -87,6 +89,72 @@ TEST(strbuf_limit_and_sticky_status)
     lg_strbuf_free(&b);
 }
 
+TEST(numfmt_shortest_forms)
+{
+    char buf[LG_NUMFMT_CHARS];
+    const struct { double v; const char *s; } cases[] = {
+        {0.1, "0.1"}, {-0.0, "0"}, {1e20, "1e20"}, {1e-5, "1e-5"}, {-2, "-2"},
+        {9007199254740994.0, "9007199254740994"}, {1e-300, "1e-300"}};
+    for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
+        lg_numfmt_shortest(cases[i].v, buf);
+        CHECK_STR(buf, cases[i].s);
+    }
+}
+
+TEST(json_writer_layout)
+{
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_json j;
+    lg_json_init(&j, &b, LG_JSON_NONFINITE_NULL);
+    double v[] = {1, 0.5, NAN}, M[] = {1, 2, 3, 4};
+    lg_json_begin_object(&j);
+    lg_json_key(&j, "a\"b");
+    lg_json_number_array(&j, v, 3);
+    lg_json_break(&j, 1);
+    lg_json_key(&j, "m");
+    lg_json_number_matrix(&j, M, 2, 2);
+    lg_json_key(&j, "items");
+    lg_json_begin_array(&j);
+    for (int i = 0; i < 2; i++) {
+        lg_json_break(&j, 2);
+        lg_json_begin_object(&j);
+        lg_json_key(&j, "i");
+        lg_json_int(&j, i);
+        lg_json_key(&j, "ok");
+        lg_json_bool(&j, i == 1);
+        lg_json_end_object(&j);
+    }
+    lg_json_end_array(&j);
+    lg_json_key(&j, "s");
+    lg_json_string(&j, "tab\there\x01");
+    lg_json_key(&j, "none");
+    lg_json_null(&j);
+    CHECK(lg_json_end_object(&j) == 0);
+    CHECK_STR(lg_strbuf_cstr(&b), "{\"a\\\"b\": [1, 0.5, null],\n \"m\": [[1, 2], [3, 4]], "
+                                  "\"items\": [\n  {\"i\": 0, \"ok\": false},\n  {\"i\": 1, "
+                                  "\"ok\": true}], \"s\": \"tab\\there\\u0001\", \"none\": null}");
+    lg_strbuf_free(&b);
+}
+
+TEST(json_nonfinite_fails_and_depth_guard)
+{
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_json j;
+    lg_json_init(&j, &b, LG_JSON_NONFINITE_FAIL);
+    lg_json_begin_array(&j);
+    CHECK(lg_json_number(&j, INFINITY) == -1);
+    CHECK(lg_strbuf_status(&b) == LG_STRBUF_ENONFINITE);
+    CHECK_STR(lg_strbuf_message(&b), "cannot print the non-finite number inf");
+    lg_strbuf_reset(&b);
+    lg_json_init(&j, &b, LG_JSON_NONFINITE_FAIL);
+    int rc = 0;
+    for (int i = 0; i <= LG_JSON_MAX_DEPTH && rc == 0; i++) rc = lg_json_begin_array(&j);
+    CHECK(rc == -1 && lg_strbuf_status(&b) == LG_STRBUF_EDEPTH);
+    lg_strbuf_free(&b);
+}
+
 int main(void)
 {
     RUN(grow_doubles_and_keeps_contents);
@@ -94,5 +162,8 @@ int main(void)
     RUN(grow_out_of_memory_leaves_array);
     RUN(hash_known_values);
     RUN(strbuf_limit_and_sticky_status);
+    RUN(numfmt_shortest_forms);
+    RUN(json_writer_layout);
+    RUN(json_nonfinite_fails_and_depth_guard);
     return harness_summary();
 }
