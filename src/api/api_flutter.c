@@ -8,6 +8,7 @@
  */
 #include "base/alloc.h"
 #include "base/json.h"
+#include "base/svg.h"
 #include "api/api.h"
 #include "num/eigen_complex.h"
 #include "num/flutter.h"
@@ -734,132 +735,7 @@ lg_status lg_flutter_write(const lg_flutter *f, lg_format fmt, FILE *out, char *
 #define SVG_TOP   46.0
 #define SVG_GAP   70.0
 
-static const char *const svg_colors[] = {"#1f77b4", "#d62728", "#2ca02c", "#9467bd",
-                                         "#ff7f0e", "#8c564b", "#e377c2", "#17becf"};
-
-typedef struct axis {
-    double lo, hi, step;
-} axis;
-
-/* A range widened to round ticks (1, 2 or 5 times a power of ten). */
-static axis nice_axis(double lo, double hi)
-{
-    if (!(hi > lo)) {
-        double d = fabs(lo) > 0 ? 0.1 * fabs(lo) : 1.0;
-        lo -= d;
-        hi += d;
-    }
-    double raw = (hi - lo) / 6.0, mag = pow(10.0, floor(log10(raw)));
-    double step = raw / mag < 1.5   ? mag
-                  : raw / mag < 3.5 ? 2 * mag
-                  : raw / mag < 7.5 ? 5 * mag
-                                    : 10 * mag;
-    axis a = {floor(lo / step) * step, ceil(hi / step) * step, step};
-    return a;
-}
-
-typedef struct frame {
-    double x0, y0, w, h;
-    axis xa, ya;
-} frame;
-
-static double fx(const frame *fr, double x)
-{
-    return fr->x0 + fr->w * (x - fr->xa.lo) / (fr->xa.hi - fr->xa.lo);
-}
-static double fy(const frame *fr, double y)
-{
-    return fr->y0 + fr->h * (fr->ya.hi - y) / (fr->ya.hi - fr->ya.lo);
-}
-
-static void svg_text(lg_strbuf *b, double x, double y, const char *anchor, int size,
-                     const char *text)
-{
-    lg_strbuf_printf(b,
-                     "  <text x=\"%.1f\" y=\"%.1f\" font-size=\"%d\" text-anchor=\"%s\">",
-                     x, y, size, anchor);
-    for (const char *s = text; *s; s++) {
-        if (*s == '<')
-            lg_strbuf_puts(b, "&lt;");
-        else if (*s == '>')
-            lg_strbuf_puts(b, "&gt;");
-        else if (*s == '&')
-            lg_strbuf_puts(b, "&amp;");
-        else
-            lg_strbuf_append(b, s, 1);
-    }
-    lg_strbuf_puts(b, "</text>\n");
-}
-
-static void svg_frame(lg_strbuf *b, const frame *fr, const char *title,
-                      const char *xlabel, const char *ylabel)
-{
-    lg_strbuf_printf(b,
-                     " <g class=\"panel\">\n  <rect x=\"%.1f\" y=\"%.1f\" width=\"%.1f\" "
-                     "height=\"%.1f\" fill=\"#fbfbfb\" stroke=\"#999\"/>\n",
-                     fr->x0, fr->y0, fr->w, fr->h);
-    char t[64];
-    for (double x = fr->xa.lo; x <= fr->xa.hi + 1e-9 * fr->xa.step; x += fr->xa.step) {
-        lg_strbuf_printf(b,
-                         "  <line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
-                         "stroke=\"#e4e4e4\"/>\n",
-                         fx(fr, x), fr->y0, fx(fr, x), fr->y0 + fr->h);
-        snprintf(t, sizeof t, "%g", fabs(x) < 1e-12 * fr->xa.step ? 0.0 : x);
-        svg_text(b, fx(fr, x), fr->y0 + fr->h + 15, "middle", 11, t);
-    }
-    for (double y = fr->ya.lo; y <= fr->ya.hi + 1e-9 * fr->ya.step; y += fr->ya.step) {
-        bool zero = fabs(y) < 1e-9 * fr->ya.step;
-        lg_strbuf_printf(b,
-                         "  <line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" "
-                         "stroke=\"%s\"/>\n",
-                         fr->x0, fy(fr, y), fr->x0 + fr->w, fy(fr, y),
-                         zero ? "#888" : "#e4e4e4");
-        snprintf(t, sizeof t, "%g", zero ? 0.0 : y);
-        svg_text(b, fr->x0 - 6, fy(fr, y) + 4, "end", 11, t);
-    }
-    svg_text(b, fr->x0 + fr->w / 2, fr->y0 - 10, "middle", 14, title);
-    svg_text(b, fr->x0 + fr->w / 2, fr->y0 + fr->h + 34, "middle", 12, xlabel);
-    lg_strbuf_printf(
-        b,
-        "  <text x=\"%.1f\" y=\"%.1f\" font-size=\"12\" text-anchor=\"middle\" "
-        "transform=\"rotate(-90 %.1f %.1f)\">%s</text>\n",
-        fr->x0 - 52, fr->y0 + fr->h / 2, fr->x0 - 52, fr->y0 + fr->h / 2, ylabel);
-}
-
-/* Mode j's curve (which: 0 damping g, 1 frequency in Hz); real roots and
- * points without a value break the line. */
-static void svg_curve(lg_strbuf *b, const lg_flutter *f, const frame *fr, int j,
-                      int which)
-{
-    const lg_flutter_result *r = &f->res;
-    const char *color =
-        svg_colors[(size_t)j % (sizeof svg_colors / sizeof svg_colors[0])];
-    bool open = false;
-    for (int i = 0; i < r->npoints; i++) {
-        const lg_flutter_point *pt =
-            &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j];
-        double y = which == 0 ? pt->g : pt->freq_hz, x = display_speed(f, pt->speed);
-        bool ok = isfinite(y) && isfinite(x) && pt->status != LG_FLUTTER_PT_NONE &&
-                  x >= fr->xa.lo && x <= fr->xa.hi && y >= fr->ya.lo && y <= fr->ya.hi;
-        if (!ok) {
-            if (open)
-                lg_strbuf_puts(b, "\"/>\n");
-            open = false;
-            continue;
-        }
-        if (!open)
-            lg_strbuf_printf(b,
-                             "  <polyline class=\"curve\" fill=\"none\" stroke=\"%s\" "
-                             "stroke-width=\"1.8\" points=\"",
-                             color);
-        lg_strbuf_printf(b, "%s%.2f,%.2f", open ? " " : "", fx(fr, x), fy(fr, y));
-        open = true;
-    }
-    if (open)
-        lg_strbuf_puts(b, "\"/>\n");
-}
-
-static void svg_ranges(const lg_flutter *f, axis *xa, axis *ga, axis *fa)
+static void svg_ranges(const lg_flutter *f, lg_svg_axis *xa, lg_svg_axis *ga, lg_svg_axis *fa)
 {
     const lg_flutter_result *r = &f->res;
     double xlo = INFINITY, xhi = -INFINITY, glo = 0, ghi = 0, fhi = 0;
@@ -884,81 +760,86 @@ static void svg_ranges(const lg_flutter *f, axis *xa, axis *ga, axis *fa)
     /* a damping that runs off to -10 would flatten the crossing: show
      * g from a little below the lowest to a little above zero or the
      * highest, clipped to [-1, 1] */
-    *xa = nice_axis(xlo, xhi);
-    *ga = nice_axis(fmax(glo, -1.0), fmin(fmax(ghi, 0.05 * fabs(glo)), 1.0));
-    *fa = nice_axis(0.0, fhi > 0 ? 1.05 * fhi : 1.0);
+    *xa = lg_svg_nice_axis(xlo, xhi);
+    *ga = lg_svg_nice_axis(fmax(glo, -1.0), fmin(fmax(ghi, 0.05 * fabs(glo)), 1.0));
+    *fa = lg_svg_nice_axis(0.0, fhi > 0 ? 1.05 * fhi : 1.0);
+}
+
+/* Mode j's speeds and damping or frequency (which: 0 g, 1 Hz) as arrays;
+ * a point without a root is NaN, which breaks the curve there. */
+static void mode_curve(const lg_flutter *f, int j, int which, double *x, double *y)
+{
+    const lg_flutter_result *r = &f->res;
+    for (int i = 0; i < r->npoints; i++) {
+        const lg_flutter_point *pt = &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j];
+        x[i] = display_speed(f, pt->speed);
+        y[i] = pt->status == LG_FLUTTER_PT_NONE ? NAN : which == 0 ? pt->g : pt->freq_hz;
+    }
+}
+
+/* One panel: axes, every mode's curve, and the flutter point's mark. */
+static void svg_panel(lg_strbuf *b, const lg_flutter *f, const lg_svg_plot *p, int which,
+                      const char *title, const char *xlabel, const char *ylabel, double *x,
+                      double *y)
+{
+    lg_svg_axes(b, p, title, xlabel, ylabel);
+    for (int j = 0; j < f->res.nmodes; j++) {
+        mode_curve(f, j, which, x, y);
+        lg_svg_polyline(b, p, f->res.npoints, x, y, lg_svg_color(j));
+    }
+    if (f->res.flutter)
+        lg_svg_mark(b, p, display_speed(f, f->res.first.speed),
+                    which == 0 ? 0.0 : f->res.first.freq_hz, "flutter");
+    lg_svg_panel_end(b);
 }
 
 static void svg_legend(lg_strbuf *b, const lg_flutter *f, double x, double y)
 {
-    for (int j = 0; j < f->res.nmodes; j++) {
-        const char *color =
-            svg_colors[(size_t)j % (sizeof svg_colors / sizeof svg_colors[0])];
-        lg_strbuf_printf(
-            b,
-            "  <line x1=\"%.1f\" y1=\"%.1f\" x2=\"%.1f\" y2=\"%.1f\" stroke=\"%s\" "
-            "stroke-width=\"2\"/>\n",
-            x, y + 16.0 * j, x + 22, y + 16.0 * j, color);
-        char t[64];
-        snprintf(t, sizeof t, "mode %d (%.4g Hz)", j + 1, f->res.omega0[j] / (2 * LG_PI));
-        lg_strbuf_printf(b, "  <text x=\"%.1f\" y=\"%.1f\" font-size=\"11\">%s</text>\n",
-                         x + 28, y + 16.0 * j + 4, t);
+    int n = f->res.nmodes;
+    char (*text)[48] = lg_calloc((size_t)(n ? n : 1), sizeof *text);
+    const char **labels = lg_calloc((size_t)(n ? n : 1), sizeof *labels);
+    if (!text || !labels) {
+        lg_strbuf_fail(b, LG_STRBUF_ENOMEM, "out of memory while printing");
+    } else {
+        for (int j = 0; j < n; j++) {
+            snprintf(text[j], sizeof text[j], "mode %d (%.4g Hz)", j + 1,
+                     f->res.omega0[j] / (2 * LG_PI));
+            labels[j] = text[j];
+        }
+        lg_svg_legend(b, x, y, n, labels);
     }
-}
-
-static void svg_flutter_mark(lg_strbuf *b, const lg_flutter *f, const frame *vg,
-                             const frame *vf)
-{
-    if (!f->res.flutter)
-        return;
-    double x = display_speed(f, f->res.first.speed);
-    if (x < vg->xa.lo || x > vg->xa.hi)
-        return;
-    lg_strbuf_printf(
-        b,
-        "  <circle class=\"flutter\" cx=\"%.2f\" cy=\"%.2f\" r=\"4\" fill=\"none\" "
-        "stroke=\"black\"/>\n",
-        fx(vg, x), fy(vg, 0.0));
-    lg_strbuf_printf(
-        b,
-        "  <circle class=\"flutter\" cx=\"%.2f\" cy=\"%.2f\" r=\"4\" fill=\"none\" "
-        "stroke=\"black\"/>\n",
-        fx(vf, x), fy(vf, f->res.first.freq_hz));
+    lg_free(text);
+    lg_free(labels);
 }
 
 lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FILE *out,
                                char **err)
 {
-    axis xa, ga, fa;
+    lg_svg_axis xa, ga, fa;
     svg_ranges(f, &xa, &ga, &fa);
     double pw = SVG_W - SVG_LEFT - SVG_RIGHT;
-    frame vg = {SVG_LEFT, SVG_TOP + 20, pw, SVG_H, xa, ga};
-    frame vf = {SVG_LEFT, vg.y0 + SVG_H + SVG_GAP, pw, SVG_H, xa, fa};
-    double height = vf.y0 + SVG_H + 50;
+    lg_svg_plot vg = {SVG_LEFT, SVG_TOP + 20, pw, SVG_H, xa, ga};
+    lg_svg_plot vf = {SVG_LEFT, vg.y0 + SVG_H + SVG_GAP, pw, SVG_H, xa, fa};
+    size_t np = (size_t)(f->res.npoints > 0 ? f->res.npoints : 1);
+    double *x = lg_malloc(np * sizeof *x), *y = lg_malloc(np * sizeof *y);
+    if (!x || !y) {
+        lg_free(x);
+        lg_free(y);
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    }
     lg_strbuf b;
     lg_strbuf_init(&b);
-    lg_strbuf_printf(
-        &b,
-        "<?xml version=\"1.0\" encoding=\"UTF-8\"?>\n<svg xmlns=\"http://www.w3."
-        "org/2000/svg\" version=\"1.1\" width=\"%.0f\" height=\"%.0f\" viewBox=\"0 "
-        "0 %.0f %.0f\" font-family=\"sans-serif\">\n  <rect width=\"100%%\" "
-        "height=\"100%%\" fill=\"white\"/>\n",
-        SVG_W, height, SVG_W, height);
+    lg_svg_begin(&b, SVG_W, vf.y0 + SVG_H + 50);
     char head[300], xl[64];
     snprintf(head, sizeof head, "%s: %s method, %s", title ? title : "flutter",
              f->kind == LG_FLUTTER_KIND_PK ? "p-k" : "k", lg_aero_theory_name(f->theory));
-    svg_text(&b, SVG_LEFT, 24, "start", 16, head);
+    lg_svg_text(&b, SVG_LEFT, 24, (lg_svg_font){16, "start", NULL, "heading", 0}, head);
     snprintf(xl, sizeof xl, "speed [%s]", f->speed_unit);
-    svg_frame(&b, &vg, "V-g", xl, "damping g");
-    for (int j = 0; j < f->res.nmodes; j++)
-        svg_curve(&b, f, &vg, j, 0);
-    lg_strbuf_puts(&b, " </g>\n");
-    svg_frame(&b, &vf, "V-f", xl, "frequency [Hz]");
-    for (int j = 0; j < f->res.nmodes; j++)
-        svg_curve(&b, f, &vf, j, 1);
-    lg_strbuf_puts(&b, " </g>\n");
-    svg_flutter_mark(&b, f, &vg, &vf);
+    svg_panel(&b, f, &vg, 0, "V-g", xl, "damping g", x, y);
+    svg_panel(&b, f, &vf, 1, "V-f", xl, "frequency [Hz]", x, y);
     svg_legend(&b, f, SVG_LEFT + pw + 16, vg.y0 + 10);
-    lg_strbuf_puts(&b, "</svg>\n");
+    lg_svg_end(&b);
+    lg_free(x);
+    lg_free(y);
     return lg_api_flush(&b, out, err);
 }

@@ -9,6 +9,7 @@
 #include "base/json.h"
 #include "base/numfmt.h"
 #include "base/strbuf.h"
+#include "base/svg.h"
 
 #include <stdint.h>
 
@@ -155,6 +156,39 @@ TEST(json_nonfinite_fails_and_depth_guard)
     lg_strbuf_free(&b);
 }
 
+static int count(const char *hay, const char *needle)
+{
+    int n = 0;
+    for (const char *p = hay; (p = strstr(p, needle)) != NULL; p++) n++;
+    return n;
+}
+
+TEST(svg_curves_break_at_gaps_and_text_is_escaped)
+{
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_svg_begin(&b, 200, 100);
+    lg_svg_plot p = {10, 10, 100, 50, lg_svg_nice_axis(0, 4), lg_svg_nice_axis(-1, 1)};
+    CHECK(p.x.lo <= 0 && p.x.hi >= 4 && p.y.lo <= -1 && p.y.hi >= 1);
+    lg_svg_axes(&b, &p, "a<b & \"c\"", "x", "y");
+    double x[] = {0, 1, 2, 3, 4, 5}, y[] = {0, 0.5, NAN, 0.5, 0, 0};    /* x = 5: off the axis */
+    lg_svg_polyline(&b, &p, 6, x, y, lg_svg_color(0));
+    lg_svg_mark(&b, &p, 1, 0.5, "flutter");
+    lg_svg_mark(&b, &p, 99, 0, "flutter");                              /* outside: nothing */
+    lg_svg_panel_end(&b);
+    const char *labels[] = {"one", "two"};
+    lg_svg_legend(&b, 150, 20, 2, labels);
+    CHECK(lg_svg_end(&b) == 0);
+    const char *t = lg_strbuf_cstr(&b);
+    CHECK(count(t, "<polyline class=\"curve\"") == 2);
+    CHECK(count(t, "<circle class=\"flutter\"") == 1);
+    CHECK(count(t, "<g class=\"panel\"") == 1 && count(t, "</g>") == 1);
+    CHECK(strstr(t, "a&lt;b &amp; &quot;c&quot;") != NULL);
+    CHECK(count(t, "class=\"legend\"") == 2);
+    CHECK(strcmp(lg_svg_color(0), lg_svg_color(8)) == 0);
+    lg_strbuf_free(&b);
+}
+
 int main(void)
 {
     RUN(grow_doubles_and_keeps_contents);
@@ -165,5 +199,6 @@ int main(void)
     RUN(numfmt_shortest_forms);
     RUN(json_writer_layout);
     RUN(json_nonfinite_fails_and_depth_guard);
+    RUN(svg_curves_break_at_gaps_and_text_is_escaped);
     return harness_summary();
 }
