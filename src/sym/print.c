@@ -1,6 +1,6 @@
 /* print.c - text, LaTeX and JSON printers of expressions (see print.h).
  *
- * Layout: the string buffer; number formatting; JSON; the print order (a
+ * Layout: number formatting; JSON; the print order (a
  * structural comparison, with each sum's and product's sorted operand list
  * memoized per call, since node ids follow creation order and must not show
  * in the output); the text printer; the LaTeX printer.
@@ -10,9 +10,12 @@
  */
 #include "sym/print.h"
 #include "base/alloc.h"
+#include "base/grow.h"
+#include "base/hash.h"
+#include "base/json.h"
+#include "base/numfmt.h"
 
 #include <inttypes.h>
-#include <float.h>
 #include <math.h>
 #include <stdarg.h>
 #include <stdbool.h>
@@ -20,126 +23,6 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-
-/* ---------------------------------------------------------------------------
- * String buffer.
- * ------------------------------------------------------------------------- */
-void lg_strbuf_init(lg_strbuf *b)
-{
-    memset(b, 0, sizeof *b);
-    b->limit = LG_STRBUF_DEFAULT_LIMIT;
-}
-
-void lg_strbuf_free(lg_strbuf *b)
-{
-    if (!b) return;
-    size_t limit = b->limit;
-    lg_free(b->data);
-    lg_strbuf_init(b);
-    b->limit = limit;
-}
-
-static void strbuf_truncate(lg_strbuf *b, size_t len)
-{
-    b->len = len;
-    if (b->data) b->data[len] = '\0';
-}
-
-void lg_strbuf_reset(lg_strbuf *b)
-{
-    strbuf_truncate(b, 0);
-    b->status = LG_PRINT_OK;
-    b->message[0] = '\0';
-}
-
-void lg_strbuf_set_limit(lg_strbuf *b, size_t max_chars)
-{
-    /* Half the address space keeps len + n + 1 from overflowing. */
-    b->limit = max_chars < SIZE_MAX / 2 ? max_chars : SIZE_MAX / 2;
-}
-
-/* Records the first failure only: later ones are consequences. */
-static int strbuf_fail(lg_strbuf *b, lg_print_status s, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 3, 4)))
-#endif
-    ;
-static int strbuf_fail(lg_strbuf *b, lg_print_status s, const char *fmt, ...)
-{
-    if (b->status != LG_PRINT_OK) return -1;
-    b->status = s;
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(b->message, sizeof b->message, fmt, ap);
-    va_end(ap);
-    return -1;
-}
-
-static int strbuf_reserve(lg_strbuf *b, size_t extra)
-{
-    if (b->status != LG_PRINT_OK) return -1;
-    if (extra > b->limit || b->len > b->limit - extra)
-        return strbuf_fail(b, LG_PRINT_ETOOLARGE,
-                           "text too large (more than %zu characters)", b->limit);
-    size_t need = b->len + extra + 1;
-    if (need <= b->cap) return 0;
-    size_t cap = b->cap ? b->cap : 64;
-    while (cap < need) cap = cap <= SIZE_MAX / 2 ? cap * 2 : need;
-    char *p = lg_realloc(b->data, cap);
-    if (!p) return strbuf_fail(b, LG_PRINT_ENOMEM, "out of memory while printing");
-    b->data = p;
-    b->cap = cap;
-    return 0;
-}
-
-int lg_strbuf_append(lg_strbuf *b, const char *s, size_t n)
-{
-    if (strbuf_reserve(b, n) != 0) return -1;
-    if (n) memcpy(b->data + b->len, s, n);
-    strbuf_truncate(b, b->len + n);
-    return 0;
-}
-
-int lg_strbuf_puts(lg_strbuf *b, const char *s) { return lg_strbuf_append(b, s, strlen(s)); }
-
-int lg_strbuf_printf(lg_strbuf *b, const char *fmt, ...)
-{
-    if (b->status != LG_PRINT_OK) return -1;
-    char small[256];
-    va_list ap, again;
-    va_start(ap, fmt);
-    va_copy(again, ap);
-    int n = vsnprintf(small, sizeof small, fmt, ap);
-    va_end(ap);
-    int rc;
-    if (n < 0)
-        rc = strbuf_fail(b, LG_PRINT_EINVAL, "bad format string");
-    else if ((size_t)n < sizeof small)
-        rc = lg_strbuf_append(b, small, (size_t)n);
-    else if ((rc = strbuf_reserve(b, (size_t)n)) == 0) {
-        vsnprintf(b->data + b->len, (size_t)n + 1, fmt, again);
-        strbuf_truncate(b, b->len + (size_t)n);
-    }
-    va_end(again);
-    return rc;
-}
-
-int lg_strbuf_drain(lg_strbuf *b)
-{
-    if (!b->sink || b->status != LG_PRINT_OK || b->len < ((size_t)1 << 20)) return 0;
-    if (fwrite(b->data, 1, b->len, b->sink) != b->len)
-        return strbuf_fail(b, LG_PRINT_EINVAL, "writing the output failed");
-    b->len = 0;
-    b->data[0] = '\0';
-    return 0;
-}
-
-const char *lg_strbuf_cstr(const lg_strbuf *b) { return b->data ? b->data : ""; }
-lg_print_status lg_strbuf_status(const lg_strbuf *b) { return b->status; }
-const char *lg_strbuf_message(const lg_strbuf *b)
-{
-    return b->status == LG_PRINT_OK ? "" : b->message;
-}
 
 const char *lg_print_status_message(lg_print_status s)
 {
@@ -157,151 +40,38 @@ const char *lg_print_status_message(lg_print_status s)
 /* ---------------------------------------------------------------------------
  * Numbers.
  * ------------------------------------------------------------------------- */
-#define DOUBLE_CHARS 40         /* "-1.2345678901234567e-308" and room */
-
-/* "1e+20" -> "1e20", "1e-05" -> "1e-5": what people write, and what every
- * reader of numbers (strtod, JSON, the model lexer) accepts. */
-static void tidy_exponent(char *s)
-{
-    char *e = strchr(s, 'e');
-    if (!e) return;
-    char *src = e + 1, *dst = e + 1;
-    if (*src == '+') src++;
-    else if (*src == '-') *dst++ = *src++;
-    while (*src == '0' && src[1] != '\0') src++;
-    memmove(dst, src, strlen(src) + 1);
-}
-
-/* An integral value in exponent form as plain digits, the shortest digits
- * padded with zeros (2^60 -> 1152921504606847000), when that is no longer. */
-static void prefer_plain_integer(char buf[DOUBLE_CHARS])
-{
-    char *e = strchr(buf, 'e');
-    if (!e || e[1] == '-') return;
-    long x = strtol(e + 1, NULL, 10);
-    char plain[DOUBLE_CHARS];
-    size_t n = 0, digits = 0;
-    for (const char *c = buf; c < e; c++) {
-        if (*c == '.') continue;
-        if (*c != '-') digits++;
-        plain[n++] = *c;
-    }
-    if (x < 0 || (size_t)x + 1 < digits || (size_t)x + 1 - digits + n >= DOUBLE_CHARS) return;
-    for (size_t k = digits; k < (size_t)x + 1; k++) plain[n++] = '0';
-    plain[n] = '\0';
-    if (n <= strlen(buf)) strcpy(buf, plain);
-}
-
-/* The shortest %g form that reads back exactly (digit counts 1..17 tried in
- * turn; 17 always does), exponent tidied, integers written out when that is
- * no longer (9007199254740994 rather than 9.007199254740994e15).  v must be
- * finite. */
-/* The fewest significant digits that read back as v.  A normal double
- * whose shortest form has k <= 15 digits rounds to exactly that form at 15
- * digits (it is far closer to it than half a unit of the 15th digit), so
- * the 15-digit mantissa with its trailing zeros dropped has k digits; only
- * 16 and 17 need trying beyond it.  Subnormals have less precision: search. */
-static int shortest_digits(double v)
-{
-    char tmp[DOUBLE_CHARS];
-    if (fabs(v) < DBL_MIN) {
-        for (int digits = 1; digits < 17; digits++) {
-            snprintf(tmp, sizeof tmp, "%.*g", digits, v);
-            if (strtod(tmp, NULL) == v) return digits;
-        }
-        return 17;
-    }
-    snprintf(tmp, sizeof tmp, "%.14e", v);
-    if (strtod(tmp, NULL) != v) {
-        snprintf(tmp, sizeof tmp, "%.15e", v);
-        return strtod(tmp, NULL) == v ? 16 : 17;
-    }
-    const char *mant = tmp + (tmp[0] == '-');
-    const char *e = strchr(mant, 'e');
-    int digits = 0, last = 0;
-    for (const char *c = mant; c < e; c++) {
-        if (*c < '0' || *c > '9') continue;
-        digits++;
-        if (*c != '0') last = digits;
-    }
-    return last > 0 ? last : 1;
-}
-
-static void format_double(double v, char buf[DOUBLE_CHARS])
-{
-    if (v == 0.0) {             /* -0 too: one zero in the output */
-        strcpy(buf, "0");
-        return;
-    }
-    snprintf(buf, DOUBLE_CHARS, "%.*g", shortest_digits(v), v);
-    tidy_exponent(buf);
-    if (v == floor(v)) prefer_plain_integer(buf);
-}
-
 static int require_finite(double v, lg_strbuf *out)
 {
     if (isfinite(v)) return 0;
-    return strbuf_fail(out, LG_PRINT_ENONFINITE, "cannot print the non-finite number %s",
+    return lg_strbuf_fail(out, LG_PRINT_ENONFINITE, "cannot print the non-finite number %s",
                        isnan(v) ? "NaN" : v > 0 ? "inf" : "-inf");
 }
 
 int lg_print_double(double v, lg_strbuf *out)
 {
     if (out->status != LG_PRINT_OK || require_finite(v, out) != 0) return -1;
-    char buf[DOUBLE_CHARS];
-    format_double(v, buf);
+    char buf[LG_NUMFMT_CHARS];
+    lg_numfmt_shortest(v, buf);
     return lg_strbuf_puts(out, buf);
 }
 
 /* ---------------------------------------------------------------------------
  * JSON.
  * ------------------------------------------------------------------------- */
+/* The JSON forms live in base/json.h; these names are the printers' own. */
 int lg_print_json_number(double v, lg_strbuf *out)
 {
-    /* format_double's forms ("0.1", "-2", "1e-300") are all JSON numbers. */
-    return lg_print_double(v, out);
-}
-
-static const char *json_escape_of(unsigned char c)
-{
-    switch (c) {
-    case '"': return "\\\"";
-    case '\\': return "\\\\";
-    case '\b': return "\\b";
-    case '\f': return "\\f";
-    case '\n': return "\\n";
-    case '\r': return "\\r";
-    case '\t': return "\\t";
-    default: return NULL;
-    }
+    return lg_json_put_number(out, v, LG_JSON_NONFINITE_FAIL);
 }
 
 int lg_print_json_string_n(const char *s, size_t n, lg_strbuf *out)
 {
-    size_t start = out->len;
-    int rc = lg_strbuf_puts(out, "\"");
-    size_t run = 0;             /* bytes copied as they are, in one append */
-    for (size_t i = 0; i < n && rc == 0; i++) {
-        unsigned char c = (unsigned char)s[i];
-        const char *esc = json_escape_of(c);
-        if (!esc && c >= 0x20) {
-            run++;
-            continue;
-        }
-        rc = lg_strbuf_append(out, s + i - run, run);
-        run = 0;
-        if (rc == 0 && esc) rc = lg_strbuf_puts(out, esc);
-        else if (rc == 0) rc = lg_strbuf_printf(out, "\\u%04x", (unsigned)c);
-    }
-    if (rc == 0) rc = lg_strbuf_append(out, s + n - run, run);
-    if (rc == 0) rc = lg_strbuf_puts(out, "\"");
-    if (rc != 0 && out->data) strbuf_truncate(out, start);
-    return rc;
+    return lg_json_put_string_n(out, s, n);
 }
 
 int lg_print_json_string(const char *s, lg_strbuf *out)
 {
-    return lg_print_json_string_n(s, strlen(s), out);
+    return lg_json_put_string_n(out, s, strlen(s));
 }
 
 /* ---------------------------------------------------------------------------
@@ -327,7 +97,7 @@ static void put(printer *pr, const char *s) { (void)lg_strbuf_puts(pr->out, s); 
 
 static bool nomem(printer *pr)
 {
-    (void)strbuf_fail(pr->out, LG_PRINT_ENOMEM, "out of memory while printing");
+    (void)lg_strbuf_fail(pr->out, LG_PRINT_ENOMEM, "out of memory while printing");
     return false;
 }
 
@@ -337,7 +107,7 @@ static bool enter(printer *pr)
 {
     if (!ok(pr)) return false;
     if (pr->depth >= LG_PRINT_MAX_DEPTH) {
-        (void)strbuf_fail(pr->out, LG_PRINT_EDEPTH,
+        (void)lg_strbuf_fail(pr->out, LG_PRINT_EDEPTH,
                           "expression too deeply nested to print (more than %d levels)",
                           LG_PRINT_MAX_DEPTH);
         return false;
@@ -497,7 +267,7 @@ static void sort_range(printer *pr, lg_ex *v, lg_ex *tmp, size_t n, cmp_fn cmp)
 
 static size_t map_slot(const printer *pr, lg_ex e)
 {
-    size_t mask = pr->map_cap - 1, i = ((size_t)e * 2654435761u) & mask;
+    size_t mask = pr->map_cap - 1, i = (size_t)lg_hash_mix64(e) & mask;
     while (pr->keys[i] && pr->keys[i] != e) i = (i + 1) & mask;
     return i;
 }
@@ -530,14 +300,8 @@ static bool map_grow(printer *pr)
 
 static bool remember(printer *pr, lg_ex e, const lg_ex *v, size_t n, size_t *off)
 {
-    if (pr->pool_len + n > pr->pool_cap) {
-        size_t cap = pr->pool_cap ? pr->pool_cap : 256;
-        while (cap < pr->pool_len + n) cap *= 2;
-        lg_ex *p = lg_realloc(pr->pool, cap * sizeof *p);
-        if (!p) return nomem(pr);
-        pr->pool = p;
-        pr->pool_cap = cap;
-    }
+    if (!lg_grow((void **)&pr->pool, &pr->pool_cap, pr->pool_len + n, sizeof *pr->pool))
+        return nomem(pr);
     if (2 * (pr->map_used + 1) > pr->map_cap && !map_grow(pr)) return false;
     *off = pr->pool_len;
     memcpy(pr->pool + pr->pool_len, v, n * sizeof *v);
@@ -735,8 +499,8 @@ enum {
 
 static bool latex_double_is_product(double v)
 {
-    char buf[DOUBLE_CHARS];
-    format_double(v, buf);
+    char buf[LG_NUMFMT_CHARS];
+    lg_numfmt_shortest(v, buf);
     return strchr(buf, 'e') != NULL;  /* m \cdot 10^{e} */
 }
 
@@ -1046,7 +810,7 @@ int lg_print_latex_name(const char *name, lg_strbuf *out)
 {
     size_t start = out->len;
     int rc = tex_name(out, name, strlen(name), 0);
-    if (rc != 0 && out->data) strbuf_truncate(out, start);
+    if (rc != 0 && out->data) lg_strbuf_truncate(out, start);
     return rc;
 }
 
@@ -1054,8 +818,8 @@ static void tex_node(printer *pr, lg_ex e, int min_prec);
 
 static void tex_double(printer *pr, double v)
 {
-    char buf[DOUBLE_CHARS];
-    format_double(v, buf);
+    char buf[LG_NUMFMT_CHARS];
+    lg_numfmt_shortest(v, buf);
     char *e = strchr(buf, 'e');
     if (!e) {
         put(pr, buf);
@@ -1278,7 +1042,7 @@ static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
 {
     if (out->status != LG_PRINT_OK) return -1;
     if (e == LG_EX_NONE || e > lg_arena_size(a))
-        return strbuf_fail(out, LG_PRINT_EINVAL, "nothing to print (no expression)");
+        return lg_strbuf_fail(out, LG_PRINT_EINVAL, "nothing to print (no expression)");
     printer pr = {0};
     pr.a = a;
     pr.out = out;
@@ -1291,7 +1055,7 @@ static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
     if (out->status == LG_PRINT_ETOOLARGE)
         snprintf(out->message, sizeof out->message,
                  "expression too large to print (more than %zu characters)", out->limit);
-    if (out->data) strbuf_truncate(out, start);
+    if (out->data) lg_strbuf_truncate(out, start);
     return -1;
 }
 
