@@ -72,3 +72,20 @@ foreach(script IN LISTS LG_CLI_TEST_SCRIPTS)
         TIMEOUT ${LG_TEST_TIMEOUT}
         ENVIRONMENT "LAGRANGE=$<TARGET_FILE:lagrange>;${LG_TEST_ENVIRONMENT}")
 endforeach()
+
+# --- the shape of the code -----------------------------------------------------
+# layers: no file includes a header of a later layer, and the symbol graph of
+# the compiled objects (library and program) has no cycle
+# (scripts/check_layers.py; docs/internals.md has the layer map).
+find_program(LG_PYTHON3 python3)
+if(LG_PYTHON3)
+    add_test(NAME layers
+             COMMAND "${LG_PYTHON3}" "${PROJECT_SOURCE_DIR}/scripts/check_layers.py"
+                     "${PROJECT_SOURCE_DIR}" "${PROJECT_BINARY_DIR}")
+else()
+    # make test installs python3 (scripts/install-deps.sh --test); a build
+    # configured without it says so instead of skipping in silence.
+    add_test(NAME layers COMMAND "${LG_BASH}" -c
+             "echo 'layers: python3 not found (Debian package python3; make test installs it)'; exit 1")
+endif()
+set_tests_properties(layers PROPERTIES LABELS shape TIMEOUT ${LG_TEST_TIMEOUT})
