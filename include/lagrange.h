@@ -203,6 +203,14 @@ LG_API lg_status lg_system_write_column_units(lg_system *s, bool energy, bool re
 
 /* ---- linearization ----------------------------------------------------------------- */
 
+/** Which matrix of M q'' + C q' + K q = 0 lg_linearization_matrix() and
+ *  lg_modes_matrix() return. */
+typedef enum lg_matrix_kind {
+    LG_MATRIX_M,          /**< the mass matrix M(q0, t) */
+    LG_MATRIX_C,          /**< the damping matrix -df/dq' */
+    LG_MATRIX_K           /**< the stiffness matrix -df/dq */
+} lg_matrix_kind;
+
 /** The linearization about a static equilibrium: M, C, K and q0. */
 typedef struct lg_linearization lg_linearization;
 
@@ -235,8 +243,8 @@ LG_API void lg_linearization_free(lg_linearization *l);
 LG_API int lg_linearization_ncoords(const lg_linearization *l);
 /** The equilibrium q0 (n values). */
 LG_API const double *lg_linearization_equilibrium(const lg_linearization *l);
-/** The matrices (n*n): which = 'M', 'C' or 'K'; NULL for any other letter. */
-LG_API const double *lg_linearization_matrix(const lg_linearization *l, char which);
+/** The matrix `which` (n*n); NULL for a value outside ::lg_matrix_kind. */
+LG_API const double *lg_linearization_matrix(const lg_linearization *l, lg_matrix_kind which);
 /** Newton iterations taken (0 when the starting point was an equilibrium). */
 LG_API int lg_linearization_iterations(const lg_linearization *l);
 /** max_j |f_j(q0, 0, t)| at the equilibrium found. */
@@ -277,8 +285,9 @@ LG_API double lg_modes_damping_ratio(const lg_modes *md, int i);
 LG_API const double *lg_modes_shape(const lg_modes *md, int i);
 /** The equilibrium the modes are about (n values). */
 LG_API const double *lg_modes_equilibrium(const lg_modes *md);
-/** The linearized matrices (n*n): which = 'M', 'C' or 'K'; NULL otherwise. */
-LG_API const double *lg_modes_matrix(const lg_modes *md, char which);
+/** The linearized matrix `which` (n*n); NULL for a value outside
+ *  ::lg_matrix_kind. */
+LG_API const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which);
 /** Writes the table (::LG_FORMAT_TEXT) or the contract's JSON
  *  (::LG_FORMAT_JSON) of `lagrange modes`. */
 LG_API lg_status lg_modes_write(const lg_modes *md, lg_format fmt, FILE *out, char **err);

@@ -111,8 +111,8 @@ int main(int argc, char **argv)
     lg_modes *modes = NULL;
     st = lg_system_linearize(s, &lo, &lin, &err);
     if (st == LG_OK) {
-        double K = lg_linearization_matrix(lin, 'K')[0];
-        double Ml = lg_linearization_matrix(lin, 'M')[0];
+        double K = lg_linearization_matrix(lin, LG_MATRIX_K)[0];
+        double Ml = lg_linearization_matrix(lin, LG_MATRIX_M)[0];
         printf("omega_linearized = %.15g\n", sqrt(K / Ml));
         lg_modes_opts mo = lg_modes_default_opts();
         mo.about = &bottom;

@@ -72,12 +72,12 @@ const double *lg_linearization_equilibrium(const lg_linearization *l) { return l
 int lg_linearization_iterations(const lg_linearization *l) { return l->lin.iterations; }
 double lg_linearization_residual(const lg_linearization *l) { return l->lin.residual; }
 
-const double *lg_linearization_matrix(const lg_linearization *l, char which)
+const double *lg_linearization_matrix(const lg_linearization *l, lg_matrix_kind which)
 {
     switch (which) {
-    case 'M': return l->lin.M;
-    case 'C': return l->lin.C;
-    case 'K': return l->lin.K;
+    case LG_MATRIX_M: return l->lin.M;
+    case LG_MATRIX_C: return l->lin.C;
+    case LG_MATRIX_K: return l->lin.K;
     default: return NULL;
     }
 }

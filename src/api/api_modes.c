@@ -100,12 +100,12 @@ double lg_modes_damping_ratio(const lg_modes *md, int i) { return md->eig.modes[
 const double *lg_modes_shape(const lg_modes *md, int i) { return md->eig.modes[i].shape; }
 const double *lg_modes_equilibrium(const lg_modes *md) { return md->lin.q0; }
 
-const double *lg_modes_matrix(const lg_modes *md, char which)
+const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which)
 {
     switch (which) {
-    case 'M': return md->lin.M;
-    case 'C': return md->lin.C;
-    case 'K': return md->lin.K;
+    case LG_MATRIX_M: return md->lin.M;
+    case LG_MATRIX_C: return md->lin.C;
+    case LG_MATRIX_K: return md->lin.K;
     default: return NULL;
     }
 }

@@ -254,10 +254,10 @@ TEST(modes_accessors_closed_form)
     CHECK_REL(p1[0] * p1[1], -0.25, 1e-12);
     CHECK(p1[0] > 0);   /* the first largest-magnitude entry positive */
     CHECK_NEAR(lg_modes_equilibrium(md)[0], 0.0, 1e-15);
-    CHECK_REL(lg_modes_matrix(md, 'M')[0], 2.0, 1e-15);
-    CHECK_REL(lg_modes_matrix(md, 'K')[1], -50.0, 1e-15);
-    CHECK(lg_modes_matrix(md, 'C')[0] == 0.0);
-    CHECK(lg_modes_matrix(md, 'X') == NULL);
+    CHECK_REL(lg_modes_matrix(md, LG_MATRIX_M)[0], 2.0, 1e-15);
+    CHECK_REL(lg_modes_matrix(md, LG_MATRIX_K)[1], -50.0, 1e-15);
+    CHECK(lg_modes_matrix(md, LG_MATRIX_C)[0] == 0.0);
+    CHECK(lg_modes_matrix(md, (lg_matrix_kind)3) == NULL);
     lg_modes_opts o = lg_modes_default_opts();
     CHECK(o.about == NULL && o.nlowest == 0);
     lg_modes_free(md);
@@ -283,10 +283,10 @@ TEST(linearize_about_equilibria)
         CHECK_NEAR(lg_linearization_equilibrium(lin)[0], 0.0, 1e-12);
         CHECK(lg_linearization_iterations(lin) >= 1);
         CHECK_NEAR(lg_linearization_residual(lin), 0.0, 1e-10);
-        CHECK_REL(lg_linearization_matrix(lin, 'M')[0], m * l * l, 1e-14);
-        CHECK_REL(lg_linearization_matrix(lin, 'K')[0], m * g * l, 1e-12);
-        CHECK(lg_linearization_matrix(lin, 'C')[0] == 0.0);
-        CHECK(lg_linearization_matrix(lin, 'q') == NULL);
+        CHECK_REL(lg_linearization_matrix(lin, LG_MATRIX_M)[0], m * l * l, 1e-14);
+        CHECK_REL(lg_linearization_matrix(lin, LG_MATRIX_K)[0], m * g * l, 1e-12);
+        CHECK(lg_linearization_matrix(lin, LG_MATRIX_C)[0] == 0.0);
+        CHECK(lg_linearization_matrix(lin, (lg_matrix_kind)-1) == NULL);
     }
     lg_linearization_free(lin);
     double start = 3.0;     /* the inverted position: K = -m g l */
@@ -295,7 +295,7 @@ TEST(linearize_about_equilibria)
     lg_system_free(s);      /* the result does not refer to the system */
     if (lin) {
         CHECK_REL(lg_linearization_equilibrium(lin)[0], LG_PI_TEST, 1e-12);
-        CHECK_REL(lg_linearization_matrix(lin, 'K')[0], -m * g * l, 1e-12);
+        CHECK_REL(lg_linearization_matrix(lin, LG_MATRIX_K)[0], -m * g * l, 1e-12);
     }
     lg_linearization_free(lin);
 

@@ -412,7 +412,7 @@ TEST(example4_sine_series_frequencies_are_exact)
     CHECK(md && lg_modes_count(md) == 50);
     for (int n = 1; md && n <= 50; n++)
         CHECK_REL(lg_modes_omega(md, n - 1), pow(n * PI / l, 2) * sqrt(EI / m), 1e-12);
-    const double *M = md ? lg_modes_matrix(md, 'M') : NULL;
+    const double *M = md ? lg_modes_matrix(md, LG_MATRIX_M) : NULL;
     for (int i = 0; M && i < 50; i++)
         for (int j = 0; j < 50; j++) CHECK(M[i * 50 + j] == (i == j ? m * l / 2 : 0.0));
     lg_modes_free(md);
@@ -436,7 +436,7 @@ TEST(example5_normal_mode_frequencies_to_mode_50)
     }
     printf("example 5, 50 modes: max relative error of omega_n %.1e\n", worst);
     /* generalized mass m l, exactly diagonal */
-    const double *M = md ? lg_modes_matrix(md, 'M') : NULL;
+    const double *M = md ? lg_modes_matrix(md, LG_MATRIX_M) : NULL;
     for (int i = 0; M && i < 50; i++)
         for (int j = 0; j < 50; j++) CHECK(M[i * 50 + j] == (i == j ? m * l : 0.0));
     lg_modes_free(md);
@@ -702,7 +702,7 @@ TEST(elastic_foundation_adds_k_over_m_to_omega_squared)
         double B = ref_root(LG_BEAM_CLAMPED_FREE, n);
         CHECK_REL(lg_modes_omega(md, n - 1), sqrt((EI * pow(B / l, 4) + k) / m), 1e-12);
     }
-    const double *K = md ? lg_modes_matrix(md, 'K') : NULL;
+    const double *K = md ? lg_modes_matrix(md, LG_MATRIX_K) : NULL;
     for (int i = 0; K && i < 8; i++)
         for (int j = 0; j < 8; j++)
             if (i != j) CHECK(K[i * 8 + j] == 0);      /* orthogonality: exact zeros */
