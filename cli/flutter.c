@@ -43,7 +43,7 @@ static int parse_options(const cli_args *a, lg_flutter_run_opts *o)
     int rc = cli_check_known(a);
     if (rc)
         return rc;
-    *o = lg_flutter_default_run_opts();
+    *o = lg_flutter_run_default_opts();
     if ((rc = parse_speeds(cli_opt(a, "--speeds"), o)) != 0)
         return rc;
     const char *method = cli_opt(a, "--method");

@@ -83,10 +83,10 @@ static int write_outputs(const cli_args *a, const lg_modes *md, int points)
     if (rc == 0 && svg) rc = write_file(svg, &sf);
     if (rc) return rc;
     char *err = NULL;
-    lg_modes_write_opts o = lg_modes_default_write_opts();
+    lg_modes_write_opts o = lg_modes_write_default_opts();
     o.format = cli_flag(a, "--json") ? LG_FORMAT_JSON : LG_FORMAT_TEXT;
     o.shape_points = cli_opt(a, "--shapes") ? points : 0;
-    lg_status st = lg_modes_write_ex(md, &o, stdout, &err);   /* before err is read */
+    lg_status st = lg_modes_write(md, &o, stdout, &err);   /* before err is read */
     return cli_report(st, err);
 }
 

@@ -288,9 +288,23 @@ LG_API const double *lg_modes_equilibrium(const lg_modes *md);
 /** The linearized matrix `which` (n*n); NULL for a value outside
  *  ::lg_matrix_kind. */
 LG_API const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which);
-/** Writes the table (::LG_FORMAT_TEXT) or the contract's JSON
- *  (::LG_FORMAT_JSON) of `lagrange modes`. */
-LG_API lg_status lg_modes_write(const lg_modes *md, lg_format fmt, FILE *out, char **err);
+/** Options of lg_modes_write(). */
+typedef struct lg_modes_write_opts {
+    lg_format format;     /**< ::LG_FORMAT_TEXT (the table, the default) or
+                               ::LG_FORMAT_JSON (the contract's JSON) */
+    int shape_points;     /**< > 1: sample every beam's deflection at this many
+                               equally spaced points: the JSON gains "beam_shapes"
+                               (see docs/beams.md), the table a section; 0: none */
+} lg_modes_write_opts;
+
+/** The defaults: the table, no beam shapes. */
+LG_API lg_modes_write_opts lg_modes_write_default_opts(void);
+/** Writes the table or the JSON of `lagrange modes`.  `o` may be NULL (the
+ *  defaults).
+ *  @return ::LG_ERR_USAGE for shape_points without a beam or outside 2..1e6 (nothing
+ *          is written then), ::LG_ERR_IO */
+LG_API lg_status lg_modes_write(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
+                                char **err);
 
 /* ---- time response ------------------------------------------------------------------ */
 
@@ -402,19 +416,6 @@ LG_API int lg_system_beam_first_coord(const lg_system *s, int b);
 LG_API lg_status lg_system_beam_field(const lg_system *s, int b, const double *q, int deriv,
                                       int npoints, const double *x, double *out, char **err);
 
-/** Options of lg_modes_write_ex(). */
-typedef struct lg_modes_write_opts {
-    lg_format format;     /**< ::LG_FORMAT_TEXT or ::LG_FORMAT_JSON */
-    int shape_points;     /**< > 1: sample every beam's deflection at this many
-                               equally spaced points: the JSON gains "beam_shapes"
-                               (see docs/beams.md), the table a section; 0: none */
-} lg_modes_write_opts;
-
-/** The defaults: the table, no beam shapes. */
-LG_API lg_modes_write_opts lg_modes_default_write_opts(void);
-/** lg_modes_write() with options. */
-LG_API lg_status lg_modes_write_ex(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
-                                   char **err);
 /** Writes the beams' mode shapes as CSV: a header `beam,x,equilibrium,mode_1,...`
  *  and, per beam, `points` rows (x from 0 to the length) of the static
  *  deflection and each mode's deflection w(x) (shape-normalized as the modes).
@@ -496,7 +497,7 @@ typedef enum lg_flutter_kind {
     LG_FLUTTER_KIND_K = 1     /**< the k method (V-g): the structural damping g needed */
 } lg_flutter_kind;
 
-/** Options of lg_system_flutter(); make them with lg_flutter_default_run_opts(). */
+/** Options of lg_system_flutter(); make them with lg_flutter_run_default_opts(). */
 typedef struct lg_flutter_run_opts {
     double speed_min, speed_max; /**< the speeds swept, in speed_unit: 0 < min < max */
     int nspeeds;          /**< >= 2: equally spaced speeds (p-k), or as many reduced
@@ -524,7 +525,7 @@ typedef struct lg_flutter_sample {
 } lg_flutter_sample;
 
 /** The defaults: no speeds (to be set), p-k, the model's theory, m/s. */
-LG_API lg_flutter_run_opts lg_flutter_default_run_opts(void);
+LG_API lg_flutter_run_opts lg_flutter_run_default_opts(void);
 
 /** Linearizes the structure about its equilibrium (the air left out: the
  *  model's T and Q without the air's terms), builds the strip-theory

@@ -32,7 +32,7 @@ struct lg_flutter {
     lg_flutter_divergence_result div;
 };
 
-lg_flutter_run_opts lg_flutter_default_run_opts(void)
+lg_flutter_run_opts lg_flutter_run_default_opts(void)
 {
     lg_flutter_run_opts o = {0.0, 0.0, 0, LG_FLUTTER_KIND_PK, NULL, NULL};
     return o;
@@ -339,7 +339,7 @@ lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutt
                             char **err)
 {
     *out = NULL;
-    lg_flutter_run_opts d = lg_flutter_default_run_opts();
+    lg_flutter_run_opts d = lg_flutter_run_default_opts();
     if (!o)
         o = &d;
     lg_status st = check_opts(o, err);

@@ -539,16 +539,16 @@ static void write_table(const lg_modes *md, const beam_samples *bs, int points, 
     if (bs) table_beam_shapes(md, bs, points, b);
 }
 
-lg_modes_write_opts lg_modes_default_write_opts(void)
+lg_modes_write_opts lg_modes_write_default_opts(void)
 {
     lg_modes_write_opts o = {LG_FORMAT_TEXT, 0};
     return o;
 }
 
-lg_status lg_modes_write_ex(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
-                            char **err)
+lg_status lg_modes_write(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
+                         char **err)
 {
-    lg_modes_write_opts d = lg_modes_default_write_opts();
+    lg_modes_write_opts d = lg_modes_write_default_opts();
     if (!o) o = &d;
     beam_samples *bs = NULL;
     int nbeams = md->sys->model->nbeams;
@@ -565,11 +565,4 @@ lg_status lg_modes_write_ex(const lg_modes *md, const lg_modes_write_opts *o, FI
     else write_table(md, bs, o->shape_points, &b);
     samples_free(bs, nbeams);
     return lg_api_flush(&b, out, err);
-}
-
-lg_status lg_modes_write(const lg_modes *md, lg_format fmt, FILE *out, char **err)
-{
-    lg_modes_write_opts o = lg_modes_default_write_opts();
-    o.format = fmt;
-    return lg_modes_write_ex(md, &o, out, err);
 }

@@ -46,7 +46,7 @@ static lg_system *load(const char *text)
 static lg_flutter *run(lg_system *s, double U0, double U1, int n, lg_flutter_kind kind,
                        const char *theory)
 {
-    lg_flutter_run_opts o = lg_flutter_default_run_opts();
+    lg_flutter_run_opts o = lg_flutter_run_default_opts();
     o.speed_min = U0;
     o.speed_max = U1;
     o.nspeeds = n;
@@ -401,7 +401,7 @@ static lg_status flutter_status(const char *text, double U0, double U1, int n,
     lg_system *s = load(text);
     if (!s)
         return LG_ERR_MODEL;
-    lg_flutter_run_opts o = lg_flutter_default_run_opts();
+    lg_flutter_run_opts o = lg_flutter_run_default_opts();
     o.speed_min = U0;
     o.speed_max = U1;
     o.nspeeds = n;
@@ -499,7 +499,7 @@ TEST(allocation_failures)
             lg_status st = lg_system_load("<oom>", texts[t], strlen(texts[t]), &s, &err);
             lg_flutter *f = NULL;
             if (st == LG_OK) {
-                lg_flutter_run_opts o = lg_flutter_default_run_opts();
+                lg_flutter_run_opts o = lg_flutter_run_default_opts();
                 o.speed_min = t ? 300 : 10;
                 o.speed_max = t ? 600 : 150;
                 o.nspeeds = 7;

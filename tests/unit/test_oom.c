@@ -124,8 +124,10 @@ static bool run_modes(lg_system *s, outcome *o, FILE *sink)
     o->nmodes = lg_modes_count(md);
     for (int i = 0; i < o->nmodes && i < MAXMODES; i++) o->omega[i] = lg_modes_omega(md, i);
     err = NULL;
-    st = lg_modes_write(md, LG_FORMAT_TEXT, sink, &err);
-    if (st == LG_OK) st = lg_modes_write(md, LG_FORMAT_JSON, sink, &err);
+    lg_modes_write_opts wo = lg_modes_write_default_opts();
+    st = lg_modes_write(md, &wo, sink, &err);
+    wo.format = LG_FORMAT_JSON;
+    if (st == LG_OK) st = lg_modes_write(md, &wo, sink, &err);
     lg_modes_free(md);
     return stage_ok(o, ST_MODES_WRITE, st, err);
 }
