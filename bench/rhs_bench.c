@@ -172,9 +172,10 @@ static double time_rhs(rhs_call f, void *ctx, int n, long neval, double *checksu
 }
 
 static int keep_row(double t, const double *q, const double *v, const double *energy,
-                    void *user)
+                    const double *lambda, void *user)
 {
     (void)energy;
+    (void)lambda;
     final_row *f = user;
     f->t = t;
     memcpy(f->y, q, (size_t)f->n * sizeof *q);

@@ -26,8 +26,7 @@ typedef struct writer {
     double t_end;
     struct timespec start;
     int last_percent;
-    int m;                      /* --reactions: the number of multipliers ... */
-    double *lambda;             /* ... and those of the row being written; else NULL */
+    int m;                      /* --reactions: the number of multipliers, else 0 */
     lg_outputs *outs;           /* --outputs: the model's output statements ... */
     double *ovals;              /* ... and their values at the row; else NULL */
 } writer;
@@ -61,7 +60,7 @@ static void header(writer *w)
         fputs("{\"columns\": [\"t\"", w->out);
         for (int k = 0; k < w->n; k++) fprintf(w->out, ", \"%s\"", lg_system_coord_name(s, k));
         for (int k = 0; k < w->n; k++) fprintf(w->out, ", \"%s'\"", lg_system_coord_name(s, k));
-        for (int k = 0; w->lambda && k < w->m; k++) fprintf(w->out, ", \"lambda_%d\"", k + 1);
+        for (int k = 0; k < w->m; k++) fprintf(w->out, ", \"lambda_%d\"", k + 1);
         for (int k = 0; w->outs && k < lg_system_noutputs(s); k++)
             fprintf(w->out, ", \"%s\"", lg_system_output_name(s, k));
         if (w->energy) fputs(", \"T\", \"V\", \"T+V\"", w->out);
@@ -71,14 +70,15 @@ static void header(writer *w)
     fputs("t", w->out);
     for (int k = 0; k < w->n; k++) fprintf(w->out, ",%s", lg_system_coord_name(s, k));
     for (int k = 0; k < w->n; k++) fprintf(w->out, ",%s'", lg_system_coord_name(s, k));
-    for (int k = 0; w->lambda && k < w->m; k++) fprintf(w->out, ",lambda_%d", k + 1);
+    for (int k = 0; k < w->m; k++) fprintf(w->out, ",lambda_%d", k + 1);
     for (int k = 0; w->outs && k < lg_system_noutputs(s); k++)
         fprintf(w->out, ",%s", lg_system_output_name(s, k));
     if (w->energy) fputs(",T,V,T+V", w->out);
     fputc('\n', w->out);
 }
 
-static int row(double t, const double *q, const double *v, const double *energy, void *user)
+static int row(double t, const double *q, const double *v, const double *energy,
+               const double *lambda, void *user)
 {
     writer *w = user;
     if (w->rows == 0) header(w);    /* only once the run has started: a
@@ -88,7 +88,7 @@ static int row(double t, const double *q, const double *v, const double *energy,
     fprintf(w->out, "%.16g", t);
     for (int k = 0; k < w->n; k++) fprintf(w->out, "%s%.16g", sep, q[k]);
     for (int k = 0; k < w->n; k++) fprintf(w->out, "%s%.16g", sep, v[k]);
-    for (int k = 0; w->lambda && k < w->m; k++) fprintf(w->out, "%s%.16g", sep, w->lambda[k]);
+    for (int k = 0; lambda && k < w->m; k++) fprintf(w->out, "%s%.16g", sep, lambda[k]);
     if (w->outs) {
         lg_state st = {q, v, t};
         if (lg_outputs_eval(w->outs, st, w->ovals, NULL) != LG_OK) {
@@ -149,21 +149,11 @@ static const char *sim_opts_problem(const lg_sim_opts *o)
     return NULL;
 }
 
-/* --reactions: keeps the multipliers for the row that follows at once. */
-static int reactions(double t, const double *lambda, void *user)
-{
-    (void)t;
-    writer *w = user;
-    memcpy(w->lambda, lambda, (size_t)w->m * sizeof *w->lambda);
-    return 0;
-}
-
 /* Runs and writes to w->out (already open); returns the status. */
 static lg_status run(lg_system *s, const lg_sim_opts *o, writer *w, char **err)
 {
     lg_sim_stats stats;
-    lg_status st = lg_system_simulate_reactions(s, o, row, w->lambda ? reactions : NULL, w,
-                                                &stats, err);
+    lg_status st = lg_system_simulate(s, o, row, w, &stats, err);
     if (stats.note[0]) fprintf(stderr, "lagrange: note: %s\n", stats.note);
     if (w->json && w->rows) fputs("]}\n", w->out);
     if (fflush(w->out) != 0 && st == LG_OK) {
@@ -175,20 +165,22 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, writer *w, char **err)
 
 /* --reactions: the columns lambda_1.. after the velocities (a model
  * without constraints has none to give: a usage error). */
-static int reactions_columns(const cli_args *a, const lg_system *s, writer *w)
+static int reactions_columns(const cli_args *a, const lg_system *s, writer *w,
+                             lg_sim_opts *o)
 {
     if (!cli_flag(a, "--reactions")) return 0;
     w->m = lg_system_nconstraints(s);
     if (w->m == 0)
         return cli_fail(LG_ERR_USAGE, "--reactions needs a model with `constraint` statements");
-    w->lambda = calloc((size_t)w->m, sizeof *w->lambda);
-    return w->lambda ? 0 : cli_fail(LG_ERR_NOMEM, "out of memory");
+    o->reactions = true;
+    return 0;
 }
 
 /* --csv FILE also writes FILE.units.json, {"columns": [...], "units": [...]}
  * (SI; null for a coordinate without a unit): the units stay out of the
  * CSV, whose header is the contract's.  Whole or absent, as FILE. */
-static lg_status write_units_sidecar(lg_system *s, const writer *w, const char *path, char **err)
+static lg_status write_units_sidecar(lg_system *s, const lg_sim_opts *o, const writer *w,
+                                     const char *path, char **err)
 {
     char name[4200];
     snprintf(name, sizeof name, "%s.units.json", path);
@@ -198,10 +190,10 @@ static lg_status write_units_sidecar(lg_system *s, const writer *w, const char *
     fputs("{\"columns\": [\"t\"", f);
     for (int k = 0; k < w->n; k++) fprintf(f, ", \"%s\"", lg_system_coord_name(s, k));
     for (int k = 0; k < w->n; k++) fprintf(f, ", \"%s'\"", lg_system_coord_name(s, k));
-    for (int k = 0; w->lambda && k < w->m; k++) fprintf(f, ", \"lambda_%d\"", k + 1);
+    for (int k = 0; k < w->m; k++) fprintf(f, ", \"lambda_%d\"", k + 1);
     if (w->energy) fputs(", \"T\", \"V\", \"T+V\"", f);
     fputs("],\n \"units\": ", f);
-    lg_status st = lg_system_write_column_units(s, w->energy, w->lambda != NULL, f, err);
+    lg_status st = lg_system_write_column_units(s, o, f, err);
     fputs("}\n", f);
     return cli_outfile_close(&out, st, false);
 }
@@ -211,7 +203,6 @@ static void writer_free(writer *w)
 {
     lg_outputs_free(w->outs);
     free(w->ovals);
-    free(w->lambda);
 }
 
 /* --outputs: the columns of the model's `output` statements (beam
@@ -238,8 +229,8 @@ int cli_cmd_simulate(const cli_args *a)
     lg_system *s;
     if ((rc = cli_load(a, &s)) != 0) return rc;
     writer w = {s, stdout, lg_system_ncoords(s), cli_flag(a, "--json"), o.energy,
-                isatty(2) != 0, 0, o.t_end, {0, 0}, -1, 0, NULL, NULL, NULL};
-    if ((rc = reactions_columns(a, s, &w)) != 0 || (rc = output_columns(a, s, &w)) != 0) {
+                isatty(2) != 0, 0, o.t_end, {0, 0}, -1, 0, NULL, NULL};
+    if ((rc = reactions_columns(a, s, &w, &o)) != 0 || (rc = output_columns(a, s, &w)) != 0) {
         writer_free(&w);
         lg_system_free(s);
         return rc;
@@ -267,7 +258,7 @@ int cli_cmd_simulate(const cli_args *a)
             fprintf(stderr, "lagrange: %s not written; the %ld complete rows are in %s\n", path,
                     w.rows, csv.partial);
         /* Only beside a regular file: not beside a FIFO or /dev/null. */
-        if (st == LG_OK && !csv.in_place) st = write_units_sidecar(s, &w, path, &err);
+        if (st == LG_OK && !csv.in_place) st = write_units_sidecar(s, &o, &w, path, &err);
     }
     writer_free(&w);
     lg_system_free(s);

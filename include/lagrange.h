@@ -194,13 +194,6 @@ LG_API lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out,
  *  energies, forces, conservative/rheonomic, and the units verdicts. */
 LG_API lg_status lg_system_write_check(lg_system *s, FILE *out, char **err);
 
-/** Writes the units of simulate's CSV columns as a JSON array, in their
- *  order: t, the coordinates, the velocities, the multipliers when
- *  `reactions`, then T, V, T+V when `energy` (SI; null where a coordinate
- *  has no unit).  What `simulate --csv FILE` puts in FILE.units.json. */
-LG_API lg_status lg_system_write_column_units(lg_system *s, bool energy, bool reactions,
-                                              FILE *out, char **err);
-
 /* ---- linearization ----------------------------------------------------------------- */
 
 /** Which matrix of M q'' + C q' + K q = 0 lg_linearization_matrix() and
@@ -323,6 +316,8 @@ typedef struct lg_sim_opts {
     double atol;          /**< absolute tolerance, default 1e-10 */
     lg_method method;     /**< default ::LG_METHOD_RK */
     bool energy;          /**< pass T and V to the row callback */
+    bool reactions;       /**< pass the constraints' multipliers to the row callback
+                               (a model with `constraint`s; default false) */
     long max_steps;       /**< internal steps per output interval; 0: default */
     bool jit;             /**< compile the right-hand side to native code with the
                                system's C compiler (`cc` on PATH) and load it; when that
@@ -343,14 +338,16 @@ typedef struct lg_sim_stats {
 } lg_sim_stats;
 
 /** The row callback: called at t = 0, every dt, and at t_end, with q and v
- *  (n values each, valid during the call) and, with lg_sim_opts::energy,
- *  energy = {T, V} (else NULL).  Return non-zero to stop the run: the
- *  status is then ::LG_ERR_IO (the caller could not write). */
+ *  (n values each), with lg_sim_opts::energy energy = {T, V} (else NULL),
+ *  and with lg_sim_opts::reactions on a constrained model the multipliers
+ *  lambda_1..lambda_m at the row's state (m = lg_system_nconstraints();
+ *  else NULL); all valid during the call.  Return non-zero to stop the run:
+ *  the status is then ::LG_ERR_IO (the caller could not write). */
 typedef int (*lg_sim_row_fn)(double t, const double *q, const double *v,
-                             const double *energy, void *user);
+                             const double *energy, const double *lambda, void *user);
 
 /** The defaults: t_end 0 (to be set), dt 0, rtol 1e-8, atol 1e-10, RK, no
- *  energy, default max_steps, no jit. */
+ *  energy, no reactions, default max_steps, no jit. */
 LG_API lg_sim_opts lg_sim_default_opts(void);
 
 /** Integrates from the model's init values to o->t_end, calling `row` at
@@ -359,10 +356,22 @@ LG_API lg_sim_opts lg_sim_default_opts(void);
  *  definite) the rows delivered so far are valid and err names the time
  *  reached.  `stats` may be NULL; else it is always filled (zeros when the
  *  run did not start), also when the run fails.
+ *  A constrained model is integrated as a DAE by SUNDIALS IDA in the
+ *  stabilized index-2 form whatever o->method says (::LG_METHOD_NEWMARK is
+ *  refused); its initial values are first projected onto the constraints
+ *  when they violate them (stats->note says so).
  *  @return ::LG_ERR_USAGE for bad options, ::LG_ERR_NUMERIC for a failed
  *          integration, ::LG_ERR_IO when `row` returned non-zero */
 LG_API lg_status lg_system_simulate(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
                                     void *user, lg_sim_stats *stats, char **err);
+
+/** Writes the units of the columns of a run of lg_system_simulate() with
+ *  the options `o` as a JSON array, in their order: t, the coordinates, the
+ *  velocities, the multipliers with o->reactions (and constraints), then T,
+ *  V, T+V with o->energy (SI; null where a coordinate has no unit).  What
+ *  `simulate --csv FILE` puts in FILE.units.json. */
+LG_API lg_status lg_system_write_column_units(lg_system *s, const lg_sim_opts *o, FILE *out,
+                                              char **err);
 
 /* ---- code generation ------------------------------------------------------------------ */
 
@@ -470,20 +479,8 @@ LG_API lg_status lg_system_eval_constraints(lg_system *s, lg_state st, double *c
 LG_API lg_status lg_system_eval_constrained(lg_system *s, lg_state st, double *acc,
                                             double *lambda, char **err);
 
-/** Called at each output time, before the row callback, with the
- *  multipliers lambda_1..lambda_m at the row's state (valid during the
- *  call).  Non-zero stops the run like the row callback. */
-typedef int (*lg_sim_reactions_fn)(double t, const double *lambda, void *user);
-
-/** lg_system_simulate() that also reports the multipliers through
- *  `reactions` (may be NULL).  A constrained model is integrated as a DAE
- *  by SUNDIALS IDA in the stabilized index-2 form whatever o->method says
- *  (::LG_METHOD_NEWMARK is refused); its initial values are first
- *  projected onto the constraints when they violate them (stats->note says
- *  so).  For a model without constraints this is lg_system_simulate(). */
-LG_API lg_status lg_system_simulate_reactions(lg_system *s, const lg_sim_opts *o,
-                                              lg_sim_row_fn row, lg_sim_reactions_fn reactions,
-                                              void *user, lg_sim_stats *stats, char **err);
+/* The time response of a constrained model, its multipliers included, is
+ * lg_system_simulate() with lg_sim_opts::reactions. */
 
 /** The multipliers at the equilibrium of the modes of a constrained model
  *  (lg_system_nconstraints() values), NULL without constraints. */

@@ -55,9 +55,11 @@ static double locate(const crossing *c, double t1, double q1, double v1)
     return c->t0 + 0.5 * (lo + hi) * h;
 }
 
-static int on_row(double t, const double *q, const double *v, const double *energy, void *user)
+static int on_row(double t, const double *q, const double *v, const double *energy,
+                  const double *lambda, void *user)
 {
     (void)energy;
+    (void)lambda;
     crossing *c = user;
     if (c->have_previous && c->q0 > 0 && q[0] <= 0) {
         c->t_cross = locate(c, t, q[0], v[0]);

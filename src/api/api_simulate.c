@@ -1,8 +1,10 @@
 /* api_simulate.c - the time response through the public API: the options
  * checked and translated, then the engine below the API runs (simulate.h:
- * unconstrained, simulate_dae.h: with constraints, as a DAE).
+ * unconstrained, simulate_dae.h: with constraints, as a DAE), its row and
+ * multiplier callbacks forwarded to the caller's one row callback.
  */
 #include "api/api.h"
+#include "base/alloc.h"
 #include "exec/simulate.h"
 #include "exec/simulate_dae.h"
 
@@ -63,37 +65,62 @@ static void copy_stats(const lg_simulate_stats *from, lg_sim_stats *to)
     snprintf(to->note, sizeof to->note, "%s", from->note);
 }
 
+/* What the engine's callbacks forward to: the caller's row callback, and
+ * the multipliers of the row being delivered, which the DAE engine reports
+ * just before the row (simulate_dae.h). */
+typedef struct forward {
+    lg_sim_row_fn row;
+    void *user;
+    int m;
+    double *lambda;             /* m values with o->reactions on a constrained model,
+                                   else NULL: what the row callback gets */
+} forward;
+
+static int forward_reactions(double t, const double *lambda, void *user)
+{
+    (void)t;
+    forward *f = user;
+    memcpy(f->lambda, lambda, (size_t)f->m * sizeof *f->lambda);
+    return 0;
+}
+
+static int forward_row(double t, const double *q, const double *v, const double *energy,
+                       void *user)
+{
+    forward *f = user;
+    return f->row(t, q, v, energy, f->lambda, f->user);
+}
+
 /* Runs the engine that fits the model (the options already checked and
  * the system derived). */
-static lg_status run(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
-                     lg_sim_reactions_fn reactions, void *user, lg_sim_stats *stats, char **err)
+static lg_status run(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row, void *user,
+                     lg_sim_stats *stats, char **err)
 {
     lg_simulate_opts eo = engine_opts(o);
     lg_simulate_stats es;
+    memset(&es, 0, sizeof es);
+    forward fw = {row, user, s->model->nconstraints, NULL};
+    if (o->reactions && fw.m > 0 && !(fw.lambda = lg_calloc((size_t)fw.m, sizeof *fw.lambda)))
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     char msg[1024] = "";
     lg_status st;
-    if (s->model->nconstraints > 0)
-        st = lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, row, reactions, user,
-                                 &es, msg, sizeof msg);
+    if (fw.m > 0)
+        st = lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, forward_row,
+                                 fw.lambda ? forward_reactions : NULL, &fw, &es, msg, sizeof msg);
     else
-        st = lg_simulate_run(s->model, s->eom, s->file, &eo, row, user, &es, msg, sizeof msg);
+        st = lg_simulate_run(s->model, s->eom, s->file, &eo, forward_row, &fw, &es, msg,
+                             sizeof msg);
+    lg_free(fw.lambda);
     copy_stats(&es, stats);
     return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", msg);
 }
 
-lg_status lg_system_simulate(lg_system *sy, const lg_sim_opts *o, lg_sim_row_fn row,
-                             void *user, lg_sim_stats *stats, char **err)
-{
-    return lg_system_simulate_reactions(sy, o, row, NULL, user, stats, err);
-}
-
-lg_status lg_system_simulate_reactions(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
-                                       lg_sim_reactions_fn reactions, void *user,
-                                       lg_sim_stats *stats, char **err)
+lg_status lg_system_simulate(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row, void *user,
+                             lg_sim_stats *stats, char **err)
 {
     if (stats) memset(stats, 0, sizeof *stats);
     lg_status st = check_opts(o, err);
     if (st == LG_OK) st = lg_system_derive(s, err);
     if (st != LG_OK) return st;
-    return run(s, o, row, reactions, user, stats, err);
+    return run(s, o, row, user, stats, err);
 }

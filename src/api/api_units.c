@@ -201,7 +201,8 @@ void lg_api_units_table_matrix(const lg_system *s, char which, lg_strbuf *b)
 
 /* ---- simulate's columns ----------------------------------------------------------- */
 
-lg_status lg_system_write_column_units(lg_system *s, bool energy, bool reactions, FILE *out, char **err)
+lg_status lg_system_write_column_units(lg_system *s, const lg_sim_opts *o, FILE *out,
+                                       char **err)
 {
     lg_status st = lg_api_units_get(s, err);
     if (st != LG_OK) return st;
@@ -219,11 +220,11 @@ lg_status lg_system_write_column_units(lg_system *s, bool energy, bool reactions
         json_unit(&b, cls(u, j)->known ? cls(u, j)->velocity : NULL);
         if (j % 64 == 63) lg_strbuf_drain(&b);
     }
-    for (int k = 0; reactions && k < u->nlambda; k++) {
+    for (int k = 0; o->reactions && k < u->nlambda; k++) {
         lg_strbuf_puts(&b, ", ");
         json_unit(&b, u->lambda[k]);
     }
-    if (energy) lg_strbuf_puts(&b, ", \"J\", \"J\", \"J\"");
+    if (o->energy) lg_strbuf_puts(&b, ", \"J\", \"J\", \"J\"");
     lg_strbuf_puts(&b, "]");
     return lg_api_flush(&b, out, err);
 }

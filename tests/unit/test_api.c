@@ -330,10 +330,12 @@ typedef struct rows {
     double max_err, omega, x0;
 } rows;
 
-static int row_cb(double t, const double *q, const double *v, const double *energy, void *user)
+static int row_cb(double t, const double *q, const double *v, const double *energy,
+                  const double *lambda, void *user)
 {
     rows *r = user;
     (void)energy;
+    (void)lambda;
     r->count++;
     r->max_err = fmax(r->max_err, fabs(q[0] - r->x0 * cos(r->omega * t)));
     r->max_err = fmax(r->max_err, fabs(v[0] + r->x0 * r->omega * sin(r->omega * t)));

@@ -69,18 +69,16 @@ typedef struct run {
     int reaction_calls;
 } run;
 
-static int on_reactions(double t, const double *lambda, void *user)
-{
-    (void)t;
-    run *r = user;
-    memcpy(r->lambda, lambda, (size_t)r->m * sizeof *lambda);
-    r->reaction_calls++;
-    return 0;
-}
-
-static int on_row(double t, const double *q, const double *v, const double *energy, void *user)
+/* The multipliers come with the row (lg_sim_opts.reactions), NULL without
+ * constraints: reaction_calls counts the rows that had them. */
+static int on_row(double t, const double *q, const double *v, const double *energy,
+                  const double *lambda, void *user)
 {
     run *r = user;
+    if (lambda) {
+        memcpy(r->lambda, lambda, (size_t)r->m * sizeof *lambda);
+        r->reaction_calls++;
+    }
     if (r->count == r->cap) {
         long nc = r->cap ? 2 * r->cap : 1024;
         double *nd = realloc(r->data, (size_t)nc * (size_t)r->width * sizeof *nd);
@@ -115,10 +113,10 @@ static bool simulate(lg_system *s, double t_end, double dt, double rtol, double 
     if (rtol > 0) o.rtol = rtol;
     if (atol > 0) o.atol = atol;
     o.energy = true;
+    o.reactions = true;
     char *err = NULL;
     lg_sim_stats local;
-    lg_status st = lg_system_simulate_reactions(s, &o, on_row, on_reactions, r,
-                                                stats ? stats : &local, &err);
+    lg_status st = lg_system_simulate(s, &o, on_row, r, stats ? stats : &local, &err);
     if (st != LG_OK) fprintf(stderr, "simulate failed: %s\n", err ? err : "?");
     lg_string_free(err);
     return st == LG_OK && r->count > 1;
@@ -879,7 +877,7 @@ TEST(refusals_and_the_plain_path)
     lg_string_free(err);
     CHECK(r.count == 0);
     lg_system_free(s);
-    /* without constraints: lg_system_simulate, and no reactions */
+    /* without constraints: no multipliers, though the run asks for them */
     s = load(pendulum_th);
     CHECK(s && simulate(s, 1, 0.1, 0, 0, &r, NULL));
     CHECK(r.reaction_calls == 0 && r.count == 11);
@@ -923,7 +921,8 @@ static int pipeline(long *rows, double *lambda0)
     lg_sim_opts o = lg_sim_default_opts();
     o.t_end = 0.02;
     o.dt = 0.01;
-    if (st == LG_OK) st = lg_system_simulate_reactions(s, &o, on_row, on_reactions, &r, NULL, &err);
+    o.reactions = true;
+    if (st == LG_OK) st = lg_system_simulate(s, &o, on_row, &r, NULL, &err);
     *rows = r.count;
     *lambda0 = r.count ? row_at(&r, 0)[5] : 0;
     free(r.data);

@@ -90,9 +90,10 @@ typedef struct scenario {
 } scenario;
 
 static int keep_last_row(double t, const double *q, const double *v, const double *energy,
-                         void *user)
+                         const double *lambda, void *user)
 {
     (void)energy;
+    (void)lambda;
     outcome *o = user;
     int i = o->nsims;
     o->t_last[i] = t;
