@@ -266,7 +266,7 @@ LG_API lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes 
 /** Frees modes (NULL is ignored). */
 LG_API void lg_modes_free(lg_modes *md);
 /** The number of modes (one per conjugate pair for a damped system). */
-LG_API int lg_modes_count(const lg_modes *md);
+LG_API int lg_modes_nmodes(const lg_modes *md);
 /** Mode i's circular frequency in rad/s, ascending in i; 0 for a rigid-body
  *  mode, -sqrt(|omega^2|) for an unstable one. */
 LG_API double lg_modes_omega(const lg_modes *md, int i);

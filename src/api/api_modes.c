@@ -94,7 +94,7 @@ void lg_modes_free(lg_modes *md)
 
 const double *lg_modes_multipliers(const lg_modes *md) { return md->cons.lambda; }
 
-int lg_modes_count(const lg_modes *md) { return md->eig.nmodes; }
+int lg_modes_nmodes(const lg_modes *md) { return md->eig.nmodes; }
 double lg_modes_omega(const lg_modes *md, int i) { return md->eig.modes[i].omega; }
 double lg_modes_damping_ratio(const lg_modes *md, int i) { return md->eig.modes[i].damping_ratio; }
 const double *lg_modes_shape(const lg_modes *md, int i) { return md->eig.modes[i].shape; }

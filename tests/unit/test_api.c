@@ -243,7 +243,7 @@ TEST(modes_accessors_closed_form)
         lg_system_free(s);
         return;
     }
-    CHECK(lg_modes_count(md) == 2);
+    CHECK(lg_modes_nmodes(md) == 2);
     CHECK_REL(lg_modes_omega(md, 0), 5.0, 1e-12);
     CHECK_REL(lg_modes_omega(md, 1), sqrt(75.0), 1e-12);
     CHECK_NEAR(lg_modes_damping_ratio(md, 0), 0.0, 0.0);
@@ -263,7 +263,7 @@ TEST(modes_accessors_closed_form)
     lg_modes_free(md);
     o.nlowest = 1;
     CHECK(lg_system_modes(s, &o, &md, NULL) == LG_OK);
-    if (md) CHECK(lg_modes_count(md) == 1);
+    if (md) CHECK(lg_modes_nmodes(md) == 1);
     lg_modes_free(md);
     lg_system_free(s);
 }

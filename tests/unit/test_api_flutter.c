@@ -274,7 +274,7 @@ static double least_damping(lg_system *s, double U)
     lg_modes *md = NULL;
     double least = INFINITY;
     if (lg_system_modes(s, NULL, &md, &err) == LG_OK) {
-        for (int i = 0; i < lg_modes_count(md); i++)
+        for (int i = 0; i < lg_modes_nmodes(md); i++)
             if (lg_modes_omega(md, i) > 1.0 && lg_modes_damping_ratio(md, i) < 0.999)
                 least = fmin(least, lg_modes_damping_ratio(md, i));
     } else {

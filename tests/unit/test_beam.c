@@ -409,7 +409,7 @@ TEST(example4_sine_series_frequencies_are_exact)
                                "beam a length = l, mass = m, EI = EI, support = pinned-pinned, "
                                "modes = 50, basis = sine\n", EI, l, m);
     lg_modes *md = modes_of(s);
-    CHECK(md && lg_modes_count(md) == 50);
+    CHECK(md && lg_modes_nmodes(md) == 50);
     for (int n = 1; md && n <= 50; n++)
         CHECK_REL(lg_modes_omega(md, n - 1), pow(n * PI / l, 2) * sqrt(EI / m), 1e-12);
     const double *M = md ? lg_modes_matrix(md, LG_MATRIX_M) : NULL;
@@ -426,7 +426,7 @@ TEST(example5_normal_mode_frequencies_to_mode_50)
                                "beam b length = l, mass = m, EI = EI, support = clamped-free, "
                                "modes = 50\n", EI, l, m);
     lg_modes *md = modes_of(s);
-    CHECK(md && lg_modes_count(md) == 50);
+    CHECK(md && lg_modes_nmodes(md) == 50);
     double worst = 0;
     for (int n = 1; md && n <= 50; n++) {
         double k = ref_root(LG_BEAM_CLAMPED_FREE, n);
@@ -663,7 +663,7 @@ TEST(example3_weightless_free_free_beam_tends_to_the_lumped_answer)
             "mass m at left\nmass M at body\nmass m at right\n"
             "kinetic 1/2*J*der(slope(wing, b))^2\n", EI, b, M, J, m, N);
         lg_modes *md = modes_of(s);
-        CHECK(md && lg_modes_count(md) == 4);
+        CHECK(md && lg_modes_nmodes(md) == 4);
         if (!md) {
             lg_system_free(s);
             continue;

@@ -133,7 +133,7 @@ static bool omegas(lg_system *s, double *out, int k)
     if (st != LG_OK) fprintf(stderr, "modes failed: %s\n", err ? err : "?");
     lg_string_free(err);
     if (st != LG_OK) return false;
-    bool ok = lg_modes_count(md) >= k;
+    bool ok = lg_modes_nmodes(md) >= k;
     for (int i = 0; ok && i < k; i++) out[i] = lg_modes_omega(md, i);
     lg_modes_free(md);
     return ok;
@@ -823,8 +823,8 @@ TEST(wing_root_reactions_and_clamped_modes)
         CHECK(lam != NULL && lg_modes_multipliers(mc) == NULL);
         CHECK_REL(lam[0], -40 * 1.2, 1e-10);
         CHECK_REL(lam[1], -40 * 1.2 * 1.2 / 2, 1e-10);
-        CHECK(lg_modes_count(mw) == 6 && lg_modes_count(mc) == 6);
-        for (int i = 0; i < 6 && i < lg_modes_count(mw) && i < lg_modes_count(mc); i++)
+        CHECK(lg_modes_nmodes(mw) == 6 && lg_modes_nmodes(mc) == 6);
+        for (int i = 0; i < 6 && i < lg_modes_nmodes(mw) && i < lg_modes_nmodes(mc); i++)
             CHECK_REL(lg_modes_omega(mw, i), lg_modes_omega(mc, i), 1e-10);
         /* the static deflection is the clamped beam's too */
         const double *q = lg_modes_equilibrium(mw), *qc = lg_modes_equilibrium(mc);

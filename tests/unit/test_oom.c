@@ -122,7 +122,7 @@ static bool run_modes(lg_system *s, outcome *o, FILE *sink)
     lg_modes *md = NULL;
     lg_status st = lg_system_modes(s, NULL, &md, &err);
     if (!stage_ok(o, ST_MODES, st, err)) return false;
-    o->nmodes = lg_modes_count(md);
+    o->nmodes = lg_modes_nmodes(md);
     for (int i = 0; i < o->nmodes && i < MAXMODES; i++) o->omega[i] = lg_modes_omega(md, i);
     err = NULL;
     lg_modes_write_opts wo = lg_modes_write_default_opts();
