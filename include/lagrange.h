@@ -18,7 +18,8 @@
  *   success `*err` is left unchanged.  `err` itself may always be NULL.
  *   Model errors are `FILE:LINE:COL: error: ...` lines, each followed by
  *   the source line and a caret.
- * - Handles (::lg_system, ::lg_modes, ::lg_linearization, ::lg_outputs) are
+ * - Handles (::lg_system, ::lg_modes, ::lg_linearization, ::lg_outputs,
+ *   ::lg_flutter) are
  *   opaque, owned by the caller and freed by their `_free` function, which
  *   accepts NULL.
  *   Output handles are set to NULL when a function fails.
@@ -38,8 +39,8 @@
  * @par Versioning
  * Semantic versioning: LAGRANGE_VERSION_MAJOR changes with incompatible API
  * changes (while it is 0, the MINOR number does), MINOR with additions,
- * PATCH with fixes.  The shared library's SONAME follows (liblagrange.so.0.2
- * for 0.2.x, liblagrange.so.1 from 1.0.0).
+ * PATCH with fixes.  The shared library's SONAME follows (liblagrange.so.0.3
+ * for 0.3.x, liblagrange.so.1 from 1.0.0).
  */
 #ifndef LAGRANGE_H
 #define LAGRANGE_H
@@ -65,7 +66,7 @@ extern "C" {
  *  pkg-config and CMake package files read it from these lines.
  *  @{ */
 #define LAGRANGE_VERSION_MAJOR 0
-#define LAGRANGE_VERSION_MINOR 2
+#define LAGRANGE_VERSION_MINOR 3
 #define LAGRANGE_VERSION_PATCH 0
 /** @cond */
 #define LG_STRINGIFY_(x) #x
@@ -79,7 +80,7 @@ extern "C" {
     (LAGRANGE_VERSION_MAJOR * 10000 + LAGRANGE_VERSION_MINOR * 100 + LAGRANGE_VERSION_PATCH)
 /** @} */
 
-/** The library's version at run time ("0.2.0"), which may differ from the
+/** The library's version at run time ("0.3.0"), which may differ from the
  *  LAGRANGE_VERSION a program was compiled with.  A static string. */
 LG_API const char *lg_version(void);
 

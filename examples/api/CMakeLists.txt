@@ -6,7 +6,7 @@
 cmake_minimum_required(VERSION 3.18)
 project(lagrange_api_example LANGUAGES C)
 
-find_package(lagrange 0.2 REQUIRED)
+find_package(lagrange 0.3 REQUIRED)
 set(LAGRANGE_TARGET lagrange::lagrange CACHE STRING "the lagrange target to link")
 
 add_executable(pendulum pendulum.c)
