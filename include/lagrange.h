@@ -18,7 +18,8 @@
  *   success `*err` is left unchanged.  `err` itself may always be NULL.
  *   Model errors are `FILE:LINE:COL: error: ...` lines, each followed by
  *   the source line and a caret.
- * - Handles (::lg_system, ::lg_modes, ::lg_linearization, ::lg_outputs) are
+ * - Handles (::lg_system, ::lg_modes, ::lg_linearization, ::lg_outputs,
+ *   ::lg_flutter) are
  *   opaque, owned by the caller and freed by their `_free` function, which
  *   accepts NULL.
  *   Output handles are set to NULL when a function fails.
@@ -38,8 +39,8 @@
  * @par Versioning
  * Semantic versioning: LAGRANGE_VERSION_MAJOR changes with incompatible API
  * changes (while it is 0, the MINOR number does), MINOR with additions,
- * PATCH with fixes.  The shared library's SONAME follows (liblagrange.so.0.2
- * for 0.2.x, liblagrange.so.1 from 1.0.0).
+ * PATCH with fixes.  The shared library's SONAME follows (liblagrange.so.0.3
+ * for 0.3.x, liblagrange.so.1 from 1.0.0).
  */
 #ifndef LAGRANGE_H
 #define LAGRANGE_H
@@ -65,7 +66,7 @@ extern "C" {
  *  pkg-config and CMake package files read it from these lines.
  *  @{ */
 #define LAGRANGE_VERSION_MAJOR 0
-#define LAGRANGE_VERSION_MINOR 2
+#define LAGRANGE_VERSION_MINOR 3
 #define LAGRANGE_VERSION_PATCH 0
 /** @cond */
 #define LG_STRINGIFY_(x) #x
@@ -79,7 +80,7 @@ extern "C" {
     (LAGRANGE_VERSION_MAJOR * 10000 + LAGRANGE_VERSION_MINOR * 100 + LAGRANGE_VERSION_PATCH)
 /** @} */
 
-/** The library's version at run time ("0.2.0"), which may differ from the
+/** The library's version at run time ("0.3.0"), which may differ from the
  *  LAGRANGE_VERSION a program was compiled with.  A static string. */
 LG_API const char *lg_version(void);
 
@@ -194,14 +195,15 @@ LG_API lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out,
  *  energies, forces, conservative/rheonomic, and the units verdicts. */
 LG_API lg_status lg_system_write_check(lg_system *s, FILE *out, char **err);
 
-/** Writes the units of simulate's CSV columns as a JSON array, in their
- *  order: t, the coordinates, the velocities, the multipliers when
- *  `reactions`, then T, V, T+V when `energy` (SI; null where a coordinate
- *  has no unit).  What `simulate --csv FILE` puts in FILE.units.json. */
-LG_API lg_status lg_system_write_column_units(lg_system *s, bool energy, bool reactions,
-                                              FILE *out, char **err);
-
 /* ---- linearization ----------------------------------------------------------------- */
+
+/** Which matrix of M q'' + C q' + K q = 0 lg_linearization_matrix() and
+ *  lg_modes_matrix() return. */
+typedef enum lg_matrix_kind {
+    LG_MATRIX_M,          /**< the mass matrix M(q0, t) */
+    LG_MATRIX_C,          /**< the damping matrix -df/dq' */
+    LG_MATRIX_K           /**< the stiffness matrix -df/dq */
+} lg_matrix_kind;
 
 /** The linearization about a static equilibrium: M, C, K and q0. */
 typedef struct lg_linearization lg_linearization;
@@ -235,8 +237,8 @@ LG_API void lg_linearization_free(lg_linearization *l);
 LG_API int lg_linearization_ncoords(const lg_linearization *l);
 /** The equilibrium q0 (n values). */
 LG_API const double *lg_linearization_equilibrium(const lg_linearization *l);
-/** The matrices (n*n): which = 'M', 'C' or 'K'; NULL for any other letter. */
-LG_API const double *lg_linearization_matrix(const lg_linearization *l, char which);
+/** The matrix `which` (n*n); NULL for a value outside ::lg_matrix_kind. */
+LG_API const double *lg_linearization_matrix(const lg_linearization *l, lg_matrix_kind which);
 /** Newton iterations taken (0 when the starting point was an equilibrium). */
 LG_API int lg_linearization_iterations(const lg_linearization *l);
 /** max_j |f_j(q0, 0, t)| at the equilibrium found. */
@@ -265,7 +267,7 @@ LG_API lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes 
 /** Frees modes (NULL is ignored). */
 LG_API void lg_modes_free(lg_modes *md);
 /** The number of modes (one per conjugate pair for a damped system). */
-LG_API int lg_modes_count(const lg_modes *md);
+LG_API int lg_modes_nmodes(const lg_modes *md);
 /** Mode i's circular frequency in rad/s, ascending in i; 0 for a rigid-body
  *  mode, -sqrt(|omega^2|) for an unstable one. */
 LG_API double lg_modes_omega(const lg_modes *md, int i);
@@ -277,11 +279,26 @@ LG_API double lg_modes_damping_ratio(const lg_modes *md, int i);
 LG_API const double *lg_modes_shape(const lg_modes *md, int i);
 /** The equilibrium the modes are about (n values). */
 LG_API const double *lg_modes_equilibrium(const lg_modes *md);
-/** The linearized matrices (n*n): which = 'M', 'C' or 'K'; NULL otherwise. */
-LG_API const double *lg_modes_matrix(const lg_modes *md, char which);
-/** Writes the table (::LG_FORMAT_TEXT) or the contract's JSON
- *  (::LG_FORMAT_JSON) of `lagrange modes`. */
-LG_API lg_status lg_modes_write(const lg_modes *md, lg_format fmt, FILE *out, char **err);
+/** The linearized matrix `which` (n*n); NULL for a value outside
+ *  ::lg_matrix_kind. */
+LG_API const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which);
+/** Options of lg_modes_write(). */
+typedef struct lg_modes_write_opts {
+    lg_format format;     /**< ::LG_FORMAT_TEXT (the table, the default) or
+                               ::LG_FORMAT_JSON (the contract's JSON) */
+    int shape_points;     /**< > 1: sample every beam's deflection at this many
+                               equally spaced points: the JSON gains "beam_shapes"
+                               (see docs/beams.md), the table a section; 0: none */
+} lg_modes_write_opts;
+
+/** The defaults: the table, no beam shapes. */
+LG_API lg_modes_write_opts lg_modes_write_default_opts(void);
+/** Writes the table or the JSON of `lagrange modes`.  `o` may be NULL (the
+ *  defaults).
+ *  @return ::LG_ERR_USAGE for shape_points without a beam or outside 2..1e6 (nothing
+ *          is written then), ::LG_ERR_IO */
+LG_API lg_status lg_modes_write(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
+                                char **err);
 
 /* ---- time response ------------------------------------------------------------------ */
 
@@ -300,6 +317,8 @@ typedef struct lg_sim_opts {
     double atol;          /**< absolute tolerance, default 1e-10 */
     lg_method method;     /**< default ::LG_METHOD_RK */
     bool energy;          /**< pass T and V to the row callback */
+    bool reactions;       /**< pass the constraints' multipliers to the row callback
+                               (a model with `constraint`s; default false) */
     long max_steps;       /**< internal steps per output interval; 0: default */
     bool jit;             /**< compile the right-hand side to native code with the
                                system's C compiler (`cc` on PATH) and load it; when that
@@ -320,14 +339,16 @@ typedef struct lg_sim_stats {
 } lg_sim_stats;
 
 /** The row callback: called at t = 0, every dt, and at t_end, with q and v
- *  (n values each, valid during the call) and, with lg_sim_opts::energy,
- *  energy = {T, V} (else NULL).  Return non-zero to stop the run: the
- *  status is then ::LG_ERR_IO (the caller could not write). */
+ *  (n values each), with lg_sim_opts::energy energy = {T, V} (else NULL),
+ *  and with lg_sim_opts::reactions on a constrained model the multipliers
+ *  lambda_1..lambda_m at the row's state (m = lg_system_nconstraints();
+ *  else NULL); all valid during the call.  Return non-zero to stop the run:
+ *  the status is then ::LG_ERR_IO (the caller could not write). */
 typedef int (*lg_sim_row_fn)(double t, const double *q, const double *v,
-                             const double *energy, void *user);
+                             const double *energy, const double *lambda, void *user);
 
 /** The defaults: t_end 0 (to be set), dt 0, rtol 1e-8, atol 1e-10, RK, no
- *  energy, default max_steps, no jit. */
+ *  energy, no reactions, default max_steps, no jit. */
 LG_API lg_sim_opts lg_sim_default_opts(void);
 
 /** Integrates from the model's init values to o->t_end, calling `row` at
@@ -336,10 +357,22 @@ LG_API lg_sim_opts lg_sim_default_opts(void);
  *  definite) the rows delivered so far are valid and err names the time
  *  reached.  `stats` may be NULL; else it is always filled (zeros when the
  *  run did not start), also when the run fails.
+ *  A constrained model is integrated as a DAE by SUNDIALS IDA in the
+ *  stabilized index-2 form whatever o->method says (::LG_METHOD_NEWMARK is
+ *  refused); its initial values are first projected onto the constraints
+ *  when they violate them (stats->note says so).
  *  @return ::LG_ERR_USAGE for bad options, ::LG_ERR_NUMERIC for a failed
  *          integration, ::LG_ERR_IO when `row` returned non-zero */
 LG_API lg_status lg_system_simulate(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
                                     void *user, lg_sim_stats *stats, char **err);
+
+/** Writes the units of the columns of a run of lg_system_simulate() with
+ *  the options `o` as a JSON array, in their order: t, the coordinates, the
+ *  velocities, the multipliers with o->reactions (and constraints), then T,
+ *  V, T+V with o->energy (SI; null where a coordinate has no unit).  What
+ *  `simulate --csv FILE` puts in FILE.units.json. */
+LG_API lg_status lg_system_write_column_units(lg_system *s, const lg_sim_opts *o, FILE *out,
+                                              char **err);
 
 /* ---- code generation ------------------------------------------------------------------ */
 
@@ -393,19 +426,6 @@ LG_API int lg_system_beam_first_coord(const lg_system *s, int b);
 LG_API lg_status lg_system_beam_field(const lg_system *s, int b, const double *q, int deriv,
                                       int npoints, const double *x, double *out, char **err);
 
-/** Options of lg_modes_write_ex(). */
-typedef struct lg_modes_write_opts {
-    lg_format format;     /**< ::LG_FORMAT_TEXT or ::LG_FORMAT_JSON */
-    int shape_points;     /**< > 1: sample every beam's deflection at this many
-                               equally spaced points: the JSON gains "beam_shapes"
-                               (see docs/beams.md), the table a section; 0: none */
-} lg_modes_write_opts;
-
-/** The defaults: the table, no beam shapes. */
-LG_API lg_modes_write_opts lg_modes_default_write_opts(void);
-/** lg_modes_write() with options. */
-LG_API lg_status lg_modes_write_ex(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
-                                   char **err);
 /** Writes the beams' mode shapes as CSV: a header `beam,x,equilibrium,mode_1,...`
  *  and, per beam, `points` rows (x from 0 to the length) of the static
  *  deflection and each mode's deflection w(x) (shape-normalized as the modes).
@@ -460,20 +480,8 @@ LG_API lg_status lg_system_eval_constraints(lg_system *s, lg_state st, double *c
 LG_API lg_status lg_system_eval_constrained(lg_system *s, lg_state st, double *acc,
                                             double *lambda, char **err);
 
-/** Called at each output time, before the row callback, with the
- *  multipliers lambda_1..lambda_m at the row's state (valid during the
- *  call).  Non-zero stops the run like the row callback. */
-typedef int (*lg_sim_reactions_fn)(double t, const double *lambda, void *user);
-
-/** lg_system_simulate() that also reports the multipliers through
- *  `reactions` (may be NULL).  A constrained model is integrated as a DAE
- *  by SUNDIALS IDA in the stabilized index-2 form whatever o->method says
- *  (::LG_METHOD_NEWMARK is refused); its initial values are first
- *  projected onto the constraints when they violate them (stats->note says
- *  so).  For a model without constraints this is lg_system_simulate(). */
-LG_API lg_status lg_system_simulate_reactions(lg_system *s, const lg_sim_opts *o,
-                                              lg_sim_row_fn row, lg_sim_reactions_fn reactions,
-                                              void *user, lg_sim_stats *stats, char **err);
+/* The time response of a constrained model, its multipliers included, is
+ * lg_system_simulate() with lg_sim_opts::reactions. */
 
 /** The multipliers at the equilibrium of the modes of a constrained model
  *  (lg_system_nconstraints() values), NULL without constraints. */
@@ -487,7 +495,7 @@ typedef enum lg_flutter_kind {
     LG_FLUTTER_KIND_K = 1     /**< the k method (V-g): the structural damping g needed */
 } lg_flutter_kind;
 
-/** Options of lg_system_flutter(); make them with lg_flutter_default_run_opts(). */
+/** Options of lg_system_flutter(); make them with lg_flutter_run_default_opts(). */
 typedef struct lg_flutter_run_opts {
     double speed_min, speed_max; /**< the speeds swept, in speed_unit: 0 < min < max */
     int nspeeds;          /**< >= 2: equally spaced speeds (p-k), or as many reduced
@@ -515,7 +523,7 @@ typedef struct lg_flutter_sample {
 } lg_flutter_sample;
 
 /** The defaults: no speeds (to be set), p-k, the model's theory, m/s. */
-LG_API lg_flutter_run_opts lg_flutter_default_run_opts(void);
+LG_API lg_flutter_run_opts lg_flutter_run_default_opts(void);
 
 /** Linearizes the structure about its equilibrium (the air left out: the
  *  model's T and Q without the air's terms), builds the strip-theory

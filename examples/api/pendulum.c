@@ -55,9 +55,11 @@ static double locate(const crossing *c, double t1, double q1, double v1)
     return c->t0 + 0.5 * (lo + hi) * h;
 }
 
-static int on_row(double t, const double *q, const double *v, const double *energy, void *user)
+static int on_row(double t, const double *q, const double *v, const double *energy,
+                  const double *lambda, void *user)
 {
     (void)energy;
+    (void)lambda;
     crossing *c = user;
     if (c->have_previous && c->q0 > 0 && q[0] <= 0) {
         c->t_cross = locate(c, t, q[0], v[0]);
@@ -111,8 +113,8 @@ int main(int argc, char **argv)
     lg_modes *modes = NULL;
     st = lg_system_linearize(s, &lo, &lin, &err);
     if (st == LG_OK) {
-        double K = lg_linearization_matrix(lin, 'K')[0];
-        double Ml = lg_linearization_matrix(lin, 'M')[0];
+        double K = lg_linearization_matrix(lin, LG_MATRIX_K)[0];
+        double Ml = lg_linearization_matrix(lin, LG_MATRIX_M)[0];
         printf("omega_linearized = %.15g\n", sqrt(K / Ml));
         lg_modes_opts mo = lg_modes_default_opts();
         mo.about = &bottom;

@@ -94,18 +94,18 @@ void lg_modes_free(lg_modes *md)
 
 const double *lg_modes_multipliers(const lg_modes *md) { return md->cons.lambda; }
 
-int lg_modes_count(const lg_modes *md) { return md->eig.nmodes; }
+int lg_modes_nmodes(const lg_modes *md) { return md->eig.nmodes; }
 double lg_modes_omega(const lg_modes *md, int i) { return md->eig.modes[i].omega; }
 double lg_modes_damping_ratio(const lg_modes *md, int i) { return md->eig.modes[i].damping_ratio; }
 const double *lg_modes_shape(const lg_modes *md, int i) { return md->eig.modes[i].shape; }
 const double *lg_modes_equilibrium(const lg_modes *md) { return md->lin.q0; }
 
-const double *lg_modes_matrix(const lg_modes *md, char which)
+const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which)
 {
     switch (which) {
-    case 'M': return md->lin.M;
-    case 'C': return md->lin.C;
-    case 'K': return md->lin.K;
+    case LG_MATRIX_M: return md->lin.M;
+    case LG_MATRIX_C: return md->lin.C;
+    case LG_MATRIX_K: return md->lin.K;
     default: return NULL;
     }
 }
@@ -572,16 +572,16 @@ static void write_table(const lg_modes *md, const beam_samples *bs, int points, 
     if (bs) table_beam_shapes(md, bs, points, b);
 }
 
-lg_modes_write_opts lg_modes_default_write_opts(void)
+lg_modes_write_opts lg_modes_write_default_opts(void)
 {
     lg_modes_write_opts o = {LG_FORMAT_TEXT, 0};
     return o;
 }
 
-lg_status lg_modes_write_ex(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
-                            char **err)
+lg_status lg_modes_write(const lg_modes *md, const lg_modes_write_opts *o, FILE *out,
+                         char **err)
 {
-    lg_modes_write_opts d = lg_modes_default_write_opts();
+    lg_modes_write_opts d = lg_modes_write_default_opts();
     if (!o) o = &d;
     beam_samples *bs = NULL;
     int nbeams = md->sys->model->nbeams;
@@ -598,11 +598,4 @@ lg_status lg_modes_write_ex(const lg_modes *md, const lg_modes_write_opts *o, FI
     else write_table(md, bs, o->shape_points, &b);
     samples_free(bs, nbeams);
     return lg_api_flush(&b, out, err);
-}
-
-lg_status lg_modes_write(const lg_modes *md, lg_format fmt, FILE *out, char **err)
-{
-    lg_modes_write_opts o = lg_modes_default_write_opts();
-    o.format = fmt;
-    return lg_modes_write_ex(md, &o, out, err);
 }

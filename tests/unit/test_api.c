@@ -243,7 +243,7 @@ TEST(modes_accessors_closed_form)
         lg_system_free(s);
         return;
     }
-    CHECK(lg_modes_count(md) == 2);
+    CHECK(lg_modes_nmodes(md) == 2);
     CHECK_REL(lg_modes_omega(md, 0), 5.0, 1e-12);
     CHECK_REL(lg_modes_omega(md, 1), sqrt(75.0), 1e-12);
     CHECK_NEAR(lg_modes_damping_ratio(md, 0), 0.0, 0.0);
@@ -254,16 +254,16 @@ TEST(modes_accessors_closed_form)
     CHECK_REL(p1[0] * p1[1], -0.25, 1e-12);
     CHECK(p1[0] > 0);   /* the first largest-magnitude entry positive */
     CHECK_NEAR(lg_modes_equilibrium(md)[0], 0.0, 1e-15);
-    CHECK_REL(lg_modes_matrix(md, 'M')[0], 2.0, 1e-15);
-    CHECK_REL(lg_modes_matrix(md, 'K')[1], -50.0, 1e-15);
-    CHECK(lg_modes_matrix(md, 'C')[0] == 0.0);
-    CHECK(lg_modes_matrix(md, 'X') == NULL);
+    CHECK_REL(lg_modes_matrix(md, LG_MATRIX_M)[0], 2.0, 1e-15);
+    CHECK_REL(lg_modes_matrix(md, LG_MATRIX_K)[1], -50.0, 1e-15);
+    CHECK(lg_modes_matrix(md, LG_MATRIX_C)[0] == 0.0);
+    CHECK(lg_modes_matrix(md, (lg_matrix_kind)3) == NULL);
     lg_modes_opts o = lg_modes_default_opts();
     CHECK(o.about == NULL && o.nlowest == 0);
     lg_modes_free(md);
     o.nlowest = 1;
     CHECK(lg_system_modes(s, &o, &md, NULL) == LG_OK);
-    if (md) CHECK(lg_modes_count(md) == 1);
+    if (md) CHECK(lg_modes_nmodes(md) == 1);
     lg_modes_free(md);
     lg_system_free(s);
 }
@@ -283,10 +283,10 @@ TEST(linearize_about_equilibria)
         CHECK_NEAR(lg_linearization_equilibrium(lin)[0], 0.0, 1e-12);
         CHECK(lg_linearization_iterations(lin) >= 1);
         CHECK_NEAR(lg_linearization_residual(lin), 0.0, 1e-10);
-        CHECK_REL(lg_linearization_matrix(lin, 'M')[0], m * l * l, 1e-14);
-        CHECK_REL(lg_linearization_matrix(lin, 'K')[0], m * g * l, 1e-12);
-        CHECK(lg_linearization_matrix(lin, 'C')[0] == 0.0);
-        CHECK(lg_linearization_matrix(lin, 'q') == NULL);
+        CHECK_REL(lg_linearization_matrix(lin, LG_MATRIX_M)[0], m * l * l, 1e-14);
+        CHECK_REL(lg_linearization_matrix(lin, LG_MATRIX_K)[0], m * g * l, 1e-12);
+        CHECK(lg_linearization_matrix(lin, LG_MATRIX_C)[0] == 0.0);
+        CHECK(lg_linearization_matrix(lin, (lg_matrix_kind)-1) == NULL);
     }
     lg_linearization_free(lin);
     double start = 3.0;     /* the inverted position: K = -m g l */
@@ -295,7 +295,7 @@ TEST(linearize_about_equilibria)
     lg_system_free(s);      /* the result does not refer to the system */
     if (lin) {
         CHECK_REL(lg_linearization_equilibrium(lin)[0], LG_PI_TEST, 1e-12);
-        CHECK_REL(lg_linearization_matrix(lin, 'K')[0], -m * g * l, 1e-12);
+        CHECK_REL(lg_linearization_matrix(lin, LG_MATRIX_K)[0], -m * g * l, 1e-12);
     }
     lg_linearization_free(lin);
 
@@ -330,10 +330,12 @@ typedef struct rows {
     double max_err, omega, x0;
 } rows;
 
-static int row_cb(double t, const double *q, const double *v, const double *energy, void *user)
+static int row_cb(double t, const double *q, const double *v, const double *energy,
+                  const double *lambda, void *user)
 {
     rows *r = user;
     (void)energy;
+    (void)lambda;
     r->count++;
     r->max_err = fmax(r->max_err, fabs(q[0] - r->x0 * cos(r->omega * t)));
     r->max_err = fmax(r->max_err, fabs(v[0] + r->x0 * r->omega * sin(r->omega * t)));

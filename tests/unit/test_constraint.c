@@ -69,18 +69,16 @@ typedef struct run {
     int reaction_calls;
 } run;
 
-static int on_reactions(double t, const double *lambda, void *user)
-{
-    (void)t;
-    run *r = user;
-    memcpy(r->lambda, lambda, (size_t)r->m * sizeof *lambda);
-    r->reaction_calls++;
-    return 0;
-}
-
-static int on_row(double t, const double *q, const double *v, const double *energy, void *user)
+/* The multipliers come with the row (lg_sim_opts.reactions), NULL without
+ * constraints: reaction_calls counts the rows that had them. */
+static int on_row(double t, const double *q, const double *v, const double *energy,
+                  const double *lambda, void *user)
 {
     run *r = user;
+    if (lambda) {
+        memcpy(r->lambda, lambda, (size_t)r->m * sizeof *lambda);
+        r->reaction_calls++;
+    }
     if (r->count == r->cap) {
         long nc = r->cap ? 2 * r->cap : 1024;
         double *nd = realloc(r->data, (size_t)nc * (size_t)r->width * sizeof *nd);
@@ -115,10 +113,10 @@ static bool simulate(lg_system *s, double t_end, double dt, double rtol, double 
     if (rtol > 0) o.rtol = rtol;
     if (atol > 0) o.atol = atol;
     o.energy = true;
+    o.reactions = true;
     char *err = NULL;
     lg_sim_stats local;
-    lg_status st = lg_system_simulate_reactions(s, &o, on_row, on_reactions, r,
-                                                stats ? stats : &local, &err);
+    lg_status st = lg_system_simulate(s, &o, on_row, r, stats ? stats : &local, &err);
     if (st != LG_OK) fprintf(stderr, "simulate failed: %s\n", err ? err : "?");
     lg_string_free(err);
     return st == LG_OK && r->count > 1;
@@ -135,7 +133,7 @@ static bool omegas(lg_system *s, double *out, int k)
     if (st != LG_OK) fprintf(stderr, "modes failed: %s\n", err ? err : "?");
     lg_string_free(err);
     if (st != LG_OK) return false;
-    bool ok = lg_modes_count(md) >= k;
+    bool ok = lg_modes_nmodes(md) >= k;
     for (int i = 0; ok && i < k; i++) out[i] = lg_modes_omega(md, i);
     lg_modes_free(md);
     return ok;
@@ -825,8 +823,8 @@ TEST(wing_root_reactions_and_clamped_modes)
         CHECK(lam != NULL && lg_modes_multipliers(mc) == NULL);
         CHECK_REL(lam[0], -40 * 1.2, 1e-10);
         CHECK_REL(lam[1], -40 * 1.2 * 1.2 / 2, 1e-10);
-        CHECK(lg_modes_count(mw) == 6 && lg_modes_count(mc) == 6);
-        for (int i = 0; i < 6 && i < lg_modes_count(mw) && i < lg_modes_count(mc); i++)
+        CHECK(lg_modes_nmodes(mw) == 6 && lg_modes_nmodes(mc) == 6);
+        for (int i = 0; i < 6 && i < lg_modes_nmodes(mw) && i < lg_modes_nmodes(mc); i++)
             CHECK_REL(lg_modes_omega(mw, i), lg_modes_omega(mc, i), 1e-10);
         /* the static deflection is the clamped beam's too */
         const double *q = lg_modes_equilibrium(mw), *qc = lg_modes_equilibrium(mc);
@@ -879,7 +877,7 @@ TEST(refusals_and_the_plain_path)
     lg_string_free(err);
     CHECK(r.count == 0);
     lg_system_free(s);
-    /* without constraints: lg_system_simulate, and no reactions */
+    /* without constraints: no multipliers, though the run asks for them */
     s = load(pendulum_th);
     CHECK(s && simulate(s, 1, 0.1, 0, 0, &r, NULL));
     CHECK(r.reaction_calls == 0 && r.count == 11);
@@ -923,7 +921,8 @@ static int pipeline(long *rows, double *lambda0)
     lg_sim_opts o = lg_sim_default_opts();
     o.t_end = 0.02;
     o.dt = 0.01;
-    if (st == LG_OK) st = lg_system_simulate_reactions(s, &o, on_row, on_reactions, &r, NULL, &err);
+    o.reactions = true;
+    if (st == LG_OK) st = lg_system_simulate(s, &o, on_row, &r, NULL, &err);
     *rows = r.count;
     *lambda0 = r.count ? row_at(&r, 0)[5] : 0;
     free(r.data);

@@ -90,9 +90,10 @@ typedef struct scenario {
 } scenario;
 
 static int keep_last_row(double t, const double *q, const double *v, const double *energy,
-                         void *user)
+                         const double *lambda, void *user)
 {
     (void)energy;
+    (void)lambda;
     outcome *o = user;
     int i = o->nsims;
     o->t_last[i] = t;
@@ -121,11 +122,13 @@ static bool run_modes(lg_system *s, outcome *o, FILE *sink)
     lg_modes *md = NULL;
     lg_status st = lg_system_modes(s, NULL, &md, &err);
     if (!stage_ok(o, ST_MODES, st, err)) return false;
-    o->nmodes = lg_modes_count(md);
+    o->nmodes = lg_modes_nmodes(md);
     for (int i = 0; i < o->nmodes && i < MAXMODES; i++) o->omega[i] = lg_modes_omega(md, i);
     err = NULL;
-    st = lg_modes_write(md, LG_FORMAT_TEXT, sink, &err);
-    if (st == LG_OK) st = lg_modes_write(md, LG_FORMAT_JSON, sink, &err);
+    lg_modes_write_opts wo = lg_modes_write_default_opts();
+    st = lg_modes_write(md, &wo, sink, &err);
+    wo.format = LG_FORMAT_JSON;
+    if (st == LG_OK) st = lg_modes_write(md, &wo, sink, &err);
     lg_modes_free(md);
     return stage_ok(o, ST_MODES_WRITE, st, err);
 }
