@@ -25,6 +25,10 @@ cmake_minimum_required(VERSION 3.18)
 
 # The version has one source, the LAGRANGE_VERSION_* lines of the public
 # header; CMake, lagrange.pc and lagrangeConfigVersion.cmake take it from there.
+# A changed header re-runs the configure step, so a version bump reaches an
+# existing build tree (the SONAME, lagrange.pc, the CMake package).
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+             "${CMAKE_CURRENT_SOURCE_DIR}/include/lagrange.h")
 file(STRINGS "${CMAKE_CURRENT_SOURCE_DIR}/include/lagrange.h" lg_version_lines
      REGEX "^#define LAGRANGE_VERSION_(MAJOR|MINOR|PATCH) +[0-9]+")
 foreach(part MAJOR MINOR PATCH)
