@@ -227,7 +227,7 @@ static void print_run(const char *key, double wall, const lg_sim_stats *st,
 static void run_jit(lg_system *s, long neval, const lg_sim_opts *o, final_row *last)
 {
     char why[300];
-    lg_jit *j = lg_jit_open(s, why, sizeof why);
+    lg_jit *j = lg_jit_open(s->model, s->eom, s->file, why, sizeof why);
     if (!j) {
         printf(",\n  \"jit_unavailable\": \"");
         for (const char *c = why; *c; c++) putchar(*c == '"' || *c == '\\' ? '\'' : *c);

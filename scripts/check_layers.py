@@ -12,6 +12,11 @@
    free of cycles (a strongly connected component of more than one file is
    reported with its edges), and a dependency must not point to a later
    layer either.
+3. Prefixes (with BUILDDIR): a global symbol the library defines that is not
+   in the public header (LG_API) must not begin with the prefix of a public
+   object (lg_system_, lg_modes_, lg_flutter_, ...: the first two words of
+   the LG_API names), so that the API and the internals never share a name
+   space.
 
 Exit 0 when all holds, 1 with one line per finding otherwise.
 docs/internals.md explains the layers; keep LAYERS and it in step.
@@ -169,6 +174,30 @@ def check_symbols(srcdir, builddir, target, sub):
     return problems
 
 
+PUBLIC_NAME = re.compile(r"\bLG_API\b[^;{]*?\b(lg_[a-z0-9_]+)\s*\(")
+
+
+def check_prefixes(srcdir, builddir):
+    with open(os.path.join(srcdir, "include", "lagrange.h"), encoding="utf-8") as fh:
+        public = set(PUBLIC_NAME.findall(fh.read()))
+    prefixes = {"_".join(name.split("_")[:2]) + "_" for name in public
+                if name.count("_") >= 2}
+    objs = objects(builddir, "lagrange_objects", srcdir, "src")
+    problems = []
+    for src, obj in sorted(objs.items()):
+        out = subprocess.run(["nm", "-P", "--defined-only", obj], capture_output=True,
+                             text=True, check=True).stdout
+        for line in out.splitlines():
+            fields = line.split()
+            if len(fields) < 2 or not fields[1].isupper() or fields[0] in public:
+                continue
+            hit = next((p for p in sorted(prefixes) if fields[0].startswith(p)), None)
+            if hit:
+                problems.append(f"{src}: the internal {fields[0]} has the public prefix "
+                                f"{hit} (rename the module's prefix)")
+    return problems
+
+
 def main(argv):
     if len(argv) not in (2, 3):
         print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
@@ -178,6 +207,7 @@ def main(argv):
     if len(argv) == 3:
         problems += check_symbols(srcdir, argv[2], "lagrange_objects", "src")
         problems += check_symbols(srcdir, argv[2], "lagrange", "cli")
+        problems += check_prefixes(srcdir, argv[2])
     for p in problems:
         print("check_layers: " + p)
     print(f"check_layers: {len(problems)} finding(s); layers {' < '.join(LAYERS)}")
