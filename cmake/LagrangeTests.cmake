@@ -89,3 +89,12 @@ else()
              "echo 'layers: python3 not found (Debian package python3; make test installs it)'; exit 1")
 endif()
 set_tests_properties(layers PROPERTIES LABELS shape TIMEOUT ${LG_TEST_TIMEOUT})
+
+# bench/rhs_bench.c reaches into the private headers (it times the tape
+# against hand-written C): built with the tests so that a change of an
+# internal signature breaks the build, not the next benchmark run.
+add_executable(rhs_bench "${PROJECT_SOURCE_DIR}/bench/rhs_bench.c")
+target_include_directories(rhs_bench PRIVATE "${PROJECT_SOURCE_DIR}/src")
+target_compile_definitions(rhs_bench PRIVATE _POSIX_C_SOURCE=200809L)   # clock_gettime, as bench/simulate.py builds it
+target_link_libraries(rhs_bench PRIVATE lg_build_flags lagrange_core ${LG_LINK_DEPENDENCIES})
+set_target_properties(rhs_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bench")
