@@ -10,6 +10,7 @@
  */
 #include "base/diag.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <limits.h>
 #include <stdarg.h>
@@ -29,7 +30,8 @@ void lg_diags_clear(lg_diags *d)
     for (int i = 0; i < d->count; i++) lg_free(d->items[i].message);
     lg_free(d->items);
     d->items = NULL;
-    d->count = d->cap = 0;
+    d->count = 0;
+    d->cap = 0;
     d->errors = 0;
     d->dropped = 0;
     d->nomem = false;
@@ -52,16 +54,11 @@ static char *format_message(const char *fmt, va_list ap)
     return s;
 }
 
+/* Room for one more item; the count is an int, so it stops at INT_MAX. */
 static bool reserve_item(lg_diags *d)
 {
-    if (d->count < d->cap) return true;
-    if (d->cap > INT_MAX / 2) return false;
-    int nc = d->cap ? 2 * d->cap : 8;
-    lg_diag *ni = lg_realloc(d->items, (size_t)nc * sizeof *ni);
-    if (!ni) return false;
-    d->items = ni;
-    d->cap = nc;
-    return true;
+    return d->count < INT_MAX && lg_grow((void **)&d->items, &d->cap, (size_t)d->count + 1,
+                                         sizeof *d->items);
 }
 
 void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,

@@ -32,7 +32,8 @@ typedef struct lg_diags {
     const char *text;           /* the source, for the quoted line; not owned; may be NULL */
     size_t text_len;
     lg_diag *items;
-    int count, cap;
+    int count;
+    size_t cap;                 /* of items */
     int errors;
     bool nomem;                 /* a diagnostic could not be stored */
     int max_errors;             /* stop collecting beyond this (default 20;

@@ -7,6 +7,7 @@
 #include "model/beam.h"
 #include "mech/constraint.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <limits.h>
 #include <stdint.h>
@@ -77,37 +78,9 @@ bool lg_elab_built(lg_elab *el, lg_ex e, lg_elab_at at)
     return lg_elab_ex_failure(el, msg, sizeof msg) && error(el, at, msg);
 }
 
-/* ---- growable arrays ------------------------------------------------------ */
-
-bool lg_elab_grow_int(void **arr, int *cap, int need, size_t elem)
-{
-    if (need <= *cap) return true;
-    if (*cap > INT_MAX / 2) return false;
-    int nc = *cap ? 2 * *cap : 8;
-    while (nc < need) nc *= 2;
-    void *na = lg_realloc(*arr, (size_t)nc * elem);
-    if (!na) return false;
-    *arr = na;
-    *cap = nc;
-    return true;
-}
-
-bool lg_elab_grow_size(void **arr, size_t *cap, size_t need, size_t elem)
-{
-    if (need <= *cap) return true;
-    size_t nc = *cap ? 2 * *cap : 16;
-    while (nc < need) nc *= 2;
-    if (nc > SIZE_MAX / elem) return false;
-    void *na = lg_realloc(*arr, nc * elem);
-    if (!na) return false;
-    *arr = na;
-    *cap = nc;
-    return true;
-}
-
 static bool push(lg_elab *el, lg_elab_terms *l, lg_ex e)
 {
-    if (!lg_elab_grow_size((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v))
+    if (!lg_grow((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v))
         return lg_elab_out_of_memory(el);
     l->v[l->n++] = e;
     return true;
@@ -118,7 +91,7 @@ static bool push(lg_elab *el, lg_elab_terms *l, lg_ex e)
 bool lg_elab_term(lg_elab *el, lg_term_kind kind, int coord, lg_ex e, lg_elab_at at)
 {
     lg_model *m = el->m;
-    if (!lg_elab_grow_int((void **)&m->terms, &el->capterms, m->nterms + 1, sizeof *m->terms))
+    if (!lg_elab_grow_one((void **)&m->terms, &el->capterms, m->nterms, sizeof *m->terms))
         return lg_elab_out_of_memory(el);
     m->terms[m->nterms++] = (lg_term){kind, coord, e, {at.line, at.col}, at.len};
     return true;
@@ -136,7 +109,7 @@ bool lg_elab_energy(lg_elab *el, lg_term_kind kind, lg_ex e, lg_elab_at at)
 
 bool lg_elab_force(lg_elab *el, int coord, lg_ex e, lg_elab_at at)
 {
-    if (!lg_elab_grow_size((void **)&el->forces, &el->capforces, el->nforces + 1,
+    if (!lg_grow((void **)&el->forces, &el->capforces, el->nforces + 1,
                            sizeof *el->forces))
         return lg_elab_out_of_memory(el);
     el->forces[el->nforces++] = (lg_elab_force_line){coord, e};
@@ -207,7 +180,7 @@ bool lg_elab_beam_energies(lg_elab *el, const lg_beam *b, lg_elab_at at)
 bool lg_elab_beam_load(lg_elab *el, const lg_beam *b, lg_ex load, lg_elab_at at)
 {
     size_t N = (size_t)b->nmodes;
-    if (!lg_elab_grow_size((void **)&el->forces, &el->capforces, el->nforces + N,
+    if (!lg_grow((void **)&el->forces, &el->capforces, el->nforces + N,
                            sizeof *el->forces))
         return lg_elab_out_of_memory(el);
     lg_ex *Q = lg_malloc(N * sizeof *Q);

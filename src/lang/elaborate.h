@@ -28,7 +28,9 @@
 #include "model/model.h"
 #include "model/lifting.h"
 #include "base/diag.h"
+#include "base/grow.h"
 
+#include <limits.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -53,7 +55,7 @@ typedef struct lg_elab {
     lg_elab_terms T, V, D;      /* kinetic, potential, dissipation lines */
     lg_elab_force_line *forces;
     size_t nforces, capforces;
-    int capterms;               /* of m->terms */
+    size_t capterms;            /* of m->terms */
     bool nomem, fatal;
 } lg_elab;
 
@@ -68,10 +70,13 @@ bool lg_elab_ex_failure(lg_elab *el, char *msg, size_t n);
 bool lg_elab_built(lg_elab *el, lg_ex e, lg_elab_at at);
 bool lg_elab_out_of_memory(lg_elab *el);
 
-/* Grows *arr (of *cap elements of `elem` bytes) to hold `need`, doubling;
- * false when out of memory (nothing is changed then). */
-bool lg_elab_grow_int(void **arr, int *cap, int need, size_t elem);
-bool lg_elab_grow_size(void **arr, size_t *cap, size_t need, size_t elem);
+/* Room for one element after the n (an int count: lg_model's arrays
+ * count in int) of *arr, by base/grow.h's lg_grow; false when out of
+ * memory or n is already INT_MAX (nothing is changed then). */
+static inline bool lg_elab_grow_one(void **arr, size_t *cap, int n, size_t elem)
+{
+    return n < INT_MAX && lg_grow(arr, cap, (size_t)n + 1, elem);
+}
 
 /* Which statement added e to T, V, D or Q[coord] (m->terms), for the
  * units check to point at. */

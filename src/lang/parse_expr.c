@@ -19,6 +19,7 @@
 #include "model/beam.h"
 #include "model/lifting.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <limits.h>
 #include <stdio.h>
@@ -61,7 +62,7 @@ static bool seen_fit(parser *p, size_t need)
 {
     size_t old = p->ex_seen_cap, cap = old;
     if (need <= old) return true;
-    if (!lg_elab_grow_size((void **)&p->ex_seen, &cap, need, 1)) return false;
+    if (!lg_grow((void **)&p->ex_seen, &cap, need, 1)) return false;
     memset(p->ex_seen + old, 0, cap - old);
     p->ex_seen_cap = cap;
     return true;
@@ -81,7 +82,7 @@ static void note_node(parser *p, lg_ex e, span at)
     }
     lg_model *m = p->m;
     if (p->ex_seen[e]) return;
-    if (!lg_elab_grow_size((void **)&m->ex_locs, &p->capexlocs, m->nex_locs + 1, sizeof *m->ex_locs)) {
+    if (!lg_grow((void **)&m->ex_locs, &p->capexlocs, m->nex_locs + 1, sizeof *m->ex_locs)) {
         lg_parse_out_of_memory(p);
         return;
     }

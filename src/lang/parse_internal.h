@@ -95,10 +95,10 @@ typedef struct parser {
     name_table names;
     ex_list stack;              /* terms of the + and * runs being collected */
     lg_ex *qs, *vs;             /* coordinate and velocity symbols, for der() */
-    int capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams, capoutputs;
-    int capconstraints;
+    size_t capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams;
+    size_t capoutputs, capconstraints;
     double *values;             /* symbol values while params are evaluated */
-    size_t nvalues;
+    size_t nvalues;             /* entries of values (new ones zeroed) */
     bool *initialized;          /* [2*k + velocity]: an init was given */
     /* the restriction on names in the expression being parsed */
     restriction allow;

@@ -7,6 +7,7 @@
 #include "lang/parse_internal.h"
 #include "sym/units.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <limits.h>
 #include <math.h>
@@ -228,7 +229,7 @@ lg_elab_at lg_parse_at_span(span s)
 
 bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e)
 {
-    if (!lg_elab_grow_size((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return lg_parse_out_of_memory(p);
+    if (!lg_grow((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return lg_parse_out_of_memory(p);
     l->v[l->n++] = e;
     return true;
 }
@@ -236,13 +237,11 @@ bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e)
 /* The values array covers every symbol made so far (new ones are 0). */
 bool lg_parse_values_cover_symbols(parser *p)
 {
-    size_t need = lg_sym_count(p->ar);
-    if (need <= p->nvalues) return true;
-    double *nv = lg_realloc(p->values, need * sizeof *nv);
-    if (!nv) return lg_parse_out_of_memory(p);
-    for (size_t i = p->nvalues; i < need; i++) nv[i] = 0.0;
-    p->values = nv;
-    p->nvalues = need;
+    size_t old = p->nvalues, cap = old;
+    if (!lg_grow((void **)&p->values, &cap, lg_sym_count(p->ar), sizeof *p->values))
+        return lg_parse_out_of_memory(p);
+    for (size_t i = old; i < cap; i++) p->values[i] = 0.0;
+    p->nvalues = cap;
     return true;
 }
 

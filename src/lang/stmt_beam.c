@@ -182,7 +182,7 @@ static bool beam_coords(parser *p, const lg_token *name, const lg_beam *b, int i
 static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs, lg_beam_basis *basis)
 {
     lg_model *m = p->m;
-    if (!lg_elab_grow_int((void **)&m->beams, &p->capbeams, m->nbeams + 1, sizeof *m->beams)) {
+    if (!lg_elab_grow_one((void **)&m->beams, &p->capbeams, m->nbeams, sizeof *m->beams)) {
         lg_beam_basis_free(basis);
         return lg_parse_out_of_memory(p);
     }

@@ -9,6 +9,7 @@
 #include "lang/parse_internal.h"
 #include "mech/constraint.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <limits.h>
 #include <math.h>
@@ -48,7 +49,7 @@ static bool add_param(parser *p, const lg_token *name, lg_ex def, double si, dou
                       char *unit)
 {
     lg_model *m = p->m;
-    if (!lg_elab_grow_int((void **)&m->params, &p->capparams, m->nparams + 1, sizeof *m->params)) {
+    if (!lg_elab_grow_one((void **)&m->params, &p->capparams, m->nparams, sizeof *m->params)) {
         lg_free(unit);
         return lg_parse_out_of_memory(p);
     }
@@ -105,24 +106,19 @@ bool lg_parse_let_stmt(parser *p, const lg_token *kw)
            lg_parse_add_name(p, &name, NAME_LET, 0, e);
 }
 
-/* Grows the per-coordinate arrays together (the model's and der()'s). */
-static bool grow_coords(parser *p, int need)
+/* Room for coordinate k in the per-coordinate arrays, grown together (the
+ * model's and der()'s; initialized has two entries a coordinate).  Each
+ * grows from the shared capacity to at least the model's new one, so
+ * p->capcoords holds for all of them; after a failure it still holds the
+ * old capacity, which every array still has. */
+static bool grow_coords(parser *p, int k)
 {
-    if (need <= p->capcoords) return true;
-    if (p->capcoords > INT_MAX / 2) return lg_parse_out_of_memory(p);
-    int nc = p->capcoords ? 2 * p->capcoords : 8;
-    lg_coord *c = lg_realloc(p->m->coords, (size_t)nc * sizeof *c);
-    if (!c) return lg_parse_out_of_memory(p);
-    p->m->coords = c;
-    lg_ex *q = lg_realloc(p->qs, (size_t)nc * sizeof *q);
-    if (!q) return lg_parse_out_of_memory(p);
-    p->qs = q;
-    lg_ex *v = lg_realloc(p->vs, (size_t)nc * sizeof *v);
-    if (!v) return lg_parse_out_of_memory(p);
-    p->vs = v;
-    bool *b = lg_realloc(p->initialized, 2 * (size_t)nc * sizeof *b);
-    if (!b) return lg_parse_out_of_memory(p);
-    p->initialized = b;
+    size_t nc = p->capcoords, cq = nc, cv = nc, cb = 2 * nc;
+    if (!lg_elab_grow_one((void **)&p->m->coords, &nc, k, sizeof *p->m->coords) ||
+        !lg_grow((void **)&p->qs, &cq, nc, sizeof *p->qs) ||
+        !lg_grow((void **)&p->vs, &cv, nc, sizeof *p->vs) ||
+        !lg_grow((void **)&p->initialized, &cb, 2 * nc, sizeof *p->initialized))
+        return lg_parse_out_of_memory(p);
     p->capcoords = nc;
     return true;
 }
@@ -164,7 +160,7 @@ bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char
 {
     lg_model *m = p->m;
     int k = m->ncoords;
-    if (!grow_coords(p, k + 1)) {
+    if (!grow_coords(p, k)) {
         lg_free(unit);
         return false;
     }
@@ -306,7 +302,7 @@ bool lg_parse_point_stmt(parser *p, const lg_token *kw)
         !lg_parse_check_dimension(p, &v, "this point", "the point"))
         return false;
     lg_model *m = p->m;
-    if (!lg_elab_grow_int((void **)&m->points, &p->cappoints, m->npoints + 1, sizeof *m->points))
+    if (!lg_elab_grow_one((void **)&m->points, &p->cappoints, m->npoints, sizeof *m->points))
         return lg_parse_out_of_memory(p);
     lg_point pt = {lg_parse_copy_token(p, &name, ""), {v.dim, {v.c[0], v.c[1], v.c[2]}},
                    {name.line, name.col}};
@@ -346,7 +342,7 @@ bool lg_parse_mass_stmt(parser *p, const lg_token *kw)
     if (!lg_parse_scalar_expr(p, ANY_NAME, "a mass", &mass, NULL) || !at_point(p, "mass", &k))
         return false;
     lg_model *m = p->m;
-    if (!lg_elab_grow_int((void **)&m->masses, &p->capmasses, m->nmasses + 1, sizeof *m->masses))
+    if (!lg_elab_grow_one((void **)&m->masses, &p->capmasses, m->nmasses, sizeof *m->masses))
         return lg_parse_out_of_memory(p);
     m->masses[m->nmasses++] = (lg_mass){mass, k, {kw->line, kw->col}};
     return true;
@@ -382,7 +378,7 @@ bool lg_parse_load_stmt(parser *p, const lg_token *kw)
         !at_point(p, "load", &k))
         return false;
     lg_model *m = p->m;
-    if (!lg_elab_grow_int((void **)&m->loads, &p->caploads, m->nloads + 1, sizeof *m->loads))
+    if (!lg_elab_grow_one((void **)&m->loads, &p->caploads, m->nloads, sizeof *m->loads))
         return lg_parse_out_of_memory(p);
     m->loads[m->nloads++] = (lg_load){{v.dim, {v.c[0], v.c[1], v.c[2]}}, k, {kw->line, kw->col}};
     return true;
@@ -412,7 +408,7 @@ static bool init_item(parser *p)
         !lg_parse_numeric_value(p, e, at, "the initial value", &x))
         return false;
     lg_model *m = p->m;
-    if (!lg_elab_grow_int((void **)&m->inits, &p->capinits, m->ninits + 1, sizeof *m->inits))
+    if (!lg_elab_grow_one((void **)&m->inits, &p->capinits, m->ninits, sizeof *m->inits))
         return lg_parse_out_of_memory(p);
     m->inits[m->ninits++] = (lg_init_item){k, velocity, e, {t.line, t.col}};
     if (velocity) m->coords[k].v0 = x;
@@ -444,7 +440,7 @@ bool lg_parse_output_stmt(parser *p, const lg_token *kw)
     lg_ex e;
     if (!lg_parse_defining_expr(p, &name, ANY_NAME, "an output", &e, NULL)) return false;
     lg_model *m = p->m;
-    if (!lg_elab_grow_int((void **)&m->outputs, &p->capoutputs, m->noutputs + 1, sizeof *m->outputs))
+    if (!lg_elab_grow_one((void **)&m->outputs, &p->capoutputs, m->noutputs, sizeof *m->outputs))
         return lg_parse_out_of_memory(p);
     lg_output o = {lg_parse_copy_token(p, &name, ""), e, {kw->line, kw->col}};
     if (!o.name) return false;
@@ -475,7 +471,7 @@ bool lg_parse_constraint_stmt(parser *p, const lg_token *kw)
                                  "coordinates and t) nor linear in the velocities: its "
                                  "coefficient of %s' depends on a velocity",
                           m->coords[which].name);
-    if (!lg_elab_grow_int((void **)&m->constraints, &p->capconstraints, m->nconstraints + 1,
+    if (!lg_elab_grow_one((void **)&m->constraints, &p->capconstraints, m->nconstraints,
                   sizeof *m->constraints))
         return lg_parse_out_of_memory(p);
     size_t len = at.end > at.pos ? at.end - at.pos : 1;

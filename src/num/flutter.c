@@ -9,6 +9,7 @@
 #include "num/flutter.h"
 
 #include "base/alloc.h"
+#include "base/grow.h"
 #include "num/eigen.h"
 #include "num/eigen_complex.h"
 
@@ -659,11 +660,9 @@ static int result_alloc(lg_flutter_result *r, lg_flutter_method method,
 
 static int add_crossing(lg_flutter_result *r, const lg_flutter_crossing *cr)
 {
-    lg_flutter_crossing *grown =
-        lg_realloc(r->crossings, (size_t)(r->ncrossings + 1) * sizeof *grown);
-    if (!grown)
+    if (!lg_grow((void **)&r->crossings, &r->capcrossings, (size_t)r->ncrossings + 1,
+                 sizeof *r->crossings))
         return LG_FLUTTER_ENOMEM;
-    r->crossings = grown;
     r->crossings[r->ncrossings++] = *cr;
     return LG_FLUTTER_OK;
 }

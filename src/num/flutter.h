@@ -121,6 +121,7 @@ typedef struct lg_flutter_result {
     double *omega0;             /* nmodes in-vacuo natural frequencies, rad/s */
     int ncrossings;
     lg_flutter_crossing *crossings; /* in order of speed */
+    size_t capcrossings;        /* allocated length of crossings */
     bool flutter;               /* an onset crossing that is not divergence */
     lg_flutter_crossing first;  /* when flutter: the lowest-speed such onset */
     int nunconverged;           /* points with status NOCONV */
