@@ -8,11 +8,11 @@
 #include "sym/units.h"
 #include "base/alloc.h"
 #include "base/grow.h"
+#include "base/hash.h"
 
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -20,20 +20,12 @@
  * Names: an open-addressing hash table of everything declared.
  * ------------------------------------------------------------------------- */
 
-static uint64_t hash_name(const char *s, size_t n)
-{
-    uint64_t h = 1469598103934665603ULL;
-    for (size_t i = 0; i < n; i++) {
-        h ^= (unsigned char)s[i];
-        h *= 1099511628211ULL;
-    }
-    return h;
-}
-
+/* Names are short and alike (q1, q2, ...): mixed before masking, as
+ * base/hash.h advises. */
 static name_entry *names_slot(const name_table *t, const char *s, size_t n)
 {
     size_t mask = t->cap - 1;
-    for (size_t j = hash_name(s, n) & mask;; j = (j + 1) & mask) {
+    for (size_t j = lg_hash_mix64(lg_hash_bytes(s, n)) & mask;; j = (j + 1) & mask) {
         name_entry *e = &t->slots[j];
         if (!e->name || (e->len == n && memcmp(e->name, s, n) == 0)) return e;
     }
