@@ -21,6 +21,15 @@ lg_status lg_err_set(lg_err *err, lg_status code, const char *fmt, ...)
     return code;
 }
 
+int lg_err_fail(lg_err *err, lg_err_status_map *map, int status, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    lg_err_setv(err, map(status), fmt, ap);
+    va_end(ap);
+    return status;
+}
+
 bool lg_err_ok(const lg_err *err) { return !err || err->code == LG_OK; }
 
 void lg_err_clear(lg_err *err)

@@ -52,6 +52,15 @@ lg_status lg_err_set(lg_err *err, lg_status code, const char *fmt, ...) LG_ERR_P
 lg_status lg_err_setv(lg_err *err, lg_status code, const char *fmt, va_list ap)
     LG_ERR_PRINTF(3, 0);
 
+/* For a module with its own status enum (see above): records map(status)
+ * (the enum's one mapping function) and the message as lg_err_set does,
+ * and returns status, so `return lg_err_fail(err, lg_eig_status_code,
+ * LG_EIG_EINVAL, "...")`.  Such a module binds its map once, in a local
+ * `#define fail(err, status, ...)`. */
+typedef lg_status lg_err_status_map(int status);
+int lg_err_fail(lg_err *err, lg_err_status_map *map, int status, const char *fmt, ...)
+    LG_ERR_PRINTF(4, 5);
+
 /* True when err is NULL or has not failed. */
 bool lg_err_ok(const lg_err *err);
 void lg_err_clear(lg_err *err);

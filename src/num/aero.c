@@ -11,23 +11,12 @@
 #include "base/alloc.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
 /* Every failure goes through here: err gets the message and the public
  * code of status (lg_aero_status_code); returns status. */
-#if defined(__GNUC__)
-__attribute__((format(printf, 3, 4)))
-#endif
-static int fail(lg_err *err, int status, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    lg_err_setv(err, lg_aero_status_code(status), fmt, ap);
-    va_end(ap);
-    return status;
-}
+#define fail(err, status, ...) lg_err_fail(err, lg_aero_status_code, status, __VA_ARGS__)
 
 #define PI 3.14159265358979323846264338327950288
 /* Below this k, C(k) = 1 to within k |ln k| < 1e-245 and y1(k) ~ -2/(pi k)

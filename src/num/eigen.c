@@ -17,7 +17,6 @@
 #include <float.h>
 #include <lapacke.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -46,17 +45,7 @@
 
 /* Every failure goes through here: err gets the message and the public
  * code of status (lg_eig_status_code); returns status. */
-#if defined(__GNUC__)
-__attribute__((format(printf, 3, 4)))
-#endif
-static int fail(lg_err *e, int status, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    lg_err_setv(e, lg_eig_status_code(status), fmt, ap);
-    va_end(ap);
-    return status;
-}
+#define fail(err, status, ...) lg_err_fail(err, lg_eig_status_code, status, __VA_ARGS__)
 
 static size_t ix(int i, int j, int ld) { return (size_t)i + (size_t)j * (size_t)ld; }
 static size_t count2(int a, int b) { return (size_t)a * (size_t)b; }

@@ -12,23 +12,12 @@
 #include <float.h>
 #include <lapacke.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
 /* Every failure goes through here: err gets the message and the public
  * code of status (lg_eig_status_code); returns status. */
-#if defined(__GNUC__)
-__attribute__((format(printf, 3, 4)))
-#endif
-static int fail(lg_err *err, int status, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    lg_err_setv(err, lg_eig_status_code(status), fmt, ap);
-    va_end(ap);
-    return status;
-}
+#define fail(err, status, ...) lg_err_fail(err, lg_eig_status_code, status, __VA_ARGS__)
 
 static size_t sq(int n) { return (size_t)n * (size_t)n; }
 
