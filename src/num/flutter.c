@@ -557,6 +557,8 @@ static lg_flutter_point k_point_none(double k)
 
 static double k_damping(double complex lam) { return cimag(lam) / creal(lam) - UNSTABLE_RTOL; }
 static bool k_unstable(const lg_flutter_point *pt) { return pt->g - UNSTABLE_RTOL > 0.0; }
+/* A point a k-method crossing may start or end at: a root was found. */
+static bool k_usable(const lg_flutter_point *pt) { return pt->status == LG_FLUTTER_PT_OK; }
 
 /* --- Brent's method ------------------------------------------------------------ */
 
@@ -1054,68 +1056,13 @@ static int pk_speed(flutter_ws *w, lg_flutter_result *r, const double *speeds, i
     return LG_FLUTTER_OK;
 }
 
-static int pk_crossings_at(flutter_ws *w, lg_flutter_result *r, int i)
-{
-    int n = w->n;
-    for (int j = 0; j < n; j++) {
-        const lg_flutter_point *pa = &r->points[at(i - 1, j, n)], *pb = &r->points[at(i, j, n)];
-        if (pa->status == LG_FLUTTER_PT_NOCONV || pb->status == LG_FLUTTER_PT_NOCONV ||
-            pk_unstable(pa) == pk_unstable(pb))
-            continue;
-        lg_flutter_crossing cr;
-        int st = pk_crossing(w, j, pa, pb, &cr);
-        if (st == LG_FLUTTER_OK)
-            st = add_crossing(r, &cr);
-        if (st != LG_FLUTTER_OK)
-            return st;
-    }
-    return LG_FLUTTER_OK;
-}
+/* A point a p-k crossing may start or end at: its iteration converged. */
+static bool pk_usable(const lg_flutter_point *pt) { return pt->status != LG_FLUTTER_PT_NOCONV; }
 
 static void pk_start(flutter_ws *w)
 {
     for (int j = 0; j < w->n; j++)
         w->root[j] = CMPLX(0.0, w->omega0[j]);
-}
-
-int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspeeds,
-                  lg_flutter_result *out, lg_err *err)
-{
-    if (!out)
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: no result");
-    memset(out, 0, sizeof *out);
-    lg_flutter_opts o;
-    int st = check_problem(prob, &o, err);
-    if (st == LG_FLUTTER_OK)
-        st = check_sweep(speeds, nspeeds, true, "speeds", err);
-    if (st != LG_FLUTTER_OK)
-        return st;
-    flutter_ws w;
-    if ((st = ws_init(&w, prob, &o, true, err)) != LG_FLUTTER_OK)
-        return st;
-    if ((st = result_alloc(out, LG_FLUTTER_PK, prob, nspeeds)) != LG_FLUTTER_OK) {
-        ws_free(&w);
-        return fail(err, st, "flutter: out of memory");
-    }
-    st = vacuo_modes(&w);
-    if (st == LG_FLUTTER_OK)
-        pk_start(&w);
-    for (int i = 0; i < nspeeds && st == LG_FLUTTER_OK; i++) {
-        st = pk_speed(&w, out, speeds, i);
-        if (st == LG_FLUTTER_OK && i > 0)
-            st = pk_crossings_at(&w, out, i);
-    }
-    if (st == LG_FLUTTER_OK)
-        finish_result(out, &w);
-    else
-        lg_flutter_result_free(out);
-    if (st == LG_FLUTTER_ENOMEM) {
-        /* one message for every allocation that failed, inner ones too */
-        lg_err_clear(err);
-        fail(err, st, "flutter: out of memory");
-    }
-    ws_free(&w);
-    return st;
 }
 
 /* --- the k sweep ------------------------------------------------------------------ */
@@ -1177,8 +1124,9 @@ static int k_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
     return LG_FLUTTER_OK;
 }
 
-static int k_point_at(flutter_ws *w, lg_flutter_result *r, double k, int i)
+static int k_point_at(flutter_ws *w, lg_flutter_result *r, const double *kvals, int i)
 {
+    double k = kvals[i];
     int n = w->n;
     int st = k_eig(w, k);
     if (st != LG_FLUTTER_OK)
@@ -1200,16 +1148,56 @@ static int k_point_at(flutter_ws *w, lg_flutter_result *r, double k, int i)
     return LG_FLUTTER_OK;
 }
 
-static int k_crossings_at(flutter_ws *w, lg_flutter_result *r, int i)
+/* The k method's reference roots at the start: lambda = 1/omega0^2. */
+static void k_start(flutter_ws *w)
+{
+    for (int j = 0; j < w->n; j++)
+        w->root[j] = 1.0 / fmax(w->omega0[j] * w->omega0[j], DBL_MIN);
+}
+
+/* The k method models damping as structural g only. */
+static int k_check(const lg_flutter_problem *prob, lg_err *err)
+{
+    if (any_nonzero(prob->n, prob->C))
+        return fail(err, LG_FLUTTER_EINVAL,
+                    "flutter: the k method models damping as structural g only; "
+                    "viscous damping C needs the p-k method");
+    return LG_FLUTTER_OK;
+}
+
+/* --- the sweep, shared by both methods ------------------------------------------ */
+
+/* What tells the p-k sweep from the k sweep; the rest (checks, workspace,
+ * in-vacuo modes, crossings between neighbouring points) is the same. */
+typedef struct sweep_method {
+    lg_flutter_method method;
+    bool pk;                    /* for ws_init */
+    bool increasing;            /* the sweep's values must increase */
+    const char *what;           /* the sweep's values, for messages */
+    int (*check)(const lg_flutter_problem *prob, lg_err *err); /* or NULL */
+    void (*start)(flutter_ws *w);                 /* the reference roots */
+    int (*point)(flutter_ws *w, lg_flutter_result *r, const double *x, int i);
+    bool (*usable)(const lg_flutter_point *pt);   /* may bound a crossing */
+    bool (*unstable)(const lg_flutter_point *pt);
+    int (*crossing)(flutter_ws *w, int j, const lg_flutter_point *pa,
+                    const lg_flutter_point *pb, lg_flutter_crossing *cr);
+} sweep_method;
+
+static const sweep_method PK_SWEEP = {LG_FLUTTER_PK, true, true, "speeds", NULL,
+                                      pk_start, pk_speed, pk_usable, pk_unstable, pk_crossing};
+static const sweep_method K_SWEEP = {LG_FLUTTER_K, false, false, "reduced frequencies", k_check,
+                                     k_start, k_point_at, k_usable, k_unstable, k_crossing};
+
+/* The crossings of each mode's stability between points i-1 and i. */
+static int crossings_at(const sweep_method *sm, flutter_ws *w, lg_flutter_result *r, int i)
 {
     int n = w->n;
     for (int j = 0; j < n; j++) {
         const lg_flutter_point *pa = &r->points[at(i - 1, j, n)], *pb = &r->points[at(i, j, n)];
-        if (pa->status != LG_FLUTTER_PT_OK || pb->status != LG_FLUTTER_PT_OK ||
-            k_unstable(pa) == k_unstable(pb))
+        if (!sm->usable(pa) || !sm->usable(pb) || sm->unstable(pa) == sm->unstable(pb))
             continue;
         lg_flutter_crossing cr;
-        int st = k_crossing(w, j, pa, pb, &cr);
+        int st = sm->crossing(w, j, pa, pb, &cr);
         if (st == LG_FLUTTER_OK)
             st = add_crossing(r, &cr);
         if (st != LG_FLUTTER_OK)
@@ -1218,15 +1206,8 @@ static int k_crossings_at(flutter_ws *w, lg_flutter_result *r, int i)
     return LG_FLUTTER_OK;
 }
 
-/* The k method's reference roots at the start: lambda = 1/omega0^2. */
-static void k_start(flutter_ws *w)
-{
-    for (int j = 0; j < w->n; j++)
-        w->root[j] = 1.0 / fmax(w->omega0[j] * w->omega0[j], DBL_MIN);
-}
-
-int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
-                 lg_flutter_result *out, lg_err *err)
+static int sweep(const sweep_method *sm, const lg_flutter_problem *prob, const double *x,
+                 int count, lg_flutter_result *out, lg_err *err)
 {
     if (!out)
         return fail(err, LG_FLUTTER_EINVAL, "flutter: no result");
@@ -1234,27 +1215,25 @@ int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
     lg_flutter_opts o;
     int st = check_problem(prob, &o, err);
     if (st == LG_FLUTTER_OK)
-        st = check_sweep(kvals, nk, false, "reduced frequencies", err);
+        st = check_sweep(x, count, sm->increasing, sm->what, err);
+    if (st == LG_FLUTTER_OK && sm->check)
+        st = sm->check(prob, err);
     if (st != LG_FLUTTER_OK)
         return st;
-    if (any_nonzero(prob->n, prob->C))
-        return fail(err, LG_FLUTTER_EINVAL,
-                    "flutter: the k method models damping as structural g only; "
-                    "viscous damping C needs the p-k method");
     flutter_ws w;
-    if ((st = ws_init(&w, prob, &o, false, err)) != LG_FLUTTER_OK)
+    if ((st = ws_init(&w, prob, &o, sm->pk, err)) != LG_FLUTTER_OK)
         return st;
-    if (result_alloc(out, LG_FLUTTER_K, prob, nk) != LG_FLUTTER_OK) {
+    if (result_alloc(out, sm->method, prob, count) != LG_FLUTTER_OK) {
         ws_free(&w);
         return fail(err, LG_FLUTTER_ENOMEM, "flutter: out of memory");
     }
     st = vacuo_modes(&w);
     if (st == LG_FLUTTER_OK)
-        k_start(&w);
-    for (int i = 0; i < nk && st == LG_FLUTTER_OK; i++) {
-        st = k_point_at(&w, out, kvals[i], i);
+        sm->start(&w);
+    for (int i = 0; i < count && st == LG_FLUTTER_OK; i++) {
+        st = sm->point(&w, out, x, i);
         if (st == LG_FLUTTER_OK && i > 0)
-            st = k_crossings_at(&w, out, i);
+            st = crossings_at(sm, &w, out, i);
     }
     if (st == LG_FLUTTER_OK)
         finish_result(out, &w);
@@ -1267,6 +1246,18 @@ int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
     }
     ws_free(&w);
     return st;
+}
+
+int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspeeds,
+                  lg_flutter_result *out, lg_err *err)
+{
+    return sweep(&PK_SWEEP, prob, speeds, nspeeds, out, err);
+}
+
+int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
+                 lg_flutter_result *out, lg_err *err)
+{
+    return sweep(&K_SWEEP, prob, kvals, nk, out, err);
 }
 
 void lg_flutter_result_free(lg_flutter_result *r)
