@@ -8,9 +8,7 @@
  */
 #include "num/dae.h"
 
-#include <float.h>
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -40,37 +38,6 @@ typedef struct dae_run {
     char cb_last[LG_ODE_MSG_MAX];       /* the residual's last failure message */
     char sundials_msg[LG_ODE_MSG_MAX];
 } dae_run;
-
-/* ---- report ---- */
-
-static void report_reset(lg_ode_report *rep, double t0)
-{
-    memset(rep, 0, sizeof *rep);
-    rep->status = LG_ODE_OK;
-    rep->t_reached = t0;
-    snprintf(rep->message, sizeof rep->message, "%s", lg_ode_status_summary(LG_ODE_OK));
-}
-
-static void report_fail(lg_ode_report *rep, lg_ode_status s, double t, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
-
-/* "at t = T: summary[; detail]"; the first failure wins. */
-static void report_fail(lg_ode_report *rep, lg_ode_status s, double t, const char *fmt, ...)
-{
-    if (rep->status != LG_ODE_OK) return;
-    char detail[LG_ODE_MSG_MAX] = "";
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(detail, sizeof detail, fmt, ap);
-    va_end(ap);
-    rep->status = s;
-    rep->t_reached = t;
-    snprintf(rep->message, sizeof rep->message, "at t = %.10g: %s%s%.200s", t,
-             lg_ode_status_summary(s), detail[0] ? "; " : "", detail);
-}
 
 /* ---- callbacks ---- */
 
@@ -108,8 +75,7 @@ static void error_handler(int code, const char *module, const char *function, ch
 {
     dae_run *run = data;
     if (code > 0) return;
-    snprintf(run->sundials_msg, sizeof run->sundials_msg, "%.40s %.60s: %.140s",
-             module ? module : "", function ? function : "", msg ? msg : "");
+    lg_ode_sundials_message(run->sundials_msg, sizeof run->sundials_msg, module, function, msg);
 }
 
 /* ---- setup and teardown ---- */
@@ -188,20 +154,15 @@ static void run_stats(const dae_run *run, lg_ode_report *rep)
 
 /* ---- flags to statuses ---- */
 
-static bool step_underflowed(double t, double h)
-{
-    return fabs(h) < DBL_MIN || fabs(h) <= 8.0 * DBL_EPSILON * fabs(t);
-}
-
 static void report_residual_failure(const dae_run *run, lg_ode_report *rep, double t)
 {
     if (run->fatal)
-        report_fail(rep, LG_ODE_RHS_FAILED, t, "%.200s",
+        lg_ode_report_fail(rep, LG_ODE_RHS_FAILED, t, "%.200s",
                     run->cb_last[0] ? run->cb_last : "the residual returned an error");
     else if (run->bad_component >= 0)
-        report_fail(rep, LG_ODE_NONFINITE, t, "%.200s at t = %.10g", run->cb_last, run->cb_t);
+        lg_ode_report_fail(rep, LG_ODE_NONFINITE, t, "%.200s at t = %.10g", run->cb_last, run->cb_t);
     else
-        report_fail(rep, LG_ODE_RHS_REPEATED, t, "last at t = %.10g%s%.180s", run->cb_t,
+        lg_ode_report_fail(rep, LG_ODE_RHS_REPEATED, t, "last at t = %.10g%s%.180s", run->cb_t,
                     run->cb_last[0] ? ": " : "", run->cb_last);
 }
 
@@ -211,7 +172,7 @@ static void report_flag(const dae_run *run, int flag, const lg_dae_options *o,
     double t = 0.0, h = 0.0;
     IDAGetCurrentTime(run->mem, &t);
     IDAGetCurrentStep(run->mem, &h);
-    bool stalled = step_underflowed(t, h);
+    bool stalled = lg_ode_step_underflowed(t, h);
     switch (flag) {
     case IDA_RES_FAIL:
     case IDA_REP_RES_ERR:
@@ -219,10 +180,10 @@ static void report_flag(const dae_run *run, int flag, const lg_dae_options *o,
         report_residual_failure(run, rep, t);
         return;
     case IDA_TOO_MUCH_WORK:
-        report_fail(rep, LG_ODE_TOO_MUCH_WORK, t, "%ld steps, h = %.3g", o->max_steps, h);
+        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_WORK, t, "%ld steps, h = %.3g", o->max_steps, h);
         return;
     case IDA_TOO_MUCH_ACC:
-        report_fail(rep, LG_ODE_TOO_MUCH_ACC, t, "rtol = %.3g, atol = %.3g; loosen them",
+        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_ACC, t, "rtol = %.3g, atol = %.3g; loosen them",
                     o->rtol, o->atol);
         return;
     case IDA_ERR_FAIL:
@@ -231,28 +192,28 @@ static void report_flag(const dae_run *run, int flag, const lg_dae_options *o,
         if (run->recoverable && fabs(run->cb_t - t) <= 1e3 * fabs(h) + 1e-12 * fabs(t)) {
             report_residual_failure(run, rep, t);
         } else if (stalled) {
-            report_fail(rep, LG_ODE_STEP_UNDERFLOW, t, "h = %.3g no longer advances t; the "
+            lg_ode_report_fail(rep, LG_ODE_STEP_UNDERFLOW, t, "h = %.3g no longer advances t; the "
                         "system is probably singular near this time", h);
         } else {
-            report_fail(rep, flag == IDA_ERR_FAIL ? LG_ODE_ERR_FAILURE : LG_ODE_CONV_FAILURE,
+            lg_ode_report_fail(rep, flag == IDA_ERR_FAIL ? LG_ODE_ERR_FAILURE : LG_ODE_CONV_FAILURE,
                         t, "h = %.3g; the constraints may have become singular (dependent) "
                         "here", h);
         }
         return;
     case IDA_LSETUP_FAIL:
     case IDA_LSOLVE_FAIL:
-        report_fail(rep, LG_ODE_LINSOL_FAILED, t, "h = %.3g; the constraints may have become "
+        lg_ode_report_fail(rep, LG_ODE_LINSOL_FAILED, t, "h = %.3g; the constraints may have become "
                     "dependent here", h);
         return;
     case IDA_MEM_FAIL:
-        report_fail(rep, LG_ODE_NOMEM, t, "%.200s", run->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_NOMEM, t, "%.200s", run->sundials_msg);
         return;
     case IDA_ILL_INPUT:
     case IDA_BAD_T:
-        report_fail(rep, LG_ODE_BAD_INPUT, t, "%.200s", run->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_BAD_INPUT, t, "%.200s", run->sundials_msg);
         return;
     default:
-        report_fail(rep, LG_ODE_SOLVER_ERROR, t, "IDA flag %d: %.200s", flag, run->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, t, "IDA flag %d: %.200s", flag, run->sundials_msg);
         return;
     }
 }
@@ -270,18 +231,14 @@ static lg_ode_status check_input(const lg_dae_system *sys, const double *y0, con
         bad = "the tolerances must be rtol > 0 and atol >= 0";
     else if (o->max_steps <= 0 || !(o->h_max >= 0)) bad = "max_steps must be > 0, h_max >= 0";
     else if (lg_ode_grid_count(t0, t_end, dt) == 0) bad = "the output grid is invalid";
-    if (!bad) return LG_ODE_OK;
-    rep->status = LG_ODE_BAD_INPUT;
-    snprintf(rep->message, sizeof rep->message, "%s: %.200s",
-             lg_ode_status_summary(LG_ODE_BAD_INPUT), bad);
-    return LG_ODE_BAD_INPUT;
+    return bad ? lg_ode_report_bad_input(rep, bad) : LG_ODE_OK;
 }
 
 static lg_ode_status emit(dae_run *run, double t, lg_dae_out_fn out, void *user,
                           lg_ode_report *rep)
 {
     if (out && out(t, N_VGetArrayPointer(run->y), N_VGetArrayPointer(run->yp), user) != 0) {
-        report_fail(rep, LG_ODE_OUTPUT_STOPPED, t, "%s", "");
+        lg_ode_report_fail(rep, LG_ODE_OUTPUT_STOPPED, t, "%s", "");
         return rep->status;
     }
     rep->outputs++;
@@ -307,7 +264,7 @@ lg_ode_status lg_dae_solve(const lg_dae_system *sys, const double *y0, const dou
 {
     lg_dae_options d = lg_dae_default_options();
     const lg_dae_options *o = opt ? opt : &d;
-    report_reset(rep, t0);
+    lg_ode_report_reset(rep, t0);
     if (check_input(sys, y0, yp0, t0, t_end, dt, o, rep) != LG_ODE_OK) return rep->status;
     dae_run run;
     memset(&run, 0, sizeof run);
@@ -315,7 +272,7 @@ lg_ode_status lg_dae_solve(const lg_dae_system *sys, const double *y0, const dou
     run.bad_component = -1;
     lg_ode_status st = setup(&run, y0, yp0, t0, t_end, o);
     if (st != LG_ODE_OK) {
-        report_fail(rep, st, t0, "setting up IDA: %.200s", run.sundials_msg);
+        lg_ode_report_fail(rep, st, t0, "setting up IDA: %.200s", run.sundials_msg);
     } else {
         long count = lg_ode_grid_count(t0, t_end, dt);
         st = emit(&run, t0, out, out_user, rep);

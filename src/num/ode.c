@@ -77,7 +77,7 @@ lg_ode_options lg_ode_default_options(void)
 
 /* ---- report ---- */
 
-static void report_reset(lg_ode_report *rep, double t0)
+void lg_ode_report_reset(lg_ode_report *rep, double t0)
 {
     memset(rep, 0, sizeof *rep);
     rep->status = LG_ODE_OK;
@@ -85,17 +85,7 @@ static void report_reset(lg_ode_report *rep, double t0)
     snprintf(rep->message, sizeof rep->message, "%s", status_summaries[LG_ODE_OK]);
 }
 
-/* A failure during integration: "at t = T: summary[; detail]".  The
- * first failure wins: later calls (e.g. cleanup) do not overwrite it. */
-static void report_fail(lg_ode_report *rep, lg_ode_status s, double t,
-                        const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
-
-static void report_fail(lg_ode_report *rep, lg_ode_status s, double t,
-                        const char *fmt, ...)
+void lg_ode_report_fail(lg_ode_report *rep, lg_ode_status s, double t, const char *fmt, ...)
 {
     char detail[LG_ODE_MSG_MAX];
     va_list ap;
@@ -111,8 +101,7 @@ static void report_fail(lg_ode_report *rep, lg_ode_status s, double t,
              status_summaries[s], detail[0] ? "; " : "", detail);
 }
 
-/* Invalid arguments: no time to name, the integration never started. */
-static lg_ode_status report_bad_input(lg_ode_report *rep, const char *what)
+lg_ode_status lg_ode_report_bad_input(lg_ode_report *rep, const char *what)
 {
     rep->status = LG_ODE_BAD_INPUT;
     snprintf(rep->message, sizeof rep->message, "%s: %.200s",
@@ -281,8 +270,14 @@ static void sundials_error_handler(int code, const char *module,
     ode_run *r = data;
     if (code > 0)
         return;
-    snprintf(r->sundials_msg, sizeof r->sundials_msg, "%.40s %.60s: %.140s",
-             module ? module : "", function ? function : "", msg ? msg : "");
+    lg_ode_sundials_message(r->sundials_msg, sizeof r->sundials_msg, module, function, msg);
+}
+
+void lg_ode_sundials_message(char *buf, size_t len, const char *module, const char *function,
+                             const char *msg)
+{
+    snprintf(buf, len, "%.40s %.60s: %.140s", module ? module : "", function ? function : "",
+             msg ? msg : "");
 }
 
 static lg_ode_status erk_setup(ode_run *r, double t0, double t_end,
@@ -470,8 +465,7 @@ static flag_kind classify_cvode(int flag)
     }
 }
 
-/* The step no longer changes t: the solution is (nearly) singular there. */
-static int step_underflowed(double t, double h)
+bool lg_ode_step_underflowed(double t, double h)
 {
     return fabs(h) < DBL_MIN || fabs(h) <= 8.0 * DBL_EPSILON * fabs(t);
 }
@@ -479,10 +473,10 @@ static int step_underflowed(double t, double h)
 static void report_callback_failure(const ode_run *r, lg_ode_report *rep, double t)
 {
     if (r->fatal_cb == CB_JAC)
-        report_fail(rep, LG_ODE_JAC_FAILED, t, "at t = %.10g it returned %d%s%.160s",
+        lg_ode_report_fail(rep, LG_ODE_JAC_FAILED, t, "at t = %.10g it returned %d%s%.160s",
                     r->fatal_t, r->fatal_rc, r->fatal_msg[0] ? ": " : "", r->fatal_msg);
     else
-        report_fail(rep, LG_ODE_RHS_FAILED, t, "%.200s",
+        lg_ode_report_fail(rep, LG_ODE_RHS_FAILED, t, "%.200s",
                     r->fatal_msg[0] ? r->fatal_msg : "the callback returned an error");
 }
 
@@ -490,10 +484,10 @@ static void report_repeated_recoverable(const ode_run *r, lg_ode_report *rep, do
 {
     const char *what = r->recov_cb == CB_JAC ? "Jacobian entry" : "derivative component";
     if (r->recov_why == WHY_NONFINITE)
-        report_fail(rep, LG_ODE_NONFINITE, t, "%s %d is %s at t = %.10g", what,
+        lg_ode_report_fail(rep, LG_ODE_NONFINITE, t, "%s %d is %s at t = %.10g", what,
                     r->recov_component, nonfinite_word(r->recov_value), r->recov_t);
     else
-        report_fail(rep, LG_ODE_RHS_REPEATED, t, "last at t = %.10g%s%.180s",
+        lg_ode_report_fail(rep, LG_ODE_RHS_REPEATED, t, "last at t = %.10g%s%.180s",
                     r->recov_t, r->recov_msg[0] ? ": " : "", r->recov_msg);
 }
 
@@ -506,7 +500,7 @@ static void report_stall(const ode_run *r, lg_ode_report *rep, double t, double 
         report_repeated_recoverable(r, rep, t);
         return;
     }
-    report_fail(rep, LG_ODE_STEP_UNDERFLOW, t,
+    lg_ode_report_fail(rep, LG_ODE_STEP_UNDERFLOW, t,
                 "h = %.3g no longer advances t; the solution is probably "
                 "singular (blowing up) near this time", h);
 }
@@ -517,39 +511,39 @@ static void report_flag(const ode_run *r, flag_kind kind, int flag, double t, do
 {
     switch (kind) {
     case FL_TOO_MUCH_WORK:
-        report_fail(rep, LG_ODE_TOO_MUCH_WORK, t,
+        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_WORK, t,
                     "%ld steps, h = %.3g; the system may be stiff (try BDF) or "
                     "max_steps too small", o->max_steps, h);
         break;
     case FL_TOO_MUCH_ACC:
-        report_fail(rep, LG_ODE_TOO_MUCH_ACC, t, "rtol = %.3g, atol = %.3g; loosen them",
+        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_ACC, t, "rtol = %.3g, atol = %.3g; loosen them",
                     o->rtol, o->atol);
         break;
     case FL_ERR_FAILURE:
-        report_fail(rep, LG_ODE_ERR_FAILURE, t,
+        lg_ode_report_fail(rep, LG_ODE_ERR_FAILURE, t,
                     "h = %.3g; the solution may be singular or the right-hand "
                     "side discontinuous here", h);
         break;
     case FL_CONV_FAILURE:
-        report_fail(rep, LG_ODE_CONV_FAILURE, t,
+        lg_ode_report_fail(rep, LG_ODE_CONV_FAILURE, t,
                     "h = %.3g; the system may be singular here, or the Jacobian wrong", h);
         break;
     case FL_LSETUP:
     case FL_LSOLVE:
-        report_fail(rep, LG_ODE_LINSOL_FAILED, t, "h = %.3g", h);
+        lg_ode_report_fail(rep, LG_ODE_LINSOL_FAILED, t, "h = %.3g", h);
         break;
     case FL_RHS_FATAL:
-        report_fail(rep, LG_ODE_RHS_FAILED, t, "the callback returned an error");
+        lg_ode_report_fail(rep, LG_ODE_RHS_FAILED, t, "the callback returned an error");
         break;
     case FL_ILL_INPUT:
-        report_fail(rep, LG_ODE_BAD_INPUT, t, "%.200s", r->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_BAD_INPUT, t, "%.200s", r->sundials_msg);
         break;
     case FL_MEM:
-        report_fail(rep, LG_ODE_NOMEM, t, "%.200s", r->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_NOMEM, t, "%.200s", r->sundials_msg);
         break;
     case FL_RHS_REPEATED:
     case FL_OTHER:
-        report_fail(rep, LG_ODE_SOLVER_ERROR, t, "flag %d: %.200s", flag, r->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, t, "flag %d: %.200s", flag, r->sundials_msg);
         break;
     }
 }
@@ -565,7 +559,7 @@ static void report_sundials_failure(const ode_run *r, int flag,
         report_callback_failure(r, rep, t);
     else if (kind == FL_RHS_REPEATED || (kind == FL_RHS_FATAL && r->recov_pending))
         report_repeated_recoverable(r, rep, t);
-    else if (step_underflowed(t, h) && (kind == FL_TOO_MUCH_WORK ||
+    else if (lg_ode_step_underflowed(t, h) && (kind == FL_TOO_MUCH_WORK ||
                                         kind == FL_ERR_FAILURE || kind == FL_CONV_FAILURE))
         report_stall(r, rep, t, h);
     else
@@ -603,7 +597,7 @@ static lg_ode_status erk_advance(ode_run *r, double tout, const lg_ode_options *
         double t = r->tn, h = 0.0;
         if (steps >= o->max_steps) {
             ERKStepGetCurrentStep(r->mem, &h);
-            report_fail(rep, LG_ODE_TOO_MUCH_WORK, r->tn,
+            lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_WORK, r->tn,
                         "%ld steps, h = %.3g; the system may be stiff (try BDF) or "
                         "max_steps too small", o->max_steps, h);
             return rep->status;
@@ -624,7 +618,7 @@ static lg_ode_status erk_advance(ode_run *r, double tout, const lg_ode_options *
         r->tn = t;
         N_VScale(1.0, r->y, r->yn);
         ERKStepGetCurrentStep(r->mem, &h);
-        if (r->tn < tout && step_underflowed(r->tn, h)) {
+        if (r->tn < tout && lg_ode_step_underflowed(r->tn, h)) {
             report_stall(r, rep, r->tn, h);
             return rep->status;
         }
@@ -632,7 +626,7 @@ static lg_ode_status erk_advance(ode_run *r, double tout, const lg_ode_options *
     if (r->tn == tout)
         N_VScale(1.0, r->yn, r->yout);
     else if (ERKStepGetDky(r->mem, tout, 0, r->yout) != ARK_SUCCESS) {
-        report_fail(rep, LG_ODE_SOLVER_ERROR, r->tn, "interpolating at t = %.10g: %.160s",
+        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, r->tn, "interpolating at t = %.10g: %.160s",
                     tout, r->sundials_msg);
         return rep->status;
     }
@@ -666,25 +660,25 @@ static lg_ode_status check_solve_args(const lg_ode_system *sys, const double *y0
                                       const lg_ode_options *o, lg_ode_report *rep)
 {
     if (!sys || !sys->rhs || !y0)
-        return report_bad_input(rep, "missing system, right-hand side or initial state");
+        return lg_ode_report_bad_input(rep, "missing system, right-hand side or initial state");
     if (sys->n < 1 || sys->n > 46340)   /* n*n must fit in an int */
-        return report_bad_input(rep, "the number of equations must be between 1 and 46340");
+        return lg_ode_report_bad_input(rep, "the number of equations must be between 1 and 46340");
     if (o->method != LG_ODE_ERK && o->method != LG_ODE_BDF)
-        return report_bad_input(rep, "unknown method");
+        return lg_ode_report_bad_input(rep, "unknown method");
     if (!(o->rtol > 0.0) || !isfinite(o->rtol) || !(o->atol >= 0.0) || !isfinite(o->atol))
-        return report_bad_input(rep, "rtol must be > 0 and atol >= 0 (both finite)");
+        return lg_ode_report_bad_input(rep, "rtol must be > 0 and atol >= 0 (both finite)");
     if (o->max_steps < 1)
-        return report_bad_input(rep, "max_steps must be >= 1");
+        return lg_ode_report_bad_input(rep, "max_steps must be >= 1");
     if (!(o->h_max >= 0.0) || !isfinite(o->h_max))
-        return report_bad_input(rep, "h_max must be >= 0 (0: no limit)");
+        return lg_ode_report_bad_input(rep, "h_max must be >= 0 (0: no limit)");
     if (lg_ode_grid_count(t0, t_end, dt) == 0)
-        return report_bad_input(rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 output times");
+        return lg_ode_report_bad_input(rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 output times");
     int bad = first_nonfinite(y0, sys->n);
     if (bad >= 0) {
         char what[96];
         snprintf(what, sizeof what, "initial state component %d is %s", bad,
                  nonfinite_word(y0[bad]));
-        return report_bad_input(rep, what);
+        return lg_ode_report_bad_input(rep, what);
     }
     return LG_ODE_OK;
 }
@@ -708,14 +702,14 @@ static void run_grid(ode_run *r, double t0, double t_end, double dt, long count,
              * error estimates, so this should not trigger. */
             int bad = first_nonfinite(y, r->n);
             if (bad >= 0) {
-                report_fail(rep, LG_ODE_NONFINITE, tout, "state component %d is %s",
+                lg_ode_report_fail(rep, LG_ODE_NONFINITE, tout, "state component %d is %s",
                             bad, nonfinite_word(y[bad]));
                 return;
             }
         }
         rep->t_reached = tout;
         if (out && out(tout, y, out_user) != 0) {
-            report_fail(rep, LG_ODE_OUTPUT_STOPPED, tout, "output %ld", rep->outputs);
+            lg_ode_report_fail(rep, LG_ODE_OUTPUT_STOPPED, tout, "output %ld", rep->outputs);
             return;
         }
         rep->outputs++;
@@ -730,7 +724,7 @@ lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0,
 {
     if (!rep)
         return LG_ODE_BAD_INPUT;
-    report_reset(rep, t0);
+    lg_ode_report_reset(rep, t0);
     lg_ode_options o = opt ? *opt : lg_ode_default_options();
     if (check_solve_args(sys, y0, t0, t_end, dt, &o, rep) != LG_ODE_OK)
         return rep->status;
@@ -742,7 +736,7 @@ lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0,
     r.method = o.method;
     lg_ode_status s = run_open(&r, y0, t0, t_end, &o);
     if (s != LG_ODE_OK)
-        report_fail(rep, s, t0, "setting up the integrator%s%.200s",
+        lg_ode_report_fail(rep, s, t0, "setting up the integrator%s%.200s",
                     r.sundials_msg[0] ? ": " : "", r.sundials_msg);
     else
         run_grid(&r, t0, t_end, dt, lg_ode_grid_count(t0, t_end, dt), &o,
@@ -861,13 +855,13 @@ static int newmark_force(const lg_ode_linear *sys, double t, double *f,
     /* A failure is reported at the last time reached, naming t. */
     int rc = sys->force(t, f, sys->user, msg, sizeof msg);
     if (rc != 0) {
-        report_fail(rep, LG_ODE_FORCE_FAILED, rep->t_reached, "F(%.10g): %.200s", t,
+        lg_ode_report_fail(rep, LG_ODE_FORCE_FAILED, rep->t_reached, "F(%.10g): %.200s", t,
                     msg[0] ? msg : "the callback returned an error");
         return 1;
     }
     int bad = first_nonfinite(f, sys->n);
     if (bad >= 0) {
-        report_fail(rep, LG_ODE_NONFINITE, rep->t_reached,
+        lg_ode_report_fail(rep, LG_ODE_NONFINITE, rep->t_reached,
                     "force component %d is %s at t = %.10g", bad,
                     nonfinite_word(f[bad]), t);
         return 1;
@@ -886,7 +880,7 @@ static int newmark_initial_acceleration(const lg_ode_linear *sys, double t0,
     add_matvec(w->a, -1.0, sys->K, w->q, n);
     memcpy(w->lu, sys->M, (size_t)n * (size_t)n * sizeof *w->lu);
     if (lu_factor(w->lu, w->piv, n)) {
-        report_fail(rep, LG_ODE_SINGULAR, t0, "the mass matrix M");
+        lg_ode_report_fail(rep, LG_ODE_SINGULAR, t0, "the mass matrix M");
         return 1;
     }
     lu_solve(w->lu, w->piv, n, w->a);
@@ -929,7 +923,7 @@ static int newmark_step(const lg_ode_linear *sys, double t1, double h,
     int bad = first_nonfinite(w->q, 3 * n);
     if (bad >= 0) {
         static const char *const which[] = {"displacement", "velocity", "acceleration"};
-        report_fail(rep, LG_ODE_NONFINITE, rep->t_reached, "%s %d at t = %.10g",
+        lg_ode_report_fail(rep, LG_ODE_NONFINITE, rep->t_reached, "%s %d at t = %.10g",
                     which[bad / n], bad % n, t1);
         return 1;
     }
@@ -943,17 +937,17 @@ static lg_ode_status check_newmark_args(const lg_ode_linear *sys, const double *
                                         double dt, lg_ode_report *rep)
 {
     if (!sys || !sys->M || !sys->K || !q0 || !v0)
-        return report_bad_input(rep, "missing system, M, K or initial state");
+        return lg_ode_report_bad_input(rep, "missing system, M, K or initial state");
     if (sys->n < 1 || sys->n > 46340)
-        return report_bad_input(rep, "the number of degrees of freedom must be between 1 and 46340");
+        return lg_ode_report_bad_input(rep, "the number of degrees of freedom must be between 1 and 46340");
     if (lg_ode_grid_count(t0, t_end, dt) == 0)
-        return report_bad_input(rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 steps");
+        return lg_ode_report_bad_input(rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 steps");
     int nn = sys->n * sys->n;
     if (first_nonfinite(sys->M, nn) >= 0 || first_nonfinite(sys->K, nn) >= 0 ||
         (sys->C && first_nonfinite(sys->C, nn) >= 0))
-        return report_bad_input(rep, "M, C and K must be finite");
+        return lg_ode_report_bad_input(rep, "M, C and K must be finite");
     if (first_nonfinite(q0, sys->n) >= 0 || first_nonfinite(v0, sys->n) >= 0)
-        return report_bad_input(rep, "the initial state must be finite");
+        return lg_ode_report_bad_input(rep, "the initial state must be finite");
     return LG_ODE_OK;
 }
 
@@ -966,7 +960,7 @@ static void newmark_run(const lg_ode_linear *sys, double t0, double t_end, long 
     if (newmark_initial_acceleration(sys, t0, w, rep))
         return;
     if (count > 1 && newmark_factor(sys, h, w)) {
-        report_fail(rep, LG_ODE_SINGULAR, t0,
+        lg_ode_report_fail(rep, LG_ODE_SINGULAR, t0,
                     "the effective stiffness K + 2/h C + 4/h^2 M (h = %.3g)", h);
         return;
     }
@@ -975,7 +969,7 @@ static void newmark_run(const lg_ode_linear *sys, double t0, double t_end, long 
         if (k > 0 && newmark_step(sys, t, h, w, rep))
             return;
         if (out && out(t, w->q, w->v, out_user) != 0) {
-            report_fail(rep, LG_ODE_OUTPUT_STOPPED, t, "output %ld", rep->outputs);
+            lg_ode_report_fail(rep, LG_ODE_OUTPUT_STOPPED, t, "output %ld", rep->outputs);
             return;
         }
         rep->outputs++;
@@ -990,14 +984,14 @@ lg_ode_status lg_ode_newmark(const lg_ode_linear *sys,
 {
     if (!rep)
         return LG_ODE_BAD_INPUT;
-    report_reset(rep, t0);
+    lg_ode_report_reset(rep, t0);
     if (check_newmark_args(sys, q0, v0, t0, t_end, dt, rep) != LG_ODE_OK)
         return rep->status;
     newmark_work w;
     memset(&w, 0, sizeof w);
     if (!newmark_alloc(&w, sys->n)) {
         newmark_free(&w);
-        report_fail(rep, LG_ODE_NOMEM, t0, "Newmark workspace for n = %d", sys->n);
+        lg_ode_report_fail(rep, LG_ODE_NOMEM, t0, "Newmark workspace for n = %d", sys->n);
         return rep->status;
     }
     memcpy(w.q, q0, (size_t)sys->n * sizeof *q0);

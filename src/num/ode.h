@@ -29,6 +29,7 @@
 #ifndef LG_ODE_H
 #define LG_ODE_H
 
+#include <stdbool.h>
 #include <stddef.h>
 
 #include "base/error.h"
@@ -144,6 +145,25 @@ long lg_ode_grid_count(double t0, double t_end, double dt);
 /* Time k of that grid, 0 <= k < count; computed as t0 + k*dt (no
  * accumulation), the last one exactly t_end. */
 double lg_ode_grid_time(double t0, double t_end, double dt, long count, long k);
+
+/* ---- the report, as the integrators behind it write it (ode.c, dae.c) ---- */
+
+/* A fresh report at t0: LG_ODE_OK, nothing counted yet. */
+void lg_ode_report_reset(lg_ode_report *rep, double t0);
+/* A failure during integration: "at t = T: summary[; detail]" (detail from
+ * fmt, may be "").  The first failure wins: later calls (e.g. cleanup) do
+ * not overwrite it. */
+void lg_ode_report_fail(lg_ode_report *rep, lg_ode_status s, double t, const char *fmt, ...)
+    LG_ERR_PRINTF(4, 5);
+/* Invalid arguments: no time to name, the integration never started
+ * ("summary: what"); returns LG_ODE_BAD_INPUT. */
+lg_ode_status lg_ode_report_bad_input(lg_ode_report *rep, const char *what);
+/* The step h no longer changes t: the solution is (nearly) singular there. */
+bool lg_ode_step_underflowed(double t, double h);
+/* SUNDIALS' last error as a report quotes it: "MODULE FUNCTION: MSG"
+ * (NULLs as ""), into buf of len bytes. */
+void lg_ode_sundials_message(char *buf, size_t len, const char *module, const char *function,
+                             const char *msg);
 
 /* Integrate sys from y(t0) = y0 to t_end, calling out (may be NULL) at
  * every grid time; y0 is not modified.  opt NULL means the defaults.
