@@ -247,11 +247,8 @@ static bool apply_function(parser *p, const struct function *f, const lg_token *
 /* The beam named by the current token, which is consumed. */
 bool lg_parse_beam_named(parser *p, const char *what, int *index)
 {
-    lg_token t = p->tok;
-    char buf[64];
-    if (t.kind != LG_TK_NAME)
-        return lg_parse_error_at(p, &t, "expected a beam's name %s, got %s", what,
-                        lg_parse_describe(p, &t, buf, sizeof buf));
+    lg_token t;
+    if (!lg_parse_expect_name(p, "a beam's name", what, &t)) return false;
     const char *s = lg_parse_tok_text(p, &t);
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e) return lg_parse_error_at(p, &t, "unknown beam '%.*s'", (int)t.len, s);

@@ -137,6 +137,9 @@ bool lg_parse_text_is(const char *s, size_t n, const char *word);
 bool lg_parse_tok_is(const parser *p, const lg_token *t, const char *word);
 const char *lg_parse_describe(const parser *p, const lg_token *t, char *buf, size_t n);
 bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context);
+/* The current token (copied to *out, not consumed) must be a NAME; else
+ * "expected NAME_OF CONTEXT, got ..." is reported and false returned. */
+bool lg_parse_expect_name(parser *p, const char *name_of, const char *context, lg_token *out);
 span lg_parse_span_from(const parser *p, const lg_token *first);
 int lg_parse_span_length(span s);
 lg_elab_at lg_parse_at_token(const lg_token *t);

@@ -192,6 +192,15 @@ bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context)
                     lg_parse_describe(p, &p->tok, buf, sizeof buf));
 }
 
+bool lg_parse_expect_name(parser *p, const char *name_of, const char *context, lg_token *out)
+{
+    *out = p->tok;
+    if (p->tok.kind == LG_TK_NAME) return true;
+    char buf[64];
+    return lg_parse_error_at(p, &p->tok, "expected %s %s, got %s", name_of, context,
+                             lg_parse_describe(p, &p->tok, buf, sizeof buf));
+}
+
 span lg_parse_span_from(const parser *p, const lg_token *first)
 {
     span s = {first->line, first->col, first->pos, p->prev_end};
@@ -244,11 +253,8 @@ bool lg_parse_values_cover_symbols(parser *p)
 /* The current token must be a NAME that may be declared; it is consumed. */
 bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
 {
-    lg_token t = p->tok;
-    char buf[64];
-    if (t.kind != LG_TK_NAME)
-        return lg_parse_error_at(p, &t, "expected the name of %s, got %s", what,
-                        lg_parse_describe(p, &t, buf, sizeof buf));
+    lg_token t;
+    if (!lg_parse_expect_name(p, "the name of", what, &t)) return false;
     const char *s = lg_parse_tok_text(p, &t);
     if (lg_parse_tok_is(p, &t, "t") || lg_parse_tok_is(p, &t, "pi"))
         return lg_parse_error_at(p, &t, "'%.*s' is reserved (%s) and cannot be declared", (int)t.len, s,

@@ -267,12 +267,9 @@ static bool coordinate_named(parser *p, const lg_token *t, size_t n, const char 
 bool lg_parse_force_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
-    lg_token t = p->tok;
-    char buf[64];
+    lg_token t;
     int k;
-    if (t.kind != LG_TK_NAME)
-        return lg_parse_error_at(p, &t, "expected a coordinate's name after 'force', got %s",
-                        lg_parse_describe(p, &t, buf, sizeof buf));
+    if (!lg_parse_expect_name(p, "a coordinate's name", "after 'force'", &t)) return false;
     if (!coordinate_named(p, &t, t.len, "force on", &k)) return false;
     lg_parse_advance(p);
     if (!lg_parse_expect(p, LG_TK_COLON, "after the force's coordinate")) return false;
@@ -319,10 +316,8 @@ static bool at_point(parser *p, const char *what, int *k)
         return lg_parse_error_at(p, &p->tok, "expected 'at' and a point after the %s, got %s", what,
                         lg_parse_describe(p, &p->tok, buf, sizeof buf));
     lg_parse_advance(p);
-    lg_token t = p->tok;
-    if (t.kind != LG_TK_NAME)
-        return lg_parse_error_at(p, &t, "expected a point's name after 'at', got %s",
-                        lg_parse_describe(p, &t, buf, sizeof buf));
+    lg_token t;
+    if (!lg_parse_expect_name(p, "a point's name", "after 'at'", &t)) return false;
     const char *s = lg_parse_tok_text(p, &t);
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e) return lg_parse_error_at(p, &t, "%s at unknown point '%.*s'", what, (int)t.len, s);
