@@ -64,6 +64,15 @@ static bool reserve_item(lg_diags *d)
 void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,
                  const char *fmt, ...)
 {
+    va_list ap;
+    va_start(ap, fmt);
+    lg_diag_addv(d, lv, line, col, span, fmt, ap);
+    va_end(ap);
+}
+
+void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span,
+                  const char *fmt, va_list ap)
+{
     if (lv == LG_DIAG_ERROR && lg_diags_full(d)) {
         d->dropped++;
         return;
@@ -72,10 +81,7 @@ void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,
         d->nomem = true;
         return;
     }
-    va_list ap;
-    va_start(ap, fmt);
     char *msg = format_message(fmt, ap);
-    va_end(ap);
     if (!msg) {
         d->nomem = true;
         return;

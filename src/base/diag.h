@@ -11,6 +11,7 @@
 #define LG_DIAG_H
 
 #include <stdio.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -48,6 +49,13 @@ void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,
                  const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 6, 7)))
+#endif
+    ;
+/* The same with a va_list, for a module's own printf-style reporter. */
+void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span,
+                  const char *fmt, va_list ap)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 6, 0)))
 #endif
     ;
 /* True once max_errors errors are stored: a parser should stop. */

@@ -10,8 +10,8 @@
 #include "base/grow.h"
 
 #include <limits.h>
+#include <stdarg.h>
 #include <stdint.h>
-#include <stdio.h>
 #include <string.h>
 
 void lg_elab_init(lg_elab *el, lg_model *m, lg_diags *diags)
@@ -38,44 +38,50 @@ bool lg_elab_out_of_memory(lg_elab *el)
     return false;
 }
 
-bool lg_elab_ex_failure(lg_elab *el, char *msg, size_t n)
+/* An error at `at`; false, so `return error(...)`. */
+static bool error(lg_elab *el, lg_elab_at at, const char *fmt, ...)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 3, 4)))
+#endif
+    ;
+static bool error(lg_elab *el, lg_elab_at at, const char *fmt, ...)
+{
+    va_list ap;
+    va_start(ap, fmt);
+    lg_diag_addv(el->diags, LG_DIAG_ERROR, at.line, at.col, at.len, fmt, ap);
+    va_end(ap);
+    if (el->diags->nomem) el->nomem = true;
+    return false;
+}
+
+bool lg_elab_ex_failure(lg_elab *el, const lg_elab_at *at)
 {
     lg_ex_status s = lg_ex_error(el->ar);
     lg_ex_clear_error(el->ar);
+    if (s == LG_EX_ENOMEM || s == LG_EX_OK) return lg_elab_out_of_memory(el);
+    if (s == LG_EX_ETOOBIG) el->fatal = true;
+    if (!at) return false;
     switch (s) {
     case LG_EX_EDIV0:
-        snprintf(msg, n, "division by zero");
-        return true;
+        return error(el, *at, "division by zero");
     case LG_EX_EDOMAIN:
-        snprintf(msg, n, "the value is not a finite real number (%s)", lg_ex_status_message(s));
-        return true;
+        return error(el, *at, "the value is not a finite real number (%s)",
+                     lg_ex_status_message(s));
     case LG_EX_EVEL:
-        snprintf(msg, n, "der() of an expression that depends on a velocity would "
-                         "need accelerations, which a model cannot use");
-        return true;
+        return error(el, *at, "der() of an expression that depends on a velocity would "
+                              "need accelerations, which a model cannot use");
     case LG_EX_ETOOBIG:
-        el->fatal = true;
-        snprintf(msg, n, "the expressions grew too large (%s)", lg_ex_status_message(s));
-        return true;
+        return error(el, *at, "the expressions grew too large (%s)", lg_ex_status_message(s));
     case LG_EX_ENOMEM:
     case LG_EX_OK:
         break;
     }
-    return lg_elab_out_of_memory(el);
-}
-
-static bool error(lg_elab *el, lg_elab_at at, const char *msg)
-{
-    lg_diag_add(el->diags, LG_DIAG_ERROR, at.line, at.col, at.len, "%s", msg);
-    if (el->diags->nomem) el->nomem = true;
     return false;
 }
 
 bool lg_elab_built(lg_elab *el, lg_ex e, lg_elab_at at)
 {
-    if (e != LG_EX_NONE) return true;
-    char msg[256];
-    return lg_elab_ex_failure(el, msg, sizeof msg) && error(el, at, msg);
+    return e != LG_EX_NONE || lg_elab_ex_failure(el, &at);
 }
 
 static bool push(lg_elab *el, lg_elab_terms *l, lg_ex e)
@@ -124,9 +130,7 @@ bool lg_elab_beam_failure(lg_elab *el, lg_elab_at at, const char *name, const ch
 {
     if (lg_ex_error(el->ar) != LG_EX_OK) return lg_elab_built(el, LG_EX_NONE, at);
     if (strstr(msg, "out of memory")) return lg_elab_out_of_memory(el);
-    char text[1024];
-    snprintf(text, sizeof text, "beam '%s': %s", name, msg);
-    return error(el, at, text);
+    return error(el, at, "beam '%s': %s", name, msg);
 }
 
 /* Pushes 1/2 sum_mn A_mn u_m u_n (the upper triangle, doubled off the
@@ -327,8 +331,7 @@ bool lg_elab_aero_failure(lg_elab *el, lg_loc at, lg_elab_at end, const char *ms
         return lg_elab_built(el, LG_EX_NONE, end);
     if (strstr(msg, "out of memory"))
         return lg_elab_out_of_memory(el);
-    lg_diag_add(el->diags, LG_DIAG_ERROR, at.line, at.col, 1, "%s", msg);
-    return false;
+    return error(el, (lg_elab_at){at.line, at.col, 1}, "%s", msg);
 }
 
 /* The lifting surfaces' strips; the structure's T and Q are kept (flutter

@@ -62,10 +62,11 @@ typedef struct lg_elab {
 void lg_elab_init(lg_elab *el, lg_model *m, lg_diags *diags);
 void lg_elab_free(lg_elab *el);
 
-/* The message for the arena's failure (division by zero, ...), which is
- * then cleared; false (el->nomem set) when the failure was memory.  Sets
- * el->fatal when the expressions grew too large. */
-bool lg_elab_ex_failure(lg_elab *el, char *msg, size_t n);
+/* Reports the arena's failure (division by zero, ...) at *at, or not at
+ * all when at is NULL (the place already holds an error), and clears it.
+ * Returns false: after the report, or with el->nomem set when the failure
+ * was memory.  Sets el->fatal when the expressions grew too large. */
+bool lg_elab_ex_failure(lg_elab *el, const lg_elab_at *at);
 /* True when e was built, else reports the arena's failure at `at`. */
 bool lg_elab_built(lg_elab *el, lg_ex e, lg_elab_at at);
 bool lg_elab_out_of_memory(lg_elab *el);

@@ -126,8 +126,9 @@ bool lg_parse_out_of_memory(parser *p)
 bool lg_parse_built(parser *p, lg_ex e, const lg_token *at)
 {
     if (e != LG_EX_NONE) return true;
-    char msg[256];
-    return lg_elab_ex_failure(&p->el, msg, sizeof msg) && lg_parse_error_at(p, at, "%s", msg);
+    /* silent at an LG_TK_ERROR token, as lg_parse_error_at is */
+    lg_elab_at where = lg_parse_at_token(at);
+    return lg_elab_ex_failure(&p->el, at->kind == LG_TK_ERROR ? NULL : &where);
 }
 
 /* ---- tokens ------------------------------------------------------------------ */
