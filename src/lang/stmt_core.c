@@ -64,6 +64,16 @@ static bool add_param(parser *p, const lg_token *name, lg_ex def, double si, dou
     return lg_parse_add_name(p, name, NAME_PARAM, k, pa->sym);
 }
 
+/* item { "," item }: the statements that declare several things at once. */
+static bool comma_list(parser *p, bool (*item)(parser *p))
+{
+    for (;;) {
+        if (!item(p)) return false;
+        if (p->tok.kind != LG_TK_COMMA) return true;
+        lg_parse_advance(p);
+    }
+}
+
 /* param_item = NAME "=" expr [ UNIT ] */
 static bool param_item(parser *p)
 {
@@ -87,11 +97,7 @@ static bool param_item(parser *p)
 bool lg_parse_param_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
-    for (;;) {
-        if (!param_item(p)) return false;
-        if (p->tok.kind != LG_TK_COMMA) return true;
-        lg_parse_advance(p);
-    }
+    return comma_list(p, param_item);
 }
 
 /* let_stmt = "let" NAME "=" expr */
@@ -209,11 +215,7 @@ bool lg_parse_coord_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
     p->saw_coord = true;
-    for (;;) {
-        if (!coord_item(p)) return false;
-        if (p->tok.kind != LG_TK_COMMA) return true;
-        lg_parse_advance(p);
-    }
+    return comma_list(p, coord_item);
 }
 
 /* ---- energies and forces -------------------------------------------------- */
@@ -416,11 +418,7 @@ static bool init_item(parser *p)
 bool lg_parse_init_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
-    for (;;) {
-        if (!init_item(p)) return false;
-        if (p->tok.kind != LG_TK_COMMA) return true;
-        lg_parse_advance(p);
-    }
+    return comma_list(p, init_item);
 }
 
 /* output_stmt = "output" NAME "=" expr
