@@ -77,30 +77,30 @@ static void *resolve(const char *name, int blas)
 }
 
 /* One forwarder: the pointer is looked up once and kept (dlsym's answer
- * never changes, so a racing second lookup stores the same value). */
+ * never changes, so a racing second lookup stores the same value).
+ * FORWARD_LOOKUP declares f, the resolved function; FORWARD and
+ * FORWARD_VOID differ only in returning its value (C has no `return`
+ * of a void expression). */
+#define FORWARD_LOOKUP(blas, ret, name, params)                                \
+    typedef ret(*fn_t) params;                                                 \
+    static fn_t fn;                                                            \
+    fn_t f = __atomic_load_n(&fn, __ATOMIC_ACQUIRE);                           \
+    if (!f) {                                                                  \
+        *(void **)(&f) = resolve(#name, blas);                                 \
+        __atomic_store_n(&fn, f, __ATOMIC_RELEASE);                            \
+    }
+
 #define FORWARD(blas, ret, name, params, args)                                 \
     ret name params                                                            \
     {                                                                          \
-        typedef ret(*fn_t) params;                                             \
-        static fn_t fn;                                                        \
-        fn_t f = __atomic_load_n(&fn, __ATOMIC_ACQUIRE);                       \
-        if (!f) {                                                              \
-            *(void **)(&f) = resolve(#name, blas);                             \
-            __atomic_store_n(&fn, f, __ATOMIC_RELEASE);                        \
-        }                                                                      \
+        FORWARD_LOOKUP(blas, ret, name, params)                                \
         return f args;                                                         \
     }
 
 #define FORWARD_VOID(blas, name, params, args)                                 \
     void name params                                                           \
     {                                                                          \
-        typedef void(*fn_t) params;                                            \
-        static fn_t fn;                                                        \
-        fn_t f = __atomic_load_n(&fn, __ATOMIC_ACQUIRE);                       \
-        if (!f) {                                                              \
-            *(void **)(&f) = resolve(#name, blas);                             \
-            __atomic_store_n(&fn, f, __ATOMIC_RELEASE);                        \
-        }                                                                      \
+        FORWARD_LOOKUP(blas, void, name, params)                               \
         f args;                                                                \
     }
 
