@@ -11,6 +11,7 @@
 #define LG_DIAG_H
 
 #include <stdio.h>
+#include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
 
@@ -32,7 +33,8 @@ typedef struct lg_diags {
     const char *text;           /* the source, for the quoted line; not owned; may be NULL */
     size_t text_len;
     lg_diag *items;
-    int count, cap;
+    int count;
+    size_t cap;                 /* of items */
     int errors;
     bool nomem;                 /* a diagnostic could not be stored */
     int max_errors;             /* stop collecting beyond this (default 20;
@@ -47,6 +49,13 @@ void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,
                  const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 6, 7)))
+#endif
+    ;
+/* The same with a va_list, for a module's own printf-style reporter. */
+void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span,
+                  const char *fmt, va_list ap)
+#if defined(__GNUC__)
+    __attribute__((format(printf, 6, 0)))
 #endif
     ;
 /* True once max_errors errors are stored: a parser should stop. */

@@ -7,11 +7,12 @@
 #include "lang/parse_internal.h"
 #include "sym/units.h"
 #include "base/alloc.h"
+#include "base/grow.h"
+#include "base/hash.h"
 
 #include <limits.h>
 #include <math.h>
 #include <stdarg.h>
-#include <stdint.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -19,20 +20,12 @@
  * Names: an open-addressing hash table of everything declared.
  * ------------------------------------------------------------------------- */
 
-static uint64_t hash_name(const char *s, size_t n)
-{
-    uint64_t h = 1469598103934665603ULL;
-    for (size_t i = 0; i < n; i++) {
-        h ^= (unsigned char)s[i];
-        h *= 1099511628211ULL;
-    }
-    return h;
-}
-
+/* Names are short and alike (q1, q2, ...): mixed before masking, as
+ * base/hash.h advises. */
 static name_entry *names_slot(const name_table *t, const char *s, size_t n)
 {
     size_t mask = t->cap - 1;
-    for (size_t j = hash_name(s, n) & mask;; j = (j + 1) & mask) {
+    for (size_t j = lg_hash_mix64(lg_hash_bytes(s, n)) & mask;; j = (j + 1) & mask) {
         name_entry *e = &t->slots[j];
         if (!e->name || (e->len == n && memcmp(e->name, s, n) == 0)) return e;
     }
@@ -133,8 +126,9 @@ bool lg_parse_out_of_memory(parser *p)
 bool lg_parse_built(parser *p, lg_ex e, const lg_token *at)
 {
     if (e != LG_EX_NONE) return true;
-    char msg[256];
-    return lg_elab_ex_failure(&p->el, msg, sizeof msg) && lg_parse_error_at(p, at, "%s", msg);
+    /* silent at an LG_TK_ERROR token, as lg_parse_error_at is */
+    lg_elab_at where = lg_parse_at_token(at);
+    return lg_elab_ex_failure(&p->el, at->kind == LG_TK_ERROR ? NULL : &where);
 }
 
 /* ---- tokens ------------------------------------------------------------------ */
@@ -199,6 +193,15 @@ bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context)
                     lg_parse_describe(p, &p->tok, buf, sizeof buf));
 }
 
+bool lg_parse_expect_name(parser *p, const char *name_of, const char *context, lg_token *out)
+{
+    *out = p->tok;
+    if (p->tok.kind == LG_TK_NAME) return true;
+    char buf[64];
+    return lg_parse_error_at(p, &p->tok, "expected %s %s, got %s", name_of, context,
+                             lg_parse_describe(p, &p->tok, buf, sizeof buf));
+}
+
 span lg_parse_span_from(const parser *p, const lg_token *first)
 {
     span s = {first->line, first->col, first->pos, p->prev_end};
@@ -228,7 +231,7 @@ lg_elab_at lg_parse_at_span(span s)
 
 bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e)
 {
-    if (!lg_elab_grow_size((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return lg_parse_out_of_memory(p);
+    if (!lg_grow((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return lg_parse_out_of_memory(p);
     l->v[l->n++] = e;
     return true;
 }
@@ -236,13 +239,11 @@ bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e)
 /* The values array covers every symbol made so far (new ones are 0). */
 bool lg_parse_values_cover_symbols(parser *p)
 {
-    size_t need = lg_sym_count(p->ar);
-    if (need <= p->nvalues) return true;
-    double *nv = lg_realloc(p->values, need * sizeof *nv);
-    if (!nv) return lg_parse_out_of_memory(p);
-    for (size_t i = p->nvalues; i < need; i++) nv[i] = 0.0;
-    p->values = nv;
-    p->nvalues = need;
+    size_t old = p->nvalues, cap = old;
+    if (!lg_grow((void **)&p->values, &cap, lg_sym_count(p->ar), sizeof *p->values))
+        return lg_parse_out_of_memory(p);
+    for (size_t i = old; i < cap; i++) p->values[i] = 0.0;
+    p->nvalues = cap;
     return true;
 }
 
@@ -253,11 +254,8 @@ bool lg_parse_values_cover_symbols(parser *p)
 /* The current token must be a NAME that may be declared; it is consumed. */
 bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
 {
-    lg_token t = p->tok;
-    char buf[64];
-    if (t.kind != LG_TK_NAME)
-        return lg_parse_error_at(p, &t, "expected the name of %s, got %s", what,
-                        lg_parse_describe(p, &t, buf, sizeof buf));
+    lg_token t;
+    if (!lg_parse_expect_name(p, "the name of", what, &t)) return false;
     const char *s = lg_parse_tok_text(p, &t);
     if (lg_parse_tok_is(p, &t, "t") || lg_parse_tok_is(p, &t, "pi"))
         return lg_parse_error_at(p, &t, "'%.*s' is reserved (%s) and cannot be declared", (int)t.len, s,
