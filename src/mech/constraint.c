@@ -116,8 +116,7 @@ lg_status lg_cons_derive(const lg_model *m, lg_cons **out, lg_err *err)
     lg_ex_status st = lg_ex_error(m->ar);
     if (st != LG_EX_OK) {
         lg_cons_free(c);
-        /* ENOMEM or ETOOBIG as in eom.c's arena_code (see the note there) */
-        lg_status code = st == LG_EX_ENOMEM || st == LG_EX_ETOOBIG ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
+        lg_status code = lg_ex_status_code(st);
         return lg_err_set(err, code, "deriving the constraints failed: %s",
                           lg_ex_status_message(st));
     }

@@ -1,6 +1,7 @@
 /* eom.c - Lagrange's equations (see eom.h for the formulas). */
 #include "mech/eom.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -37,9 +38,10 @@ static size_t slot_T(const build *b) { return slot_Q(b, b->n); }
  * removes the explicit t of a rotating frame (the spinning hoop). */
 static lg_ex dot(lg_arena *a, const lg_vec *x, const lg_vec *y)
 {
-    size_t cap = 16, n = 0;
-    lg_ex *terms = lg_malloc(cap * sizeof *terms);
-    for (int c = 0; c < x->dim && terms; c++) {
+    size_t cap = 0, n = 0;
+    lg_ex *terms = NULL;
+    bool ok = true;
+    for (int c = 0; c < x->dim && ok; c++) {
         lg_ex u = x->c[c], w = y->c[c];
         if (!u || !w) {
             lg_free(terms);
@@ -47,22 +49,18 @@ static lg_ex dot(lg_arena *a, const lg_vec *x, const lg_vec *y)
         }
         bool us = lg_ex_op(a, u) == LG_OP_ADD, ws = lg_ex_op(a, w) == LG_OP_ADD;
         uint32_t nu = us ? lg_ex_nargs(a, u) : 1, nw = ws ? lg_ex_nargs(a, w) : 1;
-        for (uint32_t i = 0; i < nu && terms; i++)
-            for (uint32_t k = 0; k < nw && terms; k++) {
-                if (n == cap) {
-                    lg_ex *nt = lg_realloc(terms, 2 * cap * sizeof *nt);
-                    if (!nt) {
-                        lg_free(terms);
-                        terms = NULL;
-                        break;
-                    }
-                    terms = nt;
-                    cap *= 2;
-                }
-                terms[n++] = lg_ex_mul(a, us ? lg_ex_arg(a, u, i) : u, ws ? lg_ex_arg(a, w, k) : w);
+        for (uint32_t i = 0; i < nu && ok; i++)
+            for (uint32_t k = 0; k < nw && ok; k++) {
+                ok = lg_grow((void **)&terms, &cap, n + 1, sizeof *terms);
+                if (ok)
+                    terms[n++] =
+                        lg_ex_mul(a, us ? lg_ex_arg(a, u, i) : u, ws ? lg_ex_arg(a, w, k) : w);
             }
     }
-    if (!terms) return lg_ex_fail(a, LG_EX_ENOMEM);
+    if (!ok) {
+        lg_free(terms);
+        return lg_ex_fail(a, LG_EX_ENOMEM);
+    }
     lg_ex r = lg_ex_expand(a, lg_ex_sum(a, n, terms));
     lg_free(terms);
     return r;
@@ -84,15 +82,9 @@ static bool vec_is_zero(const lg_arena *a, const lg_vec *r)
 
 static void add_to(build *b, size_t slot, lg_ex term)
 {
-    if (b->npend == b->cappend) {
-        size_t nc = b->cappend ? 2 * b->cappend : 1024;
-        pending *np = lg_realloc(b->pend, nc * sizeof *np);
-        if (!np) {
-            b->oom = true;
-            return;
-        }
-        b->pend = np;
-        b->cappend = nc;
+    if (!lg_grow((void **)&b->pend, &b->cappend, b->npend + 1, sizeof *b->pend)) {
+        b->oom = true;
+        return;
     }
     b->pend[b->npend++] = (pending){slot, term};
 }
@@ -123,14 +115,9 @@ static void flush_pending(build *b)
         size_t j = i, slot = b->pend[i].slot;
         while (j < b->npend && b->pend[j].slot == slot) j++;
         size_t count = j - i + 1;
-        if (count > cap) {
-            lg_ex *nt = lg_realloc(terms, count * sizeof *nt);
-            if (!nt) {
-                b->oom = true;
-                break;
-            }
-            terms = nt;
-            cap = count;
+        if (!lg_grow((void **)&terms, &cap, count, sizeof *terms)) {
+            b->oom = true;
+            break;
         }
         lg_ex *ref = slot_ref(b, slot);
         terms[0] = *ref;
@@ -290,14 +277,6 @@ static int alloc_eom(build *b)
     return 0;
 }
 
-/* The public code of the arena's sticky error.  (It belongs next to
- * lg_ex_status in sym/expr.h, as lg_ex_status_code, when that file's owner
- * adds it; base/error.c cannot see sym/.) */
-static lg_status arena_code(lg_ex_status st)
-{
-    return st == LG_EX_ENOMEM || st == LG_EX_ETOOBIG ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
-}
-
 lg_status lg_eom_derive(const lg_model *m, lg_eom **out, lg_err *err)
 {
     build b;
@@ -323,7 +302,7 @@ lg_status lg_eom_derive(const lg_model *m, lg_eom **out, lg_err *err)
     lg_free(b.pend);
     lg_ex_status st = lg_ex_error(b.a);
     if (rc != 0 || st != LG_EX_OK) {
-        lg_status code = rc != 0 ? LG_ERR_NOMEM : arena_code(st);
+        lg_status code = rc != 0 ? LG_ERR_NOMEM : lg_ex_status_code(st);
         lg_err_set(err, code, "deriving the equations of motion failed: %s",
                    rc != 0 ? "out of memory" : lg_ex_status_message(st));
         lg_eom_free(b.e);

@@ -257,6 +257,12 @@ const char *lg_ex_status_message(lg_ex_status s)
     return "unknown error";
 }
 
+lg_status lg_ex_status_code(lg_ex_status s)
+{
+    if (s == LG_EX_OK) return LG_OK;
+    return s == LG_EX_ENOMEM || s == LG_EX_ETOOBIG ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
+}
+
 static const node *N(const lg_arena *a, lg_ex e) { return &a->nodes[e]; }
 static const uint32_t *ARGS(const lg_arena *a, lg_ex e)
 {

@@ -32,6 +32,8 @@
 #include <stdint.h>
 #include <stdbool.h>
 
+#include "lagrange.h" /* lg_status */
+
 typedef uint32_t lg_ex;           /* a node id */
 #define LG_EX_NONE ((lg_ex)0)     /* "no expression" / an error occurred */
 
@@ -89,6 +91,10 @@ void lg_ex_clear_error(lg_arena *a);
  * caller's); returns LG_EX_NONE. */
 lg_ex lg_ex_fail(lg_arena *a, lg_ex_status s);
 const char *lg_ex_status_message(lg_ex_status s);
+/* The public status of an arena error, for callers on base/error.h's
+ * convention: ENOMEM and ETOOBIG (the node limit is a memory bound) are
+ * LG_ERR_NOMEM, the folding failures LG_ERR_NUMERIC, LG_EX_OK is LG_OK. */
+lg_status lg_ex_status_code(lg_ex_status s);
 size_t lg_arena_size(const lg_arena *a); /* number of nodes */
 /* Limit the number of nodes (default 50 million); beyond it builders fail
  * with LG_EX_ETOOBIG.  Guards against models whose expressions explode. */
