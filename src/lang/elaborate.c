@@ -190,11 +190,11 @@ bool lg_elab_beam_energies(lg_elab *el, const lg_beam *b, lg_elab_at at)
         u[n] = m->coords[b->first_coord + (int)n].v;
         u[N + n] = m->coords[b->first_coord + (int)n].q;
     }
-    char err[400];
+    lg_err err = LG_ERR_INIT;
     bool ok = true;
-    if (lg_beam_matrix(el->ar, b->basis, 0, b->length, b->mass, x, M, err, sizeof err) != 0 ||
-        lg_beam_matrix(el->ar, b->basis, 2, b->length, b->EI, x, K, err, sizeof err) != 0)
-        ok = lg_elab_beam_failure(el, at, b->name, err);
+    if (lg_beam_matrix(el->ar, b->basis, 0, b->length, b->mass, x, M, &err) != LG_OK ||
+        lg_beam_matrix(el->ar, b->basis, 2, b->length, b->EI, x, K, &err) != LG_OK)
+        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
     ok = ok && quadratic_form(el, M, b->nmodes, u, LG_TERM_KINETIC, at) &&
          quadratic_form(el, K, b->nmodes, u + N, LG_TERM_POTENTIAL, at);
     if (m->kinetic_loc.line == 0) m->kinetic_loc = b->loc;
@@ -212,11 +212,10 @@ bool lg_elab_beam_load(lg_elab *el, const lg_beam *b, lg_ex load, lg_elab_at at)
         return lg_elab_out_of_memory(el);
     lg_ex *Q = lg_malloc(N * sizeof *Q);
     if (!Q) return lg_elab_out_of_memory(el);
-    char err[400];
+    lg_err err = LG_ERR_INIT;
     bool ok = true;
-    if (lg_beam_load(el->ar, b->basis, b->length, load, lg_elab_beam_x(el->ar), Q, err,
-                     sizeof err) != 0)
-        ok = lg_elab_beam_failure(el, at, b->name, err);
+    if (lg_beam_load(el->ar, b->basis, b->length, load, lg_elab_beam_x(el->ar), Q, &err) != LG_OK)
+        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
     for (size_t n = 0; ok && n < N; n++)
         if (!lg_ex_is_zero(el->ar, Q[n])) ok = lg_elab_force(el, b->first_coord + (int)n, Q[n], at);
     lg_free(Q);

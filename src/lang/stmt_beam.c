@@ -217,13 +217,13 @@ bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
         if (!bs.have[k] && k != KEY_BASIS)
             return lg_parse_error_at(p, &name, "the beam has no %s (a beam gives length, mass, EI, "
                                       "support and modes)", beam_keys[k]);
-    char err[300];
+    lg_err err = LG_ERR_INIT;
     lg_beam_basis *basis = lg_beam_basis_new((lg_beam_support)bs.support, (lg_beam_kind)bs.kind,
-                                             bs.nmodes, err, sizeof err);
+                                             bs.nmodes, &err);
     if (!basis) {
         char bname[300];
         snprintf(bname, sizeof bname, "%.*s", (int)name.len, lg_parse_tok_text(p, &name));
-        return lg_elab_beam_failure(&p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname, err);
+        return lg_elab_beam_failure(&p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname, err.msg);
     }
     return add_beam(p, &name, &bs, basis);
 }

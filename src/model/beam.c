@@ -2,10 +2,11 @@
  * generalized matrices of assumed-modes beams (see beam.h for the formulas). */
 #include "model/beam.h"
 #include "base/alloc.h"
+#include "base/grow.h"
+#include "base/hash.h"
 
 #include <float.h>
 #include <math.h>
-#include <stdio.h>
 #include <string.h>
 
 #define PI 3.14159265358979323846
@@ -607,20 +608,21 @@ static int polynomials(lg_beam_basis *b)
     return 0;
 }
 
-lg_beam_basis *lg_beam_basis_new(lg_beam_support s, lg_beam_kind k, int n, char *err,
-                                 size_t errlen)
+lg_beam_basis *lg_beam_basis_new(lg_beam_support s, lg_beam_kind k, int n, lg_err *err)
 {
     if ((unsigned)s >= LG_BEAM_SUPPORT_COUNT_ || (unsigned)k >= LG_BEAM_KIND_COUNT_) {
-        snprintf(err, errlen, "unknown support or basis");
+        lg_err_set(err, LG_ERR_USAGE, "unknown support or basis");
         return NULL;
     }
     if (n < 1 || n > LG_BEAM_MAX_MODES) {
-        snprintf(err, errlen, "the number of modes must be 1 to %d, not %d", LG_BEAM_MAX_MODES, n);
+        lg_err_set(err, LG_ERR_LIMIT, "the number of modes must be 1 to %d, not %d",
+                   LG_BEAM_MAX_MODES, n);
         return NULL;
     }
     if (k == LG_BEAM_SINE && s != LG_BEAM_PINNED_PINNED) {
-        snprintf(err, errlen, "basis = sine meets the end conditions of a pinned-pinned beam "
-                              "only, not %s (use normal or polynomial)", support_names[s]);
+        lg_err_set(err, LG_ERR_USAGE, "basis = sine meets the end conditions of a pinned-pinned "
+                                      "beam only, not %s (use normal or polynomial)",
+                   support_names[s]);
         return NULL;
     }
     lg_beam_basis *b = lg_calloc(1, sizeof *b);
@@ -651,7 +653,7 @@ lg_beam_basis *lg_beam_basis_new(lg_beam_support s, lg_beam_kind k, int n, char 
     }
     if (rc != 0) {
         lg_beam_basis_free(b);
-        snprintf(err, errlen, "out of memory");
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         return NULL;
     }
     return b;
@@ -767,7 +769,8 @@ typedef struct split_term {
 
 typedef struct splitter {
     lg_ex *R;                   /* distinct factors */
-    int nR, capR;
+    int nR;
+    size_t capR;
     int *slots;                 /* hash of R ids -> index + 1 */
     size_t nslots;
     split_term *t;
@@ -787,7 +790,7 @@ static bool splitter_grow_slots(splitter *s)
     int *ns = lg_calloc(nn, sizeof *ns);
     if (!ns) return false;
     for (int i = 0; i < s->nR; i++) {
-        size_t j = (s->R[i] * 2654435761u) & (nn - 1);
+        size_t j = lg_hash_mix64(s->R[i]) & (nn - 1);
         while (ns[j]) j = (j + 1) & (nn - 1);
         ns[j] = i + 1;
     }
@@ -801,16 +804,10 @@ static bool splitter_grow_slots(splitter *s)
 static int splitter_column(splitter *s, lg_ex R)
 {
     if (2 * ((size_t)s->nR + 1) > s->nslots && !splitter_grow_slots(s)) return -1;
-    size_t j = (R * 2654435761u) & (s->nslots - 1);
+    size_t j = lg_hash_mix64(R) & (s->nslots - 1);
     for (; s->slots[j]; j = (j + 1) & (s->nslots - 1))
         if (s->R[s->slots[j] - 1] == R) return s->slots[j] - 1;
-    if (s->nR == s->capR) {
-        int nc = s->capR ? 2 * s->capR : 16;
-        lg_ex *nr = lg_realloc(s->R, (size_t)nc * sizeof *nr);
-        if (!nr) return -1;
-        s->R = nr;
-        s->capR = nc;
-    }
+    if (!lg_grow((void **)&s->R, &s->capR, (size_t)s->nR + 1, sizeof *s->R)) return -1;
     s->R[s->nR] = R;
     s->slots[j] = s->nR + 1;
     return s->nR++;
@@ -836,13 +833,7 @@ static bool splitter_add(splitter *s, lg_arena *a, int node, lg_ex term)
     if (c == 0) return true;
     int col = splitter_column(s, R);
     if (col < 0) return false;
-    if (s->nt == s->capt) {
-        size_t nc = s->capt ? 2 * s->capt : 64;
-        split_term *nt = lg_realloc(s->t, nc * sizeof *nt);
-        if (!nt) return false;
-        s->t = nt;
-        s->capt = nc;
-    }
+    if (!lg_grow((void **)&s->t, &s->capt, s->nt + 1, sizeof *s->t)) return false;
     s->t[s->nt++] = (split_term){node, col, c};
     return true;
 }
@@ -867,11 +858,13 @@ static bool split_samples(splitter *s, lg_arena *a, lg_ex prop, lg_ex x, lg_ex l
     return true;
 }
 
-static int failed(lg_arena *a, char *err, size_t errlen, const char *what)
+/* The arena's error if it has one, else out of memory (an allocation of
+ * this file's own). */
+static lg_status failed(lg_arena *a, lg_err *err, const char *what)
 {
     lg_ex_status st = lg_ex_error(a);
-    snprintf(err, errlen, "%s: %s", what, st != LG_EX_OK ? lg_ex_status_message(st) : "out of memory");
-    return -1;
+    if (st == LG_EX_OK) return lg_err_set(err, LG_ERR_NOMEM, "%s: out of memory", what);
+    return lg_err_set(err, lg_ex_status_code(st), "%s: %s", what, lg_ex_status_message(st));
 }
 
 /* The shapes (derivative `deriv`) at the nodes: f[k*N + n]. */
@@ -906,19 +899,19 @@ static void quad_free(quad *q)
     splitter_free(&q->s);
 }
 
-static int quad_setup(quad *q, lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
-                      lg_ex prop, lg_ex x, char *err, size_t errlen)
+static lg_status quad_setup(quad *q, lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
+                      lg_ex prop, lg_ex x, lg_err *err)
 {
     memset(q, 0, sizeof *q);
     q->P = b->npoints;
     q->x = lg_malloc(2 * (size_t)q->P * sizeof *q->x);
-    if (!q->x) return failed(a, err, errlen, "beam quadrature");
+    if (!q->x) return failed(a, err, "beam quadrature");
     q->w = q->x + q->P;
     lg_beam_gauss(q->P, q->x, q->w);
     q->f = shape_table(b, deriv, q->x, q->P);
     if (!q->f || !split_samples(&q->s, a, prop, x, length, q->x, q->P))
-        return failed(a, err, errlen, "beam quadrature");
-    return 0;
+        return failed(a, err, "beam quadrature");
+    return LG_OK;
 }
 
 /* Sum over distinct factors: scale * sum_r A[r] R_r (zero A skipped). */
@@ -944,53 +937,55 @@ static int uniform_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex 
     return 0;
 }
 
-int lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length, lg_ex prop,
-                   lg_ex x, lg_ex *out, char *err, size_t errlen)
+lg_status lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length, lg_ex prop,
+                   lg_ex x, lg_ex *out, lg_err *err)
 {
     int N = b->n;
     lg_ex scale = deriv == 0 ? length : lg_ex_powi(a, length, -3);
-    if (scale == LG_EX_NONE || prop == LG_EX_NONE) return failed(a, err, errlen, "beam matrix");
+    if (scale == LG_EX_NONE || prop == LG_EX_NONE) return failed(a, err, "beam matrix");
     bool varies = lg_ex_contains(a, prop, x);
     if ((varies || (b->kind == LG_BEAM_POLYNOMIAL && deriv == 2)) && N > LG_BEAM_MAX_DENSE_MODES) {
         /* Every pair of modes couples: N^2 terms in T or V, and the
          * derivation's Hessian grows as N^3 (500 modes: about 10 s). */
-        snprintf(err, errlen, "%s couples every pair of modes (%d modes: %d distinct %s "
-                              "entries); such a beam takes at most %d modes (the normal basis "
-                              "of a uniform beam, whose matrices are diagonal, takes up to %d)",
-                 varies ? (deriv == 0 ? "a mass that varies along the beam"
-                                      : "a stiffness EI that varies along the beam")
-                        : "the polynomial basis",
-                 N, N * (N + 1) / 2, deriv == 0 ? "mass" : "stiffness", LG_BEAM_MAX_DENSE_MODES,
-                 LG_BEAM_MAX_MODES);
-        return -1;
+        return lg_err_set(err, LG_ERR_LIMIT,
+                          "%s couples every pair of modes (%d modes: %d distinct %s "
+                          "entries); such a beam takes at most %d modes (the normal basis "
+                          "of a uniform beam, whose matrices are diagonal, takes up to %d)",
+                          varies ? (deriv == 0 ? "a mass that varies along the beam"
+                                               : "a stiffness EI that varies along the beam")
+                                 : "the polynomial basis",
+                          N, N * (N + 1) / 2, deriv == 0 ? "mass" : "stiffness",
+                          LG_BEAM_MAX_DENSE_MODES, LG_BEAM_MAX_MODES);
     }
     if (!varies) {
         uniform_matrix(a, b, deriv, scale, prop, out);
         for (int i = 0; i < N * N; i++)
-            if (out[i] == LG_EX_NONE) return failed(a, err, errlen, "beam matrix");
-        return 0;
+            if (out[i] == LG_EX_NONE) return failed(a, err, "beam matrix");
+        return LG_OK;
     }
     quad q;
-    if (quad_setup(&q, a, b, deriv, length, prop, x, err, errlen) != 0) {
+    lg_status rc = quad_setup(&q, a, b, deriv, length, prop, x, err);
+    if (rc != LG_OK) {
         quad_free(&q);
-        return -1;
+        return rc;
     }
     size_t pairs = (size_t)N * (size_t)(N + 1) / 2, nR = (size_t)q.s.nR;
     if (pairs * nR > LG_BEAM_MAX_DENSE_TERMS) {
-        snprintf(err, errlen, "the property varies with x in a way that splits into %zu "
-                              "distinct factors at the %d quadrature points: %zu terms for %d "
-                              "modes, beyond the limit of %d (use fewer modes)",
-                 nR, q.P, pairs * nR, N, LG_BEAM_MAX_DENSE_TERMS);
+        lg_err_set(err, LG_ERR_LIMIT,
+                   "the property varies with x in a way that splits into %zu "
+                   "distinct factors at the %d quadrature points: %zu terms for %d "
+                   "modes, beyond the limit of %d (use fewer modes)",
+                   nR, q.P, pairs * nR, N, LG_BEAM_MAX_DENSE_TERMS);
         quad_free(&q);
-        return -1;
+        return LG_ERR_LIMIT;
     }
     /* A[r * pairs + pair(m, n)]: the quadrature sums per factor; B the sums
      * of the magnitudes of their terms */
     size_t size = pairs * (nR ? nR : 1);
     double *A = lg_calloc(2 * size, sizeof *A), *B = A ? A + size : NULL;
     lg_ex *buf = lg_malloc((nR ? nR : 1) * sizeof *buf);
-    int rc = A && buf ? 0 : failed(a, err, errlen, "beam matrix");
-    for (size_t i = 0; rc == 0 && i < q.s.nt; i++) {
+    rc = A && buf ? LG_OK : failed(a, err, "beam matrix");
+    for (size_t i = 0; rc == LG_OK && i < q.s.nt; i++) {
         const split_term *t = &q.s.t[i];
         const double *fk = q.f + (size_t)t->node * (size_t)N;
         double *Ar = A + (size_t)t->col * pairs, *Br = B + (size_t)t->col * pairs;
@@ -1002,12 +997,12 @@ int lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
                 Br[pr] += fabs(term);
             }
     }
-    for (size_t i = 0; rc == 0 && i < size; i++) A[i] = snap(A[i], B[i], b->slack);
-    for (int m = 0, pr = 0; rc == 0 && m < N; m++)
+    for (size_t i = 0; rc == LG_OK && i < size; i++) A[i] = snap(A[i], B[i], b->slack);
+    for (int m = 0, pr = 0; rc == LG_OK && m < N; m++)
         for (int n = m; n < N; n++, pr++) {
             lg_ex e = combine(a, scale, &q.s, A + pr, pairs, buf);
             out[m * N + n] = out[n * N + m] = e;
-            if (e == LG_EX_NONE) rc = failed(a, err, errlen, "beam matrix");
+            if (e == LG_EX_NONE) rc = failed(a, err, "beam matrix");
         }
     lg_free(A);
     lg_free(buf);
@@ -1015,29 +1010,31 @@ int lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
     return rc;
 }
 
-int lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex p, lg_ex x,
-                 lg_ex *out, char *err, size_t errlen)
+lg_status lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex p, lg_ex x,
+                 lg_ex *out, lg_err *err)
 {
     int N = b->n;
-    if (length == LG_EX_NONE || p == LG_EX_NONE) return failed(a, err, errlen, "beam load");
+    if (length == LG_EX_NONE || p == LG_EX_NONE) return failed(a, err, "beam load");
     quad q;
-    if (quad_setup(&q, a, b, 0, length, p, x, err, errlen) != 0) {
+    lg_status rc = quad_setup(&q, a, b, 0, length, p, x, err);
+    if (rc != LG_OK) {
         quad_free(&q);
-        return -1;
+        return rc;
     }
     size_t nR = (size_t)q.s.nR;
     if ((size_t)N * nR > LG_BEAM_MAX_DENSE_TERMS) {
-        snprintf(err, errlen, "the load splits into %zu distinct factors at the %d quadrature "
-                              "points: %zu terms for %d modes, beyond the limit of %d",
-                 nR, q.P, (size_t)N * nR, N, LG_BEAM_MAX_DENSE_TERMS);
+        lg_err_set(err, LG_ERR_LIMIT,
+                   "the load splits into %zu distinct factors at the %d quadrature "
+                   "points: %zu terms for %d modes, beyond the limit of %d",
+                   nR, q.P, (size_t)N * nR, N, LG_BEAM_MAX_DENSE_TERMS);
         quad_free(&q);
-        return -1;
+        return LG_ERR_LIMIT;
     }
     size_t size = (size_t)N * (nR ? nR : 1);
     double *A = lg_calloc(2 * size, sizeof *A), *B = A ? A + size : NULL;
     lg_ex *buf = lg_malloc((nR ? nR : 1) * sizeof *buf);
-    int rc = A && buf ? 0 : failed(a, err, errlen, "beam load");
-    for (size_t i = 0; rc == 0 && i < q.s.nt; i++) {
+    rc = A && buf ? LG_OK : failed(a, err, "beam load");
+    for (size_t i = 0; rc == LG_OK && i < q.s.nt; i++) {
         const split_term *t = &q.s.t[i];
         const double *fk = q.f + (size_t)t->node * (size_t)N;
         double wc = q.w[t->node] * t->c;
@@ -1047,10 +1044,10 @@ int lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex p, lg_
             B[at] += fabs(wc * fk[n]);
         }
     }
-    for (size_t i = 0; rc == 0 && i < size; i++) A[i] = snap(A[i], B[i], b->slack);
-    for (int n = 0; rc == 0 && n < N; n++) {
+    for (size_t i = 0; rc == LG_OK && i < size; i++) A[i] = snap(A[i], B[i], b->slack);
+    for (int n = 0; rc == LG_OK && n < N; n++) {
         out[n] = combine(a, length, &q.s, A + n, (size_t)N, buf);
-        if (out[n] == LG_EX_NONE) rc = failed(a, err, errlen, "beam load");
+        if (out[n] == LG_EX_NONE) rc = failed(a, err, "beam load");
     }
     lg_free(A);
     lg_free(buf);

@@ -32,11 +32,14 @@
  *               uniform beam is exactly m l I and the basis stays well
  *               conditioned at 50 terms, where plain monomials would not.
  *
+ * Errors: base/error.h's convention (lg_err last; lg_status or NULL).
+ *
  * Prefix: lg_beam_.
  */
 #ifndef LG_BEAM_H
 #define LG_BEAM_H
 
+#include "base/error.h"
 #include "sym/expr.h"
 
 #include <stdbool.h>
@@ -104,10 +107,10 @@ int lg_beam_gauss(int n, double *nodes, double *weights);
 /* ---- a basis: N shape functions of one support and kind ------------------ */
 typedef struct lg_beam_basis lg_beam_basis;
 
-/* NULL with a message in err (a sine basis for a support other than
- * pinned-pinned, n out of 1..LG_BEAM_MAX_MODES, out of memory). */
-lg_beam_basis *lg_beam_basis_new(lg_beam_support s, lg_beam_kind k, int n, char *err,
-                                 size_t errlen);
+/* NULL with a message in err (LG_ERR_USAGE: a sine basis for a support
+ * other than pinned-pinned; LG_ERR_LIMIT: n out of 1..LG_BEAM_MAX_MODES;
+ * LG_ERR_NOMEM). */
+lg_beam_basis *lg_beam_basis_new(lg_beam_support s, lg_beam_kind k, int n, lg_err *err);
 void lg_beam_basis_free(lg_beam_basis *b);
 int lg_beam_basis_count(const lg_beam_basis *b);
 lg_beam_support lg_beam_basis_support(const lg_beam_basis *b);
@@ -150,14 +153,16 @@ lg_ex lg_beam_field_ex(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex xi,
  * x the exact Gram matrix is used; otherwise a Gauss rule of
  * lg_beam_basis_quadrature_points points, with prop(l xi_k) split into
  * numeric coefficients times a few distinct factors so that the quadrature
- * sums are numbers.  Returns 0, or -1 with a message (out of memory, the
- * arena's error, LG_BEAM_MAX_TERMS exceeded). */
-int lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length, lg_ex prop,
-                   lg_ex x, lg_ex *out, char *err, size_t errlen);
+ * sums are numbers.  Returns LG_OK, or the status with a message in err
+ * (LG_ERR_NOMEM: out of memory or the arena's error, by lg_ex_status_code;
+ * LG_ERR_LIMIT: LG_BEAM_MAX_DENSE_MODES or _TERMS exceeded). */
+lg_status lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
+                         lg_ex prop, lg_ex x, lg_ex *out, lg_err *err);
 /* The generalized forces of a distributed load p(x, t):
  * out[n] = l int_0^1 p(l xi, t) phi_n dxi, with p(l xi_k, t) separated into
  * numeric coefficients times distinct factors as above, so that a load
- * g(x) h(t) costs one multiplication by h(t) per coordinate. */
-int lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex p, lg_ex x,
-                 lg_ex *out, char *err, size_t errlen);
+ * g(x) h(t) costs one multiplication by h(t) per coordinate.  Errors as
+ * lg_beam_matrix. */
+lg_status lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex p, lg_ex x,
+                       lg_ex *out, lg_err *err);
 #endif

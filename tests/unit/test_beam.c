@@ -159,11 +159,11 @@ TEST(roots_agree_with_bisection_to_mode_200)
  * ------------------------------------------------------------------------- */
 TEST(normal_modes_match_the_textbook_form_for_low_modes)
 {
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     const lg_beam_support s[3] = {LG_BEAM_CLAMPED_FREE, LG_BEAM_CLAMPED_CLAMPED,
                                   LG_BEAM_FREE_FREE};
     for (int k = 0; k < 3; k++) {
-        lg_beam_basis *b = lg_beam_basis_new(s[k], LG_BEAM_NORMAL, 6, err, sizeof err);
+        lg_beam_basis *b = lg_beam_basis_new(s[k], LG_BEAM_NORMAL, 6, &err);
         CHECK(b != NULL);
         if (!b) continue;
         int first = s[k] == LG_BEAM_FREE_FREE ? 2 : 0;
@@ -189,8 +189,8 @@ TEST(normal_modes_match_the_textbook_form_for_low_modes)
 TEST(cantilever_modes_end_at_plus_minus_two)
 {
     /* with (1/l) int f^2 = 1 the clamped-free mode has f(l) = 2 (-1)^(n+1) */
-    char err[200];
-    lg_beam_basis *b = lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_NORMAL, 60, err, sizeof err);
+    lg_err err = LG_ERR_INIT;
+    lg_beam_basis *b = lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_NORMAL, 60, &err);
     double d[4];
     for (int n = 0; n < 60; n++) {
         lg_beam_shape(b, n, 1.0, d);
@@ -203,8 +203,8 @@ TEST(cantilever_modes_end_at_plus_minus_two)
  * just inside the ends (where the exact-end snapping does not act). */
 static void check_normal_basis(lg_beam_support s, int N, double *worst0, double *worst2)
 {
-    char err[200];
-    lg_beam_basis *b = lg_beam_basis_new(s, LG_BEAM_NORMAL, N, err, sizeof err);
+    lg_err err = LG_ERR_INIT;
+    lg_beam_basis *b = lg_beam_basis_new(s, LG_BEAM_NORMAL, N, &err);
     CHECK(b != NULL);
     if (!b) return;
     double *G = malloc((size_t)(N * N) * sizeof *G), *H = malloc((size_t)(N * N) * sizeof *H);
@@ -257,8 +257,8 @@ TEST(normal_modes_are_orthonormal_to_mode_50)
 
 TEST(free_free_starts_with_the_rigid_modes)
 {
-    char err[200];
-    lg_beam_basis *b = lg_beam_basis_new(LG_BEAM_FREE_FREE, LG_BEAM_NORMAL, 4, err, sizeof err);
+    lg_err err = LG_ERR_INIT;
+    lg_beam_basis *b = lg_beam_basis_new(LG_BEAM_FREE_FREE, LG_BEAM_NORMAL, 4, &err);
     double d[4];
     for (int i = 0; i <= 10; i++) {
         double x = i / 10.0;
@@ -275,14 +275,14 @@ TEST(free_free_starts_with_the_rigid_modes)
 
 TEST(polynomials_are_admissible_and_orthonormal)
 {
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     const lg_beam_support s[7] = {LG_BEAM_CLAMPED_FREE, LG_BEAM_FREE_CLAMPED,
                                   LG_BEAM_PINNED_PINNED, LG_BEAM_CLAMPED_CLAMPED,
                                   LG_BEAM_CLAMPED_PINNED, LG_BEAM_PINNED_CLAMPED,
                                   LG_BEAM_FREE_FREE};
     for (int k = 0; k < 7; k++) {
         int N = 50;
-        lg_beam_basis *b = lg_beam_basis_new(s[k], LG_BEAM_POLYNOMIAL, N, err, sizeof err);
+        lg_beam_basis *b = lg_beam_basis_new(s[k], LG_BEAM_POLYNOMIAL, N, &err);
         CHECK(b != NULL);
         if (!b) continue;
         /* degree-100 polynomials steepen near the ends: 2000 panels */
@@ -316,7 +316,7 @@ TEST(polynomials_are_admissible_and_orthonormal)
         lg_beam_basis_free(b);
     }
     /* clamped-free: phi_1 is a multiple of xi^2, phi_2 of a cubic */
-    lg_beam_basis *b = lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_POLYNOMIAL, 2, err, sizeof err);
+    lg_beam_basis *b = lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_POLYNOMIAL, 2, &err);
     double d[4];
     lg_beam_shape(b, 0, 0.5, d);
     CHECK_NEAR(d[0], sqrt(5.0) * 0.25, 1e-15);          /* ||xi^2|| = 1/sqrt 5 */
@@ -326,10 +326,10 @@ TEST(polynomials_are_admissible_and_orthonormal)
 
 TEST(all_shapes_at_once_equal_one_at_a_time)
 {
-    char err[200];
+    lg_err err = LG_ERR_INIT;
     for (int k = 0; k < LG_BEAM_KIND_COUNT_; k++) {
         lg_beam_support s = k == LG_BEAM_SINE ? LG_BEAM_PINNED_PINNED : LG_BEAM_CLAMPED_PINNED;
-        lg_beam_basis *b = lg_beam_basis_new(s, (lg_beam_kind)k, 30, err, sizeof err);
+        lg_beam_basis *b = lg_beam_basis_new(s, (lg_beam_kind)k, 30, &err);
         double all[30][4], one[4];
         for (int i = 0; b && i <= 10; i++) {
             lg_beam_shapes(b, i / 10.0, all);
@@ -359,12 +359,12 @@ TEST(gauss_rules_are_exact_for_their_degree)
 
 TEST(bad_bases_are_refused)
 {
-    char err[200];
-    CHECK(lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_SINE, 3, err, sizeof err) == NULL);
-    CHECK(strstr(err, "pinned-pinned") != NULL);
-    CHECK(lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_NORMAL, 0, err, sizeof err) == NULL);
-    CHECK(lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_NORMAL, LG_BEAM_MAX_MODES + 1, err,
-                            sizeof err) == NULL);
+    lg_err err = LG_ERR_INIT;
+    CHECK(lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_SINE, 3, &err) == NULL);
+    CHECK(strstr(err.msg, "pinned-pinned") != NULL);
+    CHECK(lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_NORMAL, 0, &err) == NULL);
+    CHECK(lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_NORMAL, LG_BEAM_MAX_MODES + 1,
+                            &err) == NULL);
 }
 
 /* ---------------------------------------------------------------------------
