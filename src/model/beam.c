@@ -331,24 +331,33 @@ static void jacobi_step(int k, int a, int b, double *A, double *B, double *C)
 
 /* P_k^{(a,b)}(s) and its derivatives 0..3 in s, the recurrence
  * differentiated term by term. */
+/* P_0 and P_1 (derivatives 0..3 in s) into p0, p1. */
+static void jacobi_first(int a, int b, double s, double p0[4], double p1[4])
+{
+    const double first[4] = {1, 0, 0, 0};
+    const double second[4] = {((a + b + 2) * s + (a - b)) / 2, (a + b + 2) / 2.0, 0, 0};
+    memcpy(p0, first, sizeof first);
+    memcpy(p1, second, sizeof second);
+}
+
+/* From (P_{n-2}, P_{n-1}) in (p0, p1) to (P_{n-1}, P_n), n >= 2. */
+static void jacobi_next(int n, int a, int b, double s, double p0[4], double p1[4])
+{
+    double A, B, C, pn[4];
+    jacobi_step(n, a, b, &A, &B, &C);
+    double L = A * s + B;
+    pn[0] = L * p1[0] - C * p0[0];
+    for (int j = 1; j < 4; j++) pn[j] = j * A * p1[j - 1] + L * p1[j] - C * p0[j];
+    memcpy(p0, p1, 4 * sizeof *p0);
+    memcpy(p1, pn, sizeof pn);
+}
+
 static void jacobi(int k, int a, int b, double s, double J[4])
 {
-    double p0[4] = {1, 0, 0, 0};
-    double p1[4] = {((a + b + 2) * s + (a - b)) / 2, (a + b + 2) / 2.0, 0, 0};
-    if (k == 0) {
-        memcpy(J, p0, sizeof p0);
-        return;
-    }
-    for (int n = 2; n <= k; n++) {
-        double A, B, C, pn[4];
-        jacobi_step(n, a, b, &A, &B, &C);
-        double L = A * s + B;
-        pn[0] = L * p1[0] - C * p0[0];
-        for (int j = 1; j < 4; j++) pn[j] = j * A * p1[j - 1] + L * p1[j] - C * p0[j];
-        memcpy(p0, p1, sizeof p0);
-        memcpy(p1, pn, sizeof p1);
-    }
-    memcpy(J, p1, sizeof p1);
+    double p0[4], p1[4];
+    jacobi_first(a, b, s, p0, p1);
+    for (int n = 2; n <= k; n++) jacobi_next(n, a, b, s, p0, p1);
+    memcpy(J, k == 0 ? p0 : p1, sizeof p1);
 }
 
 /* phi_n = scale_n g(xi) P_n(2 xi - 1) from P_n's derivatives in s. */
@@ -375,18 +384,10 @@ static void polynomial_shape(const lg_beam_basis *b, int n, double xi, double d[
 static void polynomial_shapes(const lg_beam_basis *b, double xi, double (*d)[4])
 {
     int a = 2 * b->q, c = 2 * b->p;
-    double s = 2 * xi - 1;
-    double p0[4] = {1, 0, 0, 0}, p1[4] = {((a + c + 2) * s + (a - c)) / 2, (a + c + 2) / 2.0, 0, 0};
+    double s = 2 * xi - 1, p0[4], p1[4];
+    jacobi_first(a, c, s, p0, p1);
     for (int n = 0; n < b->n; n++) {
-        if (n >= 2) {
-            double A, B, C, pn[4];
-            jacobi_step(n, a, c, &A, &B, &C);
-            double L = A * s + B;
-            pn[0] = L * p1[0] - C * p0[0];
-            for (int j = 1; j < 4; j++) pn[j] = j * A * p1[j - 1] + L * p1[j] - C * p0[j];
-            memcpy(p0, p1, sizeof p0);
-            memcpy(p1, pn, sizeof p1);
-        }
+        if (n >= 2) jacobi_next(n, a, c, s, p0, p1);
         polynomial_from_jacobi(b, n, xi, n == 0 ? p0 : p1, d[n]);
     }
 }
