@@ -257,11 +257,11 @@ bool lg_elab_torsion_energies(lg_elab *el, const lg_lifting_torsion *t, lg_elab_
         tv[n] = m->coords[t->first_coord + (int)n].v;
         tq[n] = m->coords[t->first_coord + (int)n].q;
     }
-    char err[300];
-    bool ok = lg_lifting_torsion_matrices(el->ar, b, t, lg_elab_beam_x(el->ar), C, J, G, err,
-                                          sizeof err) == 0;
+    lg_err err = LG_ERR_INIT;
+    bool ok = lg_lifting_torsion_matrices(el->ar, b, t, lg_elab_beam_x(el->ar), C, J, G,
+                                          &err) == LG_OK;
     if (!ok)
-        ok = lg_elab_beam_failure(el, at, b->name, err);
+        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
     ok = ok && bilinear_form(el, C, (int)nb, (int)nt, wv, tv, at) &&
          quadratic_form(el, J, (int)nt, tv, LG_TERM_KINETIC, at) &&
          quadratic_form(el, G, (int)nt, tq, LG_TERM_POTENTIAL, at);
@@ -365,10 +365,10 @@ static bool aero_structure(lg_elab *el, lg_elab_at end)
     lg_lifting *L = m->lifting;
     if (!L)
         return true;
-    char err[300];
+    lg_err err = LG_ERR_INIT;
     lg_loc at = L->nsurfaces ? L->surfaces[0].loc : L->air_loc;
-    if (lg_lifting_build_strips(L, m, lg_elab_beam_x(el->ar), err, sizeof err) != 0)
-        return lg_elab_aero_failure(el, at, end, err);
+    if (lg_lifting_build_strips(L, m, lg_elab_beam_x(el->ar), &err) != LG_OK)
+        return lg_elab_aero_failure(el, at, end, err.msg);
     L->nstructure = m->ncoords;
     L->T_structure = m->T;
     L->Q_structure = lg_malloc((size_t)m->ncoords * sizeof *L->Q_structure);
@@ -411,13 +411,13 @@ bool lg_elab_air(lg_elab *el, lg_elab_at end)
         return true;
     if (!lag_forces(el, L))
         return false;
-    char err[300];
+    lg_err err = LG_ERR_INIT;
     lg_ex T_air, *Q_air = lg_malloc((size_t)m->ncoords * sizeof *Q_air);
     if (!Q_air)
         return lg_elab_out_of_memory(el);
-    bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, err, sizeof err) == 0;
+    bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, &err) == LG_OK;
     if (!ok)
-        ok = lg_elab_aero_failure(el, L->air_loc, end, err);
+        ok = lg_elab_aero_failure(el, L->air_loc, end, err.msg);
     for (int k = 0; ok && k < m->ncoords; k++) {
         m->Q[k] = lg_ex_add(el->ar, m->Q[k], Q_air[k]);
         ok = lg_elab_built(el, m->Q[k], end);

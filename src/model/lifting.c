@@ -9,6 +9,7 @@
  */
 #include "model/lifting.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <float.h>
 #include <math.h>
@@ -39,24 +40,9 @@ void lg_lifting_free(lg_lifting *L)
     lg_free(L);
 }
 
-static bool grow(void **arr, int *cap, int need, size_t elem)
-{
-    if (need <= *cap)
-        return true;
-    int nc = *cap ? 2 * *cap : 4;
-    while (nc < need)
-        nc *= 2;
-    void *na = lg_realloc(*arr, (size_t)nc * elem);
-    if (!na)
-        return false;
-    *arr = na;
-    *cap = nc;
-    return true;
-}
-
 bool lg_lifting_add_surface(lg_lifting *L, const lg_lifting_surface *s)
 {
-    if (!grow((void **)&L->surfaces, &L->capsurfaces, L->nsurfaces + 1,
+    if (!lg_grow((void **)&L->surfaces, &L->capsurfaces, (size_t)L->nsurfaces + 1,
               sizeof *L->surfaces))
         return false;
     L->surfaces[L->nsurfaces++] = *s;
@@ -65,7 +51,7 @@ bool lg_lifting_add_surface(lg_lifting *L, const lg_lifting_surface *s)
 
 bool lg_lifting_add_torsion(lg_lifting *L, const lg_lifting_torsion *t)
 {
-    if (!grow((void **)&L->torsions, &L->captorsions, L->ntorsions + 1,
+    if (!lg_grow((void **)&L->torsions, &L->captorsions, (size_t)L->ntorsions + 1,
               sizeof *L->torsions))
         return false;
     L->torsions[L->ntorsions++] = *t;
@@ -234,12 +220,14 @@ static int shapes_init(shapes *s, const quad *q, const lg_beam *beam, int nt)
     return 0;
 }
 
-static int fail_msg(lg_arena *a, char *err, size_t errlen, const char *what)
+/* The arena's error if it has one, else out of memory (an allocation of
+ * this file's own). */
+static lg_status fail_msg(lg_arena *a, lg_err *err, const char *what)
 {
     lg_ex_status st = lg_ex_error(a);
-    snprintf(err, errlen, "%s: %s", what,
-             st != LG_EX_OK ? lg_ex_status_message(st) : "out of memory");
-    return -1;
+    if (st == LG_EX_OK)
+        return lg_err_set(err, LG_ERR_NOMEM, "%s: out of memory", what);
+    return lg_err_set(err, lg_ex_status_code(st), "%s: %s", what, lg_ex_status_message(st));
 }
 
 /* One matrix: out[i*nc + j] = scale int prop A_i B_j for shape tables A, B. */
@@ -256,9 +244,9 @@ static void torsion_block(lg_arena *a, quad *q, shapes *s, lg_ex prop, lg_ex x,
         }
 }
 
-int lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
-                                const lg_lifting_torsion *t, lg_ex x, lg_ex *Cbt,
-                                lg_ex *J, lg_ex *G, char *err, size_t errlen)
+lg_status lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
+                                      const lg_lifting_torsion *t, lg_ex x, lg_ex *Cbt,
+                                      lg_ex *J, lg_ex *G, lg_err *err)
 {
     int nb = beam->nmodes, nt = t->nmodes;
     int P = 2 * (nb + nt) + 40;
@@ -266,12 +254,11 @@ int lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
                   lg_ex_contains(a, t->inertia, x) || lg_ex_contains(a, t->GJ, x);
     double terms_needed = (double)P * ((double)nb * nt + 2.0 * nt * nt);
     if (varies && terms_needed > LG_BEAM_MAX_TERMS) {
-        snprintf(err, errlen,
-                 "a torsion field whose properties vary along the beam needs %.3g "
-                 "quadrature terms with %d bending and %d torsion modes; the limit is %d "
-                 "(use fewer modes)",
-                 terms_needed, nb, nt, LG_BEAM_MAX_TERMS);
-        return -1;
+        return lg_err_set(err, LG_ERR_LIMIT,
+                          "a torsion field whose properties vary along the beam needs %.3g "
+                          "quadrature terms with %d bending and %d torsion modes; the limit "
+                          "is %d (use fewer modes)",
+                          terms_needed, nb, nt, LG_BEAM_MAX_TERMS);
     }
     quad q = {0, NULL, NULL, NULL};
     shapes s = {NULL, NULL, NULL, NULL};
@@ -287,19 +274,18 @@ int lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
         if (lg_ex_error(a) != LG_EX_OK)
             rc = -1;
     }
-    if (rc != 0)
-        fail_msg(a, err, errlen, "the torsion field's matrices");
+    lg_status st = rc == 0 ? LG_OK : fail_msg(a, err, "the torsion field's matrices");
     quad_free(&q);
     shapes_free(&s);
     lg_free(terms);
-    return rc;
+    return st;
 }
 
 /* --- strips ------------------------------------------------------------------------ */
 
 static bool push_strip(lg_lifting *L, lg_lifting_strip st)
 {
-    if (!grow((void **)&L->strips, &L->capstrips, L->nstrips + 1, sizeof *L->strips))
+    if (!lg_grow((void **)&L->strips, &L->capstrips, (size_t)L->nstrips + 1, sizeof *L->strips))
         return false;
     L->strips[L->nstrips++] = st;
     return true;
@@ -349,8 +335,7 @@ static int wing_strips(lg_lifting *L, int si, const lg_model *m, lg_ex x)
     return rc;
 }
 
-int lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, char *err,
-                            size_t errlen)
+lg_status lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, lg_err *err)
 {
     L->nstrips = 0;
     for (int i = 0; i < L->nsurfaces; i++) {
@@ -359,14 +344,13 @@ int lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, char *err
         if (S->kind == LG_LIFTING_AIRFOIL) {
             lg_lifting_strip st = {i, S->plunge, S->pitch, S->span, S->b, S->a, S->slope};
             if (!push_strip(L, st))
-                return fail_msg(m->ar, err, errlen, "the airfoil's strip");
+                return fail_msg(m->ar, err, "the airfoil's strip");
         } else if (wing_strips(L, i, m, x) != 0) {
-            return fail_msg(m->ar, err, errlen, "the lifting surface's strips");
+            return fail_msg(m->ar, err, "the lifting surface's strips");
         }
         S->count = L->nstrips - S->first_strip;
     }
-    return lg_ex_error(m->ar) == LG_EX_OK ? 0
-                                          : fail_msg(m->ar, err, errlen, "the strips");
+    return lg_ex_error(m->ar) == LG_EX_OK ? LG_OK : fail_msg(m->ar, err, "the strips");
 }
 
 /* --- Jones lag channels ---------------------------------------------------------------
@@ -392,9 +376,9 @@ static bool uniform_chord(const lg_lifting *L, const lg_lifting_surface *S)
     return true;
 }
 
-static bool push_lag(lg_lifting_lag **arr, int *n, int *cap, lg_lifting_lag g)
+static bool push_lag(lg_lifting_lag **arr, int *n, size_t *cap, lg_lifting_lag g)
 {
-    if (!grow((void **)arr, cap, *n + 1, sizeof **arr))
+    if (!lg_grow((void **)arr, cap, (size_t)*n + 1, sizeof **arr))
         return false;
     (*arr)[(*n)++] = g;
     return true;
@@ -407,7 +391,7 @@ int lg_lifting_plan_lags(lg_lifting *L, const lg_model *m)
     L->nlags = 0;
     if (!L->has_air || !L->has_speed || L->theory != LG_AERO_JONES)
         return 0;
-    int cap = 0;
+    size_t cap = 0;
     for (int i = 0; i < L->nsurfaces; i++) {
         const lg_lifting_surface *S = &L->surfaces[i];
         int ft = 0, nt = 0,
@@ -462,14 +446,8 @@ typedef struct air {
 
 static bool push_T(air *A, lg_ex e)
 {
-    if (A->nT == A->capT) {
-        size_t nc = A->capT ? 2 * A->capT : 64;
-        lg_ex *nt = lg_realloc(A->T, nc * sizeof *nt);
-        if (!nt)
-            return false;
-        A->T = nt;
-        A->capT = nc;
-    }
+    if (!lg_grow((void **)&A->T, &A->capT, A->nT + 1, sizeof *A->T))
+        return false;
     A->T[A->nT++] = e;
     return true;
 }
@@ -660,8 +638,8 @@ static void air_free(air *A)
     lg_free(A->w);
 }
 
-int lg_lifting_air_terms(const lg_lifting *L, const lg_model *m, lg_ex *T_air,
-                         lg_ex *Q_air, char *err, size_t errlen)
+lg_status lg_lifting_air_terms(const lg_lifting *L, const lg_model *m, lg_ex *T_air,
+                               lg_ex *Q_air, lg_err *err)
 {
     lg_arena *a = m->ar;
     int n = m->ncoords;
@@ -698,6 +676,6 @@ int lg_lifting_air_terms(const lg_lifting *L, const lg_model *m, lg_ex *T_air,
         *T_air = lg_ex_sum(a, A.nT, A.T);
     air_free(&A);
     if (!ok || lg_ex_error(a) != LG_EX_OK)
-        return fail_msg(a, err, errlen, "the air's forces");
-    return 0;
+        return fail_msg(a, err, "the air's forces");
+    return LG_OK;
 }

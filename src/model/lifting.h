@@ -35,11 +35,14 @@
  *    generalized coordinate (the filter commutes with the strip sums),
  *    which needs 2 per coordinate instead of 2 per strip.
  *
+ * Errors: base/error.h's convention (lg_err last, an lg_status back).
+ *
  * Prefix: lg_lifting_.
  */
 #ifndef LG_LIFTING_H
 #define LG_LIFTING_H
 
+#include "base/error.h"
 #include "num/aero.h"
 #include "model/model.h"
 
@@ -88,11 +91,14 @@ typedef struct lg_lifting_lag {
 
 typedef struct lg_lifting {
     lg_lifting_surface *surfaces;
-    int nsurfaces, capsurfaces;
+    int nsurfaces;
+    size_t capsurfaces;
     lg_lifting_torsion *torsions;
-    int ntorsions, captorsions;
+    int ntorsions;
+    size_t captorsions;
     lg_lifting_strip *strips;
-    int nstrips, capstrips;
+    int nstrips;
+    size_t capstrips;
     lg_lifting_lag *lags;
     int nlags;
     bool has_air, has_speed;
@@ -126,14 +132,16 @@ lg_ex lg_lifting_torsion_shape_ex(lg_arena *a, lg_beam_support s, int n, lg_ex x
  *   G (nt x nt) = (1/l) int GJ psi' psi'
  * (T += sum Cbt q_n' theta_m' + 1/2 theta'^T J theta', V += 1/2 theta^T G theta).
  * `x` is the symbol of the position along the beam in the properties.
- * Returns 0, or -1 with a message. */
-int lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
-                                const lg_lifting_torsion *t, lg_ex x, lg_ex *Cbt,
-                                lg_ex *J, lg_ex *G, char *err, size_t errlen);
+ * Returns LG_OK, or the status with a message in err (LG_ERR_LIMIT: more
+ * than LG_BEAM_MAX_TERMS quadrature terms; LG_ERR_NOMEM or the arena's
+ * error by lg_ex_status_code). */
+lg_status lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
+                                      const lg_lifting_torsion *t, lg_ex x, lg_ex *Cbt,
+                                      lg_ex *J, lg_ex *G, lg_err *err);
 
-/* Builds the strips of every surface (after the coordinates are final). */
-int lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, char *err,
-                            size_t errlen);
+/* Builds the strips of every surface (after the coordinates are final).
+ * Errors as lg_lifting_torsion_matrices. */
+lg_status lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, lg_err *err);
 
 /* Plans the Jones lag channels (when the air has a speed and the theory is
  * JONES; else none) and returns how many lag coordinates they need (2 per
@@ -145,8 +153,8 @@ void lg_lifting_lag_name(const lg_lifting *L, const lg_model *m, int i, char *bu
 
 /* The air's terms at its speed over the model's coordinates (the lag ones
  * included, at L->lags[].first_coord): T_air, and Q_air[k] for every
- * coordinate k < m->ncoords.  Returns 0, or -1 with a message. */
-int lg_lifting_air_terms(const lg_lifting *L, const lg_model *m, lg_ex *T_air,
-                         lg_ex *Q_air, char *err, size_t errlen);
+ * coordinate k < m->ncoords.  Errors as lg_lifting_torsion_matrices. */
+lg_status lg_lifting_air_terms(const lg_lifting *L, const lg_model *m, lg_ex *T_air,
+                               lg_ex *Q_air, lg_err *err);
 
 #endif
