@@ -105,7 +105,9 @@ static int rhs_build(rhs *r, lg_system *s, char *msg, size_t len)
         outs[(size_t)n + r->m_count] = e->M[i];
         r->m_where[r->m_count++] = (int)i;
     }
-    r->prog = lg_prog_new(m, (size_t)n + r->m_count, outs, msg, len);
+    lg_err pe = LG_ERR_INIT;
+    r->prog = lg_prog_new(m, (size_t)n + r->m_count, outs, &pe);
+    lg_err_copy(&pe, msg, len);
     free(outs);
     return r->prog ? 0 : -1;
 }

@@ -362,7 +362,9 @@ lg_status lg_outputs_new(lg_system *s, lg_outputs **out, char **err)
     o->sys = s;
     for (int k = 0; k < m->noutputs; k++) es[k] = m->outputs[k].e;
     char msg[256];
-    if (m->noutputs > 0) o->prog = lg_prog_new(m, (size_t)m->noutputs, es, msg, sizeof msg);
+    lg_err pe = LG_ERR_INIT;
+    if (m->noutputs > 0) o->prog = lg_prog_new(m, (size_t)m->noutputs, es, &pe);
+    lg_err_copy(&pe, msg, sizeof msg);
     lg_free(es);
     if (m->noutputs > 0 && !o->prog) {
         lg_free(o);

@@ -256,8 +256,12 @@ static int emit_tape(gen *g, const char *suffix, size_t nout, const lg_ex *outs)
 {
     char fname[MAX_NAME + 40];
     snprintf(fname, sizeof fname, "%s_%s_tape_", g->name, suffix);
-    lg_tape *t = lg_tape_compile(g->m->ar, nout, outs, g->nin, g->inputs, g->err, g->errlen);
-    if (!t) return -1;
+    lg_err e = LG_ERR_INIT;
+    lg_tape *t = lg_tape_compile(g->m->ar, nout, outs, g->nin, g->inputs, &e);
+    if (!t) {
+        lg_err_copy(&e, g->err, g->errlen);
+        return -1;
+    }
     fprintf(g->out, "\nstatic void %s(const double *in, double *out);\n", fname);
     int rc = lg_tape_emit_c(t, g->out, fname);
     lg_tape_free(t);

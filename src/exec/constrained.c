@@ -124,7 +124,9 @@ static int cmodes_build(cmodes *cm, char *msg, size_t len)
     memcpy(cm->outs, cm->eom->f, n * sizeof *cm->outs);
     memcpy(cm->outs + n, cm->cons->c, mc * sizeof *cm->outs);
     size_t total = n + mc + cm->count;
-    cm->prog = lg_prog_new(cm->model, total, cm->outs, msg, len);
+    lg_err e = LG_ERR_INIT;
+    cm->prog = lg_prog_new(cm->model, total, cm->outs, &e);
+    lg_err_copy(&e, msg, len);
     return cm->prog ? 0 : -1;
 }
 

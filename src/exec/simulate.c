@@ -88,7 +88,9 @@ static int build_rhs(sim *s, char *msg, size_t len)
         s->m_where[s->m_count++] = (int)i;
     }
     s->m_constant = !(deps & (LG_DEP_COORD | LG_DEP_TIME | LG_DEP_VEL));
-    s->rhs = lg_prog_new_folded(m, (size_t)n + s->m_count, outs, msg, len);
+    lg_err pe = LG_ERR_INIT;
+    s->rhs = lg_prog_new_folded(m, (size_t)n + s->m_count, outs, &pe);
+    lg_err_copy(&pe, msg, len);
     lg_free(outs);
     return s->rhs ? 0 : -1;
 }
@@ -143,8 +145,10 @@ static int build_jacobian(sim *s, char *msg, size_t len)
         for (size_t i = 0; i < s->m_count; i++)
             add_partial(s, outs, e->M[s->m_where[i]], m->coords[k].q,
                         (int)(2 * nn) + k * (int)nn + s->m_where[i]);
+    lg_err pe = LG_ERR_INIT;
     s->jac = lg_prog_new_folded(m, s->jac_count ? s->jac_count : 1,
-                         s->jac_count ? outs : &e->f[0], msg, len);
+                         s->jac_count ? outs : &e->f[0], &pe);
+    lg_err_copy(&pe, msg, len);
     lg_free(outs);
     return s->jac ? 0 : -1;
 }
@@ -428,7 +432,9 @@ static int build(sim *s, char *msg, size_t len)
     if (rc == 0 && s->opts->method != LG_SIMULATE_RK) rc = build_jacobian(s, msg, len);
     if (rc == 0 && s->opts->energy) {
         lg_ex tv[2] = {s->eom->T, s->eom->V};
-        s->energy = lg_prog_new_folded(s->model, 2, tv, msg, len);
+        lg_err e = LG_ERR_INIT;
+        s->energy = lg_prog_new_folded(s->model, 2, tv, &e);
+        lg_err_copy(&e, msg, len);
         rc = s->energy ? 0 : -1;
     }
     return rc;

@@ -144,7 +144,9 @@ static int build_program(csim *s, char *msg, size_t len)
         outs[base + s->nentries] = x;
         s->where[s->nentries++] = (int)i;
     }
-    s->prog = lg_prog_new(m, base + s->nentries, outs, msg, len);
+    lg_err pe = LG_ERR_INIT;
+    s->prog = lg_prog_new(m, base + s->nentries, outs, &pe);
+    lg_err_copy(&pe, msg, len);
     lg_free(outs);
     return s->prog ? 0 : -1;
 }
@@ -346,7 +348,9 @@ static lg_status prepare(csim *s, char *err, size_t len)
     }
     if (rc == 0 && s->opts->energy) {
         lg_ex tv[2] = {s->eom->T, s->eom->V};
-        s->energy = lg_prog_new(s->model, 2, tv, msg, sizeof msg);
+        lg_err pe = LG_ERR_INIT;
+        s->energy = lg_prog_new(s->model, 2, tv, &pe);
+        lg_err_copy(&pe, msg, sizeof msg);
         rc = s->energy ? 0 : -1;
     }
     if (rc != 0) return fail(err, len, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);

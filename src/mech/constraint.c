@@ -170,11 +170,9 @@ lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, lg_err *err)
         e->g_where[count++] = (int)i;
     }
     e->g_count = count;
-    char why[LG_ERR_MSG_MAX];   /* lg_prog_new still reports in a buffer */
-    e->prog = lg_prog_new(m, 3 * mm + count, outs, why, sizeof why);
+    e->prog = lg_prog_new(m, 3 * mm + count, outs, err);
     lg_free(outs);
     if (!e->prog) {
-        lg_err_set(err, LG_ERR_NOMEM, "%s", why);
         lg_cons_eval_free(e);
         return NULL;
     }

@@ -180,13 +180,9 @@ static int alloc_linear(lg_linear *l, int n)
     return l->q0 && l->M && l->C && l->K ? 0 : -1;
 }
 
-/* lg_prog_new still reports in a buffer (its tape compiler does). */
 static lg_prog *new_prog(const lg_model *m, const entries *es, lg_err *err)
 {
-    char why[LG_ERR_MSG_MAX];
-    lg_prog *p = lg_prog_new(m, es->count, es->ex, why, sizeof why);
-    if (!p) lg_err_set(err, LG_ERR_NOMEM, "%s", why);
-    return p;
+    return lg_prog_new(m, es->count, es->ex, err);
 }
 
 lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,

@@ -4,8 +4,7 @@
 
 #include <string.h>
 
-lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, char *err,
-                     size_t errlen)
+lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, lg_err *err)
 {
     int n = m->ncoords, np = m->nparams;
     size_t nin = (size_t)(2 * n + 1 + np);
@@ -14,7 +13,7 @@ lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, char 
     if (!p || !inputs) {
         lg_free(p);
         lg_free(inputs);
-        snprintf(err, errlen, "out of memory");
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         return NULL;
     }
     for (int k = 0; k < n; k++) {
@@ -26,7 +25,7 @@ lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, char 
     p->n = n;
     p->nparams = np;
     p->nout = nout;
-    p->tape = lg_tape_compile(m->ar, nout, outputs, nin, inputs, err, errlen);
+    p->tape = lg_tape_compile(m->ar, nout, outputs, nin, inputs, err);
     lg_free(inputs);
     if (!p->tape) {
         lg_free(p);
@@ -36,15 +35,15 @@ lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, char 
     p->work = lg_malloc(lg_tape_work_size(p->tape) * sizeof *p->work);
     if (!p->in || !p->work) {
         lg_prog_free(p);
-        snprintf(err, errlen, "out of memory");
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         return NULL;
     }
     lg_prog_bind_params(p, m);
     return p;
 }
 
-lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs, char *err,
-                            size_t errlen)
+lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs,
+                            lg_err *err)
 {
     size_t np = (size_t)m->nparams;
     lg_ex *from = lg_malloc((np ? np : 1) * sizeof *from);
@@ -52,20 +51,22 @@ lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs
     lg_ex *folded = lg_malloc((nout ? nout : 1) * sizeof *folded);
     lg_prog *p = NULL;
     if (!from || !to || !folded) {
-        snprintf(err, errlen, "out of memory");
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     } else {
         for (size_t k = 0; k < np; k++) {
             from[k] = m->params[k].sym;
             to[k] = lg_ex_num(m->ar, m->params[k].value);
         }
         for (size_t i = 0; i < nout; i++) folded[i] = lg_ex_subst(m->ar, outputs[i], np, from, to);
-        if (lg_ex_error(m->ar) != LG_EX_OK) {
-            snprintf(err, errlen, "with the parameters' values the equations have %s",
-                     lg_ex_status_message(lg_ex_error(m->ar)));
+        lg_ex_status st = lg_ex_error(m->ar);
+        if (st != LG_EX_OK) {
+            lg_err_set(err, lg_ex_status_code(st),
+                       "with the parameters' values the equations have %s",
+                       lg_ex_status_message(st));
             lg_ex_clear_error(m->ar);   /* the model itself is unharmed */
+        } else {
+            p = lg_prog_new(m, nout, folded, err);
         }
-        else
-            p = lg_prog_new(m, nout, folded, err, errlen);
     }
     lg_free(from);
     lg_free(to);

@@ -7,6 +7,10 @@
  * immutable; the program owns the input/work buffers, so one program is used
  * by one thread at a time (make another for another thread).
  *
+ * Errors: base/error.h's convention for building (lg_err last, NULL on
+ * failure); lg_prog_eval_checked describes a non-finite value in a buffer
+ * (a result, not a failure of the call).
+ *
  * Prefix: lg_prog_.
  */
 #ifndef LG_PROGRAM_H
@@ -23,14 +27,16 @@ typedef struct lg_prog {
     double *work;
 } lg_prog;
 
-/* Compiles `nout` expressions of the model; NULL with a message on failure. */
-lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, char *err,
-                     size_t errlen);
+/* Compiles `nout` expressions of the model; NULL with a message in err on
+ * failure (LG_ERR_NOMEM, or the tape compiler's status). */
+lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, lg_err *err);
 /* As lg_prog_new with the parameters' current values folded in as numbers:
  * a smaller, faster program for one run (a simulation), which must be
- * rebuilt when a parameter changes. */
-lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs, char *err,
-                            size_t errlen);
+ * rebuilt when a parameter changes.  A fold that leaves the numbers
+ * (a division by zero at these values) fails with lg_ex_status_code's
+ * status; the arena's error is cleared again. */
+lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs,
+                            lg_err *err);
 void lg_prog_free(lg_prog *p);
 /* Copies the model's current parameter values into the program. */
 void lg_prog_bind_params(lg_prog *p, const lg_model *m);

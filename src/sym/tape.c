@@ -152,8 +152,7 @@ typedef struct frame {
 
 typedef struct compiler {
     const lg_arena *a;
-    char *err;
-    size_t errlen;
+    lg_err *err;                        /* may be NULL */
     bool failed;
     lg_ex cur;                          /* the node being lowered */
 
@@ -174,29 +173,26 @@ typedef struct compiler {
     size_t nstack, capstack;
 } compiler;
 
-static void fail(compiler *c, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 2, 3)))
-#endif
-    ;
+/* Records the first failure (the flag even when err is NULL: compiling
+ * stops either way). */
+static void fail(compiler *c, lg_status code, const char *fmt, ...) LG_ERR_PRINTF(3, 4);
 
-static void fail(compiler *c, const char *fmt, ...)
+static void fail(compiler *c, lg_status code, const char *fmt, ...)
 {
     if (c->failed) return;
     c->failed = true;
-    if (!c->err || !c->errlen) return;
     va_list ap;
     va_start(ap, fmt);
-    vsnprintf(c->err, c->errlen, fmt, ap);
+    lg_err_setv(c->err, code, fmt, ap);
     va_end(ap);
 }
 
-static void fail_nomem(compiler *c) { fail(c, "out of memory compiling a tape"); }
+static void fail_nomem(compiler *c) { fail(c, LG_ERR_NOMEM, "out of memory compiling a tape"); }
 
 static uint32_t new_vreg(compiler *c, vkind kind, uint32_t aux)
 {
     if (c->nv >= MAX_VREGS) {
-        fail(c, "expression too large for a tape (more than %lu values)",
+        fail(c, LG_ERR_NOMEM, "expression too large for a tape (more than %lu values)",
              (unsigned long)MAX_VREGS);
         return 0;
     }
@@ -352,7 +348,7 @@ static sref ref_of(compiler *c, lg_ex e)
 {
     uint32_t k;
     if (!map_get(&c->nodes, e, &k) || !c->info[k].done) {
-        fail(c, "internal error: tape operand lowered out of order");
+        fail(c, LG_ERR_USAGE, "internal error: tape operand lowered out of order");
         return (sref){0, false};
     }
     return c->info[k].ref;
@@ -457,7 +453,7 @@ static sref lower_fn(compiler *c, lg_ex e)
     lg_fn f = lg_ex_fn_of(c->a, e);
     lg_tape_op op = fn_opcode(f);
     if (op == LG_TAPE_OP_COUNT_ || lg_ex_nargs(c->a, e) != (uint32_t)lg_fn_arity(f)) {
-        fail(c, "cannot compile function number %d with %u arguments", (int)f,
+        fail(c, LG_ERR_USAGE, "cannot compile function number %d with %u arguments", (int)f,
              (unsigned)lg_ex_nargs(c->a, e));
         return (sref){0, false};
     }
@@ -473,14 +469,14 @@ static sref lower_node(compiler *c, lg_ex e)
     case LG_OP_NUM: return (sref){const_reg(c, lg_ex_num_value(c->a, e)), false};
     case LG_OP_SYM:
         /* inputs were entered before the walk: this one is not an input */
-        fail(c, "symbol '%s' is not an input of the tape", lg_sym_name(c->a, e));
+        fail(c, LG_ERR_USAGE, "symbol '%s' is not an input of the tape", lg_sym_name(c->a, e));
         return (sref){0, false};
     case LG_OP_ADD:
     case LG_OP_MUL: break;              /* built by add_step / mul_step */
     case LG_OP_POW: return lower_pow(c, e);
     case LG_OP_FN: return lower_fn(c, e);
     }
-    fail(c, "cannot compile node %lu: unknown operation", (unsigned long)e);
+    fail(c, LG_ERR_USAGE, "cannot compile node %lu: unknown operation", (unsigned long)e);
     return (sref){0, false};
 }
 
@@ -883,18 +879,19 @@ static bool valid_node(const lg_arena *a, lg_ex e)
 static void enter_inputs(compiler *c, size_t nin, const lg_ex *inputs)
 {
     if (nin >= MAX_VREGS) {
-        fail(c, "too many tape inputs (%lu)", (unsigned long)nin);
+        fail(c, LG_ERR_NOMEM, "too many tape inputs (%lu)", (unsigned long)nin);
         return;
     }
     for (size_t k = 0; k < nin && !c->failed; k++) {
         lg_ex s = inputs[k];
         if (!valid_node(c->a, s) || lg_ex_op(c->a, s) != LG_OP_SYM) {
-            fail(c, "tape input %lu is not a symbol", (unsigned long)k);
+            fail(c, LG_ERR_USAGE, "tape input %lu is not a symbol", (unsigned long)k);
             return;
         }
         uint32_t r = new_vreg(c, VK_INPUT, (uint32_t)k);
         if (!c->failed && !enter(c, s, (sref){r, false}, true) && !c->failed)
-            fail(c, "symbol '%s' is listed twice among the tape inputs", lg_sym_name(c->a, s));
+            fail(c, LG_ERR_USAGE, "symbol '%s' is listed twice among the tape inputs",
+                 lg_sym_name(c->a, s));
     }
 }
 
@@ -952,7 +949,7 @@ static void lower_outputs(compiler *c, size_t nout, const lg_ex *outputs, uint32
 {
     for (size_t k = 0; k < nout && !c->failed; k++) {
         if (!valid_node(c->a, outputs[k])) {
-            fail(c, "tape output %lu is not an expression", (unsigned long)k);
+            fail(c, LG_ERR_USAGE, "tape output %lu is not an expression", (unsigned long)k);
             return;
         }
         lower_root(c, outputs[k]);
@@ -963,16 +960,14 @@ static void lower_outputs(compiler *c, size_t nout, const lg_ex *outputs, uint32
 }
 
 lg_tape *lg_tape_compile(const lg_arena *a, size_t nout, const lg_ex *outputs,
-                         size_t nin, const lg_ex *inputs, char *err, size_t errlen)
+                         size_t nin, const lg_ex *inputs, lg_err *err)
 {
     compiler c;
     memset(&c, 0, sizeof c);
     c.a = a;
     c.err = err;
-    c.errlen = errlen;
-    if (err && errlen) err[0] = '\0';
     if (!a || (nout && !outputs) || (nin && !inputs)) {
-        fail(&c, "lg_tape_compile: missing arena, outputs or inputs");
+        fail(&c, LG_ERR_USAGE, "lg_tape_compile: missing arena, outputs or inputs");
         return NULL;
     }
     uint32_t *outv = lg_malloc((nout ? nout : 1) * sizeof *outv);

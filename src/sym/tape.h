@@ -28,6 +28,7 @@
 #ifndef LG_TAPE_H
 #define LG_TAPE_H
 
+#include "base/error.h"
 #include "sym/expr.h"
 
 #include <stddef.h>
@@ -73,11 +74,12 @@ typedef struct lg_tape_instr {
 
 /* Compiles `nout` outputs over the `nin` input symbols (coordinates,
  * velocities, t, parameters: lg_tape_eval takes their values in this
- * order).  Returns NULL on failure with a message in err (when errlen > 0):
- * a symbol that is not an input (named), an input that is not a symbol or is
- * listed twice, LG_EX_NONE as an output, or out of memory. */
+ * order).  Returns NULL on failure with a message in err (base/error.h):
+ * LG_ERR_USAGE for a symbol that is not an input (named), an input that is
+ * not a symbol or is listed twice, LG_EX_NONE as an output; LG_ERR_NOMEM for
+ * out of memory or more values (or inputs) than a tape holds. */
 lg_tape *lg_tape_compile(const lg_arena *a, size_t nout, const lg_ex *outputs,
-                         size_t nin, const lg_ex *inputs, char *err, size_t errlen);
+                         size_t nin, const lg_ex *inputs, lg_err *err);
 void lg_tape_free(lg_tape *t);  /* NULL is a no-op */
 
 size_t lg_tape_work_size(const lg_tape *t);  /* doubles of work buffer (>= 1) */

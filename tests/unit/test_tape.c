@@ -174,12 +174,22 @@ static void judge(const lg_arena *a, lg_ex e, const double *vals, double t, doub
     fprintf(stderr, "  tape %.17g vs eval %.17g (rel %.3g)\n", t, r, rel);
 }
 
+/* lg_tape_compile with its message copied to buf (the tests read it as text). */
+static lg_tape *compile_msg(const lg_arena *a, size_t nout, const lg_ex *outs, size_t nin,
+                            const lg_ex *ins, char *buf, size_t len)
+{
+    lg_err e = LG_ERR_INIT;
+    lg_tape *t = lg_tape_compile(a, nout, outs, nin, ins, &e);
+    lg_err_copy(&e, buf, len);
+    return t;
+}
+
 /* Compiles e over d.syms and compares at npts random points of the box. */
 static void compare(lg_arena *a, lg_ex e, const domain *d, int npts, rng *r, bool strict,
                     stats *st)
 {
     char err[200];
-    lg_tape *t = lg_tape_compile(a, 1, &e, d->n, d->syms, err, sizeof err);
+    lg_tape *t = compile_msg(a, 1, &e, d->n, d->syms, err, sizeof err);
     CHECK(t != NULL);
     if (!t) {
         fprintf(stderr, "  compile: %s\n", err);
@@ -478,7 +488,7 @@ TEST(random_expressions)
 static size_t ninstr_of(ctx *c, lg_ex e)
 {
     const lg_ex syms[] = {c->x, c->y, c->z, c->w};
-    lg_tape *t = lg_tape_compile(c->a, 1, &e, 4, syms, NULL, 0);
+    lg_tape *t = lg_tape_compile(c->a, 1, &e, 4, syms, NULL);
     size_t n = t ? lg_tape_ninstr(t) : SIZE_MAX;
     lg_tape_free(t);
     return n;
@@ -526,7 +536,7 @@ TEST(sincos_is_fused)
     lg_ex outs[] = {MUL(&c, FN(&c, LG_FN_SIN, x), y), MUL(&c, FN(&c, LG_FN_COS, x), y),
                     FN(&c, LG_FN_SIN, y)};
     const lg_ex syms[] = {x, y};
-    lg_tape *t = lg_tape_compile(c.a, 3, outs, 2, syms, NULL, 0);
+    lg_tape *t = lg_tape_compile(c.a, 3, outs, 2, syms, NULL);
     CHECK(t != NULL);
     if (!t) return;
     CHECK(count_op(t, LG_TAPE_SINCOS) == 1);
@@ -541,7 +551,7 @@ TEST(sincos_is_fused)
     lg_tape_free(t);
     /* of a temporary: the two results must not overwrite the operand */
     lg_ex u = ADD(&c, x, y), e = ADD(&c, FN(&c, LG_FN_SIN, u), FN(&c, LG_FN_COS, u));
-    t = lg_tape_compile(c.a, 1, &e, 2, syms, NULL, 0);
+    t = lg_tape_compile(c.a, 1, &e, 2, syms, NULL);
     CHECK(t != NULL);
     if (!t) return;
     CHECK(count_op(t, LG_TAPE_SINCOS) == 1);
@@ -562,7 +572,7 @@ TEST(registers_are_reused)
     for (int k = 1; k <= 1000; k++)
         terms[k - 1] = FN(&c, LG_FN_SIN, MUL(&c, I(&c, k), c.x));
     lg_ex e = lg_ex_sum(c.a, 1000, terms);
-    lg_tape *t = lg_tape_compile(c.a, 1, &e, 1, &c.x, NULL, 0);
+    lg_tape *t = lg_tape_compile(c.a, 1, &e, 1, &c.x, NULL);
     CHECK(t != NULL);
     if (!t) return;
     CHECK(lg_tape_ninstr(t) == 2998);          /* 999 mul (1*x is x), 1000 sin, 999 add */
@@ -588,7 +598,7 @@ TEST(outputs_of_every_kind)
     lg_ex outs[] = {s, MUL(&c, I(&c, 2), s), c.y, I(&c, 3), lg_ex_neg(c.a, c.x), s,
                     R(&c, -1, 4)};
     const lg_ex syms[] = {c.x, c.y};
-    lg_tape *t = lg_tape_compile(c.a, 7, outs, 2, syms, NULL, 0);
+    lg_tape *t = lg_tape_compile(c.a, 7, outs, 2, syms, NULL);
     CHECK(t != NULL);
     if (!t) return;
     CHECK(lg_tape_nin(t) == 2 && lg_tape_nout(t) == 7);
@@ -608,7 +618,7 @@ static lg_tape_fault fault_at(ctx *c, lg_ex e, double x, double y, int *status)
 {
     const lg_ex syms[] = {c->x, c->y};
     lg_tape_fault f = {LG_TAPE_FAULT_COUNT_, 0, 0, LG_TAPE_OP_COUNT_, 0, 0, 0};
-    lg_tape *t = lg_tape_compile(c->a, 1, &e, 2, syms, NULL, 0);
+    lg_tape *t = lg_tape_compile(c->a, 1, &e, 2, syms, NULL);
     *status = -1;
     if (!t) return f;
     double in[2] = {x, y}, out, work[64];
@@ -675,24 +685,24 @@ TEST(compile_errors)
     ctx c = ctx_new();
     char err[200];
     lg_ex e = ADD(&c, FN(&c, LG_FN_SIN, c.x), c.y);
-    lg_tape *t = lg_tape_compile(c.a, 1, &e, 1, &c.x, err, sizeof err);
+    lg_tape *t = compile_msg(c.a, 1, &e, 1, &c.x, err, sizeof err);
     CHECK(t == NULL);
     CHECK_STR(err, "symbol 'y' is not an input of the tape");
     lg_ex twice[] = {c.x, c.y, c.x};
-    t = lg_tape_compile(c.a, 1, &e, 3, twice, err, sizeof err);
+    t = compile_msg(c.a, 1, &e, 3, twice, err, sizeof err);
     CHECK(t == NULL);
     CHECK_STR(err, "symbol 'x' is listed twice among the tape inputs");
     lg_ex notsym[] = {c.x, e};
-    t = lg_tape_compile(c.a, 1, &e, 2, notsym, err, sizeof err);
+    t = compile_msg(c.a, 1, &e, 2, notsym, err, sizeof err);
     CHECK(t == NULL);
     CHECK_STR(err, "tape input 1 is not a symbol");
     lg_ex none = LG_EX_NONE, xy[] = {c.x, c.y};
-    t = lg_tape_compile(c.a, 1, &none, 2, xy, err, sizeof err);
+    t = compile_msg(c.a, 1, &none, 2, xy, err, sizeof err);
     CHECK(t == NULL);
     CHECK_STR(err, "tape output 0 is not an expression");
-    t = lg_tape_compile(c.a, 1, &e, 1, &c.x, err, 8);   /* a short buffer is cut */
+    t = compile_msg(c.a, 1, &e, 1, &c.x, err, 8);   /* a short buffer is cut */
     CHECK(t == NULL && strlen(err) == 7);
-    t = lg_tape_compile(c.a, 1, &e, 2, xy, err, sizeof err);
+    t = compile_msg(c.a, 1, &e, 2, xy, err, sizeof err);
     CHECK(t != NULL && err[0] == '\0');
     lg_tape_free(t);
     lg_arena_free(c.a);
@@ -710,7 +720,7 @@ TEST(out_of_memory_is_clean)
     int failures = 0;
     for (long n = 0; n < 100000; n++) {
         lg_alloc_fail_after(n);
-        lg_tape *t = lg_tape_compile(c.a, 1, &e, 1, syms, err, sizeof err);
+        lg_tape *t = compile_msg(c.a, 1, &e, 1, syms, err, sizeof err);
         lg_alloc_fail_after(-1);
         if (t) {
             lg_tape_free(t);
@@ -737,7 +747,7 @@ TEST(evaluation_is_deterministic)
             outs[i] = c.x;
         }
     }
-    lg_tape *t = lg_tape_compile(c.a, 20, outs, 4, syms, NULL, 0);
+    lg_tape *t = lg_tape_compile(c.a, 20, outs, 4, syms, NULL);
     CHECK(t != NULL);
     if (!t) return;
     size_t nw = lg_tape_work_size(t);
@@ -764,7 +774,7 @@ TEST(emits_c)
     lg_ex e[2] = {SUB(&c, MUL(&c, FN(&c, LG_FN_SIN, c.x), c.y), I(&c, 2)),
                   DIV(&c, FN(&c, LG_FN_COS, c.x), c.y)};
     const lg_ex syms[] = {c.x, c.y};
-    lg_tape *t = lg_tape_compile(c.a, 2, e, 2, syms, NULL, 0);
+    lg_tape *t = lg_tape_compile(c.a, 2, e, 2, syms, NULL);
     CHECK(t != NULL);
     if (!t) return;
     FILE *f = tmpfile();
