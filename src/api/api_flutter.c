@@ -58,10 +58,10 @@ static lg_status speed_unit(lg_flutter *f, const char *text, char **err)
     if (!text)
         text = "m/s";
     lg_unit u;
-    char msg[200];
-    if (lg_unit_parse(text, strlen(text), &u, NULL, msg, sizeof msg) != LG_UNIT_OK)
+    lg_err ue = LG_ERR_INIT;
+    if (lg_unit_parse(text, strlen(text), &u, NULL, &ue) != LG_UNIT_OK)
         return lg_api_fail(err, LG_ERR_USAGE, "error: the speed unit [%s]: %s", text,
-                           msg);
+                           ue.msg);
     if (!lg_dim_equal(u.dim, lg_dim_make(0, 1, -1, 0, 0, 0, 0)))
         return lg_api_fail(err, LG_ERR_USAGE, "error: [%s] is not a unit of speed", text);
     f->speed_scale = u.scale;

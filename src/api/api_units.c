@@ -159,7 +159,7 @@ void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b)
     if (!p->unit) return;
     lg_unit u;
     char si[LG_OUTUNITS_TEXT];
-    if (p->unit_scale == 1.0 || lg_unit_parse(p->unit, strlen(p->unit), &u, NULL, NULL, 0) != LG_UNIT_OK) {
+    if (p->unit_scale == 1.0 || lg_unit_parse(p->unit, strlen(p->unit), &u, NULL, NULL) != LG_UNIT_OK) {
         lg_strbuf_printf(b, " [%s]", p->unit);
         return;
     }

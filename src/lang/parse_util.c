@@ -310,7 +310,9 @@ bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text)
     lg_unit unit;
     int off = 0;
     char msg[256];
-    lg_unit_status st = lg_unit_parse(s, n, &unit, &off, msg, sizeof msg);
+    lg_err ue = LG_ERR_INIT;
+    lg_unit_status st = lg_unit_parse(s, n, &unit, &off, &ue);
+    lg_err_copy(&ue, msg, sizeof msg);
     if (st != LG_UNIT_OK) {
         if (off < 0 || (size_t)off > n) off = 0;
         lg_token at = *u;

@@ -499,11 +499,12 @@ static dimval unit_dim(lg_dimcheck_ctx *c, const char *unit, const char *kind, c
 {
     if (!unit) return dv_unknown();
     lg_unit u;
-    char msg[160], where[160];
-    if (lg_unit_parse(unit, strlen(unit), &u, NULL, msg, sizeof msg) != LG_UNIT_OK) {
+    char where[160];
+    lg_err ue = LG_ERR_INIT;
+    if (lg_unit_parse(unit, strlen(unit), &u, NULL, &ue) != LG_UNIT_OK) {
         snprintf(where, sizeof where, "%s %s", kind, name);
         set_root(c, where, root, index);
-        problem(c, LG_DIMCHECK_BAD_UNIT, LG_EX_NONE, "the unit [%s]: %s", unit, msg);
+        problem(c, LG_DIMCHECK_BAD_UNIT, LG_EX_NONE, "the unit [%s]: %s", unit, ue.msg);
         c->where = NULL;
         return dv_unknown();
     }

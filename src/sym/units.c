@@ -498,27 +498,27 @@ typedef struct parser {
     size_t len, pos;
     int depth;                  /* open parentheses */
     size_t last, last_len;      /* the last primary read, for hints */
-    lg_unit_status status;
+    lg_unit_status status;      /* the first failure's */
     size_t err_pos;
-    char *msg;
-    size_t msglen;
+    lg_err *err;                /* may be NULL */
 } parser;
 
 #define QUOTE_MAX 32            /* longest name quoted in a message */
 
-#if defined(__GNUC__)
-__attribute__((format(printf, 4, 5)))
-#endif
+/* Records the first failure: its status, offset and message. */
+static bool fail(parser *p, lg_unit_status st, size_t pos, const char *fmt, ...)
+    LG_ERR_PRINTF(4, 5);
+
 static bool fail(parser *p, lg_unit_status st, size_t pos, const char *fmt, ...)
 {
+    if (p->status != LG_UNIT_OK)
+        return false;
     p->status = st;
     p->err_pos = pos;
-    if (p->msg && p->msglen > 0) {
-        va_list ap;
-        va_start(ap, fmt);
-        vsnprintf(p->msg, p->msglen, fmt, ap);
-        va_end(ap);
-    }
+    va_list ap;
+    va_start(ap, fmt);
+    lg_err_setv(p->err, lg_unit_status_code(st), fmt, ap);
+    va_end(ap);
     return false;
 }
 
@@ -853,17 +853,14 @@ static bool parse_unit(parser *p, lg_unit *out)
     return true;
 }
 
-lg_unit_status lg_unit_parse(const char *text, size_t len, lg_unit *out,
-                             int *err_offset, char *msg, size_t msglen)
+lg_unit_status lg_unit_parse(const char *text, size_t len, lg_unit *out, int *err_offset,
+                             lg_err *err)
 {
     parser p;
     memset(&p, 0, sizeof p);
     p.s = text ? text : "";
     p.len = text ? len : 0;
-    p.msg = msg;
-    p.msglen = msglen;
-    if (msg && msglen > 0)
-        msg[0] = '\0';
+    p.err = err;
     lg_unit u;
     if (!parse_unit(&p, &u)) {
         if (err_offset)
@@ -873,6 +870,18 @@ lg_unit_status lg_unit_parse(const char *text, size_t len, lg_unit *out,
     if (out)
         *out = u;
     return LG_UNIT_OK;
+}
+
+lg_status lg_unit_status_code(lg_unit_status s)
+{
+    switch (s) {
+    case LG_UNIT_OK: return LG_OK;
+    case LG_UNIT_ERANGE: return LG_ERR_LIMIT;
+    case LG_UNIT_ESYNTAX:
+    case LG_UNIT_EUNKNOWN:
+    case LG_UNIT_EDEPTH: break;
+    }
+    return LG_ERR_USAGE;
 }
 
 const char *lg_unit_status_name(lg_unit_status s)

@@ -32,10 +32,13 @@
  * so `mm` is millimetre, `ms` millisecond (not metre*second), `kg` kilogram,
  * `min` minute, `Pa` pascal, `cd` candela, `kt` knot.
  *
- * Prefix: lg_unit_ (units), lg_dim_ (dimensions).  Self-contained: libc, libm.
+ * Prefix: lg_unit_ (units), lg_dim_ (dimensions).  Self-contained: libc, libm (and
+ * base/error.h for the parser's errors).
  */
 #ifndef LG_UNITS_H
 #define LG_UNITS_H
+
+#include "base/error.h"
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -124,11 +127,18 @@ typedef struct lg_unit {
  * NUL-terminated; NULL is allowed when len == 0).  On success returns
  * LG_UNIT_OK and writes *out.  On error returns the status, leaves *out
  * alone, sets *err_offset to the 0-based byte offset within text of the
- * offending token (len when the text ended too early), and writes a message
- * without location such as "unknown unit 'fot' (did you mean 'ft'?)" into
- * msg (truncated to msglen, NUL-terminated).  err_offset and msg may be NULL. */
-lg_unit_status lg_unit_parse(const char *text, size_t len, lg_unit *out,
-                             int *err_offset, char *msg, size_t msglen);
+ * offending token (len when the text ended too early: the parser turns it
+ * into a column), and fills err (base/error.h) with lg_unit_status_code's
+ * status and a message without location such as
+ * "unknown unit 'fot' (did you mean 'ft'?)".  err_offset and err may be
+ * NULL. */
+lg_unit_status lg_unit_parse(const char *text, size_t len, lg_unit *out, int *err_offset,
+                             lg_err *err);
 
+/* The one mapping of the statuses (their cases are told apart by the tests
+ * and the hints) to lg_status: ERANGE is LG_ERR_LIMIT, the others
+ * LG_ERR_USAGE (a parser that locates the error reports it as a model
+ * error itself). */
+lg_status lg_unit_status_code(lg_unit_status s);
 const char *lg_unit_status_name(lg_unit_status s);
 #endif

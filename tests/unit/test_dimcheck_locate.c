@@ -250,7 +250,7 @@ TEST(mechanical_unit_texts)
         lg_dim_format_mechanical(d, buf, sizeof buf);
         CHECK_STR(buf, table[i].text);
         lg_unit u;
-        CHECK(lg_unit_parse(buf, strlen(buf), &u, NULL, NULL, 0) == LG_UNIT_OK && lg_dim_equal(u.dim, d) &&
+        CHECK(lg_unit_parse(buf, strlen(buf), &u, NULL, NULL) == LG_UNIT_OK && lg_dim_equal(u.dim, d) &&
               u.scale == 1.0);
     }
 }

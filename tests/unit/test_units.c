@@ -10,12 +10,22 @@
 /* pi from libm, independent of the constant in units.c */
 #define PI_REF acos(-1.0)
 
+/* lg_unit_parse with its message copied to msg (the tests read it as text). */
+static lg_unit_status unit_parse(const char *text, size_t len, lg_unit *out, int *off,
+                                 char *msg, size_t msglen)
+{
+    lg_err e = LG_ERR_INIT;
+    lg_unit_status st = lg_unit_parse(text, len, out, off, &e);
+    lg_err_copy(&e, msg, msglen);
+    return st;
+}
+
 static lg_unit must_parse(const char *text)
 {
     lg_unit u = {-1.0, lg_dim_invalid()};
     char msg[200];
     int off = -1;
-    lg_unit_status st = lg_unit_parse(text, strlen(text), &u, &off, msg, sizeof msg);
+    lg_unit_status st = unit_parse(text, strlen(text), &u, &off, msg, sizeof msg);
     if (st != LG_UNIT_OK)
         fprintf(stderr, "parse of '%s' failed at %d: %s\n", text, off, msg);
     return u;
@@ -147,7 +157,7 @@ TEST(no_prefix_on_non_si_or_prefixed_units)
     for (size_t k = 0; k < sizeof bad / sizeof bad[0]; k++) {
         lg_unit u;
         int off = -1;
-        lg_unit_status st = lg_unit_parse(bad[k], strlen(bad[k]), &u, &off, NULL, 0);
+        lg_unit_status st = lg_unit_parse(bad[k], strlen(bad[k]), &u, &off, NULL);
         CHECK(st == LG_UNIT_EUNKNOWN);
         CHECK(off == 0);
     }
@@ -309,7 +319,7 @@ TEST(format_then_parse_round_trips)
                         char buf[128];
                         lg_dim_format(d, buf, sizeof buf);
                         lg_unit u = {0.0, lg_dim_invalid()};
-                        lg_unit_status st = lg_unit_parse(buf, strlen(buf), &u, NULL, NULL, 0);
+                        lg_unit_status st = lg_unit_parse(buf, strlen(buf), &u, NULL, NULL);
                         count++;
                         if (st != LG_UNIT_OK || !lg_dim_equal(u.dim, d) || u.scale != 1.0) {
                             if (bad++ < 5)
@@ -328,7 +338,7 @@ TEST(format_then_parse_round_trips)
         lg_dim_format(extremes[k], buf, sizeof buf);
         lg_unit u = {0.0, lg_dim_invalid()};
         CHECK(lg_dim_is_valid(extremes[k]));
-        CHECK(lg_unit_parse(buf, strlen(buf), &u, NULL, NULL, 0) == LG_UNIT_OK);
+        CHECK(lg_unit_parse(buf, strlen(buf), &u, NULL, NULL) == LG_UNIT_OK);
         CHECK(lg_dim_equal(u.dim, extremes[k]));
     }
     CHECK(count == 5 * 7 * 7 * 3 * 3);
@@ -405,7 +415,7 @@ TEST(bad_units_table)
         lg_unit u = {-7.0, lg_dim_none()};
         int off = -1;
         char msg[200];
-        lg_unit_status st = lg_unit_parse(c->text, strlen(c->text), &u, &off, msg, sizeof msg);
+        lg_unit_status st = unit_parse(c->text, strlen(c->text), &u, &off, msg, sizeof msg);
         if (st != c->status || off != c->offset || strcmp(msg, c->message) != 0)
             fprintf(stderr, "case '%s': status %d offset %d message \"%s\"\n", c->text,
                     (int)st, off, msg);
@@ -436,12 +446,12 @@ TEST(a_long_identifier)
     lg_unit u;
     int off = -1;
     char msg[200];
-    CHECK(lg_unit_parse(s, strlen(s), &u, &off, msg, sizeof msg) == LG_UNIT_EUNKNOWN);
+    CHECK(unit_parse(s, strlen(s), &u, &off, msg, sizeof msg) == LG_UNIT_EUNKNOWN);
     CHECK(off == 0);
     CHECK_STR(msg, "unknown unit 'xxxxxxxxxxxxxxxxxxxxxxxxxxxxxxxx...'");
     s[0] = 'm';
     s[1] = '*';
-    CHECK(lg_unit_parse(s, strlen(s), &u, &off, msg, sizeof msg) == LG_UNIT_EUNKNOWN);
+    CHECK(unit_parse(s, strlen(s), &u, &off, msg, sizeof msg) == LG_UNIT_EUNKNOWN);
     CHECK(off == 2);
     free(s);
 }
@@ -461,7 +471,7 @@ TEST(deep_nesting_is_bounded)
     lg_unit u;
     int off = -1;
     char msg[200];
-    CHECK(lg_unit_parse(s, 2 * n + 1, &u, &off, msg, sizeof msg) == LG_UNIT_EDEPTH);
+    CHECK(unit_parse(s, 2 * n + 1, &u, &off, msg, sizeof msg) == LG_UNIT_EDEPTH);
     CHECK(off == LG_UNIT_MAX_DEPTH);
     CHECK_STR(msg, "units nested too deeply (more than 32 parentheses)");
     free(s);
@@ -471,13 +481,13 @@ TEST(deep_nesting_is_bounded)
     memset(ok, '(', LG_UNIT_MAX_DEPTH);
     ok[LG_UNIT_MAX_DEPTH] = 'm';
     memset(ok + LG_UNIT_MAX_DEPTH + 1, ')', LG_UNIT_MAX_DEPTH);
-    CHECK(lg_unit_parse(ok, 2 * LG_UNIT_MAX_DEPTH + 1, &u, &off, msg, sizeof msg) == LG_UNIT_OK);
+    CHECK(unit_parse(ok, 2 * LG_UNIT_MAX_DEPTH + 1, &u, &off, msg, sizeof msg) == LG_UNIT_OK);
     CHECK(lg_dim_equal(u.dim, lg_dim_base(LG_DIM_LENGTH)));
     char over[2 * LG_UNIT_MAX_DEPTH + 4];
     memset(over, '(', LG_UNIT_MAX_DEPTH + 1);
     over[LG_UNIT_MAX_DEPTH + 1] = 'm';
     memset(over + LG_UNIT_MAX_DEPTH + 2, ')', LG_UNIT_MAX_DEPTH + 1);
-    CHECK(lg_unit_parse(over, 2 * LG_UNIT_MAX_DEPTH + 3, &u, &off, NULL, 0) == LG_UNIT_EDEPTH);
+    CHECK(lg_unit_parse(over, 2 * LG_UNIT_MAX_DEPTH + 3, &u, &off, NULL) == LG_UNIT_EDEPTH);
     CHECK(off == LG_UNIT_MAX_DEPTH);
 }
 
@@ -499,10 +509,10 @@ TEST(dimension_overflow_in_a_long_product)
     lg_unit u;
     int off = -1;
     char msg[200];
-    CHECK(lg_unit_parse(s, len, &u, &off, msg, sizeof msg) == LG_UNIT_ERANGE);
+    CHECK(unit_parse(s, len, &u, &off, msg, sizeof msg) == LG_UNIT_ERANGE);
     CHECK(off == 7 * 1000 - 1);
     CHECK_STR(msg, "unit exponents out of range");
-    CHECK(lg_unit_parse(s, len - piece - 1, &u, &off, msg, sizeof msg) == LG_UNIT_OK);
+    CHECK(unit_parse(s, len - piece - 1, &u, &off, msg, sizeof msg) == LG_UNIT_OK);
     CHECK(lg_dim_equal(u.dim, lg_dim_pow(lg_dim_base(LG_DIM_LENGTH), 1000000, 1)));
     free(s);
 }
@@ -512,25 +522,25 @@ TEST(length_is_respected_and_nul_is_a_character)
     lg_unit u;
     int off = -1;
     char msg[200];
-    CHECK(lg_unit_parse("mxyz", 1, &u, &off, msg, sizeof msg) == LG_UNIT_OK);
+    CHECK(unit_parse("mxyz", 1, &u, &off, msg, sizeof msg) == LG_UNIT_OK);
     CHECK(lg_dim_equal(u.dim, lg_dim_base(LG_DIM_LENGTH)));
-    CHECK(lg_unit_parse("m\0s", 3, &u, &off, msg, sizeof msg) == LG_UNIT_ESYNTAX);
+    CHECK(unit_parse("m\0s", 3, &u, &off, msg, sizeof msg) == LG_UNIT_ESYNTAX);
     CHECK(off == 1);
     CHECK_STR(msg, "unexpected byte 0x00 in a unit");
-    CHECK(lg_unit_parse(NULL, 0, &u, &off, msg, sizeof msg) == LG_UNIT_ESYNTAX);
+    CHECK(unit_parse(NULL, 0, &u, &off, msg, sizeof msg) == LG_UNIT_ESYNTAX);
     CHECK_STR(msg, "empty unit");
     /* a half micro sign is not a name */
-    CHECK(lg_unit_parse("\xc2m", 2, &u, &off, msg, sizeof msg) == LG_UNIT_ESYNTAX);
+    CHECK(unit_parse("\xc2m", 2, &u, &off, msg, sizeof msg) == LG_UNIT_ESYNTAX);
     CHECK(off == 0);
 }
 
 TEST(optional_outputs_and_short_message_buffers)
 {
-    CHECK(lg_unit_parse("fot", 3, NULL, NULL, NULL, 0) == LG_UNIT_EUNKNOWN);
-    CHECK(lg_unit_parse("N*m", 3, NULL, NULL, NULL, 0) == LG_UNIT_OK);
+    CHECK(lg_unit_parse("fot", 3, NULL, NULL, NULL) == LG_UNIT_EUNKNOWN);
+    CHECK(lg_unit_parse("N*m", 3, NULL, NULL, NULL) == LG_UNIT_OK);
     char small[8];
     int off = -1;
-    CHECK(lg_unit_parse("fot", 3, NULL, &off, small, sizeof small) == LG_UNIT_EUNKNOWN);
+    CHECK(unit_parse("fot", 3, NULL, &off, small, sizeof small) == LG_UNIT_EUNKNOWN);
     CHECK_STR(small, "unknown");
     CHECK(strcmp(lg_unit_status_name(LG_UNIT_EDEPTH), "units nested too deeply") == 0);
 }
