@@ -20,6 +20,7 @@
  */
 #include "mech/dimcheck.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -54,9 +55,11 @@ struct lg_dimcheck_ctx {
     bool record_missing;        /* note symbols whose unit is missing */
     bool nomem;
     lg_dimcheck_problem *list;
-    int nlist, caplist;
+    int nlist;
+    size_t caplist;
     lg_ex *missing;
-    int nmissing, capmissing;
+    int nmissing;
+    size_t capmissing;
 };
 
 /* ---- small helpers -------------------------------------------------------- */
@@ -89,18 +92,6 @@ static const char *describe(const lg_arena *a, lg_ex e, char *buf, size_t n)
     return buf;
 }
 
-static bool grow(void **p, int *cap, int need, size_t elem)
-{
-    if (need <= *cap) return true;
-    int c = *cap ? *cap * 2 : 8;
-    while (c < need) c *= 2;
-    void *q = lg_realloc(*p, (size_t)c * elem);
-    if (!q) return false;
-    *p = q;
-    *cap = c;
-    return true;
-}
-
 static void set_root(lg_dimcheck_ctx *c, const char *where, lg_dimcheck_root root, int index)
 {
     c->where = where;
@@ -117,7 +108,7 @@ static void vproblem(lg_dimcheck_ctx *c, lg_dimcheck_kind kind, lg_ex where, lg_
         if (c->reported[where]) return;
         c->reported[where] = 1;
     }
-    if (!grow((void **)&c->list, &c->caplist, c->nlist + 1, sizeof *c->list)) {
+    if (!lg_grow((void **)&c->list, &c->caplist, (size_t)c->nlist + 1, sizeof *c->list)) {
         c->nomem = true;
         return;
     }
@@ -165,7 +156,8 @@ static void note_missing(lg_dimcheck_ctx *c, lg_ex sym)
 {
     uint32_t k = lg_sym_number(c->ar, sym);
     if (!c->record_missing || k >= c->nsyms || c->missing_seen[k]) return;
-    if (!grow((void **)&c->missing, &c->capmissing, c->nmissing + 1, sizeof *c->missing)) {
+    if (!lg_grow((void **)&c->missing, &c->capmissing, (size_t)c->nmissing + 1,
+                 sizeof *c->missing)) {
         c->nomem = true;
         return;
     }
@@ -176,17 +168,13 @@ static void note_missing(lg_dimcheck_ctx *c, lg_ex sym)
 /* Room in the memo for every node the arena has now. */
 static bool memo_fit(lg_dimcheck_ctx *c)
 {
-    size_t need = lg_arena_size(c->ar) + 1;
+    size_t need = lg_arena_size(c->ar) + 1, cap = c->cap, caprep = c->cap;
     if (need <= c->cap) return true;
-    size_t cap = c->cap ? c->cap : 1024;
-    while (cap < need) cap *= 2;
-    dimval *memo = lg_realloc(c->memo, cap * sizeof *memo);
-    if (!memo) return false;
-    c->memo = memo;
-    unsigned char *rep = lg_realloc(c->reported, cap);
-    if (!rep) return false;
-    c->reported = rep;
-    memset(c->memo + c->cap, 0, (cap - c->cap) * sizeof *memo);
+    /* two arrays of one length: c->cap moves only when both have grown */
+    if (!lg_grow((void **)&c->memo, &cap, need, sizeof *c->memo) ||
+        !lg_grow((void **)&c->reported, &caprep, cap, sizeof *c->reported))
+        return false;
+    memset(c->memo + c->cap, 0, (cap - c->cap) * sizeof *c->memo);
     memset(c->reported + c->cap, 0, cap - c->cap);
     c->cap = cap;
     return true;
@@ -429,13 +417,7 @@ static dimval rule(lg_dimcheck_ctx *c, lg_ex e)
 
 static bool push(lg_dimcheck_ctx *c, lg_ex e)
 {
-    if (c->sp == c->stackcap) {
-        size_t cap = c->stackcap ? c->stackcap * 2 : 256;
-        lg_ex *s = lg_realloc(c->stack, cap * sizeof *s);
-        if (!s) return false;
-        c->stack = s;
-        c->stackcap = cap;
-    }
+    if (!lg_grow((void **)&c->stack, &c->stackcap, c->sp + 1, sizeof *c->stack)) return false;
     c->stack[c->sp++] = e;
     return true;
 }
@@ -670,27 +652,15 @@ typedef struct run {
 
 static bool stamp_fit(run *r)
 {
-    size_t need = lg_arena_size(r->c->ar) + 1;
-    if (need <= r->stampcap) return true;
-    size_t cap = r->stampcap ? r->stampcap : 1024;
-    while (cap < need) cap *= 2;
-    uint32_t *s = lg_realloc(r->stamp, cap * sizeof *s);
-    if (!s) return false;
-    memset(s + r->stampcap, 0, (cap - r->stampcap) * sizeof *s);
-    r->stamp = s;
-    r->stampcap = cap;
+    size_t need = lg_arena_size(r->c->ar) + 1, old = r->stampcap;
+    if (!lg_grow((void **)&r->stamp, &r->stampcap, need, sizeof *r->stamp)) return false;
+    memset(r->stamp + old, 0, (r->stampcap - old) * sizeof *r->stamp);
     return true;
 }
 
 static bool todo_push(run *r, size_t *sp, lg_ex e)
 {
-    if (*sp == r->todocap) {
-        size_t cap = r->todocap ? 2 * r->todocap : 256;
-        lg_ex *t = lg_realloc(r->todo, cap * sizeof *t);
-        if (!t) return false;
-        r->todo = t;
-        r->todocap = cap;
-    }
+    if (!lg_grow((void **)&r->todo, &r->todocap, *sp + 1, sizeof *r->todo)) return false;
     r->todo[(*sp)++] = e;
     return true;
 }

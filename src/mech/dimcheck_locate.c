@@ -14,6 +14,7 @@
  */
 #include "mech/dimcheck.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -27,7 +28,8 @@ typedef struct locator {
     lg_dimcheck_ctx *ctx;       /* dimensions with the inferred coordinates */
     lg_ex_loc *sorted;          /* m->ex_locs by node id */
     lg_loc *placed;             /* where errors went, so each place gets one */
-    int nplaced, capplaced;
+    int nplaced;
+    size_t capplaced;
     int errors;
     bool nomem;
 } locator;
@@ -78,15 +80,9 @@ static bool error_at(locator *L, lg_loc at, int span, const char *fmt, ...)
     if (L->diags->nomem) L->nomem = true;
     L->errors++;
     if (at.line <= 0) return true;
-    if (L->nplaced == L->capplaced) {
-        int cap = L->capplaced ? 2 * L->capplaced : 16;
-        lg_loc *p = lg_realloc(L->placed, (size_t)cap * sizeof *p);
-        if (!p) {
-            L->nomem = true;
-            return true;
-        }
-        L->placed = p;
-        L->capplaced = cap;
+    if (!lg_grow((void **)&L->placed, &L->capplaced, (size_t)L->nplaced + 1, sizeof *L->placed)) {
+        L->nomem = true;
+        return true;
     }
     L->placed[L->nplaced++] = at;
     return true;
