@@ -252,12 +252,15 @@ static char *diags_text(const lg_diags *d, lg_diag_level level)
 lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err)
 {
     lg_dimcheck d;
-    if (lg_dimcheck_run(s->model, s->eom, &d) != 0)
+    if (lg_dimcheck_run(s->model, s->eom, &d, NULL) != LG_OK)
         return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: out of memory (checking the units)", s->file);
     lg_diags dg;
     lg_diags_init(&dg, s->file, s->text, strlen(s->text));
     dg.max_errors = 0;          /* the report lists every problem: so do the errors */
-    int errors = lg_dimcheck_write(s->model, &d, b) == 0 ? lg_dimcheck_locate(s->model, &d, &dg) : -1;
+    int errors = -1;
+    if (lg_dimcheck_write(s->model, &d, b, NULL) != LG_OK ||
+        lg_dimcheck_locate(s->model, &d, &dg, &errors, NULL) != LG_OK)
+        errors = -1;
     char *warnings = errors >= 0 ? diags_text(&dg, LG_DIAG_WARNING) : NULL;
     char *located = errors > 0 ? diags_text(&dg, LG_DIAG_ERROR) : NULL;
     lg_status st = LG_OK;

@@ -118,13 +118,13 @@ static bool make_multipliers(lg_outunits *u, const lg_model *m, const lg_dimchec
     u->lambda = lg_calloc((size_t)(u->nlambda ? u->nlambda : 1), sizeof *u->lambda);
     if (!u->lambda) return false;
     if (u->nlambda == 0) return true;
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m);
+    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m, NULL);
     if (!c) return false;
     lg_dimcheck_ctx_set_coords(c, coords);
     int rc = 0;
     for (int k = 0; k < u->nlambda && rc != -2; k++) {
         lg_dim d;
-        rc = lg_dimcheck_dim_of(c, m->constraints[k].e, &d);
+        rc = (int)lg_dimcheck_dim_of(c, m->constraints[k].e, &d, NULL);
         if (rc != 1) continue;
         lg_dim work = m->constraints[k].holonomic ? lg_dim_energy() : lg_dim_mul(lg_dim_energy(), seconds(-1));
         lg_dim_format_mechanical(lg_dim_div(work, d), u->lambda[k], LG_OUTUNITS_TEXT);
@@ -174,7 +174,7 @@ lg_outunits *lg_outunits_make(const lg_model *m, const lg_eom *e)
     int n = m->ncoords;
     lg_outunits *u = NULL;
     lg_dimcheck_coord *coords = lg_calloc((size_t)(n ? n : 1), sizeof *coords);
-    if (coords && lg_dimcheck_coords(m, e, coords) == 0) u = units_make(m, coords);
+    if (coords && lg_dimcheck_coords(m, e, coords, NULL) == LG_OK) u = units_make(m, coords);
     lg_free(coords);
     return u;
 }

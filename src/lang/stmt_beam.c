@@ -132,13 +132,12 @@ static bool beam_item(parser *p, beam_spec *b)
  * be a length; otherwise without a unit (check infers one from T). */
 static bool length_in_metres(parser *p, lg_ex length)
 {
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(p->m);
+    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(p->m, NULL);
     if (!c) return false;
     lg_dim d;
-    char msg[8];
-    int known = lg_dimcheck_expr(c, length, &d, NULL, msg, sizeof msg);
+    lg_dimcheck_found known = lg_dimcheck_expr(c, length, &d, NULL, NULL);
     lg_dimcheck_ctx_free(c);
-    return known == 1 && lg_dim_equal(d, lg_dim_base(LG_DIM_LENGTH));
+    return known == LG_DIMCHECK_FOUND_DIM && lg_dim_equal(d, lg_dim_base(LG_DIM_LENGTH));
 }
 
 /* Declares the coordinates STEM_1 .. STEM_COUNT (a beam's mode amplitudes,

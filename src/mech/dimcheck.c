@@ -543,10 +543,38 @@ static void param_table(lg_dimcheck_ctx *c)
     memo_clear(c);
 }
 
-lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m)
+static lg_status no_memory(lg_err *err)
+{
+    return lg_err_set(err, LG_ERR_NOMEM, "checking the units: out of memory");
+}
+
+/* A failure of the analysis: the arena's error if it has one, else memory. */
+static lg_status check_failed(const lg_arena *a, lg_err *err)
+{
+    lg_ex_status st = lg_ex_error(a);
+    if (st == LG_EX_OK) return no_memory(err);
+    return lg_err_set(err, lg_ex_status_code(st), "checking the units: %s",
+                      lg_ex_status_message(st));
+}
+
+lg_status lg_dimcheck_found_code(lg_dimcheck_found f)
+{
+    switch (f) {
+    case LG_DIMCHECK_FOUND_NOMEM: return LG_ERR_NOMEM;
+    case LG_DIMCHECK_FOUND_PROBLEM: return LG_ERR_MODEL;
+    case LG_DIMCHECK_FOUND_NONE:
+    case LG_DIMCHECK_FOUND_DIM: break;
+    }
+    return LG_OK;
+}
+
+lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m, lg_err *err)
 {
     lg_dimcheck_ctx *c = lg_calloc(1, sizeof *c);
-    if (!c) return NULL;
+    if (!c) {
+        no_memory(err);
+        return NULL;
+    }
     c->ar = m->ar;
     c->m = m;
     c->nsyms = lg_sym_count(m->ar);
@@ -554,6 +582,7 @@ lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m)
     c->missing_seen = lg_calloc(c->nsyms ? c->nsyms : 1, 1);
     if (!c->syms || !c->missing_seen || !memo_fit(c)) {
         lg_dimcheck_ctx_free(c);
+        no_memory(err);
         return NULL;
     }
     for (uint32_t k = 0; k < c->nsyms; k++) c->syms[k] = dv_unknown();
@@ -563,6 +592,7 @@ lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m)
     c->where = NULL;
     if (c->nomem) {
         lg_dimcheck_ctx_free(c);
+        no_memory(err);
         return NULL;
     }
     return c;
@@ -581,23 +611,26 @@ void lg_dimcheck_ctx_free(lg_dimcheck_ctx *c)
     lg_free(c);
 }
 
-int lg_dimcheck_expr(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, bool *partial, char *msg, size_t msglen)
+lg_dimcheck_found lg_dimcheck_expr(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, bool *partial,
+                                   lg_err *err)
 {
     int before = c->nlist;
     c->where = "expression";
     dimval v = eval(c, e);
-    if (c->nomem) return -2;
-    if (partial) *partial = v.partial || v.state == DV_UNKNOWN;
-    if (msg && msglen) msg[0] = '\0';
-    if (v.error) {
-        if (msg && msglen)
-            snprintf(msg, msglen, "%s", c->nlist > before ? c->list[before].text + strlen("expression: ")
-                                                         : "a part of it has a problem reported before");
-        return -1;
+    if (c->nomem) {
+        no_memory(err);
+        return LG_DIMCHECK_FOUND_NOMEM;
     }
-    if (v.state != DV_KNOWN) return 0;
+    if (partial) *partial = v.partial || v.state == DV_UNKNOWN;
+    if (v.error) {
+        lg_err_set(err, lg_dimcheck_found_code(LG_DIMCHECK_FOUND_PROBLEM), "%s",
+                   c->nlist > before ? c->list[before].text + strlen("expression: ")
+                                     : "a part of it has a problem reported before");
+        return LG_DIMCHECK_FOUND_PROBLEM;
+    }
+    if (v.state != DV_KNOWN) return LG_DIMCHECK_FOUND_NONE;
     *dim = v.dim;
-    return 1;
+    return LG_DIMCHECK_FOUND_DIM;
 }
 
 void lg_dimcheck_ctx_set_coords(lg_dimcheck_ctx *c, const lg_dimcheck_coord *coords)
@@ -607,19 +640,22 @@ void lg_dimcheck_ctx_set_coords(lg_dimcheck_ctx *c, const lg_dimcheck_coord *coo
     memo_clear(c);
 }
 
-int lg_dimcheck_dim_of(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim)
+lg_dimcheck_found lg_dimcheck_dim_of(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, lg_err *err)
 {
-    if (e == LG_EX_NONE || lg_ex_is_zero(c->ar, e)) return 0;
+    if (e == LG_EX_NONE || lg_ex_is_zero(c->ar, e)) return LG_DIMCHECK_FOUND_NONE;
     bool quiet = c->quiet, record = c->record_missing;
     c->quiet = true;
     c->record_missing = false;
     dimval v = eval(c, e);
     c->quiet = quiet;
     c->record_missing = record;
-    if (c->nomem) return -2;
-    if (v.state != DV_KNOWN) return 0;
+    if (c->nomem) {
+        no_memory(err);
+        return LG_DIMCHECK_FOUND_NOMEM;
+    }
+    if (v.state != DV_KNOWN) return LG_DIMCHECK_FOUND_NONE;
     *dim = v.dim;
-    return 1;
+    return LG_DIMCHECK_FOUND_DIM;
 }
 
 /* ---- the coupling of V: second derivatives where they are not 0 ------------ */
@@ -1239,44 +1275,47 @@ static int run_checks(run *r)
     return r->c->nomem || lg_ex_error(r->c->ar) != LG_EX_OK ? -1 : 0;
 }
 
-int lg_dimcheck_run(const lg_model *m, const lg_eom *e, lg_dimcheck *out)
+lg_status lg_dimcheck_run(const lg_model *m, const lg_eom *e, lg_dimcheck *out, lg_err *err)
 {
     memset(out, 0, sizeof *out);
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m);
-    if (!c) return -1;
+    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m, err);
+    if (!c) return no_memory(err);   /* set already by lg_dimcheck_ctx_new */
     run r = {.c = c, .m = m, .e = e, .n = e->n, .out = out};
     int rc = alloc_result(out, e->n);
     if (rc == 0) rc = run_checks(&r);
     take_lists(out, c);
     out->any_units = any_units(m);
     if (rc == 0) out->unchecked = count_unchecked(out);
+    lg_status st = rc == 0 ? LG_OK : check_failed(m->ar, err);
     run_free(&r);
     lg_dimcheck_ctx_free(c);
-    if (rc != 0) lg_dimcheck_free(out);
-    return rc;
+    if (st != LG_OK) lg_dimcheck_free(out);
+    return st;
 }
 
-int lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coord *coords)
+lg_status lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coord *coords,
+                             lg_err *err)
 {
     /* Without any unit nothing is known: 1/2*x'^2 is no reason to call x
      * kg^(1/2)*m (check says "none given" then, too). */
     if (!any_units(m)) {
         for (int j = 0; j < e->n; j++) coords[j] = (lg_dimcheck_coord){LG_DIMCHECK_NO_UNIT, lg_dim_invalid()};
-        return 0;
+        return LG_OK;
     }
     lg_dimcheck d;
     memset(&d, 0, sizeof d);
     d.n = e->n;
     d.coords = coords;
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m);
-    if (!c) return -1;
+    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m, err);
+    if (!c) return no_memory(err);   /* set already by lg_dimcheck_ctx_new */
     run r = {.c = c, .m = m, .e = e, .n = e->n, .out = &d};
     int rc = run_start(&r);
     if (rc == 0) infer_coords(&r);
     if (c->nomem || lg_ex_error(c->ar) != LG_EX_OK) rc = -1;
+    lg_status st = rc == 0 ? LG_OK : check_failed(m->ar, err);
     run_free(&r);
     lg_dimcheck_ctx_free(c);
-    return rc;
+    return st;
 }
 
 void lg_dimcheck_free(lg_dimcheck *d)

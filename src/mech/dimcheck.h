@@ -40,6 +40,9 @@
  * only where dV/dq_j contains q_k; M and K entries only where nonzero, at
  * most LG_DIMCHECK_ENTRY_BUDGET off the diagonal).
  *
+ * Errors: base/error.h's convention (lg_err last, an lg_status or NULL
+ * back); the problems found and the located errors counted are results.
+ *
  * Prefix: lg_dimcheck_.
  */
 #ifndef LG_DIMCHECK_H
@@ -172,11 +175,13 @@ typedef struct lg_dimcheck {
                                      undone, in the order met              */
 } lg_dimcheck;
 
-/* Runs the analysis (model m, equations e derived from it).  Returns 0 and
- * fills *out (free it with lg_dimcheck_free), or -1 when memory ran out or
- * the arena failed while differentiating V (*out is then empty and needs
- * no free, though lg_dimcheck_free on it is harmless). */
-int lg_dimcheck_run(const lg_model *m, const lg_eom *e, lg_dimcheck *out);
+/* Runs the analysis (model m, equations e derived from it).  Returns LG_OK
+ * and fills *out (free it with lg_dimcheck_free), or LG_ERR_NOMEM (or the
+ * arena's status, by lg_ex_status_code) with a message in err when memory
+ * ran out or the arena failed while differentiating V (*out is then empty
+ * and needs no free, though lg_dimcheck_free on it is harmless).  The
+ * problems found are a result (out->list), not a failure. */
+lg_status lg_dimcheck_run(const lg_model *m, const lg_eom *e, lg_dimcheck *out, lg_err *err);
 void lg_dimcheck_free(lg_dimcheck *d);
 
 /* Appends the `units:` section of the check report to out
@@ -196,16 +201,20 @@ void lg_dimcheck_free(lg_dimcheck *d);
  *              partly checked (no unit: coordinate q3, c; written without
  *              units: Q[q1])
  *
- * or the one line "units: none given; dimensions not checked".  Returns 0,
- * or -1 when memory ran out (in the analysis or in out: see its status). */
-int lg_dimcheck_report(const lg_model *m, const lg_eom *e, lg_strbuf *out);
+ * or the one line "units: none given; dimensions not checked".  Returns
+ * LG_OK, or the status with a message in err when memory ran out in the
+ * analysis (as lg_dimcheck_run) or out failed (LG_ERR_NOMEM, LG_ERR_IO for
+ * a write error of its sink). */
+lg_status lg_dimcheck_report(const lg_model *m, const lg_eom *e, lg_strbuf *out, lg_err *err);
 /* The same from a result already computed. */
-int lg_dimcheck_write(const lg_model *m, const lg_dimcheck *d, lg_strbuf *out);
+lg_status lg_dimcheck_write(const lg_model *m, const lg_dimcheck *d, lg_strbuf *out,
+                            lg_err *err);
 
 /* Only the coordinates' dimensions (given, or inferred from T and V as in
  * lg_dimcheck_run), for the writers of units: out has e->n entries.
- * Returns 0, or -1 when memory ran out. */
-int lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coord *out);
+ * Returns LG_OK, or the status with a message in err as lg_dimcheck_run. */
+lg_status lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coord *out,
+                             lg_err *err);
 
 /* ---- located diagnostics (dimcheck_locate.c) ----------------------------- */
 
@@ -217,26 +226,41 @@ int lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coord *ou
  * undone; in the order of the text.  Each place gets one error, so there
  * may be fewer errors than problems, but at least one when there are
  * problems.  Nothing when d->any_units is false (nothing was checked).
- * Returns the number of errors added, or -1 when memory ran out. */
-int lg_dimcheck_locate(const lg_model *m, const lg_dimcheck *d, lg_diags *diags);
+ * Returns LG_OK with the number of errors added in *nerrors (a result:
+ * the located problems), or LG_ERR_NOMEM with a message in err when memory
+ * ran out (*nerrors is then 0; diags may hold some of them). */
+lg_status lg_dimcheck_locate(const lg_model *m, const lg_dimcheck *d, lg_diags *diags,
+                             int *nerrors, lg_err *err);
 
 /* ---- single expressions (for located errors in a parser) ---------------- */
 typedef struct lg_dimcheck_ctx lg_dimcheck_ctx;
+
+/* What lg_dimcheck_expr and lg_dimcheck_dim_of found: callers tell the
+ * cases apart, so they are this enum (base/error.h's rule for statuses that
+ * say more than lg_status), with err filled for the two failures through
+ * lg_dimcheck_found_code. */
+typedef enum lg_dimcheck_found {
+    LG_DIMCHECK_FOUND_NOMEM = -2,   /* memory ran out (LG_ERR_NOMEM)            */
+    LG_DIMCHECK_FOUND_PROBLEM = -1, /* a problem inside e (LG_ERR_MODEL: err says
+                                       which, without location)             */
+    LG_DIMCHECK_FOUND_NONE = 0,     /* the dimension is not known            */
+    LG_DIMCHECK_FOUND_DIM = 1       /* *dim is e's dimension                  */
+} lg_dimcheck_found;
+lg_status lg_dimcheck_found_code(lg_dimcheck_found f);
+
 /* Symbol dimensions from the model's coordinates and params as they are
- * now (no inference).  NULL when memory ran out. */
-lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m);
+ * now (no inference).  NULL with LG_ERR_NOMEM in err when memory ran out. */
+lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m, lg_err *err);
 void lg_dimcheck_ctx_free(lg_dimcheck_ctx *c);
-/* The dimension of e.  Returns 1 and *dim when known, 0 when unknown, -1 when
- * e has a problem inside (described in msg, truncated to msglen) and -2 when
- * memory ran out.  *partial (may be NULL) tells that some terms were not
- * checked. */
-int lg_dimcheck_expr(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, bool *partial,
-                     char *msg, size_t msglen);
+/* The dimension of e (see lg_dimcheck_found).  *partial (may be NULL)
+ * tells that some terms were not checked. */
+lg_dimcheck_found lg_dimcheck_expr(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, bool *partial,
+                                   lg_err *err);
 /* Gives the coordinates (and their velocities) the dimensions in coords[]
  * (m->ncoords entries; those of source LG_DIMCHECK_NO_UNIT stay unknown). */
 void lg_dimcheck_ctx_set_coords(lg_dimcheck_ctx *c, const lg_dimcheck_coord *coords);
 /* e's dimension whenever one is known, even with a problem inside (which is
- * not reported): 1 and *dim, 0 when unknown or e is 0, -2 when memory ran
- * out. */
-int lg_dimcheck_dim_of(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim);
+ * not reported): FOUND_DIM and *dim, FOUND_NONE when unknown or e is 0,
+ * FOUND_NOMEM (err filled) when memory ran out. */
+lg_dimcheck_found lg_dimcheck_dim_of(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, lg_err *err);
 #endif

@@ -93,9 +93,9 @@ static bool error_at(locator *L, lg_loc at, int span, const char *fmt, ...)
 /* The dimension of e, when known (problems inside or not). */
 static bool dim_of(locator *L, lg_ex e, lg_dim *d)
 {
-    int rc = lg_dimcheck_dim_of(L->ctx, e, d);
-    if (rc == -2) L->nomem = true;
-    return rc == 1;
+    lg_dimcheck_found f = lg_dimcheck_dim_of(L->ctx, e, d, NULL);
+    if (f == LG_DIMCHECK_FOUND_NOMEM) L->nomem = true;
+    return f == LG_DIMCHECK_FOUND_DIM;
 }
 
 /* A vector's dimension: its first known nonzero component's. */
@@ -416,13 +416,15 @@ static void sort_diags(lg_diags *d, int from)
     }
 }
 
-int lg_dimcheck_locate(const lg_model *m, const lg_dimcheck *d, lg_diags *diags)
+lg_status lg_dimcheck_locate(const lg_model *m, const lg_dimcheck *d, lg_diags *diags,
+                             int *nerrors, lg_err *err)
 {
     int first = diags->count;
-    if (!d->any_units) return 0;    /* nothing was checked: "units: none given" */
+    *nerrors = 0;
+    if (!d->any_units) return LG_OK;    /* nothing was checked: "units: none given" */
     locator L = {m, d, diags, NULL, NULL, NULL, 0, 0, 0, false};
-    L.ctx = lg_dimcheck_ctx_new(m);
-    if (!L.ctx) return -1;
+    L.ctx = lg_dimcheck_ctx_new(m, err);
+    if (!L.ctx) return LG_ERR_NOMEM;
     lg_dimcheck_ctx_set_coords(L.ctx, d->coords);
     if (m->nex_locs > 0) {
         L.sorted = lg_malloc(m->nex_locs * sizeof *L.sorted);
@@ -444,5 +446,7 @@ int lg_dimcheck_locate(const lg_model *m, const lg_dimcheck *d, lg_diags *diags)
     lg_free(L.sorted);
     lg_free(L.placed);
     lg_dimcheck_ctx_free(L.ctx);
-    return L.nomem ? -1 : L.errors;
+    if (L.nomem) return lg_err_set(err, LG_ERR_NOMEM, "locating the units problems: out of memory");
+    *nerrors = L.errors;
+    return LG_OK;
 }

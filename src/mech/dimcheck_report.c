@@ -272,11 +272,21 @@ static void write_verdict_line(const lg_model *m, const lg_dimcheck *d, lg_strbu
     write_unitless(m, d, d->nmissing > 0, out);
 }
 
-int lg_dimcheck_write(const lg_model *m, const lg_dimcheck *d, lg_strbuf *out)
+/* The buffer's failure, if it has one, as a status in err. */
+static lg_status written(const lg_strbuf *out, lg_err *err)
+{
+    lg_strbuf_code st = lg_strbuf_status(out);
+    if (st == LG_STRBUF_OK) return LG_OK;
+    return lg_err_set(err, st == LG_STRBUF_EINVAL ? LG_ERR_IO : LG_ERR_NOMEM,
+                      "writing the units report: %s", lg_strbuf_message(out));
+}
+
+lg_status lg_dimcheck_write(const lg_model *m, const lg_dimcheck *d, lg_strbuf *out,
+                            lg_err *err)
 {
     if (!d->any_units) {
         lg_strbuf_puts(out, "units: none given; dimensions not checked\n");
-        return lg_strbuf_status(out) == LG_PRINT_OK ? 0 : -1;
+        return written(out, err);
     }
     lg_strbuf_puts(out, "units:\n");
     if (listed(d)) write_coord_list(m, d, out);
@@ -285,17 +295,18 @@ int lg_dimcheck_write(const lg_model *m, const lg_dimcheck *d, lg_strbuf *out)
     write_matrices(m, d, out);
     for (int i = 0; i < d->nlist; i++) lg_strbuf_printf(out, "  problem: %s\n", d->list[i].text);
     write_verdict_line(m, d, out);
-    return lg_strbuf_status(out) == LG_PRINT_OK ? 0 : -1;
+    return written(out, err);
 }
 
-int lg_dimcheck_report(const lg_model *m, const lg_eom *e, lg_strbuf *out)
+lg_status lg_dimcheck_report(const lg_model *m, const lg_eom *e, lg_strbuf *out, lg_err *err)
 {
     lg_dimcheck d;
-    if (lg_dimcheck_run(m, e, &d) != 0) {
+    lg_status st = lg_dimcheck_run(m, e, &d, err);
+    if (st != LG_OK) {
         lg_strbuf_puts(out, "units: not checked (out of memory)\n");
-        return -1;
+        return st;
     }
-    int rc = lg_dimcheck_write(m, &d, out);
+    st = lg_dimcheck_write(m, &d, out, err);
     lg_dimcheck_free(&d);
-    return rc;
+    return st;
 }

@@ -122,7 +122,7 @@ static char *report(fixture *f)
 {
     lg_strbuf b;
     lg_strbuf_init(&b);
-    if (lg_dimcheck_report(&f->m, f->e, &b) != 0) {
+    if (lg_dimcheck_report(&f->m, f->e, &b, NULL) != 0) {
         lg_strbuf_free(&b);
         return NULL;
     }
@@ -172,7 +172,7 @@ TEST(example2_is_consistent)
     example2(f, &x, true, false, false);
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.any_units);
     CHECK(d.problems == 0);
     CHECK(d.unchecked == 0);
@@ -219,7 +219,7 @@ TEST(wrong_stiffness_makes_V_inconsistent)
     example2(f, &x, true, true, false);
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     /* 1/2 K22 q2^2 is now N while the other two terms are J. */
     CHECK(d.problems == 1);
     CHECK(d.nlist == 1 && d.list[0].kind == LG_DIMCHECK_SUM);
@@ -248,7 +248,7 @@ TEST(force_on_an_angle_in_newton_is_reported)
     example2(f, &x, true, false, true);
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.problems == 1);
     CHECK(d.nlist == 1 && d.list[0].kind == LG_DIMCHECK_NOT_ENERGY);
     CHECK(d.nlist == 1 && strncmp(d.list[0].text, "Q[q2]: Q[q2]*q2 has dimension N", 31) == 0);
@@ -269,7 +269,7 @@ TEST(no_units_says_so)
     example2(f, &x, false, false, false);
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(!d.any_units);
     CHECK(d.problems == 0);
     CHECK(d.T.verdict == LG_DIMCHECK_UNKNOWN && d.V.verdict == LG_DIMCHECK_UNKNOWN);
@@ -291,7 +291,7 @@ TEST(sin_of_a_length_is_reported)
     f->m.V = MUL(k, SUB(NUM(1), FN(LG_FN_COS, q)));
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     /* Counted once, though cos(x) also appears in dV/dx, K and f. */
     CHECK(d.problems == 1);
     CHECK(d.nlist == 1 && d.list[0].kind == LG_DIMCHECK_FN_ARG);
@@ -324,7 +324,7 @@ TEST(coordinate_units_are_inferred)
     f->Q[2] = F;
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.coords[0].source == LG_DIMCHECK_FROM_T && dim_is(d.coords[0].dim, 0, 1, 0));
     CHECK(d.coords[1].source == LG_DIMCHECK_FROM_V && dim_is(d.coords[1].dim, 0, 1, 0));
     CHECK(d.coords[2].source == LG_DIMCHECK_NO_UNIT);
@@ -354,7 +354,7 @@ TEST(inference_follows_a_chain)
     f->m.T = ADD(HALF(MUL(m, POWI(vel(f, 0), 2))), MUL(m, MUL(vel(f, 0), vel(f, 1))));
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.coords[0].source == LG_DIMCHECK_FROM_T && dim_is(d.coords[0].dim, 0, 1, 0));
     CHECK(d.coords[1].source == LG_DIMCHECK_FROM_T && dim_is(d.coords[1].dim, 0, 1, 0));
     CHECK(d.problems == 0 && d.unchecked == 0 && d.T.verdict == LG_DIMCHECK_OK);
@@ -374,7 +374,7 @@ TEST(inferred_unit_exposes_a_wrong_potential)
     f->m.V = HALF(MUL(k, POWI(x, 2)));
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.coords[0].source == LG_DIMCHECK_FROM_T);
     CHECK(d.V.verdict == LG_DIMCHECK_MISMATCH && dim_is(d.V.dim, 1, 3, -2));
     CHECK(d.problems == 1 && d.list[0].kind == LG_DIMCHECK_NOT_ENERGY);
@@ -410,7 +410,7 @@ TEST(double_pendulum_is_consistent)
     pendulum(f, false);
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.problems == 0 && d.unchecked == 0);
     CHECK(d.T.verdict == LG_DIMCHECK_OK && d.V.verdict == LG_DIMCHECK_OK);
     /* M11 = (m1 + m2) l1^2, M12 = m2 l1 l2 cos(th1 - th2), M22 = m2 l2^2:
@@ -437,7 +437,7 @@ TEST(point_of_mixed_dimension_is_reported)
     pendulum(f, true);
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.problems >= 1);
     bool sum_in_y = false;
     for (int i = 0; i < d.nlist; i++)
@@ -460,7 +460,7 @@ TEST(dissipation_times_time_is_energy)
         f->m.D = HALF(MUL(c, POWI(vel(f, 0), 2)));
         CHECK(derive(f) == 0);
         lg_dimcheck d;
-        CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+        CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
         if (!wrong) {
             CHECK(d.D.verdict == LG_DIMCHECK_OK && dim_is(d.D.dim, 1, 2, -3));
             /* Q = -dD/dx' = -c x': N. */
@@ -499,7 +499,7 @@ TEST(load_at_a_point)
     f->m.nloads = 1;
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.Q[0].verdict == LG_DIMCHECK_OK && dim_is(d.Q[0].dim, 1, 1, -2));
     CHECK(d.T.verdict == LG_DIMCHECK_OK);
     CHECK(d.problems == 1 && d.list[0].kind == LG_DIMCHECK_VECTOR);
@@ -522,7 +522,7 @@ TEST(params_defined_by_params)
     f->m.V = HALF(MUL(K, POWI(x, 2)));
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.V.verdict == LG_DIMCHECK_OK);
     CHECK(d.K[0].known && dim_is(d.K[0].dim, 1, 0, -2));
     CHECK(d.problems == 1 && d.list[0].kind == LG_DIMCHECK_PARAM);
@@ -543,7 +543,7 @@ TEST(partial_check_names_the_missing_param)
     f->m.V = ADD(HALF(MUL(k, POWI(x, 2))), MUL(c, POWI(x, 4)));
     CHECK(derive(f) == 0);
     lg_dimcheck d;
-    CHECK(lg_dimcheck_run(&f->m, f->e, &d) == 0);
+    CHECK(lg_dimcheck_run(&f->m, f->e, &d, NULL) == 0);
     CHECK(d.problems == 0);
     CHECK(d.V.verdict == LG_DIMCHECK_OK && d.V.partial);
     CHECK(d.unchecked == 1);
@@ -556,6 +556,16 @@ TEST(partial_check_names_the_missing_param)
     fx_free(f);
 }
 
+/* lg_dimcheck_expr with its message copied to msg (the tests read it as text). */
+static int expr_msg(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, bool *partial, char *msg,
+                    size_t msglen)
+{
+    lg_err err = LG_ERR_INIT;
+    lg_dimcheck_found f = lg_dimcheck_expr(c, e, dim, partial, &err);
+    lg_err_copy(&err, msg, msglen);
+    return (int)f;
+}
+
 /* The rules one at a time, through lg_dimcheck_expr. */
 TEST(expression_rules)
 {
@@ -564,7 +574,7 @@ TEST(expression_rules)
     lg_ex L = param(f, "L", 1, "m"), H = param(f, "H", 2, "m"), tau = param(f, "tau", 1, "s");
     lg_ex c = param(f, "c", 1, NULL), E = param(f, "E", 1, "J");
     lg_ex t = f->m.t;
-    lg_dimcheck_ctx *ctx = lg_dimcheck_ctx_new(&f->m);
+    lg_dimcheck_ctx *ctx = lg_dimcheck_ctx_new(&f->m, NULL);
     CHECK(ctx != NULL);
     if (!ctx) {
         fx_free(f);
@@ -594,7 +604,7 @@ TEST(expression_rules)
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         d = lg_dim_invalid();
-        int rc = lg_dimcheck_expr(ctx, cases[i].e, &d, &partial, msg, sizeof msg);
+        int rc = expr_msg(ctx, cases[i].e, &d, &partial, msg, sizeof msg);
         if (rc != cases[i].rc) fprintf(stderr, "case %zu: rc %d, expected %d (%s)\n", i, rc, cases[i].rc, msg);
         CHECK(rc == cases[i].rc);
         if (rc == 1) {
@@ -604,12 +614,12 @@ TEST(expression_rules)
         if (rc == -1) CHECK(msg[0] != '\0');
     }
     /* Rational exponents: sqrt(L) is m^(1/2); L^1.5 (a double) is m^(3/2). */
-    CHECK(lg_dimcheck_expr(ctx, lg_ex_sqrt(AR, L), &d, NULL, NULL, 0) == 1);
+    CHECK(expr_msg(ctx, lg_ex_sqrt(AR, L), &d, NULL, NULL, 0) == 1);
     CHECK(lg_dim_equal(d, lg_dim_pow(lg_dim_base(LG_DIM_LENGTH), 1, 2)));
-    CHECK(lg_dimcheck_expr(ctx, lg_ex_pow(AR, L, NUM(1.5)), &d, NULL, NULL, 0) == 1);
+    CHECK(expr_msg(ctx, lg_ex_pow(AR, L, NUM(1.5)), &d, NULL, NULL, 0) == 1);
     CHECK(lg_dim_equal(d, lg_dim_pow(lg_dim_base(LG_DIM_LENGTH), 3, 2)));
     /* A message names the offending term. */
-    CHECK(lg_dimcheck_expr(ctx, ADD(L, tau), &d, NULL, msg, sizeof msg) == -1);
+    CHECK(expr_msg(ctx, ADD(L, tau), &d, NULL, msg, sizeof msg) == -1);
     lg_dimcheck_ctx_free(ctx);
     fx_free(f);
 }
@@ -636,10 +646,10 @@ static bool parse_and_check(parsed *p, const char *text)
         lg_diags_print(&p->diags, stderr);
         return false;
     }
-    if (lg_eom_derive(p->m, &p->e, &err) != 0 || lg_dimcheck_run(p->m, p->e, &p->d) != 0) return false;
+    if (lg_eom_derive(p->m, &p->e, &err) != 0 || lg_dimcheck_run(p->m, p->e, &p->d, NULL) != 0) return false;
     lg_strbuf b;
     lg_strbuf_init(&b);
-    int rc = lg_dimcheck_write(p->m, &p->d, &b);
+    int rc = lg_dimcheck_write(p->m, &p->d, &b, NULL);
     p->report = strdup(lg_strbuf_cstr(&b));
     lg_strbuf_free(&b);
     return rc == 0 && p->report != NULL;
@@ -731,7 +741,7 @@ TEST(out_of_memory_is_clean)
         lg_strbuf b;
         lg_strbuf_init(&b);
         lg_alloc_fail_after(n);
-        int rc = lg_dimcheck_report(&f->m, f->e, &b);
+        int rc = lg_dimcheck_report(&f->m, f->e, &b, NULL);
         lg_alloc_fail_after(-1);
         if (rc == 0) {
             successes++;

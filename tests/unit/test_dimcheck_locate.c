@@ -41,7 +41,7 @@ static bool parse(parsed *p, const char *text)
         lg_diags_print(&p->diags, stderr);
         return false;
     }
-    p->ok = lg_eom_derive(p->m, &p->e, &err) == 0 && lg_dimcheck_run(p->m, p->e, &p->d) == 0;
+    p->ok = lg_eom_derive(p->m, &p->e, &err) == 0 && lg_dimcheck_run(p->m, p->e, &p->d, NULL) == 0;
     return p->ok;
 }
 
@@ -51,6 +51,13 @@ static void parsed_free(parsed *p)
     lg_eom_free(p->e);
     lg_model_free(p->m);
     lg_diags_clear(&p->diags);
+}
+
+/* lg_dimcheck_locate's count of errors, or -1 when it failed. */
+static int locate(const lg_model *m, const lg_dimcheck *d, lg_diags *diags)
+{
+    int n = 0;
+    return lg_dimcheck_locate(m, d, diags, &n, NULL) == LG_OK ? n : -1;
 }
 
 /* ---- the table ---------------------------------------------------------------- */
@@ -104,7 +111,7 @@ static void run_case(const located_case *lc)
         parsed_free(&p);
         return;
     }
-    int errors = lg_dimcheck_locate(p.m, &p.d, &p.diags);
+    int errors = locate(p.m, &p.d, &p.diags);
     int want_errors = 0;
     for (int i = 0; i < lc->nw; i++) want_errors += lc->w[i].level == LG_DIAG_ERROR;
     bool ok = errors == want_errors && p.diags.count == lc->nw && (want_errors > 0) == (p.d.problems > 0);
@@ -212,7 +219,7 @@ TEST(large_models_are_summarized)
     CHECK(p.d.problems == 0 && p.d.V.partial);
     lg_strbuf b;
     lg_strbuf_init(&b);
-    CHECK(lg_dimcheck_write(p.m, &p.d, &b) == 0);
+    CHECK(lg_dimcheck_write(p.m, &p.d, &b, NULL) == 0);
     const char *r = lg_strbuf_cstr(&b);
     CHECK(strstr(r, "  150 coordinates, as q1: m (length): q1, q2, q3, q4, ...\n") != NULL);
     CHECK(strstr(r, "  M: 150 nonzero entries with j <= k: kg (150)\n") != NULL);
@@ -229,7 +236,7 @@ TEST(coordinate_units_for_the_writers)
     CHECK(parse(&p, "param m = 2 [kg], c = 3\ncoord x [m], y, z\nkinetic 1/2*m*x'^2 + 1/2*m*y'^2 + 1/2*c*z'^2\n"));
     if (!p.ok) return;
     lg_dimcheck_coord q[3];
-    CHECK(lg_dimcheck_coords(p.m, p.e, q) == 0);
+    CHECK(lg_dimcheck_coords(p.m, p.e, q, NULL) == 0);
     CHECK(q[0].source == LG_DIMCHECK_GIVEN && lg_dim_equal(q[0].dim, lg_dim_base(LG_DIM_LENGTH)));
     CHECK(q[1].source == LG_DIMCHECK_FROM_T && lg_dim_equal(q[1].dim, lg_dim_base(LG_DIM_LENGTH)));
     CHECK(q[2].source == LG_DIMCHECK_NO_UNIT);
@@ -266,7 +273,7 @@ TEST(out_of_memory_is_clean)
         lg_diags d;
         lg_diags_init(&d, "m.lgr", "", 0);
         lg_alloc_fail_after(n);
-        int rc = lg_dimcheck_locate(p.m, &p.d, &d);
+        int rc = locate(p.m, &p.d, &d);
         lg_alloc_fail_after(-1);
         if (rc >= 0) {
             successes++;
