@@ -18,7 +18,11 @@
  * lives in a fixed buffer: no allocation, so out-of-memory is reported too.
  *
  * In this convention: num/ (eigen, eigen_complex, aero, flutter, lapack_load;
- * ode and dae keep their report), mech/ (eom, linear, constraint).
+ * ode and dae keep their report), sym/ (tape's compiler; units, whose
+ * parser keeps its lg_unit_status with lg_unit_status_code and the error's
+ * offset as an out-parameter; expr's sticky arena error maps through
+ * lg_ex_status_code), model/ (beam, lifting), mech/ (eom, linear,
+ * constraint, program, dimcheck: lg_dimcheck_found, lg_dimcheck_found_code).
  *
  * Prefix: lg_err_.
  */
