@@ -915,6 +915,35 @@ static lg_status quad_setup(quad *q, lg_arena *a, const lg_beam_basis *b, int de
     return LG_OK;
 }
 
+/* The quadrature sums of a matrix or load, per distinct factor and entry:
+ * A, and B the sums of the magnitudes of their terms (for snap); buf is
+ * combine's room for one entry's terms. */
+typedef struct sums {
+    double *A, *B;              /* one allocation */
+    lg_ex *buf;
+    size_t size;                /* entries times factors */
+} sums;
+
+static bool sums_new(sums *s, size_t entries, size_t nR)
+{
+    s->size = entries * (nR ? nR : 1);
+    s->A = lg_calloc(2 * s->size, sizeof *s->A);
+    s->B = s->A ? s->A + s->size : NULL;
+    s->buf = lg_malloc((nR ? nR : 1) * sizeof *s->buf);
+    return s->A && s->buf;
+}
+
+static void sums_snap(sums *s, double slack)
+{
+    for (size_t i = 0; i < s->size; i++) s->A[i] = snap(s->A[i], s->B[i], slack);
+}
+
+static void sums_free(sums *s)
+{
+    lg_free(s->A);
+    lg_free(s->buf);
+}
+
 /* Sum over distinct factors: scale * sum_r A[r] R_r (zero A skipped). */
 static lg_ex combine(lg_arena *a, lg_ex scale, const splitter *s, const double *A, size_t stride,
                      lg_ex *buf)
@@ -980,12 +1009,10 @@ lg_status lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex l
         quad_free(&q);
         return LG_ERR_LIMIT;
     }
-    /* A[r * pairs + pair(m, n)]: the quadrature sums per factor; B the sums
-     * of the magnitudes of their terms */
-    size_t size = pairs * (nR ? nR : 1);
-    double *A = lg_calloc(2 * size, sizeof *A), *B = A ? A + size : NULL;
-    lg_ex *buf = lg_malloc((nR ? nR : 1) * sizeof *buf);
-    rc = A && buf ? LG_OK : failed(a, err, "beam matrix");
+    /* A[r * pairs + pair(m, n)]: the quadrature sums per factor */
+    sums S;
+    rc = sums_new(&S, pairs, nR) ? LG_OK : failed(a, err, "beam matrix");
+    double *A = S.A, *B = S.B;
     for (size_t i = 0; rc == LG_OK && i < q.s.nt; i++) {
         const split_term *t = &q.s.t[i];
         const double *fk = q.f + (size_t)t->node * (size_t)N;
@@ -998,15 +1025,14 @@ lg_status lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex l
                 Br[pr] += fabs(term);
             }
     }
-    for (size_t i = 0; rc == LG_OK && i < size; i++) A[i] = snap(A[i], B[i], b->slack);
+    if (rc == LG_OK) sums_snap(&S, b->slack);
     for (int m = 0, pr = 0; rc == LG_OK && m < N; m++)
         for (int n = m; n < N; n++, pr++) {
-            lg_ex e = combine(a, scale, &q.s, A + pr, pairs, buf);
+            lg_ex e = combine(a, scale, &q.s, A + pr, pairs, S.buf);
             out[m * N + n] = out[n * N + m] = e;
             if (e == LG_EX_NONE) rc = failed(a, err, "beam matrix");
         }
-    lg_free(A);
-    lg_free(buf);
+    sums_free(&S);
     quad_free(&q);
     return rc;
 }
@@ -1031,10 +1057,9 @@ lg_status lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex 
         quad_free(&q);
         return LG_ERR_LIMIT;
     }
-    size_t size = (size_t)N * (nR ? nR : 1);
-    double *A = lg_calloc(2 * size, sizeof *A), *B = A ? A + size : NULL;
-    lg_ex *buf = lg_malloc((nR ? nR : 1) * sizeof *buf);
-    rc = A && buf ? LG_OK : failed(a, err, "beam load");
+    sums S;
+    rc = sums_new(&S, (size_t)N, nR) ? LG_OK : failed(a, err, "beam load");
+    double *A = S.A, *B = S.B;
     for (size_t i = 0; rc == LG_OK && i < q.s.nt; i++) {
         const split_term *t = &q.s.t[i];
         const double *fk = q.f + (size_t)t->node * (size_t)N;
@@ -1045,13 +1070,12 @@ lg_status lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex 
             B[at] += fabs(wc * fk[n]);
         }
     }
-    for (size_t i = 0; rc == LG_OK && i < size; i++) A[i] = snap(A[i], B[i], b->slack);
+    if (rc == LG_OK) sums_snap(&S, b->slack);
     for (int n = 0; rc == LG_OK && n < N; n++) {
-        out[n] = combine(a, length, &q.s, A + n, (size_t)N, buf);
+        out[n] = combine(a, length, &q.s, A + n, (size_t)N, S.buf);
         if (out[n] == LG_EX_NONE) rc = failed(a, err, "beam load");
     }
-    lg_free(A);
-    lg_free(buf);
+    sums_free(&S);
     quad_free(&q);
     return rc;
 }
