@@ -159,7 +159,7 @@ void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b)
     if (!p->unit) return;
     lg_unit u;
     char si[LG_OUTUNITS_TEXT];
-    if (p->unit_scale == 1.0 || lg_unit_parse(p->unit, strlen(p->unit), &u, NULL, NULL, 0) != LG_UNIT_OK) {
+    if (p->unit_scale == 1.0 || lg_unit_parse(p->unit, strlen(p->unit), &u, NULL, NULL) != LG_UNIT_OK) {
         lg_strbuf_printf(b, " [%s]", p->unit);
         return;
     }
@@ -253,12 +253,15 @@ static char *diags_text(const lg_diags *d, lg_diag_level level)
 lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err)
 {
     lg_dimcheck d;
-    if (lg_dimcheck_run(s->model, s->eom, &d) != 0)
+    if (lg_dimcheck_run(s->model, s->eom, &d, NULL) != LG_OK)
         return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: out of memory (checking the units)", s->file);
     lg_diags dg;
     lg_diags_init(&dg, s->file, s->text, strlen(s->text));
     dg.max_errors = 0;          /* the report lists every problem: so do the errors */
-    int errors = lg_dimcheck_write(s->model, &d, b) == 0 ? lg_dimcheck_locate(s->model, &d, &dg) : -1;
+    int errors = -1;
+    if (lg_dimcheck_write(s->model, &d, b, NULL) != LG_OK ||
+        lg_dimcheck_locate(s->model, &d, &dg, &errors, NULL) != LG_OK)
+        errors = -1;
     char *warnings = errors >= 0 ? diags_text(&dg, LG_DIAG_WARNING) : NULL;
     char *located = errors > 0 ? diags_text(&dg, LG_DIAG_ERROR) : NULL;
     lg_status st = LG_OK;

@@ -167,11 +167,11 @@ bool lg_elab_beam_energies(lg_elab *el, const lg_beam *b, lg_elab_at at)
         u[n] = m->coords[b->first_coord + (int)n].v;
         u[N + n] = m->coords[b->first_coord + (int)n].q;
     }
-    char err[400];
+    lg_err err = LG_ERR_INIT;
     bool ok = true;
-    if (lg_beam_matrix(el->ar, b->basis, 0, b->length, b->mass, x, M, err, sizeof err) != 0 ||
-        lg_beam_matrix(el->ar, b->basis, 2, b->length, b->EI, x, K, err, sizeof err) != 0)
-        ok = lg_elab_beam_failure(el, at, b->name, err);
+    if (lg_beam_matrix(el->ar, b->basis, 0, b->length, b->mass, x, M, &err) != LG_OK ||
+        lg_beam_matrix(el->ar, b->basis, 2, b->length, b->EI, x, K, &err) != LG_OK)
+        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
     ok = ok && quadratic_form(el, M, b->nmodes, u, LG_TERM_KINETIC, at) &&
          quadratic_form(el, K, b->nmodes, u + N, LG_TERM_POTENTIAL, at);
     if (m->kinetic_loc.line == 0) m->kinetic_loc = b->loc;
@@ -189,11 +189,10 @@ bool lg_elab_beam_load(lg_elab *el, const lg_beam *b, lg_ex load, lg_elab_at at)
         return lg_elab_out_of_memory(el);
     lg_ex *Q = lg_malloc(N * sizeof *Q);
     if (!Q) return lg_elab_out_of_memory(el);
-    char err[400];
+    lg_err err = LG_ERR_INIT;
     bool ok = true;
-    if (lg_beam_load(el->ar, b->basis, b->length, load, lg_elab_beam_x(el->ar), Q, err,
-                     sizeof err) != 0)
-        ok = lg_elab_beam_failure(el, at, b->name, err);
+    if (lg_beam_load(el->ar, b->basis, b->length, load, lg_elab_beam_x(el->ar), Q, &err) != LG_OK)
+        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
     for (size_t n = 0; ok && n < N; n++)
         if (!lg_ex_is_zero(el->ar, Q[n])) ok = lg_elab_force(el, b->first_coord + (int)n, Q[n], at);
     lg_free(Q);
@@ -235,11 +234,11 @@ bool lg_elab_torsion_energies(lg_elab *el, const lg_lifting_torsion *t, lg_elab_
         tv[n] = m->coords[t->first_coord + (int)n].v;
         tq[n] = m->coords[t->first_coord + (int)n].q;
     }
-    char err[300];
-    bool ok = lg_lifting_torsion_matrices(el->ar, b, t, lg_elab_beam_x(el->ar), C, J, G, err,
-                                          sizeof err) == 0;
+    lg_err err = LG_ERR_INIT;
+    bool ok = lg_lifting_torsion_matrices(el->ar, b, t, lg_elab_beam_x(el->ar), C, J, G,
+                                          &err) == LG_OK;
     if (!ok)
-        ok = lg_elab_beam_failure(el, at, b->name, err);
+        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
     ok = ok && bilinear_form(el, C, (int)nb, (int)nt, wv, tv, at) &&
          quadratic_form(el, J, (int)nt, tv, LG_TERM_KINETIC, at) &&
          quadratic_form(el, G, (int)nt, tq, LG_TERM_POTENTIAL, at);
@@ -342,10 +341,10 @@ static bool aero_structure(lg_elab *el, lg_elab_at end)
     lg_lifting *L = m->lifting;
     if (!L)
         return true;
-    char err[300];
+    lg_err err = LG_ERR_INIT;
     lg_loc at = L->nsurfaces ? L->surfaces[0].loc : L->air_loc;
-    if (lg_lifting_build_strips(L, m, lg_elab_beam_x(el->ar), err, sizeof err) != 0)
-        return lg_elab_aero_failure(el, at, end, err);
+    if (lg_lifting_build_strips(L, m, lg_elab_beam_x(el->ar), &err) != LG_OK)
+        return lg_elab_aero_failure(el, at, end, err.msg);
     L->nstructure = m->ncoords;
     L->T_structure = m->T;
     L->Q_structure = lg_malloc((size_t)m->ncoords * sizeof *L->Q_structure);
@@ -388,13 +387,13 @@ bool lg_elab_air(lg_elab *el, lg_elab_at end)
         return true;
     if (!lag_forces(el, L))
         return false;
-    char err[300];
+    lg_err err = LG_ERR_INIT;
     lg_ex T_air, *Q_air = lg_malloc((size_t)m->ncoords * sizeof *Q_air);
     if (!Q_air)
         return lg_elab_out_of_memory(el);
-    bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, err, sizeof err) == 0;
+    bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, &err) == LG_OK;
     if (!ok)
-        ok = lg_elab_aero_failure(el, L->air_loc, end, err);
+        ok = lg_elab_aero_failure(el, L->air_loc, end, err.msg);
     for (int k = 0; ok && k < m->ncoords; k++) {
         m->Q[k] = lg_ex_add(el->ar, m->Q[k], Q_air[k]);
         ok = lg_elab_built(el, m->Q[k], end);

@@ -132,13 +132,12 @@ static bool beam_item(parser *p, beam_spec *b)
  * be a length; otherwise without a unit (check infers one from T). */
 static bool length_in_metres(parser *p, lg_ex length)
 {
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(p->m);
+    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(p->m, NULL);
     if (!c) return false;
     lg_dim d;
-    char msg[8];
-    int known = lg_dimcheck_expr(c, length, &d, NULL, msg, sizeof msg);
+    lg_dimcheck_found known = lg_dimcheck_expr(c, length, &d, NULL, NULL);
     lg_dimcheck_ctx_free(c);
-    return known == 1 && lg_dim_equal(d, lg_dim_base(LG_DIM_LENGTH));
+    return known == LG_DIMCHECK_FOUND_DIM && lg_dim_equal(d, lg_dim_base(LG_DIM_LENGTH));
 }
 
 /* Declares the coordinates STEM_1 .. STEM_COUNT (a beam's mode amplitudes,
@@ -217,13 +216,13 @@ bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
         if (!bs.have[k] && k != KEY_BASIS)
             return lg_parse_error_at(p, &name, "the beam has no %s (a beam gives length, mass, EI, "
                                       "support and modes)", beam_keys[k]);
-    char err[300];
+    lg_err err = LG_ERR_INIT;
     lg_beam_basis *basis = lg_beam_basis_new((lg_beam_support)bs.support, (lg_beam_kind)bs.kind,
-                                             bs.nmodes, err, sizeof err);
+                                             bs.nmodes, &err);
     if (!basis) {
         char bname[300];
         snprintf(bname, sizeof bname, "%.*s", (int)name.len, lg_parse_tok_text(p, &name));
-        return lg_elab_beam_failure(&p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname, err);
+        return lg_elab_beam_failure(&p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname, err.msg);
     }
     return add_beam(p, &name, &bs, basis);
 }

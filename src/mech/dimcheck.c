@@ -20,6 +20,7 @@
  */
 #include "mech/dimcheck.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 
 #include <math.h>
 #include <stdarg.h>
@@ -54,9 +55,11 @@ struct lg_dimcheck_ctx {
     bool record_missing;        /* note symbols whose unit is missing */
     bool nomem;
     lg_dimcheck_problem *list;
-    int nlist, caplist;
+    int nlist;
+    size_t caplist;
     lg_ex *missing;
-    int nmissing, capmissing;
+    int nmissing;
+    size_t capmissing;
 };
 
 /* ---- small helpers -------------------------------------------------------- */
@@ -89,18 +92,6 @@ static const char *describe(const lg_arena *a, lg_ex e, char *buf, size_t n)
     return buf;
 }
 
-static bool grow(void **p, int *cap, int need, size_t elem)
-{
-    if (need <= *cap) return true;
-    int c = *cap ? *cap * 2 : 8;
-    while (c < need) c *= 2;
-    void *q = lg_realloc(*p, (size_t)c * elem);
-    if (!q) return false;
-    *p = q;
-    *cap = c;
-    return true;
-}
-
 static void set_root(lg_dimcheck_ctx *c, const char *where, lg_dimcheck_root root, int index)
 {
     c->where = where;
@@ -117,7 +108,7 @@ static void vproblem(lg_dimcheck_ctx *c, lg_dimcheck_kind kind, lg_ex where, lg_
         if (c->reported[where]) return;
         c->reported[where] = 1;
     }
-    if (!grow((void **)&c->list, &c->caplist, c->nlist + 1, sizeof *c->list)) {
+    if (!lg_grow((void **)&c->list, &c->caplist, (size_t)c->nlist + 1, sizeof *c->list)) {
         c->nomem = true;
         return;
     }
@@ -165,7 +156,8 @@ static void note_missing(lg_dimcheck_ctx *c, lg_ex sym)
 {
     uint32_t k = lg_sym_number(c->ar, sym);
     if (!c->record_missing || k >= c->nsyms || c->missing_seen[k]) return;
-    if (!grow((void **)&c->missing, &c->capmissing, c->nmissing + 1, sizeof *c->missing)) {
+    if (!lg_grow((void **)&c->missing, &c->capmissing, (size_t)c->nmissing + 1,
+                 sizeof *c->missing)) {
         c->nomem = true;
         return;
     }
@@ -176,17 +168,13 @@ static void note_missing(lg_dimcheck_ctx *c, lg_ex sym)
 /* Room in the memo for every node the arena has now. */
 static bool memo_fit(lg_dimcheck_ctx *c)
 {
-    size_t need = lg_arena_size(c->ar) + 1;
+    size_t need = lg_arena_size(c->ar) + 1, cap = c->cap, caprep = c->cap;
     if (need <= c->cap) return true;
-    size_t cap = c->cap ? c->cap : 1024;
-    while (cap < need) cap *= 2;
-    dimval *memo = lg_realloc(c->memo, cap * sizeof *memo);
-    if (!memo) return false;
-    c->memo = memo;
-    unsigned char *rep = lg_realloc(c->reported, cap);
-    if (!rep) return false;
-    c->reported = rep;
-    memset(c->memo + c->cap, 0, (cap - c->cap) * sizeof *memo);
+    /* two arrays of one length: c->cap moves only when both have grown */
+    if (!lg_grow((void **)&c->memo, &cap, need, sizeof *c->memo) ||
+        !lg_grow((void **)&c->reported, &caprep, cap, sizeof *c->reported))
+        return false;
+    memset(c->memo + c->cap, 0, (cap - c->cap) * sizeof *c->memo);
     memset(c->reported + c->cap, 0, cap - c->cap);
     c->cap = cap;
     return true;
@@ -429,13 +417,7 @@ static dimval rule(lg_dimcheck_ctx *c, lg_ex e)
 
 static bool push(lg_dimcheck_ctx *c, lg_ex e)
 {
-    if (c->sp == c->stackcap) {
-        size_t cap = c->stackcap ? c->stackcap * 2 : 256;
-        lg_ex *s = lg_realloc(c->stack, cap * sizeof *s);
-        if (!s) return false;
-        c->stack = s;
-        c->stackcap = cap;
-    }
+    if (!lg_grow((void **)&c->stack, &c->stackcap, c->sp + 1, sizeof *c->stack)) return false;
     c->stack[c->sp++] = e;
     return true;
 }
@@ -499,11 +481,12 @@ static dimval unit_dim(lg_dimcheck_ctx *c, const char *unit, const char *kind, c
 {
     if (!unit) return dv_unknown();
     lg_unit u;
-    char msg[160], where[160];
-    if (lg_unit_parse(unit, strlen(unit), &u, NULL, msg, sizeof msg) != LG_UNIT_OK) {
+    char where[160];
+    lg_err ue = LG_ERR_INIT;
+    if (lg_unit_parse(unit, strlen(unit), &u, NULL, &ue) != LG_UNIT_OK) {
         snprintf(where, sizeof where, "%s %s", kind, name);
         set_root(c, where, root, index);
-        problem(c, LG_DIMCHECK_BAD_UNIT, LG_EX_NONE, "the unit [%s]: %s", unit, msg);
+        problem(c, LG_DIMCHECK_BAD_UNIT, LG_EX_NONE, "the unit [%s]: %s", unit, ue.msg);
         c->where = NULL;
         return dv_unknown();
     }
@@ -560,10 +543,38 @@ static void param_table(lg_dimcheck_ctx *c)
     memo_clear(c);
 }
 
-lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m)
+static lg_status no_memory(lg_err *err)
+{
+    return lg_err_set(err, LG_ERR_NOMEM, "checking the units: out of memory");
+}
+
+/* A failure of the analysis: the arena's error if it has one, else memory. */
+static lg_status check_failed(const lg_arena *a, lg_err *err)
+{
+    lg_ex_status st = lg_ex_error(a);
+    if (st == LG_EX_OK) return no_memory(err);
+    return lg_err_set(err, lg_ex_status_code(st), "checking the units: %s",
+                      lg_ex_status_message(st));
+}
+
+lg_status lg_dimcheck_found_code(lg_dimcheck_found f)
+{
+    switch (f) {
+    case LG_DIMCHECK_FOUND_NOMEM: return LG_ERR_NOMEM;
+    case LG_DIMCHECK_FOUND_PROBLEM: return LG_ERR_MODEL;
+    case LG_DIMCHECK_FOUND_NONE:
+    case LG_DIMCHECK_FOUND_DIM: break;
+    }
+    return LG_OK;
+}
+
+lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m, lg_err *err)
 {
     lg_dimcheck_ctx *c = lg_calloc(1, sizeof *c);
-    if (!c) return NULL;
+    if (!c) {
+        no_memory(err);
+        return NULL;
+    }
     c->ar = m->ar;
     c->m = m;
     c->nsyms = lg_sym_count(m->ar);
@@ -571,6 +582,7 @@ lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m)
     c->missing_seen = lg_calloc(c->nsyms ? c->nsyms : 1, 1);
     if (!c->syms || !c->missing_seen || !memo_fit(c)) {
         lg_dimcheck_ctx_free(c);
+        no_memory(err);
         return NULL;
     }
     for (uint32_t k = 0; k < c->nsyms; k++) c->syms[k] = dv_unknown();
@@ -580,6 +592,7 @@ lg_dimcheck_ctx *lg_dimcheck_ctx_new(const lg_model *m)
     c->where = NULL;
     if (c->nomem) {
         lg_dimcheck_ctx_free(c);
+        no_memory(err);
         return NULL;
     }
     return c;
@@ -598,23 +611,26 @@ void lg_dimcheck_ctx_free(lg_dimcheck_ctx *c)
     lg_free(c);
 }
 
-int lg_dimcheck_expr(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, bool *partial, char *msg, size_t msglen)
+lg_dimcheck_found lg_dimcheck_expr(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, bool *partial,
+                                   lg_err *err)
 {
     int before = c->nlist;
     c->where = "expression";
     dimval v = eval(c, e);
-    if (c->nomem) return -2;
-    if (partial) *partial = v.partial || v.state == DV_UNKNOWN;
-    if (msg && msglen) msg[0] = '\0';
-    if (v.error) {
-        if (msg && msglen)
-            snprintf(msg, msglen, "%s", c->nlist > before ? c->list[before].text + strlen("expression: ")
-                                                         : "a part of it has a problem reported before");
-        return -1;
+    if (c->nomem) {
+        no_memory(err);
+        return LG_DIMCHECK_FOUND_NOMEM;
     }
-    if (v.state != DV_KNOWN) return 0;
+    if (partial) *partial = v.partial || v.state == DV_UNKNOWN;
+    if (v.error) {
+        lg_err_set(err, lg_dimcheck_found_code(LG_DIMCHECK_FOUND_PROBLEM), "%s",
+                   c->nlist > before ? c->list[before].text + strlen("expression: ")
+                                     : "a part of it has a problem reported before");
+        return LG_DIMCHECK_FOUND_PROBLEM;
+    }
+    if (v.state != DV_KNOWN) return LG_DIMCHECK_FOUND_NONE;
     *dim = v.dim;
-    return 1;
+    return LG_DIMCHECK_FOUND_DIM;
 }
 
 void lg_dimcheck_ctx_set_coords(lg_dimcheck_ctx *c, const lg_dimcheck_coord *coords)
@@ -624,19 +640,22 @@ void lg_dimcheck_ctx_set_coords(lg_dimcheck_ctx *c, const lg_dimcheck_coord *coo
     memo_clear(c);
 }
 
-int lg_dimcheck_dim_of(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim)
+lg_dimcheck_found lg_dimcheck_dim_of(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, lg_err *err)
 {
-    if (e == LG_EX_NONE || lg_ex_is_zero(c->ar, e)) return 0;
+    if (e == LG_EX_NONE || lg_ex_is_zero(c->ar, e)) return LG_DIMCHECK_FOUND_NONE;
     bool quiet = c->quiet, record = c->record_missing;
     c->quiet = true;
     c->record_missing = false;
     dimval v = eval(c, e);
     c->quiet = quiet;
     c->record_missing = record;
-    if (c->nomem) return -2;
-    if (v.state != DV_KNOWN) return 0;
+    if (c->nomem) {
+        no_memory(err);
+        return LG_DIMCHECK_FOUND_NOMEM;
+    }
+    if (v.state != DV_KNOWN) return LG_DIMCHECK_FOUND_NONE;
     *dim = v.dim;
-    return 1;
+    return LG_DIMCHECK_FOUND_DIM;
 }
 
 /* ---- the coupling of V: second derivatives where they are not 0 ------------ */
@@ -669,27 +688,15 @@ typedef struct run {
 
 static bool stamp_fit(run *r)
 {
-    size_t need = lg_arena_size(r->c->ar) + 1;
-    if (need <= r->stampcap) return true;
-    size_t cap = r->stampcap ? r->stampcap : 1024;
-    while (cap < need) cap *= 2;
-    uint32_t *s = lg_realloc(r->stamp, cap * sizeof *s);
-    if (!s) return false;
-    memset(s + r->stampcap, 0, (cap - r->stampcap) * sizeof *s);
-    r->stamp = s;
-    r->stampcap = cap;
+    size_t need = lg_arena_size(r->c->ar) + 1, old = r->stampcap;
+    if (!lg_grow((void **)&r->stamp, &r->stampcap, need, sizeof *r->stamp)) return false;
+    memset(r->stamp + old, 0, (r->stampcap - old) * sizeof *r->stamp);
     return true;
 }
 
 static bool todo_push(run *r, size_t *sp, lg_ex e)
 {
-    if (*sp == r->todocap) {
-        size_t cap = r->todocap ? 2 * r->todocap : 256;
-        lg_ex *t = lg_realloc(r->todo, cap * sizeof *t);
-        if (!t) return false;
-        r->todo = t;
-        r->todocap = cap;
-    }
+    if (!lg_grow((void **)&r->todo, &r->todocap, *sp + 1, sizeof *r->todo)) return false;
     r->todo[(*sp)++] = e;
     return true;
 }
@@ -1268,44 +1275,47 @@ static int run_checks(run *r)
     return r->c->nomem || lg_ex_error(r->c->ar) != LG_EX_OK ? -1 : 0;
 }
 
-int lg_dimcheck_run(const lg_model *m, const lg_eom *e, lg_dimcheck *out)
+lg_status lg_dimcheck_run(const lg_model *m, const lg_eom *e, lg_dimcheck *out, lg_err *err)
 {
     memset(out, 0, sizeof *out);
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m);
-    if (!c) return -1;
+    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m, err);
+    if (!c) return no_memory(err);   /* set already by lg_dimcheck_ctx_new */
     run r = {.c = c, .m = m, .e = e, .n = e->n, .out = out};
     int rc = alloc_result(out, e->n);
     if (rc == 0) rc = run_checks(&r);
     take_lists(out, c);
     out->any_units = any_units(m);
     if (rc == 0) out->unchecked = count_unchecked(out);
+    lg_status st = rc == 0 ? LG_OK : check_failed(m->ar, err);
     run_free(&r);
     lg_dimcheck_ctx_free(c);
-    if (rc != 0) lg_dimcheck_free(out);
-    return rc;
+    if (st != LG_OK) lg_dimcheck_free(out);
+    return st;
 }
 
-int lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coord *coords)
+lg_status lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coord *coords,
+                             lg_err *err)
 {
     /* Without any unit nothing is known: 1/2*x'^2 is no reason to call x
      * kg^(1/2)*m (check says "none given" then, too). */
     if (!any_units(m)) {
         for (int j = 0; j < e->n; j++) coords[j] = (lg_dimcheck_coord){LG_DIMCHECK_NO_UNIT, lg_dim_invalid()};
-        return 0;
+        return LG_OK;
     }
     lg_dimcheck d;
     memset(&d, 0, sizeof d);
     d.n = e->n;
     d.coords = coords;
-    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m);
-    if (!c) return -1;
+    lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m, err);
+    if (!c) return no_memory(err);   /* set already by lg_dimcheck_ctx_new */
     run r = {.c = c, .m = m, .e = e, .n = e->n, .out = &d};
     int rc = run_start(&r);
     if (rc == 0) infer_coords(&r);
     if (c->nomem || lg_ex_error(c->ar) != LG_EX_OK) rc = -1;
+    lg_status st = rc == 0 ? LG_OK : check_failed(m->ar, err);
     run_free(&r);
     lg_dimcheck_ctx_free(c);
-    return rc;
+    return st;
 }
 
 void lg_dimcheck_free(lg_dimcheck *d)
