@@ -2,7 +2,7 @@
  * structure linearized without the air (linear.c on the model's structural
  * T and Q), the strips' plunge and pitch rows from the gradients of their
  * expressions at the equilibrium (lifting.h), the strip-theory model
- * (aero.c), divergence and the p-k or k sweep (flutter.c), and the
+ * (aero.c), divergence and the p-k or k sweep (num/aeroelastic.c), and the
  * writers: a flutter summary table as Nastran prints it, JSON, and an SVG
  * of the V-g and V-f diagrams.
  */
@@ -11,7 +11,7 @@
 #include "base/svg.h"
 #include "api/api.h"
 #include "num/eigen_complex.h"
-#include "num/flutter.h"
+#include "num/aeroelastic.h"
 #include "model/lifting.h"
 #include "mech/linear.h"
 #include "sym/units.h"
@@ -30,8 +30,8 @@ struct lg_flutter {
     char speed_unit[32];
     lg_linear lin;
     lg_aero_model aero;
-    lg_flutter_result res;
-    lg_flutter_divergence_result div;
+    lg_aeroelastic_result res;
+    lg_aeroelastic_divergence_result div;
 };
 
 lg_flutter_run_opts lg_flutter_run_default_opts(void)
@@ -46,8 +46,8 @@ void lg_flutter_free(lg_flutter *f)
         return;
     lg_linear_free(&f->lin);
     lg_aero_model_free(&f->aero);
-    lg_flutter_result_free(&f->res);
-    lg_flutter_divergence_result_free(&f->div);
+    lg_aeroelastic_result_free(&f->res);
+    lg_aeroelastic_divergence_result_free(&f->div);
     lg_free(f);
 }
 
@@ -253,15 +253,15 @@ static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
 
 static lg_status from_flutter(const lg_system *s, int rc, const char *msg, char **err)
 {
-    lg_status st = rc == LG_FLUTTER_ENOMEM   ? LG_ERR_NOMEM
-                   : rc == LG_FLUTTER_EINVAL ? LG_ERR_USAGE
+    lg_status st = rc == LG_AEROELASTIC_ENOMEM   ? LG_ERR_NOMEM
+                   : rc == LG_AEROELASTIC_EINVAL ? LG_ERR_USAGE
                                              : LG_ERR_NUMERIC;
     return lg_api_fail(err, st, "%s: error: %s", s->file, msg);
 }
 
-static lg_flutter_problem problem_of(const lg_flutter *f)
+static lg_aeroelastic_problem problem_of(const lg_flutter *f)
 {
-    lg_flutter_problem p = {f->n,      f->lin.M, f->lin.damped ? f->lin.C : NULL,
+    lg_aeroelastic_problem p = {f->n,      f->lin.M, f->lin.damped ? f->lin.C : NULL,
                             f->lin.K,  f->rho,   &f->aero,
                             f->theory, NULL};
     return p;
@@ -312,13 +312,13 @@ static double *k_values(const lg_flutter *f, double U0, double U1, int count, ch
 static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_opts *o,
                        char **err)
 {
-    lg_flutter_problem p = problem_of(f);
+    lg_aeroelastic_problem p = problem_of(f);
     char msg[400] = "out of memory";
     int count = o->nspeeds;
     double U0 = o->speed_min * f->speed_scale, U1 = o->speed_max * f->speed_scale;
     lg_err e = LG_ERR_INIT;
-    int rc = lg_flutter_divergence(&p, &f->div, &e);
-    if (rc != LG_FLUTTER_OK)
+    int rc = lg_aeroelastic_divergence(&p, &f->div, &e);
+    if (rc != LG_AEROELASTIC_OK)
         return from_flutter(s, rc, e.msg, err);
     double *x = f->kind == LG_FLUTTER_KIND_K ? k_values(f, U0, U1, count, msg, sizeof msg)
                                              : lg_malloc((size_t)count * sizeof *x);
@@ -329,12 +329,12 @@ static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_o
     if (f->kind == LG_FLUTTER_KIND_PK) {
         for (int i = 0; i < count; i++)
             x[i] = U0 + (U1 - U0) * i / (count - 1);
-        rc = lg_flutter_pk(&p, x, count, &f->res, &e);
+        rc = lg_aeroelastic_pk(&p, x, count, &f->res, &e);
     } else {
-        rc = lg_flutter_k(&p, x, count, &f->res, &e);
+        rc = lg_aeroelastic_k(&p, x, count, &f->res, &e);
     }
     lg_free(x);
-    return rc == LG_FLUTTER_OK ? LG_OK : from_flutter(s, rc, e.msg, err);
+    return rc == LG_AEROELASTIC_OK ? LG_OK : from_flutter(s, rc, e.msg, err);
 }
 
 lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutter **out,
@@ -415,7 +415,7 @@ int lg_flutter_npoints(const lg_flutter *f)
 
 lg_flutter_sample lg_flutter_sample_at(const lg_flutter *f, int mode, int i)
 {
-    const lg_flutter_point *pt =
+    const lg_aeroelastic_point *pt =
         &f->res.points[(size_t)i * (size_t)f->res.nmodes + (size_t)mode];
     lg_flutter_sample s = {pt->speed,
                            pt->k,
@@ -423,8 +423,8 @@ lg_flutter_sample lg_flutter_sample_at(const lg_flutter *f, int mode, int i)
                            pt->g,
                            pt->p_re,
                            pt->p_im,
-                           pt->status == LG_FLUTTER_PT_REAL,
-                           pt->status != LG_FLUTTER_PT_NOCONV};
+                           pt->status == LG_AEROELASTIC_PT_REAL,
+                           pt->status != LG_AEROELASTIC_PT_NOCONV};
     return s;
 }
 
@@ -464,26 +464,26 @@ static void table_header(const lg_flutter *f, lg_strbuf *b)
     lg_strbuf_puts(b, "\n\n");
 }
 
-static void table_row(const lg_flutter *f, const lg_flutter_point *pt, lg_strbuf *b)
+static void table_row(const lg_flutter *f, const lg_aeroelastic_point *pt, lg_strbuf *b)
 {
     double inv_k = pt->k > 0 ? 1.0 / pt->k : 0.0;
-    if (pt->status == LG_FLUTTER_PT_NONE) { /* k method: no root left for the mode */
+    if (pt->status == LG_AEROELASTIC_PT_NONE) { /* k method: no root left for the mode */
         lg_strbuf_printf(b, "  %11.4E  %11.4E  %12s\n", pt->k, inv_k, "(no root)");
         return;
     }
     lg_strbuf_printf(b, "  %11.4E  %11.4E  %12.5E  ", pt->k, inv_k,
                      display_speed(f, pt->speed));
-    if (pt->status == LG_FLUTTER_PT_REAL)
+    if (pt->status == LG_AEROELASTIC_PT_REAL)
         lg_strbuf_printf(b, "%12s  ", "(real root)");
     else
         lg_strbuf_printf(b, "%12.5E  ", pt->g);
     lg_strbuf_printf(b, "%12.5E  %12.5E  %12.5E%s\n", pt->freq_hz, pt->p_re + 0.0,
-                     pt->p_im + 0.0, pt->status == LG_FLUTTER_PT_NOCONV ? "  *" : "");
+                     pt->p_im + 0.0, pt->status == LG_AEROELASTIC_PT_NOCONV ? "  *" : "");
 }
 
 static void table_modes(const lg_flutter *f, lg_strbuf *b)
 {
-    const lg_flutter_result *r = &f->res;
+    const lg_aeroelastic_result *r = &f->res;
     for (int j = 0; j < r->nmodes; j++) {
         lg_strbuf_printf(b,
                          "                                 FLUTTER  SUMMARY\n"
@@ -500,7 +500,7 @@ static void table_modes(const lg_flutter *f, lg_strbuf *b)
     }
 }
 
-static void table_crossing(const lg_flutter *f, const lg_flutter_crossing *c,
+static void table_crossing(const lg_flutter *f, const lg_aeroelastic_crossing *c,
                            lg_strbuf *b)
 {
     lg_strbuf_printf(
@@ -514,7 +514,7 @@ static void table_crossing(const lg_flutter *f, const lg_flutter_crossing *c,
 
 static void table_summary(const lg_flutter *f, lg_strbuf *b)
 {
-    const lg_flutter_result *r = &f->res;
+    const lg_aeroelastic_result *r = &f->res;
     char si[64] = "";
     if (r->flutter) {
         if (f->speed_scale != 1.0)
@@ -563,18 +563,18 @@ static void field(lg_json *j, const char *key, double v)
 static const char *point_status(int st)
 {
     switch (st) {
-    case LG_FLUTTER_PT_REAL:
+    case LG_AEROELASTIC_PT_REAL:
         return "real";
-    case LG_FLUTTER_PT_NOCONV:
+    case LG_AEROELASTIC_PT_NOCONV:
         return "unconverged";
-    case LG_FLUTTER_PT_NONE:
+    case LG_AEROELASTIC_PT_NONE:
         return "none";
     default:
         return "ok";
     }
 }
 
-static void json_point(const lg_flutter *f, const lg_flutter_point *pt, lg_json *j)
+static void json_point(const lg_flutter *f, const lg_aeroelastic_point *pt, lg_json *j)
 {
     lg_json_begin_object(j);
     field(j, "speed", display_speed(f, pt->speed));
@@ -592,7 +592,7 @@ static void json_point(const lg_flutter *f, const lg_flutter_point *pt, lg_json 
     lg_json_end_object(j);
 }
 
-static void json_crossing(const lg_flutter *f, const lg_flutter_crossing *c, lg_json *j)
+static void json_crossing(const lg_flutter *f, const lg_aeroelastic_crossing *c, lg_json *j)
 {
     lg_json_begin_object(j);
     lg_json_key(j, "mode");
@@ -648,7 +648,7 @@ static void json_head(const lg_flutter *f, lg_json *j)
 
 static void json_results(const lg_flutter *f, lg_json *j)
 {
-    const lg_flutter_result *r = &f->res;
+    const lg_aeroelastic_result *r = &f->res;
     member(j, "flutter");
     if (r->flutter)
         json_crossing(f, &r->first, j);
@@ -681,7 +681,7 @@ static void json_results(const lg_flutter *f, lg_json *j)
 
 static void write_json(const lg_flutter *f, lg_strbuf *b)
 {
-    const lg_flutter_result *r = &f->res;
+    const lg_aeroelastic_result *r = &f->res;
     lg_json j;
     lg_json_init(&j, b, LG_JSON_NONFINITE_NULL);
     lg_json_begin_object(&j);
@@ -737,11 +737,11 @@ lg_status lg_flutter_write(const lg_flutter *f, lg_format fmt, FILE *out, char *
 
 static void svg_ranges(const lg_flutter *f, lg_svg_axis *xa, lg_svg_axis *ga, lg_svg_axis *fa)
 {
-    const lg_flutter_result *r = &f->res;
+    const lg_aeroelastic_result *r = &f->res;
     double xlo = INFINITY, xhi = -INFINITY, glo = 0, ghi = 0, fhi = 0;
     for (size_t i = 0; i < (size_t)r->npoints * (size_t)r->nmodes; i++) {
-        const lg_flutter_point *pt = &r->points[i];
-        if (pt->status == LG_FLUTTER_PT_NONE)
+        const lg_aeroelastic_point *pt = &r->points[i];
+        if (pt->status == LG_AEROELASTIC_PT_NONE)
             continue;
         double x = display_speed(f, pt->speed);
         if (isfinite(x)) {
@@ -769,11 +769,11 @@ static void svg_ranges(const lg_flutter *f, lg_svg_axis *xa, lg_svg_axis *ga, lg
  * a point without a root is NaN, which breaks the curve there. */
 static void mode_curve(const lg_flutter *f, int j, int which, double *x, double *y)
 {
-    const lg_flutter_result *r = &f->res;
+    const lg_aeroelastic_result *r = &f->res;
     for (int i = 0; i < r->npoints; i++) {
-        const lg_flutter_point *pt = &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j];
+        const lg_aeroelastic_point *pt = &r->points[(size_t)i * (size_t)r->nmodes + (size_t)j];
         x[i] = display_speed(f, pt->speed);
-        y[i] = pt->status == LG_FLUTTER_PT_NONE ? NAN : which == 0 ? pt->g : pt->freq_hz;
+        y[i] = pt->status == LG_AEROELASTIC_PT_NONE ? NAN : which == 0 ? pt->g : pt->freq_hz;
     }
 }
 

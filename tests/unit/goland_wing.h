@@ -1,5 +1,5 @@
 /* goland_wing.h - the Goland wing assembled by hand, the independent
- * reference that test_flutter.c (the flutter solvers) and
+ * reference that test_aeroelastic.c (the flutter solvers) and
  * test_api_flutter.c (the model language's wings) both compare with.
  * Included by those tests only; needs aero.h, <math.h>, <string.h> and PI. */
 #ifndef LG_TEST_GOLAND_WING_H

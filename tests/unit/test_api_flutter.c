@@ -8,7 +8,7 @@
 
 #include "num/aero.h"
 #include "base/alloc.h"
-#include "num/flutter.h"
+#include "num/aeroelastic.h"
 #include "lagrange.h"
 
 #include <complex.h>
@@ -63,7 +63,7 @@ static lg_flutter *run(lg_system *s, double U0, double U1, int n, lg_flutter_kin
 
 /* --- the typical section ---------------------------------------------------------- */
 
-/* The language's section against the core's lg_flutter_section_build on
+/* The language's section against the core's lg_aeroelastic_section_build on
  * the same speeds: the same flutter point to rounding; and 2.18391 b w_a. */
 TEST(section_matches_core)
 {
@@ -73,17 +73,17 @@ TEST(section_matches_core)
         return;
     lg_flutter *f = run(s, 10, 150, 57, LG_FLUTTER_KIND_PK, NULL);
     CHECK(f != NULL);
-    lg_flutter_section sec = {1.0,        -0.2, 0.1,   0.24, 20.0,
+    lg_aeroelastic_section sec = {1.0,        -0.2, 0.1,   0.24, 20.0,
                               0.4 * 50.0, 50.0, 1.225, 0.0,  0.0};
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&sec, &sys, &err) == LG_FLUTTER_OK);
-    lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.225, LG_AERO_THEODORSEN);
+    CHECK(lg_aeroelastic_section_build(&sec, &sys, &err) == LG_AEROELASTIC_OK);
+    lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.225, LG_AERO_THEODORSEN);
     double U[57];
     for (int i = 0; i < 57; i++)
         U[i] = 10.0 + 140.0 * i / 56.0;
-    lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, U, 57, &r, &err) == LG_FLUTTER_OK);
+    lg_aeroelastic_result r;
+    CHECK(lg_aeroelastic_pk(&p, U, 57, &r, &err) == LG_AEROELASTIC_OK);
     if (f) {
         CHECK(lg_flutter_found(f) && r.flutter);
         CHECK_REL(lg_flutter_speed(f), r.first.speed, 1e-10);
@@ -96,8 +96,8 @@ TEST(section_matches_core)
         for (int i = 0; i < 57; i++)
             for (int j = 0; j < 2; j++) {
                 lg_flutter_sample a = lg_flutter_sample_at(f, j, i);
-                const lg_flutter_point *b = &r.points[i * 2 + j];
-                CHECK(a.real_root == (b->status == LG_FLUTTER_PT_REAL));
+                const lg_aeroelastic_point *b = &r.points[i * 2 + j];
+                CHECK(a.real_root == (b->status == LG_AEROELASTIC_PT_REAL));
                 CHECK_NEAR(a.p_re, b->p_re, 1e-8 * fabs(b->p_im) + 1e-9);
                 CHECK_REL(a.p_im + 1.0, b->p_im + 1.0, 1e-9);
             }
@@ -106,8 +106,8 @@ TEST(section_matches_core)
                lg_flutter_speed(f) / 50, lg_flutter_omega(f) / 50,
                lg_flutter_divergence_speed(f) / 50);
     }
-    lg_flutter_result_free(&r);
-    lg_flutter_section_system_free(&sys);
+    lg_aeroelastic_result_free(&r);
+    lg_aeroelastic_section_system_free(&sys);
     lg_flutter_free(f);
     lg_system_free(s);
 }
@@ -187,14 +187,14 @@ TEST(goland_matches_hand_assembly)
     lg_flutter *f = s ? run(s, 300, 600, 31, LG_FLUTTER_KIND_PK, NULL) : NULL;
     wing_system hw;
     CHECK(goland_wing(3, 3, &hw) == LG_AERO_OK);
-    lg_flutter_problem p = {
+    lg_aeroelastic_problem p = {
         hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN, NULL};
     double U[31];
     for (int i = 0; i < 31; i++)
         U[i] = 300.0 + 10.0 * i;
-    lg_flutter_result r;
+    lg_aeroelastic_result r;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_pk(&p, U, 31, &r, &err) == LG_FLUTTER_OK);
+    CHECK(lg_aeroelastic_pk(&p, U, 31, &r, &err) == LG_AEROELASTIC_OK);
     CHECK(f != NULL);
     if (f) {
         double qD = PI * PI * 2.39e6 / (4.0 * 0.48 * 6.0 * 2.0 * PI * 400.0);
@@ -207,7 +207,7 @@ TEST(goland_matches_hand_assembly)
             "rad/s (by hand %.6f, %.6f)\n",
             lg_flutter_speed(f), lg_flutter_omega(f), r.first.speed, r.first.omega);
     }
-    lg_flutter_result_free(&r);
+    lg_aeroelastic_result_free(&r);
     lg_aero_model_free(&hw.aero);
     lg_flutter_free(f);
     lg_system_free(s);
@@ -223,24 +223,24 @@ TEST(continuation_equals_qz)
 {
     wing_system hw;
     CHECK(goland_wing(3, 3, &hw) == LG_AERO_OK);
-    lg_flutter_opts on = lg_flutter_default_opts(), off = on;
+    lg_aeroelastic_opts on = lg_aeroelastic_default_opts(), off = on;
     off.continuation = false;
     double U[120];
     for (int i = 0; i < 120; i++)
         U[i] = 100.0 + 6.0 * i; /* to 814 ft/s: real roots too */
-    lg_flutter_problem p = {
+    lg_aeroelastic_problem p = {
         hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN, &on};
-    lg_flutter_result a, b;
+    lg_aeroelastic_result a, b;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_pk(&p, U, 120, &a, &err) == LG_FLUTTER_OK);
+    CHECK(lg_aeroelastic_pk(&p, U, 120, &a, &err) == LG_AEROELASTIC_OK);
     p.opts = &off;
-    CHECK(lg_flutter_pk(&p, U, 120, &b, &err) == LG_FLUTTER_OK);
+    CHECK(lg_aeroelastic_pk(&p, U, 120, &b, &err) == LG_AEROELASTIC_OK);
     CHECK(a.ncontinued > 100 && b.ncontinued == 0);
     double worst = 0;
     int reals = 0;
     for (int i = 0; i < 120 * hw.n; i++) {
         CHECK(a.points[i].status == b.points[i].status);
-        reals += a.points[i].status == LG_FLUTTER_PT_REAL;
+        reals += a.points[i].status == LG_AEROELASTIC_PT_REAL;
         double scale = fabs(b.points[i].p_re) + fabs(b.points[i].p_im);
         double d = fabs(a.points[i].p_re - b.points[i].p_re) +
                    fabs(a.points[i].p_im - b.points[i].p_im);
@@ -254,8 +254,8 @@ TEST(continuation_equals_qz)
     printf("continuation: %d of 119 speeds without QZ, largest difference %.2g of |p| "
            "(%d real-root points)\n",
            a.ncontinued, worst, reals);
-    lg_flutter_result_free(&a);
-    lg_flutter_result_free(&b);
+    lg_aeroelastic_result_free(&a);
+    lg_aeroelastic_result_free(&b);
     lg_aero_model_free(&hw.aero);
 }
 

@@ -1,4 +1,4 @@
-/* flutter.h - divergence and flutter of a linear aeroelastic system
+/* aeroelastic.h - divergence and flutter of a linear aeroelastic system
  *
  *     M q'' + C q' + K q = q_dyn Q(k) q,     q_dyn = rho U^2 / 2,
  *
@@ -31,13 +31,13 @@
  * points; it is refined by Brent's method (p-k: on the speed; k: on the
  * reduced frequency) to a relative tolerance opts.rtol on the speed.
  *
- * Errors: the lg_flutter_status enum (tests and callers tell its cases apart)
+ * Errors: the lg_aeroelastic_status enum (tests and callers tell its cases apart)
  * with err filled as base/error.h says.
  *
- * Prefix: lg_flutter_.
+ * Prefix: lg_aeroelastic_ (the public lg_flutter_* of lagrange.h are api/api_flutter.c's).
  */
-#ifndef LG_FLUTTER_H
-#define LG_FLUTTER_H
+#ifndef LG_AEROELASTIC_H
+#define LG_AEROELASTIC_H
 
 #include "num/aero.h"
 
@@ -47,19 +47,19 @@
 
 #include "base/error.h"
 
-typedef enum lg_flutter_status {
-    LG_FLUTTER_OK = 0,
-    LG_FLUTTER_EINVAL,     /* bad arguments (sizes, speeds, density, C with the k method) */
-    LG_FLUTTER_ENONFINITE, /* a NaN or infinite input */
-    LG_FLUTTER_ENOMEM,
-    LG_FLUTTER_ESTRUCT,    /* M singular, or the structure unstable at U = 0 */
-    LG_FLUTTER_EEIGEN,     /* an eigen solution failed */
-    LG_FLUTTER_EAERO       /* the aerodynamic model failed */
-} lg_flutter_status;
+typedef enum lg_aeroelastic_status {
+    LG_AEROELASTIC_OK = 0,
+    LG_AEROELASTIC_EINVAL,     /* bad arguments (sizes, speeds, density, C with the k method) */
+    LG_AEROELASTIC_ENONFINITE, /* a NaN or infinite input */
+    LG_AEROELASTIC_ENOMEM,
+    LG_AEROELASTIC_ESTRUCT,    /* M singular, or the structure unstable at U = 0 */
+    LG_AEROELASTIC_EEIGEN,     /* an eigen solution failed */
+    LG_AEROELASTIC_EAERO       /* the aerodynamic model failed */
+} lg_aeroelastic_status;
 
-typedef enum lg_flutter_method { LG_FLUTTER_PK = 0, LG_FLUTTER_K } lg_flutter_method;
+typedef enum lg_aeroelastic_method { LG_AEROELASTIC_PK = 0, LG_AEROELASTIC_K } lg_aeroelastic_method;
 
-typedef struct lg_flutter_opts {
+typedef struct lg_aeroelastic_opts {
     double ktol;  /* p-k: |k_new - k| <= ktol max(k, kmin) is converged (1e-9) */
     int maxiter;  /* p-k: iterations per mode and speed (200) */
     double kmin;  /* p-k: floor on k; a root with Im p b/U below it is a real
@@ -70,27 +70,27 @@ typedef struct lg_flutter_opts {
     bool continuation; /* p-k: solve each speed from the last by Newton's method on
                         * the bordered eigenproblem, verified, with QZ where it is in
                         * doubt (true); false: QZ at every iteration */
-} lg_flutter_opts;
+} lg_aeroelastic_opts;
 
-lg_flutter_opts lg_flutter_default_opts(void);
+lg_aeroelastic_opts lg_aeroelastic_default_opts(void);
 
-typedef struct lg_flutter_problem {
+typedef struct lg_aeroelastic_problem {
     int n;
     const double *M, *C, *K;     /* n x n row-major; C may be NULL */
     double rho;                  /* air density, > 0 */
     const lg_aero_model *aero;   /* aero->n == n; aero->bref is b */
     lg_aero_theory theory;
-    const lg_flutter_opts *opts; /* NULL: lg_flutter_default_opts() */
-} lg_flutter_problem;
+    const lg_aeroelastic_opts *opts; /* NULL: lg_aeroelastic_default_opts() */
+} lg_aeroelastic_problem;
 
-typedef enum lg_flutter_point_status {
-    LG_FLUTTER_PT_OK = 0,
-    LG_FLUTTER_PT_REAL,    /* p-k: a real (zero-frequency) root; g undefined (NaN) */
-    LG_FLUTTER_PT_NOCONV,  /* p-k: k did not converge (values of the last iterate) */
-    LG_FLUTTER_PT_NONE     /* k method: no root with omega^2 > 0 left for the mode */
-} lg_flutter_point_status;
+typedef enum lg_aeroelastic_point_status {
+    LG_AEROELASTIC_PT_OK = 0,
+    LG_AEROELASTIC_PT_REAL,    /* p-k: a real (zero-frequency) root; g undefined (NaN) */
+    LG_AEROELASTIC_PT_NOCONV,  /* p-k: k did not converge (values of the last iterate) */
+    LG_AEROELASTIC_PT_NONE     /* k method: no root with omega^2 > 0 left for the mode */
+} lg_aeroelastic_point_status;
 
-typedef struct lg_flutter_point {
+typedef struct lg_aeroelastic_point {
     double speed;    /* U */
     double k;        /* omega b / U */
     double omega;    /* rad/s */
@@ -100,58 +100,58 @@ typedef struct lg_flutter_point {
     double p_re, p_im; /* p-k: the root p; k method: (g omega / 2, omega) */
     double mac;      /* correlation with the same mode at the previous point
                       * (first point: with its in-vacuo mode) */
-    int status;      /* lg_flutter_point_status */
-} lg_flutter_point;
+    int status;      /* lg_aeroelastic_point_status */
+} lg_aeroelastic_point;
 
-typedef struct lg_flutter_crossing {
+typedef struct lg_aeroelastic_crossing {
     int mode;        /* 0-based, in the in-vacuo labelling */
     bool onset;      /* the damping becomes positive as the speed increases */
     bool divergence; /* p-k: a real root crossing zero (static divergence) */
     bool refined;    /* refined to opts.rtol (else linear interpolation) */
     double speed, k, omega, freq_hz;
-} lg_flutter_crossing;
+} lg_aeroelastic_crossing;
 
-typedef struct lg_flutter_result {
-    lg_flutter_method method;
+typedef struct lg_aeroelastic_result {
+    lg_aeroelastic_method method;
     lg_aero_theory theory;
     int n;
     int nmodes;                 /* = n */
     int npoints;                /* speeds (p-k) or reduced frequencies (k) */
-    lg_flutter_point *points;   /* point i of mode j at points[i*nmodes + j] */
+    lg_aeroelastic_point *points;   /* point i of mode j at points[i*nmodes + j] */
     double *omega0;             /* nmodes in-vacuo natural frequencies, rad/s */
     int ncrossings;
-    lg_flutter_crossing *crossings; /* in order of speed */
+    lg_aeroelastic_crossing *crossings; /* in order of speed */
     size_t capcrossings;        /* allocated length of crossings */
     bool flutter;               /* an onset crossing that is not divergence */
-    lg_flutter_crossing first;  /* when flutter: the lowest-speed such onset */
+    lg_aeroelastic_crossing first;  /* when flutter: the lowest-speed such onset */
     int nunconverged;           /* points with status NOCONV */
     int nambiguous;             /* p-k: two modes converged on one root at a speed */
     int ncontinued;             /* p-k: speeds solved by continuation (no QZ) */
-} lg_flutter_result;
+} lg_aeroelastic_result;
 
 /* The p-k method at nspeeds strictly increasing positive speeds. */
-int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspeeds,
-                  lg_flutter_result *out, lg_err *err);
+int lg_aeroelastic_pk(const lg_aeroelastic_problem *prob, const double *speeds, int nspeeds,
+                  lg_aeroelastic_result *out, lg_err *err);
 
 /* The k method at nk positive reduced frequencies, in the order given
  * (tracking follows that order; descending k is ascending speed). */
-int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
-                 lg_flutter_result *out, lg_err *err);
+int lg_aeroelastic_k(const lg_aeroelastic_problem *prob, const double *kvals, int nk,
+                 lg_aeroelastic_result *out, lg_err *err);
 
-void lg_flutter_result_free(lg_flutter_result *r);
+void lg_aeroelastic_result_free(lg_aeroelastic_result *r);
 
-typedef struct lg_flutter_divergence_result {
+typedef struct lg_aeroelastic_divergence_result {
     bool found;
     double qdyn;        /* lowest positive divergence dynamic pressure */
     double speed;       /* sqrt(2 qdyn / rho) */
     double *shape;      /* n: its shape (unit 2-norm, largest entry positive) */
     int nroots;
     double *roots;      /* all positive real divergence pressures, ascending */
-} lg_flutter_divergence_result;
+} lg_aeroelastic_divergence_result;
 
-int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_result *out,
+int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob, lg_aeroelastic_divergence_result *out,
                           lg_err *err);
-void lg_flutter_divergence_result_free(lg_flutter_divergence_result *d);
+void lg_aeroelastic_divergence_result_free(lg_aeroelastic_divergence_result *d);
 
 /* --- the typical section ---------------------------------------------------- */
 
@@ -159,7 +159,7 @@ void lg_flutter_divergence_result_free(lg_flutter_divergence_result *d);
  * span.  m = mu pi rho b^2, S_alpha = m b x_alpha, I_alpha = m b^2 r_alpha2,
  * K = diag(m omega_h^2, I_alpha omega_alpha^2), uncoupled viscous damping
  * C = diag(2 zeta_h m omega_h, 2 zeta_alpha I_alpha omega_alpha). */
-typedef struct lg_flutter_section {
+typedef struct lg_aeroelastic_section {
     double b;           /* semi-chord */
     double a;           /* elastic axis, semi-chords aft of mid-chord */
     double x_alpha;     /* centre of mass, semi-chords aft of the elastic axis */
@@ -168,32 +168,32 @@ typedef struct lg_flutter_section {
     double omega_h, omega_alpha; /* uncoupled natural frequencies, rad/s */
     double rho;         /* air density */
     double zeta_h, zeta_alpha;   /* structural damping ratios (0 for none) */
-} lg_flutter_section;
+} lg_aeroelastic_section;
 
-typedef struct lg_flutter_section_system {
+typedef struct lg_aeroelastic_section_system {
     double M[4], C[4], K[4];
     double mass;        /* m per unit span */
     lg_aero_model aero;
-} lg_flutter_section_system;
+} lg_aeroelastic_section_system;
 
-int lg_flutter_section_build(const lg_flutter_section *s, lg_flutter_section_system *out,
+int lg_aeroelastic_section_build(const lg_aeroelastic_section *s, lg_aeroelastic_section_system *out,
                              lg_err *err);
-void lg_flutter_section_system_free(lg_flutter_section_system *sys);
+void lg_aeroelastic_section_system_free(lg_aeroelastic_section_system *sys);
 
 /* A problem over a built section (pointers into *sys; C NULL when undamped).
  * rho is the flight condition's density; the section's own rho fixed its
  * mass through mu, so passing the same value keeps mu as given. */
-lg_flutter_problem lg_flutter_section_problem(const lg_flutter_section_system *sys, double rho,
+lg_aeroelastic_problem lg_aeroelastic_section_problem(const lg_aeroelastic_section_system *sys, double rho,
                                               lg_aero_theory theory);
 
-const char *lg_flutter_status_name(int status);
+const char *lg_aeroelastic_status_name(int status);
 /* The public code of a status: LG_ERR_NOMEM, LG_ERR_USAGE for
- * LG_FLUTTER_EINVAL, else LG_ERR_NUMERIC.  After a failure err->code is
+ * LG_AEROELASTIC_EINVAL, else LG_ERR_NUMERIC.  After a failure err->code is
  * that of the innermost failure (an eigen or aero one, see their
  * lg_*_status_code), which the first-error rule keeps. */
-lg_status lg_flutter_status_code(int status);
+lg_status lg_aeroelastic_status_code(int status);
 /* A point's status as a public code: LG_ERR_NUMERIC for
- * LG_FLUTTER_PT_NOCONV, LG_OK for the others (answers, not failures). */
-lg_status lg_flutter_point_status_code(int status);
+ * LG_AEROELASTIC_PT_NOCONV, LG_OK for the others (answers, not failures). */
+lg_status lg_aeroelastic_point_status_code(int status);
 
 #endif

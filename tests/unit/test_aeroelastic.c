@@ -1,11 +1,11 @@
-/* test_flutter.c - the general eigen solvers, divergence, and the p-k and k
+/* test_aeroelastic.c - the general eigen solvers, divergence, and the p-k and k
  * flutter methods against closed forms and independent computations. */
 #include "../harness.h"
 
 #include "num/aero.h"
 #include "base/alloc.h"
 #include "num/eigen_complex.h"
-#include "num/flutter.h"
+#include "num/aeroelastic.h"
 
 #include <complex.h>
 #include <stdlib.h>
@@ -18,9 +18,9 @@
  * and Aeroelasticity, ch. 5): a = -1/5, x_alpha = e - a = 1/10, mu = 20,
  * r^2 = 6/25, sigma = omega_h / omega_alpha = 2/5; b = omega_alpha = rho = 1,
  * so speeds are U / (b omega_alpha) and frequencies omega / omega_alpha. */
-static lg_flutter_section hp_section(void)
+static lg_aeroelastic_section hp_section(void)
 {
-    lg_flutter_section s = {1.0, -0.2, 0.1, 0.24, 20.0, 0.4, 1.0, 1.0, 0.0, 0.0};
+    lg_aeroelastic_section s = {1.0, -0.2, 0.1, 0.24, 20.0, 0.4, 1.0, 1.0, 0.0, 0.0};
     return s;
 }
 
@@ -160,17 +160,17 @@ TEST(pencil_complex_known_roots)
  * The plunge spring plays no part (lift does not depend on h). */
 TEST(section_divergence_closed_form)
 {
-    lg_flutter_section cases[3] = {hp_section(), hp_section(), hp_section()};
-    cases[1] = (lg_flutter_section){0.7, 0.15, 0.25, 0.3, 35.0, 31.0, 77.0, 1.225, 0.01, 0.02};
-    cases[2] = (lg_flutter_section){2.0, -0.45, -0.05, 0.2, 8.0, 9.0, 4.0, 0.5, 0.0, 0.0};
+    lg_aeroelastic_section cases[3] = {hp_section(), hp_section(), hp_section()};
+    cases[1] = (lg_aeroelastic_section){0.7, 0.15, 0.25, 0.3, 35.0, 31.0, 77.0, 1.225, 0.01, 0.02};
+    cases[2] = (lg_aeroelastic_section){2.0, -0.45, -0.05, 0.2, 8.0, 9.0, 4.0, 0.5, 0.0, 0.0};
     for (int c = 0; c < 3; c++) {
-        const lg_flutter_section *s = &cases[c];
-        lg_flutter_section_system sys;
+        const lg_aeroelastic_section *s = &cases[c];
+        lg_aeroelastic_section_system sys;
         lg_err err = LG_ERR_INIT;
-        CHECK(lg_flutter_section_build(s, &sys, &err) == LG_FLUTTER_OK);
-        lg_flutter_problem p = lg_flutter_section_problem(&sys, s->rho, LG_AERO_THEODORSEN);
-        lg_flutter_divergence_result d;
-        CHECK(lg_flutter_divergence(&p, &d, &err) == LG_FLUTTER_OK);
+        CHECK(lg_aeroelastic_section_build(s, &sys, &err) == LG_AEROELASTIC_OK);
+        lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, s->rho, LG_AERO_THEODORSEN);
+        lg_aeroelastic_divergence_result d;
+        CHECK(lg_aeroelastic_divergence(&p, &d, &err) == LG_AEROELASTIC_OK);
         double Ka = sys.M[3] * s->omega_alpha * s->omega_alpha;
         double qD = Ka / (4.0 * PI * s->b * s->b * (0.5 + s->a));
         double UD = s->b * s->omega_alpha * sqrt(s->mu * s->r_alpha2 / (1.0 + 2.0 * s->a));
@@ -184,22 +184,22 @@ TEST(section_divergence_closed_form)
         if (c == 0)
             printf("H&P section: divergence U_D/(b omega_alpha) = %.12f (closed form sqrt(8) = "
                    "%.12f)\n", d.speed, sqrt(8.0));
-        lg_flutter_divergence_result_free(&d);
-        lg_flutter_section_system_free(&sys);
+        lg_aeroelastic_divergence_result_free(&d);
+        lg_aeroelastic_section_system_free(&sys);
     }
     /* elastic axis ahead of the aerodynamic centre: no divergence */
-    lg_flutter_section fwd = hp_section();
+    lg_aeroelastic_section fwd = hp_section();
     fwd.a = -0.6;
     fwd.x_alpha = 0.1;
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&fwd, &sys, &err) == LG_FLUTTER_OK);
-    lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_STEADY);
-    lg_flutter_divergence_result d;
-    CHECK(lg_flutter_divergence(&p, &d, &err) == LG_FLUTTER_OK);
+    CHECK(lg_aeroelastic_section_build(&fwd, &sys, &err) == LG_AEROELASTIC_OK);
+    lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.0, LG_AERO_STEADY);
+    lg_aeroelastic_divergence_result d;
+    CHECK(lg_aeroelastic_divergence(&p, &d, &err) == LG_AEROELASTIC_OK);
     CHECK(!d.found && d.nroots == 0);
-    lg_flutter_divergence_result_free(&d);
-    lg_flutter_section_system_free(&sys);
+    lg_aeroelastic_divergence_result_free(&d);
+    lg_aeroelastic_section_system_free(&sys);
 }
 
 /* A uniform cantilever wing in torsion, strip theory with Gauss-Legendre
@@ -223,7 +223,7 @@ static double poly_mode(int j, double y, double l, double *d)
     return pow(y / l, j + 1.0);
 }
 
-static int torsion_divergence(int N, shape_fn f, lg_flutter_divergence_result *d)
+static int torsion_divergence(int N, shape_fn f, lg_aeroelastic_divergence_result *d)
 {
     enum { NQ = 24 };
     const double l = 6.0, GJ = 2.5e5, b = 0.9, a = -0.2, slope = 5.7, rho = 1.2;
@@ -247,8 +247,8 @@ static int torsion_divergence(int N, shape_fn f, lg_flutter_divergence_result *d
     lg_err err = LG_ERR_INIT;
     if (lg_aero_strip_model(N, NQ, strips, b, &am, &err) != LG_AERO_OK)
         return -1;
-    lg_flutter_problem p = {N, M, NULL, K, rho, &am, LG_AERO_STEADY, NULL};
-    int st = lg_flutter_divergence(&p, d, &err);
+    lg_aeroelastic_problem p = {N, M, NULL, K, rho, &am, LG_AERO_STEADY, NULL};
+    int st = lg_aeroelastic_divergence(&p, d, &err);
     lg_aero_model_free(&am);
     return st;
 }
@@ -259,18 +259,18 @@ TEST(cantilever_torsion_divergence)
     double e = b * (0.5 + a), c = 2.0 * b;
     double qD = PI * PI * GJ / (4.0 * e * c * slope * l * l);
     for (int N = 1; N <= 4; N++) {
-        lg_flutter_divergence_result d;
-        CHECK(torsion_divergence(N, sine_mode, &d) == LG_FLUTTER_OK);
+        lg_aeroelastic_divergence_result d;
+        CHECK(torsion_divergence(N, sine_mode, &d) == LG_AEROELASTIC_OK);
         CHECK(d.found && d.nroots == N);
         CHECK_REL(d.qdyn, qD, 1e-10);
         for (int j = 0; j < d.nroots; j++)
             CHECK_REL(d.roots[j], (2.0 * j + 1.0) * (2.0 * j + 1.0) * qD, 1e-10);
-        lg_flutter_divergence_result_free(&d);
+        lg_aeroelastic_divergence_result_free(&d);
     }
     double prev = INFINITY;
     for (int N = 1; N <= 6; N++) {
-        lg_flutter_divergence_result d;
-        CHECK(torsion_divergence(N, poly_mode, &d) == LG_FLUTTER_OK);
+        lg_aeroelastic_divergence_result d;
+        CHECK(torsion_divergence(N, poly_mode, &d) == LG_AEROELASTIC_OK);
         CHECK(d.found);
         if (N == 1)
             CHECK_REL(d.qdyn, 3.0 * GJ / (e * c * slope * l * l), 1e-12);
@@ -281,29 +281,29 @@ TEST(cantilever_torsion_divergence)
         printf("cantilever torsion divergence, %d polynomial modes: q_D / exact - 1 = %.3e\n", N,
                d.qdyn / qD - 1.0);
         prev = d.qdyn;
-        lg_flutter_divergence_result_free(&d);
+        lg_aeroelastic_divergence_result_free(&d);
     }
 }
 
 /* --- flutter ---------------------------------------------------------------------- */
 
 typedef struct flutter_pair {
-    lg_flutter_result pk, k;
+    lg_aeroelastic_result pk, k;
 } flutter_pair;
 
 static void run_both(lg_aero_theory t, flutter_pair *out)
 {
-    lg_flutter_section s = hp_section();
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section s = hp_section();
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
-    lg_flutter_problem p = lg_flutter_section_problem(&sys, s.rho, t);
+    CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
+    lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, s.rho, t);
     double *U = linspace(0.05, 3.0, 60), *k = kspace(3.0, 0.03, 120);
-    CHECK(lg_flutter_pk(&p, U, 60, &out->pk, &err) == LG_FLUTTER_OK);
-    CHECK(lg_flutter_k(&p, k, 120, &out->k, &err) == LG_FLUTTER_OK);
+    CHECK(lg_aeroelastic_pk(&p, U, 60, &out->pk, &err) == LG_AEROELASTIC_OK);
+    CHECK(lg_aeroelastic_k(&p, k, 120, &out->k, &err) == LG_AEROELASTIC_OK);
     free(U);
     free(k);
-    lg_flutter_section_system_free(&sys);
+    lg_aeroelastic_section_system_free(&sys);
 }
 
 /* At a flutter point the p-k root is p = i omega with k = omega b / U, which
@@ -333,14 +333,14 @@ TEST(pk_and_k_agree_theodorsen)
             CHECK_REL(r.pk.crossings[c].speed, sqrt(8.0), 1e-9);
         }
     CHECK(ndiv == 1);
-    lg_flutter_result_free(&r.pk);
-    lg_flutter_result_free(&r.k);
+    lg_aeroelastic_result_free(&r.pk);
+    lg_aeroelastic_result_free(&r.k);
 }
 
 /* det(K - omega^2 M - q_dyn Q(omega b / U)) = 0 for real U and omega, solved
  * by Newton's method on its real and imaginary parts: an answer that uses
  * neither the p-k iteration nor the k method's eigenproblem. */
-static double complex flutter_det(const lg_flutter_section_system *sys, double U, double w)
+static double complex flutter_det(const lg_aeroelastic_section_system *sys, double U, double w)
 {
     double complex Q[4], D[4];
     lg_err err = LG_ERR_INIT;
@@ -352,10 +352,10 @@ static double complex flutter_det(const lg_flutter_section_system *sys, double U
 
 TEST(theodorsen_flutter_by_determinant)
 {
-    lg_flutter_section s = hp_section();
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section s = hp_section();
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
+    CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
     double U = 2.2, w = 0.65, h = 1e-7;
     for (int it = 0; it < 50; it++) {
         double complex f = flutter_det(&sys, U, w);
@@ -370,17 +370,17 @@ TEST(theodorsen_flutter_by_determinant)
         if (fabs(dU) < 1e-14 && fabs(dw) < 1e-14)
             break;
     }
-    lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
+    lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
     double *speeds = linspace(0.05, 3.0, 60);
-    lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, speeds, 60, &r, &err) == LG_FLUTTER_OK);
+    lg_aeroelastic_result r;
+    CHECK(lg_aeroelastic_pk(&p, speeds, 60, &r, &err) == LG_AEROELASTIC_OK);
     CHECK(r.flutter);
     CHECK_REL(r.first.speed, U, 1e-8);
     CHECK_REL(r.first.omega, w, 1e-8);
     printf("H&P section, Theodorsen, determinant root: U_F = %.10f, w_F = %.10f\n", U, w);
     free(speeds);
-    lg_flutter_result_free(&r);
-    lg_flutter_section_system_free(&sys);
+    lg_aeroelastic_result_free(&r);
+    lg_aeroelastic_section_system_free(&sys);
 }
 
 /* Quasi-steady aerodynamics make a real linear system.  Its state matrix is
@@ -388,7 +388,7 @@ TEST(theodorsen_flutter_by_determinant)
  * the aero module), and its flutter speed found by bisection on the largest
  * real part of its eigenvalues; p-k (and k) with quasi-steady aerodynamics
  * are exact where Re p = 0, so they must find the same speed. */
-static double qs_max_real(const lg_flutter_section *s, double U)
+static double qs_max_real(const lg_aeroelastic_section *s, double U)
 {
     double b = s->b, a = s->a, rho = s->rho, m = s->mu * PI * rho * b * b;
     double S = m * b * s->x_alpha, Ia = m * b * b * s->r_alpha2;
@@ -444,7 +444,7 @@ static double qs_fn(const void *ctx, double U) { return qs_max_real(ctx, U); }
 
 TEST(quasi_steady_flutter_exact)
 {
-    lg_flutter_section s = hp_section();
+    lg_aeroelastic_section s = hp_section();
     double UF = bisect(qs_fn, &s, 0.5, 1.2);
     flutter_pair r;
     run_both(LG_AERO_QUASI_STEADY, &r);
@@ -455,15 +455,15 @@ TEST(quasi_steady_flutter_exact)
            "k %.10f (rel %.1e), w_F = %.10f\n", UF, r.pk.first.speed,
            fabs(r.pk.first.speed / UF - 1.0), r.k.first.speed, fabs(r.k.first.speed / UF - 1.0),
            r.pk.first.omega);
-    lg_flutter_result_free(&r.pk);
-    lg_flutter_result_free(&r.k);
+    lg_aeroelastic_result_free(&r.pk);
+    lg_aeroelastic_result_free(&r.k);
 }
 
 /* Jones's C(s) is rational: the aeroelastic system with its two lag states
  * is a real linear system (lg_aero_state_space), whose flutter speed by
  * bisection on the largest real part must match p-k with Jones's C. */
 typedef struct jones_ctx {
-    lg_flutter_section_system *sys;
+    lg_aeroelastic_section_system *sys;
 } jones_ctx;
 
 static double jones_max_real(const void *vctx, double U)
@@ -488,10 +488,10 @@ static double jones_max_real(const void *vctx, double U)
 
 TEST(jones_flutter_state_space)
 {
-    lg_flutter_section s = hp_section();
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section s = hp_section();
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
+    CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
     jones_ctx c = {&sys};
     double UF = bisect(jones_max_real, &c, 1.5, 2.5);
     flutter_pair r;
@@ -501,9 +501,9 @@ TEST(jones_flutter_state_space)
     CHECK_REL(r.k.first.speed, UF, 1e-6);
     printf("H&P section, Jones: state space U_F = %.10f; p-k %.10f, k %.10f, w_F = %.10f\n", UF,
            r.pk.first.speed, r.k.first.speed, r.pk.first.omega);
-    lg_flutter_result_free(&r.pk);
-    lg_flutter_result_free(&r.k);
-    lg_flutter_section_system_free(&sys);
+    lg_aeroelastic_result_free(&r.pk);
+    lg_aeroelastic_result_free(&r.k);
+    lg_aeroelastic_section_system_free(&sys);
 }
 
 /* Steady aerodynamics: M q'' + (K - q A0) q = 0 is exact in p-k (Q does not
@@ -513,7 +513,7 @@ TEST(jones_flutter_state_space)
  * whose discriminant B^2 - 4 A C, quadratic in q, vanishes at flutter. */
 TEST(steady_flutter_coalescence)
 {
-    lg_flutter_section s = hp_section();
+    lg_aeroelastic_section s = hp_section();
     double b = s.b, a = s.a, m = s.mu * PI * s.rho * b * b;
     double S = m * b * s.x_alpha, Ia = m * b * b * s.r_alpha2;
     double Kh = m * s.omega_h * s.omega_h, Ka = Ia * s.omega_alpha * s.omega_alpha;
@@ -542,8 +542,8 @@ TEST(steady_flutter_coalescence)
            "k method's g = 0 at %.6f (not a flutter point with steady aerodynamics)\n",
            r.pk.first.speed, UF, r.pk.first.omega,
            r.k.ncrossings > 0 ? r.k.crossings[0].speed : NAN);
-    lg_flutter_result_free(&r.pk);
-    lg_flutter_result_free(&r.k);
+    lg_aeroelastic_result_free(&r.pk);
+    lg_aeroelastic_result_free(&r.k);
 }
 
 /* --- a cantilever wing in bending and torsion --------------------------------------- */
@@ -564,14 +564,14 @@ TEST(cantilever_bending_torsion_goland)
         wing_system ws;
         lg_err err = LG_ERR_INIT;
         CHECK(goland_wing(nm, nm, &ws) == LG_AERO_OK);
-        lg_flutter_problem p = {ws.n, ws.M, NULL, ws.K, rho, &ws.aero, LG_AERO_THEODORSEN, NULL};
-        lg_flutter_divergence_result d;
-        CHECK(lg_flutter_divergence(&p, &d, &err) == LG_FLUTTER_OK);
+        lg_aeroelastic_problem p = {ws.n, ws.M, NULL, ws.K, rho, &ws.aero, LG_AERO_THEODORSEN, NULL};
+        lg_aeroelastic_divergence_result d;
+        CHECK(lg_aeroelastic_divergence(&p, &d, &err) == LG_AEROELASTIC_OK);
         CHECK(d.found);
         CHECK_REL(d.qdyn, qD, 1e-10);
-        lg_flutter_result rp, rk;
-        CHECK(lg_flutter_pk(&p, U, 60, &rp, &err) == LG_FLUTTER_OK);
-        CHECK(lg_flutter_k(&p, k, 100, &rk, &err) == LG_FLUTTER_OK);
+        lg_aeroelastic_result rp, rk;
+        CHECK(lg_aeroelastic_pk(&p, U, 60, &rp, &err) == LG_AEROELASTIC_OK);
+        CHECK(lg_aeroelastic_k(&p, k, 100, &rk, &err) == LG_AEROELASTIC_OK);
         CHECK(rp.flutter && rk.flutter);
         CHECK(rp.nunconverged == 0 && rp.nambiguous == 0);
         CHECK_REL(rp.first.speed, rk.first.speed, 1e-6);
@@ -588,9 +588,9 @@ TEST(cantilever_bending_torsion_goland)
                "k_F = %.4f; U_D = %.4f ft/s; in vacuo %.3f %.3f %.3f rad/s\n", nm, nm,
                rp.first.speed, rp.first.speed * 0.3048, rp.first.omega, rp.first.k, d.speed,
                rp.omega0[0], rp.omega0[1], rp.omega0[2]);
-        lg_flutter_result_free(&rp);
-        lg_flutter_result_free(&rk);
-        lg_flutter_divergence_result_free(&d);
+        lg_aeroelastic_result_free(&rp);
+        lg_aeroelastic_result_free(&rk);
+        lg_aeroelastic_divergence_result_free(&d);
         lg_aero_model_free(&ws.aero);
     }
     CHECK_REL(UF[1], UF[0], 1e-3);
@@ -612,10 +612,10 @@ TEST(tracking_through_frequency_crossing)
     /* a = -0.75: the lift acts b/4 behind the axis and stiffens q1 */
     lg_aero_strip strip = {1.0, 1.0, -0.75, 0.0, h, al};
     CHECK(lg_aero_strip_model(2, 1, &strip, 1.0, &am, &err) == LG_AERO_OK);
-    lg_flutter_problem p = {2, M, NULL, K, 1.0, &am, LG_AERO_STEADY, NULL};
+    lg_aeroelastic_problem p = {2, M, NULL, K, 1.0, &am, LG_AERO_STEADY, NULL};
     double *U = linspace(0.1, 1.5, 29);
-    lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, U, 29, &r, &err) == LG_FLUTTER_OK);
+    lg_aeroelastic_result r;
+    CHECK(lg_aeroelastic_pk(&p, U, 29, &r, &err) == LG_AEROELASTIC_OK);
     CHECK_NEAR(r.omega0[0], 0.5, 1e-14);
     CHECK_NEAR(r.omega0[1], 1.0, 1e-14);
     /* omega_1^2 = 0.25 + q pi (4 * 0.25... ) exactly: K - q A0, A0[1][1] = 4 pi b^2 (1/2 + a) */
@@ -629,7 +629,7 @@ TEST(tracking_through_frequency_crossing)
     CHECK(r.points[28 * 2 + 0].omega > 1.5);   /* it did pass the other */
     CHECK(r.ncrossings == 0 && !r.flutter);
     free(U);
-    lg_flutter_result_free(&r);
+    lg_aeroelastic_result_free(&r);
     lg_aero_model_free(&am);
 }
 
@@ -638,99 +638,99 @@ TEST(tracking_through_frequency_crossing)
  * sqrt(1 - zeta^2) in each mode. */
 TEST(pk_structural_damping)
 {
-    lg_flutter_section s = hp_section();
+    lg_aeroelastic_section s = hp_section();
     s.x_alpha = 0.0;
     s.zeta_h = 0.03;
     s.zeta_alpha = 0.05;
     s.mu = 1e12;   /* next to no air: aerodynamic forces 1e-12 of the inertia */
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
-    lg_flutter_problem p = lg_flutter_section_problem(&sys, s.rho, LG_AERO_THEODORSEN);
+    CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
+    lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, s.rho, LG_AERO_THEODORSEN);
     double U[1] = {1.0};
-    lg_flutter_result r;
-    CHECK(lg_flutter_pk(&p, U, 1, &r, &err) == LG_FLUTTER_OK);
+    lg_aeroelastic_result r;
+    CHECK(lg_aeroelastic_pk(&p, U, 1, &r, &err) == LG_AEROELASTIC_OK);
     const double z[2] = {0.03, 0.05}, w[2] = {0.4, 1.0};
     for (int j = 0; j < 2; j++) {
         CHECK_NEAR(r.points[j].p_re, -z[j] * w[j], 1e-10);
         CHECK_NEAR(r.points[j].p_im, w[j] * sqrt(1.0 - z[j] * z[j]), 1e-10);
         CHECK_NEAR(r.points[j].zeta, z[j], 1e-10);
     }
-    lg_flutter_result_free(&r);
+    lg_aeroelastic_result_free(&r);
     /* the k method refuses viscous damping */
-    CHECK(lg_flutter_k(&p, U, 1, &r, &err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_aeroelastic_k(&p, U, 1, &r, &err) == LG_AEROELASTIC_EINVAL);
     CHECK(strstr(err.msg, "p-k") != NULL);
-    lg_flutter_section_system_free(&sys);
+    lg_aeroelastic_section_system_free(&sys);
 }
 
 TEST(argument_errors)
 {
-    lg_flutter_section s = hp_section();
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section s = hp_section();
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
-    lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
-    lg_flutter_result r;
+    CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
+    lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
+    lg_aeroelastic_result r;
     double down[2] = {2.0, 1.0}, neg[2] = {-1.0, 1.0};
-    CHECK(lg_flutter_pk(&p, down, 2, &r, &err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_aeroelastic_pk(&p, down, 2, &r, &err) == LG_AEROELASTIC_EINVAL);
     CHECK(strstr(err.msg, "increasing") != NULL);
-    CHECK(lg_flutter_pk(&p, neg, 2, &r, &err) == LG_FLUTTER_EINVAL);
-    CHECK(lg_flutter_k(&p, neg, 2, &r, &err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_aeroelastic_pk(&p, neg, 2, &r, &err) == LG_AEROELASTIC_EINVAL);
+    CHECK(lg_aeroelastic_k(&p, neg, 2, &r, &err) == LG_AEROELASTIC_EINVAL);
     p.rho = 0.0;
-    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, &err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_aeroelastic_pk(&p, down + 1, 1, &r, &err) == LG_AEROELASTIC_EINVAL);
     p.rho = 1.0;
     double Msing[4] = {1.0, 0.0, 0.0, 0.0};
     p.M = Msing;
-    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, &err) == LG_FLUTTER_ESTRUCT);
+    CHECK(lg_aeroelastic_pk(&p, down + 1, 1, &r, &err) == LG_AEROELASTIC_ESTRUCT);
     p.M = sys.M;
     p.n = 3;
-    CHECK(lg_flutter_pk(&p, down + 1, 1, &r, &err) == LG_FLUTTER_EINVAL);
-    lg_flutter_section_system_free(&sys);
-    lg_flutter_section bad = hp_section();
+    CHECK(lg_aeroelastic_pk(&p, down + 1, 1, &r, &err) == LG_AEROELASTIC_EINVAL);
+    lg_aeroelastic_section_system_free(&sys);
+    lg_aeroelastic_section bad = hp_section();
     bad.r_alpha2 = 0.005;   /* below x_alpha^2: M not positive definite */
-    CHECK(lg_flutter_section_build(&bad, &sys, &err) == LG_FLUTTER_EINVAL);
+    CHECK(lg_aeroelastic_section_build(&bad, &sys, &err) == LG_AEROELASTIC_EINVAL);
     bad = hp_section();
     bad.mu = NAN;
-    CHECK(lg_flutter_section_build(&bad, &sys, &err) == LG_FLUTTER_ENONFINITE);
+    CHECK(lg_aeroelastic_section_build(&bad, &sys, &err) == LG_AEROELASTIC_ENONFINITE);
 }
 
 /* Every allocation failure is a clean ENOMEM (ASan reports any leak). */
 TEST(allocation_failures)
 {
-    lg_flutter_section s = hp_section();
-    lg_flutter_section_system sys;
+    lg_aeroelastic_section s = hp_section();
+    lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
-    CHECK(lg_flutter_section_build(&s, &sys, &err) == LG_FLUTTER_OK);
-    lg_flutter_problem p = lg_flutter_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
-    lg_flutter_opts o = lg_flutter_default_opts();
+    CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
+    lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
+    lg_aeroelastic_opts o = lg_aeroelastic_default_opts();
     o.refine = false;   /* keeps the count of allocations, and so the test, small */
     p.opts = &o;
     double U[2] = {2.0, 2.4}, k[3] = {0.4, 0.3, 0.22};
     for (int method = 0; method < 3; method++) {
         int failures = 0;
         for (long n = 0; n < 100000; n++) {
-            lg_flutter_result r;
-            lg_flutter_divergence_result d;
+            lg_aeroelastic_result r;
+            lg_aeroelastic_divergence_result d;
             lg_alloc_fail_after(n);
-            int st = method == 0   ? lg_flutter_pk(&p, U, 2, &r, &err)
-                     : method == 1 ? lg_flutter_k(&p, k, 3, &r, &err)
-                                   : lg_flutter_divergence(&p, &d, &err);
+            int st = method == 0   ? lg_aeroelastic_pk(&p, U, 2, &r, &err)
+                     : method == 1 ? lg_aeroelastic_k(&p, k, 3, &r, &err)
+                                   : lg_aeroelastic_divergence(&p, &d, &err);
             lg_alloc_fail_after(-1);
-            if (st == LG_FLUTTER_OK) {
+            if (st == LG_AEROELASTIC_OK) {
                 if (method < 2) {
                     CHECK(r.flutter);
-                    lg_flutter_result_free(&r);
+                    lg_aeroelastic_result_free(&r);
                 } else {
-                    lg_flutter_divergence_result_free(&d);
+                    lg_aeroelastic_divergence_result_free(&d);
                 }
                 break;
             }
-            CHECK(st == LG_FLUTTER_ENOMEM);
+            CHECK(st == LG_AEROELASTIC_ENOMEM);
             failures++;
         }
         CHECK(failures > 0);
     }
-    lg_flutter_section_system_free(&sys);
+    lg_aeroelastic_section_system_free(&sys);
 }
 
 int main(void)

@@ -1,12 +1,12 @@
-/* flutter.c - divergence, the p-k and k methods, mode tracking and the
- * refinement of damping crossings (see flutter.h).
+/* aeroelastic.c - divergence, the p-k and k methods, mode tracking and the
+ * refinement of damping crossings (see aeroelastic.h).
  *
  * Layout: arguments and workspace; in-vacuo modes (the labels); the p-k
  * eigenproblem and its k iteration; the k-method eigenproblem; Brent's
  * method; the two sweeps with their crossing refinement; divergence; the
  * typical section.
  */
-#include "num/flutter.h"
+#include "num/aeroelastic.h"
 
 #include "base/alloc.h"
 #include "base/grow.h"
@@ -20,8 +20,8 @@
 #include <string.h>
 
 /* Every failure goes through here: err gets the message and the public
- * code of status (lg_flutter_status_code); returns status. */
-#define fail(err, status, ...) lg_err_fail(err, lg_flutter_status_code, status, __VA_ARGS__)
+ * code of status (lg_aeroelastic_status_code); returns status. */
+#define fail(err, status, ...) lg_err_fail(err, lg_aeroelastic_status_code, status, __VA_ARGS__)
 
 #define TWO_PI 6.283185307179586476925286766559
 /* Re p > UNSTABLE_RTOL |p| (p-k), or g > UNSTABLE_RTOL (k method), counts as
@@ -48,46 +48,46 @@
 
 static size_t at(int i, int j, int ncols) { return (size_t)i * (size_t)ncols + (size_t)j; }
 
-lg_flutter_opts lg_flutter_default_opts(void)
+lg_aeroelastic_opts lg_aeroelastic_default_opts(void)
 {
-    lg_flutter_opts o = {1e-9, 200, 1e-4, 1e-10, true, true};
+    lg_aeroelastic_opts o = {1e-9, 200, 1e-4, 1e-10, true, true};
     return o;
 }
 
-const char *lg_flutter_status_name(int status)
+const char *lg_aeroelastic_status_name(int status)
 {
     switch (status) {
-    case LG_FLUTTER_OK: return "ok";
-    case LG_FLUTTER_EINVAL: return "invalid argument";
-    case LG_FLUTTER_ENONFINITE: return "non-finite input";
-    case LG_FLUTTER_ENOMEM: return "out of memory";
-    case LG_FLUTTER_ESTRUCT: return "structure singular or unstable";
-    case LG_FLUTTER_EEIGEN: return "eigen solution failed";
-    case LG_FLUTTER_EAERO: return "aerodynamic model failed";
+    case LG_AEROELASTIC_OK: return "ok";
+    case LG_AEROELASTIC_EINVAL: return "invalid argument";
+    case LG_AEROELASTIC_ENONFINITE: return "non-finite input";
+    case LG_AEROELASTIC_ENOMEM: return "out of memory";
+    case LG_AEROELASTIC_ESTRUCT: return "structure singular or unstable";
+    case LG_AEROELASTIC_EEIGEN: return "eigen solution failed";
+    case LG_AEROELASTIC_EAERO: return "aerodynamic model failed";
     }
     return "unknown status";
 }
 
 /* What api/ reports: bad arguments are the caller's, the rest numerical. */
-lg_status lg_flutter_status_code(int status)
+lg_status lg_aeroelastic_status_code(int status)
 {
     switch (status) {
-    case LG_FLUTTER_OK: return LG_OK;
-    case LG_FLUTTER_ENOMEM: return LG_ERR_NOMEM;
-    case LG_FLUTTER_EINVAL: return LG_ERR_USAGE;
+    case LG_AEROELASTIC_OK: return LG_OK;
+    case LG_AEROELASTIC_ENOMEM: return LG_ERR_NOMEM;
+    case LG_AEROELASTIC_EINVAL: return LG_ERR_USAGE;
     default: return LG_ERR_NUMERIC;
     }
 }
 
 /* A point that did not converge is a numerical failure of that point; a
  * real root or no root is an answer. */
-lg_status lg_flutter_point_status_code(int status)
+lg_status lg_aeroelastic_point_status_code(int status)
 {
-    return status == LG_FLUTTER_PT_NOCONV ? LG_ERR_NUMERIC : LG_OK;
+    return status == LG_AEROELASTIC_PT_NOCONV ? LG_ERR_NUMERIC : LG_OK;
 }
 
-static int from_eig(int st) { return st == LG_EIG_ENOMEM ? LG_FLUTTER_ENOMEM : LG_FLUTTER_EEIGEN; }
-static int from_aero(int st) { return st == LG_AERO_ENOMEM ? LG_FLUTTER_ENOMEM : LG_FLUTTER_EAERO; }
+static int from_eig(int st) { return st == LG_EIG_ENOMEM ? LG_AEROELASTIC_ENOMEM : LG_AEROELASTIC_EEIGEN; }
+static int from_aero(int st) { return st == LG_AERO_ENOMEM ? LG_AEROELASTIC_ENOMEM : LG_AEROELASTIC_EAERO; }
 
 /* --- arguments ---------------------------------------------------------------- */
 
@@ -117,50 +117,50 @@ static bool any_nonzero(int n, const double *A)
     return false;
 }
 
-static int check_problem(const lg_flutter_problem *P, lg_flutter_opts *o, lg_err *err)
+static int check_problem(const lg_aeroelastic_problem *P, lg_aeroelastic_opts *o, lg_err *err)
 {
     if (!P || P->n <= 0 || !P->M || !P->K || !P->aero)
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: incomplete problem");
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: incomplete problem");
     if (P->aero->n != P->n)
-        return fail(err, LG_FLUTTER_EINVAL,
+        return fail(err, LG_AEROELASTIC_EINVAL,
                     "flutter: the aerodynamic model has %d coordinates, the structure %d",
                     P->aero->n, P->n);
     if (!finite_square(P->n, P->M) || !finite_square(P->n, P->K) ||
         (P->C && !finite_square(P->n, P->C)))
-        return fail(err, LG_FLUTTER_ENONFINITE, "flutter: a NaN or infinite matrix entry");
+        return fail(err, LG_AEROELASTIC_ENONFINITE, "flutter: a NaN or infinite matrix entry");
     if (!isfinite(P->rho) || !(P->rho > 0.0))
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: air density %g is not positive",
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: air density %g is not positive",
                     P->rho);
     if ((int)P->theory < (int)LG_AERO_STEADY || (int)P->theory > (int)LG_AERO_JONES)
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: unknown aerodynamic theory");
-    *o = P->opts ? *P->opts : lg_flutter_default_opts();
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: unknown aerodynamic theory");
+    *o = P->opts ? *P->opts : lg_aeroelastic_default_opts();
     if (!(o->ktol > 0.0) || o->maxiter < 1 || !(o->kmin > 0.0) || !(o->rtol > 0.0))
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: bad options");
-    return LG_FLUTTER_OK;
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: bad options");
+    return LG_AEROELASTIC_OK;
 }
 
 static int check_sweep(const double *x, int count, bool increasing, const char *what,
                        lg_err *err)
 {
     if (!x || count < 1)
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: no %s given", what);
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no %s given", what);
     for (int i = 0; i < count; i++) {
         if (!isfinite(x[i]) || !(x[i] > 0.0))
-            return fail(err, LG_FLUTTER_EINVAL, "flutter: %s %d (%g) is not positive",
+            return fail(err, LG_AEROELASTIC_EINVAL, "flutter: %s %d (%g) is not positive",
                         what, i + 1, x[i]);
         if (increasing && i > 0 && !(x[i] > x[i - 1]))
-            return fail(err, LG_FLUTTER_EINVAL,
+            return fail(err, LG_AEROELASTIC_EINVAL,
                         "flutter: %s must be strictly increasing (%g after %g)", what, x[i],
                         x[i - 1]);
     }
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 /* --- workspace -------------------------------------------------------------------- */
 
 typedef struct flutter_ws {
-    const lg_flutter_problem *P;
-    lg_flutter_opts o;
+    const lg_aeroelastic_problem *P;
+    lg_aeroelastic_opts o;
     int n, N;                 /* coordinates; pencil size (2n p-k, n k method) */
     double b;                 /* reference semi-chord */
     double *A, *B;            /* p-k real pencil, N x N */
@@ -206,7 +206,7 @@ static void ws_free(flutter_ws *w)
     memset(w, 0, sizeof *w);
 }
 
-static int ws_init(flutter_ws *w, const lg_flutter_problem *P, const lg_flutter_opts *o,
+static int ws_init(flutter_ws *w, const lg_aeroelastic_problem *P, const lg_aeroelastic_opts *o,
                    bool pk, lg_err *err)
 {
     memset(w, 0, sizeof *w);
@@ -260,9 +260,9 @@ static int ws_init(flutter_ws *w, const lg_flutter_problem *P, const lg_flutter_
                       w->lstatus));
     if (!ok) {
         ws_free(w);
-        return fail(err, LG_FLUTTER_ENOMEM, "flutter: out of memory");
+        return fail(err, LG_AEROELASTIC_ENOMEM, "flutter: out of memory");
     }
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 static void save_references(flutter_ws *w)
@@ -278,7 +278,7 @@ static void save_references(flutter_ws *w)
  * symmetric), sorted by omega^2; the shapes become w->phi. */
 static int vacuo_modes(flutter_ws *w)
 {
-    const lg_flutter_problem *P = w->P;
+    const lg_aeroelastic_problem *P = w->P;
     int n = w->n;
     int st = lg_eig_pencil_real(n, P->K, P->M, w->lam, w->fin, w->vec, w->err);
     if (st != LG_EIG_OK)
@@ -286,7 +286,7 @@ static int vacuo_modes(flutter_ws *w)
     double top = 0.0;
     for (int j = 0; j < n; j++) {
         if (!w->fin[j])
-            return fail(w->err, LG_FLUTTER_ESTRUCT,
+            return fail(w->err, LG_AEROELASTIC_ESTRUCT,
                         "flutter: the mass matrix is singular (a massless coordinate)");
         top = fmax(top, cabs(w->lam[j]));
         w->taken[j] = false;
@@ -299,13 +299,13 @@ static int vacuo_modes(flutter_ws *w)
         w->taken[best] = true;
         double w2 = creal(w->lam[best]);
         if (w2 < -VACUO_NEG_RTOL * top)
-            return fail(w->err, LG_FLUTTER_ESTRUCT,
+            return fail(w->err, LG_AEROELASTIC_ESTRUCT,
                         "flutter: the structure is unstable at zero speed (omega^2 = %g)", w2);
         w->omega0[m] = sqrt(fmax(w2, 0.0));
         memcpy(w->phi + (size_t)m * (size_t)n, w->vec + (size_t)best * (size_t)n,
                (size_t)n * sizeof *w->phi);
     }
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 /* --- mode tracking ------------------------------------------------------------------ */
@@ -378,7 +378,7 @@ static void assign_roots(flutter_ws *w, int count, int vlen, bool pk, const trac
  * damping stays Im Q(kmin)/kmin, finite where Theodorsen's is not. */
 static int pk_split(flutter_ws *w, double U, double k)
 {
-    const lg_flutter_problem *P = w->P;
+    const lg_aeroelastic_problem *P = w->P;
     int n = w->n;
     int st = lg_aero_Q(P->aero, P->theory, k, w->Q, w->err);
     const double complex *stiff = w->Q;
@@ -393,15 +393,15 @@ static int pk_split(flutter_ws *w, double U, double k)
         w->Kb[il] = P->K[il] - q * creal(stiff[il]);
         w->Cb[il] = (P->C ? P->C[il] : 0.0) - qb * cimag(w->Q[il]) / k;
     }
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 static int pk_eig(flutter_ws *w, double U, double k)
 {
-    const lg_flutter_problem *P = w->P;
+    const lg_aeroelastic_problem *P = w->P;
     int n = w->n, N = w->N;
     int st = pk_split(w, U, k);
-    if (st != LG_FLUTTER_OK)
+    if (st != LG_AEROELASTIC_OK)
         return st;
     /* In the time and mass units of the structure (p = ws p^, rows over
      * ms) every block is of order one: QZ's backward error is relative to
@@ -427,13 +427,13 @@ static int pk_eig(flutter_ws *w, double U, double k)
     for (int j = 0; j < N; j++)
         if (w->fin[j])
             w->lam[j] *= ws;
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 typedef struct pk_root {
     double complex p;
     double mac;
-    int status;   /* lg_flutter_point_status */
+    int status;   /* lg_aeroelastic_point_status */
 } pk_root;
 
 /* The next k: the fixed-point value k + f, or the secant step on
@@ -459,15 +459,15 @@ static int pk_track(flutter_ws *w, double U, double k0, int j, const track_ref *
                     pk_root *out, double complex *phi_out)
 {
     double kmin = w->o.kmin, k = fmax(k0, kmin), kprev = NAN, fprev = NAN;
-    out->status = LG_FLUTTER_PT_NOCONV;
+    out->status = LG_AEROELASTIC_PT_NOCONV;
     for (int it = 0; it < w->o.maxiter; it++) {
         int st = pk_eig(w, U, k);
-        if (st != LG_FLUTTER_OK)
+        if (st != LG_AEROELASTIC_OK)
             return st;
         assign_roots(w, w->N, w->N, true, ref);
         int r = w->assign[j];
         if (r < 0)
-            return fail(w->err, LG_FLUTTER_EEIGEN,
+            return fail(w->err, LG_AEROELASTIC_EEIGEN,
                         "flutter: p-k: fewer roots than modes at U = %g", U);
         out->p = w->lam[r];
         out->mac = w->amac[j];
@@ -475,8 +475,8 @@ static int pk_track(flutter_ws *w, double U, double k0, int j, const track_ref *
         double kp = cimag(out->p) * w->b / U;
         double f = fmax(kp, kmin) - k;
         if (fabs(f) <= w->o.ktol * fmax(k, kmin)) {
-            out->status = kp < kmin ? LG_FLUTTER_PT_REAL : LG_FLUTTER_PT_OK;
-            return LG_FLUTTER_OK;
+            out->status = kp < kmin ? LG_AEROELASTIC_PT_REAL : LG_AEROELASTIC_PT_OK;
+            return LG_AEROELASTIC_OK;
         }
         /* A real root ends at kmin by the fixed point; the secant across
          * the branch point where a pair turns real would cycle. */
@@ -485,18 +485,18 @@ static int pk_track(flutter_ws *w, double U, double k0, int j, const track_ref *
         fprev = f;
         k = fmax(next, kmin);
     }
-    return LG_FLUTTER_OK;   /* status NOCONV: the last iterate's values */
+    return LG_AEROELASTIC_OK;   /* status NOCONV: the last iterate's values */
 }
 
-static lg_flutter_point pk_point(double U, double b, const pk_root *r)
+static lg_aeroelastic_point pk_point(double U, double b, const pk_root *r)
 {
-    lg_flutter_point pt;
+    lg_aeroelastic_point pt;
     double re = creal(r->p), im = cimag(r->p), mod = cabs(r->p);
     pt.speed = U;
     pt.k = im * b / U;
     pt.omega = im;
     pt.freq_hz = im / TWO_PI;
-    pt.g = r->status == LG_FLUTTER_PT_REAL ? NAN : 2.0 * re / im;
+    pt.g = r->status == LG_AEROELASTIC_PT_REAL ? NAN : 2.0 * re / im;
     pt.zeta = mod > 0.0 ? -re / mod : 0.0;
     pt.p_re = re;
     pt.p_im = im;
@@ -508,7 +508,7 @@ static lg_flutter_point pk_point(double U, double b, const pk_root *r)
 /* The crossing function of p-k: Re p, less the rounding allowance. */
 static double pk_damping(double complex p) { return creal(p) - UNSTABLE_RTOL * cabs(p); }
 
-static bool pk_unstable(const lg_flutter_point *pt)
+static bool pk_unstable(const lg_aeroelastic_point *pt)
 {
     return pk_damping(CMPLX(pt->p_re, pt->p_im)) > 0.0;
 }
@@ -518,7 +518,7 @@ static bool pk_unstable(const lg_flutter_point *pt)
 /* (M + rho b^2 / (2 k^2) Q(k)) phi = lambda K phi. */
 static int k_eig(flutter_ws *w, double k)
 {
-    const lg_flutter_problem *P = w->P;
+    const lg_aeroelastic_problem *P = w->P;
     int n = w->n;
     int st = lg_aero_Q(P->aero, P->theory, k, w->Q, w->err);
     if (st != LG_AERO_OK)
@@ -529,12 +529,12 @@ static int k_eig(flutter_ws *w, double k)
         w->CB[i] = P->K[i];
     }
     st = lg_eig_pencil_complex(n, w->CA, w->CB, w->lam, w->fin, w->vec, w->err);
-    return st == LG_EIG_OK ? LG_FLUTTER_OK : from_eig(st);
+    return st == LG_EIG_OK ? LG_AEROELASTIC_OK : from_eig(st);
 }
 
-static lg_flutter_point k_point(double k, double b, double complex lam, double mac)
+static lg_aeroelastic_point k_point(double k, double b, double complex lam, double mac)
 {
-    lg_flutter_point pt;
+    lg_aeroelastic_point pt;
     double omega = 1.0 / sqrt(creal(lam)), g = cimag(lam) / creal(lam);
     pt.speed = omega * b / k;
     pt.k = k;
@@ -545,20 +545,20 @@ static lg_flutter_point k_point(double k, double b, double complex lam, double m
     pt.p_re = 0.5 * g * omega;
     pt.p_im = omega;
     pt.mac = mac;
-    pt.status = LG_FLUTTER_PT_OK;
+    pt.status = LG_AEROELASTIC_PT_OK;
     return pt;
 }
 
-static lg_flutter_point k_point_none(double k)
+static lg_aeroelastic_point k_point_none(double k)
 {
-    lg_flutter_point pt = {NAN, k, NAN, NAN, NAN, NAN, NAN, NAN, 0.0, LG_FLUTTER_PT_NONE};
+    lg_aeroelastic_point pt = {NAN, k, NAN, NAN, NAN, NAN, NAN, NAN, 0.0, LG_AEROELASTIC_PT_NONE};
     return pt;
 }
 
 static double k_damping(double complex lam) { return cimag(lam) / creal(lam) - UNSTABLE_RTOL; }
-static bool k_unstable(const lg_flutter_point *pt) { return pt->g - UNSTABLE_RTOL > 0.0; }
+static bool k_unstable(const lg_aeroelastic_point *pt) { return pt->g - UNSTABLE_RTOL > 0.0; }
 /* A point a k-method crossing may start or end at: a root was found. */
-static bool k_usable(const lg_flutter_point *pt) { return pt->status == LG_FLUTTER_PT_OK; }
+static bool k_usable(const lg_aeroelastic_point *pt) { return pt->status == LG_AEROELASTIC_PT_OK; }
 
 /* --- Brent's method ------------------------------------------------------------ */
 
@@ -632,8 +632,8 @@ static int brent(root_fn f, void *ctx, double a, double b, double fa, double fb,
 
 /* --- results ------------------------------------------------------------------- */
 
-static int result_alloc(lg_flutter_result *r, lg_flutter_method method,
-                        const lg_flutter_problem *P, int npoints)
+static int result_alloc(lg_aeroelastic_result *r, lg_aeroelastic_method method,
+                        const lg_aeroelastic_problem *P, int npoints)
 {
     memset(r, 0, sizeof *r);
     r->method = method;
@@ -643,30 +643,30 @@ static int result_alloc(lg_flutter_result *r, lg_flutter_method method,
     r->points = lg_calloc((size_t)npoints * (size_t)P->n, sizeof *r->points);
     r->omega0 = lg_calloc((size_t)P->n, sizeof *r->omega0);
     if (!r->points || !r->omega0) {
-        lg_flutter_result_free(r);
-        return LG_FLUTTER_ENOMEM;
+        lg_aeroelastic_result_free(r);
+        return LG_AEROELASTIC_ENOMEM;
     }
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
-static int add_crossing(lg_flutter_result *r, const lg_flutter_crossing *cr)
+static int add_crossing(lg_aeroelastic_result *r, const lg_aeroelastic_crossing *cr)
 {
     if (!lg_grow((void **)&r->crossings, &r->capcrossings, (size_t)r->ncrossings + 1,
                  sizeof *r->crossings))
-        return LG_FLUTTER_ENOMEM;
+        return LG_AEROELASTIC_ENOMEM;
     r->crossings[r->ncrossings++] = *cr;
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 static int by_speed(const void *pa, const void *pb)
 {
-    const lg_flutter_crossing *a = pa, *b = pb;
+    const lg_aeroelastic_crossing *a = pa, *b = pb;
     if (a->speed != b->speed)
         return a->speed < b->speed ? -1 : 1;
     return a->mode - b->mode;
 }
 
-static void finish_result(lg_flutter_result *r, const flutter_ws *w)
+static void finish_result(lg_aeroelastic_result *r, const flutter_ws *w)
 {
     memcpy(r->omega0, w->omega0, (size_t)w->n * sizeof *r->omega0);
     if (r->ncrossings > 1)
@@ -678,7 +678,7 @@ static void finish_result(lg_flutter_result *r, const flutter_ws *w)
             break;
         }
     for (int i = 0; i < r->npoints * r->nmodes; i++)
-        if (r->points[i].status == LG_FLUTTER_PT_NOCONV)
+        if (r->points[i].status == LG_AEROELASTIC_PT_NOCONV)
             r->nunconverged++;
 }
 
@@ -760,7 +760,7 @@ static bool complex_solve(int m, double complex *J, double complex *x)
 static double pk_newton_step(flutter_ws *w, double complex *p, const double complex *v,
                              double complex *phi)
 {
-    const lg_flutter_problem *P = w->P;
+    const lg_aeroelastic_problem *P = w->P;
     int n = w->n, m = n + 1;
     double ms = w->mass_scale, ws = w->freq_scale;
     double sm = 1.0 / ms, sc = 1.0 / (ms * ws), sk = 1.0 / (ms * ws * ws);
@@ -833,7 +833,7 @@ static bool pk_local(flutter_ws *w, double U, double k0, const double complex *v
         /* One Newton step per k while k still moves (it squares the root's
          * error, and k's fixed point converges only linearly anyway); once
          * k is consistent, Newton to the end at that k and check again. */
-        if (pk_split_quiet(w, U, k) != LG_FLUTTER_OK || !isfinite(pk_newton_step(w, p, v, phi)))
+        if (pk_split_quiet(w, U, k) != LG_AEROELASTIC_OK || !isfinite(pk_newton_step(w, p, v, phi)))
             return false;
         double kp = cimag(*p) * w->b / U;
         double f = kp - k;
@@ -861,7 +861,7 @@ static bool pk_local_real(flutter_ws *w, double U, const double complex *v, doub
                           double complex *phi)
 {
     memcpy(phi, v, (size_t)w->n * sizeof *phi);
-    return pk_split_quiet(w, U, w->o.kmin) == LG_FLUTTER_OK && pk_newton(w, p, v, phi) &&
+    return pk_split_quiet(w, U, w->o.kmin) == LG_AEROELASTIC_OK && pk_newton(w, p, v, phi) &&
            cimag(*p) == 0.0;
 }
 
@@ -875,7 +875,7 @@ static bool pk_local_verified(const flutter_ws *w)
     for (int j = 0; j < n; j++) {
         double complex p = w->lroot[j];
         const double complex *phi = w->lphi + (size_t)j * (size_t)n;
-        if (!(cimag(p) > 0.0) && !(w->lstatus[j] == LG_FLUTTER_PT_REAL && cimag(p) == 0.0))
+        if (!(cimag(p) > 0.0) && !(w->lstatus[j] == LG_AEROELASTIC_PT_REAL && cimag(p) == 0.0))
             return false;
         double own = cabs(p - w->root_prev[j]);
         double mac = lg_eig_mac(n, phi, w->phi_prev + (size_t)j * (size_t)n);
@@ -917,7 +917,7 @@ static bool pk_refine_local(flutter_ws *w, pk_refine_ctx *c, double U, double om
         if (l != j && (cabs(p - c->ref.root[l]) <= own ||
                        lg_eig_mac(n, w->ptmp, c->ref.phi + (size_t)l * (size_t)n) > mac - MAC_TIE))
             return false;
-    c->last = (pk_root){p, mac, LG_FLUTTER_PT_OK};
+    c->last = (pk_root){p, mac, LG_AEROELASTIC_PT_OK};
     return true;
 }
 
@@ -932,9 +932,9 @@ static int pk_refine_eval(void *vctx, double U, double *fx)
         return 0;
     }
     int st = pk_track(w, U, omega * w->b / U, c->mode, &c->ref, &c->last, w->ptmp);
-    if (st != LG_FLUTTER_OK)
+    if (st != LG_AEROELASTIC_OK)
         return st;
-    if (c->last.status == LG_FLUTTER_PT_NOCONV)
+    if (c->last.status == LG_AEROELASTIC_PT_NOCONV)
         return -1;
     *fx = pk_damping(c->last.p);
     return 0;
@@ -942,8 +942,8 @@ static int pk_refine_eval(void *vctx, double U, double *fx)
 
 /* The crossing of mode j between points pa (speed i-1, references in
  * phi_prev) and pb (speed i, references in phi). */
-static int pk_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
-                       const lg_flutter_point *pb, lg_flutter_crossing *cr)
+static int pk_crossing(flutter_ws *w, int j, const lg_aeroelastic_point *pa,
+                       const lg_aeroelastic_point *pb, lg_aeroelastic_crossing *cr)
 {
     double fa = pk_damping(CMPLX(pa->p_re, pa->p_im));
     double fb = pk_damping(CMPLX(pb->p_re, pb->p_im));
@@ -954,7 +954,7 @@ static int pk_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
     cr->speed = pa->speed + t * (pb->speed - pa->speed);
     cr->omega = pa->p_im + t * (pb->p_im - pa->p_im);
     cr->k = cr->omega * w->b / cr->speed;
-    cr->divergence = pa->status == LG_FLUTTER_PT_REAL || pb->status == LG_FLUTTER_PT_REAL;
+    cr->divergence = pa->status == LG_AEROELASTIC_PT_REAL || pb->status == LG_AEROELASTIC_PT_REAL;
     if (w->o.refine) {
         pk_refine_ctx c = {w, j, bracket_ref(w, cr->onset), pa->speed, pb->speed,
                            pa->p_im, pb->p_im, {0.0, 0.0, 0}};
@@ -964,30 +964,30 @@ static int pk_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
         if (st > 0)
             return st;
         if (st == 0 && quietly_ok(w, pk_refine_eval, &c, root, &fx)) {
-            lg_flutter_point pt = pk_point(root, w->b, &c.last);
+            lg_aeroelastic_point pt = pk_point(root, w->b, &c.last);
             cr->refined = true;
             cr->speed = root;
             cr->omega = pt.omega;
             cr->k = pt.k;
-            cr->divergence = c.last.status == LG_FLUTTER_PT_REAL;
+            cr->divergence = c.last.status == LG_AEROELASTIC_PT_REAL;
         }
     }
     cr->freq_hz = cr->omega / TWO_PI;
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 /* The frequency to start mode j's k iteration from at speed i: the
  * straight line through its last two points (both oscillatory), else its
  * last frequency.  Saves about one eigen solution in three. */
-static double pk_predict_omega(const flutter_ws *w, const lg_flutter_result *r,
+static double pk_predict_omega(const flutter_ws *w, const lg_aeroelastic_result *r,
                                const double *speeds, int i, int j)
 {
     double last = cimag(w->root_prev[j]);
     if (i < 2)
         return last;
-    const lg_flutter_point *p1 = &r->points[at(i - 1, j, w->n)];
-    const lg_flutter_point *p2 = &r->points[at(i - 2, j, w->n)];
-    if (p1->status != LG_FLUTTER_PT_OK || p2->status != LG_FLUTTER_PT_OK)
+    const lg_aeroelastic_point *p1 = &r->points[at(i - 1, j, w->n)];
+    const lg_aeroelastic_point *p2 = &r->points[at(i - 2, j, w->n)];
+    if (p1->status != LG_AEROELASTIC_PT_OK || p2->status != LG_AEROELASTIC_PT_OK)
         return last;
     double guess = p1->omega + (p1->omega - p2->omega) * (speeds[i] - speeds[i - 1]) /
                                    (speeds[i - 1] - speeds[i - 2]);
@@ -996,23 +996,23 @@ static double pk_predict_omega(const flutter_ws *w, const lg_flutter_result *r,
 
 /* All modes at speed i by continuation; false (nothing changed) when a
  * mode needs QZ. */
-static bool pk_local_speed(flutter_ws *w, lg_flutter_result *r, const double *speeds, int i)
+static bool pk_local_speed(flutter_ws *w, lg_aeroelastic_result *r, const double *speeds, int i)
 {
     int n = w->n;
     double U = speeds[i];
     for (int j = 0; j < n; j++) {
         /* the first speed starts from the in-vacuo modes */
-        int prev = i > 0 ? r->points[at(i - 1, j, n)].status : LG_FLUTTER_PT_OK;
+        int prev = i > 0 ? r->points[at(i - 1, j, n)].status : LG_AEROELASTIC_PT_OK;
         const double complex *v = w->phi_prev + (size_t)j * (size_t)n;
         double complex *phi = w->lphi + (size_t)j * (size_t)n;
         bool ok;
-        if (prev == LG_FLUTTER_PT_REAL) {
+        if (prev == LG_AEROELASTIC_PT_REAL) {
             w->lroot[j] = w->root_prev[j];
             ok = pk_local_real(w, U, v, &w->lroot[j], phi);
         } else {
             double omega = pk_predict_omega(w, r, speeds, i, j);
             w->lroot[j] = CMPLX(creal(w->root_prev[j]), omega);
-            ok = prev == LG_FLUTTER_PT_OK && pk_local(w, U, omega * w->b / U, v, &w->lroot[j], phi);
+            ok = prev == LG_AEROELASTIC_PT_OK && pk_local(w, U, omega * w->b / U, v, &w->lroot[j], phi);
         }
         if (!ok)
             return false;
@@ -1032,7 +1032,7 @@ static bool pk_local_speed(flutter_ws *w, lg_flutter_result *r, const double *sp
 }
 
 /* All modes at speed i, tracked from the previous speed's references. */
-static int pk_speed(flutter_ws *w, lg_flutter_result *r, const double *speeds, int i)
+static int pk_speed(flutter_ws *w, lg_aeroelastic_result *r, const double *speeds, int i)
 {
     int n = w->n;
     double U = speeds[i];
@@ -1044,7 +1044,7 @@ static int pk_speed(flutter_ws *w, lg_flutter_result *r, const double *speeds, i
         pk_root root;
         double omega = pk_predict_omega(w, r, speeds, i, j);
         int st = pk_track(w, U, omega * w->b / U, j, &ref, &root, w->phi + (size_t)j * (size_t)n);
-        if (st != LG_FLUTTER_OK)
+        if (st != LG_AEROELASTIC_OK)
             return st;
         w->root[j] = root.p;
         r->points[at(i, j, n)] = pk_point(U, w->b, &root);
@@ -1053,11 +1053,11 @@ static int pk_speed(flutter_ws *w, lg_flutter_result *r, const double *speeds, i
         for (int l = j + 1; l < n; l++)
             if (root_distance(w->root[l], w->root[j]) <= SAME_ROOT_RTOL)
                 r->nambiguous++;
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 /* A point a p-k crossing may start or end at: its iteration converged. */
-static bool pk_usable(const lg_flutter_point *pt) { return pt->status != LG_FLUTTER_PT_NOCONV; }
+static bool pk_usable(const lg_aeroelastic_point *pt) { return pt->status != LG_AEROELASTIC_PT_NOCONV; }
 
 static void pk_start(flutter_ws *w)
 {
@@ -1080,7 +1080,7 @@ static int k_refine_eval(void *vctx, double k, double *fx)
     k_refine_ctx *c = vctx;
     flutter_ws *w = c->w;
     int st = k_eig(w, k);
-    if (st != LG_FLUTTER_OK)
+    if (st != LG_AEROELASTIC_OK)
         return st;
     assign_roots(w, w->n, w->n, false, &c->ref);
     int r = w->assign[c->mode];
@@ -1092,8 +1092,8 @@ static int k_refine_eval(void *vctx, double k, double *fx)
     return 0;
 }
 
-static int k_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
-                      const lg_flutter_point *pb, lg_flutter_crossing *cr)
+static int k_crossing(flutter_ws *w, int j, const lg_aeroelastic_point *pa,
+                      const lg_aeroelastic_point *pb, lg_aeroelastic_crossing *cr)
 {
     double fa = pa->g - UNSTABLE_RTOL, fb = pb->g - UNSTABLE_RTOL;
     double t = crossing_fraction(fa, fb);
@@ -1113,7 +1113,7 @@ static int k_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
         if (st > 0)
             return st;
         if (st == 0 && quietly_ok(w, k_refine_eval, &c, root, &fx)) {
-            lg_flutter_point pt = k_point(root, w->b, c.lam, c.mac);
+            lg_aeroelastic_point pt = k_point(root, w->b, c.lam, c.mac);
             cr->refined = true;
             cr->k = root;
             cr->omega = pt.omega;
@@ -1121,15 +1121,15 @@ static int k_crossing(flutter_ws *w, int j, const lg_flutter_point *pa,
         }
     }
     cr->freq_hz = cr->omega / TWO_PI;
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
-static int k_point_at(flutter_ws *w, lg_flutter_result *r, const double *kvals, int i)
+static int k_point_at(flutter_ws *w, lg_aeroelastic_result *r, const double *kvals, int i)
 {
     double k = kvals[i];
     int n = w->n;
     int st = k_eig(w, k);
-    if (st != LG_FLUTTER_OK)
+    if (st != LG_AEROELASTIC_OK)
         return st;
     save_references(w);
     track_ref ref = bracket_ref(w, false);
@@ -1145,7 +1145,7 @@ static int k_point_at(flutter_ws *w, lg_flutter_result *r, const double *kvals, 
         memcpy(w->phi + (size_t)j * (size_t)n, w->vec + (size_t)a * (size_t)n,
                (size_t)n * sizeof *w->phi);
     }
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 /* The k method's reference roots at the start: lambda = 1/omega0^2. */
@@ -1156,13 +1156,13 @@ static void k_start(flutter_ws *w)
 }
 
 /* The k method models damping as structural g only. */
-static int k_check(const lg_flutter_problem *prob, lg_err *err)
+static int k_check(const lg_aeroelastic_problem *prob, lg_err *err)
 {
     if (any_nonzero(prob->n, prob->C))
-        return fail(err, LG_FLUTTER_EINVAL,
+        return fail(err, LG_AEROELASTIC_EINVAL,
                     "flutter: the k method models damping as structural g only; "
                     "viscous damping C needs the p-k method");
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
 /* --- the sweep, shared by both methods ------------------------------------------ */
@@ -1170,76 +1170,76 @@ static int k_check(const lg_flutter_problem *prob, lg_err *err)
 /* What tells the p-k sweep from the k sweep; the rest (checks, workspace,
  * in-vacuo modes, crossings between neighbouring points) is the same. */
 typedef struct sweep_method {
-    lg_flutter_method method;
+    lg_aeroelastic_method method;
     bool pk;                    /* for ws_init */
     bool increasing;            /* the sweep's values must increase */
     const char *what;           /* the sweep's values, for messages */
-    int (*check)(const lg_flutter_problem *prob, lg_err *err); /* or NULL */
+    int (*check)(const lg_aeroelastic_problem *prob, lg_err *err); /* or NULL */
     void (*start)(flutter_ws *w);                 /* the reference roots */
-    int (*point)(flutter_ws *w, lg_flutter_result *r, const double *x, int i);
-    bool (*usable)(const lg_flutter_point *pt);   /* may bound a crossing */
-    bool (*unstable)(const lg_flutter_point *pt);
-    int (*crossing)(flutter_ws *w, int j, const lg_flutter_point *pa,
-                    const lg_flutter_point *pb, lg_flutter_crossing *cr);
+    int (*point)(flutter_ws *w, lg_aeroelastic_result *r, const double *x, int i);
+    bool (*usable)(const lg_aeroelastic_point *pt);   /* may bound a crossing */
+    bool (*unstable)(const lg_aeroelastic_point *pt);
+    int (*crossing)(flutter_ws *w, int j, const lg_aeroelastic_point *pa,
+                    const lg_aeroelastic_point *pb, lg_aeroelastic_crossing *cr);
 } sweep_method;
 
-static const sweep_method PK_SWEEP = {LG_FLUTTER_PK, true, true, "speeds", NULL,
+static const sweep_method PK_SWEEP = {LG_AEROELASTIC_PK, true, true, "speeds", NULL,
                                       pk_start, pk_speed, pk_usable, pk_unstable, pk_crossing};
-static const sweep_method K_SWEEP = {LG_FLUTTER_K, false, false, "reduced frequencies", k_check,
+static const sweep_method K_SWEEP = {LG_AEROELASTIC_K, false, false, "reduced frequencies", k_check,
                                      k_start, k_point_at, k_usable, k_unstable, k_crossing};
 
 /* The crossings of each mode's stability between points i-1 and i. */
-static int crossings_at(const sweep_method *sm, flutter_ws *w, lg_flutter_result *r, int i)
+static int crossings_at(const sweep_method *sm, flutter_ws *w, lg_aeroelastic_result *r, int i)
 {
     int n = w->n;
     for (int j = 0; j < n; j++) {
-        const lg_flutter_point *pa = &r->points[at(i - 1, j, n)], *pb = &r->points[at(i, j, n)];
+        const lg_aeroelastic_point *pa = &r->points[at(i - 1, j, n)], *pb = &r->points[at(i, j, n)];
         if (!sm->usable(pa) || !sm->usable(pb) || sm->unstable(pa) == sm->unstable(pb))
             continue;
-        lg_flutter_crossing cr;
+        lg_aeroelastic_crossing cr;
         int st = sm->crossing(w, j, pa, pb, &cr);
-        if (st == LG_FLUTTER_OK)
+        if (st == LG_AEROELASTIC_OK)
             st = add_crossing(r, &cr);
-        if (st != LG_FLUTTER_OK)
+        if (st != LG_AEROELASTIC_OK)
             return st;
     }
-    return LG_FLUTTER_OK;
+    return LG_AEROELASTIC_OK;
 }
 
-static int sweep(const sweep_method *sm, const lg_flutter_problem *prob, const double *x,
-                 int count, lg_flutter_result *out, lg_err *err)
+static int sweep(const sweep_method *sm, const lg_aeroelastic_problem *prob, const double *x,
+                 int count, lg_aeroelastic_result *out, lg_err *err)
 {
     if (!out)
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: no result");
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no result");
     memset(out, 0, sizeof *out);
-    lg_flutter_opts o;
+    lg_aeroelastic_opts o;
     int st = check_problem(prob, &o, err);
-    if (st == LG_FLUTTER_OK)
+    if (st == LG_AEROELASTIC_OK)
         st = check_sweep(x, count, sm->increasing, sm->what, err);
-    if (st == LG_FLUTTER_OK && sm->check)
+    if (st == LG_AEROELASTIC_OK && sm->check)
         st = sm->check(prob, err);
-    if (st != LG_FLUTTER_OK)
+    if (st != LG_AEROELASTIC_OK)
         return st;
     flutter_ws w;
-    if ((st = ws_init(&w, prob, &o, sm->pk, err)) != LG_FLUTTER_OK)
+    if ((st = ws_init(&w, prob, &o, sm->pk, err)) != LG_AEROELASTIC_OK)
         return st;
-    if (result_alloc(out, sm->method, prob, count) != LG_FLUTTER_OK) {
+    if (result_alloc(out, sm->method, prob, count) != LG_AEROELASTIC_OK) {
         ws_free(&w);
-        return fail(err, LG_FLUTTER_ENOMEM, "flutter: out of memory");
+        return fail(err, LG_AEROELASTIC_ENOMEM, "flutter: out of memory");
     }
     st = vacuo_modes(&w);
-    if (st == LG_FLUTTER_OK)
+    if (st == LG_AEROELASTIC_OK)
         sm->start(&w);
-    for (int i = 0; i < count && st == LG_FLUTTER_OK; i++) {
+    for (int i = 0; i < count && st == LG_AEROELASTIC_OK; i++) {
         st = sm->point(&w, out, x, i);
-        if (st == LG_FLUTTER_OK && i > 0)
+        if (st == LG_AEROELASTIC_OK && i > 0)
             st = crossings_at(sm, &w, out, i);
     }
-    if (st == LG_FLUTTER_OK)
+    if (st == LG_AEROELASTIC_OK)
         finish_result(out, &w);
     else
-        lg_flutter_result_free(out);
-    if (st == LG_FLUTTER_ENOMEM) {
+        lg_aeroelastic_result_free(out);
+    if (st == LG_AEROELASTIC_ENOMEM) {
         /* one message for every allocation that failed, inner ones too */
         lg_err_clear(err);
         fail(err, st, "flutter: out of memory");
@@ -1248,19 +1248,19 @@ static int sweep(const sweep_method *sm, const lg_flutter_problem *prob, const d
     return st;
 }
 
-int lg_flutter_pk(const lg_flutter_problem *prob, const double *speeds, int nspeeds,
-                  lg_flutter_result *out, lg_err *err)
+int lg_aeroelastic_pk(const lg_aeroelastic_problem *prob, const double *speeds, int nspeeds,
+                  lg_aeroelastic_result *out, lg_err *err)
 {
     return sweep(&PK_SWEEP, prob, speeds, nspeeds, out, err);
 }
 
-int lg_flutter_k(const lg_flutter_problem *prob, const double *kvals, int nk,
-                 lg_flutter_result *out, lg_err *err)
+int lg_aeroelastic_k(const lg_aeroelastic_problem *prob, const double *kvals, int nk,
+                 lg_aeroelastic_result *out, lg_err *err)
 {
     return sweep(&K_SWEEP, prob, kvals, nk, out, err);
 }
 
-void lg_flutter_result_free(lg_flutter_result *r)
+void lg_aeroelastic_result_free(lg_aeroelastic_result *r)
 {
     if (!r)
         return;
@@ -1272,7 +1272,7 @@ void lg_flutter_result_free(lg_flutter_result *r)
 
 /* --- divergence ------------------------------------------------------------------- */
 
-void lg_flutter_divergence_result_free(lg_flutter_divergence_result *d)
+void lg_aeroelastic_divergence_result_free(lg_aeroelastic_divergence_result *d)
 {
     if (!d)
         return;
@@ -1290,7 +1290,7 @@ static int ascending(const void *pa, const void *pb)
 /* Real positive eigenvalues of K x = q A0 x, ascending, and the shape of
  * the lowest. */
 static void divergence_roots(int n, const double complex *lam, const bool *fin,
-                             const double complex *vec, lg_flutter_divergence_result *d)
+                             const double complex *vec, lg_aeroelastic_divergence_result *d)
 {
     int lowest = -1;
     for (int j = 0; j < n; j++) {
@@ -1309,15 +1309,15 @@ static void divergence_roots(int n, const double complex *lam, const bool *fin,
         d->shape[i] = creal(vec[(size_t)lowest * (size_t)n + (size_t)i]);
 }
 
-int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_result *out,
+int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob, lg_aeroelastic_divergence_result *out,
                           lg_err *err)
 {
     if (!out)
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: no result");
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no result");
     memset(out, 0, sizeof *out);
-    lg_flutter_opts o;
+    lg_aeroelastic_opts o;
     int st = check_problem(prob, &o, err);
-    if (st != LG_FLUTTER_OK)
+    if (st != LG_AEROELASTIC_OK)
         return st;
     int n = prob->n;
     size_t nn = (size_t)n * (size_t)n;
@@ -1328,7 +1328,7 @@ int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_
     out->shape = lg_calloc((size_t)n, sizeof *out->shape);
     out->roots = lg_calloc((size_t)n, sizeof *out->roots);
     if (!A0 || !lam || !vec || !fin || !out->shape || !out->roots) {
-        st = fail(err, LG_FLUTTER_ENOMEM, "flutter: out of memory");
+        st = fail(err, LG_AEROELASTIC_ENOMEM, "flutter: out of memory");
     } else if ((st = lg_aero_matrices(prob->aero, prob->theory, A0, NULL, NULL, err)) !=
                LG_AERO_OK) {
         st = from_aero(st);
@@ -1344,14 +1344,14 @@ int lg_flutter_divergence(const lg_flutter_problem *prob, lg_flutter_divergence_
     lg_free(lam);
     lg_free(vec);
     lg_free(fin);
-    if (st != LG_FLUTTER_OK)
-        lg_flutter_divergence_result_free(out);
+    if (st != LG_AEROELASTIC_OK)
+        lg_aeroelastic_divergence_result_free(out);
     return st;
 }
 
 /* --- the typical section -------------------------------------------------------------- */
 
-static bool section_finite(const lg_flutter_section *s)
+static bool section_finite(const lg_aeroelastic_section *s)
 {
     const double v[] = {s->b,           s->a,   s->x_alpha, s->r_alpha2, s->mu,
                         s->omega_h, s->omega_alpha, s->rho, s->zeta_h,    s->zeta_alpha};
@@ -1361,21 +1361,21 @@ static bool section_finite(const lg_flutter_section *s)
     return true;
 }
 
-int lg_flutter_section_build(const lg_flutter_section *s, lg_flutter_section_system *out,
+int lg_aeroelastic_section_build(const lg_aeroelastic_section *s, lg_aeroelastic_section_system *out,
                              lg_err *err)
 {
     if (!s || !out)
-        return fail(err, LG_FLUTTER_EINVAL, "flutter: section: missing argument");
+        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: section: missing argument");
     memset(out, 0, sizeof *out);
     if (!section_finite(s))
-        return fail(err, LG_FLUTTER_ENONFINITE, "flutter: section: a non-finite parameter");
+        return fail(err, LG_AEROELASTIC_ENONFINITE, "flutter: section: a non-finite parameter");
     if (!(s->b > 0.0) || !(s->mu > 0.0) || !(s->rho > 0.0) || !(s->omega_alpha > 0.0) ||
         s->omega_h < 0.0 || s->zeta_h < 0.0 || s->zeta_alpha < 0.0)
-        return fail(err, LG_FLUTTER_EINVAL,
+        return fail(err, LG_AEROELASTIC_EINVAL,
                     "flutter: section: b, mu, rho, omega_alpha must be positive, "
                     "omega_h and the damping ratios not negative");
     if (!(s->r_alpha2 > s->x_alpha * s->x_alpha))
-        return fail(err, LG_FLUTTER_EINVAL,
+        return fail(err, LG_AEROELASTIC_EINVAL,
                     "flutter: section: r_alpha^2 (%g) must exceed x_alpha^2 (%g) for a "
                     "positive-definite mass matrix", s->r_alpha2, s->x_alpha * s->x_alpha);
     double m = s->mu * 3.14159265358979323846 * s->rho * s->b * s->b;
@@ -1389,19 +1389,19 @@ int lg_flutter_section_build(const lg_flutter_section *s, lg_flutter_section_sys
     out->C[0] = 2.0 * s->zeta_h * m * s->omega_h;
     out->C[3] = 2.0 * s->zeta_alpha * Ia * s->omega_alpha;
     int st = lg_aero_section_model(s->b, s->a, &out->aero, err);
-    return st == LG_AERO_OK ? LG_FLUTTER_OK : from_aero(st);
+    return st == LG_AERO_OK ? LG_AEROELASTIC_OK : from_aero(st);
 }
 
-void lg_flutter_section_system_free(lg_flutter_section_system *sys)
+void lg_aeroelastic_section_system_free(lg_aeroelastic_section_system *sys)
 {
     if (sys)
         lg_aero_model_free(&sys->aero);
 }
 
-lg_flutter_problem lg_flutter_section_problem(const lg_flutter_section_system *sys, double rho,
+lg_aeroelastic_problem lg_aeroelastic_section_problem(const lg_aeroelastic_section_system *sys, double rho,
                                               lg_aero_theory theory)
 {
-    lg_flutter_problem p;
+    lg_aeroelastic_problem p;
     memset(&p, 0, sizeof p);
     p.n = 2;
     p.M = sys->M;
