@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # check_layers.sh - scripts/check_layers.py finds what it is there to find:
 # an include of a later layer, an include not written "layer/x.h", a use of
-# a later layer's symbol, a cycle between two files, and a program file that
-# reaches into src/; and it passes a tree that has none of them.
+# a later layer's symbol, a cycle between two files, a program file that
+# reaches into src/, and an internal name with a public object's prefix; and
+# it passes a tree that has none of them.
 set -u
 : "${SRCDIR:?}"
 check="$SRCDIR/scripts/check_layers.py"
@@ -19,8 +20,10 @@ expect() {   # expect WANT_RC PATTERN LABEL TREE [BUILD]
         fail=$((fail + 1)); echo "FAIL: $label (rc $rc)"; printf '%s\n' "$out" | sed 's/^/  /'
     fi
 }
-tree() {     # tree NAME: an empty tree with the layer folders and cli/
-    mkdir -p "$tmp/$1/src/base" "$tmp/$1/src/num" "$tmp/$1/src/api" "$tmp/$1/cli"
+tree() {     # tree NAME: the layer folders, cli/, and a public header
+    mkdir -p "$tmp/$1/src/base" "$tmp/$1/src/num" "$tmp/$1/src/api" "$tmp/$1/cli" \
+             "$tmp/$1/include"
+    printf '#define LG_API\nLG_API int lg_thing_count(void);\n' > "$tmp/$1/include/lagrange.h"
     echo "$tmp/$1"
 }
 # Objects laid out as CMake does: BUILD/CMakeFiles/TARGET.dir/src/LAYER/x.c.o
@@ -68,6 +71,15 @@ printf 'int main(void) { return 0; }\n' > "$t/cli/main.c"
 compile "$t" lagrange_objects src/base/a.c src/api/b.c
 compile "$t" lagrange cli/main.c
 expect 1 "uses lg_b of the later layer api" "a symbol of a later layer" "$t" "$t/build"
+
+t=$(tree prefix)
+printf 'int lg_thing_count(void) { return 1; }\nint lg_thing_helper(void) { return 2; }\n' \
+    > "$t/src/api/b.c"
+printf 'int main(void) { return 0; }\n' > "$t/cli/main.c"
+compile "$t" lagrange_objects src/api/b.c
+compile "$t" lagrange cli/main.c
+expect 1 "internal lg_thing_helper has the public prefix lg_thing_" \
+    "an internal name with a public prefix" "$t" "$t/build"
 
 echo "$pass passed, $fail failed"
 [ "$fail" -eq 0 ]
