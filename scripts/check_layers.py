@@ -86,7 +86,9 @@ def objects(builddir, target, srcdir, sub):
             if name.endswith(".c.o"):
                 obj = os.path.join(dirpath, name)
                 rel = os.path.relpath(obj, top)[:-2]      # drop ".o"
-                if rel.startswith(sub + os.sep):
+                # An object whose source is gone (a renamed module) is stale
+                # in an old build tree: not part of the library any more.
+                if rel.startswith(sub + os.sep) and os.path.exists(os.path.join(srcdir, rel)):
                     found[rel] = obj
     return found
 
