@@ -20,13 +20,13 @@ static lg_status generate(lg_system *s, const lg_codegen_config *cfg, FILE *out,
     size_t len = 0;
     FILE *mem = open_memstream(&buf, &len);
     if (!mem) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
-    char msg[512];
-    int rc = lg_codegen_write(s->model, s->eom, cfg, mem, msg, sizeof msg);
+    lg_err e = LG_ERR_INIT;
+    lg_status rc = lg_codegen_write(s->model, s->eom, cfg, mem, &e);
     bool closed = fclose(mem) == 0;
     lg_status st = LG_OK;
     if (rc != 0) {
         /* what is left after the checks above: memory, or the expression limit */
-        st = lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+        st = lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, e.msg);
     } else if (!closed || !buf) {
         st = lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     } else if (fwrite(buf, 1, len, out) != len || fflush(out) != 0) {

@@ -70,15 +70,15 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row,
 {
     lg_simulate_opts eo = engine_opts(o);
     lg_simulate_stats es;
-    char msg[1024] = "";
+    lg_err e = LG_ERR_INIT;
     lg_status st;
     if (s->model->nconstraints > 0)
         st = lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, row, reactions, user,
-                                 &es, msg, sizeof msg);
+                                 &es, &e);
     else
-        st = lg_simulate_run(s->model, s->eom, s->file, &eo, row, user, &es, msg, sizeof msg);
+        st = lg_simulate_run(s->model, s->eom, s->file, &eo, row, user, &es, &e);
     copy_stats(&es, stats);
-    return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", msg);
+    return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", e.msg);
 }
 
 lg_status lg_system_simulate(lg_system *sy, const lg_sim_opts *o, lg_sim_row_fn row,

@@ -28,8 +28,8 @@ typedef struct gen {
     size_t nin;
     lg_ex *inputs;              /* q_1..q_n, q_1'..q_n', t, the parameters */
     char **fields;              /* the parameters' struct member names */
-    char *err;
-    size_t errlen;
+    lg_err *err;                /* may be NULL */
+    lg_status code;             /* the first failure's, LG_OK until then */
 } gen;
 
 /* ---- names --------------------------------------------------------------------- */
@@ -131,9 +131,10 @@ static void put_double(FILE *out, double v)
 
 /* ---- set-up ---------------------------------------------------------------------- */
 
-static int fail(gen *g, const char *msg)
+static int fail(gen *g, lg_status code, const char *msg)
 {
-    if (g->errlen) snprintf(g->err, g->errlen, "%s", msg);
+    lg_err_set(g->err, code, "%s", msg);
+    if (g->code == LG_OK) g->code = code;
     return -1;
 }
 
@@ -145,7 +146,7 @@ static int setup(gen *g)
     g->nin = (size_t)(2 * g->n + 1 + g->np);
     g->inputs = lg_malloc(g->nin * sizeof *g->inputs);
     g->fields = lg_calloc((size_t)g->np + 1, sizeof *g->fields);
-    if (!g->inputs || !g->fields) return fail(g, "out of memory");
+    if (!g->inputs || !g->fields) return fail(g, LG_ERR_NOMEM, "out of memory");
     for (int k = 0; k < g->n; k++) {
         g->inputs[k] = m->coords[k].q;
         g->inputs[g->n + k] = m->coords[k].v;
@@ -154,7 +155,7 @@ static int setup(gen *g)
     for (int k = 0; k < g->np; k++) {
         g->inputs[2 * g->n + 1 + k] = m->params[k].sym;
         g->fields[k] = field_name(g->fields, k, m->params[k].name);
-        if (!g->fields[k]) return fail(g, "out of memory");
+        if (!g->fields[k]) return fail(g, LG_ERR_NOMEM, "out of memory");
     }
     return 0;
 }
@@ -256,12 +257,13 @@ static int emit_tape(gen *g, const char *suffix, size_t nout, const lg_ex *outs)
 {
     char fname[MAX_NAME + 40];
     snprintf(fname, sizeof fname, "%s_%s_tape_", g->name, suffix);
-    lg_tape *t = lg_tape_compile(g->m->ar, nout, outs, g->nin, g->inputs, g->err, g->errlen);
-    if (!t) return -1;
+    char why[LG_ERR_MSG_MAX];   /* lg_tape_compile still reports in a buffer */
+    lg_tape *t = lg_tape_compile(g->m->ar, nout, outs, g->nin, g->inputs, why, sizeof why);
+    if (!t) return fail(g, LG_ERR_NOMEM, why);
     fprintf(g->out, "\nstatic void %s(const double *in, double *out);\n", fname);
     int rc = lg_tape_emit_c(t, g->out, fname);
     lg_tape_free(t);
-    return rc == 0 ? 0 : fail(g, "writing the generated code failed");
+    return rc == 0 ? 0 : fail(g, LG_ERR_IO, "writing the generated code failed");
 }
 
 static void write_param_functions(gen *g)
@@ -392,7 +394,7 @@ static int write_unrolled_solve(gen *g, const int *mpos)
     FILE *out = g->out;
     int n = g->n;
     bool *nz = factor_pattern(g);
-    if (!nz) return fail(g, "out of memory");
+    if (!nz) return fail(g, LG_ERR_NOMEM, "out of memory");
     char mij[32];
     for (int j = 0; j < n; j++) {
         m_entry(mij, sizeof mij, mpos, n, j, j);
@@ -477,7 +479,7 @@ static int write_rhs(gen *g)
     int *mpos = lg_malloc((size_t)n * (size_t)n * sizeof *mpos);
     size_t count = 0;
     lg_ex *outs = mpos ? rhs_outputs(g, mpos, &count) : NULL;
-    int rc = outs ? 0 : fail(g, "out of memory");
+    int rc = outs ? 0 : fail(g, LG_ERR_NOMEM, "out of memory");
     if (rc == 0) rc = emit_tape(g, "rhs", count, outs);
     if (rc == 0) {
         fprintf(out,
@@ -512,7 +514,7 @@ static int write_jacobians(gen *g)
     int n = g->n;
     size_t nn = (size_t)n * (size_t)n;
     lg_ex *outs = lg_malloc(2 * nn * sizeof *outs);
-    if (!outs) return fail(g, "out of memory");
+    if (!outs) return fail(g, LG_ERR_NOMEM, "out of memory");
     lg_ex zero = lg_ex_int(m->ar, 0);
     for (int part = 0; part < 2; part++)
         for (int j = 0; j < n; j++)
@@ -523,7 +525,7 @@ static int write_jacobians(gen *g)
                     lg_ex_may_contain(m->ar, fj, sym) ? lg_ex_diff(m->ar, fj, sym) : zero;
             }
     int rc = 0;
-    if (lg_ex_error(m->ar) != LG_EX_OK) rc = fail(g, lg_ex_status_message(lg_ex_error(m->ar)));
+    if (lg_ex_error(m->ar) != LG_EX_OK) rc = fail(g, LG_ERR_NOMEM, lg_ex_status_message(lg_ex_error(m->ar)));
     if (rc == 0) rc = emit_tape(g, "jacobians", 2 * nn, outs);
     lg_free(outs);
     if (rc != 0) return rc;
@@ -572,21 +574,19 @@ static int write_definitions(gen *g)
     return 0;
 }
 
-int lg_codegen_write(const lg_model *m, const lg_eom *e, const lg_codegen_config *o,
-                     FILE *out,
-                     char *err, size_t errlen)
+lg_status lg_codegen_write(const lg_model *m, const lg_eom *e, const lg_codegen_config *o,
+                           FILE *out, lg_err *err)
 {
-    gen g = {m, e, o, out, o->name, 0, 0, 0, NULL, NULL, err, errlen};
-    if (!lg_codegen_is_identifier(o->name) || strlen(o->name) > MAX_NAME) {
-        if (errlen)
-            snprintf(err, errlen,
-                     "the name '%s' is not a C identifier of at most %d characters (or it is "
-                     "reserved in C)", o->name ? o->name : "", MAX_NAME);
-        return -1;
+    gen g = {m, e, o, out, o->name, 0, 0, 0, NULL, NULL, err, LG_OK};
+    if (!lg_codegen_is_identifier(o->name) || strlen(o->name) > MAX_NAME)
+        return lg_err_set(err, LG_ERR_USAGE,
+                          "the name '%s' is not a C identifier of at most %d characters (or it "
+                          "is reserved in C)", o->name ? o->name : "", MAX_NAME);
+    if (e->velocity_dependent_mass) {
+        fail(&g, LG_ERR_USAGE, "the mass matrix depends on the velocities (T is not quadratic "
+                               "in q'), so the equations have no M(q, t) to generate");
+        return g.code;
     }
-    if (e->velocity_dependent_mass)
-        return fail(&g, "the mass matrix depends on the velocities (T is not quadratic in "
-                        "q'), so the equations have no M(q, t) to generate");
     int rc = setup(&g);
     if (rc == 0) {
         write_banner(&g);
@@ -594,7 +594,7 @@ int lg_codegen_write(const lg_model *m, const lg_eom *e, const lg_codegen_config
         write_declarations(&g);
         if (!o->header_only) rc = write_definitions(&g);
     }
-    if (rc == 0 && ferror(out)) rc = fail(&g, "writing the generated code failed");
+    if (rc == 0 && ferror(out)) rc = fail(&g, LG_ERR_IO, "writing the generated code failed");
     teardown(&g);
-    return rc;
+    return rc == 0 ? LG_OK : g.code;
 }

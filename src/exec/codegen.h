@@ -25,6 +25,7 @@
 #ifndef LG_CODEGEN_H
 #define LG_CODEGEN_H
 
+#include "base/error.h"
 #include "mech/eom.h"
 
 #include <stdbool.h>
@@ -43,14 +44,14 @@ typedef struct lg_codegen_config {
                                    parameters as an array */
 } lg_codegen_config;
 
-/* Writes the file.  Returns 0, or -1 with a message: a name that is not a C
- * identifier, a mass matrix that depends on the velocities (T not quadratic
- * in q': no M(q, t) exists), out of memory, expressions beyond the arena's
- * limit, or a write error.  The model's arena gains the derivative nodes of
- * the Jacobians. */
-int lg_codegen_write(const lg_model *m, const lg_eom *e, const lg_codegen_config *o,
-                     FILE *out,
-                     char *err, size_t errlen);
+/* Writes the file.  Returns LG_OK, or with err filled (base/error.h):
+ * LG_ERR_USAGE for a name that is not a C identifier or a mass matrix that
+ * depends on the velocities (T not quadratic in q': no M(q, t) exists),
+ * LG_ERR_NOMEM for memory or expressions beyond the arena's limit, LG_ERR_IO
+ * for a write error.  The model's arena gains the derivative nodes of the
+ * Jacobians. */
+lg_status lg_codegen_write(const lg_model *m, const lg_eom *e, const lg_codegen_config *o,
+                           FILE *out, lg_err *err);
 
 /* Whether s is a C identifier ([A-Za-z_][A-Za-z0-9_]*, not a keyword). */
 bool lg_codegen_is_identifier(const char *s);

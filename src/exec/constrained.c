@@ -112,31 +112,33 @@ static bool cmodes_alloc(cmodes *cm)
     return ok && cm->entries && cm->outs;
 }
 
-static int cmodes_build(cmodes *cm, char *msg, size_t len)
+static lg_status cmodes_build(cmodes *cm, lg_err *err)
 {
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
     bool ok = cmodes_alloc(cm) && collect_entries(cm);
     if (ok) cm->out = lg_malloc((n + mc + cm->count) * sizeof *cm->out);
-    if (!ok || !cm->out) {
-        snprintf(msg, len, "out of memory while linearizing the constrained system");
-        return -2;
-    }
+    if (!ok || !cm->out)
+        return lg_err_set(err, LG_ERR_NOMEM,
+                          "out of memory while linearizing the constrained system");
     memcpy(cm->outs, cm->eom->f, n * sizeof *cm->outs);
     memcpy(cm->outs + n, cm->cons->c, mc * sizeof *cm->outs);
     size_t total = n + mc + cm->count;
-    cm->prog = lg_prog_new(cm->model, total, cm->outs, msg, len);
-    return cm->prog ? 0 : -1;
+    char why[LG_ERR_MSG_MAX];   /* lg_prog_new still reports in a buffer */
+    cm->prog = lg_prog_new(cm->model, total, cm->outs, why, sizeof why);
+    /* a failure to compile was reported as "no equilibrium" (-1): kept */
+    return cm->prog ? LG_OK : lg_err_set(err, LG_ERR_NUMERIC, "%s", why);
 }
 
-/* Everything at (q, 0, t = 0); -1 with a message when a value is not finite. */
-static int cmodes_eval(cmodes *cm, const double *q, char *msg, size_t len)
+/* Everything at (q, 0, t = 0); -1 with err filled when a value is not finite
+ * (err may be NULL: a line search's trial point, whose failure is no error). */
+static int cmodes_eval(cmodes *cm, const double *q, lg_err *err)
 {
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
     size_t sizes[E_KINDS] = {n * n, n * n, n * n, mc * n, mc * n * n};
     char why[200];
     if (lg_prog_eval_checked(cm->prog, q, NULL, 0.0, cm->out, why, sizeof why) != 0) {
-        snprintf(msg, len, "a non-finite value while seeking the constrained equilibrium: %s",
-                 why);
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "a non-finite value while seeking the constrained equilibrium: %s", why);
         return -1;
     }
     cm->f = cm->out;
@@ -166,11 +168,11 @@ typedef struct newton {
 } newton;
 
 /* F = (f + G^T lambda, c) at z; 0 or -1. */
-static int residual_at(newton *nw, const double *z, char *msg, size_t len)
+static int residual_at(newton *nw, const double *z, lg_err *err)
 {
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
-    if (cmodes_eval(cm, z, msg, len) != 0) return -1;
+    if (cmodes_eval(cm, z, err) != 0) return -1;
     const double *G = cm->mat[E_G], *lam = z + n;
     for (size_t j = 0; j < n; j++) {
         double sum = cm->f[j];
@@ -207,7 +209,7 @@ static bool balanced(const newton *nw)
 
 /* The multipliers that balance f best at the starting point:
  * (G G^T) lambda = -G f. */
-static int starting_multipliers(newton *nw, char *msg, size_t len)
+static int starting_multipliers(newton *nw, lg_err *err)
 {
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
@@ -215,9 +217,10 @@ static int starting_multipliers(newton *nw, char *msg, size_t len)
     int dep = lg_cons_first_dependent(cm->m, cm->n, G);
     if (dep == -2) return -2;
     if (dep >= 0) {
-        snprintf(msg, len, "constraint %d is redundant or its Jacobian vanishes at the "
-                           "starting point of the equilibrium search; try another starting point "
-                           "(lg_modes_opts / about)", dep + 1);
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "constraint %d is redundant or its Jacobian vanishes at the starting point "
+                   "of the equilibrium search; try another starting point (lg_modes_opts / "
+                   "about)", dep + 1);
         return -1;
     }
     double *A = nw->J, *y = nw->z + n;
@@ -257,13 +260,13 @@ static void newton_matrix(newton *nw)
 
 #define MODES_MAX_NEWTON 100
 
-static int newton_iterate(newton *nw, int *iterations, char *msg, size_t len)
+static int newton_iterate(newton *nw, int *iterations, lg_err *err)
 {
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
     double last_step = 0;
     for (int it = 0;; it++) {
-        if (residual_at(nw, nw->z, msg, len) != 0) return -1;
+        if (residual_at(nw, nw->z, err) != 0) return -1;
         double res = vmax_abs(nw->F, N);
         bool settled = it == 0 || last_step <= 1e-6 * fmax(1.0, vmax_abs(nw->z, n));
         if (balanced(nw) && settled) {
@@ -271,32 +274,33 @@ static int newton_iterate(newton *nw, int *iterations, char *msg, size_t len)
             return 0;
         }
         if (it == MODES_MAX_NEWTON) {
-            snprintf(msg, len, "Newton's method found no constrained static equilibrium in %d "
-                               "iterations (max |f + G^T lambda|, |c| = %.3g); try another "
-                               "starting point (lg_modes_opts / about)", it, res);
+            lg_err_set(err, LG_ERR_NUMERIC,
+                       "Newton's method found no constrained static equilibrium in %d "
+                       "iterations (max |f + G^T lambda|, |c| = %.3g); try another starting "
+                       "point (lg_modes_opts / about)", it, res);
             return -1;
         }
         newton_matrix(nw);
         for (size_t i = 0; i < N; i++) nw->step[i] = -nw->F[i];
         if (lg_la_lu_solve_once((int)N, nw->J, nw->step) != 0) {
-            snprintf(msg, len, "no constrained static equilibrium: [K_t G^T; G 0] is singular "
-                               "(a motion the constraints allow meets no stiffness, or the "
-                               "constraints are dependent)");
+            lg_err_set(err, LG_ERR_NUMERIC,
+                       "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
+                       "motion the constraints allow meets no stiffness, or the constraints "
+                       "are dependent)");
             return -1;
         }
         double alpha = 1.0;
         bool better = false;
         for (int ls = 0; ls < 30 && !better; ls++, alpha *= 0.5) {
             for (size_t i = 0; i < N; i++) nw->trial[i] = nw->z[i] + alpha * nw->step[i];
-            better = residual_at(nw, nw->trial, msg, len) == 0 && vmax_abs(nw->F, N) < res;
+            better = residual_at(nw, nw->trial, NULL) == 0 && vmax_abs(nw->F, N) < res;
         }
         memcpy(nw->z, nw->trial, N * sizeof *nw->z);
         last_step = alpha * 2 * vmax_abs(nw->step, n);
     }
 }
 
-static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations, char *msg,
-                       size_t len)
+static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations, lg_err *err)
 {
     size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
     newton nw = {cm, z, NULL, NULL, NULL, NULL, 0};
@@ -307,16 +311,16 @@ static int equilibrium(cmodes *cm, const double *start, double *z, int *iteratio
     int rc = nw.trial && nw.step && nw.F && nw.J ? 0 : -2;
     if (rc == 0) {
         memcpy(z, start, n * sizeof *z);
-        rc = cmodes_eval(cm, z, msg, len);
+        rc = cmodes_eval(cm, z, err);
     }
-    if (rc == 0) rc = starting_multipliers(&nw, msg, len);
+    if (rc == 0) rc = starting_multipliers(&nw, err);
     if (rc == 0) {
         double *K = nw.J;   /* scratch: the scale of the stiffness fixes tol_f */
         tangent(cm, z + n, K);
         nw.tol_f = 1e-11 * fmax(1.0, vmax_abs(K, n * n) * fmax(1.0, vmax_abs(z, n)));
-        rc = newton_iterate(&nw, iterations, msg, len);
+        rc = newton_iterate(&nw, iterations, err);
     }
-    if (rc == -2) snprintf(msg, len, "out of memory while seeking the constrained equilibrium");
+    if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory while seeking the constrained equilibrium");
     lg_free(nw.trial);
     lg_free(nw.step);
     lg_free(nw.F);
@@ -376,16 +380,15 @@ static int expand_shapes(lg_eig_result *eig, int n, int r, const double *N)
     return 0;
 }
 
-static int holonomic_only(const lg_model *m, char *msg, size_t len)
+static lg_status holonomic_only(const lg_model *m, lg_err *err)
 {
     for (int i = 0; i < m->nconstraints; i++)
-        if (!m->constraints[i].holonomic) {
-            snprintf(msg, len, "modes need holonomic constraints, and constraint %d is "
-                               "non-holonomic (it restricts the velocities, not the "
-                               "configuration): simulate such a model instead", i + 1);
-            return -1;
-        }
-    return 0;
+        if (!m->constraints[i].holonomic)
+            return lg_err_set(err, LG_ERR_NUMERIC,
+                              "modes need holonomic constraints, and constraint %d is "
+                              "non-holonomic (it restricts the velocities, not the "
+                              "configuration): simulate such a model instead", i + 1);
+    return LG_OK;
 }
 
 static int linear_alloc(lg_linear *lin, int n)
@@ -417,18 +420,18 @@ static void fill_linearization(cmodes *cm, const double *z, int iterations, lg_l
 
 /* The reduced eigenproblem and the shapes back in the coordinates. */
 static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowest,
-                         lg_eig_result *eig, double *Nsp, char *msg, size_t len)
+                         lg_eig_result *eig, double *Nsp, lg_err *err)
 {
     int n = lin->n, r = n - m;
     size_t rr = (size_t)r * (size_t)r;
     if (r < 1) {
-        snprintf(msg, len, "the %d constraints leave no motion to the %d coordinates", m, n);
+        lg_err_set(err, LG_ERR_NUMERIC, "the %d constraints leave no motion to the %d coordinates",
+                   m, n);
         return -1;
     }
-    int rc = lg_cons_null_space(m, n, G, Nsp);
-    if (rc == 1) snprintf(msg, len, "the constraints are dependent at the equilibrium");
     double *Mr = lg_malloc(3 * rr * sizeof *Mr);
-    if (!Mr) rc = -2;
+    int rc = Mr ? lg_cons_null_space(m, n, G, Nsp) : -2;
+    if (rc == 1) lg_err_set(err, LG_ERR_NUMERIC, "the constraints are dependent at the equilibrium");
     if (rc == 0) {
         double *Cr = Mr + rr, *Kr = Cr + rr;
         rc = project_matrix(lin->M, Nsp, n, r, Mr);
@@ -439,10 +442,12 @@ static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowe
         lg_err e = LG_ERR_INIT;
         int er = rc == 0 ? lg_eig_solve(r, Mr, lin->damped ? Cr : NULL, Kr, &eo, eig, &e)
                          : LG_EIG_OK;
-        if (er != LG_EIG_OK) rc = lg_err_copy(&e, msg, len) == LG_ERR_NOMEM ? -2 : -1;
+        /* the eigensolver's words, except for memory: the message below */
+        if (er != LG_EIG_OK) rc = e.code == LG_ERR_NOMEM ? -2 : -1;
+        if (rc == -1) lg_err_set(err, LG_ERR_NUMERIC, "%s", e.msg);
         if (rc == 0) rc = expand_shapes(eig, n, r, Nsp);
     }
-    if (rc == -2) snprintf(msg, len, "out of memory in the constrained modes");
+    if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory in the constrained modes");
     lg_free(Mr);
     return rc;
 }
@@ -460,31 +465,26 @@ static double balance_residual(const cmodes *cm, const double *z)
     return worst;
 }
 
-int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
-                         const double *start, int nlowest, lg_linear *lin, lg_eig_result *eig,
-                         lg_constrained_result *out, char *msg, size_t len)
+lg_status lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
+                               const double *start, int nlowest, lg_linear *lin,
+                               lg_eig_result *eig, lg_constrained_result *out, lg_err *err)
 {
     int n = m->ncoords, mc = m->nconstraints;
     memset(out, 0, sizeof *out);
     memset(lin, 0, sizeof *lin);
     memset(eig, 0, sizeof *eig);
-    if (holonomic_only(m, msg, len) != 0) return -1;
-    cmodes cm;
-    memset(&cm, 0, sizeof cm);
-    cm.model = m;
-    cm.eom = e;
-    cm.cons = c;
-    cm.n = n;
-    cm.m = mc;
+    lg_status st = holonomic_only(m, err);
+    if (st != LG_OK) return st;
+    cmodes cm = {.model = m, .eom = e, .cons = c, .n = n, .m = mc};
     double *z = lg_calloc((size_t)(n + mc), sizeof *z);
     double *Nsp = lg_malloc((size_t)n * (size_t)n * sizeof *Nsp + sizeof *Nsp);
     out->lambda = lg_malloc((size_t)mc * sizeof *out->lambda);
     out->G = lg_malloc((size_t)mc * (size_t)n * sizeof *out->G);
     int rc = z && Nsp && out->lambda && out->G ? linear_alloc(lin, n) : -2;
-    if (rc == -2) snprintf(msg, len, "out of memory in the constrained modes");
-    if (rc == 0) rc = cmodes_build(&cm, msg, len);
+    if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory in the constrained modes");
+    if (rc == 0 && cmodes_build(&cm, err) != LG_OK) rc = -1;
     int iterations = 0;
-    if (rc == 0) rc = equilibrium(&cm, start, z, &iterations, msg, len);
+    if (rc == 0) rc = equilibrium(&cm, start, z, &iterations, err);
     if (rc == 0) {
         fill_linearization(&cm, z, iterations, lin);
         lin->residual = balance_residual(&cm, z);
@@ -492,7 +492,7 @@ int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
         memcpy(out->G, cm.mat[E_G], (size_t)mc * (size_t)n * sizeof *out->G);
         out->m = mc;
         out->r = n - mc;
-        rc = reduced_modes(lin, out->G, mc, nlowest, eig, Nsp, msg, len);
+        rc = reduced_modes(lin, out->G, mc, nlowest, eig, Nsp, err);
     }
     cmodes_free(&cm);
     lg_free(z);
@@ -501,8 +501,10 @@ int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
         lg_linear_free(lin);
         lg_eig_result_free(eig);
         lg_constrained_result_free(out);
+        /* the failures above all set err; -2 is memory, the rest numeric */
+        return rc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
     }
-    return rc;
+    return LG_OK;
 }
 
 void lg_constrained_result_free(lg_constrained_result *r)

@@ -7,9 +7,10 @@
  * onto the null space of G (constrained.c explains the steps).
  *
  * Takes the model, its derived equations (eom.h) and constraints
- * (constraint.h) and keeps none of them.  Errors: 0, or -1 (no
- * equilibrium, non-holonomic constraints, an eigensolver failure) or -2
- * (memory) with a message in msg (len > 0); the outputs are then empty.
+ * (constraint.h) and keeps none of them.  Errors (base/error.h): LG_OK, or
+ * with err filled LG_ERR_NUMERIC (no equilibrium, non-holonomic
+ * constraints, an eigensolver failure) or LG_ERR_NOMEM; the outputs are
+ * then empty.
  *
  * Prefix: lg_constrained_.
  */
@@ -35,8 +36,8 @@ typedef struct lg_constrained_result {
  * the tangent stiffness, all n x n), the nlowest (0: all) modes projected
  * onto the null space of G (eig: shapes of n entries) and the multipliers
  * and G there (out). */
-int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
-                         const double *start, int nlowest, lg_linear *lin, lg_eig_result *eig,
-                         lg_constrained_result *out, char *msg, size_t len);
+lg_status lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
+                               const double *start, int nlowest, lg_linear *lin,
+                               lg_eig_result *eig, lg_constrained_result *out, lg_err *err);
 void lg_constrained_result_free(lg_constrained_result *r);
 #endif

@@ -61,13 +61,14 @@ int lg_jit_find_compiler(char *buf, size_t len)
     return -1;
 }
 
-static int make_workdir(workdir *w, char *why, size_t len)
+static int make_workdir(workdir *w, lg_err *err)
 {
     const char *tmp = getenv("TMPDIR");
     if (!tmp || !*tmp) tmp = "/tmp";
     int n = snprintf(w->dir, sizeof w->dir, "%s/lagrange-jit-XXXXXX", tmp);
     if (n < 0 || (size_t)n >= sizeof w->dir || !mkdtemp(w->dir)) {
-        snprintf(why, len, "cannot make a temporary directory in %.200s: %s", tmp, strerror(errno));
+        lg_err_set(err, LG_ERR_IO, "cannot make a temporary directory in %.200s: %s", tmp,
+                   strerror(errno));
         return -1;
     }
     snprintf(w->source, sizeof w->source, "%s/rhs.c", w->dir);
@@ -85,17 +86,17 @@ static void remove_workdir(const workdir *w)
 }
 
 static int write_source(const lg_model *m, const lg_eom *e, const char *file, const workdir *w,
-                        char *why, size_t len)
+                        lg_err *err)
 {
     FILE *f = fopen(w->source, "w");
     if (!f) {
-        snprintf(why, len, "cannot write %.300s: %s", w->source, strerror(errno));
+        lg_err_set(err, LG_ERR_IO, "cannot write %.300s: %s", w->source, strerror(errno));
         return -1;
     }
     lg_codegen_config cfg = {JIT_NAME, file, LAGRANGE_VERSION, false, true};
-    int rc = lg_codegen_write(m, e, &cfg, f, why, len);
+    int rc = lg_codegen_write(m, e, &cfg, f, err) == LG_OK ? 0 : -1;
     if (fclose(f) != 0 && rc == 0) {
-        snprintf(why, len, "cannot write %.300s", w->source);
+        lg_err_set(err, LG_ERR_IO, "cannot write %.300s", w->source);
         rc = -1;
     }
     return rc;
@@ -111,13 +112,13 @@ static void first_log_line(const char *log, char *buf, size_t len)
     fclose(f);
 }
 
-static int compile(const char *cc, const workdir *w, char *why, size_t len)
+static int compile(const char *cc, const workdir *w, lg_err *err)
 {
     char *argv[] = {(char *)cc, "-std=c99", "-O2", "-fPIC", "-shared", "-o",
                     (char *)w->library, (char *)w->source, "-lm", NULL};
     posix_spawn_file_actions_t fa;
     if (posix_spawn_file_actions_init(&fa) != 0) {
-        snprintf(why, len, "out of memory");
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         return -1;
     }
     posix_spawn_file_actions_addopen(&fa, 0, "/dev/null", O_RDONLY, 0);
@@ -127,36 +128,37 @@ static int compile(const char *cc, const workdir *w, char *why, size_t len)
     int rc = posix_spawn(&pid, cc, &fa, NULL, argv, environ);
     posix_spawn_file_actions_destroy(&fa);
     if (rc != 0) {
-        snprintf(why, len, "cannot run the C compiler %.300s: %s", cc, strerror(rc));
+        lg_err_set(err, LG_ERR_IO, "cannot run the C compiler %.300s: %s", cc, strerror(rc));
         return -1;
     }
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
         if (errno != EINTR) {
-            snprintf(why, len, "waiting for the C compiler failed: %s", strerror(errno));
+            lg_err_set(err, LG_ERR_IO, "waiting for the C compiler failed: %s", strerror(errno));
             return -1;
         }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;
     char line[200];
     first_log_line(w->log, line, sizeof line);
-    snprintf(why, len, "the C compiler %.200s failed (%s %d)%s%.160s", cc,
-             WIFEXITED(status) ? "exit status" : "signal",
-             WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status), line[0] ? ": " : "",
-             line);
+    lg_err_set(err, LG_ERR_IO, "the C compiler %.200s failed (%s %d)%s%.160s", cc,
+               WIFEXITED(status) ? "exit status" : "signal",
+               WIFEXITED(status) ? WEXITSTATUS(status) : WTERMSIG(status), line[0] ? ": " : "",
+               line);
     return -1;
 }
 
-static int load(lg_jit *j, const workdir *w, char *why, size_t len)
+static int load(lg_jit *j, const workdir *w, lg_err *err)
 {
     j->library = dlopen(w->library, RTLD_NOW | RTLD_LOCAL);
     if (!j->library) {
         const char *e = dlerror();
-        snprintf(why, len, "cannot load the compiled right-hand side: %s", e ? e : "dlopen failed");
+        lg_err_set(err, LG_ERR_IO, "cannot load the compiled right-hand side: %s",
+                   e ? e : "dlopen failed");
         return -1;
     }
     void *sym = dlsym(j->library, "lg_jit_entry");
     if (!sym) {
-        snprintf(why, len, "the compiled right-hand side has no entry point");
+        lg_err_set(err, LG_ERR_IO, "the compiled right-hand side has no entry point");
         return -1;
     }
     /* POSIX guarantees that a dlsym result converts to a function pointer;
@@ -174,33 +176,31 @@ static int snapshot_params(lg_jit *j, const lg_model *m)
     return 0;
 }
 
-lg_jit *lg_jit_open(const lg_model *m, const lg_eom *e, const char *file, char *why,
-                    size_t len)
+lg_jit *lg_jit_open(const lg_model *m, const lg_eom *e, const char *file, lg_err *err)
 {
     double t0 = now_seconds();
-    char msg[512] = "", cc[4096];
+    char cc[4096];
     if (lg_jit_find_compiler(cc, sizeof cc) != 0) {
-        snprintf(why, len, "no C compiler: 'cc' is not on PATH");
+        lg_err_set(err, LG_ERR_IO, "no C compiler: 'cc' is not on PATH");
         return NULL;
     }
     lg_jit *j = lg_calloc(1, sizeof *j);
     if (!j || snapshot_params(j, m) != 0) {
         lg_jit_close(j);
-        snprintf(why, len, "out of memory");
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         return NULL;
     }
     j->n = m->ncoords;
     workdir w;
-    int rc = make_workdir(&w, msg, sizeof msg);
+    int rc = make_workdir(&w, err);
     if (rc == 0) {
-        rc = write_source(m, e, file, &w, msg, sizeof msg);
-        if (rc == 0) rc = compile(cc, &w, msg, sizeof msg);
-        if (rc == 0) rc = load(j, &w, msg, sizeof msg);
+        rc = write_source(m, e, file, &w, err);
+        if (rc == 0) rc = compile(cc, &w, err);
+        if (rc == 0) rc = load(j, &w, err);
         remove_workdir(&w);
     }
     if (rc != 0) {
         lg_jit_close(j);
-        snprintf(why, len, "%s", msg);
         return NULL;
     }
     j->compile_seconds = now_seconds() - t0;

@@ -20,6 +20,7 @@
 #ifndef LG_JIT_H
 #define LG_JIT_H
 
+#include "base/error.h"
 #include "mech/eom.h"
 #include "model/model.h"
 
@@ -38,12 +39,11 @@ typedef struct lg_jit {
 
 /* Builds the native right-hand side of the model's derived equations e
  * (the caller derives first; the jit keeps neither); file names the model
- * in the generated source's comment.  Returns NULL with the reason in why
- * (len > 0): no C compiler on PATH, the compiler failed (its first message
- * quoted), the library did not load, a mass matrix that depends on q', out
- * of memory. */
-lg_jit *lg_jit_open(const lg_model *m, const lg_eom *e, const char *file, char *why,
-                    size_t len);
+ * in the generated source's comment.  Returns NULL with err filled
+ * (base/error.h): LG_ERR_IO when there is no C compiler on PATH, the
+ * compiler failed (its first message quoted) or the library did not load;
+ * LG_ERR_USAGE for a mass matrix that depends on q'; LG_ERR_NOMEM. */
+lg_jit *lg_jit_open(const lg_model *m, const lg_eom *e, const char *file, lg_err *err);
 
 /* y' at (t, y); see above for the status. */
 static inline int lg_jit_rhs(const lg_jit *j, double t, const double *y, double *ydot)

@@ -9,13 +9,13 @@
  */
 #include "exec/simulate.h"
 #include "base/alloc.h"
+#include "base/error.h"
 #include "exec/jit.h"
 #include "num/linalg.h"
 #include "num/ode.h"
 #include "mech/program.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -45,21 +45,6 @@ typedef struct sim {
     long rows;
     char fault[300];            /* why a right-hand side failed */
 } sim;
-
-/* Sets msg to the formatted message; returns st. */
-static lg_status fail(char *msg, size_t len, lg_status st, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
-static lg_status fail(char *msg, size_t len, lg_status st, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-    return st;
-}
 
 /* ---- compiling the right-hand side ---------------------------------------------- */
 
@@ -337,21 +322,21 @@ static void free_sim(sim *s)
 }
 
 /* Newmark needs M, C, K constant: f = Q(t) - C q' - K q. */
-static lg_status run_newmark(sim *s, double dt, lg_ode_report *rep, char *err, size_t len)
+static lg_status run_newmark(sim *s, double dt, lg_ode_report *rep, lg_err *err)
 {
     const lg_model *m = s->model;
     const lg_eom *e = s->eom;
     int n = s->n;
     size_t nn = (size_t)n * (size_t)n;
     if (!s->m_constant || !s->jac)
-        return fail(err, len, LG_ERR_USAGE,
+        return lg_err_set(err, LG_ERR_USAGE,
                            "%s: error: --method newmark needs a linear model (constant mass "
                            "matrix)", s->file);
     for (size_t i = 0; i < s->jac_count; i++) {
         int w = s->jac_where[i], j = (w % (int)nn) / n, k = w % n;
         lg_ex d = lg_ex_diff(m->ar, e->f[j], w < (int)nn ? m->coords[k].q : m->coords[k].v);
         if (lg_ex_flags(m->ar, d) & (LG_DEP_COORD | LG_DEP_VEL | LG_DEP_TIME))
-            return fail(err, len, LG_ERR_USAGE,
+            return lg_err_set(err, LG_ERR_USAGE,
                                "%s: error: --method newmark needs a linear model with constant "
                                "M, C and K; f[%s] is nonlinear in %s", s->file,
                                m->coords[j].name, m->coords[k].name);
@@ -359,11 +344,11 @@ static lg_status run_newmark(sim *s, double dt, lg_ode_report *rep, char *err, s
     char msg[300];
     lg_prog_eval(s->rhs, NULL, NULL, 0, s->vals);
     if (factor_mass(s, 0, msg, sizeof msg) != 0)
-        return fail(err, len, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
+        return lg_err_set(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
     double *K = lg_calloc(nn, sizeof *K), *C = lg_calloc(nn, sizeof *C);
     double *q0 = lg_malloc((size_t)n * sizeof *q0), *v0 = lg_malloc((size_t)n * sizeof *v0);
     lg_status st = LG_OK;
-    if (!K || !C || !q0 || !v0) st = fail(err, len, LG_ERR_NOMEM, "out of memory");
+    if (!K || !C || !q0 || !v0) st = lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (st == LG_OK) {
         lg_prog_eval(s->jac, NULL, NULL, 0, s->jvals);
         for (size_t i = 0; i < s->jac_count; i++) {
@@ -384,12 +369,12 @@ static lg_status run_newmark(sim *s, double dt, lg_ode_report *rep, char *err, s
     return st;
 }
 
-static lg_status run_ode(sim *s, double dt, lg_ode_report *rep, char *err, size_t len)
+static lg_status run_ode(sim *s, double dt, lg_ode_report *rep, lg_err *err)
 {
     const lg_model *m = s->model;
     int n = s->n;
     double *y0 = lg_malloc(2 * (size_t)n * sizeof *y0);
-    if (!y0) return fail(err, len, LG_ERR_NOMEM, "out of memory");
+    if (!y0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     for (int k = 0; k < n; k++) {
         y0[k] = m->coords[k].q0;
         y0[n + k] = m->coords[k].v0;
@@ -407,14 +392,14 @@ static lg_status run_ode(sim *s, double dt, lg_ode_report *rep, char *err, size_
     return LG_OK;
 }
 
-static lg_status report_status(const sim *s, const lg_ode_report *rep, char *err, size_t len)
+static lg_status report_status(const sim *s, const lg_ode_report *rep, lg_err *err)
 {
     if (rep->status == LG_ODE_OK) return LG_OK;
     if (rep->status == LG_ODE_OUTPUT_STOPPED)
-        return fail(err, len, LG_ERR_IO, "error: writing the output failed at t = %.9g",
+        return lg_err_set(err, LG_ERR_IO, "error: writing the output failed at t = %.9g",
                            rep->t_reached);
-    if (rep->status == LG_ODE_NOMEM) return fail(err, len, LG_ERR_NOMEM, "out of memory");
-    return fail(err, len, LG_ERR_NUMERIC,
+    if (rep->status == LG_ODE_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    return lg_err_set(err, LG_ERR_NUMERIC,
                        "%s: error: the integration failed at t = %.9g (%ld rows written): %s",
                        s->file, rep->t_reached, s->rows,
                        rep->message[0] ? rep->message : lg_ode_status_summary(rep->status));
@@ -436,7 +421,7 @@ static int build(sim *s, char *msg, size_t len)
 
 lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
                           const lg_simulate_opts *o, lg_simulate_row_fn row, void *user,
-                          lg_simulate_stats *stats, char *err, size_t len)
+                          lg_simulate_stats *stats, lg_err *err)
 {
     memset(stats, 0, sizeof *stats);
     sim s;
@@ -451,20 +436,21 @@ lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
     char msg[512] = "";
     lg_status st = LG_OK;
     if (build(&s, msg, sizeof msg) != 0)
-        st = fail(err, len, LG_ERR_NOMEM, "%s: error: %s", file, msg);
+        st = lg_err_set(err, LG_ERR_NOMEM, "%s: error: %s", file, msg);
     if (st == LG_OK && o->jit && o->method != LG_SIMULATE_NEWMARK) {
-        char why[200];
-        s.jit = lg_jit_open(m, e, file, why, sizeof why);
-        if (!s.jit) snprintf(stats->note, sizeof stats->note, "jit: %s; using the tape", why);
+        lg_err why = LG_ERR_INIT;   /* no error: the tape takes over */
+        s.jit = lg_jit_open(m, e, file, &why);
+        if (!s.jit)             /* %.199s: the note's words as when the reason had 200 bytes */
+            snprintf(stats->note, sizeof stats->note, "jit: %.199s; using the tape", why.msg);
     } else if (o->jit) {
         snprintf(stats->note, sizeof stats->note, "jit has no effect with method newmark");
     }
     lg_ode_report rep;
     memset(&rep, 0, sizeof rep);
     if (st == LG_OK)
-        st = o->method == LG_SIMULATE_NEWMARK ? run_newmark(&s, o->dt, &rep, err, len)
-                                              : run_ode(&s, o->dt, &rep, err, len);
-    if (st == LG_OK) st = report_status(&s, &rep, err, len);
+        st = o->method == LG_SIMULATE_NEWMARK ? run_newmark(&s, o->dt, &rep, err)
+                                              : run_ode(&s, o->dt, &rep, err);
+    if (st == LG_OK) st = report_status(&s, &rep, err);
     stats->steps = rep.steps;
     stats->rhs_evals = rep.rhs_evals;
     stats->rows = s.rows;

@@ -9,8 +9,8 @@
  * check the options' ranges: the caller (api_simulate.c) does, and
  * resolves dt.  The parameter values are the model's at the call.
  *
- * Errors: an lg_status (lagrange.h) and the whole message in msg (len > 0),
- * starting with the model's file name as the API reports it; the rows
+ * Errors: an lg_status, and err (base/error.h) filled with the whole
+ * message, starting with the model's file name as the API reports it; the rows
  * delivered before a failure stay valid.  stats is always filled (zeros
  * when the run did not start).
  *
@@ -19,7 +19,7 @@
 #ifndef LG_SIMULATE_H
 #define LG_SIMULATE_H
 
-#include "lagrange.h"           /* lg_status */
+#include "base/error.h"
 #include "mech/eom.h"
 #include "model/model.h"
 
@@ -62,5 +62,5 @@ typedef struct lg_simulate_stats {
 /* Integrates the unconstrained equations e of m from the init values. */
 lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
                           const lg_simulate_opts *o, lg_simulate_row_fn row, void *user,
-                          lg_simulate_stats *stats, char *msg, size_t len);
+                          lg_simulate_stats *stats, lg_err *err);
 #endif

@@ -31,7 +31,6 @@
 #include "mech/program.h"
 
 #include <math.h>
-#include <stdarg.h>
 #include <stdio.h>
 #include <string.h>
 
@@ -47,21 +46,6 @@ static bool values_alloc(cons_values *cv, int m, int n)
     cv->gamma = cv->w + m;
     cv->G = cv->gamma + m;
     return true;
-}
-
-/* Sets msg to the formatted message; returns st. */
-static lg_status fail(char *msg, size_t len, lg_status st, const char *fmt, ...)
-#if defined(__GNUC__)
-    __attribute__((format(printf, 4, 5)))
-#endif
-    ;
-static lg_status fail(char *msg, size_t len, lg_status st, const char *fmt, ...)
-{
-    va_list ap;
-    va_start(ap, fmt);
-    vsnprintf(msg, len, fmt, ap);
-    va_end(ap);
-    return st;
 }
 
 typedef struct csim {
@@ -282,7 +266,7 @@ static void append_note(lg_simulate_stats *stats, const char *text)
  * (y0, yp0) consistent: xi = eta = 0, lambda = xi' and the accelerations
  * from the augmented system, mu = eta' = 0. */
 static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_stats *stats,
-                               char *err, size_t len)
+                               lg_err *err)
 {
     const lg_model *m = s->model;
     size_t n = (size_t)s->n;
@@ -296,18 +280,18 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     lg_err e = LG_ERR_INIT;
     int rc = lg_cons_project(s->ce, q, v, 0.0, &rep, &e);
     lg_err_copy(&e, msg, sizeof msg);
-    if (rc == LG_ERR_NOMEM) return fail(err, len, LG_ERR_NOMEM, "out of memory");
+    if (rc == LG_ERR_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (rc != LG_OK)
-        return fail(err, len, LG_ERR_NUMERIC, "%s: error: the initial values cannot be "
+        return lg_err_set(err, LG_ERR_NUMERIC, "%s: error: the initial values cannot be "
                            "projected onto the constraints: %s", s->file, msg);
     if ((rep.moved_q || rep.moved_v) && stats) projection_note(s, &rep, q, v, stats);
     if (evaluate(s, q, v, 0.0, msg, sizeof msg) != 0)
-        return fail(err, len, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
+        return lg_err_set(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
     double *lam = yp0 + 2 * n;
     rc = lg_cons_accelerations(s->n, s->m, s->M, s->f, s->cv.G, s->cv.gamma, yp0 + n, lam);
-    if (rc == -2) return fail(err, len, LG_ERR_NOMEM, "out of memory");
+    if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (rc != 0)
-        return fail(err, len, LG_ERR_NUMERIC,
+        return lg_err_set(err, LG_ERR_NUMERIC,
                     "%s: error: at the initial state [M G^T; G 0] is singular: the "
                     "constraints are dependent there, or M is singular on the motions they "
                     "allow", s->file);
@@ -317,27 +301,27 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     return LG_OK;
 }
 
-static lg_status report_status(const csim *s, const lg_ode_report *rep, char *err, size_t len)
+static lg_status report_status(const csim *s, const lg_ode_report *rep, lg_err *err)
 {
     if (rep->status == LG_ODE_OK) return LG_OK;
     if (rep->status == LG_ODE_OUTPUT_STOPPED)
-        return fail(err, len, LG_ERR_IO, "error: writing the output failed at t = %.9g",
+        return lg_err_set(err, LG_ERR_IO, "error: writing the output failed at t = %.9g",
                            rep->t_reached);
-    if (rep->status == LG_ODE_NOMEM) return fail(err, len, LG_ERR_NOMEM, "out of memory");
-    return fail(err, len, LG_ERR_NUMERIC,
+    if (rep->status == LG_ODE_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    return lg_err_set(err, LG_ERR_NUMERIC,
                        "%s: error: the integration (IDA, constrained) failed at t = %.9g "
                        "(%ld rows written): %s", s->file, rep->t_reached, s->rows,
                        rep->message[0] ? rep->message : lg_ode_status_summary(rep->status));
 }
 
-static lg_status prepare(csim *s, char *err, size_t len)
+static lg_status prepare(csim *s, lg_err *err)
 {
     char msg[512] = "";
     if (s->opts->method == LG_SIMULATE_NEWMARK)
-        return fail(err, len, LG_ERR_USAGE, "%s: error: --method newmark is for "
+        return lg_err_set(err, LG_ERR_USAGE, "%s: error: --method newmark is for "
                            "unconstrained linear models; a model with constraints is "
                            "integrated by IDA", s->file);
-    if (csim_alloc(s) != 0) return fail(err, len, LG_ERR_NOMEM, "out of memory");
+    if (csim_alloc(s) != 0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     int rc = build_program(s, msg, sizeof msg);
     lg_err e = LG_ERR_INIT;
     if (rc == 0 && !(s->ce = lg_cons_eval_new(s->model, s->cons, &e))) {
@@ -349,17 +333,16 @@ static lg_status prepare(csim *s, char *err, size_t len)
         s->energy = lg_prog_new(s->model, 2, tv, msg, sizeof msg);
         rc = s->energy ? 0 : -1;
     }
-    if (rc != 0) return fail(err, len, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+    if (rc != 0) return lg_err_set(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
     return LG_OK;
 }
 
-static lg_status run_dae(csim *s, lg_simulate_stats *stats, lg_ode_report *rep, char *err,
-                         size_t len)
+static lg_status run_dae(csim *s, lg_simulate_stats *stats, lg_ode_report *rep, lg_err *err)
 {
     size_t N = (size_t)s->N;
     double *y0 = lg_calloc(2 * N, sizeof *y0);
-    if (!y0) return fail(err, len, LG_ERR_NOMEM, "out of memory");
-    lg_status st = initial_state(s, y0, y0 + N, stats, err, len);
+    if (!y0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    lg_status st = initial_state(s, y0, y0 + N, stats, err);
     if (st == LG_OK) {
         const lg_simulate_opts *o = s->opts;
         lg_dae_system ds = {s->N, residual, s->algebraic, s};
@@ -368,7 +351,7 @@ static lg_status run_dae(csim *s, lg_simulate_stats *stats, lg_ode_report *rep, 
         dopt.atol = o->atol;
         if (o->max_steps > 0) dopt.max_steps = o->max_steps;
         lg_dae_solve(&ds, y0, y0 + N, 0.0, o->t_end, o->dt, &dopt, out_fn, s, rep);
-        st = report_status(s, rep, err, len);
+        st = report_status(s, rep, err);
     }
     lg_free(y0);
     return st;
@@ -377,27 +360,16 @@ static lg_status run_dae(csim *s, lg_simulate_stats *stats, lg_ode_report *rep, 
 lg_status lg_simulate_dae_run(const lg_model *m, const lg_eom *e, const lg_cons *c,
                               const char *file, const lg_simulate_opts *o,
                               lg_simulate_row_fn row, lg_simulate_reactions_fn reactions,
-                              void *user, lg_simulate_stats *stats, char *err, size_t len)
+                              void *user, lg_simulate_stats *stats, lg_err *err)
 {
     memset(stats, 0, sizeof *stats);
-    csim s;
-    memset(&s, 0, sizeof s);
-    s.model = m;
-    s.eom = e;
-    s.cons = c;
-    s.file = file;
-    s.n = m->ncoords;
-    s.m = c->m;
-    s.mh = c->mh;
+    csim s = {.model = m, .eom = e, .cons = c, .file = file, .n = m->ncoords, .m = c->m,
+              .mh = c->mh, .opts = o, .row = row, .reactions = reactions, .user = user};
     s.N = 2 * s.n + s.m + s.mh;
-    s.opts = o;
-    s.row = row;
-    s.reactions = reactions;
-    s.user = user;
     lg_ode_report rep;
     memset(&rep, 0, sizeof rep);
-    lg_status st = prepare(&s, err, len);
-    if (st == LG_OK) st = run_dae(&s, stats, &rep, err, len);
+    lg_status st = prepare(&s, err);
+    if (st == LG_OK) st = run_dae(&s, stats, &rep, err);
     if (o->jit) append_note(stats, "jit does not apply to a model with constraints");
     stats->steps = rep.steps;
     stats->rhs_evals = rep.rhs_evals;

@@ -22,5 +22,5 @@
 lg_status lg_simulate_dae_run(const lg_model *m, const lg_eom *e, const lg_cons *c,
                               const char *file, const lg_simulate_opts *o,
                               lg_simulate_row_fn row, lg_simulate_reactions_fn reactions,
-                              void *user, lg_simulate_stats *stats, char *msg, size_t len);
+                              void *user, lg_simulate_stats *stats, lg_err *err);
 #endif

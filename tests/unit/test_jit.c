@@ -49,7 +49,10 @@ static lg_jit *jit_of(lg_system *s, char *why, size_t len)
         lg_string_free(err);
         return NULL;
     }
-    return lg_jit_open(s->model, s->eom, s->file, why, len);
+    lg_err e = LG_ERR_INIT;
+    lg_jit *j = lg_jit_open(s->model, s->eom, s->file, &e);
+    if (!j) lg_err_copy(&e, why, len);
+    return j;
 }
 
 static lg_jit *open_jit(lg_system *s, char *why, size_t len)
