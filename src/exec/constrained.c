@@ -13,6 +13,7 @@
 #include "base/alloc.h"
 #include "base/error.h"
 #include "num/linalg.h"
+#include "num/newton.h"
 #include "mech/program.h"
 
 #include <math.h>
@@ -163,45 +164,42 @@ static void tangent(const cmodes *cm, const double *lambda, double *J)
 
 typedef struct newton {
     cmodes *cm;
-    double *z, *trial, *step, *F, *J;  /* z = (q, lambda) */
+    double *z, *F, *J;          /* z = (q, lambda); J: the Newton matrix (N*N) */
     double tol_f;
 } newton;
 
-/* F = (f + G^T lambda, c) at z; 0 or -1. */
-static int residual_at(newton *nw, const double *z, lg_err *err)
+/* F = (f + G^T lambda, c) at z (newton.h's residual); err may be NULL. */
+static lg_status residual_at(void *user, const double *z, double *F, lg_err *err)
 {
+    newton *nw = user;
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
-    if (cmodes_eval(cm, z, err) != 0) return -1;
+    if (cmodes_eval(cm, z, err) != 0) return LG_ERR_NUMERIC;
     const double *G = cm->mat[E_G], *lam = z + n;
     for (size_t j = 0; j < n; j++) {
         double sum = cm->f[j];
         for (size_t i = 0; i < mc; i++) sum += G[i * n + j] * lam[i];
-        nw->F[j] = sum;
+        F[j] = sum;
     }
-    for (size_t i = 0; i < mc; i++) nw->F[n + i] = cm->c[i];
-    return 0;
+    for (size_t i = 0; i < mc; i++) F[n + i] = cm->c[i];
+    return LG_OK;
 }
 
-static double vmax_abs(const double *x, size_t n)
-{
-    double r = 0;
-    for (size_t i = 0; i < n; i++) r = fmax(r, fabs(x[i]));
-    return r;
-}
+static double vmax_abs(const double *x, size_t n) { return lg_newton_max_abs(x, (int)n); }
 
 /* Balanced when |f + G^T lambda| <= tol_f and every |c_i| is below the
  * constraints' own relative level. */
-static bool balanced(const newton *nw)
+static bool balanced(void *user, const double *z, const double *F)
 {
+    const newton *nw = user;
     const cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n;
-    if (vmax_abs(nw->F, n) > nw->tol_f) return false;
-    double qmax = vmax_abs(nw->z, n);
+    if (vmax_abs(F, n) > nw->tol_f) return false;
+    double qmax = vmax_abs(z, n);
     for (size_t i = 0; i < (size_t)cm->m; i++) {
         double g = 0;
         for (size_t k = 0; k < n; k++) g += cm->mat[E_G][i * n + k] * cm->mat[E_G][i * n + k];
-        if (fabs(nw->F[n + i]) > 1e2 * LG_CONS_SATISFIED_RTOL * fmax(1.0, sqrt(g) * qmax))
+        if (fabs(F[n + i]) > 1e2 * LG_CONS_SATISFIED_RTOL * fmax(1.0, sqrt(g) * qmax))
             return false;
     }
     return true;
@@ -238,15 +236,15 @@ static int starting_multipliers(newton *nw, lg_err *err)
     return rc == 0 ? 0 : rc == -2 ? -2 : -1;
 }
 
-/* The Newton matrix [[df/dq + sum lambda H, G^T], [G, 0]] at nw->z. */
-static void newton_matrix(newton *nw)
+/* The Newton matrix [[df/dq + sum lambda H, G^T], [G, 0]] at z. */
+static void newton_matrix(newton *nw, const double *z)
 {
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, mc = (size_t)cm->m, N = n + mc;
     double *K = lg_malloc(n * n * sizeof *K + sizeof *K);
     memset(nw->J, 0, N * N * sizeof *nw->J);
     if (!K) return;     /* caught by the solve of a zero matrix */
-    tangent(cm, nw->z + n, K);
+    tangent(cm, z + n, K);
     for (size_t j = 0; j < n; j++)
         for (size_t k = 0; k < n; k++) nw->J[j * N + k] = K[j * n + k];
     for (size_t i = 0; i < mc; i++)
@@ -258,57 +256,51 @@ static void newton_matrix(newton *nw)
     lg_free(K);
 }
 
+/* The Newton step -J^-1 F at z, the last evaluation. */
+static lg_status newton_step(void *user, const double *z, const double *F, double *step,
+                             lg_err *err)
+{
+    newton *nw = user;
+    size_t N = (size_t)(nw->cm->n + nw->cm->m);
+    newton_matrix(nw, z);
+    for (size_t i = 0; i < N; i++) step[i] = -F[i];
+    if (lg_la_lu_solve_once((int)N, nw->J, step) != 0)
+        return lg_err_set(err, LG_ERR_NUMERIC,
+                          "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
+                          "motion the constraints allow meets no stiffness, or the constraints "
+                          "are dependent)");
+    return LG_OK;
+}
+
 #define MODES_MAX_NEWTON 100
 
+/* Newton's method (num/newton.h) on (q, lambda). */
 static int newton_iterate(newton *nw, int *iterations, lg_err *err)
 {
     cmodes *cm = nw->cm;
-    size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
-    double last_step = 0;
-    for (int it = 0;; it++) {
-        if (residual_at(nw, nw->z, err) != 0) return -1;
-        double res = vmax_abs(nw->F, N);
-        bool settled = it == 0 || last_step <= 1e-6 * fmax(1.0, vmax_abs(nw->z, n));
-        if (balanced(nw) && settled) {
-            *iterations = it;
-            return 0;
-        }
-        if (it == MODES_MAX_NEWTON) {
-            lg_err_set(err, LG_ERR_NUMERIC,
-                       "Newton's method found no constrained static equilibrium in %d "
-                       "iterations (max |f + G^T lambda|, |c| = %.3g); try another starting "
-                       "point (lg_modes_opts / about)", it, res);
-            return -1;
-        }
-        newton_matrix(nw);
-        for (size_t i = 0; i < N; i++) nw->step[i] = -nw->F[i];
-        if (lg_la_lu_solve_once((int)N, nw->J, nw->step) != 0) {
-            lg_err_set(err, LG_ERR_NUMERIC,
-                       "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
-                       "motion the constraints allow meets no stiffness, or the constraints "
-                       "are dependent)");
-            return -1;
-        }
-        double alpha = 1.0;
-        bool better = false;
-        for (int ls = 0; ls < 30 && !better; ls++, alpha *= 0.5) {
-            for (size_t i = 0; i < N; i++) nw->trial[i] = nw->z[i] + alpha * nw->step[i];
-            better = residual_at(nw, nw->trial, NULL) == 0 && vmax_abs(nw->F, N) < res;
-        }
-        memcpy(nw->z, nw->trial, N * sizeof *nw->z);
-        last_step = alpha * 2 * vmax_abs(nw->step, n);
-    }
+    lg_newton_problem p = {.n = cm->n + cm->m, .nsettle = cm->n,
+                           .max_iterations = MODES_MAX_NEWTON, .max_halvings = 30,
+                           .settle_rtol = 1e-6, .residual = residual_at, .step = newton_step,
+                           .converged = balanced, .user = nw};
+    lg_newton_report rep;
+    lg_newton_status st = lg_newton_solve(&p, nw->z, nw->F, &rep, err);
+    if (st == LG_NEWTON_MAX_ITER)
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "Newton's method found no constrained static equilibrium in %d "
+                   "iterations (max |f + G^T lambda|, |c| = %.3g); try another starting "
+                   "point (lg_modes_opts / about)",
+                   rep.iterations, rep.residual);
+    *iterations = rep.iterations;
+    return st == LG_NEWTON_OK ? 0 : st == LG_NEWTON_NOMEM ? -2 : -1;
 }
 
 static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations, lg_err *err)
 {
     size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
-    newton nw = {cm, z, NULL, NULL, NULL, NULL, 0};
-    nw.trial = lg_malloc(N * sizeof *nw.trial);
-    nw.step = lg_malloc(N * sizeof *nw.step);
+    newton nw = {cm, z, NULL, NULL, 0};
     nw.F = lg_malloc(N * sizeof *nw.F);
     nw.J = lg_malloc(N * N * sizeof *nw.J);
-    int rc = nw.trial && nw.step && nw.F && nw.J ? 0 : -2;
+    int rc = nw.F && nw.J ? 0 : -2;
     if (rc == 0) {
         memcpy(z, start, n * sizeof *z);
         rc = cmodes_eval(cm, z, err);
@@ -321,8 +313,6 @@ static int equilibrium(cmodes *cm, const double *start, double *z, int *iteratio
         rc = newton_iterate(&nw, iterations, err);
     }
     if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory while seeking the constrained equilibrium");
-    lg_free(nw.trial);
-    lg_free(nw.step);
     lg_free(nw.F);
     lg_free(nw.J);
     return rc;

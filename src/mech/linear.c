@@ -2,6 +2,7 @@
 #include "mech/linear.h"
 #include "base/alloc.h"
 #include "num/linalg.h"
+#include "num/newton.h"
 #include "mech/program.h"
 
 #include <math.h>
@@ -73,28 +74,22 @@ static void scatter(const entries *es, const double *vals, int n, double *f, dou
     }
 }
 
-static double max_abs(const double *x, int n)
-{
-    double r = 0;
-    for (int i = 0; i < n; i++) r = fmax(r, fabs(x[i]));
-    return r;
-}
-
 typedef struct newton {
     const lg_model *m;
     lg_prog *prog;
     const entries *es;
     int n;
     double t0;
-    double *vals, *f, *mats[3], *q, *trial, *step;
-    lg_err *err;
+    double *vals, *f, *mats[3];
+    double tol;                 /* |f| counting as zero, fixed at the start (< 0: not yet) */
 } newton;
 
-/* Evaluates everything at q; -1 with a message in err (may be NULL: the
+/* Evaluates everything at q; fails with a message in err (may be NULL: the
  * line search's trial points, whose failure is no error) when a value is
- * not finite. */
-static int eval_at(newton *nw, const double *q, lg_err *err)
+ * not finite.  F is f (newton.h's residual). */
+static lg_status forces_at(void *user, const double *q, double *F, lg_err *err)
 {
+    newton *nw = user;
     char why[200];
     if (lg_prog_eval_checked(nw->prog, q, NULL, nw->t0, nw->vals, why, sizeof why)) {
         char at[200] = "";
@@ -102,64 +97,57 @@ static int eval_at(newton *nw, const double *q, lg_err *err)
         for (int k = 0; k < nw->n && k < 6 && used < sizeof at; k++)
             used += (size_t)snprintf(at + used, sizeof at - used, "%s%s = %.6g", k ? ", " : "",
                                      nw->m->coords[k].name, q[k]);
-        lg_err_set(err, LG_ERR_NUMERIC, "a non-finite value at the state %s%s: %s", at,
-                   nw->n > 6 ? ", ..." : "", why);
-        return -1;
+        return lg_err_set(err, LG_ERR_NUMERIC, "a non-finite value at the state %s%s: %s", at,
+                          nw->n > 6 ? ", ..." : "", why);
     }
-    scatter(nw->es, nw->vals, nw->n, nw->f, nw->mats);
-    return 0;
+    scatter(nw->es, nw->vals, nw->n, F, nw->mats);
+    return LG_OK;
 }
 
-/* The size below which |f| counts as zero: relative to the stiffness. */
-static double tolerance(const newton *nw, const double *q)
+/* The Newton step K^-1 f (K = -df/dq) at the last evaluation. */
+static lg_status stiffness_step(void *user, const double *q, const double *f, double *step,
+                                lg_err *err)
 {
-    double kmax = max_abs(nw->mats[MAT_K], nw->n * nw->n);
-    return 1e-11 * fmax(1.0, kmax * fmax(1.0, max_abs(q, nw->n)));
-}
-
-/* Converged when |f| is below a tolerance fixed at the starting point and
- * the last step was small: a residual that only decays along a runaway
- * (V = exp(x) as x -> -inf) is not an equilibrium. */
-static int newton_solve(newton *nw, int max_iter, int *iters)
-{
+    (void)q;
+    newton *nw = user;
     int n = nw->n;
-    bool fresh = false;         /* the last evaluation was at nw->q */
-    double tol = 0, last_step = 0;
-    for (int it = 0;; it++) {
-        if (!fresh && eval_at(nw, nw->q, nw->err) != 0) return -1;
-        if (it == 0) tol = tolerance(nw, nw->q);
-        double res = max_abs(nw->f, n);
-        bool settled = it == 0 || last_step <= 1e-6 * fmax(1.0, max_abs(nw->q, n));
-        if (res <= tol && settled) {
-            *iters = it;
-            return 0;
-        }
-        if (it == max_iter) {
-            lg_err_set(nw->err, LG_ERR_NUMERIC,
-                       "Newton's method found no static equilibrium in %d iterations "
-                       "(max |f| = %.3g); try another starting point (the `about` option)",
-                       max_iter, res);
-            return -1;
-        }
-        memcpy(nw->step, nw->f, (size_t)n * sizeof *nw->step);
-        if (lg_la_lu_solve_once(n, nw->mats[MAT_K], nw->step) != 0) {
-            lg_err_set(nw->err, LG_ERR_NUMERIC,
-                       "no static equilibrium: the stiffness matrix is singular and the "
-                       "generalized forces do not vanish (max |f| = %.3g); a constant force "
-                       "on a coordinate without stiffness?",
-                       res);
-            return -1;
-        }
-        /* backtrack until |f| decreases */
-        double alpha = 1.0;
-        fresh = false;
-        for (int ls = 0; ls < 30 && !fresh; ls++, alpha *= 0.5) {
-            for (int k = 0; k < n; k++) nw->trial[k] = nw->q[k] + alpha * nw->step[k];
-            fresh = eval_at(nw, nw->trial, NULL) == 0 && max_abs(nw->f, n) < res;
-        }
-        memcpy(nw->q, nw->trial, (size_t)n * sizeof *nw->q);
-        last_step = alpha * 2 * max_abs(nw->step, n); /* alpha was halved once more */
+    memcpy(step, f, (size_t)n * sizeof *step);
+    if (lg_la_lu_solve_once(n, nw->mats[MAT_K], step) != 0)
+        return lg_err_set(err, LG_ERR_NUMERIC,
+                          "no static equilibrium: the stiffness matrix is singular and the "
+                          "generalized forces do not vanish (max |f| = %.3g); a constant force "
+                          "on a coordinate without stiffness?",
+                          lg_newton_max_abs(f, n));
+    return LG_OK;
+}
+
+/* |f| below a size relative to the stiffness at the starting point. */
+static bool small_forces(void *user, const double *q, const double *f)
+{
+    newton *nw = user;
+    if (nw->tol < 0) {
+        double kmax = lg_newton_max_abs(nw->mats[MAT_K], nw->n * nw->n);
+        nw->tol = 1e-11 * fmax(1.0, kmax * fmax(1.0, lg_newton_max_abs(q, nw->n)));
     }
+    return lg_newton_max_abs(f, nw->n) <= nw->tol;
+}
+
+/* Newton's method (num/newton.h) on f(q, 0, t0) = 0 from q. */
+static lg_status newton_solve(newton *nw, double *q, int max_iter, int *iters, lg_err *err)
+{
+    lg_newton_problem p = {.n = nw->n, .nsettle = nw->n, .max_iterations = max_iter,
+                           .max_halvings = 30, .settle_rtol = 1e-6, .residual = forces_at,
+                           .step = stiffness_step, .converged = small_forces, .user = nw};
+    lg_newton_report rep;
+    lg_newton_status st = lg_newton_solve(&p, q, nw->f, &rep, err);
+    if (st == LG_NEWTON_MAX_ITER)
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "Newton's method found no static equilibrium in %d iterations "
+                   "(max |f| = %.3g); try another starting point (the `about` option)",
+                   max_iter, rep.residual);
+    if (st == LG_NEWTON_NOMEM) lg_err_set(err, LG_ERR_NOMEM, "out of memory while linearizing");
+    *iters = rep.iterations;
+    return st == LG_NEWTON_OK ? LG_OK : st == LG_NEWTON_NOMEM ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
 }
 
 lg_linear_opts lg_linear_default_opts(void)
@@ -194,40 +182,37 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
 {
     int n = e->n;
     entries es = {0};
-    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, NULL, NULL, NULL, err};
+    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, -1.0};
+    double *q = NULL;
     lg_status st = alloc_linear(out, n) == 0 && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
     if (st != LG_OK) lg_err_set(err, st, "out of memory while linearizing");
     if (st == LG_OK && !(nw.prog = new_prog(m, &es, err))) st = LG_ERR_NOMEM;
     if (st == LG_OK) {
         nw.vals = lg_malloc(es.count * sizeof *nw.vals);
         nw.f = lg_malloc((size_t)n * sizeof *nw.f);
-        nw.q = lg_calloc((size_t)n, sizeof *nw.q);
-        nw.trial = lg_calloc((size_t)n, sizeof *nw.trial);
-        nw.step = lg_calloc((size_t)n, sizeof *nw.step);
+        q = lg_calloc((size_t)n, sizeof *q);
         nw.mats[MAT_M] = out->M;
         nw.mats[MAT_C] = out->C;
         nw.mats[MAT_K] = out->K;
-        if (!nw.vals || !nw.f || !nw.q || !nw.trial || !nw.step)
+        if (!nw.vals || !nw.f || !q)
             st = lg_err_set(err, LG_ERR_NOMEM, "out of memory while linearizing");
     }
     if (st == LG_OK) {
-        if (o->q_start) memcpy(nw.q, o->q_start, (size_t)n * sizeof *nw.q);
-        if (newton_solve(&nw, o->max_iterations, &out->iterations) != 0) st = LG_ERR_NUMERIC;
+        if (o->q_start) memcpy(q, o->q_start, (size_t)n * sizeof *q);
+        st = newton_solve(&nw, q, o->max_iterations, &out->iterations, err);
     }
     if (st == LG_OK) {
-        memcpy(out->q0, nw.q, (size_t)n * sizeof *nw.q);
+        memcpy(out->q0, q, (size_t)n * sizeof *q);
         out->t0 = o->t0;
-        out->residual = max_abs(nw.f, n);
-        out->damped = max_abs(out->C, n * n) > 0;
+        out->residual = lg_newton_max_abs(nw.f, n);
+        out->damped = lg_newton_max_abs(out->C, n * n) > 0;
     } else {
         lg_linear_free(out);
     }
     lg_prog_free(nw.prog);
     lg_free(nw.vals);
     lg_free(nw.f);
-    lg_free(nw.q);
-    lg_free(nw.trial);
-    lg_free(nw.step);
+    lg_free(q);
     lg_free(es.ex);
     lg_free(es.where);
     return st;
