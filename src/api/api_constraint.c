@@ -101,19 +101,7 @@ void lg_api_json_constraint_exprs(lg_system *s, lg_strbuf *b)
 
 /* ---- values at a state --------------------------------------------------------------- */
 
-typedef struct cons_values {    /* one block: c, w, gamma (m each), G (m*n) */
-    double *c, *w, *gamma, *G;
-} cons_values;
-
-static bool values_alloc(cons_values *cv, int m, int n)
-{
-    cv->c = lg_malloc(((size_t)m * (3 + (size_t)n) + 1) * sizeof *cv->c);
-    if (!cv->c) return false;
-    cv->w = cv->c + m;
-    cv->gamma = cv->w + m;
-    cv->G = cv->gamma + m;
-    return true;
-}
+typedef lg_cons_values cons_values; /* c, w, gamma, G in one block (constraint.h) */
 
 /* The slow path (lg_ex_eval): derive's JSON and the API's single states. */
 static lg_status values_at(lg_system *s, lg_state st, cons_values *cv, char **err)
@@ -150,7 +138,7 @@ lg_status lg_system_eval_constraints(lg_system *s, lg_state st, double *c, doubl
     if (rc != LG_OK || !s->cons) return rc;
     int m = s->cons->m, n = s->cons->n;
     cons_values cv;
-    if (!values_alloc(&cv, m, n)) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    if (!lg_cons_values_alloc(&cv, m, n)) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     rc = values_at(s, st, &cv, err);
     if (rc == LG_OK) {
         if (c) memcpy(c, cv.c, (size_t)m * sizeof *c);
@@ -187,7 +175,7 @@ lg_status lg_system_eval_constrained(lg_system *s, lg_state st, double *acc, dou
     int n = s->model->ncoords, m = s->model->nconstraints;
     double *M = lg_malloc(((size_t)n * (size_t)n + 2 * (size_t)n + (size_t)m + 1) * sizeof *M);
     cons_values cv = {NULL, NULL, NULL, NULL};
-    if (!M || (m && !values_alloc(&cv, m, n))) {
+    if (!M || (m && !lg_cons_values_alloc(&cv, m, n))) {
         lg_free(M);
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     }
@@ -236,7 +224,7 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
     int m = s->cons->m, n = s->cons->n;
     cons_values cv;
     double *acc = lg_malloc(((size_t)n + (size_t)m) * sizeof *acc);
-    if (!acc || !values_alloc(&cv, m, n)) {
+    if (!acc || !lg_cons_values_alloc(&cv, m, n)) {
         lg_free(acc);
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     }
@@ -287,7 +275,8 @@ int lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
                              lg_api_cons_modes *cm, char *msg, size_t len)
 {
     lg_err e = LG_ERR_INIT;
-    lg_status st = lg_constrained_modes(s->model, s->eom, s->cons, start, nlowest, lin, eig, cm, &e);
+    lg_status st =
+        lg_constrained_modes(s->model, s->eom, s->cons, start, nlowest, lin, eig, cm, &e);
     lg_err_copy(&e, msg, len);
     return st == LG_OK ? 0 : st == LG_ERR_NOMEM ? -2 : -1;
 }

@@ -525,7 +525,8 @@ static int write_jacobians(gen *g)
                     lg_ex_may_contain(m->ar, fj, sym) ? lg_ex_diff(m->ar, fj, sym) : zero;
             }
     int rc = 0;
-    if (lg_ex_error(m->ar) != LG_EX_OK) rc = fail(g, LG_ERR_NOMEM, lg_ex_status_message(lg_ex_error(m->ar)));
+    if (lg_ex_error(m->ar) != LG_EX_OK)
+        rc = fail(g, LG_ERR_NOMEM, lg_ex_status_message(lg_ex_error(m->ar)));
     if (rc == 0) rc = emit_tape(g, "jacobians", 2 * nn, outs);
     lg_free(outs);
     if (rc != 0) return rc;

@@ -312,7 +312,8 @@ static int equilibrium(cmodes *cm, const double *start, double *z, int *iteratio
         nw.tol_f = 1e-11 * fmax(1.0, vmax_abs(K, n * n) * fmax(1.0, vmax_abs(z, n)));
         rc = newton_iterate(&nw, iterations, err);
     }
-    if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory while seeking the constrained equilibrium");
+    if (rc == -2)
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory while seeking the constrained equilibrium");
     lg_free(nw.F);
     lg_free(nw.J);
     return rc;
@@ -381,18 +382,6 @@ static lg_status holonomic_only(const lg_model *m, lg_err *err)
     return LG_OK;
 }
 
-static int linear_alloc(lg_linear *lin, int n)
-{
-    size_t nn = (size_t)n * (size_t)n;
-    memset(lin, 0, sizeof *lin);
-    lin->n = n;
-    lin->q0 = lg_calloc((size_t)n, sizeof *lin->q0);
-    lin->M = lg_calloc(nn, sizeof *lin->M);
-    lin->C = lg_calloc(nn, sizeof *lin->C);
-    lin->K = lg_calloc(nn, sizeof *lin->K);
-    return lin->q0 && lin->M && lin->C && lin->K ? 0 : -2;
-}
-
 /* M, C = -df/dv, K_t = -(df/dq + sum lambda H) at the equilibrium z. */
 static void fill_linearization(cmodes *cm, const double *z, int iterations, lg_linear *lin)
 {
@@ -421,7 +410,8 @@ static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowe
     }
     double *Mr = lg_malloc(3 * rr * sizeof *Mr);
     int rc = Mr ? lg_cons_null_space(m, n, G, Nsp) : -2;
-    if (rc == 1) lg_err_set(err, LG_ERR_NUMERIC, "the constraints are dependent at the equilibrium");
+    if (rc == 1)
+        lg_err_set(err, LG_ERR_NUMERIC, "the constraints are dependent at the equilibrium");
     if (rc == 0) {
         double *Cr = Mr + rr, *Kr = Cr + rr;
         rc = project_matrix(lin->M, Nsp, n, r, Mr);
@@ -470,7 +460,7 @@ lg_status lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons
     double *Nsp = lg_malloc((size_t)n * (size_t)n * sizeof *Nsp + sizeof *Nsp);
     out->lambda = lg_malloc((size_t)mc * sizeof *out->lambda);
     out->G = lg_malloc((size_t)mc * (size_t)n * sizeof *out->G);
-    int rc = z && Nsp && out->lambda && out->G ? linear_alloc(lin, n) : -2;
+    int rc = z && Nsp && out->lambda && out->G && lg_linear_alloc(lin, n) == LG_OK ? 0 : -2;
     if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory in the constrained modes");
     if (rc == 0 && cmodes_build(&cm, err) != LG_OK) rc = -1;
     int iterations = 0;

@@ -34,20 +34,6 @@
 #include <stdio.h>
 #include <string.h>
 
-typedef struct cons_values {    /* one block: c, w, gamma (m each), G (m*n) */
-    double *c, *w, *gamma, *G;
-} cons_values;
-
-static bool values_alloc(cons_values *cv, int m, int n)
-{
-    cv->c = lg_malloc(((size_t)m * (3 + (size_t)n) + 1) * sizeof *cv->c);
-    if (!cv->c) return false;
-    cv->w = cv->c + m;
-    cv->gamma = cv->w + m;
-    cv->G = cv->gamma + m;
-    return true;
-}
-
 typedef struct csim {
     const lg_model *model;
     const lg_eom *eom;
@@ -58,7 +44,7 @@ typedef struct csim {
     int *where;                 /* per matrix entry: j*n + k of M, or n*n + i*n + k of G */
     size_t nentries;
     double *out;
-    cons_values cv;             /* c, w, gamma, G at the last evaluation */
+    lg_cons_values cv;          /* c, w, gamma, G at the last evaluation */
     double *M, *f;
     double *acc, *lambda;       /* the outputs' multipliers (scratch) */
     bool *algebraic;
@@ -78,7 +64,7 @@ static void csim_free(csim *s)
     lg_prog_free(s->energy);
     lg_free(s->where);
     lg_free(s->out);
-    lg_free(s->cv.c);
+    lg_cons_values_free(&s->cv);
     lg_free(s->M);
     lg_free(s->acc);
     lg_free(s->algebraic);
@@ -97,7 +83,7 @@ static int csim_alloc(csim *s)
     s->algebraic = lg_calloc(N, sizeof *s->algebraic);
     s->qv = lg_malloc(2 * n * sizeof *s->qv);
     if (!s->where || !s->out || !s->M || !s->acc || !s->algebraic || !s->qv ||
-        !values_alloc(&s->cv, s->m, s->n))
+        !lg_cons_values_alloc(&s->cv, s->m, s->n))
         return -1;
     s->f = s->M + n * n;
     s->lambda = s->acc + n;

@@ -4,6 +4,7 @@
 #include "mech/constraint.h"
 #include "base/alloc.h"
 #include "num/linalg.h"
+#include "num/newton.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -182,6 +183,22 @@ lg_cons_eval *lg_cons_eval_new(const lg_model *m, const lg_cons *c, lg_err *err)
     return e;
 }
 
+bool lg_cons_values_alloc(lg_cons_values *cv, int m, int n)
+{
+    cv->c = lg_malloc(((size_t)m * (3 + (size_t)n) + 1) * sizeof *cv->c);
+    if (!cv->c) return false;
+    cv->w = cv->c + m;
+    cv->gamma = cv->w + m;
+    cv->G = cv->gamma + m;
+    return true;
+}
+
+void lg_cons_values_free(lg_cons_values *cv)
+{
+    lg_free(cv->c);
+    memset(cv, 0, sizeof *cv);
+}
+
 lg_status lg_cons_eval_at(lg_cons_eval *e, const double *q, const double *v, double t,
                           lg_err *err)
 {
@@ -322,18 +339,11 @@ int lg_cons_accelerations(int n, int m, const double *M, const double *f, const 
 
 /* ---- projection ------------------------------------------------------------------------ */
 
-static double max_abs(const double *x, int n)
-{
-    double r = 0;
-    for (int i = 0; i < n; i++) r = fmax(r, fabs(x[i]));
-    return r;
-}
-
 /* |r_i| relative to max(1, |G_i| |x|): the measure LG_CONS_SATISFIED_RTOL bounds. */
 static double relative_residual(const lg_cons_eval *e, int i, double r, const double *x)
 {
     int n = e->cons->n;
-    double scale = fmax(1.0, norm2(e->G + (size_t)i * (size_t)n, n) * max_abs(x, n));
+    double scale = fmax(1.0, norm2(e->G + (size_t)i * (size_t)n, n) * lg_newton_max_abs(x, n));
     return fabs(r) / scale;
 }
 

@@ -97,6 +97,17 @@ void lg_cons_eval_free(lg_cons_eval *e);
 lg_status lg_cons_eval_at(lg_cons_eval *e, const double *q, const double *v, double t,
                           lg_err *err);
 
+/* c, w, gamma (m each) and G (m*n, row-major) at one state, in one block
+ * that c owns (lg_cons_values_free): for the callers that evaluate the
+ * constraints themselves (the DAE's residual, the API's single states). */
+typedef struct lg_cons_values {
+    double *c, *w, *gamma, *G;
+} lg_cons_values;
+
+/* false when out of memory (cv is then empty). */
+bool lg_cons_values_alloc(lg_cons_values *cv, int m, int n);
+void lg_cons_values_free(lg_cons_values *cv);
+
 /* ---- dense numerics ------------------------------------------------------------- */
 
 /* A row of G counts as dependent on the rows before it when its distance

@@ -156,7 +156,7 @@ lg_linear_opts lg_linear_default_opts(void)
     return o;
 }
 
-static int alloc_linear(lg_linear *l, int n)
+lg_status lg_linear_alloc(lg_linear *l, int n)
 {
     size_t nn = (size_t)n * (size_t)n;
     memset(l, 0, sizeof *l);
@@ -165,7 +165,7 @@ static int alloc_linear(lg_linear *l, int n)
     l->M = lg_calloc(nn, sizeof *l->M);
     l->C = lg_calloc(nn, sizeof *l->C);
     l->K = lg_calloc(nn, sizeof *l->K);
-    return l->q0 && l->M && l->C && l->K ? 0 : -1;
+    return l->q0 && l->M && l->C && l->K ? LG_OK : LG_ERR_NOMEM;
 }
 
 /* lg_prog_new still reports in a buffer (its tape compiler does). */
@@ -184,7 +184,7 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
     entries es = {0};
     newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, -1.0};
     double *q = NULL;
-    lg_status st = alloc_linear(out, n) == 0 && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
+    lg_status st = lg_linear_alloc(out, n) == LG_OK && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
     if (st != LG_OK) lg_err_set(err, st, "out of memory while linearizing");
     if (st == LG_OK && !(nw.prog = new_prog(m, &es, err))) st = LG_ERR_NOMEM;
     if (st == LG_OK) {

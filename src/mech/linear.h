@@ -35,5 +35,9 @@ lg_linear_opts lg_linear_default_opts(void);
  * LG_ERR_NOMEM. */
 lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
                           lg_linear *out, lg_err *err);
+/* Zeroes l and allocates q0, M, C and K for n coordinates (zeros);
+ * LG_ERR_NOMEM (nothing filled in err: the caller words it) leaves what it
+ * got for lg_linear_free. */
+lg_status lg_linear_alloc(lg_linear *l, int n);
 void lg_linear_free(lg_linear *l);
 #endif
