@@ -392,17 +392,18 @@ static lg_status run_ode(sim *s, double dt, lg_ode_report *rep, lg_err *err)
     return LG_OK;
 }
 
-static lg_status report_status(const sim *s, const lg_ode_report *rep, lg_err *err)
+lg_status lg_simulate_outcome(const lg_ode_report *rep, const char *file, const char *engine,
+                              long rows, lg_err *err)
 {
     if (rep->status == LG_ODE_OK) return LG_OK;
     if (rep->status == LG_ODE_OUTPUT_STOPPED)
         return lg_err_set(err, LG_ERR_IO, "error: writing the output failed at t = %.9g",
-                           rep->t_reached);
+                          rep->t_reached);
     if (rep->status == LG_ODE_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     return lg_err_set(err, LG_ERR_NUMERIC,
-                       "%s: error: the integration failed at t = %.9g (%ld rows written): %s",
-                       s->file, rep->t_reached, s->rows,
-                       rep->message[0] ? rep->message : lg_ode_status_summary(rep->status));
+                      "%s: error: the integration%s failed at t = %.9g (%ld rows written): %s",
+                      file, engine, rep->t_reached, rows,
+                      rep->message[0] ? rep->message : lg_ode_status_summary(rep->status));
 }
 
 /* ---- the run --------------------------------------------------------------------------- */
@@ -450,7 +451,7 @@ lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
     if (st == LG_OK)
         st = o->method == LG_SIMULATE_NEWMARK ? run_newmark(&s, o->dt, &rep, err)
                                               : run_ode(&s, o->dt, &rep, err);
-    if (st == LG_OK) st = report_status(&s, &rep, err);
+    if (st == LG_OK) st = lg_simulate_outcome(&rep, file, "", s.rows, err);
     stats->steps = rep.steps;
     stats->rhs_evals = rep.rhs_evals;
     stats->rows = s.rows;

@@ -22,6 +22,7 @@
 #include "base/error.h"
 #include "mech/eom.h"
 #include "model/model.h"
+#include "num/ode.h"
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -63,4 +64,12 @@ typedef struct lg_simulate_stats {
 lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
                           const lg_simulate_opts *o, lg_simulate_row_fn row, void *user,
                           lg_simulate_stats *stats, lg_err *err);
+
+/* The run's outcome from the integrator's report (num/ode.h, whose DAE
+ * shares it): LG_OK, or err filled with the API's message for an output
+ * callback that stopped (LG_ERR_IO), memory, or a failed integration
+ * ("FILE: error: the integration ENGINE failed at t = ..."; engine "" or
+ * " (IDA, constrained)"), rows the rows delivered. */
+lg_status lg_simulate_outcome(const lg_ode_report *rep, const char *file, const char *engine,
+                              long rows, lg_err *err);
 #endif

@@ -287,19 +287,6 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     return LG_OK;
 }
 
-static lg_status report_status(const csim *s, const lg_ode_report *rep, lg_err *err)
-{
-    if (rep->status == LG_ODE_OK) return LG_OK;
-    if (rep->status == LG_ODE_OUTPUT_STOPPED)
-        return lg_err_set(err, LG_ERR_IO, "error: writing the output failed at t = %.9g",
-                           rep->t_reached);
-    if (rep->status == LG_ODE_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    return lg_err_set(err, LG_ERR_NUMERIC,
-                       "%s: error: the integration (IDA, constrained) failed at t = %.9g "
-                       "(%ld rows written): %s", s->file, rep->t_reached, s->rows,
-                       rep->message[0] ? rep->message : lg_ode_status_summary(rep->status));
-}
-
 static lg_status prepare(csim *s, lg_err *err)
 {
     char msg[512] = "";
@@ -337,7 +324,7 @@ static lg_status run_dae(csim *s, lg_simulate_stats *stats, lg_ode_report *rep, 
         dopt.atol = o->atol;
         if (o->max_steps > 0) dopt.max_steps = o->max_steps;
         lg_dae_solve(&ds, y0, y0 + N, 0.0, o->t_end, o->dt, &dopt, out_fn, s, rep);
-        st = report_status(s, rep, err);
+        st = lg_simulate_outcome(rep, s->file, " (IDA, constrained)", s->rows, err);
     }
     lg_free(y0);
     return st;
