@@ -31,6 +31,7 @@
  * Defaults: NEVAL 1000000, T_END 10, RTOL = ATOL = 1e-10, DT 0.01.
  */
 #include "api/api.h"
+#include "base/error.h"
 #include "exec/jit.h"
 #include "num/linalg.h"
 #include "mech/program.h"
@@ -228,11 +229,11 @@ static void print_run(const char *key, double wall, const lg_sim_stats *st,
 /* The native right-hand side, when it can be built: timed as the tape. */
 static void run_jit(lg_system *s, long neval, const lg_sim_opts *o, final_row *last)
 {
-    char why[300];
-    lg_jit *j = lg_jit_open(s->model, s->eom, s->file, why, sizeof why);
+    lg_err why = LG_ERR_INIT;
+    lg_jit *j = lg_jit_open(s->model, s->eom, s->file, &why);
     if (!j) {
         printf(",\n  \"jit_unavailable\": \"");
-        for (const char *c = why; *c; c++) putchar(*c == '"' || *c == '\\' ? '\'' : *c);
+        for (const char *c = why.msg; *c; c++) putchar(*c == '"' || *c == '\\' ? '\'' : *c);
         printf("\"");
         return;
     }

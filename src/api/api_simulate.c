@@ -102,17 +102,16 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row, void
     forward fw = {row, user, s->model->nconstraints, NULL};
     if (o->reactions && fw.m > 0 && !(fw.lambda = lg_calloc((size_t)fw.m, sizeof *fw.lambda)))
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
-    char msg[1024] = "";
+    lg_err e = LG_ERR_INIT;
     lg_status st;
     if (fw.m > 0)
         st = lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, forward_row,
-                                 fw.lambda ? forward_reactions : NULL, &fw, &es, msg, sizeof msg);
+                                 fw.lambda ? forward_reactions : NULL, &fw, &es, &e);
     else
-        st = lg_simulate_run(s->model, s->eom, s->file, &eo, forward_row, &fw, &es, msg,
-                             sizeof msg);
+        st = lg_simulate_run(s->model, s->eom, s->file, &eo, forward_row, &fw, &es, &e);
     lg_free(fw.lambda);
     copy_stats(&es, stats);
-    return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", msg);
+    return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", e.msg);
 }
 
 lg_status lg_system_simulate(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row, void *user,

@@ -13,6 +13,7 @@
 #include "base/alloc.h"
 #include "base/error.h"
 #include "num/linalg.h"
+#include "num/newton.h"
 #include "mech/program.h"
 
 #include <math.h>
@@ -112,33 +113,33 @@ static bool cmodes_alloc(cmodes *cm)
     return ok && cm->entries && cm->outs;
 }
 
-static int cmodes_build(cmodes *cm, char *msg, size_t len)
+static lg_status cmodes_build(cmodes *cm, lg_err *err)
 {
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
     bool ok = cmodes_alloc(cm) && collect_entries(cm);
     if (ok) cm->out = lg_malloc((n + mc + cm->count) * sizeof *cm->out);
-    if (!ok || !cm->out) {
-        snprintf(msg, len, "out of memory while linearizing the constrained system");
-        return -2;
-    }
+    if (!ok || !cm->out)
+        return lg_err_set(err, LG_ERR_NOMEM,
+                          "out of memory while linearizing the constrained system");
     memcpy(cm->outs, cm->eom->f, n * sizeof *cm->outs);
     memcpy(cm->outs + n, cm->cons->c, mc * sizeof *cm->outs);
     size_t total = n + mc + cm->count;
     lg_err e = LG_ERR_INIT;
     cm->prog = lg_prog_new(cm->model, total, cm->outs, &e);
-    lg_err_copy(&e, msg, len);
-    return cm->prog ? 0 : -1;
+    /* a failure to compile was reported as "no equilibrium" (-1): kept */
+    return cm->prog ? LG_OK : lg_err_set(err, LG_ERR_NUMERIC, "%s", e.msg);
 }
 
-/* Everything at (q, 0, t = 0); -1 with a message when a value is not finite. */
-static int cmodes_eval(cmodes *cm, const double *q, char *msg, size_t len)
+/* Everything at (q, 0, t = 0); -1 with err filled when a value is not finite
+ * (err may be NULL: a line search's trial point, whose failure is no error). */
+static int cmodes_eval(cmodes *cm, const double *q, lg_err *err)
 {
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
     size_t sizes[E_KINDS] = {n * n, n * n, n * n, mc * n, mc * n * n};
     char why[200];
     if (lg_prog_eval_checked(cm->prog, q, NULL, 0.0, cm->out, why, sizeof why) != 0) {
-        snprintf(msg, len, "a non-finite value while seeking the constrained equilibrium: %s",
-                 why);
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "a non-finite value while seeking the constrained equilibrium: %s", why);
         return -1;
     }
     cm->f = cm->out;
@@ -163,45 +164,42 @@ static void tangent(const cmodes *cm, const double *lambda, double *J)
 
 typedef struct newton {
     cmodes *cm;
-    double *z, *trial, *step, *F, *J;  /* z = (q, lambda) */
+    double *z, *F, *J;          /* z = (q, lambda); J: the Newton matrix (N*N) */
     double tol_f;
 } newton;
 
-/* F = (f + G^T lambda, c) at z; 0 or -1. */
-static int residual_at(newton *nw, const double *z, char *msg, size_t len)
+/* F = (f + G^T lambda, c) at z (newton.h's residual); err may be NULL. */
+static lg_status residual_at(void *user, const double *z, double *F, lg_err *err)
 {
+    newton *nw = user;
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
-    if (cmodes_eval(cm, z, msg, len) != 0) return -1;
+    if (cmodes_eval(cm, z, err) != 0) return LG_ERR_NUMERIC;
     const double *G = cm->mat[E_G], *lam = z + n;
     for (size_t j = 0; j < n; j++) {
         double sum = cm->f[j];
         for (size_t i = 0; i < mc; i++) sum += G[i * n + j] * lam[i];
-        nw->F[j] = sum;
+        F[j] = sum;
     }
-    for (size_t i = 0; i < mc; i++) nw->F[n + i] = cm->c[i];
-    return 0;
+    for (size_t i = 0; i < mc; i++) F[n + i] = cm->c[i];
+    return LG_OK;
 }
 
-static double vmax_abs(const double *x, size_t n)
-{
-    double r = 0;
-    for (size_t i = 0; i < n; i++) r = fmax(r, fabs(x[i]));
-    return r;
-}
+static double vmax_abs(const double *x, size_t n) { return lg_newton_max_abs(x, (int)n); }
 
 /* Balanced when |f + G^T lambda| <= tol_f and every |c_i| is below the
  * constraints' own relative level. */
-static bool balanced(const newton *nw)
+static bool balanced(void *user, const double *z, const double *F)
 {
+    const newton *nw = user;
     const cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n;
-    if (vmax_abs(nw->F, n) > nw->tol_f) return false;
-    double qmax = vmax_abs(nw->z, n);
+    if (vmax_abs(F, n) > nw->tol_f) return false;
+    double qmax = vmax_abs(z, n);
     for (size_t i = 0; i < (size_t)cm->m; i++) {
         double g = 0;
         for (size_t k = 0; k < n; k++) g += cm->mat[E_G][i * n + k] * cm->mat[E_G][i * n + k];
-        if (fabs(nw->F[n + i]) > 1e2 * LG_CONS_SATISFIED_RTOL * fmax(1.0, sqrt(g) * qmax))
+        if (fabs(F[n + i]) > 1e2 * LG_CONS_SATISFIED_RTOL * fmax(1.0, sqrt(g) * qmax))
             return false;
     }
     return true;
@@ -209,7 +207,7 @@ static bool balanced(const newton *nw)
 
 /* The multipliers that balance f best at the starting point:
  * (G G^T) lambda = -G f. */
-static int starting_multipliers(newton *nw, char *msg, size_t len)
+static int starting_multipliers(newton *nw, lg_err *err)
 {
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, mc = (size_t)cm->m;
@@ -217,9 +215,10 @@ static int starting_multipliers(newton *nw, char *msg, size_t len)
     int dep = lg_cons_first_dependent(cm->m, cm->n, G);
     if (dep == -2) return -2;
     if (dep >= 0) {
-        snprintf(msg, len, "constraint %d is redundant or its Jacobian vanishes at the "
-                           "starting point of the equilibrium search; try another starting point "
-                           "(lg_modes_opts / about)", dep + 1);
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "constraint %d is redundant or its Jacobian vanishes at the starting point "
+                   "of the equilibrium search; try another starting point (lg_modes_opts / "
+                   "about)", dep + 1);
         return -1;
     }
     double *A = nw->J, *y = nw->z + n;
@@ -237,15 +236,15 @@ static int starting_multipliers(newton *nw, char *msg, size_t len)
     return rc == 0 ? 0 : rc == -2 ? -2 : -1;
 }
 
-/* The Newton matrix [[df/dq + sum lambda H, G^T], [G, 0]] at nw->z. */
-static void newton_matrix(newton *nw)
+/* The Newton matrix [[df/dq + sum lambda H, G^T], [G, 0]] at z. */
+static void newton_matrix(newton *nw, const double *z)
 {
     cmodes *cm = nw->cm;
     size_t n = (size_t)cm->n, mc = (size_t)cm->m, N = n + mc;
     double *K = lg_malloc(n * n * sizeof *K + sizeof *K);
     memset(nw->J, 0, N * N * sizeof *nw->J);
     if (!K) return;     /* caught by the solve of a zero matrix */
-    tangent(cm, nw->z + n, K);
+    tangent(cm, z + n, K);
     for (size_t j = 0; j < n; j++)
         for (size_t k = 0; k < n; k++) nw->J[j * N + k] = K[j * n + k];
     for (size_t i = 0; i < mc; i++)
@@ -257,70 +256,64 @@ static void newton_matrix(newton *nw)
     lg_free(K);
 }
 
-#define MODES_MAX_NEWTON 100
-
-static int newton_iterate(newton *nw, int *iterations, char *msg, size_t len)
+/* The Newton step -J^-1 F at z, the last evaluation. */
+static lg_status newton_step(void *user, const double *z, const double *F, double *step,
+                             lg_err *err)
 {
-    cmodes *cm = nw->cm;
-    size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
-    double last_step = 0;
-    for (int it = 0;; it++) {
-        if (residual_at(nw, nw->z, msg, len) != 0) return -1;
-        double res = vmax_abs(nw->F, N);
-        bool settled = it == 0 || last_step <= 1e-6 * fmax(1.0, vmax_abs(nw->z, n));
-        if (balanced(nw) && settled) {
-            *iterations = it;
-            return 0;
-        }
-        if (it == MODES_MAX_NEWTON) {
-            snprintf(msg, len, "Newton's method found no constrained static equilibrium in %d "
-                               "iterations (max |f + G^T lambda|, |c| = %.3g); try another "
-                               "starting point (lg_modes_opts / about)", it, res);
-            return -1;
-        }
-        newton_matrix(nw);
-        for (size_t i = 0; i < N; i++) nw->step[i] = -nw->F[i];
-        if (lg_la_lu_solve_once((int)N, nw->J, nw->step) != 0) {
-            snprintf(msg, len, "no constrained static equilibrium: [K_t G^T; G 0] is singular "
-                               "(a motion the constraints allow meets no stiffness, or the "
-                               "constraints are dependent)");
-            return -1;
-        }
-        double alpha = 1.0;
-        bool better = false;
-        for (int ls = 0; ls < 30 && !better; ls++, alpha *= 0.5) {
-            for (size_t i = 0; i < N; i++) nw->trial[i] = nw->z[i] + alpha * nw->step[i];
-            better = residual_at(nw, nw->trial, msg, len) == 0 && vmax_abs(nw->F, N) < res;
-        }
-        memcpy(nw->z, nw->trial, N * sizeof *nw->z);
-        last_step = alpha * 2 * vmax_abs(nw->step, n);
-    }
+    newton *nw = user;
+    size_t N = (size_t)(nw->cm->n + nw->cm->m);
+    newton_matrix(nw, z);
+    for (size_t i = 0; i < N; i++) step[i] = -F[i];
+    if (lg_la_lu_solve_once((int)N, nw->J, step) != 0)
+        return lg_err_set(err, LG_ERR_NUMERIC,
+                          "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
+                          "motion the constraints allow meets no stiffness, or the constraints "
+                          "are dependent)");
+    return LG_OK;
 }
 
-static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations, char *msg,
-                       size_t len)
+#define MODES_MAX_NEWTON 100
+
+/* Newton's method (num/newton.h) on (q, lambda). */
+static int newton_iterate(newton *nw, int *iterations, lg_err *err)
+{
+    cmodes *cm = nw->cm;
+    lg_newton_problem p = {.n = cm->n + cm->m, .nsettle = cm->n,
+                           .max_iterations = MODES_MAX_NEWTON, .max_halvings = 30,
+                           .settle_rtol = 1e-6, .residual = residual_at, .step = newton_step,
+                           .converged = balanced, .user = nw};
+    lg_newton_report rep;
+    lg_newton_status st = lg_newton_solve(&p, nw->z, nw->F, &rep, err);
+    if (st == LG_NEWTON_MAX_ITER)
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "Newton's method found no constrained static equilibrium in %d "
+                   "iterations (max |f + G^T lambda|, |c| = %.3g); try another starting "
+                   "point (lg_modes_opts / about)",
+                   rep.iterations, rep.residual);
+    *iterations = rep.iterations;
+    return st == LG_NEWTON_OK ? 0 : st == LG_NEWTON_NOMEM ? -2 : -1;
+}
+
+static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations, lg_err *err)
 {
     size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
-    newton nw = {cm, z, NULL, NULL, NULL, NULL, 0};
-    nw.trial = lg_malloc(N * sizeof *nw.trial);
-    nw.step = lg_malloc(N * sizeof *nw.step);
+    newton nw = {cm, z, NULL, NULL, 0};
     nw.F = lg_malloc(N * sizeof *nw.F);
     nw.J = lg_malloc(N * N * sizeof *nw.J);
-    int rc = nw.trial && nw.step && nw.F && nw.J ? 0 : -2;
+    int rc = nw.F && nw.J ? 0 : -2;
     if (rc == 0) {
         memcpy(z, start, n * sizeof *z);
-        rc = cmodes_eval(cm, z, msg, len);
+        rc = cmodes_eval(cm, z, err);
     }
-    if (rc == 0) rc = starting_multipliers(&nw, msg, len);
+    if (rc == 0) rc = starting_multipliers(&nw, err);
     if (rc == 0) {
         double *K = nw.J;   /* scratch: the scale of the stiffness fixes tol_f */
         tangent(cm, z + n, K);
         nw.tol_f = 1e-11 * fmax(1.0, vmax_abs(K, n * n) * fmax(1.0, vmax_abs(z, n)));
-        rc = newton_iterate(&nw, iterations, msg, len);
+        rc = newton_iterate(&nw, iterations, err);
     }
-    if (rc == -2) snprintf(msg, len, "out of memory while seeking the constrained equilibrium");
-    lg_free(nw.trial);
-    lg_free(nw.step);
+    if (rc == -2)
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory while seeking the constrained equilibrium");
     lg_free(nw.F);
     lg_free(nw.J);
     return rc;
@@ -378,28 +371,15 @@ static int expand_shapes(lg_eig_result *eig, int n, int r, const double *N)
     return 0;
 }
 
-static int holonomic_only(const lg_model *m, char *msg, size_t len)
+static lg_status holonomic_only(const lg_model *m, lg_err *err)
 {
     for (int i = 0; i < m->nconstraints; i++)
-        if (!m->constraints[i].holonomic) {
-            snprintf(msg, len, "modes need holonomic constraints, and constraint %d is "
-                               "non-holonomic (it restricts the velocities, not the "
-                               "configuration): simulate such a model instead", i + 1);
-            return -1;
-        }
-    return 0;
-}
-
-static int linear_alloc(lg_linear *lin, int n)
-{
-    size_t nn = (size_t)n * (size_t)n;
-    memset(lin, 0, sizeof *lin);
-    lin->n = n;
-    lin->q0 = lg_calloc((size_t)n, sizeof *lin->q0);
-    lin->M = lg_calloc(nn, sizeof *lin->M);
-    lin->C = lg_calloc(nn, sizeof *lin->C);
-    lin->K = lg_calloc(nn, sizeof *lin->K);
-    return lin->q0 && lin->M && lin->C && lin->K ? 0 : -2;
+        if (!m->constraints[i].holonomic)
+            return lg_err_set(err, LG_ERR_NUMERIC,
+                              "modes need holonomic constraints, and constraint %d is "
+                              "non-holonomic (it restricts the velocities, not the "
+                              "configuration): simulate such a model instead", i + 1);
+    return LG_OK;
 }
 
 /* M, C = -df/dv, K_t = -(df/dq + sum lambda H) at the equilibrium z. */
@@ -419,18 +399,19 @@ static void fill_linearization(cmodes *cm, const double *z, int iterations, lg_l
 
 /* The reduced eigenproblem and the shapes back in the coordinates. */
 static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowest,
-                         lg_eig_result *eig, double *Nsp, char *msg, size_t len)
+                         lg_eig_result *eig, double *Nsp, lg_err *err)
 {
     int n = lin->n, r = n - m;
     size_t rr = (size_t)r * (size_t)r;
     if (r < 1) {
-        snprintf(msg, len, "the %d constraints leave no motion to the %d coordinates", m, n);
+        lg_err_set(err, LG_ERR_NUMERIC, "the %d constraints leave no motion to the %d coordinates",
+                   m, n);
         return -1;
     }
-    int rc = lg_cons_null_space(m, n, G, Nsp);
-    if (rc == 1) snprintf(msg, len, "the constraints are dependent at the equilibrium");
     double *Mr = lg_malloc(3 * rr * sizeof *Mr);
-    if (!Mr) rc = -2;
+    int rc = Mr ? lg_cons_null_space(m, n, G, Nsp) : -2;
+    if (rc == 1)
+        lg_err_set(err, LG_ERR_NUMERIC, "the constraints are dependent at the equilibrium");
     if (rc == 0) {
         double *Cr = Mr + rr, *Kr = Cr + rr;
         rc = project_matrix(lin->M, Nsp, n, r, Mr);
@@ -441,10 +422,12 @@ static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowe
         lg_err e = LG_ERR_INIT;
         int er = rc == 0 ? lg_eig_solve(r, Mr, lin->damped ? Cr : NULL, Kr, &eo, eig, &e)
                          : LG_EIG_OK;
-        if (er != LG_EIG_OK) rc = lg_err_copy(&e, msg, len) == LG_ERR_NOMEM ? -2 : -1;
+        /* the eigensolver's words, except for memory: the message below */
+        if (er != LG_EIG_OK) rc = e.code == LG_ERR_NOMEM ? -2 : -1;
+        if (rc == -1) lg_err_set(err, LG_ERR_NUMERIC, "%s", e.msg);
         if (rc == 0) rc = expand_shapes(eig, n, r, Nsp);
     }
-    if (rc == -2) snprintf(msg, len, "out of memory in the constrained modes");
+    if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory in the constrained modes");
     lg_free(Mr);
     return rc;
 }
@@ -462,31 +445,26 @@ static double balance_residual(const cmodes *cm, const double *z)
     return worst;
 }
 
-int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
-                         const double *start, int nlowest, lg_linear *lin, lg_eig_result *eig,
-                         lg_constrained_result *out, char *msg, size_t len)
+lg_status lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
+                               const double *start, int nlowest, lg_linear *lin,
+                               lg_eig_result *eig, lg_constrained_result *out, lg_err *err)
 {
     int n = m->ncoords, mc = m->nconstraints;
     memset(out, 0, sizeof *out);
     memset(lin, 0, sizeof *lin);
     memset(eig, 0, sizeof *eig);
-    if (holonomic_only(m, msg, len) != 0) return -1;
-    cmodes cm;
-    memset(&cm, 0, sizeof cm);
-    cm.model = m;
-    cm.eom = e;
-    cm.cons = c;
-    cm.n = n;
-    cm.m = mc;
+    lg_status st = holonomic_only(m, err);
+    if (st != LG_OK) return st;
+    cmodes cm = {.model = m, .eom = e, .cons = c, .n = n, .m = mc};
     double *z = lg_calloc((size_t)(n + mc), sizeof *z);
     double *Nsp = lg_malloc((size_t)n * (size_t)n * sizeof *Nsp + sizeof *Nsp);
     out->lambda = lg_malloc((size_t)mc * sizeof *out->lambda);
     out->G = lg_malloc((size_t)mc * (size_t)n * sizeof *out->G);
-    int rc = z && Nsp && out->lambda && out->G ? linear_alloc(lin, n) : -2;
-    if (rc == -2) snprintf(msg, len, "out of memory in the constrained modes");
-    if (rc == 0) rc = cmodes_build(&cm, msg, len);
+    int rc = z && Nsp && out->lambda && out->G && lg_linear_alloc(lin, n) == LG_OK ? 0 : -2;
+    if (rc == -2) lg_err_set(err, LG_ERR_NOMEM, "out of memory in the constrained modes");
+    if (rc == 0 && cmodes_build(&cm, err) != LG_OK) rc = -1;
     int iterations = 0;
-    if (rc == 0) rc = equilibrium(&cm, start, z, &iterations, msg, len);
+    if (rc == 0) rc = equilibrium(&cm, start, z, &iterations, err);
     if (rc == 0) {
         fill_linearization(&cm, z, iterations, lin);
         lin->residual = balance_residual(&cm, z);
@@ -494,7 +472,7 @@ int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
         memcpy(out->G, cm.mat[E_G], (size_t)mc * (size_t)n * sizeof *out->G);
         out->m = mc;
         out->r = n - mc;
-        rc = reduced_modes(lin, out->G, mc, nlowest, eig, Nsp, msg, len);
+        rc = reduced_modes(lin, out->G, mc, nlowest, eig, Nsp, err);
     }
     cmodes_free(&cm);
     lg_free(z);
@@ -503,8 +481,10 @@ int lg_constrained_modes(const lg_model *m, const lg_eom *e, const lg_cons *c,
         lg_linear_free(lin);
         lg_eig_result_free(eig);
         lg_constrained_result_free(out);
+        /* the failures above all set err; -2 is memory, the rest numeric */
+        return rc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
     }
-    return rc;
+    return LG_OK;
 }
 
 void lg_constrained_result_free(lg_constrained_result *r)
