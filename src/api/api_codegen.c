@@ -3,7 +3,7 @@
  * file, generated into memory first so that a failure writes nothing. */
 #include "api/api.h"
 #include "base/alloc.h"
-#include "exec/codegen.h"
+#include "exec/csource.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -14,14 +14,14 @@ lg_codegen_opts lg_codegen_default_opts(void)
     return o;
 }
 
-static lg_status generate(lg_system *s, const lg_codegen_config *cfg, FILE *out, char **err)
+static lg_status generate(lg_system *s, const lg_csource_config *cfg, FILE *out, char **err)
 {
     char *buf = NULL;
     size_t len = 0;
     FILE *mem = open_memstream(&buf, &len);
     if (!mem) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     lg_err e = LG_ERR_INIT;
-    lg_status rc = lg_codegen_write(s->model, s->eom, cfg, mem, &e);
+    lg_status rc = lg_csource_write(s->model, s->eom, cfg, mem, &e);
     bool closed = fclose(mem) == 0;
     lg_status st = LG_OK;
     if (rc != 0) {
@@ -42,13 +42,13 @@ lg_status lg_system_write_c(lg_system *s, const lg_codegen_opts *o, FILE *out, c
     if (!o) o = &defaults;
     char name[80];
     if (o->name) {
-        if (strlen(o->name) > 64 || !lg_codegen_is_identifier(o->name))
+        if (strlen(o->name) > 64 || !lg_csource_is_identifier(o->name))
             return lg_api_fail(err, LG_ERR_USAGE,
                                "error: the name '%s' is not a C identifier of at most 64 "
                                "characters (or it is a reserved word of C)", o->name);
         snprintf(name, sizeof name, "%s", o->name);
     } else {
-        lg_codegen_default_name(s->file, name, sizeof name);
+        lg_csource_default_name(s->file, name, sizeof name);
     }
     lg_status st = lg_system_derive(s, err);
     if (st != LG_OK) return st;
@@ -56,6 +56,6 @@ lg_status lg_system_write_c(lg_system *s, const lg_codegen_opts *o, FILE *out, c
         return lg_api_fail(err, LG_ERR_USAGE,
                            "%s: error: the mass matrix depends on the velocities (T is not "
                            "quadratic in q'), so there is no M(q, t) to generate", s->file);
-    lg_codegen_config cfg = {name, s->file, LAGRANGE_VERSION, o->header_only, false};
+    lg_csource_config cfg = {name, s->file, LAGRANGE_VERSION, o->header_only, false};
     return generate(s, &cfg, out, err);
 }

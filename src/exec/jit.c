@@ -9,7 +9,7 @@
  */
 #include "exec/jit.h"
 #include "base/alloc.h"
-#include "exec/codegen.h"
+#include "exec/csource.h"
 #include "lagrange.h"  /* LAGRANGE_VERSION, in the generated source's comment */
 
 #include <dlfcn.h>
@@ -93,8 +93,8 @@ static int write_source(const lg_model *m, const lg_eom *e, const char *file, co
         lg_err_set(err, LG_ERR_IO, "cannot write %.300s: %s", w->source, strerror(errno));
         return -1;
     }
-    lg_codegen_config cfg = {JIT_NAME, file, LAGRANGE_VERSION, false, true};
-    int rc = lg_codegen_write(m, e, &cfg, f, err) == LG_OK ? 0 : -1;
+    lg_csource_config cfg = {JIT_NAME, file, LAGRANGE_VERSION, false, true};
+    int rc = lg_csource_write(m, e, &cfg, f, err) == LG_OK ? 0 : -1;
     if (fclose(f) != 0 && rc == 0) {
         lg_err_set(err, LG_ERR_IO, "cannot write %.300s", w->source);
         rc = -1;

@@ -1,7 +1,7 @@
 /* jit.h - the right-hand side of simulate as native code.
  *
  * lg_jit_open writes the model's first-order right-hand side
- * y' = (q', M^-1 f) as C (codegen.h, with the lg_jit_entry entry point),
+ * y' = (q', M^-1 f) as C (csource.h, with the lg_jit_entry entry point),
  * compiles it with the system's C compiler (`cc` found on PATH, run as
  * `cc -std=c99 -O2 -fPIC -shared`) in a private temporary directory, loads
  * the result with dlopen and removes the files.  The parameter values are

@@ -1,4 +1,4 @@
-/* codegen.c - the equations as a self-contained C99 file (codegen.h).
+/* csource.c - the equations as a self-contained C99 file (csource.h).
  *
  * Every numeric function of the file is a tape (tape.h) printed by
  * lg_tape_emit_c and wrapped: the wrapper lays out the tape's inputs
@@ -8,7 +8,7 @@
  * storage class, which C gives the internal linkage of the earlier
  * declaration (C99 6.2.2p5), so the emitter's output is used as it is.
  */
-#include "exec/codegen.h"
+#include "exec/csource.h"
 #include "base/alloc.h"
 #include "sym/print.h"
 #include "sym/tape.h"
@@ -21,7 +21,7 @@
 typedef struct gen {
     const lg_model *m;
     const lg_eom *e;
-    const lg_codegen_config *o;
+    const lg_csource_config *o;
     FILE *out;
     const char *name;
     int n, np;
@@ -53,7 +53,7 @@ static bool is_reserved(const char *s)
     return strncmp(s, "FP_", 3) == 0 || strncmp(s, "M_", 2) == 0;
 }
 
-bool lg_codegen_is_identifier(const char *s)
+bool lg_csource_is_identifier(const char *s)
 {
     if (!s || !*s || (*s >= '0' && *s <= '9')) return false;
     for (const char *p = s; *p; p++) {
@@ -65,7 +65,7 @@ bool lg_codegen_is_identifier(const char *s)
     return !is_reserved(s);
 }
 
-void lg_codegen_default_name(const char *file, char *buf, size_t len)
+void lg_csource_default_name(const char *file, char *buf, size_t len)
 {
     const char *base = file ? strrchr(file, '/') : NULL;
     base = base ? base + 1 : (file ? file : "");
@@ -575,11 +575,11 @@ static int write_definitions(gen *g)
     return 0;
 }
 
-lg_status lg_codegen_write(const lg_model *m, const lg_eom *e, const lg_codegen_config *o,
+lg_status lg_csource_write(const lg_model *m, const lg_eom *e, const lg_csource_config *o,
                            FILE *out, lg_err *err)
 {
     gen g = {m, e, o, out, o->name, 0, 0, 0, NULL, NULL, err, LG_OK};
-    if (!lg_codegen_is_identifier(o->name) || strlen(o->name) > MAX_NAME)
+    if (!lg_csource_is_identifier(o->name) || strlen(o->name) > MAX_NAME)
         return lg_err_set(err, LG_ERR_USAGE,
                           "the name '%s' is not a C identifier of at most %d characters (or it "
                           "is reserved in C)", o->name ? o->name : "", MAX_NAME);

@@ -1,4 +1,4 @@
-/* codegen.h - the derived equations as one self-contained C99 source file.
+/* csource.h - the derived equations as one self-contained C99 source file.
  *
  * The file needs nothing but <math.h> (link with -lm).  For a prefix NAME it
  * defines
@@ -20,10 +20,10 @@
  * written out entry by entry, skipping the entries that are structurally
  * zero (up to LG_CODEGEN_UNROLL_MAX coordinates; a loop above that).
  *
- * Prefix: lg_codegen_.
+ * Prefix: lg_csource_ (the public lg_codegen_* of lagrange.h are api/api_codegen.c's).
  */
-#ifndef LG_CODEGEN_H
-#define LG_CODEGEN_H
+#ifndef LG_CSOURCE_H
+#define LG_CSOURCE_H
 
 #include "base/error.h"
 #include "mech/eom.h"
@@ -35,14 +35,14 @@
  * unrolled form grows as n^3/6 lines. */
 #define LG_CODEGEN_UNROLL_MAX 24
 
-typedef struct lg_codegen_config {
+typedef struct lg_csource_config {
     const char *name;           /* the prefix: a C identifier (required) */
     const char *source;         /* the model's file name, for the comment (may be NULL) */
     const char *version;        /* the generator's version, for the comment (may be NULL) */
     bool header_only;           /* only the declarations (a header for the file) */
     bool jit_entry;             /* also define lg_jit_entry (jit.c): NAME_rhs with the
                                    parameters as an array */
-} lg_codegen_config;
+} lg_csource_config;
 
 /* Writes the file.  Returns LG_OK, or with err filled (base/error.h):
  * LG_ERR_USAGE for a name that is not a C identifier or a mass matrix that
@@ -50,14 +50,14 @@ typedef struct lg_codegen_config {
  * LG_ERR_NOMEM for memory or expressions beyond the arena's limit, LG_ERR_IO
  * for a write error.  The model's arena gains the derivative nodes of the
  * Jacobians. */
-lg_status lg_codegen_write(const lg_model *m, const lg_eom *e, const lg_codegen_config *o,
+lg_status lg_csource_write(const lg_model *m, const lg_eom *e, const lg_csource_config *o,
                            FILE *out, lg_err *err);
 
 /* Whether s is a C identifier ([A-Za-z_][A-Za-z0-9_]*, not a keyword). */
-bool lg_codegen_is_identifier(const char *s);
+bool lg_csource_is_identifier(const char *s);
 /* A prefix made from a model's file name: the base name without its
  * extension, other characters than [A-Za-z0-9_] made '_', "m_" before a
  * leading digit, '_' after a reserved word; "model" for "<stdin>" or an
  * empty name.  At most 64 characters (len >= 65). */
-void lg_codegen_default_name(const char *file, char *buf, size_t len);
+void lg_csource_default_name(const char *file, char *buf, size_t len);
 #endif
