@@ -38,7 +38,7 @@ lg_require_library(LG_LAPACKE_LIBRARY lapacke liblapacke-dev)
 lg_require_library(LG_OPENBLAS_LIBRARY openblas libopenblas-dev)
 
 # The libraries are found (so that configure fails early, naming the
-# package) but not linked: src/lapack_load.c loads them with dlopen on first
+# package) but not linked: src/num/lapack_load.c loads them with dlopen on first
 # use, which saves every run that needs no LAPACK (derive, check, small
 # simulations) the ~20 ms OpenBLAS takes to load.
 add_library(lg::lapack INTERFACE IMPORTED)

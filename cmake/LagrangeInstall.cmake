@@ -13,11 +13,11 @@
 #   share/doc/lagrange/                   README.md, CHANGELOG.md, docs/*.md
 #
 # SONAME: semantic versioning allows any change while MAJOR is 0, so a 0.x
-# library is named by MAJOR.MINOR (liblagrange.so.0.2) and from 1.0 on by
+# library is named by MAJOR.MINOR (liblagrange.so.0.3) and from 1.0 on by
 # MAJOR alone (liblagrange.so.1).
 #
 # The static library's own link dependencies (SUNDIALS, libm, libdl; LAPACKE
-# and OpenBLAS are loaded with dlopen at run time, see src/lapack_load.c) are
+# and OpenBLAS are loaded with dlopen at run time, see src/num/lapack_load.c) are
 # written into the exported target and lagrange.pc as plain library names,
 # so that both stay valid wherever the package is installed.
 

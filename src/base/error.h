@@ -17,12 +17,16 @@
  * (or lg_err_clear) and reuses an err only after lg_err_clear.  The message
  * lives in a fixed buffer: no allocation, so out-of-memory is reported too.
  *
- * In this convention: num/ (eigen, eigen_complex, aero, flutter, lapack_load;
- * ode and dae keep their report), sym/ (tape's compiler; units, whose
- * parser keeps its lg_unit_status with lg_unit_status_code and the error's
- * offset as an out-parameter; expr's sticky arena error maps through
- * lg_ex_status_code), model/ (beam, lifting), mech/ (eom, linear,
- * constraint, program, dimcheck: lg_dimcheck_found, lg_dimcheck_found_code).
+ * Every module that can fail follows it.  Those that keep an enum of their
+ * own, each with its one mapping: num/ode and num/dae (lg_ode_status,
+ * lg_ode_status_code; their report also carries the time reached),
+ * num/eigen (lg_eig_status_code), num/aero (lg_aero_status_code),
+ * num/aeroelastic (lg_aeroelastic_status_code, and the point statuses of a
+ * sweep), sym/units (lg_unit_status_code; the parser's column comes back
+ * as an out-parameter), sym/expr (the arena's sticky error,
+ * lg_ex_status_code), mech/dimcheck (lg_dimcheck_found_code).  The model
+ * language reports located diagnostics instead (base/diag.h).
+ * docs/internals.md says the same for maintainers.
  *
  * Prefix: lg_err_.
  */

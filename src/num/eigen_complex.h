@@ -2,7 +2,7 @@
  * module: the real pencil A x = lambda B x (LAPACK dggev) and the complex
  * pencil (zggev), with complex eigenvalues and right eigenvectors.
  *
- * Part of the eigen module (prefix lg_eig_, status codes lg_eig_status of
+ * Prefix: lg_eig_ (part of the eigen module; status codes lg_eig_status of
  * eigen.h); like eigen.c it is the only kind of file that includes LAPACKE.
  *
  * Conventions:
