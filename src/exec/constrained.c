@@ -233,7 +233,15 @@ static int starting_multipliers(newton *nw, lg_err *err)
         }
     }
     int rc = lg_la_lu_solve_once(cm->m, A, y);
-    return rc == 0 ? 0 : rc == -2 ? -2 : -1;
+    if (rc == -2) return -2;
+    if (rc != 0) {
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "no starting multipliers for the equilibrium search: (G G^T) lambda = -G f "
+                   "is singular at the starting point (the constraints are dependent there); "
+                   "try another starting point (lg_modes_opts / about)");
+        return -1;
+    }
+    return 0;
 }
 
 /* The Newton matrix [[df/dq + sum lambda H, G^T], [G, 0]] at z. */
