@@ -7,6 +7,7 @@
  * unblocked path reads, and both read exactly the entries M[i*n + j], j <= i.
  */
 #include "num/linalg.h"
+#include "base/alloc.h"
 
 #include <lapacke.h>
 #include <math.h>
@@ -35,14 +36,14 @@ lg_la_chol *lg_la_chol_create_impl(int n, lg_la_chol_impl impl)
 {
     if (n < 1)
         return NULL;
-    lg_la_chol *c = calloc(1, sizeof *c);
+    lg_la_chol *c = lg_calloc(1, sizeof *c);
     if (!c)
         return NULL;
     c->n = n;
     c->use_lapack = impl == LG_LA_CHOL_LAPACK ||
                     (impl == LG_LA_CHOL_AUTO && n >= LG_LA_CHOL_CROSSOVER);
-    c->factor = malloc(square(n) * sizeof *c->factor);
-    c->inv_diag = malloc((size_t)n * sizeof *c->inv_diag);
+    c->factor = lg_malloc(square(n) * sizeof *c->factor);
+    c->inv_diag = lg_malloc((size_t)n * sizeof *c->inv_diag);
     if (!c->factor || !c->inv_diag) {
         lg_la_chol_free(c);
         return NULL;
@@ -56,9 +57,9 @@ void lg_la_chol_free(lg_la_chol *c)
 {
     if (!c)
         return;
-    free(c->factor);
-    free(c->inv_diag);
-    free(c);
+    lg_free(c->factor);
+    lg_free(c->inv_diag);
+    lg_free(c);
 }
 
 int lg_la_chol_size(const lg_la_chol *c) { return c ? c->n : 0; }
@@ -182,12 +183,12 @@ lg_la_lu *lg_la_lu_create(int n)
 {
     if (n < 1)
         return NULL;
-    lg_la_lu *lu = calloc(1, sizeof *lu);
+    lg_la_lu *lu = lg_calloc(1, sizeof *lu);
     if (!lu)
         return NULL;
     lu->n = n;
-    lu->factor = malloc(square(n) * sizeof *lu->factor);
-    lu->ipiv = malloc((size_t)n * sizeof *lu->ipiv);
+    lu->factor = lg_malloc(square(n) * sizeof *lu->factor);
+    lu->ipiv = lg_malloc((size_t)n * sizeof *lu->ipiv);
     if (!lu->factor || !lu->ipiv) {
         lg_la_lu_free(lu);
         return NULL;
@@ -199,9 +200,9 @@ void lg_la_lu_free(lg_la_lu *lu)
 {
     if (!lu)
         return;
-    free(lu->factor);
-    free(lu->ipiv);
-    free(lu);
+    lg_free(lu->factor);
+    lg_free(lu->ipiv);
+    lg_free(lu);
 }
 
 /* max |A_ij|, or -1 when an entry is not finite. */
