@@ -47,6 +47,11 @@ lg_status lg_api_fail(char **err, lg_status st, const char *fmt, ...)
     return st;
 }
 
+lg_status lg_api_fail_err(char **err, const lg_system *s, const lg_err *e)
+{
+    return lg_api_fail(err, e->code, "%s: error: %s", s->file, e->msg);
+}
+
 /* ---- loading --------------------------------------------------------------- */
 
 static char *diags_to_string(const lg_diags *d)

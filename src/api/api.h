@@ -31,6 +31,9 @@ lg_status lg_api_fail(char **err, lg_status st, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
+/* "FILE: error: MSG" from an lg_err (base/error.h) with its code: how the
+ * API reports a failure of the layers below. */
+lg_status lg_api_fail_err(char **err, const lg_system *s, const lg_err *e);
 /* The symbol values (params bound) at a state; lg_free the result. */
 double *lg_api_state_values(lg_system *s, lg_state st);
 void lg_api_json_number_vector(lg_strbuf *b, const double *f, int n);
@@ -83,10 +86,11 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
 void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
 /* What the modes of a holonomically constrained model add (constrained.h). */
 typedef lg_constrained_result lg_api_cons_modes;
-/* lg_constrained_modes on the system's derived equations and constraints. */
-int lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
-                             struct lg_linear *lin, struct lg_eig_result *eig,
-                             lg_api_cons_modes *cm, char *msg, size_t len);
+/* lg_constrained_modes on the system's derived equations and constraints
+ * (base/error.h: LG_OK, or err filled). */
+lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
+                                   struct lg_linear *lin, struct lg_eig_result *eig,
+                                   lg_api_cons_modes *cm, lg_err *err);
 void lg_api_cons_modes_free(lg_api_cons_modes *cm);
 /* ",\n \"multipliers\": [...], \"constraint_jacobian\": [...]..." (nothing
  * when cm->m is 0), and the table's lines. */

@@ -270,15 +270,11 @@ void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b)
 
 /* ---- the time response ------------------------------------------------------------------- */
 
-int lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
-                             struct lg_linear *lin, struct lg_eig_result *eig,
-                             lg_api_cons_modes *cm, char *msg, size_t len)
+lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
+                                   struct lg_linear *lin, struct lg_eig_result *eig,
+                                   lg_api_cons_modes *cm, lg_err *err)
 {
-    lg_err e = LG_ERR_INIT;
-    lg_status st =
-        lg_constrained_modes(s->model, s->eom, s->cons, start, nlowest, lin, eig, cm, &e);
-    lg_err_copy(&e, msg, len);
-    return st == LG_OK ? 0 : st == LG_ERR_NOMEM ? -2 : -1;
+    return lg_constrained_modes(s->model, s->eom, s->cons, start, nlowest, lin, eig, cm, err);
 }
 
 void lg_api_cons_modes_free(lg_api_cons_modes *cm) { lg_constrained_result_free(cm); }

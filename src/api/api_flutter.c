@@ -144,9 +144,7 @@ static lg_status linearize_structure(lg_system *s, lg_flutter *f, char **err)
     lg_free(start);
     lg_eom_free(eom);
     if (rc != 0)
-        return lg_api_fail(err,
-                           strstr(e.msg, "out of memory") ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
-                           "%s: error: %s", s->file, e.msg);
+        return lg_api_fail_err(err, s, &e);
     f->n = view.ncoords;
     return LG_OK;
 }
@@ -241,7 +239,7 @@ static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
     int rc = st == LG_OK ? lg_aero_strip_model(n, S, sr.strips, f->bref, &f->aero, &e)
                          : LG_AERO_OK;
     if (rc != LG_AERO_OK)
-        st = lg_api_fail(err, e.code, "%s: error: %s", s->file, e.msg);
+        st = lg_api_fail_err(err, s, &e);
     lg_free(vals);
     lg_free(sr.strips);
     lg_free(sr.rows);
@@ -250,14 +248,6 @@ static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
 
 /* --- the sweep
  * -------------------------------------------------------------------------- */
-
-static lg_status from_flutter(const lg_system *s, int rc, const char *msg, char **err)
-{
-    lg_status st = rc == LG_AEROELASTIC_ENOMEM   ? LG_ERR_NOMEM
-                   : rc == LG_AEROELASTIC_EINVAL ? LG_ERR_USAGE
-                                             : LG_ERR_NUMERIC;
-    return lg_api_fail(err, st, "%s: error: %s", s->file, msg);
-}
 
 static lg_aeroelastic_problem problem_of(const lg_flutter *f)
 {
@@ -270,8 +260,7 @@ static lg_aeroelastic_problem problem_of(const lg_flutter *f)
 /* The k method's reduced frequencies: from 1.5 omega_max b / U0 down to
  * omega_min b / (2 U1), evenly spaced in 1/k (so evenly in speed for a
  * mode of steady frequency). */
-static double *k_values(const lg_flutter *f, double U0, double U1, int count, char *msg,
-                        size_t msglen)
+static double *k_values(const lg_flutter *f, double U0, double U1, int count, lg_err *e)
 {
     int n = f->n;
     double complex *lam = lg_malloc((size_t)n * sizeof *lam);
@@ -279,9 +268,10 @@ static double *k_values(const lg_flutter *f, double U0, double U1, int count, ch
     double *k = lg_malloc((size_t)count * sizeof *k);
     double wmin = INFINITY, wmax = 0;
     bool ok = lam && fin && k;
-    lg_err e = LG_ERR_INIT;
-    if (ok && lg_eig_pencil_real(n, f->lin.K, f->lin.M, lam, fin, NULL, &e) != 0)
-        ok = lg_err_copy(&e, msg, msglen) == LG_OK;
+    if (!ok)
+        lg_err_set(e, LG_ERR_NOMEM, "out of memory");
+    if (ok && lg_eig_pencil_real(n, f->lin.K, f->lin.M, lam, fin, NULL, e) != 0)
+        ok = false;
     for (int j = 0; ok && j < n; j++) {
         double w2 = creal(lam[j]);
         if (!fin[j] || !(w2 > 0))
@@ -290,9 +280,9 @@ static double *k_values(const lg_flutter *f, double U0, double U1, int count, ch
         wmax = fmax(wmax, sqrt(w2));
     }
     if (ok && !(wmax > 0)) {
-        snprintf(msg, msglen,
-                 "the k method needs a structure with positive natural "
-                 "frequencies");
+        lg_err_set(e, LG_ERR_NUMERIC,
+                   "the k method needs a structure with positive natural "
+                   "frequencies");
         ok = false;
     }
     if (ok) {
@@ -313,19 +303,18 @@ static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_o
                        char **err)
 {
     lg_aeroelastic_problem p = problem_of(f);
-    char msg[400] = "out of memory";
     int count = o->nspeeds;
     double U0 = o->speed_min * f->speed_scale, U1 = o->speed_max * f->speed_scale;
     lg_err e = LG_ERR_INIT;
     int rc = lg_aeroelastic_divergence(&p, &f->div, &e);
     if (rc != LG_AEROELASTIC_OK)
-        return from_flutter(s, rc, e.msg, err);
-    double *x = f->kind == LG_FLUTTER_KIND_K ? k_values(f, U0, U1, count, msg, sizeof msg)
+        return lg_api_fail_err(err, s, &e);
+    double *x = f->kind == LG_FLUTTER_KIND_K ? k_values(f, U0, U1, count, &e)
                                              : lg_malloc((size_t)count * sizeof *x);
-    if (!x)
-        return lg_api_fail(err,
-                           strstr(msg, "out of memory") ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
-                           "%s: error: %s", s->file, msg);
+    if (!x) {
+        lg_err_set(&e, LG_ERR_NOMEM, "out of memory"); /* kept: k_values' own message */
+        return lg_api_fail_err(err, s, &e);
+    }
     if (f->kind == LG_FLUTTER_KIND_PK) {
         for (int i = 0; i < count; i++)
             x[i] = U0 + (U1 - U0) * i / (count - 1);
@@ -334,7 +323,7 @@ static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_o
         rc = lg_aeroelastic_k(&p, x, count, &f->res, &e);
     }
     lg_free(x);
-    return rc == LG_AEROELASTIC_OK ? LG_OK : from_flutter(s, rc, e.msg, err);
+    return rc == LG_AEROELASTIC_OK ? LG_OK : lg_api_fail_err(err, s, &e);
 }
 
 lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutter **out,

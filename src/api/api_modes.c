@@ -54,24 +54,20 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
     for (int k = 0; k < n; k++) start[k] = o && o->about ? o->about[k] : m->coords[k].q0;
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
-    char msg[512];
     lg_err e = LG_ERR_INIT;
-    int crc = 0;
     if (m->nconstraints > 0) {  /* projected onto the null space of G: api_constraint.c */
-        crc = lg_api_constrained_modes(s, start, o ? o->nlowest : 0, &md->lin, &md->eig,
-                                       &md->cons, msg, sizeof msg);
-        if (crc != 0)
-            st = lg_api_fail(err, crc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC, "%s: error: %s",
-                             s->file, msg);
+        if (lg_api_constrained_modes(s, start, o ? o->nlowest : 0, &md->lin, &md->eig,
+                                     &md->cons, &e) != LG_OK)
+            st = lg_api_fail_err(err, s, &e);
     } else if (lg_linear_about(m, s->eom, &lo, &md->lin, &e) != LG_OK) {
-        st = lg_api_fail(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, e.msg);
+        st = lg_api_fail_err(err, s, &e);
     } else {
         lg_eig_opts eo = lg_eig_default_opts();
         eo.names = coord_names(s, names);
         eo.nlowest = o ? o->nlowest : 0;
         const double *C = md->lin.damped ? md->lin.C : NULL;
         if (lg_eig_solve(n, md->lin.M, C, md->lin.K, &eo, &md->eig, &e) != 0)
-            st = lg_api_fail(err, e.code, "%s: error: %s", s->file, e.msg);
+            st = lg_api_fail_err(err, s, &e);
     }
     lg_free(start);
     lg_free(names);

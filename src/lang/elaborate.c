@@ -126,11 +126,11 @@ bool lg_elab_force(lg_elab *el, int coord, lg_ex e, lg_elab_at at)
 
 lg_ex lg_elab_beam_x(lg_arena *ar) { return lg_sym(ar, "x@beam", LG_SYM_OTHER, 0); }
 
-bool lg_elab_beam_failure(lg_elab *el, lg_elab_at at, const char *name, const char *msg)
+bool lg_elab_beam_failure(lg_elab *el, lg_elab_at at, const char *name, const lg_err *e)
 {
     if (lg_ex_error(el->ar) != LG_EX_OK) return lg_elab_built(el, LG_EX_NONE, at);
-    if (strstr(msg, "out of memory")) return lg_elab_out_of_memory(el);
-    return error(el, at, "beam '%s': %s", name, msg);
+    if (e->code == LG_ERR_NOMEM) return lg_elab_out_of_memory(el);
+    return error(el, at, "beam '%s': %s", name, e->msg);
 }
 
 /* Pushes 1/2 sum_mn A_mn u_m u_n (the upper triangle, doubled off the
@@ -171,7 +171,7 @@ bool lg_elab_beam_energies(lg_elab *el, const lg_beam *b, lg_elab_at at)
     bool ok = true;
     if (lg_beam_matrix(el->ar, b->basis, 0, b->length, b->mass, x, M, &err) != LG_OK ||
         lg_beam_matrix(el->ar, b->basis, 2, b->length, b->EI, x, K, &err) != LG_OK)
-        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
+        ok = lg_elab_beam_failure(el, at, b->name, &err);
     ok = ok && quadratic_form(el, M, b->nmodes, u, LG_TERM_KINETIC, at) &&
          quadratic_form(el, K, b->nmodes, u + N, LG_TERM_POTENTIAL, at);
     if (m->kinetic_loc.line == 0) m->kinetic_loc = b->loc;
@@ -192,7 +192,7 @@ bool lg_elab_beam_load(lg_elab *el, const lg_beam *b, lg_ex load, lg_elab_at at)
     lg_err err = LG_ERR_INIT;
     bool ok = true;
     if (lg_beam_load(el->ar, b->basis, b->length, load, lg_elab_beam_x(el->ar), Q, &err) != LG_OK)
-        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
+        ok = lg_elab_beam_failure(el, at, b->name, &err);
     for (size_t n = 0; ok && n < N; n++)
         if (!lg_ex_is_zero(el->ar, Q[n])) ok = lg_elab_force(el, b->first_coord + (int)n, Q[n], at);
     lg_free(Q);
@@ -238,7 +238,7 @@ bool lg_elab_torsion_energies(lg_elab *el, const lg_lifting_torsion *t, lg_elab_
     bool ok = lg_lifting_torsion_matrices(el->ar, b, t, lg_elab_beam_x(el->ar), C, J, G,
                                           &err) == LG_OK;
     if (!ok)
-        ok = lg_elab_beam_failure(el, at, b->name, err.msg);
+        ok = lg_elab_beam_failure(el, at, b->name, &err);
     ok = ok && bilinear_form(el, C, (int)nb, (int)nt, wv, tv, at) &&
          quadratic_form(el, J, (int)nt, tv, LG_TERM_KINETIC, at) &&
          quadratic_form(el, G, (int)nt, tq, LG_TERM_POTENTIAL, at);
@@ -324,13 +324,13 @@ static bool build_forces(lg_elab *el, lg_elab_at end)
     return ok;
 }
 
-bool lg_elab_aero_failure(lg_elab *el, lg_loc at, lg_elab_at end, const char *msg)
+bool lg_elab_aero_failure(lg_elab *el, lg_loc at, lg_elab_at end, const lg_err *e)
 {
     if (lg_ex_error(el->ar) != LG_EX_OK)
         return lg_elab_built(el, LG_EX_NONE, end);
-    if (strstr(msg, "out of memory"))
+    if (e->code == LG_ERR_NOMEM)
         return lg_elab_out_of_memory(el);
-    return error(el, (lg_elab_at){at.line, at.col, 1}, "%s", msg);
+    return error(el, (lg_elab_at){at.line, at.col, 1}, "%s", e->msg);
 }
 
 /* The lifting surfaces' strips; the structure's T and Q are kept (flutter
@@ -344,7 +344,7 @@ static bool aero_structure(lg_elab *el, lg_elab_at end)
     lg_err err = LG_ERR_INIT;
     lg_loc at = L->nsurfaces ? L->surfaces[0].loc : L->air_loc;
     if (lg_lifting_build_strips(L, m, lg_elab_beam_x(el->ar), &err) != LG_OK)
-        return lg_elab_aero_failure(el, at, end, err.msg);
+        return lg_elab_aero_failure(el, at, end, &err);
     L->nstructure = m->ncoords;
     L->T_structure = m->T;
     L->Q_structure = lg_malloc((size_t)m->ncoords * sizeof *L->Q_structure);
@@ -393,7 +393,7 @@ bool lg_elab_air(lg_elab *el, lg_elab_at end)
         return lg_elab_out_of_memory(el);
     bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, &err) == LG_OK;
     if (!ok)
-        ok = lg_elab_aero_failure(el, L->air_loc, end, err.msg);
+        ok = lg_elab_aero_failure(el, L->air_loc, end, &err);
     for (int k = 0; ok && k < m->ncoords; k++) {
         m->Q[k] = lg_ex_add(el->ar, m->Q[k], Q_air[k]);
         ok = lg_elab_built(el, m->Q[k], end);

@@ -93,8 +93,9 @@ bool lg_elab_force(lg_elab *el, int coord, lg_ex e, lg_elab_at at);
  * it away at once. */
 lg_ex lg_elab_beam_x(lg_arena *ar);
 /* A failure of beam.c or lifting.c for beam `name`: the arena's error,
- * memory, or the message, reported at `at` as "beam 'NAME': MSG". */
-bool lg_elab_beam_failure(lg_elab *el, lg_elab_at at, const char *name, const char *msg);
+ * memory (e->code LG_ERR_NOMEM), or e's message, reported at `at` as
+ * "beam 'NAME': MSG". */
+bool lg_elab_beam_failure(lg_elab *el, lg_elab_at at, const char *name, const lg_err *e);
 /* T = 1/2 q'^T M q', V = 1/2 q^T K q of the beam's generalized matrices;
  * the beam's coordinates are declared already.  Errors point at `at`. */
 bool lg_elab_beam_energies(lg_elab *el, const lg_beam *b, lg_elab_at at);
@@ -106,8 +107,8 @@ bool lg_elab_torsion_energies(lg_elab *el, const lg_lifting_torsion *t, lg_elab_
 /* Once the model is read; `end` is where an arena failure is reported. */
 bool lg_elab_assemble(lg_elab *el, lg_elab_at end);
 /* A failure of lifting.c at `at` (length 1): the arena's error (at `end`),
- * memory, or the message. */
-bool lg_elab_aero_failure(lg_elab *el, lg_loc at, lg_elab_at end, const char *msg);
+ * memory (e->code LG_ERR_NOMEM), or e's message. */
+bool lg_elab_aero_failure(lg_elab *el, lg_loc at, lg_elab_at end, const lg_err *e);
 bool lg_elab_air(lg_elab *el, lg_elab_at end);
 bool lg_elab_constraints(lg_elab *el);
 

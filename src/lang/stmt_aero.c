@@ -345,18 +345,19 @@ bool lg_parse_aero_lags(parser *p, lg_elab_at end)
     int nlag = lg_lifting_plan_lags(L, p->m);
     if (nlag < 0)
         return lg_parse_out_of_memory(p);
-    if (p->m->ncoords + nlag > LG_MAX_COORDS)
-        return lg_elab_aero_failure(&p->el, L->air_loc, end,
-                          "too many coordinates with the air's lag states");
+    lg_err e = LG_ERR_INIT;
+    if (p->m->ncoords + nlag > LG_MAX_COORDS) {
+        lg_err_set(&e, LG_ERR_LIMIT, "too many coordinates with the air's lag states");
+        return lg_elab_aero_failure(&p->el, L->air_loc, end, &e);
+    }
     for (int i = 0; i < nlag; i++) {
         char cname[300];
         lg_lifting_lag_name(L, p->m, i, cname, sizeof cname);
         size_t len = strlen(cname);
         if (lg_parse_names_find(&p->names, cname, len)) {
-            char msg[400];
-            snprintf(msg, sizeof msg, "the air's lag coordinate '%s' is already declared",
-                     cname);
-            return lg_elab_aero_failure(&p->el, L->air_loc, end, msg);
+            lg_err_set(&e, LG_ERR_MODEL, "the air's lag coordinate '%s' is already declared",
+                       cname);
+            return lg_elab_aero_failure(&p->el, L->air_loc, end, &e);
         }
         if (!lg_parse_add_coord_text(p, cname, len, L->air_loc, NULL, -1, &p->tok))
             return false;

@@ -222,7 +222,7 @@ bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
     if (!basis) {
         char bname[300];
         snprintf(bname, sizeof bname, "%.*s", (int)name.len, lg_parse_tok_text(p, &name));
-        return lg_elab_beam_failure(&p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname, err.msg);
+        return lg_elab_beam_failure(&p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname, &err);
     }
     return add_beam(p, &name, &bs, basis);
 }
