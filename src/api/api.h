@@ -64,7 +64,7 @@ void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b);
 /* derive's "# units (SI): q1 [m], ...; the equation of q1 in N, ..." line. */
 void lg_api_units_text_comment(const lg_system *s, lg_strbuf *b);
 /* The units of M, C or K (which) under the modes table's matrix. */
-void lg_api_units_table_matrix(const lg_system *s, char which, lg_strbuf *b);
+void lg_api_units_table_matrix(const lg_system *s, lg_matrix_kind which, lg_strbuf *b);
 
 /* ---- constraints (api_constraint.c) ---- */
 /* f_j + sum_i G_ij lambda_i with the multipliers' symbols (f_j when the

@@ -554,13 +554,13 @@ static void write_table(const lg_modes *md, const beam_samples *bs, int points, 
     if (n <= 12) {
         table_shapes(md, b);
         table_matrix(b, m, "M (mass)", md->lin.M);
-        lg_api_units_table_matrix(md->sys, 'M', b);
+        lg_api_units_table_matrix(md->sys, LG_MATRIX_M, b);
         if (md->lin.damped) {
             table_matrix(b, m, "C (damping)", md->lin.C);
-            lg_api_units_table_matrix(md->sys, 'C', b);
+            lg_api_units_table_matrix(md->sys, LG_MATRIX_C, b);
         }
         table_matrix(b, m, "K (stiffness)", md->lin.K);
-        lg_api_units_table_matrix(md->sys, 'K', b);
+        lg_api_units_table_matrix(md->sys, LG_MATRIX_K, b);
     } else {
         lg_strbuf_puts(b, "(shapes and matrices: use --json)\n");
     }

@@ -171,11 +171,11 @@ void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b)
 
 /* The units of a matrix's entries under its table: one line when they are
  * all alike, else a block laid out like the numbers (%13s columns). */
-void lg_api_units_table_matrix(const lg_system *s, char which, lg_strbuf *b)
+void lg_api_units_table_matrix(const lg_system *s, lg_matrix_kind which, lg_strbuf *b)
 {
     const lg_api_units *u = s->units;
     if (!u || !u->any || u->n == 0) return;
-    int w = which == 'M' ? 0 : which == 'C' ? 1 : 2;
+    int w = which == LG_MATRIX_M ? 0 : which == LG_MATRIX_C ? 1 : 2; /* outunits' numbering */
     lg_outunits_text scratch, first;
     const char *e0 = entry(u, 0, 0, w, scratch);
     snprintf(first, sizeof first, "%s", e0 ? e0 : "?");
