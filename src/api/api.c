@@ -253,34 +253,40 @@ lg_status lg_system_eval(lg_system *s, lg_state st, double *M, double *f, char *
     return rc;
 }
 
-static void json_number_matrix(lg_strbuf *b, const double *M, int n)
+/* ---- JSON ------------------------------------------------------------------------ */
+
+int lg_api_json_expr(lg_json *j, const lg_arena *a, lg_ex e)
 {
-    lg_strbuf_puts(b, "[");
-    for (int j = 0; j < n; j++) {
-        lg_strbuf_puts(b, j ? ", [" : "[");
-        for (int k = 0; k < n; k++) {
-            if (k) lg_strbuf_puts(b, ", ");
-            lg_print_json_number(M[j * n + k], b);
-        }
-        lg_strbuf_puts(b, "]");
-        lg_strbuf_drain(b);
-    }
-    lg_strbuf_puts(b, "]");
+    lg_strbuf *out = j->out;
+    if (out->status != LG_STRBUF_OK) return -1;
+    lg_strbuf text;
+    lg_strbuf_init(&text);
+    /* The text may take only what is left, quotes aside. */
+    lg_strbuf_set_limit(&text, out->limit > out->len + 2 ? out->limit - out->len - 2 : 0);
+    int rc = lg_print_text(a, e, &text);
+    if (rc == 0) rc = lg_json_string(j, lg_strbuf_cstr(&text));
+    else rc = lg_strbuf_fail(out, text.status, "%s", text.message);
+    lg_strbuf_free(&text);
+    return rc;
 }
 
-void lg_api_json_number_vector(lg_strbuf *b, const double *f, int n)
+int lg_api_json_expr_array(lg_json *j, const lg_arena *a, const lg_ex *e, int n)
 {
-    lg_strbuf_puts(b, "[");
-    for (int j = 0; j < n; j++) {
-        if (j) lg_strbuf_puts(b, ", ");
-        lg_print_json_number(f[j], b);
-    }
-    lg_strbuf_puts(b, "]");
-    lg_strbuf_drain(b);
+    lg_json_begin_array(j);
+    for (int i = 0; i < n; i++) lg_api_json_expr(j, a, e[i]);
+    return lg_json_end_array(j);
 }
 
-void lg_api_json_number_matrix(lg_strbuf *b, const double *M, int n)
+int lg_api_json_expr_matrix(lg_json *j, const lg_arena *a, const lg_ex *M, int rows, int cols)
 {
-    json_number_matrix(b, M, n);
+    lg_json_begin_array(j);
+    for (int r = 0; r < rows; r++)
+        lg_api_json_expr_array(j, a, M + (size_t)r * (size_t)cols, cols);
+    return lg_json_end_array(j);
 }
 
+void lg_api_json_member(lg_json *j, const char *key)
+{
+    lg_json_break(j, 1);
+    lg_json_key(j, key);
+}

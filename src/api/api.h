@@ -7,6 +7,7 @@
 #define LG_API_INTERNAL_H
 
 #include "lagrange.h"
+#include "base/json.h"
 #include "exec/constrained.h"
 #include "mech/eom.h"
 #include "model/model.h"
@@ -36,8 +37,15 @@ lg_status lg_api_fail(char **err, lg_status st, const char *fmt, ...)
 lg_status lg_api_fail_err(char **err, const lg_system *s, const lg_err *e);
 /* The symbol values (params bound) at a state; lg_free the result. */
 double *lg_api_state_values(lg_system *s, lg_state st);
-void lg_api_json_number_vector(lg_strbuf *b, const double *f, int n);
-void lg_api_json_number_matrix(lg_strbuf *b, const double *M, int n);
+/* ---- JSON (api.c), on base/json.h's writer ---- */
+/* e's text form (sym/print.h) as a JSON string value or item. */
+int lg_api_json_expr(lg_json *j, const lg_arena *a, lg_ex e);
+/* [e0, e1, ...] and a row-major rows x cols matrix [[..], [..]]. */
+int lg_api_json_expr_array(lg_json *j, const lg_arena *a, const lg_ex *e, int n);
+int lg_api_json_expr_matrix(lg_json *j, const lg_arena *a, const lg_ex *M, int rows, int cols);
+/* A top-level member of the API's documents: on a line of its own, one
+ * space in (",\n \"key\": "). */
+void lg_api_json_member(lg_json *j, const char *key);
 #define LG_PI 3.14159265358979323846
 
 /* Writes the buffer to out and frees it; an error when the buffer failed
@@ -54,10 +62,10 @@ lg_status lg_api_units_get(lg_system *s, char **err);
 /* Coordinate j's unit ("m", "rad", inferred "kg^(1/2)*m"), or NULL when
  * unknown or s->units is not made. */
 const char *lg_api_units_coord(const lg_system *s, int j);
-/* ",\n \"units\": {...}" for derive's and modes' JSON (nothing without
+/* The member "units": {...} of derive's and modes' JSON (nothing without
  * s->units). */
-void lg_api_units_json_derive(const lg_system *s, lg_strbuf *b);
-void lg_api_units_json_modes(const lg_system *s, lg_strbuf *b);
+void lg_api_units_json_derive(const lg_system *s, lg_json *j);
+void lg_api_units_json_modes(const lg_system *s, lg_json *j);
 /* check's " [N*m^2]" after param k's value, or " [m] (48 [in])" when its
  * unit is not SI (the value printed is SI). */
 void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b);
@@ -74,14 +82,14 @@ lg_ex lg_api_constrained_force(lg_system *s, int j);
  * (text) or align rows (LaTeX: the caller ended its last equation with
  * "\\" when constraints follow; the last row here ends with a newline). */
 void lg_api_write_constraint_equations(lg_system *s, lg_strbuf *b, bool latex);
-/* JSON members (each starting with ", "): the symbolic constraints, G and
- * gamma, for an "equations" object. */
-void lg_api_json_constraint_exprs(lg_system *s, lg_strbuf *b);
+/* JSON members of an "equations" object (on the line): the symbolic
+ * constraints, G and gamma (nothing without constraints). */
+void lg_api_json_constraint_exprs(lg_system *s, lg_json *j);
 /* JSON members at a state, given M and f there: the constraints' values,
  * G, gamma, and the multipliers and accelerations (null where the augmented
  * system is singular). */
 lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double *M,
-                                        const double *f, lg_strbuf *b, char **err);
+                                        const double *f, lg_json *j, char **err);
 /* The `constraints:` part of the check report (nothing without). */
 void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
 /* What the modes of a holonomically constrained model add (constrained.h). */
@@ -92,8 +100,8 @@ lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowes
                                    struct lg_linear *lin, struct lg_eig_result *eig,
                                    lg_api_cons_modes *cm, lg_err *err);
 void lg_api_cons_modes_free(lg_api_cons_modes *cm);
-/* ",\n \"multipliers\": [...], \"constraint_jacobian\": [...]..." (nothing
- * when cm->m is 0), and the table's lines. */
-void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_strbuf *b);
+/* The members "independent_motions", "multipliers" and
+ * "constraint_jacobian" (nothing when cm->m is 0), and the table's lines. */
+void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_json *j);
 void lg_api_cons_modes_table(const lg_api_cons_modes *cm, lg_strbuf *b);
 #endif

@@ -61,42 +61,28 @@ void lg_api_write_constraint_equations(lg_system *s, lg_strbuf *b, bool latex)
     }
 }
 
-static void json_exprs(lg_strbuf *b, const lg_arena *a, const lg_ex *e, int count)
+static void json_kinds(lg_json *j, const lg_model *m)
 {
-    lg_strbuf_puts(b, "[");
-    for (int i = 0; i < count; i++) {
-        if (i) lg_strbuf_puts(b, ", ");
-        lg_print_json_expr(a, e[i], b);
-    }
-    lg_strbuf_puts(b, "]");
+    lg_json_begin_array(j);
+    for (int i = 0; i < m->nconstraints; i++) lg_json_string(j, kind_name(m, i));
+    lg_json_end_array(j);
 }
 
-static void json_kinds(lg_strbuf *b, const lg_model *m)
-{
-    lg_strbuf_puts(b, "[");
-    for (int i = 0; i < m->nconstraints; i++)
-        lg_strbuf_printf(b, "%s\"%s\"", i ? ", " : "", kind_name(m, i));
-    lg_strbuf_puts(b, "]");
-}
-
-void lg_api_json_constraint_exprs(lg_system *s, lg_strbuf *b)
+void lg_api_json_constraint_exprs(lg_system *s, lg_json *j)
 {
     const lg_cons *c = s->cons;
     if (!c) return;
     const lg_arena *a = s->model->ar;
-    lg_strbuf_puts(b, ", \"constraints\": ");
-    json_exprs(b, a, c->c, c->m);
-    lg_strbuf_puts(b, ", \"constraint_kinds\": ");
-    json_kinds(b, s->model);
-    lg_strbuf_puts(b, ", \"multiplier_names\": ");
-    json_exprs(b, a, c->lambda, c->m);
-    lg_strbuf_puts(b, ", \"constraint_jacobian\": [");
-    for (int i = 0; i < c->m; i++) {
-        if (i) lg_strbuf_puts(b, ", ");
-        json_exprs(b, a, c->G + (size_t)i * (size_t)c->n, c->n);
-    }
-    lg_strbuf_puts(b, "], \"constraint_rhs\": ");
-    json_exprs(b, a, c->gamma, c->m);
+    lg_json_key(j, "constraints");
+    lg_api_json_expr_array(j, a, c->c, c->m);
+    lg_json_key(j, "constraint_kinds");
+    json_kinds(j, s->model);
+    lg_json_key(j, "multiplier_names");
+    lg_api_json_expr_array(j, a, c->lambda, c->m);
+    lg_json_key(j, "constraint_jacobian");
+    lg_api_json_expr_matrix(j, a, c->G, c->m, c->n);
+    lg_json_key(j, "constraint_rhs");
+    lg_api_json_expr_array(j, a, c->gamma, c->m);
 }
 
 /* ---- values at a state --------------------------------------------------------------- */
@@ -190,35 +176,25 @@ lg_status lg_system_eval_constrained(lg_system *s, lg_state st, double *acc, dou
     return rc;
 }
 
-static void json_rows(lg_strbuf *b, const double *A, int rows, int cols)
+static void json_values(lg_json *j, const lg_system *s, const cons_values *cv)
 {
-    lg_strbuf_puts(b, "[");
-    for (int i = 0; i < rows; i++) {
-        if (i) lg_strbuf_puts(b, ", ");
-        lg_api_json_number_vector(b, A + (size_t)i * (size_t)cols, cols);
-    }
-    lg_strbuf_puts(b, "]");
-}
-
-static void json_values(lg_strbuf *b, const lg_system *s, const cons_values *cv)
-{
-    int m = s->cons->m, n = s->cons->n;
-    lg_strbuf_puts(b, ",\n \"constraint_kinds\": ");
-    json_kinds(b, s->model);
-    lg_strbuf_puts(b, ",\n \"multiplier_names\": ");
-    json_exprs(b, s->model->ar, s->cons->lambda, m);
-    lg_strbuf_puts(b, ",\n \"constraint_residual\": ");
-    lg_api_json_number_vector(b, cv->c, m);
-    lg_strbuf_puts(b, ",\n \"velocity_constraint_residual\": ");
-    lg_api_json_number_vector(b, cv->w, m);
-    lg_strbuf_puts(b, ",\n \"constraint_jacobian\": ");
-    json_rows(b, cv->G, m, n);
-    lg_strbuf_puts(b, ",\n \"constraint_rhs\": ");
-    lg_api_json_number_vector(b, cv->gamma, m);
+    size_t m = (size_t)s->cons->m, n = (size_t)s->cons->n;
+    lg_api_json_member(j, "constraint_kinds");
+    json_kinds(j, s->model);
+    lg_api_json_member(j, "multiplier_names");
+    lg_api_json_expr_array(j, s->model->ar, s->cons->lambda, s->cons->m);
+    lg_api_json_member(j, "constraint_residual");
+    lg_json_number_array(j, cv->c, m);
+    lg_api_json_member(j, "velocity_constraint_residual");
+    lg_json_number_array(j, cv->w, m);
+    lg_api_json_member(j, "constraint_jacobian");
+    lg_json_number_matrix(j, cv->G, m, n);
+    lg_api_json_member(j, "constraint_rhs");
+    lg_json_number_array(j, cv->gamma, m);
 }
 
 lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double *M,
-                                        const double *f, lg_strbuf *b, char **err)
+                                        const double *f, lg_json *j, char **err)
 {
     if (!s->cons) return LG_OK;
     int m = s->cons->m, n = s->cons->n;
@@ -230,17 +206,20 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
     }
     lg_status rc = values_at(s, st, &cv, err);
     if (rc == LG_OK) {
-        json_values(b, s, &cv);
+        json_values(j, s, &cv);
         int solved = lg_cons_accelerations(n, m, M, f, cv.G, cv.gamma, acc, acc + n);
         if (solved == -2) rc = lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
         if (solved == 0) {
-            lg_strbuf_puts(b, ",\n \"multipliers\": ");
-            lg_api_json_number_vector(b, acc + n, m);
-            lg_strbuf_puts(b, ",\n \"accelerations\": ");
-            lg_api_json_number_vector(b, acc, n);
+            lg_api_json_member(j, "multipliers");
+            lg_json_number_array(j, acc + n, (size_t)m);
+            lg_api_json_member(j, "accelerations");
+            lg_json_number_array(j, acc, (size_t)n);
         } else {
             /* G rank deficient here (a pendulum at q = 0): no numbers to give */
-            lg_strbuf_puts(b, ",\n \"multipliers\": null, \"accelerations\": null");
+            lg_api_json_member(j, "multipliers");
+            lg_json_null(j);
+            lg_json_key(j, "accelerations");
+            lg_json_null(j);
         }
     }
     lg_free(acc);
@@ -279,14 +258,15 @@ lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowes
 
 void lg_api_cons_modes_free(lg_api_cons_modes *cm) { lg_constrained_result_free(cm); }
 
-void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_strbuf *b)
+void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_json *j)
 {
     if (cm->m == 0) return;
-    lg_strbuf_printf(b, ",\n \"independent_motions\": %d", cm->r);
-    lg_strbuf_puts(b, ",\n \"multipliers\": ");
-    lg_api_json_number_vector(b, cm->lambda, cm->m);
-    lg_strbuf_puts(b, ",\n \"constraint_jacobian\": ");
-    json_rows(b, cm->G, cm->m, n);
+    lg_api_json_member(j, "independent_motions");
+    lg_json_int(j, cm->r);
+    lg_api_json_member(j, "multipliers");
+    lg_json_number_array(j, cm->lambda, (size_t)cm->m);
+    lg_api_json_member(j, "constraint_jacobian");
+    lg_json_number_matrix(j, cm->G, (size_t)cm->m, (size_t)n);
 }
 
 void lg_api_cons_modes_table(const lg_api_cons_modes *cm, lg_strbuf *b)

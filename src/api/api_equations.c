@@ -51,53 +51,37 @@ static void write_text_equations(lg_system *s, lg_strbuf *b, bool latex)
     if (latex) lg_strbuf_puts(b, "\\end{align*}\n");
 }
 
-static void json_string_list(lg_strbuf *b, int n, const char *(*name)(const lg_system *, int),
-                             const lg_system *s)
+static void json_coordinates(lg_json *j, const lg_model *m)
 {
-    lg_strbuf_puts(b, "[");
-    for (int k = 0; k < n; k++) {
-        if (k) lg_strbuf_puts(b, ", ");
-        lg_print_json_string(name(s, k), b);
-    }
-    lg_strbuf_puts(b, "]");
+    lg_json_key(j, "coordinates");
+    lg_json_begin_array(j);
+    for (int k = 0; k < m->ncoords; k++) lg_json_string(j, m->coords[k].name);
+    lg_json_end_array(j);
 }
 
-static void json_expr_matrix(lg_strbuf *b, const lg_arena *a, const lg_ex *M, int n)
+/* "mass_matrix" and "forcing" as expressions, on the line or a member each. */
+static void json_eom_exprs(lg_json *j, const lg_system *s, bool members)
 {
-    lg_strbuf_puts(b, "[");
-    for (int j = 0; j < n; j++) {
-        lg_strbuf_puts(b, j ? ", [" : "[");
-        for (int k = 0; k < n; k++) {
-            if (k) lg_strbuf_puts(b, ", ");
-            lg_print_json_expr(a, M[j * n + k], b);
-        }
-        lg_strbuf_puts(b, "]");
-    }
-    lg_strbuf_puts(b, "]");
-}
-
-static void json_expr_vector(lg_strbuf *b, const lg_arena *a, const lg_ex *f, int n)
-{
-    lg_strbuf_puts(b, "[");
-    for (int j = 0; j < n; j++) {
-        if (j) lg_strbuf_puts(b, ", ");
-        lg_print_json_expr(a, f[j], b);
-    }
-    lg_strbuf_puts(b, "]");
+    const lg_model *m = s->model;
+    if (members) lg_api_json_member(j, "mass_matrix");
+    else lg_json_key(j, "mass_matrix");
+    lg_api_json_expr_matrix(j, m->ar, s->eom->M, m->ncoords, m->ncoords);
+    if (members) lg_api_json_member(j, "forcing");
+    else lg_json_key(j, "forcing");
+    lg_api_json_expr_array(j, m->ar, s->eom->f, m->ncoords);
 }
 
 static void write_json_equations(lg_system *s, lg_strbuf *b)
 {
-    lg_model *m = s->model;
-    lg_strbuf_puts(b, "{\"coordinates\": ");
-    json_string_list(b, m->ncoords, lg_system_coord_name, s);
-    lg_strbuf_puts(b, ",\n \"mass_matrix\": ");
-    json_expr_matrix(b, m->ar, s->eom->M, m->ncoords);
-    lg_strbuf_puts(b, ",\n \"forcing\": ");
-    json_expr_vector(b, m->ar, s->eom->f, m->ncoords);
-    lg_api_json_constraint_exprs(s, b);
-    lg_api_units_json_derive(s, b);
-    lg_strbuf_puts(b, "}\n");
+    lg_json j;
+    lg_json_init(&j, b, LG_JSON_NONFINITE_FAIL);
+    lg_json_begin_object(&j);
+    json_coordinates(&j, s->model);
+    json_eom_exprs(&j, s, true);
+    lg_api_json_constraint_exprs(s, &j);
+    lg_api_units_json_derive(s, &j);
+    lg_json_end_object(&j);
+    lg_strbuf_puts(b, "\n");
 }
 
 lg_status lg_system_write_equations(lg_system *s, lg_format fmt, FILE *out, char **err)
@@ -132,23 +116,25 @@ lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out, char *
     if (rc == LG_OK) {
         lg_strbuf b;
         lg_strbuf_init(&b);
-        lg_strbuf_puts(&b, "{\"coordinates\": ");
-        json_string_list(&b, n, lg_system_coord_name, s);
-        lg_strbuf_puts(&b, ",\n \"t\": ");
-        lg_print_json_number(st.t, &b);
-        lg_strbuf_puts(&b, ",\n \"mass_matrix\": ");
-        lg_api_json_number_matrix(&b, M, n);
-        lg_strbuf_puts(&b, ",\n \"forcing\": ");
-        lg_api_json_number_vector(&b, f, n);
-        lg_status cs = lg_api_json_constraint_values(s, st, M, f, &b, err);
-        lg_strbuf_puts(&b, ",\n \"equations\": {\"mass_matrix\": ");
-        json_expr_matrix(&b, s->model->ar, s->eom->M, n);
-        lg_strbuf_puts(&b, ", \"forcing\": ");
-        json_expr_vector(&b, s->model->ar, s->eom->f, n);
-        lg_api_json_constraint_exprs(s, &b);
-        lg_strbuf_puts(&b, "}");
-        lg_api_units_json_derive(s, &b);
-        lg_strbuf_puts(&b, "}\n");
+        lg_json j;
+        lg_json_init(&j, &b, LG_JSON_NONFINITE_FAIL);
+        lg_json_begin_object(&j);
+        json_coordinates(&j, s->model);
+        lg_api_json_member(&j, "t");
+        lg_json_number(&j, st.t);
+        lg_api_json_member(&j, "mass_matrix");
+        lg_json_number_matrix(&j, M, (size_t)n, (size_t)n);
+        lg_api_json_member(&j, "forcing");
+        lg_json_number_array(&j, f, (size_t)n);
+        lg_status cs = lg_api_json_constraint_values(s, st, M, f, &j, err);
+        lg_api_json_member(&j, "equations");
+        lg_json_begin_object(&j);
+        json_eom_exprs(&j, s, false);
+        lg_api_json_constraint_exprs(s, &j);
+        lg_json_end_object(&j);
+        lg_api_units_json_derive(s, &j);
+        lg_json_end_object(&j);
+        lg_strbuf_puts(&b, "\n");
         if (cs == LG_OK) {
             rc = lg_api_flush(&b, out, err);
         } else {

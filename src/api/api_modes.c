@@ -418,13 +418,7 @@ static void json_mode(lg_json *j, const lg_eig_mode *md, int n)
     lg_json_end_object(j);
 }
 
-/* One member per line, one space in; the members written by other modules
- * (constraints, units) are raw text that starts with its own ",\n ". */
-static void member(lg_json *j, const char *key)
-{
-    lg_json_break(j, 1);
-    lg_json_key(j, key);
-}
+static void member(lg_json *j, const char *key) { lg_api_json_member(j, key); }
 
 static void write_json(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
 {
@@ -454,7 +448,7 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     lg_json_int(&j, md->lin.iterations);
     member(&j, "orthogonality_residual");
     lg_json_number(&j, md->eig.ortho_residual);
-    lg_api_cons_modes_json(&md->cons, n, b);
+    lg_api_cons_modes_json(&md->cons, n, &j);
     member(&j, "modes");
     lg_json_begin_array(&j);
     for (int i = 0; i < md->eig.nmodes; i++) {
@@ -463,7 +457,7 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     }
     lg_json_end_array(&j);
     if (bs) json_beam_shapes(md, bs, points, &j);
-    lg_api_units_json_modes(md->sys, b);
+    lg_api_units_json_modes(md->sys, &j);
     lg_json_end_object(&j);
     lg_strbuf_puts(b, "\n");
 }

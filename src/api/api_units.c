@@ -46,91 +46,104 @@ static const char *entry(const lg_api_units *u, int j, int k, int which, lg_outu
 
 /* ---- JSON ----------------------------------------------------------------------- */
 
-static void json_unit(lg_strbuf *b, const char *s)
+static void json_unit(lg_json *j, const char *s)
 {
-    if (s && s[0]) lg_print_json_string(s, b);
-    else lg_strbuf_puts(b, "null");
+    if (s && s[0]) lg_json_string(j, s);
+    else lg_json_null(j);
 }
 
 typedef enum per_coord { PC_COORD, PC_VELOCITY, PC_ACCELERATION, PC_FORCE } per_coord;
 
-static void json_per_coord(lg_strbuf *b, const lg_api_units *u, const char *key, per_coord what)
+static const char *coord_unit(const lg_api_units *u, int j, per_coord what)
 {
-    lg_strbuf_printf(b, "\"%s\": [", key);
-    for (int j = 0; j < u->n; j++) {
-        const lg_outunits_class *c = cls(u, j);
-        const char *s = !c->known ? NULL
-                        : what == PC_COORD ? c->coord
-                        : what == PC_VELOCITY ? c->velocity
-                        : what == PC_ACCELERATION ? c->acceleration : c->force;
-        if (j) lg_strbuf_puts(b, ", ");
-        json_unit(b, s);
-        if (j % 64 == 63) lg_strbuf_drain(b);
-    }
-    lg_strbuf_puts(b, "]");
+    const lg_outunits_class *c = cls(u, j);
+    return !c->known ? NULL
+           : what == PC_COORD ? c->coord
+           : what == PC_VELOCITY ? c->velocity
+           : what == PC_ACCELERATION ? c->acceleration : c->force;
 }
 
-static void json_matrix(lg_strbuf *b, const lg_api_units *u, const char *key, int which)
+/* A member of the units object: on a line of its own, three spaces in
+ * (the first one stays on the object's line). */
+static void unit_member(lg_json *j, const char *key, bool first)
+{
+    if (!first) lg_json_break(j, 3);
+    lg_json_key(j, key);
+}
+
+static void json_per_coord(lg_json *j, const lg_api_units *u, const char *key, per_coord what,
+                           bool first)
+{
+    unit_member(j, key, first);
+    lg_json_begin_array(j);
+    for (int k = 0; k < u->n; k++) {
+        json_unit(j, coord_unit(u, k, what));
+        if (k % 64 == 63) lg_strbuf_drain(j->out);
+    }
+    lg_json_end_array(j);
+}
+
+static void json_matrix(lg_json *j, const lg_api_units *u, const char *key, int which)
 {
     lg_outunits_text scratch;
-    lg_strbuf_printf(b, "\"%s\": [", key);
-    for (int j = 0; j < u->n; j++) {
-        lg_strbuf_puts(b, j ? ", [" : "[");
-        for (int k = 0; k < u->n; k++) {
-            if (k) lg_strbuf_puts(b, ", ");
-            json_unit(b, entry(u, j, k, which, scratch));
-        }
-        lg_strbuf_puts(b, "]");
-        lg_strbuf_drain(b);
+    unit_member(j, key, false);
+    lg_json_begin_array(j);
+    for (int r = 0; r < u->n; r++) {
+        lg_json_begin_array(j);
+        for (int k = 0; k < u->n; k++) json_unit(j, entry(u, r, k, which, scratch));
+        lg_json_end_array(j);
+        lg_strbuf_drain(j->out);
     }
-    lg_strbuf_puts(b, "]");
+    lg_json_end_array(j);
 }
 
-void lg_api_units_json_derive(const lg_system *s, lg_strbuf *b)
+static void json_fixed(lg_json *j, const char *key, const char *unit)
+{
+    lg_json_key(j, key);
+    lg_json_string(j, unit);
+}
+
+void lg_api_units_json_derive(const lg_system *s, lg_json *j)
 {
     const lg_api_units *u = s->units;
     if (!u) return;
-    lg_strbuf_puts(b, ",\n \"units\": {\"t\": \"s\", ");
-    json_per_coord(b, u, "coordinates", PC_COORD);
-    lg_strbuf_puts(b, ",\n   ");
-    json_per_coord(b, u, "velocities", PC_VELOCITY);
-    lg_strbuf_puts(b, ",\n   ");
-    json_per_coord(b, u, "accelerations", PC_ACCELERATION);
-    if (u->n <= UNITS_MATRIX_MAX) {
-        lg_strbuf_puts(b, ",\n   ");
-        json_matrix(b, u, "mass_matrix", 0);
-    }
-    lg_strbuf_puts(b, ",\n   ");
-    json_per_coord(b, u, "forcing", PC_FORCE);
-    lg_strbuf_puts(b, "}");
+    lg_api_json_member(j, "units");
+    lg_json_begin_object(j);
+    json_fixed(j, "t", "s");
+    json_per_coord(j, u, "coordinates", PC_COORD, true);
+    json_per_coord(j, u, "velocities", PC_VELOCITY, false);
+    json_per_coord(j, u, "accelerations", PC_ACCELERATION, false);
+    if (u->n <= UNITS_MATRIX_MAX) json_matrix(j, u, "mass_matrix", 0);
+    json_per_coord(j, u, "forcing", PC_FORCE, false);
+    lg_json_end_object(j);
 }
 
-void lg_api_units_json_modes(const lg_system *s, lg_strbuf *b)
+void lg_api_units_json_modes(const lg_system *s, lg_json *j)
 {
     const lg_api_units *u = s->units;
     if (!u) return;
-    lg_strbuf_puts(b, ",\n \"units\": {");
-    json_per_coord(b, u, "coordinates", PC_COORD);
-    lg_strbuf_puts(b, ",\n   ");
-    json_per_coord(b, u, "equilibrium", PC_COORD);
-    lg_strbuf_puts(b, ",\n   ");
-    json_per_coord(b, u, "velocities", PC_VELOCITY);
-    lg_strbuf_puts(b, ",\n   ");
-    json_per_coord(b, u, "accelerations", PC_ACCELERATION);
-    lg_strbuf_puts(b, ",\n   ");
-    json_per_coord(b, u, "generalized_forces", PC_FORCE);
+    lg_api_json_member(j, "units");
+    lg_json_begin_object(j);
+    json_per_coord(j, u, "coordinates", PC_COORD, true);
+    json_per_coord(j, u, "equilibrium", PC_COORD, false);
+    json_per_coord(j, u, "velocities", PC_VELOCITY, false);
+    json_per_coord(j, u, "accelerations", PC_ACCELERATION, false);
+    json_per_coord(j, u, "generalized_forces", PC_FORCE, false);
     if (u->n <= UNITS_MATRIX_MAX) {
-        lg_strbuf_puts(b, ",\n   ");
-        json_matrix(b, u, "mass_matrix", 0);
-        lg_strbuf_puts(b, ",\n   ");
-        json_matrix(b, u, "damping_matrix", 1);
-        lg_strbuf_puts(b, ",\n   ");
-        json_matrix(b, u, "stiffness_matrix", 2);
+        json_matrix(j, u, "mass_matrix", 0);
+        json_matrix(j, u, "damping_matrix", 1);
+        json_matrix(j, u, "stiffness_matrix", 2);
     }
-    lg_strbuf_puts(b, ",\n   \"omega\": \"rad/s\", \"frequency_hz\": \"Hz\", \"damping_ratio\": \"1\",\n   ");
-    json_per_coord(b, u, "shape", PC_COORD);
+    lg_json_break(j, 3);
+    json_fixed(j, "omega", "rad/s");
+    json_fixed(j, "frequency_hz", "Hz");
+    json_fixed(j, "damping_ratio", "1");
+    json_per_coord(j, u, "shape", PC_COORD, false);
     /* u^T M u and u^T K u for a shape u in the coordinates' units */
-    lg_strbuf_puts(b, ",\n   \"generalized_mass\": \"kg*m^2\", \"generalized_stiffness\": \"J\"}");
+    lg_json_break(j, 3);
+    json_fixed(j, "generalized_mass", "kg*m^2");
+    json_fixed(j, "generalized_stiffness", "J");
+    lg_json_end_object(j);
 }
 
 /* ---- text ------------------------------------------------------------------------ */
@@ -210,22 +223,18 @@ lg_status lg_system_write_column_units(lg_system *s, const lg_sim_opts *o, FILE 
     lg_strbuf b;
     lg_strbuf_init(&b);
     b.sink = out;
-    lg_strbuf_puts(&b, "[\"s\"");
-    for (int j = 0; j < u->n; j++) {
-        lg_strbuf_puts(&b, ", ");
-        json_unit(&b, cls(u, j)->known ? cls(u, j)->coord : NULL);
+    lg_json j;
+    lg_json_init(&j, &b, LG_JSON_NONFINITE_FAIL);
+    lg_json_begin_array(&j);
+    lg_json_string(&j, "s");
+    for (int k = 0; k < u->n; k++) json_unit(&j, coord_unit(u, k, PC_COORD));
+    for (int k = 0; k < u->n; k++) {
+        json_unit(&j, coord_unit(u, k, PC_VELOCITY));
+        if (k % 64 == 63) lg_strbuf_drain(&b);
     }
-    for (int j = 0; j < u->n; j++) {
-        lg_strbuf_puts(&b, ", ");
-        json_unit(&b, cls(u, j)->known ? cls(u, j)->velocity : NULL);
-        if (j % 64 == 63) lg_strbuf_drain(&b);
-    }
-    for (int k = 0; o->reactions && k < u->nlambda; k++) {
-        lg_strbuf_puts(&b, ", ");
-        json_unit(&b, u->lambda[k]);
-    }
-    if (o->energy) lg_strbuf_puts(&b, ", \"J\", \"J\", \"J\"");
-    lg_strbuf_puts(&b, "]");
+    for (int k = 0; o->reactions && k < u->nlambda; k++) json_unit(&j, u->lambda[k]);
+    for (int k = 0; o->energy && k < 3; k++) lg_json_string(&j, "J"); /* energies */
+    lg_json_end_array(&j);
     return lg_api_flush(&b, out, err);
 }
 
