@@ -600,12 +600,8 @@ static void json_crossing(const lg_flutter *f, const lg_aeroelastic_crossing *c,
     lg_json_end_object(j);
 }
 
-/* A member on a line of its own, one space in. */
-static void member(lg_json *j, const char *key)
-{
-    lg_json_break(j, 1);
-    lg_json_key(j, key);
-}
+/* A member on a line of its own, one space in (api.h). */
+static void member(lg_json *j, const char *key) { lg_api_json_member(j, key); }
 
 static void json_head(const lg_flutter *f, lg_json *j)
 {
