@@ -54,24 +54,20 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
     for (int k = 0; k < n; k++) start[k] = o && o->about ? o->about[k] : m->coords[k].q0;
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
-    char msg[512];
     lg_err e = LG_ERR_INIT;
-    int crc = 0;
     if (m->nconstraints > 0) {  /* projected onto the null space of G: api_constraint.c */
-        crc = lg_api_constrained_modes(s, start, o ? o->nlowest : 0, &md->lin, &md->eig,
-                                       &md->cons, msg, sizeof msg);
-        if (crc != 0)
-            st = lg_api_fail(err, crc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC, "%s: error: %s",
-                             s->file, msg);
+        if (lg_api_constrained_modes(s, start, o ? o->nlowest : 0, &md->lin, &md->eig,
+                                     &md->cons, &e) != LG_OK)
+            st = lg_api_fail_err(err, s, &e);
     } else if (lg_linear_about(m, s->eom, &lo, &md->lin, &e) != LG_OK) {
-        st = lg_api_fail(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, e.msg);
+        st = lg_api_fail_err(err, s, &e);
     } else {
         lg_eig_opts eo = lg_eig_default_opts();
         eo.names = coord_names(s, names);
         eo.nlowest = o ? o->nlowest : 0;
         const double *C = md->lin.damped ? md->lin.C : NULL;
         if (lg_eig_solve(n, md->lin.M, C, md->lin.K, &eo, &md->eig, &e) != 0)
-            st = lg_api_fail(err, e.code, "%s: error: %s", s->file, e.msg);
+            st = lg_api_fail_err(err, s, &e);
     }
     lg_free(start);
     lg_free(names);
@@ -422,13 +418,7 @@ static void json_mode(lg_json *j, const lg_eig_mode *md, int n)
     lg_json_end_object(j);
 }
 
-/* One member per line, one space in; the members written by other modules
- * (constraints, units) are raw text that starts with its own ",\n ". */
-static void member(lg_json *j, const char *key)
-{
-    lg_json_break(j, 1);
-    lg_json_key(j, key);
-}
+static void member(lg_json *j, const char *key) { lg_api_json_member(j, key); }
 
 static void write_json(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
 {
@@ -458,7 +448,7 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     lg_json_int(&j, md->lin.iterations);
     member(&j, "orthogonality_residual");
     lg_json_number(&j, md->eig.ortho_residual);
-    lg_api_cons_modes_json(&md->cons, n, b);
+    lg_api_cons_modes_json(&md->cons, n, &j);
     member(&j, "modes");
     lg_json_begin_array(&j);
     for (int i = 0; i < md->eig.nmodes; i++) {
@@ -467,7 +457,7 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     }
     lg_json_end_array(&j);
     if (bs) json_beam_shapes(md, bs, points, &j);
-    lg_api_units_json_modes(md->sys, b);
+    lg_api_units_json_modes(md->sys, &j);
     lg_json_end_object(&j);
     lg_strbuf_puts(b, "\n");
 }
@@ -558,13 +548,13 @@ static void write_table(const lg_modes *md, const beam_samples *bs, int points, 
     if (n <= 12) {
         table_shapes(md, b);
         table_matrix(b, m, "M (mass)", md->lin.M);
-        lg_api_units_table_matrix(md->sys, 'M', b);
+        lg_api_units_table_matrix(md->sys, LG_MATRIX_M, b);
         if (md->lin.damped) {
             table_matrix(b, m, "C (damping)", md->lin.C);
-            lg_api_units_table_matrix(md->sys, 'C', b);
+            lg_api_units_table_matrix(md->sys, LG_MATRIX_C, b);
         }
         table_matrix(b, m, "K (stiffness)", md->lin.K);
-        lg_api_units_table_matrix(md->sys, 'K', b);
+        lg_api_units_table_matrix(md->sys, LG_MATRIX_K, b);
     } else {
         lg_strbuf_puts(b, "(shapes and matrices: use --json)\n");
     }
