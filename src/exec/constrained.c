@@ -272,7 +272,9 @@ static lg_status newton_step(void *user, const double *z, const double *F, doubl
     size_t N = (size_t)(nw->cm->n + nw->cm->m);
     newton_matrix(nw, z);
     for (size_t i = 0; i < N; i++) step[i] = -F[i];
-    if (lg_la_lu_solve_once((int)N, nw->J, step) != 0)
+    int rc = lg_la_lu_solve_once((int)N, nw->J, step);
+    if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    if (rc != 0)
         return lg_err_set(err, LG_ERR_NUMERIC,
                           "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
                           "motion the constraints allow meets no stiffness, or the constraints "

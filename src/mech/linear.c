@@ -112,7 +112,9 @@ static lg_status stiffness_step(void *user, const double *q, const double *f, do
     newton *nw = user;
     int n = nw->n;
     memcpy(step, f, (size_t)n * sizeof *step);
-    if (lg_la_lu_solve_once(n, nw->mats[MAT_K], step) != 0)
+    int rc = lg_la_lu_solve_once(n, nw->mats[MAT_K], step);
+    if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    if (rc != 0)
         return lg_err_set(err, LG_ERR_NUMERIC,
                           "no static equilibrium: the stiffness matrix is singular and the "
                           "generalized forces do not vanish (max |f| = %.3g); a constant force "
