@@ -98,3 +98,18 @@ target_include_directories(rhs_bench PRIVATE "${PROJECT_SOURCE_DIR}/src")
 target_compile_definitions(rhs_bench PRIVATE _POSIX_C_SOURCE=200809L)   # clock_gettime, as bench/simulate.py builds it
 target_link_libraries(rhs_bench PRIVATE lg_build_flags lagrange_core ${LG_LINK_DEPENDENCIES})
 set_target_properties(rhs_bench PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}/bench")
+
+# format: every C file is as clang-format leaves it (.clang-format; the fix
+# is `bash scripts/check_format.sh --fix`).
+find_program(LG_CLANG_FORMAT NAMES clang-format clang-format-14)
+if(LG_CLANG_FORMAT)
+    add_test(NAME format
+             COMMAND "${LG_BASH}" "${PROJECT_SOURCE_DIR}/scripts/check_format.sh"
+                     "${LG_CLANG_FORMAT}")
+else()
+    # make test installs clang-format (scripts/install-deps.sh --test); a
+    # build configured without it says so instead of skipping in silence.
+    add_test(NAME format COMMAND "${LG_BASH}" -c
+             "echo 'format: clang-format not found (Debian package clang-format; make test installs it)'; exit 1")
+endif()
+set_tests_properties(format PROPERTIES LABELS shape TIMEOUT ${LG_TEST_TIMEOUT})
