@@ -50,6 +50,7 @@ lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
         lg_api_units_param(s, k, &b);
     }
     lg_strbuf_puts(&b, "\n");
+    lg_frame_write_list(m->frames, m->nframes, m->ar, &b);
     check_energy_line(&b, m->ar, "kinetic energy T = ", s->eom->T);
     check_energy_line(&b, m->ar, "potential energy V = ", s->eom->V);
     check_energy_line(&b, m->ar, "dissipation D = ", s->eom->D);

@@ -261,6 +261,7 @@ static lg_tok_kind operator_kind(int c)
     case ',': return LG_TK_COMMA;
     case '=': return LG_TK_EQUALS;
     case ':': return LG_TK_COLON;
+    case '.': return LG_TK_DOT;
     case ';': return LG_TK_SEMI;
     default: return LG_TK_ERROR;
     }
@@ -310,6 +311,7 @@ const char *lg_lex_kind_name(lg_tok_kind k)
     case LG_TK_COMMA: return "','";
     case LG_TK_EQUALS: return "'='";
     case LG_TK_COLON: return "':'";
+    case LG_TK_DOT: return "'.'";
     case LG_TK_ERROR: return "an invalid token";
     }
     return "a token";

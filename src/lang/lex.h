@@ -10,7 +10,7 @@
  *   VELOCITY NAME'  (q' : len includes the prime; q'' is an error)
  *   UNIT     [ ... ]  the raw text between the brackets, on one line; the
  *            token spans the brackets, lg_lex_unit_text gives the inside
- *   + - * / ^ ( ) , = :   operators
+ *   + - * / ^ ( ) , = : .   operators ('.' not before a digit: F.x)
  *   ;  NEWLINE  EOF       statement ends
  *   # to the end of the line is a comment (any bytes but newline).
  *
@@ -51,6 +51,7 @@ typedef enum lg_tok_kind {
     LG_TK_COMMA,
     LG_TK_EQUALS,
     LG_TK_COLON,
+    LG_TK_DOT,              /* a frame's unit vector: F.x */
     LG_TK_ERROR             /* already reported */
 } lg_tok_kind;
 

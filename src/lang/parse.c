@@ -17,7 +17,7 @@
  * The files, each on those before it (parse_internal.h is what they share):
  *   parse_util.c   names, errors, tokens, arrays, declarations' helpers
  *   parse_expr.c   expressions
- *   stmt_core.c, stmt_beam.c, stmt_aero.c   the statements, by family
+ *   stmt_core.c, stmt_frame.c, stmt_beam.c, stmt_aero.c   the statements, by family
  *   parse.c        the statement table, the loop over statements and the
  *                  entry point lg_model_parse (model/model.h)
  * The model is then assembled by elaborate.c, which never sees a token.
@@ -63,6 +63,8 @@ static const struct statement {
     {"init", lg_parse_init_stmt},
     {"output", lg_parse_output_stmt},
     {"constraint", lg_parse_constraint_stmt},
+    /* stmt_frame.c */
+    {"frame", lg_parse_frame_stmt},
     /* stmt_beam.c */
     {"beam", lg_parse_beam_stmt},
     {"beam_load", lg_parse_beam_load_stmt},

@@ -11,6 +11,11 @@
  * collected and built with one lg_ex_sum (lg_ex_product): adding terms one
  * at a time to a canonical sum would cost time quadratic in their number.
  *
+ * Vectors come from literals, points, frames' unit vectors (F.x) and the
+ * vector functions (dot, cross, norm, omega, der); a frame's vectors have
+ * the model's dimension, and decide it when nothing has (2-D for a frame
+ * turned about z only, unless its z is asked for).
+ *
  * The statements parse their expressions through lg_parse_scalar_expr,
  * lg_parse_vector_expr and lg_parse_defining_expr, which say what names
  * the expression may use (restriction).  Conventions: parse_internal.h.
@@ -18,6 +23,8 @@
 #include "lang/parse_internal.h"
 #include "model/beam.h"
 #include "model/lifting.h"
+#include "model/frame.h"
+#include "sym/vec3.h"
 #include "base/alloc.h"
 #include "base/grow.h"
 
@@ -115,6 +122,9 @@ static bool beam_position(parser *p, const lg_token *t, value *out)
     return true;
 }
 
+/* N, the inertial frame, when the model does not declare a name N. */
+static const name_entry inertial_entry = {NULL, 1, NAME_FRAME, LG_FRAME_N, LG_EX_NONE, 0, 0};
+
 static bool is_defining(const parser *p, const char *s, size_t n)
 {
     return p->defining && p->defining_len == n && memcmp(p->defining, s, n) == 0;
@@ -140,7 +150,14 @@ static bool name_value(parser *p, value *out)
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e && is_defining(p, s, t.len))
         return lg_parse_error_at(p, &t, "'%.*s' is used in its own definition", (int)t.len, s);
+    if (!e && lg_parse_tok_is(p, &t, "N")) e = &inertial_entry;
     if (!e) return lg_parse_error_at(p, &t, "unknown name '%.*s'", (int)t.len, s);
+    if (e->kind == NAME_FRAME)
+        return lg_parse_error_at(p, &t,
+                                 "'%.*s' is a frame; in an expression write its unit vectors "
+                                 "%.*s.x, %.*s.y, %.*s.z or its angular velocity omega(%.*s)",
+                                 (int)t.len, s, (int)t.len, s, (int)t.len, s, (int)t.len, s,
+                                 (int)t.len, s);
     if (p->allow == NUMERIC_ONLY && e->kind != NAME_PARAM)
         return lg_parse_restricted(p, &t, lg_parse_kind_article(e->kind));
     if (e->kind == NAME_BEAM)
@@ -178,7 +195,9 @@ static bool velocity_value(parser *p, value *out)
 
 /* ---- function calls ---------------------------------------------------------- */
 
-typedef enum fn_kind { FN_ONE, FN_TWO, FN_SQRT, FN_DER, FN_BEAM } fn_kind;
+typedef enum fn_kind {
+    FN_ONE, FN_TWO, FN_SQRT, FN_DER, FN_BEAM, FN_DOT, FN_CROSS, FN_NORM, FN_OMEGA
+} fn_kind;
 
 static const struct function {
     const char *name;
@@ -196,6 +215,8 @@ static const struct function {
     {"sqrt", FN_SQRT, LG_FN_SIN, 1},
     {"der", FN_DER, LG_FN_SIN, 1},     {"w", FN_BEAM, LG_FN_SIN, 2},
     {"slope", FN_BEAM, LG_FN_SIN, 2},  {"twist", FN_BEAM, LG_FN_SIN, 2},
+    {"dot", FN_DOT, LG_FN_SIN, 2},     {"cross", FN_CROSS, LG_FN_SIN, 2},
+    {"norm", FN_NORM, LG_FN_SIN, 1},   {"omega", FN_OMEGA, LG_FN_SIN, 1},
 };
 
 static const struct function *find_function(const parser *p, const lg_token *t)
@@ -234,10 +255,7 @@ static bool apply_function(parser *p, const struct function *f, const lg_token *
     case FN_ONE: *out = lg_ex_fn1(p->ar, f->fn, args[0]); break;
     case FN_TWO: *out = lg_ex_fn2(p->ar, f->fn, args[0], args[1]); break;
     case FN_SQRT: *out = lg_ex_sqrt(p->ar, args[0]); break;
-    case FN_DER:
-        *out = lg_ex_total_dt(p->ar, args[0], (size_t)p->m->ncoords, p->qs, p->vs);
-        break;
-    case FN_BEAM: *out = LG_EX_NONE; break;
+    default: *out = LG_EX_NONE; break; /* the beams' and the vectors' are apart */
     }
     return lg_parse_built(p, *out, name);
 }
@@ -364,6 +382,181 @@ bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out)
     return lg_parse_built(p, sum, fname);
 }
 
+/* ---- frames and vectors: F.x, omega(F), dot, cross, norm, der ---------------- */
+
+bool lg_parse_frame_named(parser *p, const char *context, int *index)
+{
+    lg_token t;
+    if (!lg_parse_expect_name(p, "a frame's name", context, &t)) return false;
+    const char *s = lg_parse_tok_text(p, &t);
+    const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
+    if (!e && lg_parse_tok_is(p, &t, "N")) e = &inertial_entry;
+    if (!e)
+        return lg_parse_error_at(p, &t,
+                                 "unknown frame '%.*s': declare it before this line, with "
+                                 "`frame %.*s = rotate(PARENT, AXIS, ANGLE)` (N is the "
+                                 "inertial frame)",
+                                 (int)t.len, s, (int)t.len, s);
+    if (e->kind != NAME_FRAME)
+        return lg_parse_error_at(p, &t, "'%.*s' is %s, not a frame (N or a `frame` declared before)",
+                                 (int)t.len, s, lg_parse_kind_article(e->kind));
+    lg_parse_advance(p);
+    *index = e->index;
+    return true;
+}
+
+/* Frame k of the model, or N (built into *n). */
+static const lg_frame *frame_at(parser *p, int k, lg_frame *n)
+{
+    if (k != LG_FRAME_N) return &p->m->frames[k];
+    return lg_frame_inertial(p->ar, n) ? n : NULL;
+}
+
+/* The dimension of frame f's vectors: the model's, or, when no vector has
+ * decided it yet, 3 for a z axis and 2 otherwise (f turns about z only:
+ * a rotation about x or y made the model 3-D already), which decides it. */
+static bool frame_dim(parser *p, bool wants_z, const lg_token *at, const char *what, int *dim)
+{
+    if (p->dim == 2 && wants_z)
+        return lg_parse_error_at(p, at,
+                                 "%s: a 2-D model has no z axis (it is 2-D since %s at "
+                                 "%d:%d): use x and y only, or write the model's vectors in 3-D",
+                                 what, p->dim_what, p->dim_loc.line, p->dim_loc.col);
+    if (p->dim == 0) {
+        p->dim = wants_z ? 3 : 2;
+        p->dim_loc = (lg_loc){at->line, at->col};
+        p->dim_what = wants_z ? "a frame's z axis" : "a frame's unit vector";
+    }
+    *dim = p->dim;
+    return true;
+}
+
+/* frame_vector = FRAME "." ( "x" | "y" | "z" ) */
+static bool frame_vector_value(parser *p, value *out)
+{
+    lg_token name = p->tok;
+    int k;
+    if (!lg_parse_frame_named(p, "", &k)) return false;
+    lg_parse_advance(p); /* '.' */
+    lg_token ax = p->tok;
+    const char *s = lg_parse_tok_text(p, &name);
+    int axis = ax.kind == LG_TK_NAME ? lg_frame_axis_of(lg_parse_tok_text(p, &ax), ax.len) : -1;
+    if (axis < 0) {
+        char buf[64];
+        return lg_parse_error_at(p, &ax,
+                                 "a frame's unit vectors are %.*s.x, %.*s.y and %.*s.z; got %s "
+                                 "after '%.*s.'",
+                                 (int)name.len, s, (int)name.len, s, (int)name.len, s,
+                                 lg_parse_describe(p, &ax, buf, sizeof buf), (int)name.len, s);
+    }
+    if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, &name, "a frame's unit vector");
+    lg_parse_advance(p);
+    char what[300];
+    snprintf(what, sizeof what, "%.*s.z", (int)name.len, s);
+    lg_frame n;
+    const lg_frame *f = frame_at(p, k, &n);
+    int dim = 0;
+    if (!lg_parse_built(p, f ? f->axes[0][0] : LG_EX_NONE, &name) ||
+        !frame_dim(p, axis == 2, &ax, what, &dim))
+        return false;
+    *out = (value){dim, {f->axes[axis][0], f->axes[axis][1], LG_EX_NONE}, -1,
+                   lg_parse_span_from(p, &name)};
+    if (dim == 3) out->c[2] = f->axes[axis][2];
+    return true;
+}
+
+/* omega_call = "omega" "(" FRAME ")": a vector in 3-D, the rate about z in 2-D */
+static bool omega_call(parser *p, const lg_token *fname, value *out)
+{
+    lg_parse_advance(p); /* '(' */
+    int k;
+    if (!lg_parse_frame_named(p, "in omega()", &k) ||
+        !lg_parse_expect(p, LG_TK_RPAREN, "to close omega() (it takes one frame)"))
+        return false;
+    if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, fname, "an angular velocity");
+    lg_frame n;
+    const lg_frame *f = frame_at(p, k, &n);
+    int dim = 0;
+    if (!lg_parse_built(p, f ? f->w[0] : LG_EX_NONE, fname) ||
+        !frame_dim(p, false, fname, "omega()", &dim))
+        return false;
+    span at = lg_parse_span_from(p, fname);
+    if (dim == 2) *out = lg_parse_scalar_value(f->w[2], at);
+    else *out = (value){3, {f->w[0], f->w[1], f->w[2]}, -1, at};
+    return true;
+}
+
+/* vargs = "(" [ expr { "," expr } ] ")"   (scalars or vectors; the first 2 kept) */
+static bool vector_args(parser *p, value args[2], int *count)
+{
+    lg_parse_advance(p); /* '(' */
+    *count = 0;
+    if (p->tok.kind != LG_TK_RPAREN) {
+        for (;;) {
+            value a;
+            if (!lg_parse_expr(p, &a)) return false;
+            if (*count < 2) args[*count] = a;
+            if (*count < INT_MAX) (*count)++;
+            if (p->tok.kind != LG_TK_COMMA) break;
+            lg_parse_advance(p);
+        }
+    }
+    return lg_parse_expect(p, LG_TK_RPAREN, "to close the arguments");
+}
+
+/* The vectors that dot() and cross() multiply: both vectors, of one dimension. */
+static bool product_operands(parser *p, const lg_token *fname, const value args[2])
+{
+    const char *fn = lg_parse_tok_text(p, fname);
+    int n = (int)fname->len;
+    for (int i = 0; i < 2; i++)
+        if (!args[i].dim)
+            return lg_parse_error_span(p, args[i].at,
+                                       "%.*s() multiplies two vectors; this is a scalar (a "
+                                       "product of scalars is U*V)",
+                                       n, fn);
+    if (args[0].dim != args[1].dim)
+        return lg_parse_error_at(p, fname,
+                                 "%.*s() of a %d-D and a %d-D vector: write both with the "
+                                 "model's dimension",
+                                 n, fn, args[0].dim, args[1].dim);
+    return true;
+}
+
+/* dot(U, V), cross(U, V), norm(U), der(EXPR): of the parsed arguments */
+static bool apply_vector_function(parser *p, fn_kind kind, const lg_token *fname,
+                                  const value args[2], value *out)
+{
+    lg_arena *a = p->ar;
+    span at = lg_parse_span_from(p, fname);
+    const value *u = &args[0];
+    *out = (value){u->dim, {LG_EX_NONE, LG_EX_NONE, LG_EX_NONE}, -1, at};
+    bool ok = true;
+    if (kind == FN_DER && u->dim) {
+        ok = lg_vec3_total_dt(a, u->dim, u->c, (size_t)p->m->ncoords, p->qs, p->vs, out->c);
+    } else if (kind == FN_DER) {
+        out->c[0] = lg_ex_total_dt(a, u->c[0], (size_t)p->m->ncoords, p->qs, p->vs);
+    } else if (kind == FN_NORM) {
+        if (!u->dim)
+            return lg_parse_error_span(p, u->at, "norm() takes a vector; this is a scalar (the "
+                                                 "size of a scalar is abs(X))");
+        *out = lg_parse_scalar_value(lg_vec3_norm(a, u->dim, u->c), at);
+    } else if (kind == FN_DOT) {
+        if (!product_operands(p, fname, args)) return false;
+        *out = lg_parse_scalar_value(lg_vec3_dot(a, u->dim, u->c, args[1].c), at);
+    } else {
+        if (!product_operands(p, fname, args)) return false;
+        if (u->dim != 3 || p->dim == 2)
+            return lg_parse_error_at(p, fname,
+                                     "cross() needs 3-D vectors, and this model is 2-D: the "
+                                     "cross product of (a, b) and (c, d) is a*d - b*c about z; "
+                                     "write that scalar");
+        ok = lg_vec3_cross(a, u->c, args[1].c, out->c);
+    }
+    for (int i = 0; ok && i < (out->dim ? out->dim : 1); i++) ok = out->c[i] != LG_EX_NONE;
+    return ok || lg_parse_built(p, LG_EX_NONE, fname);
+}
+
 /* call = NAME "(" [ expr { "," expr } ] ")" */
 static bool call_value(parser *p, value *out)
 {
@@ -374,12 +567,18 @@ static bool call_value(parser *p, value *out)
     if (!f) return lg_parse_error_at(p, &name, "unknown function '%.*s'", (int)name.len, s);
     if (f->kind == FN_BEAM && lg_parse_tok_is(p, &name, "twist")) return lg_parse_twist_call(p, &name, out);
     if (f->kind == FN_BEAM) return lg_parse_beam_call(p, &name, out);
+    if (f->kind == FN_OMEGA) return omega_call(p, &name, out);
+    bool vector = f->kind == FN_DER || f->kind == FN_DOT || f->kind == FN_CROSS ||
+                  f->kind == FN_NORM;
+    value vargs[2];
     lg_ex args[3];
     int count;
-    if (!call_args(p, &name, args, &count)) return false;
+    if (vector ? !vector_args(p, vargs, &count) : !call_args(p, &name, args, &count))
+        return false;
     if (count != f->arity)
         return lg_parse_error_at(p, &name, "%s takes %d argument%s, got %d", f->name, f->arity,
                         f->arity == 1 ? "" : "s", count);
+    if (vector) return apply_vector_function(p, f->kind, &name, vargs, out);
     lg_ex e;
     if (!apply_function(p, f, &name, args, &e)) return false;
     *out = lg_parse_scalar_value(e, lg_parse_span_from(p, &name));
@@ -421,7 +620,7 @@ static bool group_value(parser *p, value *out)
     return true;
 }
 
-/* primary = NUMBER | name | velocity | call | group */
+/* primary = NUMBER | name | frame_vector | velocity | call | group */
 static bool primary(parser *p, value *out)
 {
     lg_token t = p->tok;
@@ -432,9 +631,13 @@ static bool primary(parser *p, value *out)
         *out = lg_parse_scalar_value(lg_ex_num(p->ar, t.number), lg_parse_span_from(p, &t));
         ok = lg_parse_built(p, out->c[0], &t);
         break;
-    case LG_TK_NAME:
-        ok = lg_parse_peek(p)->kind == LG_TK_LPAREN ? call_value(p, out) : name_value(p, out);
+    case LG_TK_NAME: {
+        lg_tok_kind next = lg_parse_peek(p)->kind;
+        ok = next == LG_TK_LPAREN ? call_value(p, out)
+           : next == LG_TK_DOT    ? frame_vector_value(p, out)
+                                  : name_value(p, out);
         break;
+    }
     case LG_TK_VELOCITY: ok = velocity_value(p, out); break;
     case LG_TK_LPAREN: ok = group_value(p, out); break;
     default: {
@@ -546,8 +749,8 @@ static bool run_add_factor(parser *p, run *r, binop op, const lg_token *optok, v
     }
     if (w->dim) {
         if (r->dim)
-            return lg_parse_error_at(p, optok, "cannot multiply two vectors (there is no dot or cross "
-                                      "product in the language)");
+            return lg_parse_error_at(p, optok, "cannot multiply two vectors with '*': their "
+                                      "products are dot(U, V) and cross(U, V)");
         r->dim = w->dim;
         memcpy(r->vec, w->c, sizeof r->vec);
         return true;

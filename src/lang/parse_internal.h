@@ -41,13 +41,15 @@
 
 /* ---- names: an open-addressing hash table of everything declared ---------- */
 
-typedef enum name_kind { NAME_PARAM = 1, NAME_LET, NAME_COORD, NAME_POINT, NAME_BEAM } name_kind;
+typedef enum name_kind {
+    NAME_PARAM = 1, NAME_LET, NAME_COORD, NAME_POINT, NAME_BEAM, NAME_FRAME
+} name_kind;
 
 typedef struct name_entry {
     char *name;                 /* owned; NULL marks an empty slot */
     size_t len;
     name_kind kind;
-    int index;                  /* into params, coords or points */
+    int index;                  /* into params, coords, points, beams or frames */
     lg_ex ex;                   /* a param's or coordinate's symbol, a let's expression */
     int line, col;              /* where it was declared */
 } name_entry;
@@ -96,7 +98,7 @@ typedef struct parser {
     ex_list stack;              /* terms of the + and * runs being collected */
     lg_ex *qs, *vs;             /* coordinate and velocity symbols, for der() */
     size_t capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams;
-    size_t capoutputs, capconstraints;
+    size_t capoutputs, capconstraints, capframes;
     double *values;             /* symbol values while params are evaluated */
     size_t nvalues;             /* entries of values (new ones zeroed) */
     bool *initialized;          /* [2*k + velocity]: an init was given */
@@ -162,6 +164,9 @@ bool lg_parse_beam_named(parser *p, const char *what, int *index);
 bool lg_parse_station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const value *X);
 bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out);
 bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out);
+/* The frame named by the current token (which is consumed): *index into
+ * m->frames, or LG_FRAME_N for N (unless the model declares N itself). */
+bool lg_parse_frame_named(parser *p, const char *context, int *index);
 bool lg_parse_expr(parser *p, value *out);
 bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at);
 bool lg_parse_vector_expr(parser *p, const char *what, value *out);
@@ -187,6 +192,9 @@ bool lg_parse_load_stmt(parser *p, const lg_token *kw);
 bool lg_parse_init_stmt(parser *p, const lg_token *kw);
 bool lg_parse_output_stmt(parser *p, const lg_token *kw);
 bool lg_parse_constraint_stmt(parser *p, const lg_token *kw);
+
+/* stmt_frame.c */
+bool lg_parse_frame_stmt(parser *p, const lg_token *kw);
 
 /* stmt_beam.c */
 bool lg_parse_beam_expr(parser *p, restriction allow, const char *what, lg_ex *out);

@@ -77,6 +77,7 @@ const char *lg_parse_kind_article(name_kind k)
     case NAME_COORD: return "a coordinate";
     case NAME_POINT: return "a point";
     case NAME_BEAM: return "a beam";
+    case NAME_FRAME: return "a frame";
     }
     return "a name";
 }

@@ -25,6 +25,8 @@ void lg_model_free(lg_model *m)
         lg_beam_basis_free(m->beams[i].basis);
     }
     for (int i = 0; i < m->noutputs; i++) lg_free(m->outputs[i].name);
+    for (int i = 0; i < m->nframes; i++) lg_free(m->frames[i].name);
+    lg_free(m->frames);
     lg_free(m->beams);
     lg_free(m->outputs);
     lg_free(m->constraints);

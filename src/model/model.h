@@ -14,6 +14,7 @@
 #include "sym/expr.h"
 #include "base/diag.h"
 #include "model/beam.h"
+#include "model/frame.h"
 
 #define LG_MAX_COORDS 100000
 
@@ -140,6 +141,7 @@ typedef struct lg_model {
     lg_beam *beams;     int nbeams;
     lg_output *outputs; int noutputs;
     lg_constraint *constraints; int nconstraints;
+    lg_frame *frames;   int nframes;        /* frame.h; N is not among them */
     struct lg_lifting *lifting; /* airfoils, torsion, lifting surfaces and the air
                                    (lifting.h), or NULL */
 
