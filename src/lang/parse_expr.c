@@ -384,7 +384,7 @@ bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out)
 
 /* ---- frames and vectors: F.x, omega(F), dot, cross, norm, der ---------------- */
 
-bool lg_parse_frame_named(parser *p, const char *context, int *index)
+bool lg_parse_frame_named(parser *p, const char *context, const char *instead, int *index)
 {
     lg_token t;
     if (!lg_parse_expect_name(p, "a frame's name", context, &t)) return false;
@@ -398,8 +398,8 @@ bool lg_parse_frame_named(parser *p, const char *context, int *index)
                                  "inertial frame)",
                                  (int)t.len, s, (int)t.len, s);
     if (e->kind != NAME_FRAME)
-        return lg_parse_error_at(p, &t, "'%.*s' is %s, not a frame (N or a `frame` declared before)",
-                                 (int)t.len, s, lg_parse_kind_article(e->kind));
+        return lg_parse_error_at(p, &t, "'%.*s' is %s, not a frame: %s", (int)t.len, s,
+                                 lg_parse_kind_article(e->kind), instead);
     lg_parse_advance(p);
     *index = e->index;
     return true;
@@ -436,7 +436,11 @@ static bool frame_vector_value(parser *p, value *out)
 {
     lg_token name = p->tok;
     int k;
-    if (!lg_parse_frame_named(p, "", &k)) return false;
+    if (!lg_parse_frame_named(p, "",
+                              "only a frame's unit vectors are written F.x (the components "
+                              "of a vector U are dot(U, N.x), dot(U, N.y), ...)",
+                              &k))
+        return false;
     lg_parse_advance(p); /* '.' */
     lg_token ax = p->tok;
     const char *s = lg_parse_tok_text(p, &name);
@@ -470,7 +474,8 @@ static bool omega_call(parser *p, const lg_token *fname, value *out)
 {
     lg_parse_advance(p); /* '(' */
     int k;
-    if (!lg_parse_frame_named(p, "in omega()", &k) ||
+    if (!lg_parse_frame_named(p, "in omega()",
+                              "omega() takes N or a frame declared before, as in omega(B)", &k) ||
         !lg_parse_expect(p, LG_TK_RPAREN, "to close omega() (it takes one frame)"))
         return false;
     if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, fname, "an angular velocity");

@@ -165,8 +165,10 @@ bool lg_parse_station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const va
 bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out);
 bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out);
 /* The frame named by the current token (which is consumed): *index into
- * m->frames, or LG_FRAME_N for N (unless the model declares N itself). */
-bool lg_parse_frame_named(parser *p, const char *context, int *index);
+ * m->frames, or LG_FRAME_N for N (unless the model declares N itself).
+ * `context` completes "expected a frame's name ..." when the token is not
+ * a name, `instead` the message for a name that is not a frame's. */
+bool lg_parse_frame_named(parser *p, const char *context, const char *instead, int *index);
 bool lg_parse_expr(parser *p, value *out);
 bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at);
 bool lg_parse_vector_expr(parser *p, const char *what, value *out);

@@ -58,7 +58,8 @@ static bool rotation(parser *p, int *parent, int *axis, lg_ex *angle)
     lg_parse_advance(p);
     lg_parse_advance(p); /* '(' */
     span at;
-    if (!lg_parse_frame_named(p, "first in rotate() (the parent frame)", parent) ||
+    if (!lg_parse_frame_named(p, "first in rotate() (the parent frame)",
+                              "rotate() turns N or a frame declared before", parent) ||
         !lg_parse_expect(p, LG_TK_COMMA, "after the parent frame (the axis comes next)") ||
         !rotation_axis(p, axis) ||
         !lg_parse_expect(p, LG_TK_COMMA, "after the axis (the angle comes next)") ||
@@ -80,6 +81,14 @@ bool lg_parse_frame_stmt(parser *p, const lg_token *kw)
         return lg_parse_error_at(p, &p->tok,
                                  "'N' is the inertial frame, there already: give this frame "
                                  "another name");
+    const name_entry *old =
+        lg_parse_names_find(&p->names, lg_parse_tok_text(p, &p->tok), p->tok.len);
+    if (p->tok.kind == LG_TK_NAME && old)
+        return lg_parse_error_at(p, &p->tok,
+                                 "'%.*s' is already declared, as %s at %d:%d: give this frame "
+                                 "another name",
+                                 (int)p->tok.len, lg_parse_tok_text(p, &p->tok),
+                                 lg_parse_kind_article(old->kind), old->line, old->col);
     lg_token name;
     int parent = 0, axis = 0;
     lg_ex angle;
