@@ -17,7 +17,8 @@ BUILD_PACKAGES=(cmake gcc libc6-dev make pkg-config
 # chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium;
 # clang + libclang-rt-dev (libFuzzer): `make test` runs each fuzz target (fuzz/)
 # clang-format: the format test (scripts/check_format.sh, .clang-format)
-TEST_PACKAGES=(python3 chromium clang libclang-rt-dev clang-format)
+# python3-sympy: tests/cli/frames_sympy.sh checks frames against physics.mechanics
+TEST_PACKAGES=(python3 python3-sympy chromium clang libclang-rt-dev clang-format)
 BENCH_PACKAGES=(python3 python3-numpy python3-scipy python3-sympy)
 
 usage() {
