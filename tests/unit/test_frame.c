@@ -184,11 +184,35 @@ TEST(inertial_and_helpers)
     rig_free(&r);
 }
 
+/* check's line: name, parent, axis and angle of each frame. */
+TEST(frame_list)
+{
+    rig r;
+    rig_init(&r);
+    lg_frame f[3];
+    CHECK(chain(&r, (const int[3]){2, 0, 2}, f));
+    char *names[3] = {"A", "B", "C"};
+    for (int k = 0; k < 3; k++) {
+        f[k].name = names[k];
+        f[k].parent = k - 1;
+    }
+    lg_strbuf b;
+    lg_strbuf_init(&b);
+    lg_frame_write_list(f, 0, r.a, &b);
+    CHECK_STR(lg_strbuf_cstr(&b), "");
+    lg_frame_write_list(f, 3, r.a, &b);
+    CHECK_STR(lg_strbuf_cstr(&b), "frames (3): A = rotate(N, z, a1), B = rotate(A, x, a2), "
+                                  "C = rotate(B, z, a3)\n");
+    lg_strbuf_free(&b);
+    rig_free(&r);
+}
+
 int main(void)
 {
     RUN(yaw_pitch_roll);
     RUN(proper_euler_313);
     RUN(poisson_relation);
     RUN(inertial_and_helpers);
+    RUN(frame_list);
     return harness_summary();
 }
