@@ -27,7 +27,7 @@
 #include <time.h>
 
 #define REPEATS 15
-#define PI 3.14159265358979323846
+#define PI      3.14159265358979323846
 
 static double now_seconds(void)
 {
@@ -47,7 +47,8 @@ static void fill_spd(double *M, int n)
 {
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
-            M[i * n + j] = i == j ? (double)n + 1.0 : 1.0 / (1.0 + (double)(i > j ? i - j : j - i));
+            M[i * n + j] =
+                i == j ? (double)n + 1.0 : 1.0 / (1.0 + (double)(i > j ? i - j : j - i));
 }
 
 /* Median seconds per factor+solve; the checksum keeps the work observable. */
@@ -61,23 +62,20 @@ static double time_impl(int n, lg_la_chol_impl impl, const double *M, double *ch
         exit(1);
     }
     long calls = 1;
-    for (;;) {   /* size a batch to last about 2 ms */
+    for (;;) { /* size a batch to last about 2 ms */
         double t0 = now_seconds();
         for (long r = 0; r < calls; r++) {
-            for (int i = 0; i < n; i++)
-                b[i] = 1.0;
+            for (int i = 0; i < n; i++) b[i] = 1.0;
             lg_la_chol_factor(c, M);
             lg_la_chol_solve(c, b);
         }
-        if (now_seconds() - t0 > 2e-3 || calls > (1L << 24))
-            break;
+        if (now_seconds() - t0 > 2e-3 || calls > (1L << 24)) break;
         calls *= 2;
     }
     for (int s = 0; s < REPEATS; s++) {
         double t0 = now_seconds();
         for (long r = 0; r < calls; r++) {
-            for (int i = 0; i < n; i++)
-                b[i] = 1.0;
+            for (int i = 0; i < n; i++) b[i] = 1.0;
             lg_la_chol_factor(c, M);
             lg_la_chol_solve(c, b);
         }
@@ -92,24 +90,21 @@ static double time_impl(int n, lg_la_chol_impl impl, const double *M, double *ch
 
 static void bench_chol(int max_n)
 {
-    static const int sizes[] = {2, 3, 4, 6, 8, 12, 16, 20, 24, 32, 40, 48, 56, 64,
-                                80, 96, 128, 160, 192, 256};
+    static const int sizes[] = {2,  3,  4,  6,  8,  12, 16,  20,  24,  32,
+                                40, 48, 56, 64, 80, 96, 128, 160, 192, 256};
     double checksum = 0.0;
     int crossover = 0;
     printf("%6s %14s %14s %8s\n", "n", "unblocked_us", "lapack_us", "ratio");
     for (size_t s = 0; s < sizeof sizes / sizeof sizes[0] && sizes[s] <= max_n; s++) {
         int n = sizes[s];
         double *M = malloc((size_t)n * (size_t)n * sizeof *M);
-        if (!M)
-            exit(1);
+        if (!M) exit(1);
         fill_spd(M, n);
         double tu = time_impl(n, LG_LA_CHOL_UNBLOCKED, M, &checksum);
         double tl = time_impl(n, LG_LA_CHOL_LAPACK, M, &checksum);
         printf("%6d %14.3f %14.3f %8.2f\n", n, tu * 1e6, tl * 1e6, tu / tl);
-        if (tl < tu && crossover == 0)
-            crossover = n;
-        else if (tl >= tu)
-            crossover = 0;
+        if (tl < tu && crossover == 0) crossover = n;
+        else if (tl >= tu) crossover = 0;
         free(M);
     }
     printf("LAPACK faster from n = %d on (0: never within the table); checksum %.6g\n",
@@ -123,8 +118,7 @@ static double time_eig(int n, const double *M, const double *K, lg_eig_method me
     double samples[REPEATS];
     lg_eig_opts o = lg_eig_default_opts();
     o.method = method;
-    if (reps > REPEATS)
-        reps = REPEATS;
+    if (reps > REPEATS) reps = REPEATS;
     for (int r = 0; r < reps; r++) {
         lg_eig_result_free(res);
         double t0 = now_seconds();
@@ -147,8 +141,7 @@ static void fixed_free_chain(int n, double *M, double *K)
     for (int i = 0; i < n; i++) {
         M[i * n + i] = 1.0;
         K[i * n + i] = i + 1 < n ? 2.0 : 1.0;
-        if (i + 1 < n)
-            K[i * n + i + 1] = K[(i + 1) * n + i] = -1.0;
+        if (i + 1 < n) K[i * n + i + 1] = K[(i + 1) * n + i] = -1.0;
     }
 }
 
@@ -169,12 +162,10 @@ static void bench_chain(const char *list)
         double t[NM][REPEATS];
         lg_eig_result res[NM];
         memset(res, 0, sizeof res);
-        if (!M || !K)
-            exit(1);
+        if (!M || !K) exit(1);
         fixed_free_chain(n, M, K);
         for (int r = 0; r < reps; r++)
-            for (int m = 0; m < NM; m++)
-                t[m][r] = time_eig(n, M, K, methods[m], 1, &res[m]);
+            for (int m = 0; m < NM; m++) t[m][r] = time_eig(n, M, K, methods[m], 1, &res[m]);
         for (int m = 0; m < NM; m++) {
             double err = 0.0;
             for (int j = 0; j < res[m].nmodes; j++) {
@@ -213,8 +204,7 @@ static void banded_problem(int n, int b, double *M, double *K)
             }
         K[i * n + i] = 0.01 + sum;
         M[i * n + i] = 4.0;
-        if (i + 1 < n)
-            M[i * n + i + 1] = M[(i + 1) * n + i] = 1.0;
+        if (i + 1 < n) M[i * n + i + 1] = M[(i + 1) * n + i] = 1.0;
     }
 }
 
@@ -226,8 +216,7 @@ static void bench_band(int n)
     enum { REPS = 7 };
     double *M = malloc((size_t)n * (size_t)n * sizeof *M);
     double *K = malloc((size_t)n * (size_t)n * sizeof *K);
-    if (!M || !K)
-        exit(1);
+    if (!M || !K) exit(1);
     printf("%6s %6s %10s %10s %8s %10s %10s %8s\n", "n", "b", "dense_med", "band_med", "ratio",
            "dense_min", "band_min", "ratio");
     for (size_t t = 0; t < sizeof bands / sizeof bands[0] && bands[t] < n; t++) {
@@ -252,12 +241,9 @@ static void bench_band(int n)
 int main(int argc, char **argv)
 {
     const char *what = argc > 1 ? argv[1] : "chol";
-    if (strcmp(what, "chol") == 0)
-        bench_chol(argc > 2 ? atoi(argv[2]) : 160);
-    else if (strcmp(what, "chain") == 0)
-        bench_chain(argc > 2 ? argv[2] : "500,1000,2000");
-    else if (strcmp(what, "band") == 0)
-        bench_band(argc > 2 ? atoi(argv[2]) : 1000);
+    if (strcmp(what, "chol") == 0) bench_chol(argc > 2 ? atoi(argv[2]) : 160);
+    else if (strcmp(what, "chain") == 0) bench_chain(argc > 2 ? argv[2] : "500,1000,2000");
+    else if (strcmp(what, "band") == 0) bench_band(argc > 2 ? atoi(argv[2]) : 1000);
     else {
         fprintf(stderr, "usage: %s chol [max_n] | chain [N,...] | band [n]\n", argv[0]);
         return 2;

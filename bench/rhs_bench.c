@@ -33,8 +33,8 @@
 #include "api/api.h"
 #include "base/error.h"
 #include "exec/jit.h"
-#include "num/linalg.h"
 #include "mech/program.h"
+#include "num/linalg.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -46,8 +46,8 @@
 
 typedef struct rhs {
     int n;
-    lg_prog *prog;              /* outputs: f (n), then the nonzero M entries */
-    int *m_where;               /* for each M output: j*n + k */
+    lg_prog *prog; /* outputs: f (n), then the nonzero M entries */
+    int *m_where;  /* for each M output: j*n + k */
     size_t m_count;
     double *vals, *M;
     lg_la_chol *chol;
@@ -56,7 +56,7 @@ typedef struct rhs {
 typedef struct final_row {
     int n;
     double t;
-    double *y;                  /* q then q' (2n) */
+    double *y; /* q then q' (2n) */
 } final_row;
 
 static double now_seconds(void)
@@ -219,7 +219,8 @@ static void print_run(const char *key, double wall, const lg_sim_stats *st,
                       const final_row *last)
 {
     printf("  \"%s\": {\"sim_wall_s\": %.6e, \"steps\": %ld, \"rhs_evals\": %ld, "
-           "\"rows\": %ld,\n", key, wall, st->steps, st->rhs_evals, st->rows);
+           "\"rows\": %ld,\n",
+           key, wall, st->steps, st->rhs_evals, st->rows);
     printf("    \"ns_per_rhs_incl_integrator\": %.2f, \"final_t\": %.17g,\n  ",
            st->rhs_evals > 0 ? wall / (double)st->rhs_evals * 1e9 : 0.0, last->t);
     print_vector("final_state", last->y, 2 * last->n);
@@ -239,13 +240,15 @@ static void run_jit(lg_system *s, long neval, const lg_sim_opts *o, final_row *l
     }
     double checksum = 0.0, ns = time_rhs(call_jit, j, j->n, neval, &checksum);
     printf(",\n  \"jit_ns_per_rhs\": %.2f, \"jit_checksum\": %.6e, "
-           "\"jit_compile_s\": %.4f,\n", ns, checksum, j->compile_seconds);
+           "\"jit_compile_s\": %.4f,\n",
+           ns, checksum, j->compile_seconds);
     lg_jit_close(j);
     lg_sim_opts oj = *o;
     oj.jit = true;
     lg_sim_stats st;
     double wall = simulate(s, &oj, &st, last);
-    if (wall >= 0.0) print_run(st.jit ? "jit_sim" : "jit_sim_fell_back_to_tape", wall, &st, last);
+    if (wall >= 0.0)
+        print_run(st.jit ? "jit_sim" : "jit_sim_fell_back_to_tape", wall, &st, last);
     else printf("  \"jit_sim_failed\": true");
 }
 

@@ -37,7 +37,8 @@ int cli_args_parse(int argc, char **argv, cli_takes_value_fn takes_value, cli_ar
             name[nlen] = '\0';
             const char *value = eq ? eq + 1 : NULL;
             if (takes_value(name) && !value) {
-                if (i + 1 >= argc) return cli_fail(LG_ERR_USAGE, "option %s needs a value", name);
+                if (i + 1 >= argc)
+                    return cli_fail(LG_ERR_USAGE, "option %s needs a value", name);
                 value = argv[++i];
             }
             if (a->nopts >= CLI_MAX_OPTS) return cli_fail(LG_ERR_USAGE, "too many options");
@@ -63,7 +64,8 @@ int cli_check_known(const cli_args *a)
 {
     for (int i = 0; i < a->nopts; i++) {
         const cli_option *o = find_known(a, a->opts[i].key);
-        if (!o) return cli_fail(LG_ERR_USAGE, "unknown option '%s' (see --help)", a->opts[i].key);
+        if (!o)
+            return cli_fail(LG_ERR_USAGE, "unknown option '%s' (see --help)", a->opts[i].key);
         if (!o->value && a->opts[i].value)
             return cli_fail(LG_ERR_USAGE, "option %s takes no value", a->opts[i].key);
     }

@@ -16,21 +16,21 @@
 
 /* One option a command knows. */
 typedef struct cli_option {
-    const char *name;           /* "--t-end", "-o"; NULL ends a list */
-    const char *value;          /* its value as the help writes it ("T"), NULL for a flag */
-    const char *about;          /* one line: what it does */
+    const char *name;  /* "--t-end", "-o"; NULL ends a list */
+    const char *value; /* its value as the help writes it ("T"), NULL for a flag */
+    const char *about; /* one line: what it does */
 } cli_option;
 
 /* One option as given. */
 typedef struct cli_opt_item {
-    char key[64];               /* the option name without "=value" */
-    const char *value;          /* NULL for a flag */
+    char key[64];      /* the option name without "=value" */
+    const char *value; /* NULL for a flag */
 } cli_opt_item;
 
 typedef struct cli_args {
     const char *model;
     bool help;
-    const cli_option *known;    /* the command's options (set by the caller) */
+    const cli_option *known; /* the command's options (set by the caller) */
     cli_opt_item opts[CLI_MAX_OPTS];
     int nopts;
 } cli_args;

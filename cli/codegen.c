@@ -38,8 +38,9 @@ int cli_cmd_codegen(const cli_args *a)
     lg_system *s;
     if ((rc = cli_load(a, &s)) != 0) return rc;
     char *err = NULL;
-    lg_status st = path ? write_to_file(s, &o, path, &err) : lg_system_write_c(s, &o, stdout, &err);
+    lg_status st =
+        path ? write_to_file(s, &o, path, &err) : lg_system_write_c(s, &o, stdout, &err);
     lg_system_free(s);
-    if (st != LG_OK && !err) return (int)st;   /* already reported by cli_fail */
+    if (st != LG_OK && !err) return (int)st; /* already reported by cli_fail */
     return cli_report(st, err);
 }

@@ -10,8 +10,14 @@
 
 #include <string.h>
 
-#define SET_OPTION {"--set", "NAME=VALUE", "override a parameter (repeatable)"}
-#define END_OPTIONS {NULL, NULL, NULL}
+#define SET_OPTION                                                 \
+    {                                                              \
+        "--set", "NAME=VALUE", "override a parameter (repeatable)" \
+    }
+#define END_OPTIONS      \
+    {                    \
+        NULL, NULL, NULL \
+    }
 
 static const cli_option derive_options[] = {
     {"--format", "text|latex|json", "output format (default text)"},
@@ -65,7 +71,8 @@ static const cli_option flutter_options[] = {
 
 static const cli_command commands[] = {
     {"derive", cli_cmd_derive,
-     "  lagrange derive   MODEL [--format text|latex|json] [--at NAME=VALUE,...] [--set NAME=VALUE]...\n",
+     "  lagrange derive   MODEL [--format text|latex|json] [--at NAME=VALUE,...] [--set "
+     "NAME=VALUE]...\n",
      "lagrange derive MODEL [options]\n"
      "  Prints Lagrange's equations of motion M(q, t) q'' = f(q, q', t), one per\n"
      "  coordinate.\n"
@@ -89,8 +96,10 @@ static const cli_command commands[] = {
      "  --set NAME=VALUE           override a parameter (repeatable)\n",
      modes_options},
     {"simulate", cli_cmd_simulate,
-     "  lagrange simulate MODEL --t-end T [--dt D] [--rtol R] [--atol A] [--method rk|bdf|newmark]\n"
-     "                          [--csv FILE] [--json] [--energy] [--jit] [--set NAME=VALUE]...\n",
+     "  lagrange simulate MODEL --t-end T [--dt D] [--rtol R] [--atol A] [--method "
+     "rk|bdf|newmark]\n"
+     "                          [--csv FILE] [--json] [--energy] [--jit] [--set "
+     "NAME=VALUE]...\n",
      "lagrange simulate MODEL --t-end T [options]\n"
      "  Integrates the equations from the init values to T and writes CSV rows\n"
      "  t,q1..qn,q1'..qn' every --dt.\n"
@@ -111,8 +120,7 @@ static const cli_command commands[] = {
      "                             a compiler, a note on stderr and the usual tape\n"
      "  --set NAME=VALUE           override a parameter (repeatable)\n",
      simulate_options},
-    {"check", cli_cmd_check,
-     "  lagrange check    MODEL [--set NAME=VALUE]...\n",
+    {"check", cli_cmd_check, "  lagrange check    MODEL [--set NAME=VALUE]...\n",
      "lagrange check MODEL [options]\n"
      "  Reports the coordinates, parameters, energies, generalized forces, whether\n"
      "  the system is conservative and rheonomic, and the units verdicts.\n"
@@ -135,7 +143,8 @@ static const cli_command commands[] = {
      "                             NAME_params_default (repeatable)\n",
      codegen_options},
     {"flutter", cli_cmd_flutter,
-     "  lagrange flutter  MODEL --speeds U0:U1:N [--method pk|k] [--theory T] [--speed-unit U]\n"
+     "  lagrange flutter  MODEL --speeds U0:U1:N [--method pk|k] [--theory T] [--speed-unit "
+     "U]\n"
      "                          [--json] [--plot FILE.svg] [--set NAME=VALUE]...\n",
      "lagrange flutter MODEL --speeds U0:U1:N [options]\n"
      "  Divergence and flutter of the model's airfoils and lifting surfaces: the\n"

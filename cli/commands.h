@@ -18,9 +18,9 @@
 typedef struct cli_command {
     const char *name;
     int (*run)(const cli_args *a);
-    const char *synopsis;       /* its lines of the usage (`lagrange --help`) */
-    const char *help;           /* `lagrange NAME --help`, as printed */
-    const cli_option *options;  /* ended by {NULL} */
+    const char *synopsis;      /* its lines of the usage (`lagrange --help`) */
+    const char *help;          /* `lagrange NAME --help`, as printed */
+    const cli_option *options; /* ended by {NULL} */
 } cli_command;
 
 /* The command called name, or NULL. */

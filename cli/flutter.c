@@ -24,10 +24,9 @@ static int parse_speeds(const char *text, lg_flutter_run_opts *o)
     double n = 0;
     if (c1 && c2) {
         *c1 = *c2 = '\0';
-        if (cli_parse_double(buf, &o->speed_min) &&
-            cli_parse_double(c1 + 1, &o->speed_max) && cli_parse_double(c2 + 1, &n) &&
-            n == (double)(int)n && n >= 2 && n <= 100000 && o->speed_min > 0 &&
-            o->speed_max > o->speed_min) {
+        if (cli_parse_double(buf, &o->speed_min) && cli_parse_double(c1 + 1, &o->speed_max) &&
+            cli_parse_double(c2 + 1, &n) && n == (double)(int)n && n >= 2 && n <= 100000 &&
+            o->speed_min > 0 && o->speed_max > o->speed_min) {
             o->nspeeds = (int)n;
             return 0;
         }
@@ -41,21 +40,17 @@ static int parse_speeds(const char *text, lg_flutter_run_opts *o)
 static int parse_options(const cli_args *a, lg_flutter_run_opts *o)
 {
     int rc = cli_check_known(a);
-    if (rc)
-        return rc;
+    if (rc) return rc;
     *o = lg_flutter_run_default_opts();
-    if ((rc = parse_speeds(cli_opt(a, "--speeds"), o)) != 0)
-        return rc;
+    if ((rc = parse_speeds(cli_opt(a, "--speeds"), o)) != 0) return rc;
     const char *method = cli_opt(a, "--method");
-    if (method && strcmp(method, "k") == 0)
-        o->kind = LG_FLUTTER_KIND_K;
+    if (method && strcmp(method, "k") == 0) o->kind = LG_FLUTTER_KIND_K;
     else if (method && strcmp(method, "pk") != 0)
         return cli_fail(LG_ERR_USAGE, "--method must be pk or k, not '%s'", method);
     o->theory = cli_opt(a, "--theory");
     o->speed_unit = cli_opt(a, "--speed-unit");
     const char *plot = cli_opt(a, "--plot");
-    if (plot && !*plot)
-        return cli_fail(LG_ERR_USAGE, "--plot needs a file name");
+    if (plot && !*plot) return cli_fail(LG_ERR_USAGE, "--plot needs a file name");
     return 0;
 }
 
@@ -64,8 +59,7 @@ static int write_plot(const char *path, const lg_flutter *f, const char *title)
 {
     cli_outfile out;
     int rc = cli_outfile_open(&out, path);
-    if (rc)
-        return rc;
+    if (rc) return rc;
     char *err = NULL;
     lg_status st = cli_outfile_close(&out, lg_flutter_write_svg(f, title, out.f, &err), false);
     return cli_report(st, err);
@@ -75,11 +69,9 @@ int cli_cmd_flutter(const cli_args *a)
 {
     lg_flutter_run_opts o;
     int rc = parse_options(a, &o);
-    if (rc)
-        return rc;
+    if (rc) return rc;
     lg_system *s;
-    if ((rc = cli_load(a, &s)) != 0)
-        return rc;
+    if ((rc = cli_load(a, &s)) != 0) return rc;
     char *err = NULL;
     lg_flutter *f = NULL;
     lg_status st = lg_system_flutter(s, &o, &f, &err);
@@ -91,7 +83,7 @@ int cli_cmd_flutter(const cli_args *a)
     rc = plot ? write_plot(plot, f, a->model) : 0;
     if (rc == 0) {
         lg_format fmt = cli_flag(a, "--json") ? LG_FORMAT_JSON : LG_FORMAT_TEXT;
-        st = lg_flutter_write(f, fmt, stdout, &err);   /* before err is read */
+        st = lg_flutter_write(f, fmt, stdout, &err); /* before err is read */
         rc = cli_report(st, err);
     }
     lg_flutter_free(f);

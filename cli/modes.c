@@ -12,7 +12,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define DEFAULT_POINTS 201      /* stations per beam for the CSV and the plot */
+#define DEFAULT_POINTS 201 /* stations per beam for the CSV and the plot */
 
 /* The beam options take a file name or a count: an empty one (--shapes=)
  * is an error here, where --about= is the empty list of the others. */
@@ -32,7 +32,8 @@ static int check_options(const cli_args *a)
     for (int i = 0; i < a->nopts; i++) {
         const cli_opt_item *o = &a->opts[i];
         if (is_beam_option(o->key) && (!o->value || !*o->value))
-            return cli_fail(LG_ERR_USAGE, "option %s needs a value (%s=VALUE)", o->key, o->key);
+            return cli_fail(LG_ERR_USAGE, "option %s needs a value (%s=VALUE)", o->key,
+                            o->key);
     }
     return cli_check_known(a);
 }
@@ -44,8 +45,10 @@ static int shape_points(const cli_args *a, int *points)
     if (!text) return 0;
     double v;
     if (!cli_parse_double(text, &v) || v != (double)(int)v || v < 2 || v > 1000000)
-        return cli_fail(LG_ERR_USAGE, "--shapes expects a whole number of points from 2 to "
-                                      "1000000, got '%s'", text);
+        return cli_fail(LG_ERR_USAGE,
+                        "--shapes expects a whole number of points from 2 to "
+                        "1000000, got '%s'",
+                        text);
     *points = (int)v;
     return 0;
 }
@@ -86,7 +89,7 @@ static int write_outputs(const cli_args *a, const lg_modes *md, int points)
     lg_modes_write_opts o = lg_modes_write_default_opts();
     o.format = cli_flag(a, "--json") ? LG_FORMAT_JSON : LG_FORMAT_TEXT;
     o.shape_points = cli_opt(a, "--shapes") ? points : 0;
-    lg_status st = lg_modes_write(md, &o, stdout, &err);   /* before err is read */
+    lg_status st = lg_modes_write(md, &o, stdout, &err); /* before err is read */
     return cli_report(st, err);
 }
 

@@ -18,8 +18,8 @@ int cli_outfile_open(cli_outfile *o, const char *path)
     struct stat sb;
     o->path = path;
     o->in_place = stat(path, &sb) == 0 && !S_ISREG(sb.st_mode);
-    int len = snprintf(o->partial, sizeof o->partial, "%s%s", path,
-                       o->in_place ? "" : ".partial");
+    int len =
+        snprintf(o->partial, sizeof o->partial, "%s%s", path, o->in_place ? "" : ".partial");
     if (len < 0 || (size_t)len >= sizeof o->partial)
         return cli_fail(LG_ERR_USAGE, "the file name '%s' is too long", path);
     o->f = fopen(o->partial, "w");

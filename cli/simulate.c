@@ -26,9 +26,9 @@ typedef struct writer {
     double t_end;
     struct timespec start;
     int last_percent;
-    int m;                      /* --reactions: the number of multipliers, else 0 */
-    lg_outputs *outs;           /* --outputs: the model's output statements ... */
-    double *ovals;              /* ... and their values at the row; else NULL */
+    int m;            /* --reactions: the number of multipliers, else 0 */
+    lg_outputs *outs; /* --outputs: the model's output statements ... */
+    double *ovals;    /* ... and their values at the row; else NULL */
 } writer;
 
 static double elapsed(const struct timespec *t0)
@@ -59,7 +59,8 @@ static void header(writer *w)
     if (w->json) {
         fputs("{\"columns\": [\"t\"", w->out);
         for (int k = 0; k < w->n; k++) fprintf(w->out, ", \"%s\"", lg_system_coord_name(s, k));
-        for (int k = 0; k < w->n; k++) fprintf(w->out, ", \"%s'\"", lg_system_coord_name(s, k));
+        for (int k = 0; k < w->n; k++)
+            fprintf(w->out, ", \"%s'\"", lg_system_coord_name(s, k));
         for (int k = 0; k < w->m; k++) fprintf(w->out, ", \"lambda_%d\"", k + 1);
         for (int k = 0; w->outs && k < lg_system_noutputs(s); k++)
             fprintf(w->out, ", \"%s\"", lg_system_output_name(s, k));
@@ -81,8 +82,9 @@ static int row(double t, const double *q, const double *v, const double *energy,
                const double *lambda, void *user)
 {
     writer *w = user;
-    if (w->rows == 0) header(w);    /* only once the run has started: a
-                                       rejected run writes nothing */
+    if (w->rows == 0)
+        header(w); /* only once the run has started: a
+                      rejected run writes nothing */
     const char *sep = w->json ? ", " : ",";
     if (w->json) fputs(w->rows ? ",\n  [" : "\n  [", w->out);
     fprintf(w->out, "%.16g", t);
@@ -112,7 +114,8 @@ static int parse_number_opt(const cli_args *a, const char *key, double *out)
 {
     const char *v = cli_opt(a, key);
     if (!v) return 0;
-    if (!cli_parse_double(v, out)) return cli_fail(LG_ERR_USAGE, "%s expects a number, got '%s'", key, v);
+    if (!cli_parse_double(v, out))
+        return cli_fail(LG_ERR_USAGE, "%s expects a number, got '%s'", key, v);
     return 0;
 }
 
@@ -165,13 +168,13 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, writer *w, char **err)
 
 /* --reactions: the columns lambda_1.. after the velocities (a model
  * without constraints has none to give: a usage error). */
-static int reactions_columns(const cli_args *a, const lg_system *s, writer *w,
-                             lg_sim_opts *o)
+static int reactions_columns(const cli_args *a, const lg_system *s, writer *w, lg_sim_opts *o)
 {
     if (!cli_flag(a, "--reactions")) return 0;
     w->m = lg_system_nconstraints(s);
     if (w->m == 0)
-        return cli_fail(LG_ERR_USAGE, "--reactions needs a model with `constraint` statements");
+        return cli_fail(LG_ERR_USAGE,
+                        "--reactions needs a model with `constraint` statements");
     o->reactions = true;
     return 0;
 }
@@ -228,8 +231,19 @@ int cli_cmd_simulate(const cli_args *a)
     if (rc) return rc;
     lg_system *s;
     if ((rc = cli_load(a, &s)) != 0) return rc;
-    writer w = {s, stdout, lg_system_ncoords(s), cli_flag(a, "--json"), o.energy,
-                isatty(2) != 0, 0, o.t_end, {0, 0}, -1, 0, NULL, NULL};
+    writer w = {s,
+                stdout,
+                lg_system_ncoords(s),
+                cli_flag(a, "--json"),
+                o.energy,
+                isatty(2) != 0,
+                0,
+                o.t_end,
+                {0, 0},
+                -1,
+                0,
+                NULL,
+                NULL};
     if ((rc = reactions_columns(a, s, &w, &o)) != 0 || (rc = output_columns(a, s, &w)) != 0) {
         writer_free(&w);
         lg_system_free(s);
@@ -255,8 +269,8 @@ int cli_cmd_simulate(const cli_args *a)
         st = cli_outfile_close(&csv, st, true);
         /* Complete rows only (see writer): what was integrated stays usable. */
         if (st != LG_OK && !csv.in_place)
-            fprintf(stderr, "lagrange: %s not written; the %ld complete rows are in %s\n", path,
-                    w.rows, csv.partial);
+            fprintf(stderr, "lagrange: %s not written; the %ld complete rows are in %s\n",
+                    path, w.rows, csv.partial);
         /* Only beside a regular file: not beside a FIFO or /dev/null. */
         if (st == LG_OK && !csv.in_place) st = write_units_sidecar(s, &o, &w, path, &err);
     }

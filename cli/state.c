@@ -26,12 +26,14 @@ static int parse_item(const lg_system *s, const char *item, size_t len, bool ful
     size_t nlen = (size_t)(eq - item);
     char value[128];
     size_t vlen = len - nlen - 1;
-    if (vlen >= sizeof value) return cli_fail(LG_ERR_USAGE, "value too long in '%.*s'", (int)len, item);
+    if (vlen >= sizeof value)
+        return cli_fail(LG_ERR_USAGE, "value too long in '%.*s'", (int)len, item);
     memcpy(value, eq + 1, vlen);
     value[vlen] = '\0';
     double v;
     if (!cli_parse_double(value, &v))
-        return cli_fail(LG_ERR_USAGE, "'%s' is not a finite number (in '%.*s')", value, (int)len, item);
+        return cli_fail(LG_ERR_USAGE, "'%s' is not a finite number (in '%.*s')", value,
+                        (int)len, item);
     if (full && nlen == 1 && item[0] == 't') {
         st->t = v;
         return 0;

@@ -11,7 +11,7 @@
 
 #include <stdbool.h>
 
-typedef struct cli_state {      /* a state from --at or --about */
+typedef struct cli_state { /* a state from --at or --about */
     double *q, *v, t;
 } cli_state;
 

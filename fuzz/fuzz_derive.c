@@ -31,14 +31,14 @@
 #include <stdio.h>
 #include <stdlib.h>
 
-#define MAX_INPUT 4096
+#define MAX_INPUT  4096
 #define NODE_LIMIT 200000
-#define MAX_COORDS 16   /* derive only models this small (see above) */
+#define MAX_COORDS 16 /* derive only models this small (see above) */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv);
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size);
 
-static FILE *sink;   /* opened once: a file per input would dominate the run */
+static FILE *sink; /* opened once: a file per input would dominate the run */
 
 int LLVMFuzzerInitialize(int *argc, char ***argv)
 {
@@ -69,7 +69,7 @@ static void write_all_formats(lg_system *s)
     static const lg_format formats[] = {LG_FORMAT_TEXT, LG_FORMAT_LATEX, LG_FORMAT_JSON};
     for (size_t i = 0; i < sizeof formats / sizeof formats[0]; i++) {
         char *err = NULL;
-        rewind(sink);   /* the file holds at most one output */
+        rewind(sink); /* the file holds at most one output */
         lg_status st = lg_system_write_equations(s, formats[i], sink, &err);
         lg_string_free(err);
         if (st != LG_OK) return;
@@ -78,7 +78,7 @@ static void write_all_formats(lg_system *s)
 
 int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
 {
-    if (size > MAX_INPUT) return -1;   /* -1: not added to the corpus */
+    if (size > MAX_INPUT) return -1; /* -1: not added to the corpus */
     lg_system *s = NULL;
     char *err = NULL;
     lg_status st = lg_system_load("fuzz.lgr", (const char *)data, size, &s, &err);

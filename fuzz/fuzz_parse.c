@@ -22,7 +22,7 @@ int LLVMFuzzerTestOneInput(const uint8_t *data, size_t size)
     char *err = NULL;
     lg_status st = lg_system_load("fuzz.lgr", (const char *)data, size, &s, &err);
     if (err) {
-        volatile size_t n = strlen(err);   /* touches every byte of the message */
+        volatile size_t n = strlen(err); /* touches every byte of the message */
         (void)n;
     }
     if (st == LG_OK) {

@@ -69,7 +69,7 @@ extern "C" {
 #define LAGRANGE_VERSION_MINOR 3
 #define LAGRANGE_VERSION_PATCH 0
 /** @cond */
-#define LG_STRINGIFY_(x) #x
+#define LG_STRINGIFY_(x)            #x
 #define LG_VERSION_STRING_(a, b, c) LG_STRINGIFY_(a) "." LG_STRINGIFY_(b) "." LG_STRINGIFY_(c)
 /** @endcond */
 /** The version as a string, "MAJOR.MINOR.PATCH". */
@@ -88,15 +88,15 @@ LG_API const char *lg_version(void);
 
 /** Status codes, which are also the command-line program's exit codes. */
 typedef enum lg_status {
-    LG_OK = 0,            /**< success */
-    LG_ERR_MODEL = 1,     /**< the model text has errors (located) */
-    LG_ERR_USAGE = 2,     /**< bad arguments: unknown option, parameter, name */
-    LG_ERR_NUMERIC = 3,   /**< a numerical failure: singular matrix, no convergence, a
-                               non-finite value, a failed integration */
-    LG_ERR_IO = 4,        /**< a file could not be read or written, or a callback asked
-                               to stop */
-    LG_ERR_NOMEM = 5,     /**< out of memory, or expressions grew beyond limits */
-    LG_ERR_LIMIT = 6      /**< the input exceeds a documented size limit */
+    LG_OK = 0,          /**< success */
+    LG_ERR_MODEL = 1,   /**< the model text has errors (located) */
+    LG_ERR_USAGE = 2,   /**< bad arguments: unknown option, parameter, name */
+    LG_ERR_NUMERIC = 3, /**< a numerical failure: singular matrix, no convergence, a
+                             non-finite value, a failed integration */
+    LG_ERR_IO = 4,      /**< a file could not be read or written, or a callback asked
+                             to stop */
+    LG_ERR_NOMEM = 5,   /**< out of memory, or expressions grew beyond limits */
+    LG_ERR_LIMIT = 6    /**< the input exceeds a documented size limit */
 } lg_status;
 
 /** A short description of a status ("numerical failure"); a static string,
@@ -139,8 +139,7 @@ LG_API void lg_system_free(lg_system *s);
  *  @return ::LG_ERR_USAGE for an unknown name, a non-finite value, or a
  *          value that makes a dependent parameter or an initial value
  *          non-finite (the system is then unchanged) */
-LG_API lg_status lg_system_set_param(lg_system *s, const char *name, double value,
-                                     char **err);
+LG_API lg_status lg_system_set_param(lg_system *s, const char *name, double value, char **err);
 
 /** The number of generalized coordinates n (>= 1). */
 LG_API int lg_system_ncoords(const lg_system *s);
@@ -157,9 +156,9 @@ LG_API double lg_system_param_value(const lg_system *s, int k);
 
 /** Output formats. */
 typedef enum lg_format {
-    LG_FORMAT_TEXT,       /**< the model language's own syntax */
-    LG_FORMAT_LATEX,      /**< an align* environment */
-    LG_FORMAT_JSON        /**< JSON (entries as strings, or numbers where evaluated) */
+    LG_FORMAT_TEXT,  /**< the model language's own syntax */
+    LG_FORMAT_LATEX, /**< an align* environment */
+    LG_FORMAT_JSON   /**< JSON (entries as strings, or numbers where evaluated) */
 } lg_format;
 
 /** Derives the equations.  Done once: later calls return ::LG_OK at once,
@@ -170,26 +169,23 @@ LG_API lg_status lg_system_derive(lg_system *s, char **err);
 /** Writes the equations, one per coordinate: sum_k M_jk q_k'' = f_j.
  *  Nothing is written on failure.  `out` is an open stream.
  *  @return ::LG_ERR_IO when the write fails */
-LG_API lg_status lg_system_write_equations(lg_system *s, lg_format fmt, FILE *out,
-                                           char **err);
+LG_API lg_status lg_system_write_equations(lg_system *s, lg_format fmt, FILE *out, char **err);
 
 /** A state: coordinates, velocities and time. */
 typedef struct lg_state {
-    const double *q;      /**< n coordinates; NULL: all 0 */
-    const double *v;      /**< n velocities q'; NULL: all 0 */
-    double t;             /**< time */
+    const double *q; /**< n coordinates; NULL: all 0 */
+    const double *v; /**< n velocities q'; NULL: all 0 */
+    double t;        /**< time */
 } lg_state;
 
 /** M (n*n) and f (n) at a state, into caller-owned arrays.
  *  @return ::LG_ERR_NUMERIC, naming the entry, when a value is not finite
  *          (M and f then hold the entries computed so far) */
-LG_API lg_status lg_system_eval(lg_system *s, lg_state st, double *M, double *f,
-                                char **err);
+LG_API lg_status lg_system_eval(lg_system *s, lg_state st, double *M, double *f, char **err);
 
 /** Writes the contract's JSON of M and f at a state (what `lagrange derive
  *  --format json --at ...` prints). */
-LG_API lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out,
-                                           char **err);
+LG_API lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out, char **err);
 
 /** Writes the summary of `lagrange check`: coordinates, parameters,
  *  energies, forces, conservative/rheonomic, and the units verdicts. */
@@ -200,9 +196,9 @@ LG_API lg_status lg_system_write_check(lg_system *s, FILE *out, char **err);
 /** Which matrix of M q'' + C q' + K q = 0 lg_linearization_matrix() and
  *  lg_modes_matrix() return. */
 typedef enum lg_matrix_kind {
-    LG_MATRIX_M,          /**< the mass matrix M(q0, t) */
-    LG_MATRIX_C,          /**< the damping matrix -df/dq' */
-    LG_MATRIX_K           /**< the stiffness matrix -df/dq */
+    LG_MATRIX_M, /**< the mass matrix M(q0, t) */
+    LG_MATRIX_C, /**< the damping matrix -df/dq' */
+    LG_MATRIX_K  /**< the stiffness matrix -df/dq */
 } lg_matrix_kind;
 
 /** The linearization about a static equilibrium: M, C, K and q0. */
@@ -210,12 +206,12 @@ typedef struct lg_linearization lg_linearization;
 
 /** Options of lg_system_linearize(). */
 typedef struct lg_linearize_opts {
-    const double *about;  /**< Newton's starting point (n values, copied); NULL: the
-                               model's init values */
-    double t;             /**< the time frozen for the equilibrium: f(q0, 0, t) = 0
-                               (default 0) */
-    int max_iterations;   /**< Newton's limit, default 100; 0 accepts only a starting
-                               point that already is an equilibrium */
+    const double *about; /**< Newton's starting point (n values, copied); NULL: the
+                              model's init values */
+    double t;            /**< the time frozen for the equilibrium: f(q0, 0, t) = 0
+                              (default 0) */
+    int max_iterations;  /**< Newton's limit, default 100; 0 accepts only a starting
+                              point that already is an equilibrium */
 } lg_linearize_opts;
 
 /** The defaults: start from the init values, t = 0, 100 iterations. */
@@ -251,9 +247,9 @@ typedef struct lg_modes lg_modes;
 
 /** Options of lg_system_modes(). */
 typedef struct lg_modes_opts {
-    const double *about;  /**< Newton's starting point (n values), NULL: the model's
-                               init values */
-    int nlowest;          /**< 0: all modes, else the lowest nlowest */
+    const double *about; /**< Newton's starting point (n values), NULL: the model's
+                              init values */
+    int nlowest;         /**< 0: all modes, else the lowest nlowest */
 } lg_modes_opts;
 
 /** The defaults: from the init values, all modes. */
@@ -284,11 +280,11 @@ LG_API const double *lg_modes_equilibrium(const lg_modes *md);
 LG_API const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which);
 /** Options of lg_modes_write(). */
 typedef struct lg_modes_write_opts {
-    lg_format format;     /**< ::LG_FORMAT_TEXT (the table, the default) or
-                               ::LG_FORMAT_JSON (the contract's JSON) */
-    int shape_points;     /**< > 1: sample every beam's deflection at this many
-                               equally spaced points: the JSON gains "beam_shapes"
-                               (see docs/beams.md), the table a section; 0: none */
+    lg_format format; /**< ::LG_FORMAT_TEXT (the table, the default) or
+                           ::LG_FORMAT_JSON (the contract's JSON) */
+    int shape_points; /**< > 1: sample every beam's deflection at this many
+                           equally spaced points: the JSON gains "beam_shapes"
+                           (see docs/beams.md), the table a section; 0: none */
 } lg_modes_write_opts;
 
 /** The defaults: the table, no beam shapes. */
@@ -304,38 +300,38 @@ LG_API lg_status lg_modes_write(const lg_modes *md, const lg_modes_write_opts *o
 
 /** Integration methods. */
 typedef enum lg_method {
-    LG_METHOD_RK,         /**< adaptive explicit Runge-Kutta (ARKODE), the default */
-    LG_METHOD_BDF,        /**< BDF (CVODE) with the symbolic Jacobian: stiff models */
-    LG_METHOD_NEWMARK     /**< Newmark average acceleration, fixed step dt: linear models */
+    LG_METHOD_RK,     /**< adaptive explicit Runge-Kutta (ARKODE), the default */
+    LG_METHOD_BDF,    /**< BDF (CVODE) with the symbolic Jacobian: stiff models */
+    LG_METHOD_NEWMARK /**< Newmark average acceleration, fixed step dt: linear models */
 } lg_method;
 
 /** Options of lg_system_simulate(); make them with lg_sim_default_opts(). */
 typedef struct lg_sim_opts {
-    double t_end;         /**< the final time; required, > 0 */
-    double dt;            /**< output interval (Newmark: the step); 0: t_end/1000 */
-    double rtol;          /**< relative tolerance, default 1e-8 */
-    double atol;          /**< absolute tolerance, default 1e-10 */
-    lg_method method;     /**< default ::LG_METHOD_RK */
-    bool energy;          /**< pass T and V to the row callback */
-    bool reactions;       /**< pass the constraints' multipliers to the row callback
-                               (a model with `constraint`s; default false) */
-    long max_steps;       /**< internal steps per output interval; 0: default */
-    bool jit;             /**< compile the right-hand side to native code with the
-                               system's C compiler (`cc` on PATH) and load it; when that
-                               is not possible the tape is used and lg_sim_stats::note
-                               says why.  No effect with ::LG_METHOD_NEWMARK.  Default
-                               false. */
+    double t_end;     /**< the final time; required, > 0 */
+    double dt;        /**< output interval (Newmark: the step); 0: t_end/1000 */
+    double rtol;      /**< relative tolerance, default 1e-8 */
+    double atol;      /**< absolute tolerance, default 1e-10 */
+    lg_method method; /**< default ::LG_METHOD_RK */
+    bool energy;      /**< pass T and V to the row callback */
+    bool reactions;   /**< pass the constraints' multipliers to the row callback
+                           (a model with `constraint`s; default false) */
+    long max_steps;   /**< internal steps per output interval; 0: default */
+    bool jit;         /**< compile the right-hand side to native code with the
+                           system's C compiler (`cc` on PATH) and load it; when that
+                           is not possible the tape is used and lg_sim_stats::note
+                           says why.  No effect with ::LG_METHOD_NEWMARK.  Default
+                           false. */
 } lg_sim_opts;
 
 /** What a run did. */
 typedef struct lg_sim_stats {
-    long steps;           /**< internal steps */
-    long rhs_evals;       /**< right-hand-side evaluations */
-    long rows;            /**< rows delivered */
-    double t_reached;     /**< the last time reached */
-    bool jit;             /**< the right-hand side ran as native code */
-    char note[256];       /**< a notice for the user ("" when none): why the native
-                               right-hand side asked for was not used */
+    long steps;       /**< internal steps */
+    long rhs_evals;   /**< right-hand-side evaluations */
+    long rows;        /**< rows delivered */
+    double t_reached; /**< the last time reached */
+    bool jit;         /**< the right-hand side ran as native code */
+    char note[256];   /**< a notice for the user ("" when none): why the native
+                           right-hand side asked for was not used */
 } lg_sim_stats;
 
 /** The row callback: called at t = 0, every dt, and at t_end, with q and v
@@ -344,8 +340,8 @@ typedef struct lg_sim_stats {
  *  lambda_1..lambda_m at the row's state (m = lg_system_nconstraints();
  *  else NULL); all valid during the call.  Return non-zero to stop the run:
  *  the status is then ::LG_ERR_IO (the caller could not write). */
-typedef int (*lg_sim_row_fn)(double t, const double *q, const double *v,
-                             const double *energy, const double *lambda, void *user);
+typedef int (*lg_sim_row_fn)(double t, const double *q, const double *v, const double *energy,
+                             const double *lambda, void *user);
 
 /** The defaults: t_end 0 (to be set), dt 0, rtol 1e-8, atol 1e-10, RK, no
  *  energy, no reactions, default max_steps, no jit. */
@@ -378,11 +374,11 @@ LG_API lg_status lg_system_write_column_units(lg_system *s, const lg_sim_opts *o
 
 /** Options of lg_system_write_c(). */
 typedef struct lg_codegen_opts {
-    const char *name;     /**< the prefix of every generated identifier, a C identifier
-                               of at most 64 characters; NULL: made from the model's file
-                               name ("double_pendulum" for double_pendulum.lgr, "model"
-                               for standard input) */
-    bool header_only;     /**< write only the declarations (a header for the file) */
+    const char *name; /**< the prefix of every generated identifier, a C identifier
+                           of at most 64 characters; NULL: made from the model's file
+                           name ("double_pendulum" for double_pendulum.lgr, "model"
+                           for standard input) */
+    bool header_only; /**< write only the declarations (a header for the file) */
 } lg_codegen_opts;
 
 /** The defaults: the name from the file, the whole file. */
@@ -430,7 +426,8 @@ LG_API lg_status lg_system_beam_field(const lg_system *s, int b, const double *q
  *  and, per beam, `points` rows (x from 0 to the length) of the static
  *  deflection and each mode's deflection w(x) (shape-normalized as the modes).
  *  @return ::LG_ERR_USAGE when the model has no beam or points < 2 */
-LG_API lg_status lg_modes_write_beam_csv(const lg_modes *md, int points, FILE *out, char **err);
+LG_API lg_status lg_modes_write_beam_csv(const lg_modes *md, int points, FILE *out,
+                                         char **err);
 /** Writes an SVG document with one panel per mode, each drawing every
  *  beam's deflection w(x) and titled with the mode's frequency in Hz.
  *  `title` heads the page (may be NULL).
@@ -491,20 +488,20 @@ LG_API const double *lg_modes_multipliers(const lg_modes *md);
 
 /** How lg_system_flutter() solves the flutter equation. */
 typedef enum lg_flutter_kind {
-    LG_FLUTTER_KIND_PK = 0,   /**< the p-k method (as Nastran's PK), the default */
-    LG_FLUTTER_KIND_K = 1     /**< the k method (V-g): the structural damping g needed */
+    LG_FLUTTER_KIND_PK = 0, /**< the p-k method (as Nastran's PK), the default */
+    LG_FLUTTER_KIND_K = 1   /**< the k method (V-g): the structural damping g needed */
 } lg_flutter_kind;
 
 /** Options of lg_system_flutter(); make them with lg_flutter_run_default_opts(). */
 typedef struct lg_flutter_run_opts {
     double speed_min, speed_max; /**< the speeds swept, in speed_unit: 0 < min < max */
-    int nspeeds;          /**< >= 2: equally spaced speeds (p-k), or as many reduced
-                               frequencies covering them, evenly in 1/k (k method) */
-    lg_flutter_kind kind; /**< default ::LG_FLUTTER_KIND_PK */
-    const char *theory;   /**< "steady", "quasi_steady", "theodorsen" or "jones"; NULL:
-                               the model's `air` statement's */
-    const char *speed_unit; /**< a unit of speed the units module knows ("m/s", "ft/s",
-                                 "knot", "mph", "km/h"); NULL: m/s.  Speeds in and out. */
+    int nspeeds;                 /**< >= 2: equally spaced speeds (p-k), or as many reduced
+                                      frequencies covering them, evenly in 1/k (k method) */
+    lg_flutter_kind kind;        /**< default ::LG_FLUTTER_KIND_PK */
+    const char *theory;          /**< "steady", "quasi_steady", "theodorsen" or "jones"; NULL:
+                                      the model's `air` statement's */
+    const char *speed_unit;      /**< a unit of speed the units module knows ("m/s", "ft/s",
+                                      "knot", "mph", "km/h"); NULL: m/s.  Speeds in and out. */
 } lg_flutter_run_opts;
 
 /** The result of a flutter analysis (p-k or k) with divergence. */
@@ -512,14 +509,14 @@ typedef struct lg_flutter lg_flutter;
 
 /** One mode at one point of the sweep (SI units). */
 typedef struct lg_flutter_sample {
-    double speed;         /**< U, m/s */
-    double k;             /**< omega b / U, b the reference semi-chord */
-    double omega;         /**< rad/s */
-    double g;             /**< damping: p-k 2 Re p / Im p, k method the g needed; NaN for
-                               a real root */
-    double p_re, p_im;    /**< the root p (p-k; the k method: g omega / 2, omega) */
-    bool real_root;       /**< p-k: a zero-frequency root */
-    bool converged;       /**< p-k: its k iteration converged */
+    double speed;      /**< U, m/s */
+    double k;          /**< omega b / U, b the reference semi-chord */
+    double omega;      /**< rad/s */
+    double g;          /**< damping: p-k 2 Re p / Im p, k method the g needed; NaN for
+                            a real root */
+    double p_re, p_im; /**< the root p (p-k; the k method: g omega / 2, omega) */
+    bool real_root;    /**< p-k: a zero-frequency root */
+    bool converged;    /**< p-k: its k iteration converged */
 } lg_flutter_sample;
 
 /** The defaults: no speeds (to be set), p-k, the model's theory, m/s. */
@@ -535,8 +532,8 @@ LG_API lg_flutter_run_opts lg_flutter_run_default_opts(void);
  *  @return ::LG_ERR_USAGE (bad options, a model without a lifting surface
  *          or air density), ::LG_ERR_NUMERIC (no equilibrium, a structure
  *          that is singular or unstable at rest, a failed eigen solution) */
-LG_API lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutter **out,
-                                   char **err);
+LG_API lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o,
+                                   lg_flutter **out, char **err);
 /** Frees a result (NULL is ignored). */
 LG_API void lg_flutter_free(lg_flutter *f);
 /** True when a mode's damping crosses zero to unstable (not divergence) in the sweep. */

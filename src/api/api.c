@@ -63,20 +63,20 @@ static char *diags_to_string(const lg_diags *d)
     lg_diags_print(d, mem);
     fclose(mem);
     if (!buf) return NULL;
-    char *copy = lg_strdup(buf);    /* callers free with lg_string_free */
+    char *copy = lg_strdup(buf); /* callers free with lg_string_free */
     free(buf);
     return copy;
 }
 
-lg_status lg_system_load(const char *file, const char *text, size_t len,
-                         lg_system **out, char **err)
+lg_status lg_system_load(const char *file, const char *text, size_t len, lg_system **out,
+                         char **err)
 {
     *out = NULL;
     if (err) *err = NULL;
     if (len > LG_MAX_MODEL_BYTES)
         return lg_api_fail(err, LG_ERR_LIMIT,
-                           "%s: error: the model is %zu bytes; the limit is %d MiB",
-                           file, len, LG_MAX_MODEL_BYTES >> 20);
+                           "%s: error: the model is %zu bytes; the limit is %d MiB", file, len,
+                           LG_MAX_MODEL_BYTES >> 20);
     lg_system *s = lg_calloc(1, sizeof *s);
     if (!s) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     s->file = lg_strdup(file);
@@ -131,8 +131,7 @@ lg_status lg_system_load_file(const char *path, lg_system **out, char **err)
         size_t got = fread(buf + len, 1, cap - len, f);
         len += got;
         if (got == 0) {
-            if (ferror(f))
-                st = lg_api_fail(err, LG_ERR_IO, "%s: error: read failed", label);
+            if (ferror(f)) st = lg_api_fail(err, LG_ERR_IO, "%s: error: read failed", label);
             break;
         }
     }
@@ -158,11 +157,11 @@ void lg_system_free(lg_system *s)
 lg_status lg_system_set_param(lg_system *s, const char *name, double value, char **err)
 {
     if (lg_model_find_param(s->model, name) < 0)
-        return lg_api_fail(err, LG_ERR_USAGE, "parameter '%s': the model has no parameter '%s'",
-                           name, name);
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "parameter '%s': the model has no parameter '%s'", name, name);
     if (!isfinite(value))
-        return lg_api_fail(err, LG_ERR_USAGE, "parameter '%s': the value is not a finite number",
-                           name);
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "parameter '%s': the value is not a finite number", name);
     lg_diags d;
     lg_diags_init(&d, s->file, s->text, strlen(s->text));
     int rc = lg_model_set_param(s->model, name, value, &d);
@@ -178,9 +177,15 @@ lg_status lg_system_set_param(lg_system *s, const char *name, double value, char
 }
 
 int lg_system_ncoords(const lg_system *s) { return s->model->ncoords; }
-const char *lg_system_coord_name(const lg_system *s, int k) { return s->model->coords[k].name; }
+const char *lg_system_coord_name(const lg_system *s, int k)
+{
+    return s->model->coords[k].name;
+}
 int lg_system_nparams(const lg_system *s) { return s->model->nparams; }
-const char *lg_system_param_name(const lg_system *s, int k) { return s->model->params[k].name; }
+const char *lg_system_param_name(const lg_system *s, int k)
+{
+    return s->model->params[k].name;
+}
 double lg_system_param_value(const lg_system *s, int k) { return s->model->params[k].value; }
 
 /* ---- deriving -------------------------------------------------------------------- */
@@ -193,7 +198,7 @@ lg_status lg_system_derive(lg_system *s, char **err)
         return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, e.msg);
     if (s->model->nconstraints == 0 || s->cons) return LG_OK;
     if (lg_cons_derive(s->model, &s->cons, &e) == LG_OK) return LG_OK;
-    lg_eom_free(s->eom);        /* the next lg_system_derive starts over */
+    lg_eom_free(s->eom); /* the next lg_system_derive starts over */
     s->eom = NULL;
     return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: %s", s->file, e.msg);
 }
@@ -202,7 +207,8 @@ lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err)
 {
     lg_status st = LG_OK;
     if (lg_strbuf_status(b) != LG_PRINT_OK)
-        st = lg_api_fail(err, lg_strbuf_status(b) == LG_PRINT_ENOMEM ? LG_ERR_NOMEM : LG_ERR_LIMIT,
+        st = lg_api_fail(err,
+                         lg_strbuf_status(b) == LG_PRINT_ENOMEM ? LG_ERR_NOMEM : LG_ERR_LIMIT,
                          "error: %s", lg_strbuf_message(b));
     else if (fputs(lg_strbuf_cstr(b), out) == EOF || fflush(out) != 0)
         st = lg_api_fail(err, LG_ERR_IO, "error: writing the output failed");
@@ -244,10 +250,11 @@ lg_status lg_system_eval(lg_system *s, lg_state st, double *M, double *f, char *
     for (int j = 0; j < n && rc == LG_OK; j++) {
         f[j] = lg_ex_eval(m->ar, s->eom->f[j], vals);
         if (!isfinite(f[j]))
-            rc = lg_api_fail(err, LG_ERR_NUMERIC,
-                             "error: the forcing f[%s] is not finite at this state (a division "
-                             "by zero or a function outside its domain)",
-                             m->coords[j].name);
+            rc =
+                lg_api_fail(err, LG_ERR_NUMERIC,
+                            "error: the forcing f[%s] is not finite at this state (a division "
+                            "by zero or a function outside its domain)",
+                            m->coords[j].name);
     }
     lg_free(vals);
     return rc;

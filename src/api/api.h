@@ -6,24 +6,24 @@
 #ifndef LG_API_INTERNAL_H
 #define LG_API_INTERNAL_H
 
-#include "lagrange.h"
 #include "base/json.h"
 #include "exec/constrained.h"
+#include "lagrange.h"
 #include "mech/eom.h"
 #include "model/model.h"
 #include "sym/print.h"
 
-#define LG_MAX_MODEL_BYTES (16 << 20)   /* the largest model text accepted */
+#define LG_MAX_MODEL_BYTES (16 << 20) /* the largest model text accepted */
 
 struct lg_system {
     lg_model *model;
-    lg_eom *eom;                /* NULL until derived */
-    struct lg_cons *cons;       /* the constraints' G, w, gamma (constraint.h), derived
-                                   with eom when the model has constraints, else NULL */
-    char *file;                 /* the name used in messages */
-    char *text;                 /* the model text (for diagnostics) */
-    struct lg_outunits *units;  /* the units of the outputs (outunits.h), made
-                                   on first use; NULL until then */
+    lg_eom *eom;               /* NULL until derived */
+    struct lg_cons *cons;      /* the constraints' G, w, gamma (constraint.h), derived
+                                  with eom when the model has constraints, else NULL */
+    char *file;                /* the name used in messages */
+    char *text;                /* the model text (for diagnostics) */
+    struct lg_outunits *units; /* the units of the outputs (outunits.h), made
+                                  on first use; NULL until then */
 };
 
 /* Sets *err to a formatted message (when err is not NULL); returns st. */

@@ -40,9 +40,9 @@ lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
     lg_strbuf_printf(&b, "model: %s\n", s->file);
     lg_strbuf_printf(&b, "coordinates (%d):", m->ncoords);
     for (int k = 0; k < m->ncoords; k++)
-        lg_strbuf_printf(&b, "%s %s%s%s%s", k ? "," : "", m->coords[k].name,
-                         m->coords[k].unit ? " [" : "", m->coords[k].unit ? m->coords[k].unit : "",
-                         m->coords[k].unit ? "]" : "");
+        lg_strbuf_printf(
+            &b, "%s %s%s%s%s", k ? "," : "", m->coords[k].name, m->coords[k].unit ? " [" : "",
+            m->coords[k].unit ? m->coords[k].unit : "", m->coords[k].unit ? "]" : "");
     lg_strbuf_printf(&b, "\nparameters (%d):", m->nparams);
     for (int k = 0; k < m->nparams; k++) {
         lg_strbuf_printf(&b, "%s %s = ", k ? "," : "", m->params[k].name);
@@ -57,7 +57,8 @@ lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
     lg_strbuf_puts(&b, "non-conservative generalized forces:\n");
     check_forces(&b, s);
     lg_strbuf_printf(&b, "conservative: %s\n", s->eom->conservative ? "yes" : "no");
-    lg_strbuf_printf(&b, "rheonomic (T or M depends on t): %s\n", s->eom->rheonomic ? "yes" : "no");
+    lg_strbuf_printf(&b, "rheonomic (T or M depends on t): %s\n",
+                     s->eom->rheonomic ? "yes" : "no");
     if (s->eom->velocity_dependent_mass)
         lg_strbuf_puts(&b, "note: T is not quadratic in the velocities: M depends on q'\n");
     lg_api_write_constraints_check(s, &b);

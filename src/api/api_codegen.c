@@ -32,7 +32,7 @@ static lg_status generate(lg_system *s, const lg_csource_config *cfg, FILE *out,
     } else if (fwrite(buf, 1, len, out) != len || fflush(out) != 0) {
         st = lg_api_fail(err, LG_ERR_IO, "error: writing the generated code failed");
     }
-    free(buf);                  /* open_memstream's buffer comes from malloc */
+    free(buf); /* open_memstream's buffer comes from malloc */
     return st;
 }
 
@@ -45,7 +45,8 @@ lg_status lg_system_write_c(lg_system *s, const lg_codegen_opts *o, FILE *out, c
         if (strlen(o->name) > 64 || !lg_csource_is_identifier(o->name))
             return lg_api_fail(err, LG_ERR_USAGE,
                                "error: the name '%s' is not a C identifier of at most 64 "
-                               "characters (or it is a reserved word of C)", o->name);
+                               "characters (or it is a reserved word of C)",
+                               o->name);
         snprintf(name, sizeof name, "%s", o->name);
     } else {
         lg_csource_default_name(s->file, name, sizeof name);
@@ -55,7 +56,8 @@ lg_status lg_system_write_c(lg_system *s, const lg_codegen_opts *o, FILE *out, c
     if (s->eom->velocity_dependent_mass)
         return lg_api_fail(err, LG_ERR_USAGE,
                            "%s: error: the mass matrix depends on the velocities (T is not "
-                           "quadratic in q'), so there is no M(q, t) to generate", s->file);
+                           "quadratic in q'), so there is no M(q, t) to generate",
+                           s->file);
     lg_csource_config cfg = {name, s->file, LAGRANGE_VERSION, o->header_only, false};
     return generate(s, &cfg, out, err);
 }

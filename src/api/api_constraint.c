@@ -6,8 +6,8 @@
  * equilibrium and modes' numerics constrained.c's.
  */
 #include "api/api.h"
-#include "exec/constrained.h"
 #include "base/alloc.h"
+#include "exec/constrained.h"
 #include "mech/constraint.h"
 
 #include <math.h>
@@ -111,7 +111,8 @@ static lg_status values_at(lg_system *s, lg_state st, cons_values *cv, char **er
             rc = lg_api_fail(err, LG_ERR_NUMERIC,
                              "error: constraint %d (lambda_%d) or its derivatives are not "
                              "finite at this state (a division by zero or a function outside "
-                             "its domain)", i + 1, i + 1);
+                             "its domain)",
+                             i + 1, i + 1);
     }
     lg_free(vals);
     return rc;
@@ -124,7 +125,8 @@ lg_status lg_system_eval_constraints(lg_system *s, lg_state st, double *c, doubl
     if (rc != LG_OK || !s->cons) return rc;
     int m = s->cons->m, n = s->cons->n;
     cons_values cv;
-    if (!lg_cons_values_alloc(&cv, m, n)) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    if (!lg_cons_values_alloc(&cv, m, n))
+        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     rc = values_at(s, st, &cv, err);
     if (rc == LG_OK) {
         if (c) memcpy(c, cv.c, (size_t)m * sizeof *c);
@@ -148,8 +150,8 @@ static lg_status augmented_failure(int rc, char **err)
 static lg_status solve_state(int n, int m, const double *M, const double *f,
                              const cons_values *cv, double *acc, double *lambda, char **err)
 {
-    int rc = lg_cons_accelerations(n, m, M, f, m ? cv->G : NULL, m ? cv->gamma : NULL, acc,
-                                   lambda);
+    int rc =
+        lg_cons_accelerations(n, m, M, f, m ? cv->G : NULL, m ? cv->gamma : NULL, acc, lambda);
     return rc == 0 ? LG_OK : augmented_failure(rc, err);
 }
 
@@ -242,12 +244,14 @@ void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b)
         lg_strbuf_printf(b, "independent motions: %d (%d coordinates, %d constraints)\n",
                          c->n - c->m, c->n, c->m);
     else
-        lg_strbuf_printf(b, "independent positions: %d (%d coordinates, %d holonomic "
-                            "constraints); independent velocities: %d\n",
+        lg_strbuf_printf(b,
+                         "independent positions: %d (%d coordinates, %d holonomic "
+                         "constraints); independent velocities: %d\n",
                          c->n - c->mh, c->n, c->mh, c->n - c->m);
 }
 
-/* ---- the time response ------------------------------------------------------------------- */
+/* ---- the time response -------------------------------------------------------------------
+ */
 
 lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
                                    struct lg_linear *lin, struct lg_eig_result *eig,
@@ -272,9 +276,10 @@ void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_json *j)
 void lg_api_cons_modes_table(const lg_api_cons_modes *cm, lg_strbuf *b)
 {
     if (cm->m == 0) return;
-    lg_strbuf_printf(b, "constraints: %d, leaving %d independent motion%s (modes of the system "
-                        "projected onto them); multipliers at the equilibrium:", cm->m, cm->r,
-                     cm->r == 1 ? "" : "s");
+    lg_strbuf_printf(b,
+                     "constraints: %d, leaving %d independent motion%s (modes of the system "
+                     "projected onto them); multipliers at the equilibrium:",
+                     cm->m, cm->r, cm->r == 1 ? "" : "s");
     for (int i = 0; i < cm->m && i < 12; i++)
         lg_strbuf_printf(b, "%s lambda_%d = %.10g", i ? "," : "", i + 1, cm->lambda[i] + 0.0);
     lg_strbuf_puts(b, cm->m > 12 ? ", ...\n" : "\n");

@@ -30,8 +30,9 @@ static void write_text_equations(lg_system *s, lg_strbuf *b, bool latex)
 {
     lg_model *m = s->model;
     if (latex) lg_strbuf_puts(b, "\\begin{align*}\n");
-    else lg_strbuf_printf(b, "# M(q, t) q'' = f(q, q', t)%s for %s\n",
-                          s->cons ? " + G^T lambda" : "", s->file);
+    else
+        lg_strbuf_printf(b, "# M(q, t) q'' = f(q, q', t)%s for %s\n",
+                         s->cons ? " + G^T lambda" : "", s->file);
     if (!latex) lg_api_units_text_comment(s, b);
     for (int j = 0; j < m->ncoords; j++) {
         lg_ex lhs = inertia_side(s, j);
@@ -146,4 +147,3 @@ lg_status lg_system_write_eval_json(lg_system *s, lg_state st, FILE *out, char *
     lg_free(f);
     return rc;
 }
-

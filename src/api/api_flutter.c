@@ -6,14 +6,14 @@
  * writers: a flutter summary table as Nastran prints it, JSON, and an SVG
  * of the V-g and V-f diagrams.
  */
+#include "api/api.h"
 #include "base/alloc.h"
 #include "base/json.h"
 #include "base/svg.h"
-#include "api/api.h"
-#include "num/eigen_complex.h"
-#include "num/aeroelastic.h"
-#include "model/lifting.h"
 #include "mech/linear.h"
+#include "model/lifting.h"
+#include "num/aeroelastic.h"
+#include "num/eigen_complex.h"
 #include "sym/units.h"
 
 #include <math.h>
@@ -42,8 +42,7 @@ lg_flutter_run_opts lg_flutter_run_default_opts(void)
 
 void lg_flutter_free(lg_flutter *f)
 {
-    if (!f)
-        return;
+    if (!f) return;
     lg_linear_free(&f->lin);
     lg_aero_model_free(&f->aero);
     lg_aeroelastic_result_free(&f->res);
@@ -55,13 +54,11 @@ void lg_flutter_free(lg_flutter *f)
 
 static lg_status speed_unit(lg_flutter *f, const char *text, char **err)
 {
-    if (!text)
-        text = "m/s";
+    if (!text) text = "m/s";
     lg_unit u;
     lg_err ue = LG_ERR_INIT;
     if (lg_unit_parse(text, strlen(text), &u, NULL, &ue) != LG_UNIT_OK)
-        return lg_api_fail(err, LG_ERR_USAGE, "error: the speed unit [%s]: %s", text,
-                           ue.msg);
+        return lg_api_fail(err, LG_ERR_USAGE, "error: the speed unit [%s]: %s", text, ue.msg);
     if (!lg_dim_equal(u.dim, lg_dim_make(0, 1, -1, 0, 0, 0, 0)))
         return lg_api_fail(err, LG_ERR_USAGE, "error: [%s] is not a unit of speed", text);
     f->speed_scale = u.scale;
@@ -136,15 +133,13 @@ static lg_status linearize_structure(lg_system *s, lg_flutter *f, char **err)
         lg_eom_free(eom);
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     }
-    for (int k = 0; k < view.ncoords; k++)
-        start[k] = m->coords[k].q0;
+    for (int k = 0; k < view.ncoords; k++) start[k] = m->coords[k].q0;
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
     int rc = lg_linear_about(&view, eom, &lo, &f->lin, &e);
     lg_free(start);
     lg_eom_free(eom);
-    if (rc != 0)
-        return lg_api_fail_err(err, s, &e);
+    if (rc != 0) return lg_api_fail_err(err, s, &e);
     f->n = view.ncoords;
     return LG_OK;
 }
@@ -164,9 +159,8 @@ static double eval_at(const lg_model *m, lg_ex e, const double *vals)
 
 /* Strip s's numbers at the equilibrium: its span weight, chord, axis and
  * slope, and the plunge and pitch per unit of each coordinate. */
-static lg_status one_strip(const lg_system *s, const lg_lifting_strip *st,
-                           const double *vals, int n, lg_aero_strip *out, double *h,
-                           double *al, char **err)
+static lg_status one_strip(const lg_system *s, const lg_lifting_strip *st, const double *vals,
+                           int n, lg_aero_strip *out, double *h, double *al, char **err)
 {
     const lg_model *m = s->model;
     const lg_lifting_surface *S = &m->lifting->surfaces[st->surface];
@@ -191,8 +185,7 @@ static lg_status one_strip(const lg_system *s, const lg_lifting_strip *st,
                                "%s:%d:%d: error: the plunge or pitch of "
                                "'%s' has no finite derivative by %s at the "
                                "equilibrium",
-                               s->file, S->loc.line, S->loc.col, S->name,
-                               m->coords[j].name);
+                               s->file, S->loc.line, S->loc.col, S->name, m->coords[j].name);
     }
     *out = (lg_aero_strip){wgt, b, a, slope, h, al};
     return LG_OK;
@@ -205,8 +198,7 @@ static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
     int n = f->n, S = L->nstrips;
     /* the state has every coordinate: the lag ones (after the structure's) at 0 */
     double *q = lg_calloc((size_t)m->ncoords, sizeof *q);
-    if (q)
-        memcpy(q, f->lin.q0, (size_t)n * sizeof *q);
+    if (q) memcpy(q, f->lin.q0, (size_t)n * sizeof *q);
     lg_state at = {q, NULL, f->lin.t0};
     double *vals = q ? lg_api_state_values(s, at) : NULL;
     lg_free(q);
@@ -236,10 +228,9 @@ static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
                              s->file, f->rho);
     }
     lg_err e = LG_ERR_INIT;
-    int rc = st == LG_OK ? lg_aero_strip_model(n, S, sr.strips, f->bref, &f->aero, &e)
-                         : LG_AERO_OK;
-    if (rc != LG_AERO_OK)
-        st = lg_api_fail_err(err, s, &e);
+    int rc =
+        st == LG_OK ? lg_aero_strip_model(n, S, sr.strips, f->bref, &f->aero, &e) : LG_AERO_OK;
+    if (rc != LG_AERO_OK) st = lg_api_fail_err(err, s, &e);
     lg_free(vals);
     lg_free(sr.strips);
     lg_free(sr.rows);
@@ -252,8 +243,8 @@ static lg_status build_aero(lg_system *s, lg_flutter *f, char **err)
 static lg_aeroelastic_problem problem_of(const lg_flutter *f)
 {
     lg_aeroelastic_problem p = {f->n,      f->lin.M, f->lin.damped ? f->lin.C : NULL,
-                            f->lin.K,  f->rho,   &f->aero,
-                            f->theory, NULL};
+                                f->lin.K,  f->rho,   &f->aero,
+                                f->theory, NULL};
     return p;
 }
 
@@ -268,14 +259,11 @@ static double *k_values(const lg_flutter *f, double U0, double U1, int count, lg
     double *k = lg_malloc((size_t)count * sizeof *k);
     double wmin = INFINITY, wmax = 0;
     bool ok = lam && fin && k;
-    if (!ok)
-        lg_err_set(e, LG_ERR_NOMEM, "out of memory");
-    if (ok && lg_eig_pencil_real(n, f->lin.K, f->lin.M, lam, fin, NULL, e) != 0)
-        ok = false;
+    if (!ok) lg_err_set(e, LG_ERR_NOMEM, "out of memory");
+    if (ok && lg_eig_pencil_real(n, f->lin.K, f->lin.M, lam, fin, NULL, e) != 0) ok = false;
     for (int j = 0; ok && j < n; j++) {
         double w2 = creal(lam[j]);
-        if (!fin[j] || !(w2 > 0))
-            continue;
+        if (!fin[j] || !(w2 > 0)) continue;
         wmin = fmin(wmin, sqrt(w2));
         wmax = fmax(wmax, sqrt(w2));
     }
@@ -307,8 +295,7 @@ static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_o
     double U0 = o->speed_min * f->speed_scale, U1 = o->speed_max * f->speed_scale;
     lg_err e = LG_ERR_INIT;
     int rc = lg_aeroelastic_divergence(&p, &f->div, &e);
-    if (rc != LG_AEROELASTIC_OK)
-        return lg_api_fail_err(err, s, &e);
+    if (rc != LG_AEROELASTIC_OK) return lg_api_fail_err(err, s, &e);
     double *x = f->kind == LG_FLUTTER_KIND_K ? k_values(f, U0, U1, count, &e)
                                              : lg_malloc((size_t)count * sizeof *x);
     if (!x) {
@@ -316,8 +303,7 @@ static lg_status sweep(const lg_system *s, lg_flutter *f, const lg_flutter_run_o
         return lg_api_fail_err(err, s, &e);
     }
     if (f->kind == LG_FLUTTER_KIND_PK) {
-        for (int i = 0; i < count; i++)
-            x[i] = U0 + (U1 - U0) * i / (count - 1);
+        for (int i = 0; i < count; i++) x[i] = U0 + (U1 - U0) * i / (count - 1);
         rc = lg_aeroelastic_pk(&p, x, count, &f->res, &e);
     } else {
         rc = lg_aeroelastic_k(&p, x, count, &f->res, &e);
@@ -331,17 +317,13 @@ lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutt
 {
     *out = NULL;
     lg_flutter_run_opts d = lg_flutter_run_default_opts();
-    if (!o)
-        o = &d;
+    if (!o) o = &d;
     lg_status st = check_opts(o, err);
-    if (st != LG_OK)
-        return st;
+    if (st != LG_OK) return st;
     const lg_lifting *L = s->model->lifting;
-    if ((st = model_check(s, L, err)) != LG_OK)
-        return st;
+    if ((st = model_check(s, L, err)) != LG_OK) return st;
     lg_flutter *f = lg_calloc(1, sizeof *f);
-    if (!f)
-        return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
+    if (!f) return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     f->sys = s;
     f->kind = o->kind;
     f->theory = L->theory;
@@ -350,14 +332,10 @@ lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutt
                          "error: unknown aerodynamic theory '%s' (steady, "
                          "quasi_steady, theodorsen or jones)",
                          o->theory);
-    if (st == LG_OK)
-        st = speed_unit(f, o->speed_unit, err);
-    if (st == LG_OK)
-        st = linearize_structure(s, f, err);
-    if (st == LG_OK)
-        st = build_aero(s, f, err);
-    if (st == LG_OK)
-        st = sweep(s, f, o, err);
+    if (st == LG_OK) st = speed_unit(f, o->speed_unit, err);
+    if (st == LG_OK) st = linearize_structure(s, f, err);
+    if (st == LG_OK) st = build_aero(s, f, err);
+    if (st == LG_OK) st = sweep(s, f, o, err);
     if (st != LG_OK) {
         lg_flutter_free(f);
         return st;
@@ -369,10 +347,7 @@ lg_status lg_system_flutter(lg_system *s, const lg_flutter_run_opts *o, lg_flutt
 /* --- accessors
  * ----------------------------------------------------------------------------- */
 
-bool lg_flutter_found(const lg_flutter *f)
-{
-    return f->res.flutter;
-}
+bool lg_flutter_found(const lg_flutter *f) { return f->res.flutter; }
 double lg_flutter_speed(const lg_flutter *f)
 {
     return f->res.flutter ? f->res.first.speed : NAN;
@@ -385,22 +360,13 @@ double lg_flutter_reduced_frequency(const lg_flutter *f)
 {
     return f->res.flutter ? f->res.first.k : NAN;
 }
-int lg_flutter_mode(const lg_flutter *f)
-{
-    return f->res.flutter ? f->res.first.mode : -1;
-}
+int lg_flutter_mode(const lg_flutter *f) { return f->res.flutter ? f->res.first.mode : -1; }
 double lg_flutter_divergence_speed(const lg_flutter *f)
 {
     return f->div.found ? f->div.speed : NAN;
 }
-int lg_flutter_nmodes(const lg_flutter *f)
-{
-    return f->res.nmodes;
-}
-int lg_flutter_npoints(const lg_flutter *f)
-{
-    return f->res.npoints;
-}
+int lg_flutter_nmodes(const lg_flutter *f) { return f->res.nmodes; }
+int lg_flutter_npoints(const lg_flutter *f) { return f->res.npoints; }
 
 lg_flutter_sample lg_flutter_sample_at(const lg_flutter *f, int mode, int i)
 {
@@ -425,10 +391,7 @@ static const char *method_name(const lg_flutter *f)
     return f->kind == LG_FLUTTER_KIND_PK ? "PK" : "K";
 }
 
-static double display_speed(const lg_flutter *f, double U)
-{
-    return U / f->speed_scale;
-}
+static double display_speed(const lg_flutter *f, double U) { return U / f->speed_scale; }
 
 static void table_header(const lg_flutter *f, lg_strbuf *b)
 {
@@ -437,8 +400,7 @@ static void table_header(const lg_flutter *f, lg_strbuf *b)
                      "flutter analysis of %s: %s method, %s aerodynamics, strip theory "
                      "(%d strip%s)\n",
                      f->sys->file, f->kind == LG_FLUTTER_KIND_PK ? "p-k" : "k (V-g)",
-                     lg_aero_theory_name(f->theory), f->nstrips,
-                     f->nstrips == 1 ? "" : "s");
+                     lg_aero_theory_name(f->theory), f->nstrips, f->nstrips == 1 ? "" : "s");
     lg_strbuf_printf(b,
                      "air density %.6g kg/m^3, reference semichord b = %.6g m, speeds in "
                      "%s; %d coordinate%s:",
@@ -462,10 +424,8 @@ static void table_row(const lg_flutter *f, const lg_aeroelastic_point *pt, lg_st
     }
     lg_strbuf_printf(b, "  %11.4E  %11.4E  %12.5E  ", pt->k, inv_k,
                      display_speed(f, pt->speed));
-    if (pt->status == LG_AEROELASTIC_PT_REAL)
-        lg_strbuf_printf(b, "%12s  ", "(real root)");
-    else
-        lg_strbuf_printf(b, "%12.5E  ", pt->g);
+    if (pt->status == LG_AEROELASTIC_PT_REAL) lg_strbuf_printf(b, "%12s  ", "(real root)");
+    else lg_strbuf_printf(b, "%12.5E  ", pt->g);
     lg_strbuf_printf(b, "%12.5E  %12.5E  %12.5E%s\n", pt->freq_hz, pt->p_re + 0.0,
                      pt->p_im + 0.0, pt->status == LG_AEROELASTIC_PT_NOCONV ? "  *" : "");
 }
@@ -489,16 +449,14 @@ static void table_modes(const lg_flutter *f, lg_strbuf *b)
     }
 }
 
-static void table_crossing(const lg_flutter *f, const lg_aeroelastic_crossing *c,
-                           lg_strbuf *b)
+static void table_crossing(const lg_flutter *f, const lg_aeroelastic_crossing *c, lg_strbuf *b)
 {
-    lg_strbuf_printf(
-        b, "  mode %d at %.8g %s: %s, k = %.6g, omega = %.6g rad/s (%.6g Hz)%s\n",
-        c->mode + 1, display_speed(f, c->speed), f->speed_unit,
-        c->divergence ? "divergence (a real root through zero)"
-        : c->onset    ? "flutter onset"
-                      : "damping back below zero",
-        c->k, c->omega, c->freq_hz, c->refined ? "" : " (not refined)");
+    lg_strbuf_printf(b, "  mode %d at %.8g %s: %s, k = %.6g, omega = %.6g rad/s (%.6g Hz)%s\n",
+                     c->mode + 1, display_speed(f, c->speed), f->speed_unit,
+                     c->divergence ? "divergence (a real root through zero)"
+                     : c->onset    ? "flutter onset"
+                                   : "damping back below zero",
+                     c->k, c->omega, c->freq_hz, c->refined ? "" : " (not refined)");
 }
 
 static void table_summary(const lg_flutter *f, lg_strbuf *b)
@@ -506,31 +464,25 @@ static void table_summary(const lg_flutter *f, lg_strbuf *b)
     const lg_aeroelastic_result *r = &f->res;
     char si[64] = "";
     if (r->flutter) {
-        if (f->speed_scale != 1.0)
-            snprintf(si, sizeof si, " (%.8g m/s)", r->first.speed);
+        if (f->speed_scale != 1.0) snprintf(si, sizeof si, " (%.8g m/s)", r->first.speed);
         lg_strbuf_printf(b,
                          "flutter: mode %d at U_F = %.8g %s%s, omega_F = %.8g rad/s "
                          "(%.8g Hz), k_F = %.6g\n",
-                         r->first.mode + 1, display_speed(f, r->first.speed),
-                         f->speed_unit, si, r->first.omega, r->first.freq_hz, r->first.k);
+                         r->first.mode + 1, display_speed(f, r->first.speed), f->speed_unit,
+                         si, r->first.omega, r->first.freq_hz, r->first.k);
     } else
         lg_strbuf_printf(
             b, "flutter: none between %.6g and %.6g %s\n",
             display_speed(f, r->points[0].speed),
-            display_speed(f,
-                          r->points[(size_t)(r->npoints - 1) * (size_t)r->nmodes].speed),
+            display_speed(f, r->points[(size_t)(r->npoints - 1) * (size_t)r->nmodes].speed),
             f->speed_unit);
     if (f->div.found) {
-        if (f->speed_scale != 1.0)
-            snprintf(si, sizeof si, " (%.8g m/s)", f->div.speed);
+        if (f->speed_scale != 1.0) snprintf(si, sizeof si, " (%.8g m/s)", f->div.speed);
         lg_strbuf_printf(b, "divergence: U_D = %.8g %s%s, dynamic pressure %.8g Pa\n",
                          display_speed(f, f->div.speed), f->speed_unit, si, f->div.qdyn);
-    } else
-        lg_strbuf_puts(b, "divergence: none (K - q A0 stays regular for every q > 0)\n");
-    if (r->ncrossings > 0)
-        lg_strbuf_puts(b, "zero-damping crossings:\n");
-    for (int c = 0; c < r->ncrossings; c++)
-        table_crossing(f, &r->crossings[c], b);
+    } else lg_strbuf_puts(b, "divergence: none (K - q A0 stays regular for every q > 0)\n");
+    if (r->ncrossings > 0) lg_strbuf_puts(b, "zero-damping crossings:\n");
+    for (int c = 0; c < r->ncrossings; c++) table_crossing(f, &r->crossings[c], b);
     if (r->nunconverged > 0)
         lg_strbuf_printf(b, "note: %d point%s (marked *) did not converge in k\n",
                          r->nunconverged, r->nunconverged == 1 ? "" : "s");
@@ -552,14 +504,10 @@ static void field(lg_json *j, const char *key, double v)
 static const char *point_status(int st)
 {
     switch (st) {
-    case LG_AEROELASTIC_PT_REAL:
-        return "real";
-    case LG_AEROELASTIC_PT_NOCONV:
-        return "unconverged";
-    case LG_AEROELASTIC_PT_NONE:
-        return "none";
-    default:
-        return "ok";
+    case LG_AEROELASTIC_PT_REAL: return "real";
+    case LG_AEROELASTIC_PT_NOCONV: return "unconverged";
+    case LG_AEROELASTIC_PT_NONE: return "none";
+    default: return "ok";
     }
 }
 
@@ -635,10 +583,8 @@ static void json_results(const lg_flutter *f, lg_json *j)
 {
     const lg_aeroelastic_result *r = &f->res;
     member(j, "flutter");
-    if (r->flutter)
-        json_crossing(f, &r->first, j);
-    else
-        lg_json_null(j);
+    if (r->flutter) json_crossing(f, &r->first, j);
+    else lg_json_null(j);
     member(j, "divergence");
     if (f->div.found) {
         lg_json_begin_object(j);
@@ -726,8 +672,7 @@ static void svg_ranges(const lg_flutter *f, lg_svg_axis *xa, lg_svg_axis *ga, lg
     double xlo = INFINITY, xhi = -INFINITY, glo = 0, ghi = 0, fhi = 0;
     for (size_t i = 0; i < (size_t)r->npoints * (size_t)r->nmodes; i++) {
         const lg_aeroelastic_point *pt = &r->points[i];
-        if (pt->status == LG_AEROELASTIC_PT_NONE)
-            continue;
+        if (pt->status == LG_AEROELASTIC_PT_NONE) continue;
         double x = display_speed(f, pt->speed);
         if (isfinite(x)) {
             xlo = fmin(xlo, x);
@@ -737,11 +682,9 @@ static void svg_ranges(const lg_flutter *f, lg_svg_axis *xa, lg_svg_axis *ga, lg
             glo = fmin(glo, pt->g);
             ghi = fmax(ghi, pt->g);
         }
-        if (isfinite(pt->freq_hz))
-            fhi = fmax(fhi, pt->freq_hz);
+        if (isfinite(pt->freq_hz)) fhi = fmax(fhi, pt->freq_hz);
     }
-    if (!isfinite(xlo))
-        xlo = 0, xhi = 1;
+    if (!isfinite(xlo)) xlo = 0, xhi = 1;
     /* a damping that runs off to -10 would flatten the crossing: show
      * g from a little below the lowest to a little above zero or the
      * highest, clipped to [-1, 1] */
@@ -781,7 +724,7 @@ static void svg_panel(lg_strbuf *b, const lg_flutter *f, const lg_svg_plot *p, i
 static void svg_legend(lg_strbuf *b, const lg_flutter *f, double x, double y)
 {
     int n = f->res.nmodes;
-    char (*text)[48] = lg_calloc((size_t)(n ? n : 1), sizeof *text);
+    char(*text)[48] = lg_calloc((size_t)(n ? n : 1), sizeof *text);
     const char **labels = lg_calloc((size_t)(n ? n : 1), sizeof *labels);
     if (!text || !labels) {
         lg_strbuf_fail(b, LG_STRBUF_ENOMEM, "out of memory while printing");
@@ -797,8 +740,7 @@ static void svg_legend(lg_strbuf *b, const lg_flutter *f, double x, double y)
     lg_free(labels);
 }
 
-lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FILE *out,
-                               char **err)
+lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FILE *out, char **err)
 {
     lg_svg_axis xa, ga, fa;
     svg_ranges(f, &xa, &ga, &fa);

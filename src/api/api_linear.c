@@ -28,8 +28,8 @@ static double *start_point(const lg_system *s, const lg_linearize_opts *o)
     return q;
 }
 
-lg_status lg_system_linearize(lg_system *s, const lg_linearize_opts *o,
-                              lg_linearization **out, char **err)
+lg_status lg_system_linearize(lg_system *s, const lg_linearize_opts *o, lg_linearization **out,
+                              char **err)
 {
     *out = NULL;
     lg_linearize_opts defaults = lg_linearize_default_opts();

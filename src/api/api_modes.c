@@ -5,20 +5,20 @@
 #include "api/api.h"
 #include "base/alloc.h"
 #include "base/json.h"
-#include "model/beam.h"
-#include "num/eigen.h"
+#include "base/svg.h"
 #include "mech/linear.h"
 #include "mech/program.h"
-#include "base/svg.h"
+#include "model/beam.h"
+#include "num/eigen.h"
 
 #include <math.h>
 #include <string.h>
 
 struct lg_modes {
-    const lg_system *sys;       /* for names; must outlive the result */
+    const lg_system *sys; /* for names; must outlive the result */
     lg_linear lin;
     lg_eig_result eig;
-    lg_api_cons_modes cons;     /* the multipliers and G (zeros without constraints) */
+    lg_api_cons_modes cons; /* the multipliers and G (zeros without constraints) */
 };
 
 lg_modes_opts lg_modes_default_opts(void)
@@ -37,7 +37,7 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
 {
     *out = NULL;
     lg_status st = lg_system_derive(s, err);
-    if (st == LG_OK) st = lg_api_units_get(s, err);   /* for the writers (const s) */
+    if (st == LG_OK) st = lg_api_units_get(s, err); /* for the writers (const s) */
     if (st != LG_OK) return st;
     const lg_model *m = s->model;
     int n = m->ncoords;
@@ -55,7 +55,7 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
     lg_err e = LG_ERR_INIT;
-    if (m->nconstraints > 0) {  /* projected onto the null space of G: api_constraint.c */
+    if (m->nconstraints > 0) { /* projected onto the null space of G: api_constraint.c */
         if (lg_api_constrained_modes(s, start, o ? o->nlowest : 0, &md->lin, &md->eig,
                                      &md->cons, &e) != LG_OK)
             st = lg_api_fail_err(err, s, &e);
@@ -92,7 +92,10 @@ const double *lg_modes_multipliers(const lg_modes *md) { return md->cons.lambda;
 
 int lg_modes_nmodes(const lg_modes *md) { return md->eig.nmodes; }
 double lg_modes_omega(const lg_modes *md, int i) { return md->eig.modes[i].omega; }
-double lg_modes_damping_ratio(const lg_modes *md, int i) { return md->eig.modes[i].damping_ratio; }
+double lg_modes_damping_ratio(const lg_modes *md, int i)
+{
+    return md->eig.modes[i].damping_ratio;
+}
 const double *lg_modes_shape(const lg_modes *md, int i) { return md->eig.modes[i].shape; }
 const double *lg_modes_equilibrium(const lg_modes *md) { return md->lin.q0; }
 
@@ -110,9 +113,15 @@ const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which)
 
 int lg_system_nbeams(const lg_system *s) { return s->model->nbeams; }
 const char *lg_system_beam_name(const lg_system *s, int b) { return s->model->beams[b].name; }
-double lg_system_beam_length(const lg_system *s, int b) { return lg_model_beam_length(s->model, b); }
+double lg_system_beam_length(const lg_system *s, int b)
+{
+    return lg_model_beam_length(s->model, b);
+}
 int lg_system_beam_nmodes(const lg_system *s, int b) { return s->model->beams[b].nmodes; }
-int lg_system_beam_first_coord(const lg_system *s, int b) { return s->model->beams[b].first_coord; }
+int lg_system_beam_first_coord(const lg_system *s, int b)
+{
+    return s->model->beams[b].first_coord;
+}
 
 /* sum_n q_n phi_n^(deriv)(xi), over the beam's slice of q. */
 static double beam_value(const lg_beam *b, const double *q, int deriv, double xi)
@@ -135,8 +144,10 @@ lg_status lg_system_beam_field(const lg_system *s, int b, const double *q, int d
     for (int i = 0; i < npoints; i++) {
         double xi = x[i] / l;
         if (!(xi >= 0 && xi <= 1))
-            return lg_api_fail(err, LG_ERR_USAGE, "error: x = %g is not on the beam '%s' "
-                                                  "(0 <= x <= %g)", x[i], m->beams[b].name, l);
+            return lg_api_fail(err, LG_ERR_USAGE,
+                               "error: x = %g is not on the beam '%s' "
+                               "(0 <= x <= %g)",
+                               x[i], m->beams[b].name, l);
         out[i] = beam_value(&m->beams[b], q, deriv, xi) / (deriv ? l : 1);
     }
     return LG_OK;
@@ -146,8 +157,8 @@ lg_status lg_system_beam_field(const lg_system *s, int b, const double *q, int d
  * (row 0 the equilibrium's deflection, row 1 + i mode i's). */
 typedef struct beam_samples {
     double length;
-    double *x;                  /* points */
-    double *w;                  /* (1 + nmodes) * points */
+    double *x; /* points */
+    double *w; /* (1 + nmodes) * points */
 } beam_samples;
 
 static void samples_free(beam_samples *bs, int nbeams)
@@ -202,11 +213,14 @@ static beam_samples *sample_beams(const lg_modes *md, int points)
 static lg_status beam_output_check(const lg_modes *md, int points, char **err)
 {
     if (md->sys->model->nbeams == 0)
-        return lg_api_fail(err, LG_ERR_USAGE, "error: the model has no beam whose shapes "
-                                              "could be sampled");
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "error: the model has no beam whose shapes "
+                           "could be sampled");
     if (points < 2 || points > 1000000)
-        return lg_api_fail(err, LG_ERR_USAGE, "error: the number of points along a beam must "
-                                              "be 2 to 1000000, not %d", points);
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "error: the number of points along a beam must "
+                           "be 2 to 1000000, not %d",
+                           points);
     return LG_OK;
 }
 
@@ -248,14 +262,17 @@ static void table_beam_shapes(const lg_modes *md, const beam_samples *bs, int po
     const lg_model *m = md->sys->model;
     int shown = md->eig.nmodes < 8 ? md->eig.nmodes : 8;
     for (int k = 0; k < m->nbeams; k++) {
-        lg_strbuf_printf(b, "beam %s: deflection w(x) at equilibrium and in mode 1..%d\n"
-                            "  %13s %15s", m->beams[k].name, shown, "x", "equilibrium");
+        lg_strbuf_printf(b,
+                         "beam %s: deflection w(x) at equilibrium and in mode 1..%d\n"
+                         "  %13s %15s",
+                         m->beams[k].name, shown, "x", "equilibrium");
         for (int i = 0; i < shown; i++) lg_strbuf_printf(b, " %13s%-2d", "mode ", i + 1);
         lg_strbuf_puts(b, "\n");
         for (int j = 0; j < points; j++) {
             lg_strbuf_printf(b, "  %13.6g", bs[k].x[j]);
             for (int i = 0; i <= shown; i++)
-                lg_strbuf_printf(b, " %15.7g", bs[k].w[(size_t)i * (size_t)points + (size_t)j]);
+                lg_strbuf_printf(b, " %15.7g",
+                                 bs[k].w[(size_t)i * (size_t)points + (size_t)j]);
             lg_strbuf_puts(b, "\n");
         }
     }
@@ -278,7 +295,8 @@ lg_status lg_modes_write_beam_csv(const lg_modes *md, int points, FILE *out, cha
         for (int j = 0; j < points; j++) {
             lg_strbuf_printf(&b, "%s,%.17g", m->beams[k].name, bs[k].x[j]);
             for (int i = 0; i <= nm; i++)
-                lg_strbuf_printf(&b, ",%.17g", bs[k].w[(size_t)i * (size_t)points + (size_t)j]);
+                lg_strbuf_printf(&b, ",%.17g",
+                                 bs[k].w[(size_t)i * (size_t)points + (size_t)j]);
             lg_strbuf_puts(&b, "\n");
         }
     samples_free(bs, m->nbeams);
@@ -304,7 +322,7 @@ lg_status lg_modes_write_beam_svg(const lg_modes *md, int points, const char *ti
     beam_samples *bs = sample_beams(md, points);
     lg_svg_panel *panels = lg_calloc((size_t)(nm ? nm : 1), sizeof *panels);
     lg_svg_curve *curves = lg_calloc((size_t)(nm ? nm : 1) * (size_t)nb, sizeof *curves);
-    char (*titles)[96] = lg_calloc((size_t)(nm ? nm : 1), sizeof *titles);
+    char(*titles)[96] = lg_calloc((size_t)(nm ? nm : 1), sizeof *titles);
     if (!bs || !panels || !curves || !titles) {
         samples_free(bs, nb);
         lg_free(panels);
@@ -338,11 +356,14 @@ lg_status lg_modes_write_beam_svg(const lg_modes *md, int points, const char *ti
 
 struct lg_outputs {
     const lg_system *sys;
-    lg_prog *prog;              /* NULL when there is no output */
+    lg_prog *prog; /* NULL when there is no output */
 };
 
 int lg_system_noutputs(const lg_system *s) { return s->model->noutputs; }
-const char *lg_system_output_name(const lg_system *s, int k) { return s->model->outputs[k].name; }
+const char *lg_system_output_name(const lg_system *s, int k)
+{
+    return s->model->outputs[k].name;
+}
 
 lg_status lg_outputs_new(lg_system *s, lg_outputs **out, char **err)
 {
@@ -364,7 +385,8 @@ lg_status lg_outputs_new(lg_system *s, lg_outputs **out, char **err)
     lg_free(es);
     if (m->noutputs > 0 && !o->prog) {
         lg_free(o);
-        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: compiling the outputs: %s", s->file, msg);
+        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: compiling the outputs: %s", s->file,
+                           msg);
     }
     *out = o;
     return LG_OK;
@@ -377,8 +399,10 @@ lg_status lg_outputs_eval(lg_outputs *o, lg_state st, double *values, char **err
     lg_prog_eval(o->prog, st.q, st.v, st.t, values);
     for (int k = 0; k < m->noutputs; k++)
         if (!isfinite(values[k]))
-            return lg_api_fail(err, LG_ERR_NUMERIC, "error: the output '%s' is not finite at "
-                                                    "t = %g", m->outputs[k].name, st.t);
+            return lg_api_fail(err, LG_ERR_NUMERIC,
+                               "error: the output '%s' is not finite at "
+                               "t = %g",
+                               m->outputs[k].name, st.t);
     return LG_OK;
 }
 
@@ -510,8 +534,8 @@ static void table_shapes(const lg_modes *md, lg_strbuf *b)
 {
     const lg_model *m = md->sys->model;
     int n = m->ncoords, shown = md->eig.nmodes < 8 ? md->eig.nmodes : 8;
-    lg_strbuf_printf(b, "shapes (%s):\n  %-10s", md->eig.damped ? "real parts, largest entry 1"
-                                                                : "mass-normalized", "");
+    lg_strbuf_printf(b, "shapes (%s):\n  %-10s",
+                     md->eig.damped ? "real parts, largest entry 1" : "mass-normalized", "");
     for (int i = 0; i < shown; i++) lg_strbuf_printf(b, " %13s%-2d", "mode ", i + 1);
     lg_strbuf_puts(b, "\n");
     for (int k = 0; k < n; k++) {
@@ -585,7 +609,7 @@ lg_status lg_modes_write(const lg_modes *md, const lg_modes_write_opts *o, FILE 
     }
     lg_strbuf b;
     lg_strbuf_init(&b);
-    b.sink = out;               /* a 2000-coordinate JSON streams, in bounded memory */
+    b.sink = out; /* a 2000-coordinate JSON streams, in bounded memory */
     if (o->format == LG_FORMAT_JSON) write_json(md, bs, o->shape_points, &b);
     else write_table(md, bs, o->shape_points, &b);
     samples_free(bs, nbeams);

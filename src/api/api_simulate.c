@@ -35,7 +35,6 @@ static lg_status check_opts(const lg_sim_opts *o, char **err)
     return LG_OK;
 }
 
-
 /* The engine's options from checked public ones: dt resolved. */
 static lg_simulate_opts engine_opts(const lg_sim_opts *o)
 {
@@ -72,8 +71,8 @@ typedef struct forward {
     lg_sim_row_fn row;
     void *user;
     int m;
-    double *lambda;             /* m values with o->reactions on a constrained model,
-                                   else NULL: what the row callback gets */
+    double *lambda; /* m values with o->reactions on a constrained model,
+                       else NULL: what the row callback gets */
 } forward;
 
 static int forward_reactions(double t, const double *lambda, void *user)
@@ -107,8 +106,7 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row, void
     if (fw.m > 0)
         st = lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, forward_row,
                                  fw.lambda ? forward_reactions : NULL, &fw, &es, &e);
-    else
-        st = lg_simulate_run(s->model, s->eom, s->file, &eo, forward_row, &fw, &es, &e);
+    else st = lg_simulate_run(s->model, s->eom, s->file, &eo, forward_row, &fw, &es, &e);
     lg_free(fw.lambda);
     copy_stats(&es, stats);
     return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", e.msg);

@@ -6,8 +6,8 @@
  * lg_system.units; this file writes them.
  */
 #include "api/api.h"
-#include "exec/outunits.h"
 #include "base/alloc.h"
+#include "exec/outunits.h"
 #include "mech/dimcheck.h"
 #include "sym/units.h"
 
@@ -26,20 +26,26 @@ lg_status lg_api_units_get(lg_system *s, char **err)
     lg_status st = lg_system_derive(s, err);
     if (st != LG_OK) return st;
     s->units = lg_outunits_make(s->model, s->eom);
-    if (!s->units) return lg_api_fail(err, LG_ERR_NOMEM, "error: out of memory (the units of the output)");
+    if (!s->units)
+        return lg_api_fail(err, LG_ERR_NOMEM,
+                           "error: out of memory (the units of the output)");
     return LG_OK;
 }
 
 /* ---- accessors ------------------------------------------------------------------ */
 
-static const lg_outunits_class *cls(const lg_api_units *u, int j) { return &u->classes[u->cls[j]]; }
+static const lg_outunits_class *cls(const lg_api_units *u, int j)
+{
+    return &u->classes[u->cls[j]];
+}
 
 const char *lg_api_units_coord(const lg_system *s, int j)
 {
     return s->units && cls(s->units, j)->known ? cls(s->units, j)->coord : NULL;
 }
 
-static const char *entry(const lg_api_units *u, int j, int k, int which, lg_outunits_text scratch)
+static const char *entry(const lg_api_units *u, int j, int k, int which,
+                         lg_outunits_text scratch)
 {
     return lg_outunits_entry(u, j, k, which, scratch);
 }
@@ -57,10 +63,11 @@ typedef enum per_coord { PC_COORD, PC_VELOCITY, PC_ACCELERATION, PC_FORCE } per_
 static const char *coord_unit(const lg_api_units *u, int j, per_coord what)
 {
     const lg_outunits_class *c = cls(u, j);
-    return !c->known ? NULL
-           : what == PC_COORD ? c->coord
-           : what == PC_VELOCITY ? c->velocity
-           : what == PC_ACCELERATION ? c->acceleration : c->force;
+    return !c->known                 ? NULL
+           : what == PC_COORD        ? c->coord
+           : what == PC_VELOCITY     ? c->velocity
+           : what == PC_ACCELERATION ? c->acceleration
+                                     : c->force;
 }
 
 /* A member of the units object: on a line of its own, three spaces in
@@ -172,7 +179,8 @@ void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b)
     if (!p->unit) return;
     lg_unit u;
     char si[LG_OUTUNITS_TEXT];
-    if (p->unit_scale == 1.0 || lg_unit_parse(p->unit, strlen(p->unit), &u, NULL, NULL) != LG_UNIT_OK) {
+    if (p->unit_scale == 1.0 ||
+        lg_unit_parse(p->unit, strlen(p->unit), &u, NULL, NULL) != LG_UNIT_OK) {
         lg_strbuf_printf(b, " [%s]", p->unit);
         return;
     }
@@ -250,12 +258,12 @@ static char *diags_text(const lg_diags *d, lg_diag_level level)
     for (int i = 0; i < d->count; i++)
         if (d->items[i].level == level) lg_diag_print(d, &d->items[i], mem);
     if (level == LG_DIAG_ERROR && d->dropped > 0)
-        fprintf(mem, "%s: note: %d more error%s not shown\n", d->file ? d->file : "<input>", d->dropped,
-                d->dropped == 1 ? "" : "s");
+        fprintf(mem, "%s: note: %d more error%s not shown\n", d->file ? d->file : "<input>",
+                d->dropped, d->dropped == 1 ? "" : "s");
     fclose(mem);
     if (!buf) return NULL;
     char *copy = lg_strdup(buf);
-    free(buf);                  /* open_memstream's buffer comes from malloc */
+    free(buf); /* open_memstream's buffer comes from malloc */
     return copy;
 }
 
@@ -263,10 +271,11 @@ lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err)
 {
     lg_dimcheck d;
     if (lg_dimcheck_run(s->model, s->eom, &d, NULL) != LG_OK)
-        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: out of memory (checking the units)", s->file);
+        return lg_api_fail(err, LG_ERR_NOMEM, "%s: error: out of memory (checking the units)",
+                           s->file);
     lg_diags dg;
     lg_diags_init(&dg, s->file, s->text, strlen(s->text));
-    dg.max_errors = 0;          /* the report lists every problem: so do the errors */
+    dg.max_errors = 0; /* the report lists every problem: so do the errors */
     int errors = -1;
     if (lg_dimcheck_write(s->model, &d, b, NULL) != LG_OK ||
         lg_dimcheck_locate(s->model, &d, &dg, &errors, NULL) != LG_OK)
@@ -275,9 +284,9 @@ lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err)
     char *located = errors > 0 ? diags_text(&dg, LG_DIAG_ERROR) : NULL;
     lg_status st = LG_OK;
     if (errors < 0 || !warnings || (errors > 0 && !located))
-        st = lg_api_fail(err, LG_ERR_NOMEM, "%s: error: out of memory (checking the units)", s->file);
-    else if (warnings[0])
-        lg_strbuf_puts(b, warnings);
+        st = lg_api_fail(err, LG_ERR_NOMEM, "%s: error: out of memory (checking the units)",
+                         s->file);
+    else if (warnings[0]) lg_strbuf_puts(b, warnings);
     if (st == LG_OK && errors > 0) {
         st = LG_ERR_MODEL;
         if (err) *err = located;

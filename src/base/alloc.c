@@ -4,7 +4,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static long fail_after = -1;    /* allocations left before failing; -1 = never */
+static long fail_after = -1; /* allocations left before failing; -1 = never */
 static long count;
 
 static int should_fail(void)

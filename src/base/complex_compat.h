@@ -14,7 +14,10 @@
 #ifndef CMPLX
 static inline double complex lg_cmplx(double re, double im)
 {
-    union { double complex z; double part[2]; } u = { .part = { re, im } };
+    union {
+        double complex z;
+        double part[2];
+    } u = {.part = {re, im}};
     return u.z;
 }
 #define CMPLX(re, im) lg_cmplx((re), (im))

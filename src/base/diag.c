@@ -57,12 +57,12 @@ static char *format_message(const char *fmt, va_list ap)
 /* Room for one more item; the count is an int, so it stops at INT_MAX. */
 static bool reserve_item(lg_diags *d)
 {
-    return d->count < INT_MAX && lg_grow((void **)&d->items, &d->cap, (size_t)d->count + 1,
-                                         sizeof *d->items);
+    return d->count < INT_MAX &&
+           lg_grow((void **)&d->items, &d->cap, (size_t)d->count + 1, sizeof *d->items);
 }
 
-void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,
-                 const char *fmt, ...)
+void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span, const char *fmt,
+                 ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -70,8 +70,8 @@ void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,
     va_end(ap);
 }
 
-void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span,
-                  const char *fmt, va_list ap)
+void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span, const char *fmt,
+                  va_list ap)
 {
     if (lv == LG_DIAG_ERROR && lg_diags_full(d)) {
         d->dropped++;
@@ -87,8 +87,8 @@ void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span,
         return;
     }
     bool located = line > 0 && col > 0;
-    d->items[d->count++] = (lg_diag){lv, located ? line : 0, located ? col : 0,
-                                     span > 0 ? span : 1, msg};
+    d->items[d->count++] =
+        (lg_diag){lv, located ? line : 0, located ? col : 0, span > 0 ? span : 1, msg};
     if (lv == LG_DIAG_ERROR) d->errors++;
 }
 
@@ -163,13 +163,13 @@ static void print_quote(const lg_diags *d, const lg_diag *g, size_t start, FILE 
 
     size_t caret = (size_t)g->col - 1;
     size_t end = caret + (size_t)g->span;
-    size_t ws = 0, we = len;            /* the window shown */
+    size_t ws = 0, we = len; /* the window shown */
     if (len > QUOTE_MAX) {
         ws = caret > QUOTE_BEFORE ? caret - QUOTE_BEFORE : 0;
         if (ws > len) ws = len;
         we = ws + QUOTE_MAX < len ? ws + QUOTE_MAX : len;
     }
-    if (caret > we + 1) caret = we + 1;   /* a column past the end of the text */
+    if (caret > we + 1) caret = we + 1; /* a column past the end of the text */
     const char *pre = ws > 0 ? "..." : "";
 
     fprintf(out, "%4d | %s", g->line, pre);
@@ -186,7 +186,7 @@ static void print_quote(const lg_diags *d, const lg_diag *g, size_t start, FILE 
         fputc(s[i] == '\t' ? '\t' : ' ', out);
         i += unit_length(s + i, we - i);
     }
-    for (; i < caret; i++) fputc(' ', out);     /* past the end of the line */
+    for (; i < caret; i++) fputc(' ', out); /* past the end of the line */
     fputc('^', out);
     i += i < we ? unit_length(s + i, we - i) : 1;
     while (i < end && i < we) {
@@ -196,15 +196,14 @@ static void print_quote(const lg_diags *d, const lg_diag *g, size_t start, FILE 
     fputc('\n', out);
 }
 
-static void print_one(const lg_diags *d, const lg_diag *g, FILE *out,
-                      int *cur_line, size_t *cur_pos)
+static void print_one(const lg_diags *d, const lg_diag *g, FILE *out, int *cur_line,
+                      size_t *cur_pos)
 {
     const char *file = d->file ? d->file : "<input>";
     if (g->line > 0)
         fprintf(out, "%s:%d:%d: %s: %s\n", file, g->line, g->col, level_name(g->level),
                 g->message);
-    else
-        fprintf(out, "%s: %s: %s\n", file, level_name(g->level), g->message);
+    else fprintf(out, "%s: %s: %s\n", file, level_name(g->level), g->message);
     if (g->line > 0 && d->text && find_line(d, g->line, cur_line, cur_pos))
         print_quote(d, g, *cur_pos, out);
 }

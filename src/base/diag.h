@@ -10,10 +10,10 @@
 #ifndef LG_DIAG_H
 #define LG_DIAG_H
 
-#include <stdio.h>
 #include <stdarg.h>
 #include <stdbool.h>
 #include <stddef.h>
+#include <stdio.h>
 
 /* lg_model_parse and others return this when memory ran out (diags.nomem is
  * then set too). */
@@ -23,37 +23,37 @@ typedef enum lg_diag_level { LG_DIAG_ERROR, LG_DIAG_WARNING, LG_DIAG_NOTE } lg_d
 
 typedef struct lg_diag {
     lg_diag_level level;
-    int line, col;              /* 1-based; 0 when not located in the text */
-    int span;                   /* characters to underline (>= 1) */
+    int line, col; /* 1-based; 0 when not located in the text */
+    int span;      /* characters to underline (>= 1) */
     char *message;
 } lg_diag;
 
 typedef struct lg_diags {
-    const char *file;           /* not owned */
-    const char *text;           /* the source, for the quoted line; not owned; may be NULL */
+    const char *file; /* not owned */
+    const char *text; /* the source, for the quoted line; not owned; may be NULL */
     size_t text_len;
     lg_diag *items;
     int count;
-    size_t cap;                 /* of items */
+    size_t cap; /* of items */
     int errors;
-    bool nomem;                 /* a diagnostic could not be stored */
-    int max_errors;             /* stop collecting beyond this (default 20;
-                                   <= 0: no limit) */
-    int dropped;                /* errors not stored because max_errors was reached */
+    bool nomem;     /* a diagnostic could not be stored */
+    int max_errors; /* stop collecting beyond this (default 20;
+                       <= 0: no limit) */
+    int dropped;    /* errors not stored because max_errors was reached */
 } lg_diags;
 
 void lg_diags_init(lg_diags *d, const char *file, const char *text, size_t len);
-void lg_diags_clear(lg_diags *d);   /* frees the items */
+void lg_diags_clear(lg_diags *d); /* frees the items */
 /* printf-style; line/col 0 for an unlocated message. */
-void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span,
-                 const char *fmt, ...)
+void lg_diag_add(lg_diags *d, lg_diag_level lv, int line, int col, int span, const char *fmt,
+                 ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 6, 7)))
 #endif
     ;
 /* The same with a va_list, for a module's own printf-style reporter. */
-void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span,
-                  const char *fmt, va_list ap)
+void lg_diag_addv(lg_diags *d, lg_diag_level lv, int line, int col, int span, const char *fmt,
+                  va_list ap)
 #if defined(__GNUC__)
     __attribute__((format(printf, 6, 0)))
 #endif

@@ -42,7 +42,6 @@ void lg_err_clear(lg_err *err)
 
 lg_status lg_err_copy(const lg_err *err, char *buf, size_t len)
 {
-    if (buf && len > 0)
-        snprintf(buf, len, "%s", err ? err->msg : "");
+    if (buf && len > 0) snprintf(buf, len, "%s", err ? err->msg : "");
     return err ? err->code : LG_OK;
 }

@@ -46,7 +46,10 @@ typedef struct lg_err {
     char msg[LG_ERR_MSG_MAX]; /* "" until then; always terminated */
 } lg_err;
 
-#define LG_ERR_INIT {LG_OK, {0}}
+#define LG_ERR_INIT  \
+    {                \
+        LG_OK, { 0 } \
+    }
 
 #if defined(__GNUC__)
 #define LG_ERR_PRINTF(f, a) __attribute__((format(printf, f, a)))

@@ -7,7 +7,7 @@
 bool lg_grow_slow(void **p, size_t *cap, size_t need, size_t elem)
 {
     if (elem == 0) return false;
-    size_t limit = SIZE_MAX / elem;     /* the most elements that fit in size_t bytes */
+    size_t limit = SIZE_MAX / elem; /* the most elements that fit in size_t bytes */
     if (need > limit) return false;
     size_t nc = *cap ? *cap : LG_GROW_FIRST;
     while (nc < need) nc = nc <= limit / 2 ? nc * 2 : need;

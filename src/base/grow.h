@@ -21,7 +21,7 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#define LG_GROW_FIRST 16        /* elements of a first allocation */
+#define LG_GROW_FIRST 16 /* elements of a first allocation */
 
 /* The slow path of lg_grow: always reallocates (to at least `need`). */
 bool lg_grow_slow(void **p, size_t *cap, size_t need, size_t elem);

@@ -23,7 +23,7 @@
 #include <stdint.h>
 
 #define LG_HASH_FNV_OFFSET 14695981039346656037ULL /* 0xcbf29ce484222325 */
-#define LG_HASH_FNV_PRIME 1099511628211ULL
+#define LG_HASH_FNV_PRIME  1099511628211ULL
 
 static inline uint64_t lg_hash_mix64(uint64_t x)
 {

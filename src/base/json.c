@@ -24,7 +24,7 @@ int lg_json_put_string_n(lg_strbuf *b, const char *s, size_t n)
 {
     size_t start = b->len;
     int rc = lg_strbuf_puts(b, "\"");
-    size_t run = 0;             /* bytes copied as they are, in one append */
+    size_t run = 0; /* bytes copied as they are, in one append */
     for (size_t i = 0; i < n && rc == 0; i++) {
         unsigned char c = (unsigned char)s[i];
         const char *esc = escape_of(c);
@@ -54,9 +54,11 @@ int lg_json_put_number(lg_strbuf *b, double v, lg_json_nonfinite nf)
     if (!isfinite(v)) {
         if (nf == LG_JSON_NONFINITE_NULL) return lg_strbuf_puts(b, "null");
         return lg_strbuf_fail(b, LG_STRBUF_ENONFINITE, "cannot print the non-finite number %s",
-                              isnan(v) ? "NaN" : v > 0 ? "inf" : "-inf");
+                              isnan(v) ? "NaN"
+                              : v > 0  ? "inf"
+                                       : "-inf");
     }
-    char buf[LG_NUMFMT_CHARS];  /* its forms ("0.1", "-2", "1e-300") are JSON numbers */
+    char buf[LG_NUMFMT_CHARS]; /* its forms ("0.1", "-2", "1e-300") are JSON numbers */
     lg_numfmt_shortest(v, buf);
     return lg_strbuf_puts(b, buf);
 }

@@ -44,8 +44,8 @@
 #define LG_JSON_MAX_DEPTH 32
 
 typedef enum lg_json_nonfinite {
-    LG_JSON_NONFINITE_FAIL = 0,   /* LG_STRBUF_ENONFINITE */
-    LG_JSON_NONFINITE_NULL        /* null */
+    LG_JSON_NONFINITE_FAIL = 0, /* LG_STRBUF_ENONFINITE */
+    LG_JSON_NONFINITE_NULL      /* null */
 } lg_json_nonfinite;
 
 /* ---- single values ------------------------------------------------------ */
@@ -60,10 +60,10 @@ int lg_json_put_number(lg_strbuf *b, double v, lg_json_nonfinite nf);
 typedef struct lg_json {
     lg_strbuf *out;
     lg_json_nonfinite nonfinite;
-    int depth;                          /* open objects and arrays */
-    int count[LG_JSON_MAX_DEPTH + 1];   /* members/items written, per level */
-    int brk;                            /* indent of a pending break, or -1 */
-    bool after_key;                     /* a key waits for its value */
+    int depth;                        /* open objects and arrays */
+    int count[LG_JSON_MAX_DEPTH + 1]; /* members/items written, per level */
+    int brk;                          /* indent of a pending break, or -1 */
+    bool after_key;                   /* a key waits for its value */
 } lg_json;
 
 void lg_json_init(lg_json *j, lg_strbuf *out, lg_json_nonfinite nf);

@@ -34,7 +34,8 @@ static void prefer_plain_integer(char buf[LG_NUMFMT_CHARS])
         if (*c != '-') digits++;
         plain[n++] = *c;
     }
-    if (x < 0 || (size_t)x + 1 < digits || (size_t)x + 1 - digits + n >= LG_NUMFMT_CHARS) return;
+    if (x < 0 || (size_t)x + 1 < digits || (size_t)x + 1 - digits + n >= LG_NUMFMT_CHARS)
+        return;
     for (size_t k = digits; k < (size_t)x + 1; k++) plain[n++] = '0';
     plain[n] = '\0';
     if (n <= strlen(buf)) strcpy(buf, plain);
@@ -73,7 +74,7 @@ static int shortest_digits(double v)
 
 void lg_numfmt_shortest(double v, char buf[LG_NUMFMT_CHARS])
 {
-    if (v == 0.0) {             /* -0 too: one zero in the output */
+    if (v == 0.0) { /* -0 too: one zero in the output */
         strcpy(buf, "0");
         return;
     }

@@ -13,7 +13,7 @@
 #ifndef LG_NUMFMT_H
 #define LG_NUMFMT_H
 
-#define LG_NUMFMT_CHARS 40      /* "-1.2345678901234567e-308" and room */
+#define LG_NUMFMT_CHARS 40 /* "-1.2345678901234567e-308" and room */
 
 /* Writes the shortest form of v into buf.  v must be finite: callers
  * decide what a NaN or infinity becomes (an error, JSON null, ...). */

@@ -58,7 +58,7 @@ static int strbuf_reserve(lg_strbuf *b, size_t extra)
     if (b->status != LG_STRBUF_OK) return -1;
     if (extra > b->limit || b->len > b->limit - extra)
         return lg_strbuf_fail(b, LG_STRBUF_ETOOLARGE,
-                           "text too large (more than %zu characters)", b->limit);
+                              "text too large (more than %zu characters)", b->limit);
     size_t need = b->len + extra + 1;
     if (need <= b->cap) return 0;
     size_t cap = b->cap ? b->cap : 64;
@@ -90,10 +90,8 @@ int lg_strbuf_printf(lg_strbuf *b, const char *fmt, ...)
     int n = vsnprintf(small, sizeof small, fmt, ap);
     va_end(ap);
     int rc;
-    if (n < 0)
-        rc = lg_strbuf_fail(b, LG_STRBUF_EINVAL, "bad format string");
-    else if ((size_t)n < sizeof small)
-        rc = lg_strbuf_append(b, small, (size_t)n);
+    if (n < 0) rc = lg_strbuf_fail(b, LG_STRBUF_EINVAL, "bad format string");
+    else if ((size_t)n < sizeof small) rc = lg_strbuf_append(b, small, (size_t)n);
     else if ((rc = strbuf_reserve(b, (size_t)n)) == 0) {
         vsnprintf(b->data + b->len, (size_t)n + 1, fmt, again);
         lg_strbuf_truncate(b, b->len + (size_t)n);

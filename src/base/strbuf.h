@@ -35,17 +35,17 @@ typedef enum lg_strbuf_code {
 } lg_strbuf_code;
 
 typedef struct lg_strbuf {
-    char *data;              /* NUL-terminated; NULL until something is added */
+    char *data; /* NUL-terminated; NULL until something is added */
     size_t len, cap;
-    size_t limit;            /* most characters the buffer may hold */
-    lg_strbuf_code status;   /* first failure; sticky */
-    char message[96];        /* that failure, in words */
-    FILE *sink;              /* optional: lg_strbuf_drain writes here */
+    size_t limit;          /* most characters the buffer may hold */
+    lg_strbuf_code status; /* first failure; sticky */
+    char message[96];      /* that failure, in words */
+    FILE *sink;            /* optional: lg_strbuf_drain writes here */
 } lg_strbuf;
 
-void lg_strbuf_init(lg_strbuf *b);        /* empty, default limit */
-void lg_strbuf_free(lg_strbuf *b);        /* frees the text; b is empty again */
-void lg_strbuf_reset(lg_strbuf *b);       /* empty, status cleared, memory kept */
+void lg_strbuf_init(lg_strbuf *b);  /* empty, default limit */
+void lg_strbuf_free(lg_strbuf *b);  /* frees the text; b is empty again */
+void lg_strbuf_reset(lg_strbuf *b); /* empty, status cleared, memory kept */
 void lg_strbuf_set_limit(lg_strbuf *b, size_t max_chars);
 int lg_strbuf_append(lg_strbuf *b, const char *s, size_t n);
 int lg_strbuf_puts(lg_strbuf *b, const char *s);
@@ -64,7 +64,7 @@ int lg_strbuf_fail(lg_strbuf *b, lg_strbuf_code s, const char *fmt, ...)
     __attribute__((format(printf, 3, 4)))
 #endif
     ;
-const char *lg_strbuf_cstr(const lg_strbuf *b);   /* "" when empty */
+const char *lg_strbuf_cstr(const lg_strbuf *b); /* "" when empty */
 /* At a point where no writer is half-way (between two items of a long
  * output): when the buffer has a sink and holds more than 1 MiB, writes it
  * there and empties it, so that outputs of any size stream in bounded

@@ -38,11 +38,11 @@ int lg_svg_end(lg_strbuf *b);
 const char *lg_svg_color(int i);
 
 typedef struct lg_svg_font {
-    int size;                   /* px */
-    const char *anchor;         /* "start", "middle", "end"; NULL: start */
-    const char *fill;           /* NULL: black */
-    const char *cls;            /* a class attribute, NULL: none */
-    double rotate;              /* degrees about (x, y); 0: none */
+    int size;           /* px */
+    const char *anchor; /* "start", "middle", "end"; NULL: start */
+    const char *fill;   /* NULL: black */
+    const char *cls;    /* a class attribute, NULL: none */
+    double rotate;      /* degrees about (x, y); 0: none */
 } lg_svg_font;
 
 /* A <text> element at (x, y); &, <, > and " in `text` are escaped. */
@@ -50,7 +50,7 @@ void lg_svg_text(lg_strbuf *b, double x, double y, lg_svg_font font, const char 
 
 /* ---- plots with axes ------------------------------------------------------- */
 typedef struct lg_svg_axis {
-    double lo, hi, step;        /* ticks at lo, lo + step, ..., hi */
+    double lo, hi, step; /* ticks at lo, lo + step, ..., hi */
 } lg_svg_axis;
 
 /* [lo, hi] widened to round ticks (1, 2 or 5 times a power of ten, about
@@ -58,11 +58,11 @@ typedef struct lg_svg_axis {
 lg_svg_axis lg_svg_nice_axis(double lo, double hi);
 
 typedef struct lg_svg_plot {
-    double x0, y0, w, h;        /* the frame, in px */
-    lg_svg_axis x, y;           /* the ranges it shows */
+    double x0, y0, w, h; /* the frame, in px */
+    lg_svg_axis x, y;    /* the ranges it shows */
 } lg_svg_plot;
 
-double lg_svg_px(const lg_svg_plot *p, double x);     /* data -> px */
+double lg_svg_px(const lg_svg_plot *p, double x); /* data -> px */
 double lg_svg_py(const lg_svg_plot *p, double y);
 
 /* Opens <g class="panel"> and draws the frame, the grid lines and tick
@@ -87,23 +87,23 @@ void lg_svg_legend(lg_strbuf *b, double x, double y, int n, const char *const *l
 
 /* ---- a grid of panels -------------------------------------------------------- */
 typedef struct lg_svg_curve {
-    const char *label;          /* for the legend (may be NULL) */
+    const char *label; /* for the legend (may be NULL) */
     int n;
-    const double *x, *y;        /* n points each; a non-finite y breaks the curve */
+    const double *x, *y; /* n points each; a non-finite y breaks the curve */
 } lg_svg_curve;
 
 typedef struct lg_svg_panel {
-    const char *title;          /* e.g. "mode 2: 198.8 Hz" */
+    const char *title; /* e.g. "mode 2: 198.8 Hz" */
     int ncurves;
     const lg_svg_curve *curves;
 } lg_svg_panel;
 
 typedef struct lg_svg_layout {
-    const char *title;          /* the document's heading (may be NULL) */
-    const char *xlabel;         /* under each panel (may be NULL) */
-    int columns;                /* panels per row, >= 1 */
-    double panel_width, panel_height;   /* in px */
-    double xmin, xmax;          /* the x range of every panel, xmax > xmin */
+    const char *title;                /* the document's heading (may be NULL) */
+    const char *xlabel;               /* under each panel (may be NULL) */
+    int columns;                      /* panels per row, >= 1 */
+    double panel_width, panel_height; /* in px */
+    double xmin, xmax;                /* the x range of every panel, xmax > xmin */
 } lg_svg_layout;
 
 lg_svg_layout lg_svg_default_layout(void);

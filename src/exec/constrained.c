@@ -12,9 +12,9 @@
 #include "exec/constrained.h"
 #include "base/alloc.h"
 #include "base/error.h"
+#include "mech/program.h"
 #include "num/linalg.h"
 #include "num/newton.h"
-#include "mech/program.h"
 
 #include <math.h>
 #include <stdlib.h>
@@ -24,7 +24,7 @@ enum { E_M, E_DFDV, E_DFDQ, E_G, E_H, E_KINDS };
 
 typedef struct entry {
     int kind;
-    size_t index;               /* M, df/dv, df/dq: j*n + k; G: i*n + k; H: (i*n + k)*n + l */
+    size_t index; /* M, df/dv, df/dq: j*n + k; G: i*n + k; H: (i*n + k)*n + l */
 } entry;
 
 typedef struct cmodes {
@@ -32,13 +32,13 @@ typedef struct cmodes {
     const lg_eom *eom;
     const lg_cons *cons;
     int n, m;
-    lg_prog *prog;              /* f (n), c (m), then the entries */
+    lg_prog *prog; /* f (n), c (m), then the entries */
     entry *entries;
     size_t count, cap;
     lg_ex *outs;
     double *out;
-    double *f, *c;              /* n, m (into out) */
-    double *mat[E_KINDS];       /* M, df/dv, df/dq (n*n), G (m*n), H (m*n*n) */
+    double *f, *c;        /* n, m (into out) */
+    double *mat[E_KINDS]; /* M, df/dv, df/dq (n*n), G (m*n), H (m*n*n) */
 } cmodes;
 
 static bool push_entry(cmodes *cm, lg_ex e, int kind, size_t index)
@@ -157,14 +157,14 @@ static void tangent(const cmodes *cm, const double *lambda, double *J)
     memcpy(J, cm->mat[E_DFDQ], n * n * sizeof *J);
     for (size_t i = 0; i < (size_t)cm->m; i++)
         for (size_t jk = 0; jk < n * n; jk++) {
-            size_t k = jk / n, l = jk % n;  /* d(G_ik)/dq_l: row k of (G^T lambda), column l */
+            size_t k = jk / n, l = jk % n; /* d(G_ik)/dq_l: row k of (G^T lambda), column l */
             J[k * n + l] += lambda[i] * cm->mat[E_H][(i * n + k) * n + l];
         }
 }
 
 typedef struct newton {
     cmodes *cm;
-    double *z, *F, *J;          /* z = (q, lambda); J: the Newton matrix (N*N) */
+    double *z, *F, *J; /* z = (q, lambda); J: the Newton matrix (N*N) */
     double tol_f;
 } newton;
 
@@ -218,7 +218,8 @@ static int starting_multipliers(newton *nw, lg_err *err)
         lg_err_set(err, LG_ERR_NUMERIC,
                    "constraint %d is redundant or its Jacobian vanishes at the starting point "
                    "of the equilibrium search; try another starting point (lg_modes_opts / "
-                   "about)", dep + 1);
+                   "about)",
+                   dep + 1);
         return -1;
     }
     double *A = nw->J, *y = nw->z + n;
@@ -251,7 +252,7 @@ static void newton_matrix(newton *nw, const double *z)
     size_t n = (size_t)cm->n, mc = (size_t)cm->m, N = n + mc;
     double *K = lg_malloc(n * n * sizeof *K + sizeof *K);
     memset(nw->J, 0, N * N * sizeof *nw->J);
-    if (!K) return;     /* caught by the solve of a zero matrix */
+    if (!K) return; /* caught by the solve of a zero matrix */
     tangent(cm, z + n, K);
     for (size_t j = 0; j < n; j++)
         for (size_t k = 0; k < n; k++) nw->J[j * N + k] = K[j * n + k];
@@ -275,10 +276,11 @@ static lg_status newton_step(void *user, const double *z, const double *F, doubl
     int rc = lg_la_lu_solve_once((int)N, nw->J, step);
     if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (rc != 0)
-        return lg_err_set(err, LG_ERR_NUMERIC,
-                          "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
-                          "motion the constraints allow meets no stiffness, or the constraints "
-                          "are dependent)");
+        return lg_err_set(
+            err, LG_ERR_NUMERIC,
+            "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
+            "motion the constraints allow meets no stiffness, or the constraints "
+            "are dependent)");
     return LG_OK;
 }
 
@@ -288,10 +290,15 @@ static lg_status newton_step(void *user, const double *z, const double *F, doubl
 static int newton_iterate(newton *nw, int *iterations, lg_err *err)
 {
     cmodes *cm = nw->cm;
-    lg_newton_problem p = {.n = cm->n + cm->m, .nsettle = cm->n,
-                           .max_iterations = MODES_MAX_NEWTON, .max_halvings = 30,
-                           .settle_rtol = 1e-6, .residual = residual_at, .step = newton_step,
-                           .converged = balanced, .user = nw};
+    lg_newton_problem p = {.n = cm->n + cm->m,
+                           .nsettle = cm->n,
+                           .max_iterations = MODES_MAX_NEWTON,
+                           .max_halvings = 30,
+                           .settle_rtol = 1e-6,
+                           .residual = residual_at,
+                           .step = newton_step,
+                           .converged = balanced,
+                           .user = nw};
     lg_newton_report rep;
     lg_newton_status st = lg_newton_solve(&p, nw->z, nw->F, &rep, err);
     if (st == LG_NEWTON_MAX_ITER)
@@ -304,7 +311,8 @@ static int newton_iterate(newton *nw, int *iterations, lg_err *err)
     return st == LG_NEWTON_OK ? 0 : st == LG_NEWTON_NOMEM ? -2 : -1;
 }
 
-static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations, lg_err *err)
+static int equilibrium(cmodes *cm, const double *start, double *z, int *iterations,
+                       lg_err *err)
 {
     size_t n = (size_t)cm->n, N = n + (size_t)cm->m;
     newton nw = {cm, z, NULL, NULL, 0};
@@ -317,13 +325,14 @@ static int equilibrium(cmodes *cm, const double *start, double *z, int *iteratio
     }
     if (rc == 0) rc = starting_multipliers(&nw, err);
     if (rc == 0) {
-        double *K = nw.J;   /* scratch: the scale of the stiffness fixes tol_f */
+        double *K = nw.J; /* scratch: the scale of the stiffness fixes tol_f */
         tangent(cm, z + n, K);
         nw.tol_f = 1e-11 * fmax(1.0, vmax_abs(K, n * n) * fmax(1.0, vmax_abs(z, n)));
         rc = newton_iterate(&nw, iterations, err);
     }
     if (rc == -2)
-        lg_err_set(err, LG_ERR_NOMEM, "out of memory while seeking the constrained equilibrium");
+        lg_err_set(err, LG_ERR_NOMEM,
+                   "out of memory while seeking the constrained equilibrium");
     lg_free(nw.F);
     lg_free(nw.J);
     return rc;
@@ -388,7 +397,8 @@ static lg_status holonomic_only(const lg_model *m, lg_err *err)
             return lg_err_set(err, LG_ERR_NUMERIC,
                               "modes need holonomic constraints, and constraint %d is "
                               "non-holonomic (it restricts the velocities, not the "
-                              "configuration): simulate such a model instead", i + 1);
+                              "configuration): simulate such a model instead",
+                              i + 1);
     return LG_OK;
 }
 
@@ -414,8 +424,8 @@ static int reduced_modes(const lg_linear *lin, const double *G, int m, int nlowe
     int n = lin->n, r = n - m;
     size_t rr = (size_t)r * (size_t)r;
     if (r < 1) {
-        lg_err_set(err, LG_ERR_NUMERIC, "the %d constraints leave no motion to the %d coordinates",
-                   m, n);
+        lg_err_set(err, LG_ERR_NUMERIC,
+                   "the %d constraints leave no motion to the %d coordinates", m, n);
         return -1;
     }
     double *Mr = lg_malloc(3 * rr * sizeof *Mr);

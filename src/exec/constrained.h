@@ -27,9 +27,9 @@
 
 /* What the constraints add to the modes. */
 typedef struct lg_constrained_result {
-    int m, r;                   /* constraints; independent motions n - m */
-    double *lambda;             /* m: the multipliers at the equilibrium */
-    double *G;                  /* m*n: the constraint Jacobian there */
+    int m, r;       /* constraints; independent motions n - m */
+    double *lambda; /* m: the multipliers at the equilibrium */
+    double *G;      /* m*n: the constraint Jacobian there */
 } lg_constrained_result;
 
 /* The equilibrium from start (n values), the linearization (lin: M, C and

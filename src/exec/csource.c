@@ -15,7 +15,7 @@
 
 #include <string.h>
 
-#define MAX_NAME 64                 /* longest prefix accepted */
+#define MAX_NAME   64                      /* longest prefix accepted */
 #define PIVOT_RTOL "2.220446049250313e-16" /* LG_LA_PIVOT_RTOL (linalg.h), as text */
 
 typedef struct gen {
@@ -26,10 +26,10 @@ typedef struct gen {
     const char *name;
     int n, np;
     size_t nin;
-    lg_ex *inputs;              /* q_1..q_n, q_1'..q_n', t, the parameters */
-    char **fields;              /* the parameters' struct member names */
-    lg_err *err;                /* may be NULL */
-    lg_status code;             /* the first failure's, LG_OK until then */
+    lg_ex *inputs;  /* q_1..q_n, q_1'..q_n', t, the parameters */
+    char **fields;  /* the parameters' struct member names */
+    lg_err *err;    /* may be NULL */
+    lg_status code; /* the first failure's, LG_OK until then */
 } gen;
 
 /* ---- names --------------------------------------------------------------------- */
@@ -183,7 +183,8 @@ static void write_banner(gen *g)
     fputs(" * The equations of motion M(q, t) q'' = f(q, q', t) as straight-line C99\n"
           " * (needs only <math.h>; link with -lm).  Arrays: q[k] and qd[k] = q_k' for the\n"
           " * coordinates below, y = (q, qd) of 2*NQ entries, matrices row-major n x n\n"
-          " * (M[j*n + k]).  Thread-safe: no function keeps state.\n *\n", out);
+          " * (M[j*n + k]).  Thread-safe: no function keeps state.\n *\n",
+          out);
     fprintf(out, " * coordinates (%d):\n", g->n);
     for (int k = 0; k < g->n; k++) {
         fprintf(out, " *   %d  ", k);
@@ -203,7 +204,8 @@ static void write_params_struct(gen *g)
     const lg_model *m = g->m;
     FILE *out = g->out;
     fputs("/* The parameters, in SI units.  Each member is independent: a parameter\n"
-          " * the model defines from others does not follow them here. */\n", out);
+          " * the model defines from others does not follow them here. */\n",
+          out);
     fprintf(out, "typedef struct %s_params {\n", g->name);
     for (int k = 0; k < g->np; k++) {
         fprintf(out, "    double %s;", g->fields[k]);
@@ -227,25 +229,26 @@ static void write_declarations(gen *g)
     fprintf(out, "#define %s_NQ %d      /* coordinates */\n", N, g->n);
     fprintf(out, "#define %s_NPARAMS %d /* parameters */\n\n", N, g->np);
     write_params_struct(g);
-    fprintf(out,
-            "/* Fills *p with the model's values. */\n"
-            "void %s_params_default(%s_params *p);\n"
-            "/* Fills *p from values[0..%s_NPARAMS), in the order of the members. */\n"
-            "void %s_params_from_array(%s_params *p, const double *values);\n"
-            "/* M(q, t): M[j*n + k], n*n entries. */\n"
-            "void %s_mass(const %s_params *p, const double *q, double t, double *M);\n"
-            "/* f(q, q', t): n entries (row j: sum_k M_jk q_k'' = f_j). */\n"
-            "void %s_forcing(const %s_params *p, const double *q, const double *qd, double t,\n"
-            "    double *f);\n"
-            "/* The first-order system y' = (q', M^-1 f) at y = (q, q'), 2n entries each.\n"
-            " * Returns 0; 1 when a value of f is not finite; 2 when M is not positive\n"
-            " * definite (a pivot below 2.2e-16 n max_i M_ii).  ydot is then unspecified. */\n"
-            "int %s_rhs(const %s_params *p, double t, const double *y, double *ydot);\n"
-            "/* df/dq and df/dq': df_dq[j*n + k] = d f_j / d q_k, df_dqd[j*n + k] =\n"
-            " * d f_j / d q_k', n*n entries each. */\n"
-            "void %s_jacobians(const %s_params *p, const double *q, const double *qd, double t,\n"
-            "    double *df_dq, double *df_dqd);\n\n",
-            N, N, N, N, N, N, N, N, N, N, N, N, N);
+    fprintf(
+        out,
+        "/* Fills *p with the model's values. */\n"
+        "void %s_params_default(%s_params *p);\n"
+        "/* Fills *p from values[0..%s_NPARAMS), in the order of the members. */\n"
+        "void %s_params_from_array(%s_params *p, const double *values);\n"
+        "/* M(q, t): M[j*n + k], n*n entries. */\n"
+        "void %s_mass(const %s_params *p, const double *q, double t, double *M);\n"
+        "/* f(q, q', t): n entries (row j: sum_k M_jk q_k'' = f_j). */\n"
+        "void %s_forcing(const %s_params *p, const double *q, const double *qd, double t,\n"
+        "    double *f);\n"
+        "/* The first-order system y' = (q', M^-1 f) at y = (q, q'), 2n entries each.\n"
+        " * Returns 0; 1 when a value of f is not finite; 2 when M is not positive\n"
+        " * definite (a pivot below 2.2e-16 n max_i M_ii).  ydot is then unspecified. */\n"
+        "int %s_rhs(const %s_params *p, double t, const double *y, double *ydot);\n"
+        "/* df/dq and df/dq': df_dq[j*n + k] = d f_j / d q_k, df_dqd[j*n + k] =\n"
+        " * d f_j / d q_k', n*n entries each. */\n"
+        "void %s_jacobians(const %s_params *p, const double *q, const double *qd, double t,\n"
+        "    double *df_dq, double *df_dqd);\n\n",
+        N, N, N, N, N, N, N, N, N, N, N, N, N);
     fputs("#ifdef __cplusplus\n}\n#endif\n\n", out);
     fprintf(out, "#endif /* %s_DECLARATIONS */\n", N);
 }
@@ -320,13 +323,14 @@ static int write_mass_and_forcing(gen *g)
             "    %s_mass_tape_(in, M);\n}\n",
             N, N, N, N, N);
     if (emit_tape(g, "forcing", (size_t)g->n, e->f) != 0) return -1;
-    fprintf(out,
-            "\nvoid %s_forcing(const %s_params *p, const double *q, const double *qd, double t,\n"
-            "    double *f)\n{\n"
-            "    double in[%s_NIN_];\n"
-            "    %s_load_(in, p, q, qd, t);\n"
-            "    %s_forcing_tape_(in, f);\n}\n",
-            N, N, N, N, N);
+    fprintf(
+        out,
+        "\nvoid %s_forcing(const %s_params *p, const double *q, const double *qd, double t,\n"
+        "    double *f)\n{\n"
+        "    double in[%s_NIN_];\n"
+        "    %s_load_(in, p, q, qd, t);\n"
+        "    %s_forcing_tape_(in, f);\n}\n",
+        N, N, N, N, N);
     return 0;
 }
 
@@ -340,7 +344,8 @@ static bool *factor_pattern(const gen *g)
     bool *nz = lg_calloc((size_t)n * (size_t)n, sizeof *nz);
     if (!nz) return NULL;
     for (int i = 0; i < n; i++)
-        for (int j = 0; j <= i; j++) nz[i * n + j] = !lg_ex_is_zero(g->m->ar, g->e->M[i * n + j]);
+        for (int j = 0; j <= i; j++)
+            nz[i * n + j] = !lg_ex_is_zero(g->m->ar, g->e->M[i * n + j]);
     for (int j = 0; j < n; j++)
         for (int i = j + 1; i < n; i++)
             for (int k = 0; k < j && !nz[i * n + j]; k++)
@@ -382,8 +387,8 @@ static void write_pivot_tolerance(gen *g, const int *mpos)
     fputs("    double scale = 0.0, tol;\n", out);
     for (int i = 0; i < n; i++)
         if (mpos[i * n + i] >= 0)
-            fprintf(out, "    if (fabs(o[%d]) > scale) scale = fabs(o[%d]);\n", mpos[i * n + i],
-                    mpos[i * n + i]);
+            fprintf(out, "    if (fabs(o[%d]) > scale) scale = fabs(o[%d]);\n",
+                    mpos[i * n + i], mpos[i * n + i]);
     fprintf(out, "    tol = %s * %d.0 * scale;\n", PIVOT_RTOL, n);
 }
 
@@ -441,7 +446,8 @@ static void write_loop_solve(gen *g, const int *mpos)
     fprintf(out, "    for (i = 0; i < %d * %d; i++) L[i] = 0.0;\n", n, n);
     for (int i = 0; i < n; i++)
         for (int j = 0; j <= i; j++)
-            if (mpos[i * n + j] >= 0) fprintf(out, "    L[%d] = o[%d];\n", i * n + j, mpos[i * n + j]);
+            if (mpos[i * n + j] >= 0)
+                fprintf(out, "    L[%d] = o[%d];\n", i * n + j, mpos[i * n + j]);
     fprintf(out,
             "    for (j = 0; j < %d; j++) {\n"
             "        double d = L[j * %d + j];\n"
@@ -494,12 +500,13 @@ static int write_rhs(gen *g)
         if (n <= LG_CODEGEN_UNROLL_MAX) rc = write_unrolled_solve(g, mpos);
         else write_loop_solve(g, mpos);
         fputs("    return 0;\n}\n", out);
-        fprintf(out,
-                "\nint %s_rhs(const %s_params *p, double t, const double *y, double *ydot)\n{\n"
-                "    double in[%s_NIN_];\n"
-                "    %s_load_(in, p, y, y + %d, t);\n"
-                "    return %s_solve_(in, ydot);\n}\n",
-                N, N, N, N, n, N);
+        fprintf(
+            out,
+            "\nint %s_rhs(const %s_params *p, double t, const double *y, double *ydot)\n{\n"
+            "    double in[%s_NIN_];\n"
+            "    %s_load_(in, p, y, y + %d, t);\n"
+            "    return %s_solve_(in, ydot);\n}\n",
+            N, N, N, N, n, N);
     }
     lg_free(outs);
     lg_free(mpos);
@@ -532,7 +539,8 @@ static int write_jacobians(gen *g)
     if (rc != 0) return rc;
     const char *N = g->name;
     fprintf(g->out,
-            "\nvoid %s_jacobians(const %s_params *p, const double *q, const double *qd, double t,\n"
+            "\nvoid %s_jacobians(const %s_params *p, const double *q, const double *qd, "
+            "double t,\n"
             "    double *df_dq, double *df_dqd)\n{\n"
             "    double in[%s_NIN_], o[%lu];\n"
             "    int i;\n"
@@ -550,17 +558,18 @@ static int write_jacobians(gen *g)
  * (the lagrange program's order), so that it needs no struct layout. */
 static void write_jit_entry(gen *g)
 {
-    fprintf(g->out,
-            "\nint lg_jit_entry(const double *params, double t, const double *y, double *ydot);\n"
-            "int lg_jit_entry(const double *params, double t, const double *y, double *ydot)\n{\n"
-            "    double in[%s_NIN_];\n"
-            "    int k;\n"
-            "    for (k = 0; k < %d; k++) in[k] = y[k];\n"
-            "    in[%d] = t;\n"
-            "    for (k = 0; k < %d; k++) in[%d + k] = params[k];\n"
-            "    (void)params;\n"
-            "    return %s_solve_(in, ydot);\n}\n",
-            g->name, 2 * g->n, 2 * g->n, g->np, 2 * g->n + 1, g->name);
+    fprintf(
+        g->out,
+        "\nint lg_jit_entry(const double *params, double t, const double *y, double *ydot);\n"
+        "int lg_jit_entry(const double *params, double t, const double *y, double *ydot)\n{\n"
+        "    double in[%s_NIN_];\n"
+        "    int k;\n"
+        "    for (k = 0; k < %d; k++) in[k] = y[k];\n"
+        "    in[%d] = t;\n"
+        "    for (k = 0; k < %d; k++) in[%d + k] = params[k];\n"
+        "    (void)params;\n"
+        "    return %s_solve_(in, ydot);\n}\n",
+        g->name, 2 * g->n, 2 * g->n, g->np, 2 * g->n + 1, g->name);
 }
 
 static int write_definitions(gen *g)
@@ -580,12 +589,15 @@ lg_status lg_csource_write(const lg_model *m, const lg_eom *e, const lg_csource_
 {
     gen g = {m, e, o, out, o->name, 0, 0, 0, NULL, NULL, err, LG_OK};
     if (!lg_csource_is_identifier(o->name) || strlen(o->name) > MAX_NAME)
-        return lg_err_set(err, LG_ERR_USAGE,
-                          "the name '%s' is not a C identifier of at most %d characters (or it "
-                          "is reserved in C)", o->name ? o->name : "", MAX_NAME);
+        return lg_err_set(
+            err, LG_ERR_USAGE,
+            "the name '%s' is not a C identifier of at most %d characters (or it "
+            "is reserved in C)",
+            o->name ? o->name : "", MAX_NAME);
     if (e->velocity_dependent_mass) {
-        fail(&g, LG_ERR_USAGE, "the mass matrix depends on the velocities (T is not quadratic "
-                               "in q'), so the equations have no M(q, t) to generate");
+        fail(&g, LG_ERR_USAGE,
+             "the mass matrix depends on the velocities (T is not quadratic "
+             "in q'), so the equations have no M(q, t) to generate");
         return g.code;
     }
     int rc = setup(&g);

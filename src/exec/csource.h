@@ -36,12 +36,12 @@
 #define LG_CODEGEN_UNROLL_MAX 24
 
 typedef struct lg_csource_config {
-    const char *name;           /* the prefix: a C identifier (required) */
-    const char *source;         /* the model's file name, for the comment (may be NULL) */
-    const char *version;        /* the generator's version, for the comment (may be NULL) */
-    bool header_only;           /* only the declarations (a header for the file) */
-    bool jit_entry;             /* also define lg_jit_entry (jit.c): NAME_rhs with the
-                                   parameters as an array */
+    const char *name;    /* the prefix: a C identifier (required) */
+    const char *source;  /* the model's file name, for the comment (may be NULL) */
+    const char *version; /* the generator's version, for the comment (may be NULL) */
+    bool header_only;    /* only the declarations (a header for the file) */
+    bool jit_entry;      /* also define lg_jit_entry (jit.c): NAME_rhs with the
+                            parameters as an array */
 } lg_csource_config;
 
 /* Writes the file.  Returns LG_OK, or with err filled (base/error.h):

@@ -10,7 +10,7 @@
 #include "exec/jit.h"
 #include "base/alloc.h"
 #include "exec/csource.h"
-#include "lagrange.h"  /* LAGRANGE_VERSION, in the generated source's comment */
+#include "lagrange.h" /* LAGRANGE_VERSION, in the generated source's comment */
 
 #include <dlfcn.h>
 #include <errno.h>
@@ -23,7 +23,7 @@
 #include <time.h>
 #include <unistd.h>
 
-extern char **environ;          /* POSIX: the application declares it */
+extern char **environ; /* POSIX: the application declares it */
 
 #define JIT_NAME "lg_jit_model"
 
@@ -53,7 +53,8 @@ int lg_jit_find_compiler(char *buf, size_t len)
         const char *colon = strchr(p, ':');
         size_t dlen = colon ? (size_t)(colon - p) : strlen(p);
         /* an empty entry is the current directory (POSIX) */
-        int w = dlen ? snprintf(buf, len, "%.*s/cc", (int)dlen, p) : snprintf(buf, len, "./cc");
+        int w =
+            dlen ? snprintf(buf, len, "%.*s/cc", (int)dlen, p) : snprintf(buf, len, "./cc");
         if (w > 0 && (size_t)w < len && is_executable_file(buf)) return 0;
         if (!colon) break;
         p = colon + 1;
@@ -114,7 +115,7 @@ static void first_log_line(const char *log, char *buf, size_t len)
 
 static int compile(const char *cc, const workdir *w, lg_err *err)
 {
-    char *argv[] = {(char *)cc, "-std=c99", "-O2", "-fPIC", "-shared", "-o",
+    char *argv[] = {(char *)cc,         "-std=c99",        "-O2", "-fPIC", "-shared", "-o",
                     (char *)w->library, (char *)w->source, "-lm", NULL};
     posix_spawn_file_actions_t fa;
     if (posix_spawn_file_actions_init(&fa) != 0) {
@@ -134,7 +135,8 @@ static int compile(const char *cc, const workdir *w, lg_err *err)
     int status = 0;
     while (waitpid(pid, &status, 0) < 0)
         if (errno != EINTR) {
-            lg_err_set(err, LG_ERR_IO, "waiting for the C compiler failed: %s", strerror(errno));
+            lg_err_set(err, LG_ERR_IO, "waiting for the C compiler failed: %s",
+                       strerror(errno));
             return -1;
         }
     if (WIFEXITED(status) && WEXITSTATUS(status) == 0) return 0;

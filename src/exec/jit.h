@@ -30,11 +30,11 @@
 typedef int (*lg_jit_fn)(const double *params, double t, const double *y, double *ydot);
 
 typedef struct lg_jit {
-    void *library;              /* the dlopen handle */
+    void *library; /* the dlopen handle */
     lg_jit_fn fn;
-    double *params;             /* the parameter values compiled for */
-    int n;                      /* coordinates */
-    double compile_seconds;     /* writing, compiling and loading */
+    double *params;         /* the parameter values compiled for */
+    int n;                  /* coordinates */
+    double compile_seconds; /* writing, compiling and loading */
 } lg_jit;
 
 /* Builds the native right-hand side of the model's derived equations e

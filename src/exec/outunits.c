@@ -50,26 +50,29 @@ static void class_texts(lg_outunits_class *c, const char *written)
         snprintf(c->acceleration, sizeof c->acceleration, "%s/s^2", written);
     } else {
         lg_dim_format(lg_dim_mul(c->dim, seconds(-1)), c->velocity, sizeof c->velocity);
-        lg_dim_format(lg_dim_mul(c->dim, seconds(-2)), c->acceleration, sizeof c->acceleration);
+        lg_dim_format(lg_dim_mul(c->dim, seconds(-2)), c->acceleration,
+                      sizeof c->acceleration);
     }
     lg_dim_format_mechanical(lg_dim_div(lg_dim_energy(), c->dim), c->force, sizeof c->force);
 }
 
 /* Entry (a, b) of M (which 0), C (1) or K (2): J s^(2-which) / (u_a u_b). */
-static void pair_text(const lg_outunits_class *a, const lg_outunits_class *b, int which, char *buf, size_t n)
+static void pair_text(const lg_outunits_class *a, const lg_outunits_class *b, int which,
+                      char *buf, size_t n)
 {
     if (!a->known || !b->known) {
         buf[0] = '\0';
         return;
     }
-    lg_dim d = lg_dim_div(lg_dim_mul(lg_dim_energy(), seconds(2 - which)), lg_dim_mul(a->dim, b->dim));
+    lg_dim d = lg_dim_div(lg_dim_mul(lg_dim_energy(), seconds(2 - which)),
+                          lg_dim_mul(a->dim, b->dim));
     lg_dim_format_mechanical(d, buf, n);
 }
 
 /* ---- the classes --------------------------------------------------------------- */
 
-static bool same_class(const lg_outunits_class *c, const lg_dimcheck_coord *q, const char *written,
-                       const char *class_written)
+static bool same_class(const lg_outunits_class *c, const lg_dimcheck_coord *q,
+                       const char *written, const char *class_written)
 {
     bool known = q->source != LG_DIMCHECK_NO_UNIT;
     if (c->known != known) return false;
@@ -106,13 +109,15 @@ static bool make_pairs(lg_outunits *u)
     for (size_t a = 0; a < nc; a++)
         for (size_t b = 0; b < nc; b++)
             for (int w = 0; w < 3; w++)
-                pair_text(&u->classes[a], &u->classes[b], w, u->pair[(a * nc + b) * 3 + (size_t)w], LG_OUTUNITS_TEXT);
+                pair_text(&u->classes[a], &u->classes[b], w,
+                          u->pair[(a * nc + b) * 3 + (size_t)w], LG_OUTUNITS_TEXT);
     return true;
 }
 
 /* lambda_K: G^T lambda adds to Q_j, with G_Kj = dC_K/dq_j (holonomic) or
  * dC_K/dq_j' (on the velocities), so lambda_K is J/[C_K] or W/[C_K]. */
-static bool make_multipliers(lg_outunits *u, const lg_model *m, const lg_dimcheck_coord *coords)
+static bool make_multipliers(lg_outunits *u, const lg_model *m,
+                             const lg_dimcheck_coord *coords)
 {
     u->nlambda = m->nconstraints;
     u->lambda = lg_calloc((size_t)(u->nlambda ? u->nlambda : 1), sizeof *u->lambda);
@@ -126,7 +131,8 @@ static bool make_multipliers(lg_outunits *u, const lg_model *m, const lg_dimchec
         lg_dim d;
         rc = (int)lg_dimcheck_dim_of(c, m->constraints[k].e, &d, NULL);
         if (rc != 1) continue;
-        lg_dim work = m->constraints[k].holonomic ? lg_dim_energy() : lg_dim_mul(lg_dim_energy(), seconds(-1));
+        lg_dim work = m->constraints[k].holonomic ? lg_dim_energy()
+                                                  : lg_dim_mul(lg_dim_energy(), seconds(-1));
         lg_dim_format_mechanical(lg_dim_div(work, d), u->lambda[k], LG_OUTUNITS_TEXT);
     }
     lg_dimcheck_ctx_free(c);
@@ -184,9 +190,11 @@ const char *lg_outunits_entry(const lg_outunits *u, int j, int k, int which,
 {
     if (u->pair) {
         size_t nc = (size_t)u->ncls;
-        const char *t = u->pair[((size_t)u->cls[j] * nc + (size_t)u->cls[k]) * 3 + (size_t)which];
+        const char *t =
+            u->pair[((size_t)u->cls[j] * nc + (size_t)u->cls[k]) * 3 + (size_t)which];
         return t[0] ? t : NULL;
     }
-    pair_text(&u->classes[u->cls[j]], &u->classes[u->cls[k]], which, scratch, LG_OUTUNITS_TEXT);
+    pair_text(&u->classes[u->cls[j]], &u->classes[u->cls[k]], which, scratch,
+              LG_OUTUNITS_TEXT);
     return scratch[0] ? scratch : NULL;
 }

@@ -36,13 +36,13 @@ typedef struct lg_outunits_class {
 
 typedef struct lg_outunits {
     int n;
-    int *cls;                   /* n: the class of coordinate j (an index of classes) */
+    int *cls; /* n: the class of coordinate j (an index of classes) */
     int ncls;
     lg_outunits_class *classes;
-    lg_outunits_text *pair;     /* ncls*ncls*3 (M, C, K) for up to 64 classes, else NULL */
-    bool any;                   /* some coordinate's unit is known */
+    lg_outunits_text *pair; /* ncls*ncls*3 (M, C, K) for up to 64 classes, else NULL */
+    bool any;               /* some coordinate's unit is known */
     int nlambda;
-    lg_outunits_text *lambda;   /* nlambda: the multipliers' ("" when unknown) */
+    lg_outunits_text *lambda; /* nlambda: the multipliers' ("" when unknown) */
 } lg_outunits;
 
 /* The units of m's outputs, e its derived equations. */

@@ -11,9 +11,9 @@
 #include "base/alloc.h"
 #include "base/error.h"
 #include "exec/jit.h"
+#include "mech/program.h"
 #include "num/linalg.h"
 #include "num/ode.h"
-#include "mech/program.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -22,28 +22,28 @@
 typedef struct sim {
     const lg_model *model;
     const lg_eom *eom;
-    const char *file;           /* the name in messages */
+    const char *file; /* the name in messages */
     int n;
-    lg_prog *rhs;               /* outputs: f (n), then the nonzero M entries */
-    lg_jit *jit;                /* the native right-hand side (opts.jit), or NULL */
-    int *m_where;               /* for each M output: j*n + k */
+    lg_prog *rhs; /* outputs: f (n), then the nonzero M entries */
+    lg_jit *jit;  /* the native right-hand side (opts.jit), or NULL */
+    int *m_where; /* for each M output: j*n + k */
     size_t m_count;
-    bool m_constant;            /* M depends on neither q nor t */
+    bool m_constant; /* M depends on neither q nor t */
     bool m_factored;
     lg_la_chol *chol;
     double *vals, *M;
-    lg_prog *energy;            /* T, V (or NULL) */
-    lg_prog *jac;               /* BDF: df/dq, df/dq' entries (or NULL) */
-    int *jac_where;             /* 0..n*n-1: df/dq, n*n..2n*n-1: df/dq' */
+    lg_prog *energy; /* T, V (or NULL) */
+    lg_prog *jac;    /* BDF: df/dq, df/dq' entries (or NULL) */
+    int *jac_where;  /* 0..n*n-1: df/dq, n*n..2n*n-1: df/dq' */
     size_t jac_count;
     double *jvals, *dfdq, *dfdv;
-    double *dmdq;               /* n*n*n: dM_jl/dq_k at [k][j][l] (M not constant) */
-    double *acc, *col;          /* scratch of n: M^-1 f and one Jacobian column */
+    double *dmdq;      /* n*n*n: dM_jl/dq_k at [k][j][l] (M not constant) */
+    double *acc, *col; /* scratch of n: M^-1 f and one Jacobian column */
     const lg_simulate_opts *opts;
     lg_simulate_row_fn row;
     void *user;
     long rows;
-    char fault[300];            /* why a right-hand side failed */
+    char fault[300]; /* why a right-hand side failed */
 } sim;
 
 /* ---- compiling the right-hand side ---------------------------------------------- */
@@ -132,7 +132,7 @@ static int build_jacobian(sim *s, char *msg, size_t len)
                         (int)(2 * nn) + k * (int)nn + s->m_where[i]);
     lg_err pe = LG_ERR_INIT;
     s->jac = lg_prog_new_folded(m, s->jac_count ? s->jac_count : 1,
-                         s->jac_count ? outs : &e->f[0], &pe);
+                                s->jac_count ? outs : &e->f[0], &pe);
     lg_err_copy(&pe, msg, len);
     lg_free(outs);
     return s->jac ? 0 : -1;
@@ -246,7 +246,7 @@ static int jac_fn(double t, const double *y, const double *fy, double *J, void *
     /* Non-finite partials are recoverable, like a non-finite f (see
      * accelerations). */
     if (scatter_partials(s, t, msg, len) != 0) return 1;
-    if (!s->m_constant) {       /* factor M here and form a = M^-1 f */
+    if (!s->m_constant) { /* factor M here and form a = M^-1 f */
         int rc = accelerations(s, t, y, s->acc, msg, len);
         if (rc != 0) return rc;
         if (s->dmdq) subtract_mass_derivative(s);
@@ -334,16 +334,17 @@ static lg_status run_newmark(sim *s, double dt, lg_ode_report *rep, lg_err *err)
     size_t nn = (size_t)n * (size_t)n;
     if (!s->m_constant || !s->jac)
         return lg_err_set(err, LG_ERR_USAGE,
-                           "%s: error: --method newmark needs a linear model (constant mass "
-                           "matrix)", s->file);
+                          "%s: error: --method newmark needs a linear model (constant mass "
+                          "matrix)",
+                          s->file);
     for (size_t i = 0; i < s->jac_count; i++) {
         int w = s->jac_where[i], j = (w % (int)nn) / n, k = w % n;
         lg_ex d = lg_ex_diff(m->ar, e->f[j], w < (int)nn ? m->coords[k].q : m->coords[k].v);
         if (lg_ex_flags(m->ar, d) & (LG_DEP_COORD | LG_DEP_VEL | LG_DEP_TIME))
             return lg_err_set(err, LG_ERR_USAGE,
-                               "%s: error: --method newmark needs a linear model with constant "
-                               "M, C and K; f[%s] is nonlinear in %s", s->file,
-                               m->coords[j].name, m->coords[k].name);
+                              "%s: error: --method newmark needs a linear model with constant "
+                              "M, C and K; f[%s] is nonlinear in %s",
+                              s->file, m->coords[j].name, m->coords[k].name);
     }
     char msg[300];
     lg_prog_eval(s->rhs, NULL, NULL, 0, s->vals);
@@ -445,9 +446,9 @@ lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
     if (build(&s, msg, sizeof msg) != 0)
         st = lg_err_set(err, LG_ERR_NOMEM, "%s: error: %s", file, msg);
     if (st == LG_OK && o->jit && o->method != LG_SIMULATE_NEWMARK) {
-        lg_err why = LG_ERR_INIT;   /* no error: the tape takes over */
+        lg_err why = LG_ERR_INIT; /* no error: the tape takes over */
         s.jit = lg_jit_open(m, e, file, &why);
-        if (!s.jit)             /* %.199s: the note's words as when the reason had 200 bytes */
+        if (!s.jit) /* %.199s: the note's words as when the reason had 200 bytes */
             snprintf(stats->note, sizeof stats->note, "jit: %.199s; using the tape", why.msg);
     } else if (o->jit) {
         snprintf(stats->note, sizeof stats->note, "jit has no effect with method newmark");

@@ -28,19 +28,19 @@
 #include <stddef.h>
 
 typedef enum lg_simulate_method {
-    LG_SIMULATE_RK,             /* adaptive explicit Runge-Kutta (ARKODE) */
-    LG_SIMULATE_BDF,            /* BDF (CVODE) with the symbolic Jacobian */
-    LG_SIMULATE_NEWMARK         /* Newmark average acceleration: linear models only */
+    LG_SIMULATE_RK,     /* adaptive explicit Runge-Kutta (ARKODE) */
+    LG_SIMULATE_BDF,    /* BDF (CVODE) with the symbolic Jacobian */
+    LG_SIMULATE_NEWMARK /* Newmark average acceleration: linear models only */
 } lg_simulate_method;
 
 typedef struct lg_simulate_opts {
-    double t_end;               /* > 0 */
-    double dt;                  /* output interval (Newmark: the step), > 0 */
+    double t_end; /* > 0 */
+    double dt;    /* output interval (Newmark: the step), > 0 */
     double rtol, atol;
-    lg_simulate_method method;  /* the DAE ignores it, but refuses Newmark */
-    bool energy;                /* pass T and V to the row callback */
-    long max_steps;             /* internal steps per output interval; 0: default */
-    bool jit;                   /* native right-hand side (jit.h), else the tape */
+    lg_simulate_method method; /* the DAE ignores it, but refuses Newmark */
+    bool energy;               /* pass T and V to the row callback */
+    long max_steps;            /* internal steps per output interval; 0: default */
+    bool jit;                  /* native right-hand side (jit.h), else the tape */
 } lg_simulate_opts;
 
 /* A row at t = 0, every dt and t_end: q and v (n each) and energy = {T, V}
@@ -52,12 +52,12 @@ typedef int (*lg_simulate_row_fn)(double t, const double *q, const double *v,
 typedef int (*lg_simulate_reactions_fn)(double t, const double *lambda, void *user);
 
 typedef struct lg_simulate_stats {
-    long steps;                 /* internal steps */
-    long rhs_evals;             /* right-hand-side (residual) evaluations */
-    long rows;                  /* rows delivered */
+    long steps;     /* internal steps */
+    long rhs_evals; /* right-hand-side (residual) evaluations */
+    long rows;      /* rows delivered */
     double t_reached;
-    bool jit;                   /* the right-hand side ran as native code */
-    char note[256];             /* a notice for the user, "" when none */
+    bool jit;       /* the right-hand side ran as native code */
+    char note[256]; /* a notice for the user, "" when none */
 } lg_simulate_stats;
 
 /* Integrates the unconstrained equations e of m from the init values. */

@@ -27,8 +27,8 @@
 #include "exec/simulate_dae.h"
 #include "base/alloc.h"
 #include "base/error.h"
-#include "num/dae.h"
 #include "mech/program.h"
+#include "num/dae.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -38,18 +38,18 @@ typedef struct csim {
     const lg_model *model;
     const lg_eom *eom;
     const lg_cons *cons;
-    const char *file;           /* the name in messages */
-    int n, m, mh, N;            /* N = 2n + m + mh unknowns */
-    lg_prog *prog;              /* f, c, w, gamma, then the M and G entries */
-    int *where;                 /* per matrix entry: j*n + k of M, or n*n + i*n + k of G */
+    const char *file; /* the name in messages */
+    int n, m, mh, N;  /* N = 2n + m + mh unknowns */
+    lg_prog *prog;    /* f, c, w, gamma, then the M and G entries */
+    int *where;       /* per matrix entry: j*n + k of M, or n*n + i*n + k of G */
     size_t nentries;
     double *out;
-    lg_cons_values cv;          /* c, w, gamma, G at the last evaluation */
+    lg_cons_values cv; /* c, w, gamma, G at the last evaluation */
     double *M, *f;
-    double *acc, *lambda;       /* the outputs' multipliers (scratch) */
+    double *acc, *lambda; /* the outputs' multipliers (scratch) */
     bool *algebraic;
-    lg_cons_eval *ce;           /* for projecting the rows */
-    double *qv;                 /* a row's q and v (2n) */
+    lg_cons_eval *ce; /* for projecting the rows */
+    double *qv;       /* a row's q and v (2n) */
     lg_prog *energy;
     const lg_simulate_opts *opts;
     lg_simulate_row_fn row;
@@ -123,8 +123,7 @@ static int build_program(csim *s, char *msg, size_t len)
 
 /* Evaluates at the state into M, f and cv.  0, or 1 (not finite there:
  * recoverable, the integrator tries a smaller step) with a message. */
-static int evaluate(csim *s, const double *q, const double *v, double t, char *msg,
-                    size_t len)
+static int evaluate(csim *s, const double *q, const double *v, double t, char *msg, size_t len)
 {
     size_t n = (size_t)s->n, mc = (size_t)s->m, base = n + 3 * mc;
     lg_prog_eval(s->prog, q, v, t, s->out);
@@ -161,7 +160,8 @@ static int residual(double t, const double *y, const double *yp, double *r, void
     const double *G = s->cv.G;
     for (size_t k = 0; k < n; k++) {
         double sum = yp[k] - v[k];
-        for (int a = 0; a < s->mh; a++) sum -= G[(size_t)s->cons->holonomic[a] * n + k] * mu[a];
+        for (int a = 0; a < s->mh; a++)
+            sum -= G[(size_t)s->cons->holonomic[a] * n + k] * mu[a];
         r[k] = sum;
     }
     for (size_t j = 0; j < n; j++) {
@@ -201,7 +201,7 @@ static int out_fn(double t, const double *y, const double *yp, void *user)
     double *q = s->qv, *v = s->qv + n;
     memcpy(q, y, 2 * n * sizeof *q);
     if (lg_cons_project(s->ce, q, v, t, NULL, NULL) != LG_OK)
-        memcpy(q, y, 2 * n * sizeof *q);    /* singular there: the state as it is */
+        memcpy(q, y, 2 * n * sizeof *q); /* singular there: the state as it is */
     if (s->reactions && s->reactions(t, row_multipliers(s, t, q, v, yp), s->user) != 0)
         return 1;
     double ev[2];
@@ -241,7 +241,8 @@ static void projection_note(const csim *s, const lg_cons_projection *rep, const 
     if (rep->moved_v) describe_moves(m, v, true, moved, sizeof moved);
     snprintf(stats->note, sizeof stats->note,
              "the initial values violate constraint %d (residual %.3g); projected onto the "
-             "constraints: %.140s", rep->worst + 1, rep->worst_residual, moved);
+             "constraints: %.140s",
+             rep->worst + 1, rep->worst_residual, moved);
 }
 
 static void append_note(lg_simulate_stats *stats, const char *text)
@@ -270,8 +271,10 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     lg_err_copy(&e, msg, sizeof msg);
     if (rc == LG_ERR_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (rc != LG_OK)
-        return lg_err_set(err, LG_ERR_NUMERIC, "%s: error: the initial values cannot be "
-                           "projected onto the constraints: %s", s->file, msg);
+        return lg_err_set(err, LG_ERR_NUMERIC,
+                          "%s: error: the initial values cannot be "
+                          "projected onto the constraints: %s",
+                          s->file, msg);
     if ((rep.moved_q || rep.moved_v) && stats) projection_note(s, &rep, q, v, stats);
     if (evaluate(s, q, v, 0.0, msg, sizeof msg) != 0)
         return lg_err_set(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
@@ -279,10 +282,12 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     rc = lg_cons_accelerations(s->n, s->m, s->M, s->f, s->cv.G, s->cv.gamma, yp0 + n, lam);
     if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (rc != 0)
-        return lg_err_set(err, LG_ERR_NUMERIC,
-                    "%s: error: at the initial state [M G^T; G 0] is singular: the "
-                    "constraints are dependent there, or M is singular on the motions they "
-                    "allow", s->file);
+        return lg_err_set(
+            err, LG_ERR_NUMERIC,
+            "%s: error: at the initial state [M G^T; G 0] is singular: the "
+            "constraints are dependent there, or M is singular on the motions they "
+            "allow",
+            s->file);
     memcpy(yp0, v, n * sizeof *yp0);
     for (size_t i = 2 * n; i < (size_t)s->N; i++) y0[i] = 0.0;
     for (size_t i = 2 * n + (size_t)s->m; i < (size_t)s->N; i++) yp0[i] = 0.0;
@@ -293,9 +298,11 @@ static lg_status prepare(csim *s, lg_err *err)
 {
     char msg[512] = "";
     if (s->opts->method == LG_SIMULATE_NEWMARK)
-        return lg_err_set(err, LG_ERR_USAGE, "%s: error: --method newmark is for "
-                           "unconstrained linear models; a model with constraints is "
-                           "integrated by IDA", s->file);
+        return lg_err_set(err, LG_ERR_USAGE,
+                          "%s: error: --method newmark is for "
+                          "unconstrained linear models; a model with constraints is "
+                          "integrated by IDA",
+                          s->file);
     if (csim_alloc(s) != 0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     int rc = build_program(s, msg, sizeof msg);
     lg_err e = LG_ERR_INIT;
@@ -340,8 +347,17 @@ lg_status lg_simulate_dae_run(const lg_model *m, const lg_eom *e, const lg_cons 
                               void *user, lg_simulate_stats *stats, lg_err *err)
 {
     memset(stats, 0, sizeof *stats);
-    csim s = {.model = m, .eom = e, .cons = c, .file = file, .n = m->ncoords, .m = c->m,
-              .mh = c->mh, .opts = o, .row = row, .reactions = reactions, .user = user};
+    csim s = {.model = m,
+              .eom = e,
+              .cons = c,
+              .file = file,
+              .n = m->ncoords,
+              .m = c->m,
+              .mh = c->mh,
+              .opts = o,
+              .row = row,
+              .reactions = reactions,
+              .user = user};
     s.N = 2 * s.n + s.m + s.mh;
     lg_ode_report rep;
     memset(&rep, 0, sizeof rep);

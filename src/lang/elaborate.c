@@ -4,10 +4,10 @@
  * air's terms and the constraints' check.
  */
 #include "lang/elaborate.h"
-#include "model/beam.h"
-#include "mech/constraint.h"
 #include "base/alloc.h"
 #include "base/grow.h"
+#include "mech/constraint.h"
+#include "model/beam.h"
 
 #include <limits.h>
 #include <stdarg.h>
@@ -62,19 +62,18 @@ bool lg_elab_ex_failure(lg_elab *el, const lg_elab_at *at)
     if (s == LG_EX_ETOOBIG) el->fatal = true;
     if (!at) return false;
     switch (s) {
-    case LG_EX_EDIV0:
-        return error(el, *at, "division by zero");
+    case LG_EX_EDIV0: return error(el, *at, "division by zero");
     case LG_EX_EDOMAIN:
         return error(el, *at, "the value is not a finite real number (%s)",
                      lg_ex_status_message(s));
     case LG_EX_EVEL:
-        return error(el, *at, "der() of an expression that depends on a velocity would "
-                              "need accelerations, which a model cannot use");
+        return error(el, *at,
+                     "der() of an expression that depends on a velocity would "
+                     "need accelerations, which a model cannot use");
     case LG_EX_ETOOBIG:
         return error(el, *at, "the expressions grew too large (%s)", lg_ex_status_message(s));
     case LG_EX_ENOMEM:
-    case LG_EX_OK:
-        break;
+    case LG_EX_OK: break;
     }
     return false;
 }
@@ -115,8 +114,7 @@ bool lg_elab_energy(lg_elab *el, lg_term_kind kind, lg_ex e, lg_elab_at at)
 
 bool lg_elab_force(lg_elab *el, int coord, lg_ex e, lg_elab_at at)
 {
-    if (!lg_grow((void **)&el->forces, &el->capforces, el->nforces + 1,
-                           sizeof *el->forces))
+    if (!lg_grow((void **)&el->forces, &el->capforces, el->nforces + 1, sizeof *el->forces))
         return lg_elab_out_of_memory(el);
     el->forces[el->nforces++] = (lg_elab_force_line){coord, e};
     return lg_elab_term(el, LG_TERM_FORCE, coord, e, at);
@@ -144,8 +142,8 @@ static bool quadratic_form(lg_elab *el, const lg_ex *A, int N, const lg_ex *u,
         for (int n = m; n < N; n++) {
             lg_ex c = A[m * N + n];
             if (lg_ex_is_zero(el->ar, c)) continue;
-            lg_ex term = lg_ex_product(a, 3, (lg_ex[]){m == n ? lg_ex_mul(a, half, c) : c,
-                                                       u[m], u[n]});
+            lg_ex term =
+                lg_ex_product(a, 3, (lg_ex[]){m == n ? lg_ex_mul(a, half, c) : c, u[m], u[n]});
             if (!lg_elab_built(el, term, at) || !lg_elab_energy(el, kind, term, at))
                 return false;
         }
@@ -184,17 +182,18 @@ bool lg_elab_beam_energies(lg_elab *el, const lg_beam *b, lg_elab_at at)
 bool lg_elab_beam_load(lg_elab *el, const lg_beam *b, lg_ex load, lg_elab_at at)
 {
     size_t N = (size_t)b->nmodes;
-    if (!lg_grow((void **)&el->forces, &el->capforces, el->nforces + N,
-                           sizeof *el->forces))
+    if (!lg_grow((void **)&el->forces, &el->capforces, el->nforces + N, sizeof *el->forces))
         return lg_elab_out_of_memory(el);
     lg_ex *Q = lg_malloc(N * sizeof *Q);
     if (!Q) return lg_elab_out_of_memory(el);
     lg_err err = LG_ERR_INIT;
     bool ok = true;
-    if (lg_beam_load(el->ar, b->basis, b->length, load, lg_elab_beam_x(el->ar), Q, &err) != LG_OK)
+    if (lg_beam_load(el->ar, b->basis, b->length, load, lg_elab_beam_x(el->ar), Q, &err) !=
+        LG_OK)
         ok = lg_elab_beam_failure(el, at, b->name, &err);
     for (size_t n = 0; ok && n < N; n++)
-        if (!lg_ex_is_zero(el->ar, Q[n])) ok = lg_elab_force(el, b->first_coord + (int)n, Q[n], at);
+        if (!lg_ex_is_zero(el->ar, Q[n]))
+            ok = lg_elab_force(el, b->first_coord + (int)n, Q[n], at);
     lg_free(Q);
     return ok;
 }
@@ -205,11 +204,9 @@ static bool bilinear_form(lg_elab *el, const lg_ex *A, int nr, int nc, const lg_
 {
     for (int m = 0; m < nr; m++)
         for (int n = 0; n < nc; n++) {
-            if (lg_ex_is_zero(el->ar, A[m * nc + n]))
-                continue;
+            if (lg_ex_is_zero(el->ar, A[m * nc + n])) continue;
             lg_ex term = lg_ex_product(el->ar, 3, (lg_ex[]){A[m * nc + n], u[m], v[n]});
-            if (!lg_elab_built(el, term, at) || !push(el, &el->T, term))
-                return false;
+            if (!lg_elab_built(el, term, at) || !push(el, &el->T, term)) return false;
         }
     return true;
 }
@@ -228,8 +225,7 @@ bool lg_elab_torsion_energies(lg_elab *el, const lg_lifting_torsion *t, lg_elab_
         return lg_elab_out_of_memory(el);
     }
     lg_ex *J = C + nb * nt, *G = J + nt * nt, *wv = u, *tv = u + nb, *tq = u + nb + nt;
-    for (size_t n = 0; n < nb; n++)
-        wv[n] = m->coords[b->first_coord + (int)n].v;
+    for (size_t n = 0; n < nb; n++) wv[n] = m->coords[b->first_coord + (int)n].v;
     for (size_t n = 0; n < nt; n++) {
         tv[n] = m->coords[t->first_coord + (int)n].v;
         tq[n] = m->coords[t->first_coord + (int)n].q;
@@ -237,8 +233,7 @@ bool lg_elab_torsion_energies(lg_elab *el, const lg_lifting_torsion *t, lg_elab_
     lg_err err = LG_ERR_INIT;
     bool ok = lg_lifting_torsion_matrices(el->ar, b, t, lg_elab_beam_x(el->ar), C, J, G,
                                           &err) == LG_OK;
-    if (!ok)
-        ok = lg_elab_beam_failure(el, at, b->name, &err);
+    if (!ok) ok = lg_elab_beam_failure(el, at, b->name, &err);
     ok = ok && bilinear_form(el, C, (int)nb, (int)nt, wv, tv, at) &&
          quadratic_form(el, J, (int)nt, tv, LG_TERM_KINETIC, at) &&
          quadratic_form(el, G, (int)nt, tq, LG_TERM_POTENTIAL, at);
@@ -256,8 +251,7 @@ static int torsion_coords_last(lg_elab *el, int *to, int next)
     lg_lifting *L = el->m->lifting;
     for (int i = 0; L && i < L->ntorsions; i++) {
         lg_lifting_torsion *t = &L->torsions[i];
-        for (int j = 0; j < t->nmodes; j++)
-            to[t->first_coord + j] = next++;
+        for (int j = 0; j < t->nmodes; j++) to[t->first_coord + j] = next++;
         t->first_coord = to[t->first_coord];
     }
     return next;
@@ -326,10 +320,8 @@ static bool build_forces(lg_elab *el, lg_elab_at end)
 
 bool lg_elab_aero_failure(lg_elab *el, lg_loc at, lg_elab_at end, const lg_err *e)
 {
-    if (lg_ex_error(el->ar) != LG_EX_OK)
-        return lg_elab_built(el, LG_EX_NONE, end);
-    if (e->code == LG_ERR_NOMEM)
-        return lg_elab_out_of_memory(el);
+    if (lg_ex_error(el->ar) != LG_EX_OK) return lg_elab_built(el, LG_EX_NONE, end);
+    if (e->code == LG_ERR_NOMEM) return lg_elab_out_of_memory(el);
     return error(el, (lg_elab_at){at.line, at.col, 1}, "%s", e->msg);
 }
 
@@ -339,8 +331,7 @@ static bool aero_structure(lg_elab *el, lg_elab_at end)
 {
     lg_model *m = el->m;
     lg_lifting *L = m->lifting;
-    if (!L)
-        return true;
+    if (!L) return true;
     lg_err err = LG_ERR_INIT;
     lg_loc at = L->nsurfaces ? L->surfaces[0].loc : L->air_loc;
     if (lg_lifting_build_strips(L, m, lg_elab_beam_x(el->ar), &err) != LG_OK)
@@ -348,8 +339,7 @@ static bool aero_structure(lg_elab *el, lg_elab_at end)
     L->nstructure = m->ncoords;
     L->T_structure = m->T;
     L->Q_structure = lg_malloc((size_t)m->ncoords * sizeof *L->Q_structure);
-    if (!L->Q_structure)
-        return lg_elab_out_of_memory(el);
+    if (!L->Q_structure) return lg_elab_out_of_memory(el);
     memcpy(L->Q_structure, m->Q, (size_t)m->ncoords * sizeof *m->Q);
     return true;
 }
@@ -370,11 +360,9 @@ bool lg_elab_assemble(lg_elab *el, lg_elab_at end)
 static bool lag_forces(lg_elab *el, const lg_lifting *L)
 {
     lg_ex *Q = lg_realloc(el->m->Q, (size_t)el->m->ncoords * sizeof *Q);
-    if (!Q)
-        return lg_elab_out_of_memory(el);
+    if (!Q) return lg_elab_out_of_memory(el);
     el->m->Q = Q;
-    for (int k = L->nstructure; k < el->m->ncoords; k++)
-        Q[k] = lg_ex_int(el->ar, 0);
+    for (int k = L->nstructure; k < el->m->ncoords; k++) Q[k] = lg_ex_int(el->ar, 0);
     return true;
 }
 
@@ -383,27 +371,21 @@ bool lg_elab_air(lg_elab *el, lg_elab_at end)
 {
     lg_model *m = el->m;
     lg_lifting *L = m->lifting;
-    if (!L || !L->has_speed || L->nsurfaces == 0)
-        return true;
-    if (!lag_forces(el, L))
-        return false;
+    if (!L || !L->has_speed || L->nsurfaces == 0) return true;
+    if (!lag_forces(el, L)) return false;
     lg_err err = LG_ERR_INIT;
     lg_ex T_air, *Q_air = lg_malloc((size_t)m->ncoords * sizeof *Q_air);
-    if (!Q_air)
-        return lg_elab_out_of_memory(el);
+    if (!Q_air) return lg_elab_out_of_memory(el);
     bool ok = lg_lifting_air_terms(L, m, &T_air, Q_air, &err) == LG_OK;
-    if (!ok)
-        ok = lg_elab_aero_failure(el, L->air_loc, end, &err);
+    if (!ok) ok = lg_elab_aero_failure(el, L->air_loc, end, &err);
     for (int k = 0; ok && k < m->ncoords; k++) {
         m->Q[k] = lg_ex_add(el->ar, m->Q[k], Q_air[k]);
         ok = lg_elab_built(el, m->Q[k], end);
     }
     lg_free(Q_air);
-    if (!ok)
-        return false;
+    if (!ok) return false;
     m->T = lg_ex_add(el->ar, m->T, T_air);
-    if (m->kinetic_loc.line == 0)
-        m->kinetic_loc = L->air_loc;
+    if (m->kinetic_loc.line == 0) m->kinetic_loc = L->air_loc;
     return lg_elab_built(el, m->T, end);
 }
 

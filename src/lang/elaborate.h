@@ -25,37 +25,37 @@
 #ifndef LG_ELABORATE_H
 #define LG_ELABORATE_H
 
-#include "model/model.h"
-#include "model/lifting.h"
 #include "base/diag.h"
 #include "base/grow.h"
+#include "model/lifting.h"
+#include "model/model.h"
 
 #include <limits.h>
 #include <stdbool.h>
 #include <stddef.h>
 
-typedef struct lg_elab_at {     /* where an error points: a stretch of one line */
+typedef struct lg_elab_at { /* where an error points: a stretch of one line */
     int line, col, len;
 } lg_elab_at;
 
-typedef struct lg_elab_terms {  /* a growable array of terms */
+typedef struct lg_elab_terms { /* a growable array of terms */
     lg_ex *v;
     size_t n, cap;
 } lg_elab_terms;
 
-typedef struct lg_elab_force_line {  /* one force line, on coordinate `coord` */
+typedef struct lg_elab_force_line { /* one force line, on coordinate `coord` */
     int coord;
     lg_ex e;
 } lg_elab_force_line;
 
 typedef struct lg_elab {
     lg_model *m;
-    lg_arena *ar;               /* m->ar */
+    lg_arena *ar; /* m->ar */
     lg_diags *diags;
-    lg_elab_terms T, V, D;      /* kinetic, potential, dissipation lines */
+    lg_elab_terms T, V, D; /* kinetic, potential, dissipation lines */
     lg_elab_force_line *forces;
     size_t nforces, capforces;
-    size_t capterms;            /* of m->terms */
+    size_t capterms; /* of m->terms */
     bool nomem, fatal;
 } lg_elab;
 

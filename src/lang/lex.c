@@ -8,9 +8,9 @@
 #include "lang/lex.h"
 
 #include <limits.h>
-#include <stdint.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -25,7 +25,10 @@ void lg_lex_init(lg_lexer *lx, const char *text, size_t len, lg_diags *diags)
 }
 
 static bool is_digit(int c) { return c >= '0' && c <= '9'; }
-static bool is_name_start(int c) { return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_'; }
+static bool is_name_start(int c)
+{
+    return (c >= 'A' && c <= 'Z') || (c >= 'a' && c <= 'z') || c == '_';
+}
 static bool is_name_char(int c) { return is_name_start(c) || is_digit(c); }
 
 /* The byte at offset i, or -1 past the end: the text need not be
@@ -155,8 +158,7 @@ static lg_token lex_number(lg_lexer *lx)
     buf[len] = '\0';
     /* the syntax is checked above, so strtod sees a plain decimal */
     double v = strtod(buf, NULL);
-    if (!isfinite(v))
-        return error_token(lx, start, len, "number '%s' is out of range", buf);
+    if (!isfinite(v)) return error_token(lx, start, len, "number '%s' is out of range", buf);
     lg_token t = make_token(lx, LG_TK_NUMBER, start, len);
     t.number = v;
     return t;

@@ -30,8 +30,8 @@
 #include <stdbool.h>
 #include <stddef.h>
 
-#define LG_LEX_MAX_NAME 255     /* longest identifier, in bytes */
-#define LG_LEX_MAX_NUMBER 255   /* longest number literal, in bytes */
+#define LG_LEX_MAX_NAME   255 /* longest identifier, in bytes */
+#define LG_LEX_MAX_NUMBER 255 /* longest number literal, in bytes */
 
 typedef enum lg_tok_kind {
     LG_TK_EOF,
@@ -51,24 +51,24 @@ typedef enum lg_tok_kind {
     LG_TK_COMMA,
     LG_TK_EQUALS,
     LG_TK_COLON,
-    LG_TK_DOT,              /* a frame's unit vector: F.x */
-    LG_TK_ERROR             /* already reported */
+    LG_TK_DOT,  /* a frame's unit vector: F.x */
+    LG_TK_ERROR /* already reported */
 } lg_tok_kind;
 
 typedef struct lg_token {
     lg_tok_kind kind;
-    int line, col;          /* 1-based; col in bytes from the line start */
-    size_t pos, len;        /* byte offset and length in the text */
-    double number;          /* LG_TK_NUMBER: the value (finite) */
+    int line, col;   /* 1-based; col in bytes from the line start */
+    size_t pos, len; /* byte offset and length in the text */
+    double number;   /* LG_TK_NUMBER: the value (finite) */
 } lg_token;
 
 typedef struct lg_lexer {
     const char *text;
     size_t len, pos;
-    int line;               /* of pos */
-    size_t line_start;      /* offset of that line's first byte */
-    lg_diags *diags;        /* where errors go; may be NULL */
-    bool quiet;             /* report nothing (the parser is skipping a statement) */
+    int line;          /* of pos */
+    size_t line_start; /* offset of that line's first byte */
+    lg_diags *diags;   /* where errors go; may be NULL */
+    bool quiet;        /* report nothing (the parser is skipping a statement) */
 } lg_lexer;
 
 void lg_lex_init(lg_lexer *lx, const char *text, size_t len, lg_diags *diags);

@@ -22,14 +22,13 @@
  *                  entry point lg_model_parse (model/model.h)
  * The model is then assembled by elaborate.c, which never sees a token.
  */
-#include "lang/parse_internal.h"
 #include "base/alloc.h"
+#include "lang/parse_internal.h"
 
 #include <stdio.h>
 #include <string.h>
 
 #define MAX_STATEMENTS 1000000
-
 
 static bool at_statement_end(const parser *p)
 {
@@ -86,9 +85,13 @@ static bool unknown_statement(parser *p, const lg_token *t)
 {
     char buf[64];
     if (t->kind != LG_TK_NAME)
-        return lg_parse_error_at(p, t, "expected a statement (param, let, coord, kinetic, potential, "
-                              "...), got %s", lg_parse_describe(p, t, buf, sizeof buf));
-    return lg_parse_error_at(p, t, "unknown statement '%.*s'", (int)t->len, lg_parse_tok_text(p, t));
+        return lg_parse_error_at(
+            p, t,
+            "expected a statement (param, let, coord, kinetic, potential, "
+            "...), got %s",
+            lg_parse_describe(p, t, buf, sizeof buf));
+    return lg_parse_error_at(p, t, "unknown statement '%.*s'", (int)t->len,
+                             lg_parse_tok_text(p, t));
 }
 
 /* statement = param_stmt | let_stmt | coord_stmt | kinetic_stmt | ... */
@@ -99,17 +102,20 @@ static bool statement(parser *p)
     if (!st) return unknown_statement(p, &kw);
     if (++p->statements > MAX_STATEMENTS) {
         p->el.fatal = true;
-        return lg_parse_error_at(p, &kw, "too many statements (the limit is %d)", MAX_STATEMENTS);
+        return lg_parse_error_at(p, &kw, "too many statements (the limit is %d)",
+                                 MAX_STATEMENTS);
     }
     lg_parse_advance(p);
     if (!st->parse(p, &kw)) return false;
     if (at_statement_end(p)) return true;
     char buf[64];
     if (p->tok.kind == LG_TK_UNIT)
-        return lg_parse_error_at(p, &p->tok, "a unit may follow only a param's value or a coordinate's "
-                                    "name");
-    return lg_parse_error_at(p, &p->tok, "expected an operator or the end of the statement, got %s",
-                    lg_parse_describe(p, &p->tok, buf, sizeof buf));
+        return lg_parse_error_at(p, &p->tok,
+                                 "a unit may follow only a param's value or a coordinate's "
+                                 "name");
+    return lg_parse_error_at(p, &p->tok,
+                             "expected an operator or the end of the statement, got %s",
+                             lg_parse_describe(p, &p->tok, buf, sizeof buf));
 }
 
 static bool stopped(const parser *p)
@@ -143,8 +149,9 @@ static bool finish_model(parser *p)
 {
     lg_model *m = p->m;
     if (!p->saw_coord && m->nbeams == 0 && !stopped(p))
-        return lg_parse_error_at(p, &p->tok, "the model declares no coordinates (a `coord` or `beam` "
-                                    "statement is needed)");
+        return lg_parse_error_at(p, &p->tok,
+                                 "the model declares no coordinates (a `coord` or `beam` "
+                                 "statement is needed)");
     if (p->diags->errors > p->errors_before || stopped(p)) return false;
     lg_elab_at end = lg_parse_at_token(&p->tok);
     return lg_elab_assemble(&p->el, end) && lg_parse_aero_lags(p, end) &&

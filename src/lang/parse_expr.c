@@ -20,20 +20,19 @@
  * lg_parse_vector_expr and lg_parse_defining_expr, which say what names
  * the expression may use (restriction).  Conventions: parse_internal.h.
  */
-#include "lang/parse_internal.h"
-#include "model/beam.h"
-#include "model/lifting.h"
-#include "model/frame.h"
-#include "sym/vec3.h"
 #include "base/alloc.h"
 #include "base/grow.h"
+#include "lang/parse_internal.h"
+#include "model/beam.h"
+#include "model/frame.h"
+#include "model/lifting.h"
+#include "sym/vec3.h"
 
 #include <limits.h>
 #include <stdio.h>
 #include <string.h>
 
-#define MAX_DEPTH 200               /* nested subexpressions */
-
+#define MAX_DEPTH 200 /* nested subexpressions */
 
 /* ---------------------------------------------------------------------------
  * Expressions.
@@ -104,9 +103,10 @@ static void note_value(parser *p, const value *v)
 
 bool lg_parse_restricted(parser *p, const lg_token *t, const char *kind)
 {
-    return lg_parse_error_at(p, t, "'%.*s' is %s; %s may use only numbers%s and earlier params",
-                    (int)t->len, lg_parse_tok_text(p, t), kind, p->what,
-                    p->beam_x != LG_EX_NONE ? ", x (the position along the beam)" : "");
+    return lg_parse_error_at(
+        p, t, "'%.*s' is %s; %s may use only numbers%s and earlier params", (int)t->len,
+        lg_parse_tok_text(p, t), kind, p->what,
+        p->beam_x != LG_EX_NONE ? ", x (the position along the beam)" : "");
 }
 
 /* `x` in a beam's mass, EI or beam_load: the position along the beam.  A
@@ -115,9 +115,10 @@ static bool beam_position(parser *p, const lg_token *t, value *out)
 {
     const name_entry *e = lg_parse_names_find(&p->names, lg_parse_tok_text(p, t), t->len);
     if (e)
-        return lg_parse_error_at(p, t, "in %s, x is the position along the beam, but 'x' is also "
-                              "declared, as %s at %d:%d: rename that", p->what,
-                        lg_parse_kind_article(e->kind), e->line, e->col);
+        return lg_parse_error_at(p, t,
+                                 "in %s, x is the position along the beam, but 'x' is also "
+                                 "declared, as %s at %d:%d: rename that",
+                                 p->what, lg_parse_kind_article(e->kind), e->line, e->col);
     *out = lg_parse_scalar_value(p->beam_x, lg_parse_span_from(p, t));
     return true;
 }
@@ -146,7 +147,8 @@ static bool name_value(parser *p, value *out)
         *out = lg_parse_scalar_value(p->m->t, at);
         return true;
     }
-    if (p->beam_x != LG_EX_NONE && lg_parse_tok_is(p, &t, "x")) return beam_position(p, &t, out);
+    if (p->beam_x != LG_EX_NONE && lg_parse_tok_is(p, &t, "x"))
+        return beam_position(p, &t, out);
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e && is_defining(p, s, t.len))
         return lg_parse_error_at(p, &t, "'%.*s' is used in its own definition", (int)t.len, s);
@@ -161,9 +163,10 @@ static bool name_value(parser *p, value *out)
     if (p->allow == NUMERIC_ONLY && e->kind != NAME_PARAM)
         return lg_parse_restricted(p, &t, lg_parse_kind_article(e->kind));
     if (e->kind == NAME_BEAM)
-        return lg_parse_error_at(p, &t, "'%.*s' is a beam; its deflection is w(%.*s, X) and its "
-                               "rotation slope(%.*s, X)", (int)t.len, s, (int)t.len, s,
-                        (int)t.len, s);
+        return lg_parse_error_at(p, &t,
+                                 "'%.*s' is a beam; its deflection is w(%.*s, X) and its "
+                                 "rotation slope(%.*s, X)",
+                                 (int)t.len, s, (int)t.len, s, (int)t.len, s);
     if (e->kind == NAME_POINT) {
         const lg_vec *r = &p->m->points[e->index].r;
         *out = (value){r->dim, {r->c[0], r->c[1], r->c[2]}, e->index, at};
@@ -182,12 +185,15 @@ static bool velocity_value(parser *p, value *out)
     lg_parse_advance(p);
     const name_entry *e = lg_parse_names_find(&p->names, s, (size_t)n);
     if (!e && (lg_parse_text_is(s, (size_t)n, "t") || lg_parse_text_is(s, (size_t)n, "pi")))
-        return lg_parse_error_at(p, &t, "'%.*s' is reserved, not a coordinate: it has no velocity", n, s);
+        return lg_parse_error_at(
+            p, &t, "'%.*s' is reserved, not a coordinate: it has no velocity", n, s);
     if (!e) return lg_parse_error_at(p, &t, "unknown coordinate '%.*s' in %.*s'", n, s, n, s);
     if (e->kind != NAME_COORD)
-        return lg_parse_error_at(p, &t, "'%.*s' is %s, not a coordinate: only a coordinate has a "
-                               "velocity (der(EXPR) is the time derivative of an expression)",
-                        n, s, lg_parse_kind_article(e->kind));
+        return lg_parse_error_at(
+            p, &t,
+            "'%.*s' is %s, not a coordinate: only a coordinate has a "
+            "velocity (der(EXPR) is the time derivative of an expression)",
+            n, s, lg_parse_kind_article(e->kind));
     if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, &t, "a velocity");
     *out = lg_parse_scalar_value(p->m->coords[e->index].v, lg_parse_span_from(p, &t));
     return true;
@@ -196,7 +202,15 @@ static bool velocity_value(parser *p, value *out)
 /* ---- function calls ---------------------------------------------------------- */
 
 typedef enum fn_kind {
-    FN_ONE, FN_TWO, FN_SQRT, FN_DER, FN_BEAM, FN_DOT, FN_CROSS, FN_NORM, FN_OMEGA
+    FN_ONE,
+    FN_TWO,
+    FN_SQRT,
+    FN_DER,
+    FN_BEAM,
+    FN_DOT,
+    FN_CROSS,
+    FN_NORM,
+    FN_OMEGA
 } fn_kind;
 
 static const struct function {
@@ -212,11 +226,11 @@ static const struct function {
     {"cosh", FN_ONE, LG_FN_COSH, 1},   {"tanh", FN_ONE, LG_FN_TANH, 1},
     {"exp", FN_ONE, LG_FN_EXP, 1},     {"log", FN_ONE, LG_FN_LOG, 1},
     {"abs", FN_ONE, LG_FN_ABS, 1},     {"sign", FN_ONE, LG_FN_SIGN, 1},
-    {"sqrt", FN_SQRT, LG_FN_SIN, 1},
-    {"der", FN_DER, LG_FN_SIN, 1},     {"w", FN_BEAM, LG_FN_SIN, 2},
-    {"slope", FN_BEAM, LG_FN_SIN, 2},  {"twist", FN_BEAM, LG_FN_SIN, 2},
-    {"dot", FN_DOT, LG_FN_SIN, 2},     {"cross", FN_CROSS, LG_FN_SIN, 2},
-    {"norm", FN_NORM, LG_FN_SIN, 1},   {"omega", FN_OMEGA, LG_FN_SIN, 1},
+    {"sqrt", FN_SQRT, LG_FN_SIN, 1},   {"der", FN_DER, LG_FN_SIN, 1},
+    {"w", FN_BEAM, LG_FN_SIN, 2},      {"slope", FN_BEAM, LG_FN_SIN, 2},
+    {"twist", FN_BEAM, LG_FN_SIN, 2},  {"dot", FN_DOT, LG_FN_SIN, 2},
+    {"cross", FN_CROSS, LG_FN_SIN, 2}, {"norm", FN_NORM, LG_FN_SIN, 1},
+    {"omega", FN_OMEGA, LG_FN_SIN, 1},
 };
 
 static const struct function *find_function(const parser *p, const lg_token *t)
@@ -229,15 +243,17 @@ static const struct function *find_function(const parser *p, const lg_token *t)
 /* args = "(" [ expr { "," expr } ] ")"   (scalars; the first 3 are kept) */
 static bool call_args(parser *p, const lg_token *name, lg_ex args[3], int *count)
 {
-    lg_parse_advance(p);                         /* '(' */
+    lg_parse_advance(p); /* '(' */
     *count = 0;
     if (p->tok.kind != LG_TK_RPAREN) {
         for (;;) {
             value a;
             if (!lg_parse_expr(p, &a)) return false;
             if (a.dim)
-                return lg_parse_error_span(p, a.at, "the arguments of %.*s() are scalars; this is a "
-                                           "vector", (int)name->len, lg_parse_tok_text(p, name));
+                return lg_parse_error_span(p, a.at,
+                                           "the arguments of %.*s() are scalars; this is a "
+                                           "vector",
+                                           (int)name->len, lg_parse_tok_text(p, name));
             if (*count < 3) args[*count] = a.c[0];
             if (*count < INT_MAX) (*count)++;
             if (p->tok.kind != LG_TK_COMMA) break;
@@ -271,7 +287,8 @@ bool lg_parse_beam_named(parser *p, const char *what, int *index)
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e) return lg_parse_error_at(p, &t, "unknown beam '%.*s'", (int)t.len, s);
     if (e->kind != NAME_BEAM)
-        return lg_parse_error_at(p, &t, "'%.*s' is %s, not a beam", (int)t.len, s, lg_parse_kind_article(e->kind));
+        return lg_parse_error_at(p, &t, "'%.*s' is %s, not a beam", (int)t.len, s,
+                                 lg_parse_kind_article(e->kind));
     lg_parse_advance(p);
     *index = e->index;
     return true;
@@ -288,8 +305,10 @@ bool lg_parse_station_on_beam(parser *p, const lg_beam *b, lg_ex ratio, const va
     double r = lg_ex_eval(p->ar, ratio, p->values);
     if (r >= 0 && r <= 1) return true;
     double l = lg_ex_eval(p->ar, b->length, p->values);
-    return lg_parse_error_span(p, X->at, "this position, %g, is not on the beam '%s' (0 <= X <= %g, "
-                                "its length)", r * l, b->name, l);
+    return lg_parse_error_span(p, X->at,
+                               "this position, %g, is not on the beam '%s' (0 <= X <= %g, "
+                               "its length)",
+                               r * l, b->name, l);
 }
 
 /* w(BEAM, X) = sum_n q_n phi_n(X/l), slope(BEAM, X) = sum_n q_n phi_n'(X/l)/l */
@@ -299,7 +318,8 @@ static bool beam_field(parser *p, const lg_beam *b, bool slope, const value *X, 
     lg_arena *a = p->ar;
     lg_ex inv_l = lg_ex_powi(a, b->length, -1);
     lg_ex ratio = lg_ex_mul(a, X->c[0], inv_l);
-    if (!lg_parse_built(p, ratio, fname) || !lg_parse_station_on_beam(p, b, ratio, X)) return false;
+    if (!lg_parse_built(p, ratio, fname) || !lg_parse_station_on_beam(p, b, ratio, X))
+        return false;
     lg_ex sum = lg_beam_field_ex(a, b->basis, slope ? 1 : 0, ratio, p->qs + b->first_coord);
     *out = slope ? lg_ex_mul(a, sum, inv_l) : sum;
     return lg_parse_built(p, *out, fname);
@@ -310,12 +330,14 @@ bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out)
 {
     bool slope = lg_parse_tok_is(p, fname, "slope");
     if (p->m->nbeams == 0)
-        return lg_parse_error_at(p, fname, "%s() needs a beam declared with `beam` (%s(BEAM, X)), and "
-                                  "none is declared before this line", slope ? "slope" : "w",
-                        slope ? "slope" : "w");
+        return lg_parse_error_at(p, fname,
+                                 "%s() needs a beam declared with `beam` (%s(BEAM, X)), and "
+                                 "none is declared before this line",
+                                 slope ? "slope" : "w", slope ? "slope" : "w");
     if (p->allow == NUMERIC_ONLY)
-        return lg_parse_restricted(p, fname, slope ? "a beam's rotation" : "a beam's deflection");
-    lg_parse_advance(p);                         /* '(' */
+        return lg_parse_restricted(p, fname,
+                                   slope ? "a beam's rotation" : "a beam's deflection");
+    lg_parse_advance(p); /* '(' */
     int k;
     char what[40];
     snprintf(what, sizeof what, "first in %s()", slope ? "slope" : "w");
@@ -324,9 +346,12 @@ bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out)
         return false;
     value X;
     if (!lg_parse_expr(p, &X)) return false;
-    if (X.dim) return lg_parse_error_span(p, X.at, "the position on the beam is a scalar; this is a vector");
+    if (X.dim)
+        return lg_parse_error_span(p, X.at,
+                                   "the position on the beam is a scalar; this is a vector");
     if (lg_parse_value_flags(p, &X) & LG_DEP_VEL)
-        return lg_parse_error_span(p, X.at, "the position on the beam depends on a velocity; it may "
+        return lg_parse_error_span(p, X.at,
+                                   "the position on the beam depends on a velocity; it may "
                                    "depend on params, coordinates and t");
     if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the arguments")) return false;
     lg_ex e;
@@ -340,10 +365,10 @@ bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out)
 bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out)
 {
     if (p->m->nbeams == 0)
-        return lg_parse_error_at(p, fname, "twist() needs a beam with a torsion field (twist(BEAM, "
-                                  "X)), and no beam is declared before this line");
-    if (p->allow == NUMERIC_ONLY)
-        return lg_parse_restricted(p, fname, "a beam's twist");
+        return lg_parse_error_at(p, fname,
+                                 "twist() needs a beam with a torsion field (twist(BEAM, "
+                                 "X)), and no beam is declared before this line");
+    if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, fname, "a beam's twist");
     lg_parse_advance(p); /* '(' */
     int k;
     lg_token at = p->tok;
@@ -352,17 +377,17 @@ bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out)
         return false;
     const lg_lifting_torsion *t = lg_lifting_torsion_of(p->m->lifting, k);
     if (!t)
-        return lg_parse_error_at(p, &at, "beam '%s' has no torsion field (a `torsion %s ...` "
-                                "statement before this line)", p->m->beams[k].name,
-                        p->m->beams[k].name);
+        return lg_parse_error_at(p, &at,
+                                 "beam '%s' has no torsion field (a `torsion %s ...` "
+                                 "statement before this line)",
+                                 p->m->beams[k].name, p->m->beams[k].name);
     value X;
-    if (!lg_parse_expr(p, &X))
-        return false;
+    if (!lg_parse_expr(p, &X)) return false;
     if (X.dim || (lg_parse_value_flags(p, &X) & LG_DEP_VEL))
-        return lg_parse_error_span(p, X.at, "the position on the beam is a scalar of params, "
+        return lg_parse_error_span(p, X.at,
+                                   "the position on the beam is a scalar of params, "
                                    "coordinates and t");
-    if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the arguments"))
-        return false;
+    if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the arguments")) return false;
     lg_arena *a = p->ar;
     const lg_beam *b = &p->m->beams[k];
     lg_ex ratio = lg_ex_mul(a, X.c[0], lg_ex_powi(a, b->length, -1));
@@ -373,8 +398,7 @@ bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out)
     for (int n = 0; n < t->nmodes; n++) {
         lg_ex term = lg_ex_mul(a, p->m->coords[t->first_coord + n].q,
                                lg_lifting_torsion_shape_ex(a, sup, n, ratio));
-        if (!lg_parse_push_ex(p, &p->stack, term))
-            return false;
+        if (!lg_parse_push_ex(p, &p->stack, term)) return false;
     }
     lg_ex sum = lg_ex_sum(a, (size_t)t->nmodes, p->stack.v + top);
     p->stack.n = top;
@@ -418,10 +442,11 @@ static const lg_frame *frame_at(parser *p, int k, lg_frame *n)
 static bool frame_dim(parser *p, bool wants_z, const lg_token *at, const char *what, int *dim)
 {
     if (p->dim == 2 && wants_z)
-        return lg_parse_error_at(p, at,
-                                 "%s: a 2-D model has no z axis (it is 2-D since %s at "
-                                 "%d:%d): use x and y only, or write the model's vectors in 3-D",
-                                 what, p->dim_what, p->dim_loc.line, p->dim_loc.col);
+        return lg_parse_error_at(
+            p, at,
+            "%s: a 2-D model has no z axis (it is 2-D since %s at "
+            "%d:%d): use x and y only, or write the model's vectors in 3-D",
+            what, p->dim_what, p->dim_loc.line, p->dim_loc.col);
     if (p->dim == 0) {
         p->dim = wants_z ? 3 : 2;
         p->dim_loc = (lg_loc){at->line, at->col};
@@ -444,16 +469,19 @@ static bool frame_vector_value(parser *p, value *out)
     lg_parse_advance(p); /* '.' */
     lg_token ax = p->tok;
     const char *s = lg_parse_tok_text(p, &name);
-    int axis = ax.kind == LG_TK_NAME ? lg_frame_axis_of(lg_parse_tok_text(p, &ax), ax.len) : -1;
+    int axis =
+        ax.kind == LG_TK_NAME ? lg_frame_axis_of(lg_parse_tok_text(p, &ax), ax.len) : -1;
     if (axis < 0) {
         char buf[64];
-        return lg_parse_error_at(p, &ax,
-                                 "a frame's unit vectors are %.*s.x, %.*s.y and %.*s.z; got %s "
-                                 "after '%.*s.'",
-                                 (int)name.len, s, (int)name.len, s, (int)name.len, s,
-                                 lg_parse_describe(p, &ax, buf, sizeof buf), (int)name.len, s);
+        return lg_parse_error_at(
+            p, &ax,
+            "a frame's unit vectors are %.*s.x, %.*s.y and %.*s.z; got %s "
+            "after '%.*s.'",
+            (int)name.len, s, (int)name.len, s, (int)name.len, s,
+            lg_parse_describe(p, &ax, buf, sizeof buf), (int)name.len, s);
     }
-    if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, &name, "a frame's unit vector");
+    if (p->allow == NUMERIC_ONLY)
+        return lg_parse_restricted(p, &name, "a frame's unit vector");
     lg_parse_advance(p);
     char what[300];
     snprintf(what, sizeof what, "%.*s.z", (int)name.len, s);
@@ -463,7 +491,9 @@ static bool frame_vector_value(parser *p, value *out)
     if (!lg_parse_built(p, f ? f->axes[0][0] : LG_EX_NONE, &name) ||
         !frame_dim(p, axis == 2, &ax, what, &dim))
         return false;
-    *out = (value){dim, {f->axes[axis][0], f->axes[axis][1], LG_EX_NONE}, -1,
+    *out = (value){dim,
+                   {f->axes[axis][0], f->axes[axis][1], LG_EX_NONE},
+                   -1,
                    lg_parse_span_from(p, &name)};
     if (dim == 3) out->c[2] = f->axes[axis][2];
     return true;
@@ -475,7 +505,8 @@ static bool omega_call(parser *p, const lg_token *fname, value *out)
     lg_parse_advance(p); /* '(' */
     int k;
     if (!lg_parse_frame_named(p, "in omega()",
-                              "omega() takes N or a frame declared before, as in omega(B)", &k) ||
+                              "omega() takes N or a frame declared before, as in omega(B)",
+                              &k) ||
         !lg_parse_expect(p, LG_TK_RPAREN, "to close omega() (it takes one frame)"))
         return false;
     if (p->allow == NUMERIC_ONLY) return lg_parse_restricted(p, fname, "an angular velocity");
@@ -543,8 +574,9 @@ static bool apply_vector_function(parser *p, fn_kind kind, const lg_token *fname
         out->c[0] = lg_ex_total_dt(a, u->c[0], (size_t)p->m->ncoords, p->qs, p->vs);
     } else if (kind == FN_NORM) {
         if (!u->dim)
-            return lg_parse_error_span(p, u->at, "norm() takes a vector; this is a scalar (the "
-                                                 "size of a scalar is abs(X))");
+            return lg_parse_error_span(p, u->at,
+                                       "norm() takes a vector; this is a scalar (the "
+                                       "size of a scalar is abs(X))");
         *out = lg_parse_scalar_value(lg_vec3_norm(a, u->dim, u->c), at);
     } else if (kind == FN_DOT) {
         if (!product_operands(p, fname, args)) return false;
@@ -552,10 +584,11 @@ static bool apply_vector_function(parser *p, fn_kind kind, const lg_token *fname
     } else {
         if (!product_operands(p, fname, args)) return false;
         if (u->dim != 3 || p->dim == 2)
-            return lg_parse_error_at(p, fname,
-                                     "cross() needs 3-D vectors, and this model is 2-D: the "
-                                     "cross product of (a, b) and (c, d) is a*d - b*c about z; "
-                                     "write that scalar");
+            return lg_parse_error_at(
+                p, fname,
+                "cross() needs 3-D vectors, and this model is 2-D: the "
+                "cross product of (a, b) and (c, d) is a*d - b*c about z; "
+                "write that scalar");
         ok = lg_vec3_cross(a, u->c, args[1].c, out->c);
     }
     for (int i = 0; ok && i < (out->dim ? out->dim : 1); i++) ok = out->c[i] != LG_EX_NONE;
@@ -570,11 +603,12 @@ static bool call_value(parser *p, value *out)
     lg_parse_advance(p);
     const struct function *f = find_function(p, &name);
     if (!f) return lg_parse_error_at(p, &name, "unknown function '%.*s'", (int)name.len, s);
-    if (f->kind == FN_BEAM && lg_parse_tok_is(p, &name, "twist")) return lg_parse_twist_call(p, &name, out);
+    if (f->kind == FN_BEAM && lg_parse_tok_is(p, &name, "twist"))
+        return lg_parse_twist_call(p, &name, out);
     if (f->kind == FN_BEAM) return lg_parse_beam_call(p, &name, out);
     if (f->kind == FN_OMEGA) return omega_call(p, &name, out);
-    bool vector = f->kind == FN_DER || f->kind == FN_DOT || f->kind == FN_CROSS ||
-                  f->kind == FN_NORM;
+    bool vector =
+        f->kind == FN_DER || f->kind == FN_DOT || f->kind == FN_CROSS || f->kind == FN_NORM;
     value vargs[2];
     lg_ex args[3];
     int count;
@@ -582,7 +616,7 @@ static bool call_value(parser *p, value *out)
         return false;
     if (count != f->arity)
         return lg_parse_error_at(p, &name, "%s takes %d argument%s, got %d", f->name, f->arity,
-                        f->arity == 1 ? "" : "s", count);
+                                 f->arity == 1 ? "" : "s", count);
     if (vector) return apply_vector_function(p, f->kind, &name, vargs, out);
     lg_ex e;
     if (!apply_function(p, f, &name, args, &e)) return false;
@@ -610,7 +644,9 @@ static bool group_value(parser *p, value *out)
     value v = {0, {LG_EX_NONE, LG_EX_NONE, LG_EX_NONE}, -1, first.at};
     int count = 0;
     for (value c = first;;) {
-        if (c.dim) return lg_parse_error_span(p, c.at, "a vector's components are scalars; this is a vector");
+        if (c.dim)
+            return lg_parse_error_span(p, c.at,
+                                       "a vector's components are scalars; this is a vector");
         if (count < 3) v.c[count] = c.c[0];
         if (count < INT_MAX) count++;
         if (p->tok.kind != LG_TK_COMMA) break;
@@ -619,7 +655,8 @@ static bool group_value(parser *p, value *out)
     }
     if (!lg_parse_expect(p, LG_TK_RPAREN, "to close the vector")) return false;
     v.at = lg_parse_span_from(p, &open);
-    if (count > 3) return lg_parse_error_span(p, v.at, "a vector has 2 or 3 components, got %d", count);
+    if (count > 3)
+        return lg_parse_error_span(p, v.at, "a vector has 2 or 3 components, got %d", count);
     v.dim = count;
     *out = v;
     return true;
@@ -639,7 +676,7 @@ static bool primary(parser *p, value *out)
     case LG_TK_NAME: {
         lg_tok_kind next = lg_parse_peek(p)->kind;
         ok = next == LG_TK_LPAREN ? call_value(p, out)
-           : next == LG_TK_DOT    ? frame_vector_value(p, out)
+             : next == LG_TK_DOT  ? frame_vector_value(p, out)
                                   : name_value(p, out);
         break;
     }
@@ -647,7 +684,8 @@ static bool primary(parser *p, value *out)
     case LG_TK_LPAREN: ok = group_value(p, out); break;
     default: {
         char buf[64];
-        return lg_parse_error_at(p, &t, "expected an expression, got %s", lg_parse_describe(p, &t, buf, sizeof buf));
+        return lg_parse_error_at(p, &t, "expected an expression, got %s",
+                                 lg_parse_describe(p, &t, buf, sizeof buf));
     }
     }
     if (ok) {
@@ -664,11 +702,11 @@ typedef enum binop { OP_ADD, OP_SUB, OP_MUL, OP_DIV, OP_POW, OP_NONE } binop;
 static const struct {
     int left, right;
 } priority[] = {
-    {10, 10}, {10, 10},     /* + -  */
-    {11, 11}, {11, 11},     /* * /  */
-    {14, 13},               /* ^ (right associative) */
+    {10, 10}, {10, 10}, /* + -  */
+    {11, 11}, {11, 11}, /* * /  */
+    {14, 13},           /* ^ (right associative) */
 };
-#define UNARY_PRIORITY 12   /* above * /, below ^: -x^2 = -(x^2) */
+#define UNARY_PRIORITY 12 /* above * /, below ^: -x^2 = -(x^2) */
 
 static binop binop_of(lg_tok_kind k)
 {
@@ -696,7 +734,7 @@ static bool power(parser *p, value *base, const lg_token *op, const value *expo)
 {
     if (base->dim || expo->dim)
         return lg_parse_error_at(p, op, "'^' needs scalars; its %s is a vector",
-                        base->dim ? "base" : "exponent");
+                                 base->dim ? "base" : "exponent");
     base->c[0] = lg_ex_pow(p->ar, base->c[0], expo->c[0]);
     base->point = -1;
     return lg_parse_built(p, base->c[0], op);
@@ -708,13 +746,13 @@ typedef enum run_kind { RUN_NONE, RUN_SUM, RUN_PRODUCT } run_kind;
 
 typedef struct run {
     run_kind kind;
-    size_t base;                /* first entry on p->stack */
-    size_t n;                   /* operands (a sum's vector operand takes dim entries) */
-    int dim;                    /* sum: every operand's; product: the vector factor's or 0 */
-    lg_ex vec[3];               /* product: the vector factor */
-    lg_token first_op;          /* where a failure of the final build is reported */
+    size_t base;       /* first entry on p->stack */
+    size_t n;          /* operands (a sum's vector operand takes dim entries) */
+    int dim;           /* sum: every operand's; product: the vector factor's or 0 */
+    lg_ex vec[3];      /* product: the vector factor */
+    lg_token first_op; /* where a failure of the final build is reported */
     span at;
-    size_t end;                 /* where its last operand ends (0: none yet) */
+    size_t end; /* where its last operand ends (0: none yet) */
 } run;
 
 static bool push_components(parser *p, const value *v)
@@ -734,9 +772,9 @@ static bool run_add_term(parser *p, run *r, binop op, const lg_token *optok, val
     if (r->n > 0 && w->dim != r->dim) {
         if (r->dim && w->dim)
             return lg_parse_error_at(p, optok, "cannot %s a %d-D and a %d-D vector",
-                            op == OP_ADD ? "add" : "subtract", r->dim, w->dim);
+                                     op == OP_ADD ? "add" : "subtract", r->dim, w->dim);
         return lg_parse_error_at(p, optok, "cannot %s a scalar and a vector",
-                        op == OP_ADD ? "add" : "subtract");
+                                 op == OP_ADD ? "add" : "subtract");
     }
     if (op == OP_SUB && !negate(p, w, optok)) return false;
     if (op == OP_SUB) note_value(p, w);
@@ -754,8 +792,9 @@ static bool run_add_factor(parser *p, run *r, binop op, const lg_token *optok, v
     }
     if (w->dim) {
         if (r->dim)
-            return lg_parse_error_at(p, optok, "cannot multiply two vectors with '*': their "
-                                      "products are dot(U, V) and cross(U, V)");
+            return lg_parse_error_at(p, optok,
+                                     "cannot multiply two vectors with '*': their "
+                                     "products are dot(U, V) and cross(U, V)");
         r->dim = w->dim;
         memcpy(r->vec, w->c, sizeof r->vec);
         return true;
@@ -769,7 +808,8 @@ static lg_ex sum_component(parser *p, const run *r, int i)
 {
     size_t top = p->stack.n;
     for (size_t k = 0; k < r->n; k++)
-        if (!lg_parse_push_ex(p, &p->stack, p->stack.v[r->base + k * (size_t)r->dim + (size_t)i]))
+        if (!lg_parse_push_ex(p, &p->stack,
+                              p->stack.v[r->base + k * (size_t)r->dim + (size_t)i]))
             return LG_EX_NONE;
     lg_ex e = lg_ex_sum(p->ar, r->n, p->stack.v + top);
     p->stack.n = top;
@@ -798,7 +838,8 @@ static bool run_finish(parser *p, run *r, value *v)
         ok = lg_parse_built(p, out.c[0], &r->first_op);
     } else {
         for (int i = 0; ok && i < r->dim; i++) {
-            out.c[i] = r->kind == RUN_SUM ? sum_component(p, r, i) : product_component(p, r, i);
+            out.c[i] =
+                r->kind == RUN_SUM ? sum_component(p, r, i) : product_component(p, r, i);
             ok = !p->el.nomem && lg_parse_built(p, out.c[i], &r->first_op);
         }
     }
@@ -817,8 +858,9 @@ static bool run_finish(parser *p, run *r, value *v)
 /* Joins `w` to the left operand `v` (or to the run in progress) with op. */
 static bool combine(parser *p, run *r, value *v, binop op, const lg_token *optok, value *w)
 {
-    run_kind kind = op == OP_ADD || op == OP_SUB ? RUN_SUM
-                  : op == OP_MUL || op == OP_DIV ? RUN_PRODUCT : RUN_NONE;
+    run_kind kind = op == OP_ADD || op == OP_SUB   ? RUN_SUM
+                    : op == OP_MUL || op == OP_DIV ? RUN_PRODUCT
+                                                   : RUN_NONE;
     if (r->kind != kind && !run_finish(p, r, v)) return false;
     if (kind == RUN_NONE) {
         if (!power(p, v, optok, w)) return false;
@@ -873,8 +915,8 @@ static bool subexpr_body(parser *p, int limit, value *out)
 static bool subexpr(parser *p, int limit, value *out)
 {
     if (p->depth >= MAX_DEPTH)
-        return lg_parse_error_at(p, &p->tok, "expression nested too deeply (more than %d levels)",
-                        MAX_DEPTH);
+        return lg_parse_error_at(
+            p, &p->tok, "expression nested too deeply (more than %d levels)", MAX_DEPTH);
     p->depth++;
     bool ok = subexpr_body(p, limit, out);
     p->depth--;
@@ -902,8 +944,10 @@ bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex 
     if (at) *at = v.at;
     if (v.dim && v.point >= 0)
         return lg_parse_error_span(p, v.at, "'%s' is a point (a vector); %s is a scalar",
-                          p->m->points[v.point].name, what);
-    if (v.dim) return lg_parse_error_span(p, v.at, "%s is a scalar, but this is a %d-D vector", what, v.dim);
+                                   p->m->points[v.point].name, what);
+    if (v.dim)
+        return lg_parse_error_span(p, v.at, "%s is a scalar, but this is a %d-D vector", what,
+                                   v.dim);
     *out = v.c[0];
     return true;
 }
@@ -912,8 +956,10 @@ bool lg_parse_vector_expr(parser *p, const char *what, value *out)
 {
     if (!statement_expr(p, ANY_NAME, what, out)) return false;
     if (!out->dim)
-        return lg_parse_error_span(p, out->at, "%s is a vector, such as (x, y) or a point's name; "
-                                      "this is a scalar", what);
+        return lg_parse_error_span(p, out->at,
+                                   "%s is a vector, such as (x, y) or a point's name; "
+                                   "this is a scalar",
+                                   what);
     return true;
 }
 
@@ -929,9 +975,11 @@ bool lg_parse_check_dimension(parser *p, const value *v, const char *what, const
         return true;
     }
     if (v->dim == p->dim) return true;
-    return lg_parse_error_span(p, v->at, "%s is %d-D, but %s at %d:%d is %d-D: a model's vectors are "
-                                "all 2-D or all 3-D", what, v->dim, p->dim_what,
-                      p->dim_loc.line, p->dim_loc.col, p->dim);
+    return lg_parse_error_span(p, v->at,
+                               "%s is %d-D, but %s at %d:%d is %d-D: a model's vectors are "
+                               "all 2-D or all 3-D",
+                               what, v->dim, p->dim_what, p->dim_loc.line, p->dim_loc.col,
+                               p->dim);
 }
 
 bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rule)
@@ -942,7 +990,7 @@ bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rul
 
 /* An expression that defines `name`, which may not refer to itself. */
 bool lg_parse_defining_expr(parser *p, const lg_token *name, restriction allow,
-                          const char *what, lg_ex *out, span *at)
+                            const char *what, lg_ex *out, span *at)
 {
     p->defining = lg_parse_tok_text(p, name);
     p->defining_len = name->len;

@@ -24,9 +24,9 @@
 #ifndef LG_PARSE_INTERNAL_H
 #define LG_PARSE_INTERNAL_H
 
-#include "model/model.h"
-#include "lang/lex.h"
 #include "lang/elaborate.h"
+#include "lang/lex.h"
+#include "model/model.h"
 
 #include <stdbool.h>
 #include <stddef.h>
@@ -42,44 +42,49 @@
 /* ---- names: an open-addressing hash table of everything declared ---------- */
 
 typedef enum name_kind {
-    NAME_PARAM = 1, NAME_LET, NAME_COORD, NAME_POINT, NAME_BEAM, NAME_FRAME
+    NAME_PARAM = 1,
+    NAME_LET,
+    NAME_COORD,
+    NAME_POINT,
+    NAME_BEAM,
+    NAME_FRAME
 } name_kind;
 
 typedef struct name_entry {
-    char *name;                 /* owned; NULL marks an empty slot */
+    char *name; /* owned; NULL marks an empty slot */
     size_t len;
     name_kind kind;
-    int index;                  /* into params, coords, points, beams or frames */
-    lg_ex ex;                   /* a param's or coordinate's symbol, a let's expression */
-    int line, col;              /* where it was declared */
+    int index;     /* into params, coords, points, beams or frames */
+    lg_ex ex;      /* a param's or coordinate's symbol, a let's expression */
+    int line, col; /* where it was declared */
 } name_entry;
 
 typedef struct name_table {
     name_entry *slots;
-    size_t cap, used;           /* cap is 0 or a power of two */
+    size_t cap, used; /* cap is 0 or a power of two */
 } name_table;
 
 /* ---- the parser state ------------------------------------------------------ */
-typedef struct span {           /* a stretch of one line */
+typedef struct span { /* a stretch of one line */
     int line, col;
-    size_t pos, end;            /* byte offsets */
+    size_t pos, end; /* byte offsets */
 } span;
 
-typedef struct value {          /* what an expression denotes */
-    int dim;                    /* 0: a scalar in c[0]; 2 or 3: a vector */
+typedef struct value { /* what an expression denotes */
+    int dim;           /* 0: a scalar in c[0]; 2 or 3: a vector */
     lg_ex c[3];
-    int point;                  /* >= 0 when it is just a point's name */
+    int point; /* >= 0 when it is just a point's name */
     span at;
 } value;
 
-typedef struct ex_list {        /* a growable array of terms */
+typedef struct ex_list { /* a growable array of terms */
     lg_ex *v;
     size_t n, cap;
 } ex_list;
 
 typedef enum restriction {
-    ANY_NAME,                   /* coordinates, velocities, t, lets, points */
-    NUMERIC_ONLY                /* numbers and params (param and init values) */
+    ANY_NAME,    /* coordinates, velocities, t, lets, points */
+    NUMERIC_ONLY /* numbers and params (param and init values) */
 } restriction;
 
 typedef struct parser {
@@ -87,38 +92,38 @@ typedef struct parser {
     lg_diags *diags;
     lg_model *m;
     lg_arena *ar;
-    lg_token tok;               /* the current token */
-    lg_token ahead;             /* one token of lookahead, if has_ahead */
+    lg_token tok;   /* the current token */
+    lg_token ahead; /* one token of lookahead, if has_ahead */
     bool has_ahead;
-    size_t prev_end;            /* end of the last token consumed */
+    size_t prev_end; /* end of the last token consumed */
     int depth;
-    lg_elab el;                 /* the model being built; el.nomem, el.fatal */
+    lg_elab el; /* the model being built; el.nomem, el.fatal */
     long statements;
     name_table names;
-    ex_list stack;              /* terms of the + and * runs being collected */
-    lg_ex *qs, *vs;             /* coordinate and velocity symbols, for der() */
+    ex_list stack;  /* terms of the + and * runs being collected */
+    lg_ex *qs, *vs; /* coordinate and velocity symbols, for der() */
     size_t capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams;
     size_t capoutputs, capconstraints, capframes;
-    double *values;             /* symbol values while params are evaluated */
-    size_t nvalues;             /* entries of values (new ones zeroed) */
-    bool *initialized;          /* [2*k + velocity]: an init was given */
+    double *values;    /* symbol values while params are evaluated */
+    size_t nvalues;    /* entries of values (new ones zeroed) */
+    bool *initialized; /* [2*k + velocity]: an init was given */
     /* the restriction on names in the expression being parsed */
     restriction allow;
-    const char *what;           /* "a param's value", for messages */
-    lg_ex beam_x;               /* in a beam's mass, EI or load: the symbol
-                                   that `x` names (else LG_EX_NONE) */
-    const char *defining;       /* the name being declared, for "used in its own" */
+    const char *what;     /* "a param's value", for messages */
+    lg_ex beam_x;         /* in a beam's mass, EI or load: the symbol
+                             that `x` names (else LG_EX_NONE) */
+    const char *defining; /* the name being declared, for "used in its own" */
     size_t defining_len;
-    bool vel_seen;              /* a velocity-dependent primary was parsed ... */
-    span vel_at;                /* ... here (the first) */
-    int dim;                    /* 2 or 3 once a vector statement fixed it */
+    bool vel_seen; /* a velocity-dependent primary was parsed ... */
+    span vel_at;   /* ... here (the first) */
+    int dim;       /* 2 or 3 once a vector statement fixed it */
     lg_loc dim_loc;
     const char *dim_what;
     bool saw_coord;
     lg_loc gravity_loc;
-    int errors_before;          /* diags->errors when the parse began */
-    size_t capexlocs;           /* of m->ex_locs */
-    unsigned char *ex_seen;     /* by node id: already in m->ex_locs */
+    int errors_before;      /* diags->errors when the parse began */
+    size_t capexlocs;       /* of m->ex_locs */
+    unsigned char *ex_seen; /* by node id: already in m->ex_locs */
     size_t ex_seen_cap;
 } parser;
 
@@ -170,7 +175,8 @@ bool lg_parse_twist_call(parser *p, const lg_token *fname, value *out);
  * a name, `instead` the message for a name that is not a frame's. */
 bool lg_parse_frame_named(parser *p, const char *context, const char *instead, int *index);
 bool lg_parse_expr(parser *p, value *out);
-bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out, span *at);
+bool lg_parse_scalar_expr(parser *p, restriction allow, const char *what, lg_ex *out,
+                          span *at);
 bool lg_parse_vector_expr(parser *p, const char *what, value *out);
 bool lg_parse_check_dimension(parser *p, const value *v, const char *what, const char *first);
 bool lg_parse_no_velocity(parser *p, unsigned flags, span whole, const char *rule);
@@ -180,8 +186,8 @@ bool lg_parse_defining_expr(parser *p, const lg_token *name, restriction allow,
 /* stmt_core.c */
 bool lg_parse_param_stmt(parser *p, const lg_token *kw);
 bool lg_parse_let_stmt(parser *p, const lg_token *kw);
-bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit, int beam,
-                             const lg_token *where);
+bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit,
+                             int beam, const lg_token *where);
 bool lg_parse_coord_stmt(parser *p, const lg_token *kw);
 bool lg_parse_kinetic_stmt(parser *p, const lg_token *kw);
 bool lg_parse_potential_stmt(parser *p, const lg_token *kw);

@@ -4,11 +4,11 @@
  * expression: parse_expr.c builds on this file, the statements
  * (stmt_*.c) on both.  Conventions: parse_internal.h.
  */
-#include "lang/parse_internal.h"
-#include "sym/units.h"
 #include "base/alloc.h"
 #include "base/grow.h"
 #include "base/hash.h"
+#include "lang/parse_internal.h"
+#include "sym/units.h"
 
 #include <limits.h>
 #include <math.h>
@@ -45,7 +45,8 @@ static bool names_grow(name_table *t)
     if (!ns) return false;
     name_table nt = {ns, nc, t->used};
     for (size_t i = 0; i < t->cap; i++)
-        if (t->slots[i].name) *names_slot(&nt, t->slots[i].name, t->slots[i].len) = t->slots[i];
+        if (t->slots[i].name)
+            *names_slot(&nt, t->slots[i].name, t->slots[i].len) = t->slots[i];
     lg_free(t->slots);
     *t = nt;
     return true;
@@ -82,7 +83,6 @@ const char *lg_parse_kind_article(name_kind k)
     return "a name";
 }
 
-
 /* ---- errors --------------------------------------------------------------- */
 
 static void report(parser *p, int line, int col, size_t len, const char *fmt, va_list ap)
@@ -93,7 +93,6 @@ static void report(parser *p, int line, int col, size_t len, const char *fmt, va
     lg_diag_add(p->diags, LG_DIAG_ERROR, line, col, span_len, "%s", msg);
     if (p->diags->nomem) p->el.nomem = true;
 }
-
 
 /* An error at a token; silent for an LG_TK_ERROR token (already reported).
  * Returns false, so a parse function can `return error_at(...)`. */
@@ -134,7 +133,10 @@ bool lg_parse_built(parser *p, lg_ex e, const lg_token *at)
 
 /* ---- tokens ------------------------------------------------------------------ */
 
-const char *lg_parse_tok_text(const parser *p, const lg_token *t) { return p->lx.text + t->pos; }
+const char *lg_parse_tok_text(const parser *p, const lg_token *t)
+{
+    return p->lx.text + t->pos;
+}
 
 void lg_parse_advance(parser *p)
 {
@@ -178,8 +180,7 @@ const char *lg_parse_describe(const parser *p, const lg_token *t, char *buf, siz
         snprintf(buf, n, "'%.*s%s'", shown, lg_parse_tok_text(p, t), t->len > 40 ? "..." : "");
         return buf;
     }
-    default:
-        return lg_lex_kind_name(t->kind);
+    default: return lg_lex_kind_name(t->kind);
     }
 }
 
@@ -190,8 +191,8 @@ bool lg_parse_expect(parser *p, lg_tok_kind k, const char *context)
         return true;
     }
     char buf[64];
-    return lg_parse_error_at(p, &p->tok, "expected %s %s, got %s", lg_lex_kind_name(k), context,
-                    lg_parse_describe(p, &p->tok, buf, sizeof buf));
+    return lg_parse_error_at(p, &p->tok, "expected %s %s, got %s", lg_lex_kind_name(k),
+                             context, lg_parse_describe(p, &p->tok, buf, sizeof buf));
 }
 
 bool lg_parse_expect_name(parser *p, const char *name_of, const char *context, lg_token *out)
@@ -232,7 +233,8 @@ lg_elab_at lg_parse_at_span(span s)
 
 bool lg_parse_push_ex(parser *p, ex_list *l, lg_ex e)
 {
-    if (!lg_grow((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v)) return lg_parse_out_of_memory(p);
+    if (!lg_grow((void **)&l->v, &l->cap, l->n + 1, sizeof *l->v))
+        return lg_parse_out_of_memory(p);
     l->v[l->n++] = e;
     return true;
 }
@@ -259,19 +261,20 @@ bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
     if (!lg_parse_expect_name(p, "the name of", what, &t)) return false;
     const char *s = lg_parse_tok_text(p, &t);
     if (lg_parse_tok_is(p, &t, "t") || lg_parse_tok_is(p, &t, "pi"))
-        return lg_parse_error_at(p, &t, "'%.*s' is reserved (%s) and cannot be declared", (int)t.len, s,
-                        s[0] == 't' ? "time" : "the number pi");
+        return lg_parse_error_at(p, &t, "'%.*s' is reserved (%s) and cannot be declared",
+                                 (int)t.len, s, s[0] == 't' ? "time" : "the number pi");
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (e)
-        return lg_parse_error_at(p, &t, "'%.*s' is already declared, as %s at %d:%d", (int)t.len, s,
-                        lg_parse_kind_article(e->kind), e->line, e->col);
+        return lg_parse_error_at(p, &t, "'%.*s' is already declared, as %s at %d:%d",
+                                 (int)t.len, s, lg_parse_kind_article(e->kind), e->line,
+                                 e->col);
     lg_parse_advance(p);
     *out = t;
     return true;
 }
 
 bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
-                          int index, lg_ex ex)
+                            int index, lg_ex ex)
 {
     name_entry e = {(char *)s, len, kind, index, ex, at.line, at.col};
     return names_add(&p->names, e) || lg_parse_out_of_memory(p);
@@ -279,7 +282,8 @@ bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, nam
 
 bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex)
 {
-    return lg_parse_add_name_text(p, lg_parse_tok_text(p, t), t->len, (lg_loc){t->line, t->col}, kind, index, ex);
+    return lg_parse_add_name_text(p, lg_parse_tok_text(p, t), t->len,
+                                  (lg_loc){t->line, t->col}, kind, index, ex);
 }
 
 char *lg_parse_copy_token(parser *p, const lg_token *t, const char *suffix)
@@ -301,7 +305,7 @@ bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text)
 {
     size_t n;
     const char *s = lg_lex_unit_text(&p->lx, u, &n);
-    size_t lead = 0;                    /* [ kg ] is [kg] */
+    size_t lead = 0; /* [ kg ] is [kg] */
     while (lead < n && (s[lead] == ' ' || s[lead] == '\t')) lead++;
     s += lead;
     n -= lead;
@@ -319,7 +323,8 @@ bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text)
         at.col = col > INT_MAX ? INT_MAX : (int)col;
         at.pos = u->pos + 1 + lead + (size_t)off;
         at.len = 1;
-        return lg_parse_error_at(p, &at, "in the unit [%.*s]: %s", (int)(n > 60 ? 60 : n), s, msg);
+        return lg_parse_error_at(p, &at, "in the unit [%.*s]: %s", (int)(n > 60 ? 60 : n), s,
+                                 msg);
     }
     *scale = unit.scale;
     *text = lg_strndup(s, n);
@@ -333,8 +338,11 @@ bool lg_parse_numeric_value(parser *p, lg_ex e, span at, const char *what, doubl
     double v = lg_ex_eval(p->ar, e, p->values);
     /* lg_ex_eval gives NaN for anything non-finite, so the cause is a guess */
     if (!isfinite(v))
-        return lg_parse_error_span(p, at, "%s is not a finite number (a division by zero, an overflow, "
-                                 "or the log or square root of a negative number)", what);
+        return lg_parse_error_span(
+            p, at,
+            "%s is not a finite number (a division by zero, an overflow, "
+            "or the log or square root of a negative number)",
+            what);
     *out = v;
     return true;
 }

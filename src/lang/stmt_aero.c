@@ -2,14 +2,13 @@
  * the air: airfoil, torsion, lifting_surface, air (twist(BEAM, X) is
  * parse_expr.c's), and the air's lag coordinates once the model is read.
  *
- * lifting.c builds the expressions they add, elaborate.c sums them; docs/aeroelasticity.md is the
- * story, docs/language.md the reference.  Conventions: those of
- * parse_internal.h.
+ * lifting.c builds the expressions they add, elaborate.c sums them; docs/aeroelasticity.md is
+ * the story, docs/language.md the reference.  Conventions: those of parse_internal.h.
  */
+#include "base/alloc.h"
 #include "lang/parse_internal.h"
 #include "model/beam.h"
 #include "model/lifting.h"
-#include "base/alloc.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -42,15 +41,12 @@ typedef struct aero_items {
 
 static lg_lifting *lifting_of(parser *p)
 {
-    if (!p->m->lifting)
-        p->m->lifting = lg_lifting_new();
-    if (!p->m->lifting)
-        lg_parse_out_of_memory(p);
+    if (!p->m->lifting) p->m->lifting = lg_lifting_new();
+    if (!p->m->lifting) lg_parse_out_of_memory(p);
     return p->m->lifting;
 }
 
-static bool aero_value(parser *p, const char *owner, const aero_key *k, aero_items *it,
-                       int i)
+static bool aero_value(parser *p, const char *owner, const aero_key *k, aero_items *it, int i)
 {
     char what[120];
     snprintf(what, sizeof what, "%s's %s", owner, k->name);
@@ -58,27 +54,24 @@ static bool aero_value(parser *p, const char *owner, const aero_key *k, aero_ite
     it->at[i] = first;
     bool ok;
     switch (k->type) {
-    case AK_PARAMS:
-        ok = lg_parse_scalar_expr(p, NUMERIC_ONLY, what, &it->ex[i], NULL);
-        break;
-    case AK_ALONG:
-        ok = lg_parse_beam_expr(p, NUMERIC_ONLY, what, &it->ex[i]);
-        break;
+    case AK_PARAMS: ok = lg_parse_scalar_expr(p, NUMERIC_ONLY, what, &it->ex[i], NULL); break;
+    case AK_ALONG: ok = lg_parse_beam_expr(p, NUMERIC_ONLY, what, &it->ex[i]); break;
     case AK_MOTION:
         ok = lg_parse_scalar_expr(p, ANY_NAME, what, &it->ex[i], NULL);
         if (ok && (lg_ex_flags(p->ar, it->ex[i]) & LG_DEP_VEL))
             ok = lg_parse_error_span(p, lg_parse_span_from(p, &first),
-                            "%s depends on a velocity; it is a "
-                            "function of the coordinates (and t)",
-                            what);
+                                     "%s depends on a velocity; it is a "
+                                     "function of the coordinates (and t)",
+                                     what);
         break;
     case AK_WHOLE:
         ok = first.kind == LG_TK_NUMBER && first.number == floor(first.number) &&
              first.number >= 1 && first.number <= k->max;
         if (!ok) {
             char buf[64];
-            return lg_parse_error_at(p, &first, "%s is a whole number from 1 to %d; got %s", what,
-                            k->max, lg_parse_describe(p, &first, buf, sizeof buf));
+            return lg_parse_error_at(p, &first, "%s is a whole number from 1 to %d; got %s",
+                                     what, k->max,
+                                     lg_parse_describe(p, &first, buf, sizeof buf));
         }
         it->whole[i] = (int)first.number;
         lg_parse_advance(p);
@@ -88,7 +81,7 @@ static bool aero_value(parser *p, const char *owner, const aero_key *k, aero_ite
         if (!ok) {
             char buf[64];
             return lg_parse_error_at(p, &first, "%s is a name; got %s", what,
-                            lg_parse_describe(p, &first, buf, sizeof buf));
+                                     lg_parse_describe(p, &first, buf, sizeof buf));
         }
         lg_parse_advance(p);
         break;
@@ -98,34 +91,30 @@ static bool aero_value(parser *p, const char *owner, const aero_key *k, aero_ite
 }
 
 /* items = KEY "=" value { "," KEY "=" value }   (KEY one of keys, each once) */
-static bool aero_items_parse(parser *p, const char *owner, const aero_key *keys,
-                             int nkeys, aero_items *it)
+static bool aero_items_parse(parser *p, const char *owner, const aero_key *keys, int nkeys,
+                             aero_items *it)
 {
     memset(it, 0, sizeof *it);
     for (;;) {
         lg_token key = p->tok;
         int k = -1;
         for (int i = 0; i < nkeys && key.kind == LG_TK_NAME; i++)
-            if (lg_parse_tok_is(p, &key, keys[i].name))
-                k = i;
+            if (lg_parse_tok_is(p, &key, keys[i].name)) k = i;
         if (k < 0) {
             char list[200] = "", buf[64];
             for (int i = 0, used = 0; i < nkeys && used < (int)sizeof list; i++)
                 used += snprintf(list + used, sizeof list - (size_t)used, "%s%s",
                                  i ? ", " : "", keys[i].name);
             return lg_parse_error_at(p, &key, "expected a property of %s (%s), got %s", owner,
-                            list, lg_parse_describe(p, &key, buf, sizeof buf));
+                                     list, lg_parse_describe(p, &key, buf, sizeof buf));
         }
         if (it->have[k])
             return lg_parse_error_at(p, &key, "%s's %s is already given", owner, keys[k].name);
         lg_parse_advance(p);
-        if (!lg_parse_expect(p, LG_TK_EQUALS, "after the property's name"))
-            return false;
+        if (!lg_parse_expect(p, LG_TK_EQUALS, "after the property's name")) return false;
         it->have[k] = true;
-        if (!aero_value(p, owner, &keys[k], it, k))
-            return false;
-        if (p->tok.kind != LG_TK_COMMA)
-            break;
+        if (!aero_value(p, owner, &keys[k], it, k)) return false;
+        if (p->tok.kind != LG_TK_COMMA) break;
         lg_parse_advance(p);
     }
     for (int k = 0; k < nkeys; k++)
@@ -138,21 +127,15 @@ static bool aero_items_parse(parser *p, const char *owner, const aero_key *keys,
 static bool aero_positive(parser *p, const aero_items *it, int k, const char *what,
                           bool zero_ok)
 {
-    if (!it->have[k])
-        return true;
+    if (!it->have[k]) return true;
     double v = 0;
-    if (!lg_parse_numeric_value(p, it->ex[k], it->where[k], what, &v))
-        return false;
-    if (v > 0 || (zero_ok && v == 0))
-        return true;
+    if (!lg_parse_numeric_value(p, it->ex[k], it->where[k], what, &v)) return false;
+    if (v > 0 || (zero_ok && v == 0)) return true;
     return lg_parse_error_span(p, it->where[k], "%s must be %s, not %g", what,
-                      zero_ok ? "zero or positive" : "positive", v);
+                               zero_ok ? "zero or positive" : "positive", v);
 }
 
-static lg_ex two_pi(parser *p)
-{
-    return lg_ex_num(p->ar, 2 * PI_VALUE);
-}
+static lg_ex two_pi(parser *p) { return lg_ex_num(p->ar, 2 * PI_VALUE); }
 
 /* An airfoil's or surface's name: not a declared name (it labels the lag
  * coordinates and the output), nor another surface's. */
@@ -161,8 +144,8 @@ static bool surface_name_free(parser *p, const lg_token *t)
     const lg_lifting *L = p->m->lifting;
     for (int i = 0; L && i < L->nsurfaces; i++)
         if (lg_parse_text_is(lg_parse_tok_text(p, t), t->len, L->surfaces[i].name))
-            return lg_parse_error_at(p, t, "'%.*s' already names a lifting surface", (int)t->len,
-                            lg_parse_tok_text(p, t));
+            return lg_parse_error_at(p, t, "'%.*s' already names a lifting surface",
+                                     (int)t->len, lg_parse_tok_text(p, t));
     return true;
 }
 
@@ -183,8 +166,7 @@ bool lg_parse_airfoil_stmt(parser *p, const lg_token *kw)
         !aero_positive(p, &it, 5, "the airfoil's span", false))
         return false;
     lg_lifting *L = lifting_of(p);
-    if (!L)
-        return false;
+    if (!L) return false;
     lg_lifting_surface s = {LG_LIFTING_AIRFOIL,
                             lg_parse_copy_token(p, &name, ""),
                             {kw->line, kw->col},
@@ -198,8 +180,7 @@ bool lg_parse_airfoil_stmt(parser *p, const lg_token *kw)
                             1,
                             0,
                             0};
-    if (!s.name)
-        return false;
+    if (!s.name) return false;
     if (!lg_lifting_add_surface(L, &s)) {
         lg_free(s.name);
         return lg_parse_out_of_memory(p);
@@ -227,16 +208,13 @@ bool lg_parse_torsion_stmt(parser *p, const lg_token *kw)
     lg_token at = p->tok;
     int k;
     aero_items it;
-    if (!lg_parse_beam_named(p, "after 'torsion'", &k))
-        return false;
+    if (!lg_parse_beam_named(p, "after 'torsion'", &k)) return false;
     if (lg_lifting_torsion_of(p->m->lifting, k))
         return lg_parse_error_at(p, &at, "beam '%s' already has a torsion field",
-                        p->m->beams[k].name);
-    if (!aero_items_parse(p, "a torsion field", keys, 4, &it))
-        return false;
+                                 p->m->beams[k].name);
+    if (!aero_items_parse(p, "a torsion field", keys, 4, &it)) return false;
     lg_lifting *L = lifting_of(p);
-    if (!L)
-        return false;
+    if (!L) return false;
     lg_lifting_torsion t = {k,
                             it.whole[3],
                             p->m->ncoords,
@@ -266,8 +244,7 @@ bool lg_parse_lifting_surface_stmt(parser *p, const lg_token *kw)
         !aero_items_parse(p, "a lifting surface", keys, 4, &it))
         return false;
     lg_lifting *L = lifting_of(p);
-    if (!L)
-        return false;
+    if (!L) return false;
     lg_lifting_surface s = {LG_LIFTING_WING,
                             lg_strdup(p->m->beams[k].name),
                             {kw->line, kw->col},
@@ -281,8 +258,7 @@ bool lg_parse_lifting_surface_stmt(parser *p, const lg_token *kw)
                             it.have[3] ? it.whole[3] : LG_LIFTING_DEFAULT_STRIPS,
                             0,
                             0};
-    if (!s.name)
-        return lg_parse_out_of_memory(p);
+    if (!s.name) return lg_parse_out_of_memory(p);
     if (!lg_lifting_add_surface(L, &s)) {
         lg_free(s.name);
         return lg_parse_out_of_memory(p);
@@ -298,9 +274,9 @@ bool lg_parse_air_stmt(parser *p, const lg_token *kw)
                                     {"theory", AK_WORD, false, 0}};
     lg_lifting *L = p->m->lifting;
     if (L && L->has_air)
-        return lg_parse_error_at(p, kw,
-                        "the air is already given at %d:%d (at most one air statement)",
-                        L->air_loc.line, L->air_loc.col);
+        return lg_parse_error_at(
+            p, kw, "the air is already given at %d:%d (at most one air statement)",
+            L->air_loc.line, L->air_loc.col);
     aero_items it;
     if (!aero_items_parse(p, "the air", keys, 3, &it) ||
         !aero_positive(p, &it, 0, "the air's density", false) ||
@@ -313,18 +289,17 @@ bool lg_parse_air_stmt(parser *p, const lg_token *kw)
                  lg_parse_tok_text(p, &it.at[2]));
         if (!lg_aero_theory_parse(word, &th))
             return lg_parse_error_at(p, &it.at[2],
-                            "expected an aerodynamic theory (steady, quasi_steady, "
-                            "theodorsen or jones), got '%s'",
-                            word);
+                                     "expected an aerodynamic theory (steady, quasi_steady, "
+                                     "theodorsen or jones), got '%s'",
+                                     word);
     }
     if (it.have[1] && th == LG_AERO_THEODORSEN)
         return lg_parse_error_at(p, &it.at[2],
-                        "Theodorsen's C(k) has no form in time, so the air at a "
-                        "speed cannot use it: give theory = jones (R. T. Jones's "
-                        "approximation of it), quasi_steady or steady, or leave "
-                        "the speed out and sweep it with `lagrange flutter`");
-    if (!(L = lifting_of(p)))
-        return false;
+                                 "Theodorsen's C(k) has no form in time, so the air at a "
+                                 "speed cannot use it: give theory = jones (R. T. Jones's "
+                                 "approximation of it), quasi_steady or steady, or leave "
+                                 "the speed out and sweep it with `lagrange flutter`");
+    if (!(L = lifting_of(p))) return false;
     L->has_air = true;
     L->has_speed = it.have[1];
     L->density = it.ex[0];
@@ -340,11 +315,9 @@ bool lg_parse_air_stmt(parser *p, const lg_token *kw)
 bool lg_parse_aero_lags(parser *p, lg_elab_at end)
 {
     lg_lifting *L = p->m->lifting;
-    if (!L || !L->has_speed || L->nsurfaces == 0)
-        return true;
+    if (!L || !L->has_speed || L->nsurfaces == 0) return true;
     int nlag = lg_lifting_plan_lags(L, p->m);
-    if (nlag < 0)
-        return lg_parse_out_of_memory(p);
+    if (nlag < 0) return lg_parse_out_of_memory(p);
     lg_err e = LG_ERR_INIT;
     if (p->m->ncoords + nlag > LG_MAX_COORDS) {
         lg_err_set(&e, LG_ERR_LIMIT, "too many coordinates with the air's lag states");
@@ -364,4 +337,3 @@ bool lg_parse_aero_lags(parser *p, lg_elab_at end)
     }
     return true;
 }
-

@@ -6,10 +6,10 @@
  * at once; beam.c builds the matrices, elaborate.c the energies.  Conventions: those of
  * parse_internal.h.  docs/language.md is the reference.
  */
-#include "lang/parse_internal.h"
-#include "model/beam.h"
-#include "mech/dimcheck.h"
 #include "base/alloc.h"
+#include "lang/parse_internal.h"
+#include "mech/dimcheck.h"
+#include "model/beam.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -18,12 +18,12 @@
 /* ---- beams ------------------------------------------------------------------ */
 
 enum { KEY_LENGTH, KEY_MASS, KEY_EI, KEY_SUPPORT, KEY_MODES, KEY_BASIS, KEY_COUNT };
-static const char *const beam_keys[KEY_COUNT] = {"length", "mass",  "EI",
+static const char *const beam_keys[KEY_COUNT] = {"length",  "mass",  "EI",
                                                  "support", "modes", "basis"};
 
 typedef struct beam_spec {
     bool have[KEY_COUNT];
-    lg_token at[KEY_COUNT];     /* each property's value, for messages */
+    lg_token at[KEY_COUNT]; /* each property's value, for messages */
     lg_ex length, mass, EI;
     int support, kind, nmodes;
 } beam_spec;
@@ -32,7 +32,8 @@ typedef struct beam_spec {
 bool lg_parse_beam_expr(parser *p, restriction allow, const char *what, lg_ex *out)
 {
     p->beam_x = lg_elab_beam_x(p->ar);
-    bool ok = lg_parse_built(p, p->beam_x, &p->tok) && lg_parse_scalar_expr(p, allow, what, out, NULL);
+    bool ok = lg_parse_built(p, p->beam_x, &p->tok) &&
+              lg_parse_scalar_expr(p, allow, what, out, NULL);
     p->beam_x = LG_EX_NONE;
     return ok;
 }
@@ -69,10 +70,11 @@ static bool beam_support(parser *p, int *out)
         return true;
     }
     char buf[64];
-    return lg_parse_error_span(p, lg_parse_span_from(p, &first), "expected a support, the end at x = 0 first: "
-                      "clamped-free, free-clamped, pinned-pinned, clamped-clamped, "
-                      "clamped-pinned, pinned-clamped or free-free; got %s",
-                      n ? text : lg_parse_describe(p, &first, buf, sizeof buf));
+    return lg_parse_error_span(p, lg_parse_span_from(p, &first),
+                               "expected a support, the end at x = 0 first: "
+                               "clamped-free, free-clamped, pinned-pinned, clamped-clamped, "
+                               "clamped-pinned, pinned-clamped or free-free; got %s",
+                               n ? text : lg_parse_describe(p, &first, buf, sizeof buf));
 }
 
 static bool beam_modes(parser *p, int *out)
@@ -81,8 +83,9 @@ static bool beam_modes(parser *p, int *out)
     char buf[64];
     if (t.kind != LG_TK_NUMBER || t.number != floor(t.number) || t.number < 1 ||
         t.number > LG_BEAM_MAX_MODES)
-        return lg_parse_error_at(p, &t, "the number of modes is a whole number from 1 to %d; got %s",
-                        LG_BEAM_MAX_MODES, lg_parse_describe(p, &t, buf, sizeof buf));
+        return lg_parse_error_at(p, &t,
+                                 "the number of modes is a whole number from 1 to %d; got %s",
+                                 LG_BEAM_MAX_MODES, lg_parse_describe(p, &t, buf, sizeof buf));
     lg_parse_advance(p);
     *out = (int)t.number;
     return true;
@@ -94,8 +97,9 @@ static bool beam_basis(parser *p, int *out)
     char buf[64];
     int k = t.kind == LG_TK_NAME ? lg_beam_kind_lookup(lg_parse_tok_text(p, &t), t.len) : -1;
     if (k < 0)
-        return lg_parse_error_at(p, &t, "expected a basis (normal, sine or polynomial), got %s",
-                        lg_parse_describe(p, &t, buf, sizeof buf));
+        return lg_parse_error_at(p, &t,
+                                 "expected a basis (normal, sine or polynomial), got %s",
+                                 lg_parse_describe(p, &t, buf, sizeof buf));
     lg_parse_advance(p);
     *out = k;
     return true;
@@ -110,9 +114,12 @@ static bool beam_item(parser *p, beam_spec *b)
     for (int i = 0; i < KEY_COUNT && key.kind == LG_TK_NAME; i++)
         if (lg_parse_tok_is(p, &key, beam_keys[i])) k = i;
     if (k < 0)
-        return lg_parse_error_at(p, &key, "expected a beam property (length, mass, EI, support, modes "
-                                 "or basis), got %s", lg_parse_describe(p, &key, buf, sizeof buf));
-    if (b->have[k]) return lg_parse_error_at(p, &key, "the beam's %s is already given", beam_keys[k]);
+        return lg_parse_error_at(p, &key,
+                                 "expected a beam property (length, mass, EI, support, modes "
+                                 "or basis), got %s",
+                                 lg_parse_describe(p, &key, buf, sizeof buf));
+    if (b->have[k])
+        return lg_parse_error_at(p, &key, "the beam's %s is already given", beam_keys[k]);
     lg_parse_advance(p);
     if (!lg_parse_expect(p, LG_TK_EQUALS, "after the beam property's name")) return false;
     b->have[k] = true;
@@ -121,7 +128,8 @@ static bool beam_item(parser *p, beam_spec *b)
     case KEY_LENGTH: return beam_length(p, &b->length);
     case KEY_MASS:
         return lg_parse_beam_expr(p, NUMERIC_ONLY, "a beam's mass per unit length", &b->mass);
-    case KEY_EI: return lg_parse_beam_expr(p, NUMERIC_ONLY, "a beam's bending stiffness EI", &b->EI);
+    case KEY_EI:
+        return lg_parse_beam_expr(p, NUMERIC_ONLY, "a beam's bending stiffness EI", &b->EI);
     case KEY_SUPPORT: return beam_support(p, &b->support);
     case KEY_MODES: return beam_modes(p, &b->nmodes);
     default: return beam_basis(p, &b->kind);
@@ -146,24 +154,28 @@ static bool length_in_metres(parser *p, lg_ex length)
  * that fails here leaves no half-declared field behind for later lines to
  * reach (the parser goes on to the next statement after an error). */
 bool lg_parse_add_numbered_coords(parser *p, const lg_token *at, const char *stem, int count,
-                                const char *unit, int owner, const char *field)
+                                  const char *unit, int owner, const char *field)
 {
     if (p->m->ncoords + count > LG_MAX_COORDS)
-        return lg_parse_error_at(p, at, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
-    char cname[2 * LG_LEX_MAX_NAME];   /* stems are names plus "_theta" */
+        return lg_parse_error_at(p, at, "too many coordinates (the limit is %d)",
+                                 LG_MAX_COORDS);
+    char cname[2 * LG_LEX_MAX_NAME]; /* stems are names plus "_theta" */
     for (int n = 1; n <= count; n++) {
         int len = snprintf(cname, sizeof cname, "%s_%d", stem, n);
         const name_entry *e = lg_parse_names_find(&p->names, cname, (size_t)len);
         if (e)
-            return lg_parse_error_at(p, at, "the %s's coordinate '%s' is already declared, as %s "
-                                   "at %d:%d", field, cname, lg_parse_kind_article(e->kind), e->line,
-                            e->col);
+            return lg_parse_error_at(p, at,
+                                     "the %s's coordinate '%s' is already declared, as %s "
+                                     "at %d:%d",
+                                     field, cname, lg_parse_kind_article(e->kind), e->line,
+                                     e->col);
     }
     for (int n = 1; n <= count; n++) {
         int len = snprintf(cname, sizeof cname, "%s_%d", stem, n);
         char *u = unit ? lg_strdup(unit) : NULL;
         if (unit && !u) return lg_parse_out_of_memory(p);
-        if (!lg_parse_add_coord_text(p, cname, (size_t)len, (lg_loc){at->line, at->col}, u, owner, at))
+        if (!lg_parse_add_coord_text(p, cname, (size_t)len, (lg_loc){at->line, at->col}, u,
+                                     owner, at))
             return false;
     }
     return true;
@@ -178,7 +190,8 @@ static bool beam_coords(parser *p, const lg_token *name, const lg_beam *b, int i
 }
 
 /* Appends the beam to the model, which then owns `basis`. */
-static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs, lg_beam_basis *basis)
+static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs,
+                     lg_beam_basis *basis)
 {
     lg_model *m = p->m;
     if (!lg_elab_grow_one((void **)&m->beams, &p->capbeams, m->nbeams, sizeof *m->beams)) {
@@ -187,8 +200,14 @@ static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs, lg_be
     }
     int k = m->nbeams;
     lg_beam *b = &m->beams[k];
-    *b = (lg_beam){lg_parse_copy_token(p, name, ""), {name->line, name->col}, basis, bs->nmodes,
-                   m->ncoords, bs->length, bs->mass, bs->EI};
+    *b = (lg_beam){lg_parse_copy_token(p, name, ""),
+                   {name->line, name->col},
+                   basis,
+                   bs->nmodes,
+                   m->ncoords,
+                   bs->length,
+                   bs->mass,
+                   bs->EI};
     m->nbeams++;
     /* The name last: a beam that failed (its coordinates, or its matrices
      * refused as too large) cannot be used by later lines. */
@@ -201,7 +220,7 @@ static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs, lg_be
 bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
-    p->saw_coord = true;                /* it declares coordinates, even if it fails */
+    p->saw_coord = true; /* it declares coordinates, even if it fails */
     lg_token name;
     if (!lg_parse_declared_name(p, "a beam", &name)) return false;
     beam_spec bs;
@@ -214,15 +233,19 @@ bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
     }
     for (int k = 0; k < KEY_COUNT; k++)
         if (!bs.have[k] && k != KEY_BASIS)
-            return lg_parse_error_at(p, &name, "the beam has no %s (a beam gives length, mass, EI, "
-                                      "support and modes)", beam_keys[k]);
+            return lg_parse_error_at(p, &name,
+                                     "the beam has no %s (a beam gives length, mass, EI, "
+                                     "support and modes)",
+                                     beam_keys[k]);
     lg_err err = LG_ERR_INIT;
-    lg_beam_basis *basis = lg_beam_basis_new((lg_beam_support)bs.support, (lg_beam_kind)bs.kind,
-                                             bs.nmodes, &err);
+    lg_beam_basis *basis =
+        lg_beam_basis_new((lg_beam_support)bs.support, (lg_beam_kind)bs.kind, bs.nmodes, &err);
     if (!basis) {
         char bname[300];
         snprintf(bname, sizeof bname, "%.*s", (int)name.len, lg_parse_tok_text(p, &name));
-        return lg_elab_beam_failure(&p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname, &err);
+        return lg_elab_beam_failure(
+            &p->el, lg_parse_at_token(bs.have[KEY_BASIS] ? &bs.at[KEY_BASIS] : &name), bname,
+            &err);
     }
     return add_beam(p, &name, &bs, basis);
 }
@@ -231,7 +254,7 @@ bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
 bool lg_parse_beam_load_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
-    int k = 0;                          /* set by lg_parse_beam_named */
+    int k = 0; /* set by lg_parse_beam_named */
     lg_token at = p->tok;
     if (!lg_parse_beam_named(p, "after 'beam_load'", &k) ||
         !lg_parse_expect(p, LG_TK_COLON, "after the beam's name"))

@@ -6,10 +6,10 @@
  * the model (p->m); the table in parse.c lists them.  Conventions: those of
  * parse_internal.h.  docs/language.md is the reference.
  */
-#include "lang/parse_internal.h"
-#include "mech/constraint.h"
 #include "base/alloc.h"
 #include "base/grow.h"
+#include "lang/parse_internal.h"
+#include "mech/constraint.h"
 
 #include <limits.h>
 #include <math.h>
@@ -27,19 +27,23 @@ static bool param_unit(parser *p, lg_ex def, double *scale, char **unit)
     if (*scale == 1.0 || !(lg_ex_flags(p->ar, def) & LG_DEP_PARAM)) return true;
     lg_free(*unit);
     *unit = NULL;
-    return lg_parse_error_at(p, &u, "a unit with a scale (this one is %g in SI) cannot follow an "
-                           "expression of params, which are in SI already: give the value "
-                           "as a number, or in SI units", *scale);
+    return lg_parse_error_at(p, &u,
+                             "a unit with a scale (this one is %g in SI) cannot follow an "
+                             "expression of params, which are in SI already: give the value "
+                             "as a number, or in SI units",
+                             *scale);
 }
 
 static bool param_value(parser *p, const lg_token *name, lg_ex def, span at, double scale,
                         double *out)
 {
     char what[300];
-    snprintf(what, sizeof what, "the value of '%.*s'", (int)name->len, lg_parse_tok_text(p, name));
+    snprintf(what, sizeof what, "the value of '%.*s'", (int)name->len,
+             lg_parse_tok_text(p, name));
     double v = 0.0;
     if (!lg_parse_numeric_value(p, def, at, what, &v)) return false;
-    if (!isfinite(v * scale)) return lg_parse_error_span(p, at, "%s in SI units overflows", what);
+    if (!isfinite(v * scale))
+        return lg_parse_error_span(p, at, "%s in SI units overflows", what);
     *out = v * scale;
     return true;
 }
@@ -82,7 +86,8 @@ static bool param_item(parser *p)
     if (!lg_parse_expect(p, LG_TK_EQUALS, "after the param's name")) return false;
     lg_ex def;
     span at;
-    if (!lg_parse_defining_expr(p, &name, NUMERIC_ONLY, "a param's value", &def, &at)) return false;
+    if (!lg_parse_defining_expr(p, &name, NUMERIC_ONLY, "a param's value", &def, &at))
+        return false;
     double scale = 1.0, si = 0.0;
     char *unit = NULL;
     if (p->tok.kind == LG_TK_UNIT && !param_unit(p, def, &scale, &unit)) return false;
@@ -141,9 +146,10 @@ static bool coord_unit(parser *p, char **unit)
     *unit = NULL;
     size_t n;
     const char *text = lg_lex_unit_text(&p->lx, &u, &n);
-    return lg_parse_error_at(p, &u, "a coordinate's unit must be coherent SI, such as m or rad (the "
-                           "equations are in SI), but 1 %.*s is %g in SI units",
-                    (int)(n > 60 ? 60 : n), text, scale);
+    return lg_parse_error_at(p, &u,
+                             "a coordinate's unit must be coherent SI, such as m or rad (the "
+                             "equations are in SI), but 1 %.*s is %g in SI units",
+                             (int)(n > 60 ? 60 : n), text, scale);
 }
 
 static char *concat(parser *p, const char *s, size_t n, const char *suffix)
@@ -161,8 +167,8 @@ static char *concat(parser *p, const char *s, size_t n, const char *suffix)
 
 /* Appends coordinate k named s[0..n) with its symbols q and q' (the model
  * then owns `unit`); `beam` is the beam it belongs to, or -1. */
-bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit, int beam,
-                           const lg_token *where)
+bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char *unit,
+                             int beam, const lg_token *where)
 {
     lg_model *m = p->m;
     int k = m->ncoords;
@@ -194,8 +200,8 @@ bool lg_parse_add_coord_text(parser *p, const char *s, size_t n, lg_loc at, char
 
 static bool add_coord(parser *p, const lg_token *name, char *unit)
 {
-    return lg_parse_add_coord_text(p, lg_parse_tok_text(p, name), name->len, (lg_loc){name->line, name->col}, unit,
-                          -1, name);
+    return lg_parse_add_coord_text(p, lg_parse_tok_text(p, name), name->len,
+                                   (lg_loc){name->line, name->col}, unit, -1, name);
 }
 
 /* coord_item = NAME [ UNIT ] */
@@ -204,7 +210,8 @@ static bool coord_item(parser *p)
     lg_token name;
     if (!lg_parse_declared_name(p, "a coordinate", &name)) return false;
     if (p->m->ncoords >= LG_MAX_COORDS)
-        return lg_parse_error_at(p, &name, "too many coordinates (the limit is %d)", LG_MAX_COORDS);
+        return lg_parse_error_at(p, &name, "too many coordinates (the limit is %d)",
+                                 LG_MAX_COORDS);
     char *unit = NULL;
     if (p->tok.kind == LG_TK_UNIT && !coord_unit(p, &unit)) return false;
     return add_coord(p, &name, unit);
@@ -249,7 +256,8 @@ bool lg_parse_potential_stmt(parser *p, const lg_token *kw)
 /* dissipation_stmt = "dissipation" expr */
 bool lg_parse_dissipation_stmt(parser *p, const lg_token *kw)
 {
-    return energy(p, kw, LG_TERM_DISSIPATION, &p->m->dissipation_loc, "the dissipation function", NULL);
+    return energy(p, kw, LG_TERM_DISSIPATION, &p->m->dissipation_loc,
+                  "the dissipation function", NULL);
 }
 
 /* The coordinate named by the current NAME token, for `force` and `init`. */
@@ -259,8 +267,8 @@ static bool coordinate_named(parser *p, const lg_token *t, size_t n, const char 
     const name_entry *e = lg_parse_names_find(&p->names, s, n);
     if (!e) return lg_parse_error_at(p, t, "%s unknown coordinate '%.*s'", what, (int)n, s);
     if (e->kind != NAME_COORD)
-        return lg_parse_error_at(p, t, "%s '%.*s', which is %s, not a coordinate", what, (int)n, s,
-                        lg_parse_kind_article(e->kind));
+        return lg_parse_error_at(p, t, "%s '%.*s', which is %s, not a coordinate", what,
+                                 (int)n, s, lg_parse_kind_article(e->kind));
     *k = e->index;
     return true;
 }
@@ -295,15 +303,17 @@ bool lg_parse_point_stmt(parser *p, const lg_token *kw)
     p->defining_len = name.len;
     bool ok = lg_parse_vector_expr(p, "a point's position", &v);
     p->defining = NULL;
-    if (!ok || !lg_parse_no_velocity(p, lg_parse_value_flags(p, &v), v.at,
-                            "a point's position depends on a velocity, but it may depend on "
-                            "the coordinates and t only") ||
+    if (!ok ||
+        !lg_parse_no_velocity(p, lg_parse_value_flags(p, &v), v.at,
+                              "a point's position depends on a velocity, but it may depend on "
+                              "the coordinates and t only") ||
         !lg_parse_check_dimension(p, &v, "this point", "the point"))
         return false;
     lg_model *m = p->m;
     if (!lg_elab_grow_one((void **)&m->points, &p->cappoints, m->npoints, sizeof *m->points))
         return lg_parse_out_of_memory(p);
-    lg_point pt = {lg_parse_copy_token(p, &name, ""), {v.dim, {v.c[0], v.c[1], v.c[2]}},
+    lg_point pt = {lg_parse_copy_token(p, &name, ""),
+                   {v.dim, {v.c[0], v.c[1], v.c[2]}},
                    {name.line, name.col}};
     if (!pt.name) return false;
     m->points[m->npoints] = pt;
@@ -315,8 +325,8 @@ static bool at_point(parser *p, const char *what, int *k)
 {
     char buf[64];
     if (!lg_parse_tok_is(p, &p->tok, "at"))
-        return lg_parse_error_at(p, &p->tok, "expected 'at' and a point after the %s, got %s", what,
-                        lg_parse_describe(p, &p->tok, buf, sizeof buf));
+        return lg_parse_error_at(p, &p->tok, "expected 'at' and a point after the %s, got %s",
+                                 what, lg_parse_describe(p, &p->tok, buf, sizeof buf));
     lg_parse_advance(p);
     lg_token t;
     if (!lg_parse_expect_name(p, "a point's name", "after 'at'", &t)) return false;
@@ -324,8 +334,8 @@ static bool at_point(parser *p, const char *what, int *k)
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e) return lg_parse_error_at(p, &t, "%s at unknown point '%.*s'", what, (int)t.len, s);
     if (e->kind != NAME_POINT)
-        return lg_parse_error_at(p, &t, "%s at '%.*s', which is %s, not a point", what, (int)t.len, s,
-                        lg_parse_kind_article(e->kind));
+        return lg_parse_error_at(p, &t, "%s at '%.*s', which is %s, not a point", what,
+                                 (int)t.len, s, lg_parse_kind_article(e->kind));
     lg_parse_advance(p);
     *k = e->index;
     return true;
@@ -350,13 +360,15 @@ bool lg_parse_gravity_stmt(parser *p, const lg_token *kw)
 {
     lg_model *m = p->m;
     if (m->has_gravity)
-        return lg_parse_error_at(p, kw, "gravity is already given at %d:%d (at most one gravity "
-                               "statement)", p->gravity_loc.line, p->gravity_loc.col);
+        return lg_parse_error_at(p, kw,
+                                 "gravity is already given at %d:%d (at most one gravity "
+                                 "statement)",
+                                 p->gravity_loc.line, p->gravity_loc.col);
     value v;
     if (!lg_parse_vector_expr(p, "gravity", &v) ||
         !lg_parse_no_velocity(p, lg_parse_value_flags(p, &v), v.at,
-                     "gravity depends on a velocity, but it adds to the potential, a "
-                     "function of position only") ||
+                              "gravity depends on a velocity, but it adds to the potential, a "
+                              "function of position only") ||
         !lg_parse_check_dimension(p, &v, "gravity", "gravity"))
         return false;
     m->has_gravity = true;
@@ -371,13 +383,14 @@ bool lg_parse_load_stmt(parser *p, const lg_token *kw)
 {
     value v;
     int k;
-    if (!lg_parse_vector_expr(p, "a load", &v) || !lg_parse_check_dimension(p, &v, "this load", "the load") ||
-        !at_point(p, "load", &k))
+    if (!lg_parse_vector_expr(p, "a load", &v) ||
+        !lg_parse_check_dimension(p, &v, "this load", "the load") || !at_point(p, "load", &k))
         return false;
     lg_model *m = p->m;
     if (!lg_elab_grow_one((void **)&m->loads, &p->caploads, m->nloads, sizeof *m->loads))
         return lg_parse_out_of_memory(p);
-    m->loads[m->nloads++] = (lg_load){{v.dim, {v.c[0], v.c[1], v.c[2]}}, k, {kw->line, kw->col}};
+    m->loads[m->nloads++] =
+        (lg_load){{v.dim, {v.c[0], v.c[1], v.c[2]}}, k, {kw->line, kw->col}};
     return true;
 }
 
@@ -389,13 +402,16 @@ static bool init_item(parser *p)
     lg_token t = p->tok;
     char buf[64];
     if (t.kind != LG_TK_NAME && t.kind != LG_TK_VELOCITY)
-        return lg_parse_error_at(p, &t, "expected a coordinate (q) or a velocity (q') to initialize, "
-                               "got %s", lg_parse_describe(p, &t, buf, sizeof buf));
+        return lg_parse_error_at(p, &t,
+                                 "expected a coordinate (q) or a velocity (q') to initialize, "
+                                 "got %s",
+                                 lg_parse_describe(p, &t, buf, sizeof buf));
     bool velocity = t.kind == LG_TK_VELOCITY;
     int k;
     if (!coordinate_named(p, &t, velocity ? t.len - 1 : t.len, "init of", &k)) return false;
     if (p->initialized[2 * k + velocity])
-        return lg_parse_error_at(p, &t, "'%.*s' is already initialized", (int)t.len, lg_parse_tok_text(p, &t));
+        return lg_parse_error_at(p, &t, "'%.*s' is already initialized", (int)t.len,
+                                 lg_parse_tok_text(p, &t));
     lg_parse_advance(p);
     if (!lg_parse_expect(p, LG_TK_EQUALS, "after the name to initialize")) return false;
     lg_ex e;
@@ -433,7 +449,8 @@ bool lg_parse_output_stmt(parser *p, const lg_token *kw)
     lg_ex e;
     if (!lg_parse_defining_expr(p, &name, ANY_NAME, "an output", &e, NULL)) return false;
     lg_model *m = p->m;
-    if (!lg_elab_grow_one((void **)&m->outputs, &p->capoutputs, m->noutputs, sizeof *m->outputs))
+    if (!lg_elab_grow_one((void **)&m->outputs, &p->capoutputs, m->noutputs,
+                          sizeof *m->outputs))
         return lg_parse_out_of_memory(p);
     lg_output o = {lg_parse_copy_token(p, &name, ""), e, {kw->line, kw->col}};
     if (!o.name) return false;
@@ -457,19 +474,20 @@ bool lg_parse_constraint_stmt(parser *p, const lg_token *kw)
     lg_cons_kind kind = lg_cons_classify(p->ar, e, m->ncoords, m->coords, &which);
     if (kind == LG_CONS_FAILED) return lg_parse_built(p, LG_EX_NONE, kw);
     if (kind == LG_CONS_NO_COORDINATE)
-        return lg_parse_error_span(p, at, "the constraint depends on no coordinate and no velocity, "
-                                 "so it constrains no motion");
+        return lg_parse_error_span(p, at,
+                                   "the constraint depends on no coordinate and no velocity, "
+                                   "so it constrains no motion");
     if (kind == LG_CONS_NONLINEAR)
-        return lg_parse_error_span(p, at, "the constraint is neither holonomic (a function of the "
-                                 "coordinates and t) nor linear in the velocities: its "
-                                 "coefficient of %s' depends on a velocity",
-                          m->coords[which].name);
+        return lg_parse_error_span(p, at,
+                                   "the constraint is neither holonomic (a function of the "
+                                   "coordinates and t) nor linear in the velocities: its "
+                                   "coefficient of %s' depends on a velocity",
+                                   m->coords[which].name);
     if (!lg_elab_grow_one((void **)&m->constraints, &p->capconstraints, m->nconstraints,
-                  sizeof *m->constraints))
+                          sizeof *m->constraints))
         return lg_parse_out_of_memory(p);
     size_t len = at.end > at.pos ? at.end - at.pos : 1;
-    m->constraints[m->nconstraints++] =
-        (lg_constraint){e, kind == LG_CONS_HOLONOMIC, {at.line, at.col},
-                        len > INT_MAX ? INT_MAX : (int)len};
+    m->constraints[m->nconstraints++] = (lg_constraint){
+        e, kind == LG_CONS_HOLONOMIC, {at.line, at.col}, len > INT_MAX ? INT_MAX : (int)len};
     return true;
 }

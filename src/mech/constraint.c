@@ -109,7 +109,8 @@ lg_status lg_cons_derive(const lg_model *m, lg_cons **out, lg_err *err)
 {
     *out = NULL;
     lg_cons *c = cons_alloc(m->nconstraints, m->ncoords);
-    if (!c) return lg_err_set(err, LG_ERR_NOMEM, "deriving the constraints failed: out of memory");
+    if (!c)
+        return lg_err_set(err, LG_ERR_NOMEM, "deriving the constraints failed: out of memory");
     for (int i = 0; i < m->nconstraints; i++) {
         derive_one(m, c, i);
         if (m->constraints[i].holonomic) c->holonomic[c->mh++] = i;
@@ -236,8 +237,8 @@ static int householder(int m, int n, double *A, double *beta)
         double whole = norm2(a, n);
         if (j >= n) return j;
         double below = norm2(a + j, n - j);
-        if (!(below > LG_CONS_RANK_RTOL * whole)) return j;     /* NaN too */
-        double alpha = a[j] >= 0 ? -below : below;              /* H a = alpha e_j */
+        if (!(below > LG_CONS_RANK_RTOL * whole)) return j; /* NaN too */
+        double alpha = a[j] >= 0 ? -below : below;          /* H a = alpha e_j */
         a[j] -= alpha;
         double uu = 0;
         for (int i = j; i < n; i++) uu += a[i] * a[i];
@@ -255,7 +256,7 @@ static int householder(int m, int n, double *A, double *beta)
 static double *transpose_copy(int m, int n, const double *G)
 {
     double *A = lg_malloc((size_t)m * (size_t)n * sizeof *A + sizeof *A);
-    if (A) memcpy(A, G, (size_t)m * (size_t)n * sizeof *A);  /* rows of G = columns of A */
+    if (A) memcpy(A, G, (size_t)m * (size_t)n * sizeof *A); /* rows of G = columns of A */
     return A;
 }
 
@@ -344,9 +345,9 @@ static double relative_residual(const lg_cons_eval *e, int i, double r, const do
     return fabs(r) / scale;
 }
 
-typedef struct rows {           /* a subset of the constraints: the holonomic ones, or all */
+typedef struct rows { /* a subset of the constraints: the holonomic ones, or all */
     int count;
-    const int *index;           /* NULL: 0 .. count-1 */
+    const int *index; /* NULL: 0 .. count-1 */
 } rows;
 
 static int row_at(const rows *r, int k) { return r->index ? r->index[k] : k; }
@@ -431,8 +432,9 @@ static lg_status project_positions(lg_cons_eval *e, double *q, const double *v, 
                               it, worst);
         int rc = least_change(e, &hr, e->c, q);
         if (rc == 1)
-            return lg_err_set(err, LG_ERR_NUMERIC, "the constraints' Jacobian became rank "
-                                                   "deficient while projecting onto them");
+            return lg_err_set(err, LG_ERR_NUMERIC,
+                              "the constraints' Jacobian became rank "
+                              "deficient while projecting onto them");
         if (rc != 0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
         rep->moved_q = true;
         last = worst;
@@ -479,7 +481,8 @@ lg_status lg_cons_project(lg_cons_eval *e, double *q, double *v, double t,
     return st;
 }
 
-/* ---- the parser's check ------------------------------------------------------------------ */
+/* ---- the parser's check ------------------------------------------------------------------
+ */
 
 /* "x = 0, y = 0.5" for the first few coordinates. */
 static void describe_state(const lg_model *m, const double *q, char *buf, size_t len)
@@ -504,18 +507,23 @@ static void rank_error(const lg_model *m, const lg_cons_eval *e, int i, const do
     int n = m->ncoords;
     describe_state(m, q, at, sizeof at);
     if (i >= n)
-        snprintf(msg, sizeof msg, "constraint %d is one too many: %d coordinate%s admit%s at "
-                                  "most %d independent constraint%s", i + 1, n, n == 1 ? "" : "s",
-                 n == 1 ? "s" : "", n, n == 1 ? "" : "s");
+        snprintf(msg, sizeof msg,
+                 "constraint %d is one too many: %d coordinate%s admit%s at "
+                 "most %d independent constraint%s",
+                 i + 1, n, n == 1 ? "" : "s", n == 1 ? "s" : "", n, n == 1 ? "" : "s");
     else if (!(norm2(e->G + (size_t)i * (size_t)n, n) > 0))
-        snprintf(msg, sizeof msg, "the Jacobian of constraint %d vanishes at the initial state "
-                                  "(%s), so its force of constraint is undetermined: give "
-                                  "init values on the constraint", i + 1, at);
+        snprintf(msg, sizeof msg,
+                 "the Jacobian of constraint %d vanishes at the initial state "
+                 "(%s), so its force of constraint is undetermined: give "
+                 "init values on the constraint",
+                 i + 1, at);
     else
-        snprintf(msg, sizeof msg, "constraint %d is redundant with, or contradicts, the "
-                                  "constraints before it at the initial state (%s): its "
-                                  "Jacobian row is a combination of theirs (G is rank "
-                                  "deficient)", i + 1, at);
+        snprintf(msg, sizeof msg,
+                 "constraint %d is redundant with, or contradicts, the "
+                 "constraints before it at the initial state (%s): its "
+                 "Jacobian row is a combination of theirs (G is rank "
+                 "deficient)",
+                 i + 1, at);
     located(d, &m->constraints[i], msg);
 }
 
@@ -535,8 +543,10 @@ static int check_at_initial_state(const lg_model *m, lg_cons_eval *e, lg_diags *
     int errors = 0;
     if (lg_cons_eval_at(e, q, v, 0.0, &err) != LG_OK) {
         lg_err_copy(&err, why, sizeof why);
-        snprintf(msg, sizeof msg, "a constraint or its derivatives is not finite at the "
-                                  "initial state: %s", why);
+        snprintf(msg, sizeof msg,
+                 "a constraint or its derivatives is not finite at the "
+                 "initial state: %s",
+                 why);
         located(d, &m->constraints[0], msg);
         errors = 1;
     }
@@ -552,8 +562,10 @@ static int check_at_initial_state(const lg_model *m, lg_cons_eval *e, lg_diags *
     else if (st != LG_OK) {
         lg_err_copy(&err, why, sizeof why);
         int i = rep.worst >= 0 ? rep.worst : 0;
-        snprintf(msg, sizeof msg, "the initial values violate constraint %d and cannot be "
-                                  "projected onto the constraints: %s", i + 1, why);
+        snprintf(msg, sizeof msg,
+                 "the initial values violate constraint %d and cannot be "
+                 "projected onto the constraints: %s",
+                 i + 1, why);
         located(d, &m->constraints[i], msg);
         errors = 1;
     }

@@ -40,17 +40,17 @@
 
 #include "base/diag.h"
 #include "base/error.h"
-#include "model/model.h"
 #include "mech/program.h"
+#include "model/model.h"
 
 /* ---- classification (the parser's) ------------------------------------------ */
 
 typedef enum lg_cons_kind {
-    LG_CONS_HOLONOMIC,          /* a function of the coordinates and t */
-    LG_CONS_NONHOLONOMIC,       /* linear in the velocities */
-    LG_CONS_NO_COORDINATE,      /* depends on no coordinate and no velocity */
-    LG_CONS_NONLINEAR,          /* depends on velocities, not linearly */
-    LG_CONS_FAILED              /* the arena failed (memory, size limit) */
+    LG_CONS_HOLONOMIC,     /* a function of the coordinates and t */
+    LG_CONS_NONHOLONOMIC,  /* linear in the velocities */
+    LG_CONS_NO_COORDINATE, /* depends on no coordinate and no velocity */
+    LG_CONS_NONLINEAR,     /* depends on velocities, not linearly */
+    LG_CONS_FAILED         /* the arena failed (memory, size limit) */
 } lg_cons_kind;
 
 /* What kind of constraint EXPR = 0 is, over the coordinates coords[0..n).
@@ -61,20 +61,20 @@ lg_cons_kind lg_cons_classify(lg_arena *a, lg_ex e, int n, const lg_coord *coord
 /* ---- the derived expressions ---------------------------------------------------- */
 
 typedef struct lg_cons {
-    int m, n;                   /* constraints, coordinates */
-    int mh;                     /* how many are holonomic */
-    int *holonomic;             /* mh: their indices, ascending */
-    lg_ex *c;                   /* m: the constraints as written */
-    lg_ex *w;                   /* m: at the velocity level */
-    lg_ex *G;                   /* m*n, row-major: dw/dv */
-    lg_ex *gamma;               /* m: the acceleration level's right-hand side */
-    lg_ex *lambda;              /* m: the multipliers' symbols lambda_1 .. */
+    int m, n;       /* constraints, coordinates */
+    int mh;         /* how many are holonomic */
+    int *holonomic; /* mh: their indices, ascending */
+    lg_ex *c;       /* m: the constraints as written */
+    lg_ex *w;       /* m: at the velocity level */
+    lg_ex *G;       /* m*n, row-major: dw/dv */
+    lg_ex *gamma;   /* m: the acceleration level's right-hand side */
+    lg_ex *lambda;  /* m: the multipliers' symbols lambda_1 .. */
 } lg_cons;
 
 /* Derives the expressions in the model's arena.  Returns LG_OK, or with err
  * filled LG_ERR_NOMEM (memory, or the arena's limit) or LG_ERR_NUMERIC. */
 lg_status lg_cons_derive(const lg_model *m, lg_cons **out, lg_err *err);
-void lg_cons_free(lg_cons *c);  /* NULL is a no-op */
+void lg_cons_free(lg_cons *c); /* NULL is a no-op */
 
 /* ---- evaluation --------------------------------------------------------------- */
 
@@ -82,11 +82,11 @@ void lg_cons_free(lg_cons *c);  /* NULL is a no-op */
 typedef struct lg_cons_eval {
     const lg_cons *cons;
     lg_prog *prog;
-    int *g_where;               /* for each nonzero G entry compiled: i*n + k */
+    int *g_where; /* for each nonzero G entry compiled: i*n + k */
     size_t g_count;
-    double *out;                /* the program's outputs */
-    double *c, *w, *gamma;      /* m each */
-    double *G;                  /* m*n */
+    double *out;           /* the program's outputs */
+    double *c, *w, *gamma; /* m each */
+    double *G;             /* m*n */
 } lg_cons_eval;
 
 /* NULL with err filled (LG_ERR_NOMEM) when compiling fails. */
@@ -139,10 +139,10 @@ int lg_cons_accelerations(int n, int m, const double *M, const double *f, const 
 #define LG_CONS_SATISFIED_RTOL 1e-12
 
 typedef struct lg_cons_projection {
-    bool moved_q, moved_v;      /* the positions / velocities were changed */
-    int worst;                  /* the constraint violated most before, or -1 */
-    double worst_residual;      /* its value before */
-    int iterations;             /* Gauss-Newton iterations on the positions */
+    bool moved_q, moved_v; /* the positions / velocities were changed */
+    int worst;             /* the constraint violated most before, or -1 */
+    double worst_residual; /* its value before */
+    int iterations;        /* Gauss-Newton iterations on the positions */
 } lg_cons_projection;
 
 /* Moves q (n) by the least change onto the holonomic constraints (Gauss-

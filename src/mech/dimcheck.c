@@ -31,28 +31,28 @@
 enum { DV_UNSET = 0, DV_KNOWN, DV_UNKNOWN, DV_ZERO };
 
 typedef struct dimval {
-    lg_dim dim;                 /* when state == DV_KNOWN */
-    unsigned char state;        /* DV_*; DV_ZERO: the number 0, any dimension */
-    unsigned char partial;      /* known, but some terms were unknown */
-    unsigned char error;        /* a problem inside */
+    lg_dim dim;            /* when state == DV_KNOWN */
+    unsigned char state;   /* DV_*; DV_ZERO: the number 0, any dimension */
+    unsigned char partial; /* known, but some terms were unknown */
+    unsigned char error;   /* a problem inside */
 } dimval;
 
 struct lg_dimcheck_ctx {
     lg_arena *ar;
     const lg_model *m;
-    dimval *memo;               /* by node id */
-    unsigned char *reported;    /* by node id; survives memo resets */
+    dimval *memo;            /* by node id */
+    unsigned char *reported; /* by node id; survives memo resets */
     size_t cap;
-    dimval *syms;               /* by symbol number */
+    dimval *syms; /* by symbol number */
     unsigned char *missing_seen;
     uint32_t nsyms;
     lg_ex *stack;
     size_t sp, stackcap;
-    const char *where;          /* the root being checked, for messages */
-    lg_dimcheck_root root;      /* ... and what it is, for locating problems */
+    const char *where;     /* the root being checked, for messages */
+    lg_dimcheck_root root; /* ... and what it is, for locating problems */
     int root_index;
-    bool quiet;                 /* report no problems */
-    bool record_missing;        /* note symbols whose unit is missing */
+    bool quiet;          /* report no problems */
+    bool record_missing; /* note symbols whose unit is missing */
     bool nomem;
     lg_dimcheck_problem *list;
     int nlist;
@@ -85,8 +85,10 @@ static const char *describe(const lg_arena *a, lg_ex e, char *buf, size_t n)
         snprintf(buf, n, "%s", lg_strbuf_cstr(&b));
     } else {
         lg_op op = lg_ex_op(a, e);
-        snprintf(buf, n, "%s", op == LG_OP_ADD ? "a long sum" : op == LG_OP_MUL ? "a long product"
-                                                                               : "a long expression");
+        snprintf(buf, n, "%s",
+                 op == LG_OP_ADD   ? "a long sum"
+                 : op == LG_OP_MUL ? "a long product"
+                                   : "a long expression");
     }
     lg_strbuf_free(&b);
     return buf;
@@ -124,12 +126,14 @@ static void vproblem(lg_dimcheck_ctx *c, lg_dimcheck_kind kind, lg_ex where, lg_
     vsnprintf(p->text + k, sizeof p->text - (size_t)k, fmt, ap);
 }
 
-static void problem(lg_dimcheck_ctx *c, lg_dimcheck_kind kind, lg_ex where, const char *fmt, ...)
+static void problem(lg_dimcheck_ctx *c, lg_dimcheck_kind kind, lg_ex where, const char *fmt,
+                    ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 4, 5)))
 #endif
     ;
-static void problem(lg_dimcheck_ctx *c, lg_dimcheck_kind kind, lg_ex where, const char *fmt, ...)
+static void problem(lg_dimcheck_ctx *c, lg_dimcheck_kind kind, lg_ex where, const char *fmt,
+                    ...)
 {
     va_list ap;
     va_start(ap, fmt);
@@ -204,7 +208,7 @@ typedef struct dim_tally {
     lg_dim dim[8];
     int count[8];
     int n;
-    bool overflow;              /* more than 8 distinct: the rest uncounted */
+    bool overflow; /* more than 8 distinct: the rest uncounted */
 } dim_tally;
 
 static void tally_add(dim_tally *t, lg_dim d)
@@ -243,7 +247,7 @@ static void report_sum(lg_dimcheck_ctx *c, lg_ex e, const dim_tally *t)
     char msg[300] = "", term[72], db[48];
     size_t len = 0;
     int shown = 0, others = 0;
-    lg_ex odd = LG_EX_NONE;     /* the first term of another dimension: the caret's */
+    lg_ex odd = LG_EX_NONE; /* the first term of another dimension: the caret's */
     uint32_t n = lg_ex_nargs(c->ar, e);
     for (uint32_t i = 0; i < n; i++) {
         dimval v = c->memo[lg_ex_arg(c->ar, e, i)];
@@ -261,13 +265,15 @@ static void report_sum(lg_dimcheck_ctx *c, lg_ex e, const dim_tally *t)
     }
     if (others)
         problem_focus(c, LG_DIMCHECK_SUM, e, odd,
-                      "terms of unlike dimension in a sum: %s (and %d more), where the other %d term%s %s",
+                      "terms of unlike dimension in a sum: %s (and %d more), where the other "
+                      "%d term%s %s",
                       msg, others, t->count[best], t->count[best] == 1 ? " is" : "s are",
                       fmt_dim(ref, db, sizeof db));
     else
         problem_focus(c, LG_DIMCHECK_SUM, e, odd,
-                      "terms of unlike dimension in a sum: %s, where the other %d term%s %s", msg,
-                      t->count[best], t->count[best] == 1 ? " is" : "s are", fmt_dim(ref, db, sizeof db));
+                      "terms of unlike dimension in a sum: %s, where the other %d term%s %s",
+                      msg, t->count[best], t->count[best] == 1 ? " is" : "s are",
+                      fmt_dim(ref, db, sizeof db));
 }
 
 static dimval rule_sum(lg_dimcheck_ctx *c, lg_ex e)
@@ -356,11 +362,13 @@ static dimval rule_power(lg_dimcheck_ctx *c, lg_ex e)
     }
     dimval out = {lg_dim_none(), DV_KNOWN, 0, err};
     if (vb.state == DV_KNOWN && !lg_dim_is_dimensionless(vb.dim)) {
-        problem(c, LG_DIMCHECK_EXPONENT, e, "%s: a base of dimension %s needs a rational number as exponent",
+        problem(c, LG_DIMCHECK_EXPONENT, e,
+                "%s: a base of dimension %s needs a rational number as exponent",
                 describe(c->ar, e, tb, sizeof tb), fmt_dim(vb.dim, db, sizeof db));
         out.error = 1;
     } else if (vx.state == DV_KNOWN && !lg_dim_is_dimensionless(vx.dim)) {
-        problem(c, LG_DIMCHECK_EXPONENT, e, "%s: the exponent has dimension %s; it must be dimensionless",
+        problem(c, LG_DIMCHECK_EXPONENT, e,
+                "%s: the exponent has dimension %s; it must be dimensionless",
                 describe(c->ar, e, tb, sizeof tb), fmt_dim(vx.dim, db, sizeof db));
         out.error = 1;
     }
@@ -376,7 +384,8 @@ static dimval rule_atan2(lg_dimcheck_ctx *c, lg_ex e)
     if (y.state == DV_KNOWN && x.state == DV_KNOWN && !lg_dim_equal(y.dim, x.dim)) {
         char d1[48], d2[48], tb[72];
         problem(c, LG_DIMCHECK_ATAN2, e, "%s: atan2 of unlike dimensions %s and %s",
-                describe(c->ar, e, tb, sizeof tb), fmt_dim(y.dim, d1, sizeof d1), fmt_dim(x.dim, d2, sizeof d2));
+                describe(c->ar, e, tb, sizeof tb), fmt_dim(y.dim, d1, sizeof d1),
+                fmt_dim(x.dim, d2, sizeof d2));
         out.error = 1;
     }
     return out;
@@ -388,12 +397,15 @@ static dimval rule_function(lg_dimcheck_ctx *c, lg_ex e)
     if (f == LG_FN_ATAN2) return rule_atan2(c, e);
     dimval u = c->memo[lg_ex_arg(c->ar, e, 0)];
     if (f == LG_FN_ABS) return u;
-    dimval out = {lg_dim_none(), DV_KNOWN, (unsigned char)(u.partial || u.state == DV_UNKNOWN), u.error};
+    dimval out = {lg_dim_none(), DV_KNOWN, (unsigned char)(u.partial || u.state == DV_UNKNOWN),
+                  u.error};
     if (f == LG_FN_SIGN) return out;
     if (u.state == DV_KNOWN && !lg_dim_is_dimensionless(u.dim)) {
         char db[48], tb[72];
-        problem(c, LG_DIMCHECK_FN_ARG, e, "%s: the argument of %s has dimension %s; it must be dimensionless",
-                describe(c->ar, e, tb, sizeof tb), lg_fn_name(f), fmt_dim(u.dim, db, sizeof db));
+        problem(c, LG_DIMCHECK_FN_ARG, e,
+                "%s: the argument of %s has dimension %s; it must be dimensionless",
+                describe(c->ar, e, tb, sizeof tb), lg_fn_name(f),
+                fmt_dim(u.dim, db, sizeof db));
         out.error = 1;
     }
     return out;
@@ -402,8 +414,9 @@ static dimval rule_function(lg_dimcheck_ctx *c, lg_ex e)
 static dimval rule(lg_dimcheck_ctx *c, lg_ex e)
 {
     switch (lg_ex_op(c->ar, e)) {
-    case LG_OP_NUM: return lg_ex_is_zero(c->ar, e) ? (dimval){lg_dim_invalid(), DV_ZERO, 0, 0}
-                                                   : dv_known(lg_dim_none());
+    case LG_OP_NUM:
+        return lg_ex_is_zero(c->ar, e) ? (dimval){lg_dim_invalid(), DV_ZERO, 0, 0}
+                                       : dv_known(lg_dim_none());
     case LG_OP_SYM: return rule_symbol(c, e);
     case LG_OP_ADD: return rule_sum(c, e);
     case LG_OP_MUL: return rule_product(c, e);
@@ -476,8 +489,8 @@ static dimval sym_dim(const lg_dimcheck_ctx *c, lg_ex sym)
 }
 
 /* `kind` and `name` name the owner in a message: "coordinate q1", "param EI". */
-static dimval unit_dim(lg_dimcheck_ctx *c, const char *unit, const char *kind, const char *name,
-                       lg_dimcheck_root root, int index)
+static dimval unit_dim(lg_dimcheck_ctx *c, const char *unit, const char *kind,
+                       const char *name, lg_dimcheck_root root, int index)
 {
     if (!unit) return dv_unknown();
     lg_unit u;
@@ -517,10 +530,12 @@ static void param_table(lg_dimcheck_ctx *c)
     char d1[48], d2[48], where[160];
     for (int k = 0; k < m->nparams; k++)
         set_sym(c, m->params[k].sym,
-                unit_dim(c, m->params[k].unit, "param", m->params[k].name, LG_DIMCHECK_IN_PARAM, k));
+                unit_dim(c, m->params[k].unit, "param", m->params[k].name,
+                         LG_DIMCHECK_IN_PARAM, k));
     for (int k = 0; k < m->nparams; k++) {
         const lg_param *p = &m->params[k];
-        if (p->unit || p->def == LG_EX_NONE || !(lg_ex_flags(c->ar, p->def) & LG_DEP_PARAM)) continue;
+        if (p->unit || p->def == LG_EX_NONE || !(lg_ex_flags(c->ar, p->def) & LG_DEP_PARAM))
+            continue;
         snprintf(where, sizeof where, "param %s", p->name);
         set_root(c, where, LG_DIMCHECK_IN_PARAM, k);
         dimval v = eval(c, p->def);
@@ -536,7 +551,8 @@ static void param_table(lg_dimcheck_ctx *c)
         set_root(c, where, LG_DIMCHECK_IN_PARAM, k);
         dimval v = eval(c, p->def);
         if (v.state == DV_KNOWN && !lg_dim_equal(v.dim, u.dim))
-            problem(c, LG_DIMCHECK_PARAM, p->def, "its definition has dimension %s but its unit [%s] is %s",
+            problem(c, LG_DIMCHECK_PARAM, p->def,
+                    "its definition has dimension %s but its unit [%s] is %s",
                     fmt_dim(v.dim, d1, sizeof d1), p->unit, fmt_dim(u.dim, d2, sizeof d2));
     }
     c->where = NULL;
@@ -636,7 +652,8 @@ lg_dimcheck_found lg_dimcheck_expr(lg_dimcheck_ctx *c, lg_ex e, lg_dim *dim, boo
 void lg_dimcheck_ctx_set_coords(lg_dimcheck_ctx *c, const lg_dimcheck_coord *coords)
 {
     for (int j = 0; j < c->m->ncoords; j++)
-        if (coords[j].source != LG_DIMCHECK_NO_UNIT) set_coord(c, &c->m->coords[j], coords[j].dim);
+        if (coords[j].source != LG_DIMCHECK_NO_UNIT)
+            set_coord(c, &c->m->coords[j], coords[j].dim);
     memo_clear(c);
 }
 
@@ -674,15 +691,15 @@ typedef struct run {
     const lg_model *m;
     const lg_eom *e;
     int n;
-    lg_ex *dV;                  /* n: dV/dq_j, made on demand (LG_EX_NONE until) */
-    krow *rows;                 /* n, made on demand */
-    int *coord_of;              /* by symbol number: the coordinate index, or -1 */
-    uint32_t *stamp;            /* by node id: the walk that last visited it */
+    lg_ex *dV;       /* n: dV/dq_j, made on demand (LG_EX_NONE until) */
+    krow *rows;      /* n, made on demand */
+    int *coord_of;   /* by symbol number: the coordinate index, or -1 */
+    uint32_t *stamp; /* by node id: the walk that last visited it */
     size_t stampcap;
     uint32_t walk;
-    lg_ex *todo;                /* the walk's stack */
+    lg_ex *todo; /* the walk's stack */
     size_t todocap;
-    int *found;                 /* n: coordinates met by a walk */
+    int *found; /* n: coordinates met by a walk */
     lg_dimcheck *out;
 } run;
 
@@ -895,13 +912,13 @@ static lg_dimcheck_item absent_item(void)
 
 /* The verdict on x, which times `factor` should be energy.  A missing
  * factor (a coordinate without a unit) makes it UNKNOWN. */
-static lg_dimcheck_item check_energy(run *r, lg_ex x, const char *what, bool factor_known, lg_dim factor,
-                                     const char *factor_name)
+static lg_dimcheck_item check_energy(run *r, lg_ex x, const char *what, bool factor_known,
+                                     lg_dim factor, const char *factor_name)
 {
     lg_dimcheck_item it = absent_item();
     if (x == LG_EX_NONE || lg_ex_is_zero(r->c->ar, x)) return it;
     if ((lg_ex_flags(r->c->ar, x) & ~(unsigned)LG_DEP_TIME) == 0) {
-        it.verdict = LG_DIMCHECK_UNKNOWN;      /* numbers and t: no units given */
+        it.verdict = LG_DIMCHECK_UNKNOWN; /* numbers and t: no units given */
         it.no_units = true;
         return it;
     }
@@ -921,8 +938,9 @@ static lg_dimcheck_item check_energy(run *r, lg_ex x, const char *what, bool fac
     it.verdict = LG_DIMCHECK_MISMATCH;
     char d1[48], d2[48], d3[48];
     if (factor_name)
-        problem(r->c, LG_DIMCHECK_NOT_ENERGY, x, "%s has dimension %s (%s, times %s, which is %s), not energy",
-                what, fmt_dim(w, d1, sizeof d1), fmt_dim(v.dim, d2, sizeof d2), factor_name,
+        problem(r->c, LG_DIMCHECK_NOT_ENERGY, x,
+                "%s has dimension %s (%s, times %s, which is %s), not energy", what,
+                fmt_dim(w, d1, sizeof d1), fmt_dim(v.dim, d2, sizeof d2), factor_name,
                 fmt_dim(factor, d3, sizeof d3));
     else
         problem(r->c, LG_DIMCHECK_NOT_ENERGY, x, "%s has dimension %s, not energy", what,
@@ -956,8 +974,9 @@ static lg_ex without_unitless(run *r, lg_ex root, lg_term_kind kind, int coord, 
 }
 
 /* check_energy of a root, its statements written without units left out. */
-static lg_dimcheck_item check_root(run *r, lg_ex root, lg_term_kind kind, int coord, const char *what,
-                                   bool factor_known, lg_dim factor, const char *factor_name)
+static lg_dimcheck_item check_root(run *r, lg_ex root, lg_term_kind kind, int coord,
+                                   const char *what, bool factor_known, lg_dim factor,
+                                   const char *factor_name)
 {
     int unitless = 0;
     lg_ex x = root;
@@ -976,7 +995,8 @@ static void check_force(run *r, int j)
     snprintf(what, sizeof what, "Q[%s]*%s", q->name, q->name);
     set_root(r->c, where, LG_DIMCHECK_IN_Q, j);
     bool known = coord_known(r, j);
-    r->out->Q[j] = check_root(r, r->e->Q[j], LG_TERM_FORCE, j, what, known, r->out->coords[j].dim, q->name);
+    r->out->Q[j] = check_root(r, r->e->Q[j], LG_TERM_FORCE, j, what, known,
+                              r->out->coords[j].dim, q->name);
     if (!known && r->out->Q[j].verdict == LG_DIMCHECK_UNKNOWN) note_missing(r->c, q->q);
 }
 
@@ -994,14 +1014,15 @@ static void check_vector(run *r, const lg_vec *vec, bool is_point)
             first = i;
             v0 = v;
         } else if (!lg_dim_equal(v.dim, v0.dim)) {
-            problem(r->c, LG_DIMCHECK_VECTOR, vec->c[i], "component %d has dimension %s, component %d %s",
-                    i + 1, fmt_dim(v.dim, d1, sizeof d1), first + 1, fmt_dim(v0.dim, d2, sizeof d2));
+            problem(r->c, LG_DIMCHECK_VECTOR, vec->c[i],
+                    "component %d has dimension %s, component %d %s", i + 1,
+                    fmt_dim(v.dim, d1, sizeof d1), first + 1, fmt_dim(v0.dim, d2, sizeof d2));
             return;
         }
     }
     if (is_point && first >= 0 && !lg_dim_equal(v0.dim, lg_dim_base(LG_DIM_LENGTH)))
-        problem(r->c, LG_DIMCHECK_VECTOR, vec->c[first], "a position of dimension %s, not a length",
-                fmt_dim(v0.dim, d1, sizeof d1));
+        problem(r->c, LG_DIMCHECK_VECTOR, vec->c[first],
+                "a position of dimension %s, not a length", fmt_dim(v0.dim, d1, sizeof d1));
 }
 
 static void check_vectors(run *r)
@@ -1019,7 +1040,8 @@ static void check_vectors(run *r)
     }
     for (int i = 0; i < m->nloads; i++) {
         const char *at = m->loads[i].point >= 0 && m->loads[i].point < m->npoints
-                             ? m->points[m->loads[i].point].name : "?";
+                             ? m->points[m->loads[i].point].name
+                             : "?";
         snprintf(where, sizeof where, "load at %s", at);
         set_root(r->c, where, LG_DIMCHECK_IN_LOAD, i);
         check_vector(r, &m->loads[i].F, false);
@@ -1081,8 +1103,8 @@ static void sort_tally(lg_dimcheck_matrix *s)
         }
 }
 
-static void put_entry(run *r, lg_dimcheck_item *dense, lg_dimcheck_matrix *s, lg_dimcheck_item it,
-                      int j, int k)
+static void put_entry(run *r, lg_dimcheck_item *dense, lg_dimcheck_matrix *s,
+                      lg_dimcheck_item it, int j, int k)
 {
     tally_entry(s, &it, j, k);
     if (dense) dense[j * r->n + k] = dense[k * r->n + j] = it;
@@ -1104,7 +1126,8 @@ static void mass_entries(run *r)
     for (int j = 0; j < r->n && !r->c->nomem; j++)
         for (int k = j; k < r->n && (k == j || !s->diagonal_only); k++) {
             lg_ex x = r->e->M[(size_t)j * (size_t)r->n + (size_t)k];
-            if (!lg_ex_is_zero(r->c->ar, x)) put_entry(r, r->out->M, s, matrix_item(r, x, j, k, true), j, k);
+            if (!lg_ex_is_zero(r->c->ar, x))
+                put_entry(r, r->out->M, s, matrix_item(r, x, j, k, true), j, k);
         }
 }
 
@@ -1137,7 +1160,8 @@ static void stiffness_entries(run *r)
         const krow *row = &r->rows[j];
         for (int i = 0; i < row->n; i++)
             if (row->k[i] >= j)
-                put_entry(r, r->out->K, s, matrix_item(r, row->x[i], j, row->k[i], false), j, row->k[i]);
+                put_entry(r, r->out->K, s, matrix_item(r, row->x[i], j, row->k[i], false), j,
+                          row->k[i]);
     }
 }
 
@@ -1247,8 +1271,9 @@ static int run_start(run *r)
         if (k < r->c->nsyms) r->coord_of[k] = j;
         r->dV[j] = LG_EX_NONE;
         dimval v = sym_dim(r->c, r->m->coords[j].q);
-        r->out->coords[j] = v.state == DV_KNOWN ? (lg_dimcheck_coord){LG_DIMCHECK_GIVEN, v.dim}
-                                                : (lg_dimcheck_coord){LG_DIMCHECK_NO_UNIT, lg_dim_invalid()};
+        r->out->coords[j] = v.state == DV_KNOWN
+                                ? (lg_dimcheck_coord){LG_DIMCHECK_GIVEN, v.dim}
+                                : (lg_dimcheck_coord){LG_DIMCHECK_NO_UNIT, lg_dim_invalid()};
     }
     return lg_ex_error(r->c->ar) != LG_EX_OK ? -1 : 0;
 }
@@ -1279,7 +1304,7 @@ lg_status lg_dimcheck_run(const lg_model *m, const lg_eom *e, lg_dimcheck *out, 
 {
     memset(out, 0, sizeof *out);
     lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m, err);
-    if (!c) return no_memory(err);   /* set already by lg_dimcheck_ctx_new */
+    if (!c) return no_memory(err); /* set already by lg_dimcheck_ctx_new */
     run r = {.c = c, .m = m, .e = e, .n = e->n, .out = out};
     int rc = alloc_result(out, e->n);
     if (rc == 0) rc = run_checks(&r);
@@ -1299,7 +1324,8 @@ lg_status lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coo
     /* Without any unit nothing is known: 1/2*x'^2 is no reason to call x
      * kg^(1/2)*m (check says "none given" then, too). */
     if (!any_units(m)) {
-        for (int j = 0; j < e->n; j++) coords[j] = (lg_dimcheck_coord){LG_DIMCHECK_NO_UNIT, lg_dim_invalid()};
+        for (int j = 0; j < e->n; j++)
+            coords[j] = (lg_dimcheck_coord){LG_DIMCHECK_NO_UNIT, lg_dim_invalid()};
         return LG_OK;
     }
     lg_dimcheck d;
@@ -1307,7 +1333,7 @@ lg_status lg_dimcheck_coords(const lg_model *m, const lg_eom *e, lg_dimcheck_coo
     d.n = e->n;
     d.coords = coords;
     lg_dimcheck_ctx *c = lg_dimcheck_ctx_new(m, err);
-    if (!c) return no_memory(err);   /* set already by lg_dimcheck_ctx_new */
+    if (!c) return no_memory(err); /* set already by lg_dimcheck_ctx_new */
     run r = {.c = c, .m = m, .e = e, .n = e->n, .out = &d};
     int rc = run_start(&r);
     if (rc == 0) infer_coords(&r);

@@ -59,98 +59,100 @@
  * T and V (E = X), D (E = D*t), Q_j (E = Q_j q_j), M_jk (E = M_jk q_j' q_k'),
  * K_jk (E = K_jk q_j q_k). */
 typedef enum lg_dimcheck_verdict {
-    LG_DIMCHECK_OK = 0,        /* E has the dimension of energy            */
-    LG_DIMCHECK_MISMATCH,      /* E has a dimension, and not energy's      */
-    LG_DIMCHECK_INCONSISTENT,  /* X has no single dimension: a problem inside
-                                  (unlike terms, a dimensioned sin argument) */
-    LG_DIMCHECK_UNKNOWN,       /* not checked: a unit it needs is missing   */
-    LG_DIMCHECK_ABSENT         /* X is 0: nothing to check                  */
+    LG_DIMCHECK_OK = 0,       /* E has the dimension of energy            */
+    LG_DIMCHECK_MISMATCH,     /* E has a dimension, and not energy's      */
+    LG_DIMCHECK_INCONSISTENT, /* X has no single dimension: a problem inside
+                                 (unlike terms, a dimensioned sin argument) */
+    LG_DIMCHECK_UNKNOWN,      /* not checked: a unit it needs is missing   */
+    LG_DIMCHECK_ABSENT        /* X is 0: nothing to check                  */
 } lg_dimcheck_verdict;
 
 typedef struct lg_dimcheck_item {
     lg_dimcheck_verdict verdict;
-    bool known;                /* dim is X's own dimension                 */
-    bool partial;              /* known, but some terms had no unit and were
-                                  not checked                              */
-    bool no_units;             /* X is made of numbers and t only (such as
-                                  10*sin(30*t)): no units were given in it,
-                                  so it is not checked (UNKNOWN)           */
-    lg_dim dim;                /* X's dimension when known (J, W, N, ...)   */
-    int unitless;              /* statements of X written without units (as
-                                  10*sin(30*t)) beside others that have
-                                  units: left out of X, and not checked     */
+    bool known;    /* dim is X's own dimension                 */
+    bool partial;  /* known, but some terms had no unit and were
+                      not checked                              */
+    bool no_units; /* X is made of numbers and t only (such as
+                      10*sin(30*t)): no units were given in it,
+                      so it is not checked (UNKNOWN)           */
+    lg_dim dim;    /* X's dimension when known (J, W, N, ...)   */
+    int unitless;  /* statements of X written without units (as
+                      10*sin(30*t)) beside others that have
+                      units: left out of X, and not checked     */
 } lg_dimcheck_item;
 
 typedef enum lg_dimcheck_source {
-    LG_DIMCHECK_GIVEN = 0,     /* from the coordinate's unit               */
-    LG_DIMCHECK_FROM_T,        /* inferred from the kinetic energy         */
-    LG_DIMCHECK_FROM_V,        /* inferred from the potential energy       */
-    LG_DIMCHECK_NO_UNIT        /* no unit and nothing to infer it from     */
+    LG_DIMCHECK_GIVEN = 0, /* from the coordinate's unit               */
+    LG_DIMCHECK_FROM_T,    /* inferred from the kinetic energy         */
+    LG_DIMCHECK_FROM_V,    /* inferred from the potential energy       */
+    LG_DIMCHECK_NO_UNIT    /* no unit and nothing to infer it from     */
 } lg_dimcheck_source;
 
 typedef struct lg_dimcheck_coord {
     lg_dimcheck_source source;
-    lg_dim dim;                /* valid unless source is LG_DIMCHECK_NO_UNIT */
+    lg_dim dim; /* valid unless source is LG_DIMCHECK_NO_UNIT */
 } lg_dimcheck_coord;
 
 typedef enum lg_dimcheck_kind {
-    LG_DIMCHECK_SUM,           /* terms of a sum have unlike dimensions    */
-    LG_DIMCHECK_FN_ARG,        /* sin, exp, log, ... of a dimensioned value */
-    LG_DIMCHECK_ATAN2,         /* atan2 of two unlike dimensions            */
-    LG_DIMCHECK_EXPONENT,      /* a dimensioned base or exponent where only a
-                                  number may be (x^y, x^1.234..., range)    */
-    LG_DIMCHECK_NOT_ENERGY,    /* T, V, D*t or Q_j q_j is not energy       */
-    LG_DIMCHECK_VECTOR,        /* a point's, load's or gravity's components
-                                  disagree, or a point is not a length      */
-    LG_DIMCHECK_PARAM,         /* a param's definition disagrees with its unit */
-    LG_DIMCHECK_BAD_UNIT       /* a unit text that does not parse           */
+    LG_DIMCHECK_SUM,        /* terms of a sum have unlike dimensions    */
+    LG_DIMCHECK_FN_ARG,     /* sin, exp, log, ... of a dimensioned value */
+    LG_DIMCHECK_ATAN2,      /* atan2 of two unlike dimensions            */
+    LG_DIMCHECK_EXPONENT,   /* a dimensioned base or exponent where only a
+                               number may be (x^y, x^1.234..., range)    */
+    LG_DIMCHECK_NOT_ENERGY, /* T, V, D*t or Q_j q_j is not energy       */
+    LG_DIMCHECK_VECTOR,     /* a point's, load's or gravity's components
+                               disagree, or a point is not a length      */
+    LG_DIMCHECK_PARAM,      /* a param's definition disagrees with its unit */
+    LG_DIMCHECK_BAD_UNIT    /* a unit text that does not parse           */
 } lg_dimcheck_kind;
 
 /* What a problem belongs to (for locating it in the text). */
 typedef enum lg_dimcheck_root {
-    LG_DIMCHECK_IN_MODEL = 0,  /* nothing in particular                   */
-    LG_DIMCHECK_IN_T, LG_DIMCHECK_IN_V, LG_DIMCHECK_IN_D,
-    LG_DIMCHECK_IN_Q,          /* index: the coordinate                    */
-    LG_DIMCHECK_IN_POINT,      /* index: the point                         */
+    LG_DIMCHECK_IN_MODEL = 0, /* nothing in particular                   */
+    LG_DIMCHECK_IN_T,
+    LG_DIMCHECK_IN_V,
+    LG_DIMCHECK_IN_D,
+    LG_DIMCHECK_IN_Q,     /* index: the coordinate                    */
+    LG_DIMCHECK_IN_POINT, /* index: the point                         */
     LG_DIMCHECK_IN_GRAVITY,
-    LG_DIMCHECK_IN_LOAD,       /* index: the load                          */
-    LG_DIMCHECK_IN_PARAM,      /* index: the param                         */
-    LG_DIMCHECK_IN_COORD,      /* index: the coordinate (its unit)         */
-    LG_DIMCHECK_IN_CONSTRAINT  /* index: the constraint                    */
+    LG_DIMCHECK_IN_LOAD,      /* index: the load                          */
+    LG_DIMCHECK_IN_PARAM,     /* index: the param                         */
+    LG_DIMCHECK_IN_COORD,     /* index: the coordinate (its unit)         */
+    LG_DIMCHECK_IN_CONSTRAINT /* index: the constraint                    */
 } lg_dimcheck_root;
 
 typedef struct lg_dimcheck_problem {
     lg_dimcheck_kind kind;
-    lg_ex where;               /* the offending node, or LG_EX_NONE         */
-    lg_ex focus;               /* the node to point at: the odd term of a sum,
-                                  else `where`                              */
+    lg_ex where; /* the offending node, or LG_EX_NONE         */
+    lg_ex focus; /* the node to point at: the odd term of a sum,
+                    else `where`                              */
     lg_dimcheck_root root;
-    int index;                 /* of the root's coordinate, point, ...; or -1 */
-    int detail;                /* text + detail: the message without the
-                                  "V: " that names the root                 */
-    char text[320];            /* in words: "V: terms of unlike dimension ..." */
+    int index;      /* of the root's coordinate, point, ...; or -1 */
+    int detail;     /* text + detail: the message without the
+                       "V: " that names the root                 */
+    char text[320]; /* in words: "V: terms of unlike dimension ..." */
 } lg_dimcheck_problem;
 
 /* The dimensions of a matrix's nonzero entries j <= k, in summary. */
 typedef struct lg_dimcheck_matrix {
-    long nonzero;              /* entries examined (nonzero, upper triangle) */
-    long mismatch;             /* X_jk a_j a_k is a dimension, not energy    */
-    long inconsistent;         /* an entry with a problem inside             */
-    long unknown;              /* dimension not known (a unit is missing)    */
-    int ndims;                 /* the distinct known dimensions, by count    */
+    long nonzero;      /* entries examined (nonzero, upper triangle) */
+    long mismatch;     /* X_jk a_j a_k is a dimension, not energy    */
+    long inconsistent; /* an entry with a problem inside             */
+    long unknown;      /* dimension not known (a unit is missing)    */
+    int ndims;         /* the distinct known dimensions, by count    */
     lg_dim dim[4];
     long count[4];
-    bool more_dims;            /* more than 4 distinct: the rest uncounted   */
-    int bad_j, bad_k;          /* the first mismatch, or -1                  */
-    bool diagonal_only;        /* too many nonzero entries: only the
-                                  diagonal was examined                      */
+    bool more_dims;     /* more than 4 distinct: the rest uncounted   */
+    int bad_j, bad_k;   /* the first mismatch, or -1                  */
+    bool diagonal_only; /* too many nonzero entries: only the
+                           diagonal was examined                      */
 } lg_dimcheck_matrix;
 
 /* M and K are itemized (lg_dimcheck.M, .K) up to this many coordinates; the
  * report lists their entries, and every coordinate and Q_j, up to
  * LG_DIMCHECK_LIST_MAX and summarizes beyond. */
 #define LG_DIMCHECK_DENSE_MAX 64
-#define LG_DIMCHECK_LIST_MAX 12
+#define LG_DIMCHECK_LIST_MAX  12
 /* Off-diagonal entries examined at most (M and K each); beyond, only the
  * diagonal is, so that check of a large coupled model stays quick. */
 #define LG_DIMCHECK_ENTRY_BUDGET 200000L
@@ -163,16 +165,18 @@ typedef struct lg_dimcheck {
     int n;                     /* coordinates                              */
     lg_dimcheck_coord *coords; /* n                                         */
     lg_dimcheck_item T, V, D;
-    lg_dimcheck_item *Q;       /* n: Q_j's dimension, verdict on Q_j q_j    */
+    lg_dimcheck_item *Q; /* n: Q_j's dimension, verdict on Q_j q_j    */
     /* n*n, row-major, symmetric, when n <= LG_DIMCHECK_DENSE_MAX (else
      * NULL; the summaries are always there).  Informational (they follow
      * from T and V, so their verdicts never add to `problems`). */
-    lg_dimcheck_item *M;       /* generalized masses  M_jk                  */
-    lg_dimcheck_item *K;       /* stiffnesses K_jk = d2V/dq_j dq_k          */
+    lg_dimcheck_item *M; /* generalized masses  M_jk                  */
+    lg_dimcheck_item *K; /* stiffnesses K_jk = d2V/dq_j dq_k          */
     lg_dimcheck_matrix Msum, Ksum;
-    lg_dimcheck_problem *list; int nlist;
-    lg_ex *missing; int nmissing; /* symbols whose missing unit left a check
-                                     undone, in the order met              */
+    lg_dimcheck_problem *list;
+    int nlist;
+    lg_ex *missing;
+    int nmissing; /* symbols whose missing unit left a check
+                     undone, in the order met              */
 } lg_dimcheck;
 
 /* Runs the analysis (model m, equations e derived from it).  Returns LG_OK

@@ -12,9 +12,9 @@
  * energy gets the error.  What cannot be placed is still reported, without
  * a line.  Each place gets one error, however many problems lead there.
  */
-#include "mech/dimcheck.h"
 #include "base/alloc.h"
 #include "base/grow.h"
+#include "mech/dimcheck.h"
 
 #include <stdarg.h>
 #include <stdio.h>
@@ -25,9 +25,9 @@ typedef struct locator {
     const lg_model *m;
     const lg_dimcheck *d;
     lg_diags *diags;
-    lg_dimcheck_ctx *ctx;       /* dimensions with the inferred coordinates */
-    lg_ex_loc *sorted;          /* m->ex_locs by node id */
-    lg_loc *placed;             /* where errors went, so each place gets one */
+    lg_dimcheck_ctx *ctx; /* dimensions with the inferred coordinates */
+    lg_ex_loc *sorted;    /* m->ex_locs by node id */
+    lg_loc *placed;       /* where errors went, so each place gets one */
     int nplaced;
     size_t capplaced;
     int errors;
@@ -80,7 +80,8 @@ static bool error_at(locator *L, lg_loc at, int span, const char *fmt, ...)
     if (L->diags->nomem) L->nomem = true;
     L->errors++;
     if (at.line <= 0) return true;
-    if (!lg_grow((void **)&L->placed, &L->capplaced, (size_t)L->nplaced + 1, sizeof *L->placed)) {
+    if (!lg_grow((void **)&L->placed, &L->capplaced, (size_t)L->nplaced + 1,
+                 sizeof *L->placed)) {
         L->nomem = true;
         return true;
     }
@@ -138,20 +139,23 @@ static bool check_term(locator *L, const lg_term *t)
     if (t->kind == LG_TERM_FORCE) {
         const lg_coord *q = &L->m->coords[t->coord];
         const char *unit = L->d->coords[t->coord].source == LG_DIMCHECK_GIVEN && q->unit
-                               ? q->unit : fmt_dim(f, d3, sizeof d3);
+                               ? q->unit
+                               : fmt_dim(f, d3, sizeof d3);
         lg_dim_format_mechanical(d, d1, sizeof d1);
         lg_dim_format_mechanical(lg_dim_div(lg_dim_energy(), f), d4, sizeof d4);
-        return error_at(L, t->loc, t->span,
-                        "this generalized force on %s has dimension %s, so Q[%s]*%s is %s, not work "
-                        "(with %s in %s, a force on it must be %s)",
-                        q->name, d1, q->name, q->name, fmt_dim(w, d2, sizeof d2), q->name, unit, d4);
+        return error_at(
+            L, t->loc, t->span,
+            "this generalized force on %s has dimension %s, so Q[%s]*%s is %s, not work "
+            "(with %s in %s, a force on it must be %s)",
+            q->name, d1, q->name, q->name, fmt_dim(w, d2, sizeof d2), q->name, unit, d4);
     }
     if (t->kind == LG_TERM_DISSIPATION)
         return error_at(L, t->loc, t->span,
                         "this dissipation function has dimension %s, so D*t is %s, not energy "
-                        "(D is a power: W)", fmt_dim(d, d1, sizeof d1), fmt_dim(w, d2, sizeof d2));
-    return error_at(L, t->loc, t->span, "%s has dimension %s, not energy (J)", term_what(t->kind),
-                    fmt_dim(d, d1, sizeof d1));
+                        "(D is a power: W)",
+                        fmt_dim(d, d1, sizeof d1), fmt_dim(w, d2, sizeof d2));
+    return error_at(L, t->loc, t->span, "%s has dimension %s, not energy (J)",
+                    term_what(t->kind), fmt_dim(d, d1, sizeof d1));
 }
 
 /* The statements of one kind (and coordinate), each checked. */
@@ -183,10 +187,12 @@ static bool check_particles(locator *L)
         if (!p || !dim_of(L, ms->m, &dm) || !vec_dim(L, &p->r, &dr)) continue;
         lg_dim e = lg_dim_mul(dm, lg_dim_pow(lg_dim_div(dr, lg_dim_base(LG_DIM_TIME)), 2, 1));
         if (is_energy(e)) continue;
-        any |= error_at(L, ms->loc, 4,
-                        "the kinetic energy 1/2 m |v|^2 of this mass has dimension %s, not energy "
-                        "(the mass is %s, the point '%s' %s)", fmt_dim(e, d1, sizeof d1),
-                        fmt_dim(dm, d2, sizeof d2), p->name, fmt_dim(dr, d3, sizeof d3));
+        any |= error_at(
+            L, ms->loc, 4,
+            "the kinetic energy 1/2 m |v|^2 of this mass has dimension %s, not energy "
+            "(the mass is %s, the point '%s' %s)",
+            fmt_dim(e, d1, sizeof d1), fmt_dim(dm, d2, sizeof d2), p->name,
+            fmt_dim(dr, d3, sizeof d3));
     }
     return any;
 }
@@ -205,10 +211,12 @@ static bool check_gravity(locator *L)
         if (!p || !dim_of(L, ms->m, &dm) || !vec_dim(L, &p->r, &dr)) continue;
         lg_dim e = lg_dim_mul(lg_dim_mul(dm, dg), dr);
         if (is_energy(e)) continue;
-        any |= error_at(L, L->m->gravity_loc, 1,
-                        "the potential m g.r of the mass at '%s' (line %d) has dimension %s, not energy "
-                        "(gravity is %s, the mass %s)", p->name, ms->loc.line, fmt_dim(e, d1, sizeof d1),
-                        fmt_dim(dg, d2, sizeof d2), fmt_dim(dm, d3, sizeof d3));
+        any |= error_at(
+            L, L->m->gravity_loc, 1,
+            "the potential m g.r of the mass at '%s' (line %d) has dimension %s, not energy "
+            "(gravity is %s, the mass %s)",
+            p->name, ms->loc.line, fmt_dim(e, d1, sizeof d1), fmt_dim(dg, d2, sizeof d2),
+            fmt_dim(dm, d3, sizeof d3));
     }
     return any;
 }
@@ -225,10 +233,12 @@ static bool check_loads(locator *L)
         if (!p || !vec_dim(L, &ld->F, &df) || !vec_dim(L, &p->r, &dr)) continue;
         lg_dim e = lg_dim_mul(df, dr);
         if (is_energy(e)) continue;
-        any |= error_at(L, ld->loc, 4,
-                        "the work F.dr of this load has dimension %s, not energy (the load is %s, "
-                        "the point '%s' %s)", fmt_dim(e, d1, sizeof d1), fmt_dim(df, d2, sizeof d2),
-                        p->name, fmt_dim(dr, d3, sizeof d3));
+        any |= error_at(
+            L, ld->loc, 4,
+            "the work F.dr of this load has dimension %s, not energy (the load is %s, "
+            "the point '%s' %s)",
+            fmt_dim(e, d1, sizeof d1), fmt_dim(df, d2, sizeof d2), p->name,
+            fmt_dim(dr, d3, sizeof d3));
     }
     return any;
 }
@@ -386,7 +396,8 @@ static void warn_missing(locator *L)
         if (L->d->coords[j].source == LG_DIMCHECK_NO_UNIT)
             warn(L, m->coords[j].loc, (int)strlen(m->coords[j].name),
                  "coordinate '%s' has no unit, and T and V do not determine one: the checks "
-                 "that need it are skipped", m->coords[j].name);
+                 "that need it are skipped",
+                 m->coords[j].name);
     for (int i = 0; i < L->d->nmissing; i++) {
         lg_ex s = L->d->missing[i];
         if (lg_sym_kind_of(m->ar, s) != LG_SYM_PARAM) continue;
@@ -421,7 +432,7 @@ lg_status lg_dimcheck_locate(const lg_model *m, const lg_dimcheck *d, lg_diags *
 {
     int first = diags->count;
     *nerrors = 0;
-    if (!d->any_units) return LG_OK;    /* nothing was checked: "units: none given" */
+    if (!d->any_units) return LG_OK; /* nothing was checked: "units: none given" */
     locator L = {m, d, diags, NULL, NULL, NULL, 0, 0, 0, false};
     L.ctx = lg_dimcheck_ctx_new(m, err);
     if (!L.ctx) return LG_ERR_NOMEM;
@@ -446,7 +457,8 @@ lg_status lg_dimcheck_locate(const lg_model *m, const lg_dimcheck *d, lg_diags *
     lg_free(L.sorted);
     lg_free(L.placed);
     lg_dimcheck_ctx_free(L.ctx);
-    if (L.nomem) return lg_err_set(err, LG_ERR_NOMEM, "locating the units problems: out of memory");
+    if (L.nomem)
+        return lg_err_set(err, LG_ERR_NOMEM, "locating the units problems: out of memory");
     *nerrors = L.errors;
     return LG_OK;
 }

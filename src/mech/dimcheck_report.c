@@ -22,14 +22,18 @@ static const char *fmt_dim(lg_dim d, char *buf, size_t n)
 
 static const char *quantity_name(lg_dim d)
 {
-    static const struct { int m, l, t; const char *name; } table[] = {
-        {0, 0, 0, "dimensionless"}, {0, 1, 0, "length"},   {1, 0, 0, "mass"},
-        {0, 0, 1, "time"},          {0, 2, 0, "area"},     {0, 3, 0, "volume"},
-        {0, 1, -1, "velocity"},     {1, 1, -2, "force"},   {1, 2, -2, "energy"},
+    static const struct {
+        int m, l, t;
+        const char *name;
+    } table[] = {
+        {0, 0, 0, "dimensionless"}, {0, 1, 0, "length"},     {1, 0, 0, "mass"},
+        {0, 0, 1, "time"},          {0, 2, 0, "area"},       {0, 3, 0, "volume"},
+        {0, 1, -1, "velocity"},     {1, 1, -2, "force"},     {1, 2, -2, "energy"},
         {1, 2, 0, "mass*length^2"}, {0, 0, -1, "frequency"}, {1, 1, -1, "momentum"},
     };
     for (size_t i = 0; i < sizeof table / sizeof table[0]; i++)
-        if (lg_dim_equal(d, lg_dim_make(table[i].m, table[i].l, table[i].t, 0, 0, 0, 0))) return table[i].name;
+        if (lg_dim_equal(d, lg_dim_make(table[i].m, table[i].l, table[i].t, 0, 0, 0, 0)))
+            return table[i].name;
     return NULL;
 }
 
@@ -45,11 +49,15 @@ static void write_coord(const lg_model *m, const lg_dimcheck *d, int j, lg_strbu
         return;
     }
     const char *q = quantity_name(c->dim);
-    const char *text = c->source == LG_DIMCHECK_GIVEN && m->coords[j].unit ? m->coords[j].unit
-                                                                           : fmt_dim(c->dim, db, sizeof db);
-    const char *from = c->source == LG_DIMCHECK_FROM_T ? ", inferred from T"
-                       : c->source == LG_DIMCHECK_FROM_V ? ", inferred from V" : "";
-    if (q || *from) lg_strbuf_printf(out, "%s: %s (%s%s)", m->coords[j].name, text, q ? q : "", q ? from : from + 2);
+    const char *text = c->source == LG_DIMCHECK_GIVEN && m->coords[j].unit
+                           ? m->coords[j].unit
+                           : fmt_dim(c->dim, db, sizeof db);
+    const char *from = c->source == LG_DIMCHECK_FROM_T   ? ", inferred from T"
+                       : c->source == LG_DIMCHECK_FROM_V ? ", inferred from V"
+                                                         : "";
+    if (q || *from)
+        lg_strbuf_printf(out, "%s: %s (%s%s)", m->coords[j].name, text, q ? q : "",
+                         q ? from : from + 2);
     else lg_strbuf_printf(out, "%s: %s", m->coords[j].name, text);
 }
 
@@ -85,7 +93,8 @@ static void write_coord_summary(const lg_model *m, const lg_dimcheck *d, lg_strb
         write_coord(m, d, j, out);
         lg_strbuf_puts(out, ":");
         for (int k = j; k < d->n && shown < 4; k++)
-            if (same_class(d, j, k)) lg_strbuf_printf(out, "%s %s", shown++ ? "," : "", m->coords[k].name);
+            if (same_class(d, j, k))
+                lg_strbuf_printf(out, "%s %s", shown++ ? "," : "", m->coords[k].name);
         lg_strbuf_puts(out, count > shown ? ", ...\n" : "\n");
         classes++;
     }
@@ -93,7 +102,8 @@ static void write_coord_summary(const lg_model *m, const lg_dimcheck *d, lg_strb
 }
 
 /* "J ok", "mismatch: kg*m is not energy", ... for E = X * factor. */
-static void write_verdict(const lg_dimcheck_item *it, lg_dim factor, const char *absent, lg_strbuf *out)
+static void write_verdict(const lg_dimcheck_item *it, lg_dim factor, const char *absent,
+                          lg_strbuf *out)
 {
     char db[48];
     switch (it->verdict) {
@@ -102,11 +112,15 @@ static void write_verdict(const lg_dimcheck_item *it, lg_dim factor, const char 
                          it->partial ? " (partly: some terms have no unit)" : "");
         break;
     case LG_DIMCHECK_MISMATCH:
-        lg_strbuf_printf(out, "mismatch: %s is not energy", fmt_dim(lg_dim_mul(it->dim, factor), db, sizeof db));
+        lg_strbuf_printf(out, "mismatch: %s is not energy",
+                         fmt_dim(lg_dim_mul(it->dim, factor), db, sizeof db));
         break;
-    case LG_DIMCHECK_INCONSISTENT: lg_strbuf_puts(out, "inconsistent (see the problems below)"); break;
+    case LG_DIMCHECK_INCONSISTENT:
+        lg_strbuf_puts(out, "inconsistent (see the problems below)");
+        break;
     case LG_DIMCHECK_UNKNOWN:
-        lg_strbuf_puts(out, it->no_units ? "not checked (written without units)" : "not checked (a unit is missing)");
+        lg_strbuf_puts(out, it->no_units ? "not checked (written without units)"
+                                         : "not checked (a unit is missing)");
         break;
     case LG_DIMCHECK_ABSENT: lg_strbuf_puts(out, absent); break;
     }
@@ -125,8 +139,7 @@ static void write_force(const lg_model *m, const lg_dimcheck *d, int j, lg_strbu
         lg_strbuf_printf(out, "not checked (Q[%s] is written without units)", name);
     else if (q->verdict == LG_DIMCHECK_UNKNOWN && q->known)
         lg_strbuf_printf(out, "not checked (%s has no unit)", name);
-    else
-        write_verdict(q, d->coords[j].dim, "", out);
+    else write_verdict(q, d->coords[j].dim, "", out);
     if (q->known) lg_strbuf_printf(out, " (Q[%s]: %s)", name, fmt_dim(q->dim, db, sizeof db));
     lg_strbuf_puts(out, "\n");
 }
@@ -169,17 +182,22 @@ static void write_energies(const lg_model *m, const lg_dimcheck *d, lg_strbuf *o
     if (!shown) lg_strbuf_puts(out, "  Q: (no non-conservative forces)\n");
 }
 
-static void write_entry(const lg_model *m, const lg_dimcheck_item *it, char sym, int j, int k, lg_strbuf *out)
+static void write_entry(const lg_model *m, const lg_dimcheck_item *it, char sym, int j, int k,
+                        lg_strbuf *out)
 {
     char db[48];
     lg_strbuf_printf(out, "%c[%s,%s]: ", sym, m->coords[j].name, m->coords[k].name);
-    if (!it->known) lg_strbuf_puts(out, it->verdict == LG_DIMCHECK_INCONSISTENT ? "inconsistent" : "unknown");
+    if (!it->known)
+        lg_strbuf_puts(out,
+                       it->verdict == LG_DIMCHECK_INCONSISTENT ? "inconsistent" : "unknown");
     else lg_strbuf_puts(out, fmt_dim(it->dim, db, sizeof db));
-    if (it->verdict == LG_DIMCHECK_MISMATCH) lg_strbuf_puts(out, sym == 'M' ? " (M*q'*q' not energy)" : " (K*q*q not energy)");
+    if (it->verdict == LG_DIMCHECK_MISMATCH)
+        lg_strbuf_puts(out, sym == 'M' ? " (M*q'*q' not energy)" : " (K*q*q not energy)");
 }
 
 /* One line per row, the nonzero entries of the upper triangle. */
-static void write_matrix(const lg_model *m, const lg_dimcheck_item *x, int n, char sym, lg_strbuf *out)
+static void write_matrix(const lg_model *m, const lg_dimcheck_item *x, int n, char sym,
+                         lg_strbuf *out)
 {
     bool any = false;
     for (int j = 0; j < n; j++) {
@@ -197,23 +215,27 @@ static void write_matrix(const lg_model *m, const lg_dimcheck_item *x, int n, ch
 }
 
 /* "  K: 3999 nonzero entries j <= k: kg/s^2 (3999)" and what is wrong. */
-static void write_matrix_summary(const lg_model *m, const lg_dimcheck_matrix *s, char sym, lg_strbuf *out)
+static void write_matrix_summary(const lg_model *m, const lg_dimcheck_matrix *s, char sym,
+                                 lg_strbuf *out)
 {
     char db[48];
     if (s->nonzero == 0) {
         lg_strbuf_printf(out, "  %c: all zero\n", sym);
         return;
     }
-    lg_strbuf_printf(out, "  %c: %ld nonzero entr%s %s:", sym, s->nonzero, s->nonzero == 1 ? "y" : "ies",
-                     s->diagonal_only ? "on the diagonal (too many off it to examine)" : "with j <= k");
+    lg_strbuf_printf(
+        out, "  %c: %ld nonzero entr%s %s:", sym, s->nonzero, s->nonzero == 1 ? "y" : "ies",
+        s->diagonal_only ? "on the diagonal (too many off it to examine)" : "with j <= k");
     for (int i = 0; i < s->ndims; i++)
-        lg_strbuf_printf(out, "%s %s (%ld)", i ? "," : "", fmt_dim(s->dim[i], db, sizeof db), s->count[i]);
+        lg_strbuf_printf(out, "%s %s (%ld)", i ? "," : "", fmt_dim(s->dim[i], db, sizeof db),
+                         s->count[i]);
     if (s->more_dims) lg_strbuf_puts(out, ", ...");
     if (s->unknown) lg_strbuf_printf(out, "%s %ld unknown", s->ndims ? "," : "", s->unknown);
     lg_strbuf_puts(out, "\n");
     if (s->mismatch)
-        lg_strbuf_printf(out, "  %c: %ld entr%s not energy-consistent, the first %c[%s,%s]\n", sym, s->mismatch,
-                         s->mismatch == 1 ? "y" : "ies", sym, m->coords[s->bad_j].name, m->coords[s->bad_k].name);
+        lg_strbuf_printf(out, "  %c: %ld entr%s not energy-consistent, the first %c[%s,%s]\n",
+                         sym, s->mismatch, s->mismatch == 1 ? "y" : "ies", sym,
+                         m->coords[s->bad_j].name, m->coords[s->bad_k].name);
 }
 
 static void write_matrices(const lg_model *m, const lg_dimcheck *d, lg_strbuf *out)
@@ -236,7 +258,9 @@ static void write_unitless(const lg_model *m, const lg_dimcheck *d, bool open, l
     for (int i = 0; i < 3 + d->n && k < 8; i++) {
         const lg_dimcheck_item *it = i < 3 ? fixed[i] : &d->Q[i - 3];
         if (!it->no_units && it->unitless == 0) continue;
-        lg_strbuf_puts(out, k ? ", " : open ? "; written without units: " : " (written without units: ");
+        lg_strbuf_puts(out, k      ? ", "
+                            : open ? "; written without units: "
+                                   : " (written without units: ");
         if (i < 3) lg_strbuf_puts(out, fixed_name[i]);
         else lg_strbuf_printf(out, "Q[%s]", m->coords[i - 3].name);
         k++;
@@ -255,7 +279,8 @@ static void write_verdict_line(const lg_model *m, const lg_dimcheck *d, lg_strbu
     int done = checked(&d->T) + checked(&d->V) + checked(&d->D);
     for (int j = 0; j < d->n; j++) done += checked(&d->Q[j]);
     if (d->problems > 0) {
-        lg_strbuf_printf(out, "  verdict: inconsistent (%d problem%s)\n", d->problems, d->problems == 1 ? "" : "s");
+        lg_strbuf_printf(out, "  verdict: inconsistent (%d problem%s)\n", d->problems,
+                         d->problems == 1 ? "" : "s");
         return;
     }
     if (d->unchecked == 0) {
@@ -293,7 +318,8 @@ lg_status lg_dimcheck_write(const lg_model *m, const lg_dimcheck *d, lg_strbuf *
     else write_coord_summary(m, d, out);
     write_energies(m, d, out);
     write_matrices(m, d, out);
-    for (int i = 0; i < d->nlist; i++) lg_strbuf_printf(out, "  problem: %s\n", d->list[i].text);
+    for (int i = 0; i < d->nlist; i++)
+        lg_strbuf_printf(out, "  problem: %s\n", d->list[i].text);
     write_verdict_line(m, d, out);
     return written(out, err);
 }

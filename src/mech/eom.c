@@ -20,7 +20,7 @@ typedef struct build {
     const lg_model *m;
     lg_arena *a;
     int n;
-    lg_ex *q, *v;               /* coordinate and velocity symbols */
+    lg_ex *q, *v; /* coordinate and velocity symbols */
     lg_eom *e;
     pending *pend;
     size_t npend, cappend;
@@ -28,7 +28,10 @@ typedef struct build {
 } build;
 
 /* Slot numbers: M_jk, then f_j, then Q_j, then T. */
-static size_t slot_M(const build *b, int j, int k) { return (size_t)j * (size_t)b->n + (size_t)k; }
+static size_t slot_M(const build *b, int j, int k)
+{
+    return (size_t)j * (size_t)b->n + (size_t)k;
+}
 static size_t slot_f(const build *b, int j) { return (size_t)b->n * (size_t)b->n + (size_t)j; }
 static size_t slot_Q(const build *b, int j) { return slot_f(b, b->n) + (size_t)j; }
 static size_t slot_T(const build *b) { return slot_Q(b, b->n); }

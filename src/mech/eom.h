@@ -21,15 +21,15 @@
 
 typedef struct lg_eom {
     int n;
-    lg_ex *M;                   /* n*n, row-major, symmetric */
-    lg_ex *f;                   /* n */
-    lg_ex *Q;                   /* n: non-conservative generalized forces
-                                   (force lines, loads, -dD/dq') */
-    lg_ex T;                    /* whole kinetic energy (lines + particles) */
-    lg_ex V;                    /* whole potential energy (lines + gravity) */
-    lg_ex D;                    /* dissipation function */
-    bool conservative;          /* no D, no force lines, no loads */
-    bool rheonomic;             /* T or M depends on t explicitly */
+    lg_ex *M;                     /* n*n, row-major, symmetric */
+    lg_ex *f;                     /* n */
+    lg_ex *Q;                     /* n: non-conservative generalized forces
+                                     (force lines, loads, -dD/dq') */
+    lg_ex T;                      /* whole kinetic energy (lines + particles) */
+    lg_ex V;                      /* whole potential energy (lines + gravity) */
+    lg_ex D;                      /* dissipation function */
+    bool conservative;            /* no D, no force lines, no loads */
+    bool rheonomic;               /* T or M depends on t explicitly */
     bool velocity_dependent_mass; /* M depends on q' (T not quadratic in q') */
 } lg_eom;
 

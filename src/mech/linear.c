@@ -1,9 +1,9 @@
 /* linear.c - equilibrium by Newton's method and linearization (linear.h). */
 #include "mech/linear.h"
 #include "base/alloc.h"
+#include "mech/program.h"
 #include "num/linalg.h"
 #include "num/newton.h"
-#include "mech/program.h"
 
 #include <math.h>
 #include <stdio.h>
@@ -12,8 +12,8 @@
 /* The nonzero entries of M, C = -df/dq' and K = -df/dq as expressions, and
  * where each goes: one program evaluates f and all of them. */
 typedef struct entries {
-    lg_ex *ex;                  /* f_1..f_n first, then the matrix entries */
-    int *where;                 /* per matrix entry: matrix * n*n + j*n + k */
+    lg_ex *ex;  /* f_1..f_n first, then the matrix entries */
+    int *where; /* per matrix entry: matrix * n*n + j*n + k */
     size_t count, cap;
 } entries;
 
@@ -46,7 +46,8 @@ static bool collect(const lg_model *m, const lg_eom *e, entries *es)
     for (int j = 0; j < n; j++) {
         for (int k = 0; k < n; k++) {
             lg_ex mjk = e->M[j * n + k];
-            if (!lg_ex_is_zero(a, mjk) && !push(es, mjk, (MAT_M * n + j) * n + k)) return false;
+            if (!lg_ex_is_zero(a, mjk) && !push(es, mjk, (MAT_M * n + j) * n + k))
+                return false;
             if (lg_ex_may_contain(a, e->f[j], m->coords[k].v)) {
                 lg_ex c = lg_ex_neg(a, lg_ex_diff(a, e->f[j], m->coords[k].v));
                 if (c && !lg_ex_is_zero(a, c) && !push(es, c, (MAT_C * n + j) * n + k))
@@ -81,7 +82,7 @@ typedef struct newton {
     int n;
     double t0;
     double *vals, *f, *mats[3];
-    double tol;                 /* |f| counting as zero, fixed at the start (< 0: not yet) */
+    double tol; /* |f| counting as zero, fixed at the start (< 0: not yet) */
 } newton;
 
 /* Evaluates everything at q; fails with a message in err (may be NULL: the
@@ -115,11 +116,12 @@ static lg_status stiffness_step(void *user, const double *q, const double *f, do
     int rc = lg_la_lu_solve_once(n, nw->mats[MAT_K], step);
     if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (rc != 0)
-        return lg_err_set(err, LG_ERR_NUMERIC,
-                          "no static equilibrium: the stiffness matrix is singular and the "
-                          "generalized forces do not vanish (max |f| = %.3g); a constant force "
-                          "on a coordinate without stiffness?",
-                          lg_newton_max_abs(f, n));
+        return lg_err_set(
+            err, LG_ERR_NUMERIC,
+            "no static equilibrium: the stiffness matrix is singular and the "
+            "generalized forces do not vanish (max |f| = %.3g); a constant force "
+            "on a coordinate without stiffness?",
+            lg_newton_max_abs(f, n));
     return LG_OK;
 }
 
@@ -137,9 +139,15 @@ static bool small_forces(void *user, const double *q, const double *f)
 /* Newton's method (num/newton.h) on f(q, 0, t0) = 0 from q. */
 static lg_status newton_solve(newton *nw, double *q, int max_iter, int *iters, lg_err *err)
 {
-    lg_newton_problem p = {.n = nw->n, .nsettle = nw->n, .max_iterations = max_iter,
-                           .max_halvings = 30, .settle_rtol = 1e-6, .residual = forces_at,
-                           .step = stiffness_step, .converged = small_forces, .user = nw};
+    lg_newton_problem p = {.n = nw->n,
+                           .nsettle = nw->n,
+                           .max_iterations = max_iter,
+                           .max_halvings = 30,
+                           .settle_rtol = 1e-6,
+                           .residual = forces_at,
+                           .step = stiffness_step,
+                           .converged = small_forces,
+                           .user = nw};
     lg_newton_report rep;
     lg_newton_status st = lg_newton_solve(&p, q, nw->f, &rep, err);
     if (st == LG_NEWTON_MAX_ITER)
@@ -147,7 +155,8 @@ static lg_status newton_solve(newton *nw, double *q, int max_iter, int *iters, l
                    "Newton's method found no static equilibrium in %d iterations "
                    "(max |f| = %.3g); try another starting point (the `about` option)",
                    max_iter, rep.residual);
-    if (st == LG_NEWTON_NOMEM) lg_err_set(err, LG_ERR_NOMEM, "out of memory while linearizing");
+    if (st == LG_NEWTON_NOMEM)
+        lg_err_set(err, LG_ERR_NOMEM, "out of memory while linearizing");
     *iters = rep.iterations;
     return st == LG_NEWTON_OK ? LG_OK : st == LG_NEWTON_NOMEM ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
 }
@@ -182,7 +191,8 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
     entries es = {0};
     newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, -1.0};
     double *q = NULL;
-    lg_status st = lg_linear_alloc(out, n) == LG_OK && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
+    lg_status st =
+        lg_linear_alloc(out, n) == LG_OK && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
     if (st != LG_OK) lg_err_set(err, st, "out of memory while linearizing");
     if (st == LG_OK && !(nw.prog = new_prog(m, &es, err))) st = LG_ERR_NOMEM;
     if (st == LG_OK) {

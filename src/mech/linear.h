@@ -16,17 +16,17 @@
 typedef struct lg_linear {
     int n;
     double t0;
-    double *q0;                 /* the equilibrium */
-    double *M, *C, *K;          /* n*n, row-major */
-    int iterations;             /* Newton iterations taken */
-    double residual;            /* max |f_j(q0, 0, t0)| */
-    bool damped;                /* C has a nonzero entry */
+    double *q0;        /* the equilibrium */
+    double *M, *C, *K; /* n*n, row-major */
+    int iterations;    /* Newton iterations taken */
+    double residual;   /* max |f_j(q0, 0, t0)| */
+    bool damped;       /* C has a nonzero entry */
 } lg_linear;
 
 typedef struct lg_linear_opts {
-    const double *q_start;      /* Newton's starting point (n), NULL: zeros */
-    double t0;                  /* the time frozen for the equilibrium */
-    int max_iterations;         /* default 100 */
+    const double *q_start; /* Newton's starting point (n), NULL: zeros */
+    double t0;             /* the time frozen for the equilibrium */
+    int max_iterations;    /* default 100 */
 } lg_linear_opts;
 
 lg_linear_opts lg_linear_default_opts(void);

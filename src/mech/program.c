@@ -42,8 +42,7 @@ lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, lg_er
     return p;
 }
 
-lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs,
-                            lg_err *err)
+lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs, lg_err *err)
 {
     size_t np = (size_t)m->nparams;
     lg_ex *from = lg_malloc((np ? np : 1) * sizeof *from);
@@ -57,13 +56,14 @@ lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs
             from[k] = m->params[k].sym;
             to[k] = lg_ex_num(m->ar, m->params[k].value);
         }
-        for (size_t i = 0; i < nout; i++) folded[i] = lg_ex_subst(m->ar, outputs[i], np, from, to);
+        for (size_t i = 0; i < nout; i++)
+            folded[i] = lg_ex_subst(m->ar, outputs[i], np, from, to);
         lg_ex_status st = lg_ex_error(m->ar);
         if (st != LG_EX_OK) {
             lg_err_set(err, lg_ex_status_code(st),
                        "with the parameters' values the equations have %s",
                        lg_ex_status_message(st));
-            lg_ex_clear_error(m->ar);   /* the model itself is unharmed */
+            lg_ex_clear_error(m->ar); /* the model itself is unharmed */
         } else {
             p = lg_prog_new(m, nout, folded, err);
         }
@@ -104,8 +104,8 @@ void lg_prog_eval(lg_prog *p, const double *q, const double *v, double t, double
     lg_tape_eval(p->tape, p->in, out, p->work);
 }
 
-int lg_prog_eval_checked(lg_prog *p, const double *q, const double *v, double t,
-                         double *out, char *msg, size_t msglen)
+int lg_prog_eval_checked(lg_prog *p, const double *q, const double *v, double t, double *out,
+                         char *msg, size_t msglen)
 {
     load_state(p, q, v, t);
     lg_tape_fault fault;

@@ -23,7 +23,7 @@ typedef struct lg_prog {
     lg_tape *tape;
     int n, nparams;
     size_t nout;
-    double *in;                 /* 2n + 1 + nparams */
+    double *in; /* 2n + 1 + nparams */
     double *work;
 } lg_prog;
 
@@ -35,8 +35,7 @@ lg_prog *lg_prog_new(const lg_model *m, size_t nout, const lg_ex *outputs, lg_er
  * rebuilt when a parameter changes.  A fold that leaves the numbers
  * (a division by zero at these values) fails with lg_ex_status_code's
  * status; the arena's error is cleared again. */
-lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs,
-                            lg_err *err);
+lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs, lg_err *err);
 void lg_prog_free(lg_prog *p);
 /* Copies the model's current parameter values into the program. */
 void lg_prog_bind_params(lg_prog *p, const lg_model *m);
@@ -44,6 +43,6 @@ void lg_prog_bind_params(lg_prog *p, const lg_model *m);
 void lg_prog_eval(lg_prog *p, const double *q, const double *v, double t, double *out);
 /* As lg_prog_eval; returns 0, or 1 with a one-line description of the first
  * non-finite value in msg. */
-int lg_prog_eval_checked(lg_prog *p, const double *q, const double *v, double t,
-                         double *out, char *msg, size_t msglen);
+int lg_prog_eval_checked(lg_prog *p, const double *q, const double *v, double t, double *out,
+                         char *msg, size_t msglen);
 #endif

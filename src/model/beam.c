@@ -9,9 +9,9 @@
 #include <math.h>
 #include <string.h>
 
-#define PI 3.14159265358979323846
-#define SQRT2 1.41421356237309504880
-#define SQRT3 1.73205080756887729353
+#define PI        3.14159265358979323846
+#define SQRT2     1.41421356237309504880
+#define SQRT3     1.73205080756887729353
 #define MAX_GAUSS 10000
 /* A quadrature sum within this many rounding errors of its terms' sum of
  * magnitudes has no correct digit: it is an integral that vanishes (by
@@ -64,7 +64,12 @@ int lg_beam_kind_lookup(const char *s, size_t len)
  * Characteristic equations.  Multiplied by 2 e^-b so that cosh and sinh
  * become (1 +- E^2), E = e^-b, and nothing overflows at any mode number.
  * ------------------------------------------------------------------------- */
-typedef enum family { FAM_CANTILEVER, FAM_CLAMPED_CLAMPED, FAM_CLAMPED_PINNED, FAM_PINNED } family;
+typedef enum family {
+    FAM_CANTILEVER,
+    FAM_CLAMPED_CLAMPED,
+    FAM_CLAMPED_PINNED,
+    FAM_PINNED
+} family;
 
 static family family_of(lg_beam_support s)
 {
@@ -157,14 +162,13 @@ double lg_beam_root(lg_beam_support s, int n)
     double k = (double)n;
     family f = family_of(s);
     switch (f) {
-    case FAM_CANTILEVER:        /* one root in [(n-1) pi, n pi], near (2n-1) pi/2 */
+    case FAM_CANTILEVER: /* one root in [(n-1) pi, n pi], near (2n-1) pi/2 */
         return bracketed_root(f, (k - 1) * PI, k * PI, n == 1 ? 1.875 : (2 * k - 1) * PI / 2);
-    case FAM_CLAMPED_CLAMPED:   /* one in [n pi, (n+1) pi], near (2n+1) pi/2 */
+    case FAM_CLAMPED_CLAMPED: /* one in [n pi, (n+1) pi], near (2n+1) pi/2 */
         return bracketed_root(f, k * PI, (k + 1) * PI, (2 * k + 1) * PI / 2);
-    case FAM_CLAMPED_PINNED:    /* one in [n pi, n pi + pi/2], near (4n+1) pi/4 */
+    case FAM_CLAMPED_PINNED: /* one in [n pi, n pi + pi/2], near (4n+1) pi/4 */
         return bracketed_root(f, k * PI, k * PI + PI / 2, (4 * k + 1) * PI / 4);
-    default:
-        return k * PI;
+    default: return k * PI;
     }
 }
 
@@ -199,17 +203,17 @@ int lg_beam_gauss(int n, double *nodes, double *weights)
             double step = legendre(n, s, &d) / d;
             s -= step;
             if (fabs(step) <= 1e-15) {
-                s -= legendre(n, s, &d) / d;         /* one more: to the last bit */
+                s -= legendre(n, s, &d) / d; /* one more: to the last bit */
                 break;
             }
         }
         legendre(n, s, &d);
-        double w = 1.0 / ((1 - s * s) * d * d);      /* 2/((1-s^2) P'^2), halved for [0, 1] */
+        double w = 1.0 / ((1 - s * s) * d * d); /* 2/((1-s^2) P'^2), halved for [0, 1] */
         nodes[n - 1 - i] = 0.5 * (1 + s);
         nodes[i] = 0.5 * (1 - s);
         weights[i] = weights[n - 1 - i] = w;
     }
-    if (n % 2 == 1) nodes[n / 2] = 0.5;             /* the middle root is exactly s = 0 */
+    if (n % 2 == 1) nodes[n / 2] = 0.5; /* the middle root is exactly s = 0 */
     return 0;
 }
 
@@ -220,23 +224,23 @@ struct lg_beam_basis {
     lg_beam_support support;
     lg_beam_kind kind;
     int n;
-    bool reversed;              /* free-clamped, pinned-clamped: the mirror image
-                                   phi(1 - xi) of clamped-free, clamped-pinned */
-    int nrigid;                 /* free-free normal modes: rigid-body shapes first */
-    int p, q;                   /* polynomial: g = xi^p (1 - xi)^q */
-    double *beta;               /* n: wavenumbers (normal, sine) */
-    double *coef;               /* 4n: a1..a4 of the trig-exp form, normalized */
-    double *scale;              /* n: polynomial 1/||g P_k||; sine/pinned factor */
-    double *G0, *G2;            /* n*n Gram matrices */
-    int npoints;                /* quadrature for products of shapes */
-    double slack;               /* rounding errors that make a sum 0 (snap) */
+    bool reversed;   /* free-clamped, pinned-clamped: the mirror image
+                        phi(1 - xi) of clamped-free, clamped-pinned */
+    int nrigid;      /* free-free normal modes: rigid-body shapes first */
+    int p, q;        /* polynomial: g = xi^p (1 - xi)^q */
+    double *beta;    /* n: wavenumbers (normal, sine) */
+    double *coef;    /* 4n: a1..a4 of the trig-exp form, normalized */
+    double *scale;   /* n: polynomial 1/||g P_k||; sine/pinned factor */
+    double *G0, *G2; /* n*n Gram matrices */
+    int npoints;     /* quadrature for products of shapes */
+    double slack;    /* rounding errors that make a sum 0 (snap) */
 };
 
 /* sin(pi u) and cos(pi u), exact where u is an integer or half-integer, so
  * that sin(n pi / 2) is exactly 0 or +-1 (the midspan of a sine basis). */
 static void sincos_pi(double u, double *s, double *c)
 {
-    double r = u - 2 * nearbyint(u / 2);             /* in [-1, 1] */
+    double r = u - 2 * nearbyint(u / 2); /* in [-1, 1] */
     double sign = r < 0 ? -1 : 1, a = fabs(r);
     double sv, cv;
     if (a <= 0.25) {
@@ -368,7 +372,7 @@ static void polynomial_from_jacobi(const lg_beam_basis *b, int n, double xi, con
     power_derivs(xi, b->p, 1, gp);
     power_derivs(1 - xi, b->q, -1, gq);
     leibniz(gp, gq, g);
-    for (int j = 0, f = 1; j < 4; j++, f *= 2) Jx[j] = f * J[j];   /* d/dxi = 2 d/ds */
+    for (int j = 0, f = 1; j < 4; j++, f *= 2) Jx[j] = f * J[j]; /* d/dxi = 2 d/ds */
     leibniz(g, Jx, d);
     for (int j = 0; j < 4; j++) d[j] *= b->scale[n];
 }
@@ -438,7 +442,7 @@ void lg_beam_shape(const lg_beam_basis *b, int n, double xi, double d[4])
     if (!b->reversed) {
         base_shape(b, n, xi, d);
     } else {
-        base_shape(b, n, 1 - xi, d);        /* phi(1 - xi): odd derivatives change sign */
+        base_shape(b, n, 1 - xi, d); /* phi(1 - xi): odd derivatives change sign */
         d[1] = -d[1];
         d[3] = -d[3];
     }
@@ -519,7 +523,7 @@ static int normal_modes(lg_beam_basis *b)
     b->nrigid = b->support == LG_BEAM_FREE_FREE ? (b->n < 2 ? b->n : 2) : 0;
     int maxp = 0;
     for (int n = 0; n < b->n; n++) {
-        int k = n - b->nrigid + 1;                      /* elastic mode number */
+        int k = n - b->nrigid + 1; /* elastic mode number */
         b->beta[n] = n < b->nrigid ? 0 : lg_beam_root(base, k);
         int np = (int)ceil(2 * b->beta[n]) + 40;
         if (np > maxp) maxp = np;
@@ -621,8 +625,9 @@ lg_beam_basis *lg_beam_basis_new(lg_beam_support s, lg_beam_kind k, int n, lg_er
         return NULL;
     }
     if (k == LG_BEAM_SINE && s != LG_BEAM_PINNED_PINNED) {
-        lg_err_set(err, LG_ERR_USAGE, "basis = sine meets the end conditions of a pinned-pinned "
-                                      "beam only, not %s (use normal or polynomial)",
+        lg_err_set(err, LG_ERR_USAGE,
+                   "basis = sine meets the end conditions of a pinned-pinned "
+                   "beam only, not %s (use normal or polynomial)",
                    support_names[s]);
         return NULL;
     }
@@ -685,7 +690,8 @@ static void polynomial_all_ex(lg_arena *a, const lg_beam_basis *b, lg_ex xi, lg_
     int ja = 2 * b->q, jb = 2 * b->p;
     lg_ex s = lg_ex_sub(a, lg_ex_mul(a, lg_ex_int(a, 2), xi), lg_ex_int(a, 1));
     lg_ex p0 = lg_ex_int(a, 1);
-    lg_ex p1 = lg_ex_add(a, lg_ex_mul(a, lg_ex_rat(a, ja + jb + 2, 2), s), lg_ex_rat(a, ja - jb, 2));
+    lg_ex p1 =
+        lg_ex_add(a, lg_ex_mul(a, lg_ex_rat(a, ja + jb + 2, 2), s), lg_ex_rat(a, ja - jb, 2));
     lg_ex g = lg_ex_mul(a, lg_ex_powi(a, xi, b->p),
                         lg_ex_powi(a, lg_ex_sub(a, lg_ex_int(a, 1), xi), b->q));
     for (int k = 0; k < b->n; k++) {
@@ -709,8 +715,8 @@ static lg_ex base_shape_ex(lg_arena *a, const lg_beam_basis *b, int n, lg_ex u)
                          lg_ex_fn1(a, LG_FN_SIN, lg_ex_mul(a, num(a, (n + 1) * PI), u)));
     if (n == 0 && b->nrigid > 0) return lg_ex_int(a, 1);
     if (n == 1 && b->nrigid > 1)
-        return lg_ex_mul(a, num(a, SQRT3), lg_ex_sub(a, lg_ex_mul(a, lg_ex_int(a, 2), u),
-                                                     lg_ex_int(a, 1)));
+        return lg_ex_mul(a, num(a, SQRT3),
+                         lg_ex_sub(a, lg_ex_mul(a, lg_ex_int(a, 2), u), lg_ex_int(a, 1)));
     return trig_exp_ex(a, b->coef + 4 * n, b->beta[n], u);
 }
 
@@ -718,7 +724,7 @@ static lg_ex base_shape_ex(lg_arena *a, const lg_beam_basis *b, int n, lg_ex u)
 static lg_ex field_at_number(lg_arena *a, const lg_beam_basis *b, int deriv, double xi,
                              const lg_ex *amp, lg_ex *terms)
 {
-    double (*d)[4] = lg_malloc((size_t)b->n * sizeof *d);
+    double(*d)[4] = lg_malloc((size_t)b->n * sizeof *d);
     if (!d) return lg_ex_fail(a, LG_EX_ENOMEM);
     lg_beam_shapes(b, xi, d);
     for (int n = 0; n < b->n; n++) terms[n] = lg_ex_mul(a, amp[n], num(a, d[n][deriv]));
@@ -763,16 +769,16 @@ lg_ex lg_beam_field_ex(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex xi,
  * (m0), and a load p0 sin(W t) one R (p0 sin(W t)).
  * ------------------------------------------------------------------------- */
 typedef struct split_term {
-    int node;                   /* quadrature node k */
-    int col;                    /* which distinct factor */
+    int node; /* quadrature node k */
+    int col;  /* which distinct factor */
     double c;
 } split_term;
 
 typedef struct splitter {
-    lg_ex *R;                   /* distinct factors */
+    lg_ex *R; /* distinct factors */
     int nR;
     size_t capR;
-    int *slots;                 /* hash of R ids -> index + 1 */
+    int *slots; /* hash of R ids -> index + 1 */
     size_t nslots;
     split_term *t;
     size_t nt, capt;
@@ -888,8 +894,8 @@ static double *shape_table(const lg_beam_basis *b, int deriv, const double *xi, 
 
 typedef struct quad {
     int P;
-    double *x, *w;              /* nodes, weights (one allocation) */
-    double *f;                  /* shape table */
+    double *x, *w; /* nodes, weights (one allocation) */
+    double *f;     /* shape table */
     splitter s;
 } quad;
 
@@ -900,8 +906,8 @@ static void quad_free(quad *q)
     splitter_free(&q->s);
 }
 
-static lg_status quad_setup(quad *q, lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
-                      lg_ex prop, lg_ex x, lg_err *err)
+static lg_status quad_setup(quad *q, lg_arena *a, const lg_beam_basis *b, int deriv,
+                            lg_ex length, lg_ex prop, lg_ex x, lg_err *err)
 {
     memset(q, 0, sizeof *q);
     q->P = b->npoints;
@@ -919,9 +925,9 @@ static lg_status quad_setup(quad *q, lg_arena *a, const lg_beam_basis *b, int de
  * A, and B the sums of the magnitudes of their terms (for snap); buf is
  * combine's room for one entry's terms. */
 typedef struct sums {
-    double *A, *B;              /* one allocation */
+    double *A, *B; /* one allocation */
     lg_ex *buf;
-    size_t size;                /* entries times factors */
+    size_t size; /* entries times factors */
 } sums;
 
 static bool sums_new(sums *s, size_t entries, size_t nR)
@@ -945,8 +951,8 @@ static void sums_free(sums *s)
 }
 
 /* Sum over distinct factors: scale * sum_r A[r] R_r (zero A skipped). */
-static lg_ex combine(lg_arena *a, lg_ex scale, const splitter *s, const double *A, size_t stride,
-                     lg_ex *buf)
+static lg_ex combine(lg_arena *a, lg_ex scale, const splitter *s, const double *A,
+                     size_t stride, lg_ex *buf)
 {
     size_t n = 0;
     for (int r = 0; r < s->nR; r++) {
@@ -967,14 +973,15 @@ static int uniform_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex 
     return 0;
 }
 
-lg_status lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length, lg_ex prop,
-                   lg_ex x, lg_ex *out, lg_err *err)
+lg_status lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex length,
+                         lg_ex prop, lg_ex x, lg_ex *out, lg_err *err)
 {
     int N = b->n;
     lg_ex scale = deriv == 0 ? length : lg_ex_powi(a, length, -3);
     if (scale == LG_EX_NONE || prop == LG_EX_NONE) return failed(a, err, "beam matrix");
     bool varies = lg_ex_contains(a, prop, x);
-    if ((varies || (b->kind == LG_BEAM_POLYNOMIAL && deriv == 2)) && N > LG_BEAM_MAX_DENSE_MODES) {
+    if ((varies || (b->kind == LG_BEAM_POLYNOMIAL && deriv == 2)) &&
+        N > LG_BEAM_MAX_DENSE_MODES) {
         /* Every pair of modes couples: N^2 terms in T or V, and the
          * derivation's Hessian grows as N^3 (500 modes: about 10 s). */
         return lg_err_set(err, LG_ERR_LIMIT,
@@ -1038,7 +1045,7 @@ lg_status lg_beam_matrix(lg_arena *a, const lg_beam_basis *b, int deriv, lg_ex l
 }
 
 lg_status lg_beam_load(lg_arena *a, const lg_beam_basis *b, lg_ex length, lg_ex p, lg_ex x,
-                 lg_ex *out, lg_err *err)
+                       lg_ex *out, lg_err *err)
 {
     int N = b->n;
     if (length == LG_EX_NONE || p == LG_EX_NONE) return failed(a, err, "beam load");

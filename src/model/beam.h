@@ -60,15 +60,15 @@
  * is refused rather than left to fill the arena. */
 #define LG_BEAM_MAX_TERMS 4000000
 
-typedef enum lg_beam_support {      /* the end at x = 0 first */
-    LG_BEAM_CLAMPED_FREE,
-    LG_BEAM_FREE_CLAMPED,
-    LG_BEAM_PINNED_PINNED,
-    LG_BEAM_CLAMPED_CLAMPED,
-    LG_BEAM_CLAMPED_PINNED,
-    LG_BEAM_PINNED_CLAMPED,
-    LG_BEAM_FREE_FREE,
-    LG_BEAM_SUPPORT_COUNT_
+typedef enum lg_beam_support { /* the end at x = 0 first */
+                               LG_BEAM_CLAMPED_FREE,
+                               LG_BEAM_FREE_CLAMPED,
+                               LG_BEAM_PINNED_PINNED,
+                               LG_BEAM_CLAMPED_CLAMPED,
+                               LG_BEAM_CLAMPED_PINNED,
+                               LG_BEAM_PINNED_CLAMPED,
+                               LG_BEAM_FREE_FREE,
+                               LG_BEAM_SUPPORT_COUNT_
 } lg_beam_support;
 
 typedef enum lg_beam_kind {

@@ -21,17 +21,12 @@
 
 /* --- records ------------------------------------------------------------------ */
 
-lg_lifting *lg_lifting_new(void)
-{
-    return lg_calloc(1, sizeof(lg_lifting));
-}
+lg_lifting *lg_lifting_new(void) { return lg_calloc(1, sizeof(lg_lifting)); }
 
 void lg_lifting_free(lg_lifting *L)
 {
-    if (!L)
-        return;
-    for (int i = 0; i < L->nsurfaces; i++)
-        lg_free(L->surfaces[i].name);
+    if (!L) return;
+    for (int i = 0; i < L->nsurfaces; i++) lg_free(L->surfaces[i].name);
     lg_free(L->surfaces);
     lg_free(L->torsions);
     lg_free(L->strips);
@@ -43,7 +38,7 @@ void lg_lifting_free(lg_lifting *L)
 bool lg_lifting_add_surface(lg_lifting *L, const lg_lifting_surface *s)
 {
     if (!lg_grow((void **)&L->surfaces, &L->capsurfaces, (size_t)L->nsurfaces + 1,
-              sizeof *L->surfaces))
+                 sizeof *L->surfaces))
         return false;
     L->surfaces[L->nsurfaces++] = *s;
     return true;
@@ -52,7 +47,7 @@ bool lg_lifting_add_surface(lg_lifting *L, const lg_lifting_surface *s)
 bool lg_lifting_add_torsion(lg_lifting *L, const lg_lifting_torsion *t)
 {
     if (!lg_grow((void **)&L->torsions, &L->captorsions, (size_t)L->ntorsions + 1,
-              sizeof *L->torsions))
+                 sizeof *L->torsions))
         return false;
     L->torsions[L->ntorsions++] = *t;
     return true;
@@ -61,8 +56,7 @@ bool lg_lifting_add_torsion(lg_lifting *L, const lg_lifting_torsion *t)
 const lg_lifting_torsion *lg_lifting_torsion_of(const lg_lifting *L, int beam)
 {
     for (int i = 0; L && i < L->ntorsions; i++)
-        if (L->torsions[i].beam == beam)
-            return &L->torsions[i];
+        if (L->torsions[i].beam == beam) return &L->torsions[i];
     return NULL;
 }
 
@@ -70,8 +64,7 @@ const lg_lifting_torsion *lg_lifting_torsion_of(const lg_lifting *L, int beam)
 
 /* The uniform shaft's modes: GJ psi'' + omega^2 I psi = 0 with psi = 0 at a
  * clamped or pinned end (the twist is held) and psi' = 0 at a free one. */
-void lg_lifting_torsion_shape(lg_beam_support s, int n, double xi, double *psi,
-                              double *dpsi)
+void lg_lifting_torsion_shape(lg_beam_support s, int n, double xi, double *psi, double *dpsi)
 {
     double k;
     switch (s) {
@@ -110,8 +103,7 @@ lg_ex lg_lifting_torsion_shape_ex(lg_arena *a, lg_beam_support s, int n, lg_ex x
         lg_lifting_torsion_shape(s, n, lg_ex_num_value(a, xi), &psi, &dpsi);
         return lg_ex_num(a, psi);
     }
-    if (s == LG_BEAM_FREE_FREE && n == 0)
-        return lg_ex_int(a, 1);
+    if (s == LG_BEAM_FREE_FREE && n == 0) return lg_ex_int(a, 1);
     double k = s == LG_BEAM_CLAMPED_FREE || s == LG_BEAM_FREE_CLAMPED
                    ? (2.0 * n + 1.0) * PI / 2.0
                : s == LG_BEAM_FREE_FREE ? n * PI
@@ -143,8 +135,7 @@ static int quad_init(quad *q, int P)
     q->xi = lg_malloc((size_t)P * sizeof *q->xi);
     q->w = lg_malloc((size_t)P * sizeof *q->w);
     q->at = lg_malloc((size_t)P * sizeof *q->at);
-    if (!q->xi || !q->w || !q->at || lg_beam_gauss(P, q->xi, q->w) != 0)
-        return -1;
+    if (!q->xi || !q->w || !q->at || lg_beam_gauss(P, q->xi, q->w) != 0) return -1;
     return 0;
 }
 
@@ -152,8 +143,7 @@ static int quad_init(quad *q, int P)
  * at[] is unused and prop itself multiplies the numeric integral). */
 static bool quad_sample(lg_arena *a, quad *q, lg_ex prop, lg_ex x, lg_ex length)
 {
-    if (!lg_ex_contains(a, prop, x))
-        return false;
+    if (!lg_ex_contains(a, prop, x)) return false;
     for (int k = 0; k < q->P; k++) {
         lg_ex xk = lg_ex_mul(a, lg_ex_num(a, q->xi[k]), length);
         q->at[k] = lg_ex_subst(a, prop, 1, &x, &xk);
@@ -171,8 +161,7 @@ static lg_ex quad_entry(lg_arena *a, const quad *q, bool varies, lg_ex prop, lg_
             sum += q->w[k] * f[k];
             abs_sum += fabs(q->w[k] * f[k]);
         }
-        if (fabs(sum) <= 256.0 * DBL_EPSILON * abs_sum)
-            return lg_ex_int(a, 0);
+        if (fabs(sum) <= 256.0 * DBL_EPSILON * abs_sum) return lg_ex_int(a, 0);
         return lg_ex_product(a, 3, (lg_ex[]){lg_ex_num(a, sum), prop, scale});
     }
     for (int k = 0; k < q->P; k++)
@@ -210,8 +199,7 @@ static int shapes_init(shapes *s, const quad *q, const lg_beam *beam, int nt)
     }
     for (int k = 0; k < P; k++) {
         lg_beam_shapes(beam->basis, q->xi[k], d);
-        for (int n = 0; n < nb; n++)
-            s->phi[k * nb + n] = d[n][0];
+        for (int n = 0; n < nb; n++) s->phi[k * nb + n] = d[n][0];
         for (int m = 0; m < nt; m++)
             lg_lifting_torsion_shape(sup, m, q->xi[k], &s->psi[k * nt + m],
                                      &s->dpsi[k * nt + m]);
@@ -225,21 +213,19 @@ static int shapes_init(shapes *s, const quad *q, const lg_beam *beam, int nt)
 static lg_status fail_msg(lg_arena *a, lg_err *err, const char *what)
 {
     lg_ex_status st = lg_ex_error(a);
-    if (st == LG_EX_OK)
-        return lg_err_set(err, LG_ERR_NOMEM, "%s: out of memory", what);
+    if (st == LG_EX_OK) return lg_err_set(err, LG_ERR_NOMEM, "%s: out of memory", what);
     return lg_err_set(err, lg_ex_status_code(st), "%s: %s", what, lg_ex_status_message(st));
 }
 
 /* One matrix: out[i*nc + j] = scale int prop A_i B_j for shape tables A, B. */
-static void torsion_block(lg_arena *a, quad *q, shapes *s, lg_ex prop, lg_ex x,
-                          lg_ex length, lg_ex scale, const double *A, int na,
-                          const double *B, int nbc, lg_ex *out, lg_ex *terms)
+static void torsion_block(lg_arena *a, quad *q, shapes *s, lg_ex prop, lg_ex x, lg_ex length,
+                          lg_ex scale, const double *A, int na, const double *B, int nbc,
+                          lg_ex *out, lg_ex *terms)
 {
     bool varies = quad_sample(a, q, prop, x, length);
     for (int i = 0; i < na; i++)
         for (int j = 0; j < nbc; j++) {
-            for (int k = 0; k < q->P; k++)
-                s->f[k] = A[k * na + i] * B[k * nbc + j];
+            for (int k = 0; k < q->P; k++) s->f[k] = A[k * na + i] * B[k * nbc + j];
             out[i * nbc + j] = quad_entry(a, q, varies, prop, scale, s->f, terms);
         }
 }
@@ -263,16 +249,14 @@ lg_status lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
     quad q = {0, NULL, NULL, NULL};
     shapes s = {NULL, NULL, NULL, NULL};
     lg_ex *terms = lg_malloc((size_t)P * sizeof *terms);
-    int rc =
-        terms && quad_init(&q, P) == 0 && shapes_init(&s, &q, beam, nt) == 0 ? 0 : -1;
+    int rc = terms && quad_init(&q, P) == 0 && shapes_init(&s, &q, beam, nt) == 0 ? 0 : -1;
     if (rc == 0) {
         lg_ex l = beam->length, inv_l = lg_ex_powi(a, l, -1);
         lg_ex md = lg_ex_mul(a, beam->mass, t->offset);
         torsion_block(a, &q, &s, md, x, l, l, s.phi, nb, s.psi, nt, Cbt, terms);
         torsion_block(a, &q, &s, t->inertia, x, l, l, s.psi, nt, s.psi, nt, J, terms);
         torsion_block(a, &q, &s, t->GJ, x, l, inv_l, s.dpsi, nt, s.dpsi, nt, G, terms);
-        if (lg_ex_error(a) != LG_EX_OK)
-            rc = -1;
+        if (lg_ex_error(a) != LG_EX_OK) rc = -1;
     }
     lg_status st = rc == 0 ? LG_OK : fail_msg(a, err, "the torsion field's matrices");
     quad_free(&q);
@@ -285,15 +269,16 @@ lg_status lg_lifting_torsion_matrices(lg_arena *a, const lg_beam *beam,
 
 static bool push_strip(lg_lifting *L, lg_lifting_strip st)
 {
-    if (!lg_grow((void **)&L->strips, &L->capstrips, (size_t)L->nstrips + 1, sizeof *L->strips))
+    if (!lg_grow((void **)&L->strips, &L->capstrips, (size_t)L->nstrips + 1,
+                 sizeof *L->strips))
         return false;
     L->strips[L->nstrips++] = st;
     return true;
 }
 
 /* sum_n c[n] q_n over the coordinates first .. first + count - 1. */
-static lg_ex combination(lg_arena *a, const lg_model *m, int first, int count,
-                         const double *c, lg_ex *terms)
+static lg_ex combination(lg_arena *a, const lg_model *m, int first, int count, const double *c,
+                         lg_ex *terms)
 {
     for (int n = 0; n < count; n++)
         terms[n] = lg_ex_mul(a, lg_ex_num(a, c[n]), m->coords[first + n].q);
@@ -311,8 +296,7 @@ static int wing_strips(lg_lifting *L, int si, const lg_model *m, lg_ex x)
     shapes sh = {NULL, NULL, NULL, NULL};
     int big = nb > nt ? nb : nt;
     lg_ex *terms = lg_malloc((size_t)(big > 0 ? big : 1) * sizeof *terms);
-    int rc =
-        terms && quad_init(&q, P) == 0 && shapes_init(&sh, &q, beam, nt) == 0 ? 0 : -1;
+    int rc = terms && quad_init(&q, P) == 0 && shapes_init(&sh, &q, beam, nt) == 0 ? 0 : -1;
     lg_ex l = beam->length;
     for (int k = 0; rc == 0 && k < P; k++) {
         lg_ex xk = lg_ex_mul(a, lg_ex_num(a, q.xi[k]), l);
@@ -326,8 +310,7 @@ static int wing_strips(lg_lifting *L, int si, const lg_model *m, lg_ex x)
         st.h = combination(a, m, beam->first_coord, nb, sh.phi + k * nb, terms);
         st.alpha = t ? combination(a, m, t->first_coord, nt, sh.psi + k * nt, terms)
                      : lg_ex_int(a, 0);
-        if (!push_strip(L, st))
-            rc = -1;
+        if (!push_strip(L, st)) rc = -1;
     }
     quad_free(&q);
     shapes_free(&sh);
@@ -343,8 +326,7 @@ lg_status lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, lg_
         S->first_strip = L->nstrips;
         if (S->kind == LG_LIFTING_AIRFOIL) {
             lg_lifting_strip st = {i, S->plunge, S->pitch, S->span, S->b, S->a, S->slope};
-            if (!push_strip(L, st))
-                return fail_msg(m->ar, err, "the airfoil's strip");
+            if (!push_strip(L, st)) return fail_msg(m->ar, err, "the airfoil's strip");
         } else if (wing_strips(L, i, m, x) != 0) {
             return fail_msg(m->ar, err, "the lifting surface's strips");
         }
@@ -357,8 +339,8 @@ lg_status lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, lg_
  */
 
 /* The coordinates a wing's strips move: its beam's and its torsion's. */
-static int wing_coords(const lg_lifting *L, const lg_model *m,
-                       const lg_lifting_surface *S, int *first_t, int *nt)
+static int wing_coords(const lg_lifting *L, const lg_model *m, const lg_lifting_surface *S,
+                       int *first_t, int *nt)
 {
     const lg_lifting_torsion *t = lg_lifting_torsion_of(L, S->beam);
     *first_t = t ? t->first_coord : 0;
@@ -371,15 +353,13 @@ static int wing_coords(const lg_lifting *L, const lg_model *m,
 static bool uniform_chord(const lg_lifting *L, const lg_lifting_surface *S)
 {
     for (int k = 1; k < S->count; k++)
-        if (L->strips[S->first_strip + k].b != L->strips[S->first_strip].b)
-            return false;
+        if (L->strips[S->first_strip + k].b != L->strips[S->first_strip].b) return false;
     return true;
 }
 
 static bool push_lag(lg_lifting_lag **arr, int *n, size_t *cap, lg_lifting_lag g)
 {
-    if (!lg_grow((void **)arr, cap, (size_t)*n + 1, sizeof **arr))
-        return false;
+    if (!lg_grow((void **)arr, cap, (size_t)*n + 1, sizeof **arr)) return false;
     (*arr)[(*n)++] = g;
     return true;
 }
@@ -389,43 +369,35 @@ int lg_lifting_plan_lags(lg_lifting *L, const lg_model *m)
     lg_free(L->lags);
     L->lags = NULL;
     L->nlags = 0;
-    if (!L->has_air || !L->has_speed || L->theory != LG_AERO_JONES)
-        return 0;
+    if (!L->has_air || !L->has_speed || L->theory != LG_AERO_JONES) return 0;
     size_t cap = 0;
     for (int i = 0; i < L->nsurfaces; i++) {
         const lg_lifting_surface *S = &L->surfaces[i];
         int ft = 0, nt = 0,
             nc = S->kind == LG_LIFTING_WING ? wing_coords(L, m, S, &ft, &nt) : 0;
-        bool generalized =
-            S->kind == LG_LIFTING_WING && uniform_chord(L, S) && nc < S->count;
+        bool generalized = S->kind == LG_LIFTING_WING && uniform_chord(L, S) && nc < S->count;
         int nb = nc - nt;
         for (int j = 0; generalized && j < nc; j++) {
             int coord = j < nb ? m->beams[S->beam].first_coord + j : ft + (j - nb);
             lg_lifting_lag g = {-1, coord, i, m->ncoords + 2 * L->nlags};
-            if (!push_lag(&L->lags, &L->nlags, &cap, g))
-                return -1;
+            if (!push_lag(&L->lags, &L->nlags, &cap, g)) return -1;
         }
         for (int k = 0; !generalized && k < S->count; k++) {
             lg_lifting_lag g = {S->first_strip + k, -1, i, m->ncoords + 2 * L->nlags};
-            if (!push_lag(&L->lags, &L->nlags, &cap, g))
-                return -1;
+            if (!push_lag(&L->lags, &L->nlags, &cap, g)) return -1;
         }
     }
     return 2 * L->nlags;
 }
 
-void lg_lifting_lag_name(const lg_lifting *L, const lg_model *m, int i, char *buf,
-                         size_t n)
+void lg_lifting_lag_name(const lg_lifting *L, const lg_model *m, int i, char *buf, size_t n)
 {
     const lg_lifting_lag *g = &L->lags[i / 2];
     const lg_lifting_surface *S = &L->surfaces[g->surface];
     int which = i % 2 + 1;
-    if (g->coord >= 0)
-        snprintf(buf, n, "%s_lag%d", m->coords[g->coord].name, which);
-    else if (S->count == 1)
-        snprintf(buf, n, "%s_lag%d", S->name, which);
-    else
-        snprintf(buf, n, "%s_s%d_lag%d", S->name, g->strip - S->first_strip + 1, which);
+    if (g->coord >= 0) snprintf(buf, n, "%s_lag%d", m->coords[g->coord].name, which);
+    else if (S->count == 1) snprintf(buf, n, "%s_lag%d", S->name, which);
+    else snprintf(buf, n, "%s_s%d_lag%d", S->name, g->strip - S->first_strip + 1, which);
 }
 
 /* --- the air's terms -----------------------------------------------------------------
@@ -446,23 +418,18 @@ typedef struct air {
 
 static bool push_T(air *A, lg_ex e)
 {
-    if (!lg_grow((void **)&A->T, &A->capT, A->nT + 1, sizeof *A->T))
-        return false;
+    if (!lg_grow((void **)&A->T, &A->capT, A->nT + 1, sizeof *A->T)) return false;
     A->T[A->nT++] = e;
     return true;
 }
 
-static lg_ex prod(lg_arena *a, size_t n, const lg_ex *f)
-{
-    return lg_ex_product(a, n, f);
-}
+static lg_ex prod(lg_arena *a, size_t n, const lg_ex *f) { return lg_ex_product(a, n, f); }
 
 /* The lag channel of a strip (per-strip channels), or NULL. */
 static const lg_lifting_lag *strip_lag(const lg_lifting *L, int s)
 {
     for (int i = 0; i < L->nlags; i++)
-        if (L->lags[i].strip == s)
-            return &L->lags[i];
+        if (L->lags[i].strip == s) return &L->lags[i];
     return NULL;
 }
 
@@ -471,8 +438,7 @@ static const lg_lifting_lag *strip_lag(const lg_lifting *L, int s)
 static bool generalized_strip(const lg_lifting *L, int s)
 {
     for (int i = 0; i < L->nlags; i++)
-        if (L->lags[i].coord >= 0 && L->lags[i].surface == L->strips[s].surface)
-            return true;
+        if (L->lags[i].coord >= 0 && L->lags[i].surface == L->strips[s].surface) return true;
     return false;
 }
 
@@ -480,8 +446,7 @@ static bool generalized_strip(const lg_lifting *L, int s)
 static lg_ex jones_output(air *A, lg_ex y, int first)
 {
     lg_arena *a = A->a;
-    lg_ex t1 =
-        lg_ex_mul(a, lg_ex_num(a, LG_AERO_JONES_A1 * LG_AERO_JONES_B1), A->vs[first]);
+    lg_ex t1 = lg_ex_mul(a, lg_ex_num(a, LG_AERO_JONES_A1 * LG_AERO_JONES_B1), A->vs[first]);
     lg_ex t2 =
         lg_ex_mul(a, lg_ex_num(a, LG_AERO_JONES_A2 * LG_AERO_JONES_B2), A->vs[first + 1]);
     return lg_ex_sum(a, 3, (lg_ex[]){lg_ex_mul(a, A->half, y), t1, t2});
@@ -496,10 +461,8 @@ static bool lag_terms(air *A, lg_ex y, lg_ex b, lg_ex c, int first)
     for (int i = 0; i < 2; i++) {
         lg_ex zd = A->vs[first + i];
         lg_ex drive = lg_ex_sub(a, y, lg_ex_mul(a, lg_ex_num(a, beta[i]), zd));
-        A->Q[first + i] =
-            lg_ex_add(a, A->Q[first + i], prod(a, 3, (lg_ex[]){c, rate, drive}));
-        if (!push_T(A, prod(a, 3, (lg_ex[]){A->half, c, lg_ex_powi(a, zd, 2)})))
-            return false;
+        A->Q[first + i] = lg_ex_add(a, A->Q[first + i], prod(a, 3, (lg_ex[]){c, rate, drive}));
+        if (!push_T(A, prod(a, 3, (lg_ex[]){A->half, c, lg_ex_powi(a, zd, 2)}))) return false;
     }
     return true;
 }
@@ -514,8 +477,7 @@ static bool apparent_mass(air *A, const lg_lifting_strip *st, lg_ex hd, lg_ex ad
     lg_ex inner =
         lg_ex_add(a, lg_ex_powi(a, rel, 2),
                   prod(a, 3, (lg_ex[]){lg_ex_rat(a, 1, 8), b2, lg_ex_powi(a, ad, 2)}));
-    return push_T(A,
-                  prod(a, 6, (lg_ex[]){A->half, A->pi, A->rho, b2, st->weight, inner}));
+    return push_T(A, prod(a, 6, (lg_ex[]){A->half, A->pi, A->rho, b2, st->weight, inner}));
 }
 
 /* Lift and moment of one strip (per span), without the circulatory part
@@ -532,17 +494,14 @@ static void strip_loads(air *A, int s, lg_ex ad, lg_ex *Lift, lg_ex *Mom)
         w_eff = lg_ex_mul(a, A->U, st->alpha);
     } else {
         Lnc = prod(a, 5, (lg_ex[]){A->pi, A->rho, lg_ex_powi(a, b, 2), A->U, ad});
-        Mnc = lg_ex_neg(a, prod(a, 6,
-                                (lg_ex[]){A->pi, A->rho, lg_ex_powi(a, b, 3), A->U,
-                                          half_minus_a, ad}));
-        const lg_lifting_lag *g =
-            A->L->theory == LG_AERO_JONES ? strip_lag(A->L, s) : NULL;
+        Mnc = lg_ex_neg(
+            a,
+            prod(a, 6, (lg_ex[]){A->pi, A->rho, lg_ex_powi(a, b, 3), A->U, half_minus_a, ad}));
+        const lg_lifting_lag *g = A->L->theory == LG_AERO_JONES ? strip_lag(A->L, s) : NULL;
         if (A->L->theory == LG_AERO_JONES && generalized_strip(A->L, s))
             w_eff = lg_ex_int(a, 0);
-        else if (g)
-            w_eff = jones_output(A, A->w[s], g->first_coord);
-        else
-            w_eff = A->w[s];
+        else if (g) w_eff = jones_output(A, A->w[s], g->first_coord);
+        else w_eff = A->w[s];
     }
     lg_ex Lc = prod(a, 5, (lg_ex[]){st->slope, A->rho, A->U, b, w_eff});
     *Lift = lg_ex_add(a, Lnc, Lc);
@@ -554,10 +513,8 @@ static void virtual_work(air *A, const lg_lifting_strip *st, lg_ex Lift, lg_ex M
 {
     lg_arena *a = A->a;
     for (int j = 0; j < A->L->nstructure; j++) {
-        lg_ex dh = lg_ex_diff(a, st->h, A->qs[j]),
-              da = lg_ex_diff(a, st->alpha, A->qs[j]);
-        if (lg_ex_is_zero(a, dh) && lg_ex_is_zero(a, da))
-            continue;
+        lg_ex dh = lg_ex_diff(a, st->h, A->qs[j]), da = lg_ex_diff(a, st->alpha, A->qs[j]);
+        if (lg_ex_is_zero(a, dh) && lg_ex_is_zero(a, da)) continue;
         lg_ex work = lg_ex_sub(a, lg_ex_mul(a, Mom, da), lg_ex_mul(a, Lift, dh));
         A->Q[j] = lg_ex_add(a, A->Q[j], lg_ex_mul(a, st->weight, work));
     }
@@ -573,8 +530,7 @@ static bool strip_terms(air *A, int s)
     A->w[s] = lg_ex_sum(a, 3,
                         (lg_ex[]){hd, lg_ex_mul(a, A->U, st->alpha),
                                   prod(a, 3, (lg_ex[]){st->b, half_minus_a, ad})});
-    if (A->L->theory != LG_AERO_STEADY && !apparent_mass(A, st, hd, ad))
-        return false;
+    if (A->L->theory != LG_AERO_STEADY && !apparent_mass(A, st, hd, ad)) return false;
     lg_ex Lift, Mom;
     strip_loads(A, s, ad, &Lift, &Mom);
     virtual_work(A, st, Lift, Mom);
@@ -604,8 +560,7 @@ static bool channel_terms(air *A, const lg_lifting_lag *g)
     lg_arena *a = A->a;
     const lg_lifting_surface *S = &A->L->surfaces[g->surface];
     lg_ex *terms = lg_malloc(3 * (size_t)S->count * sizeof *terms);
-    if (!terms)
-        return false;
+    if (!terms) return false;
     lg_ex *mags = terms + S->count, *spans = mags + S->count;
     lg_ex qj = A->qs[g->coord];
     for (int k = 0; k < S->count; k++) {
@@ -625,8 +580,7 @@ static bool channel_terms(air *A, const lg_lifting_lag *g)
     lg_ex b = A->L->strips[S->first_strip].b;
     lg_ex c = prod(a, 4, (lg_ex[]){A->rho, lg_ex_powi(a, b, 2), W, lg_ex_powi(a, E, -2)});
     lg_ex out = jones_output(A, y, g->first_coord);
-    A->Q[g->coord] =
-        lg_ex_add(a, A->Q[g->coord], prod(a, 3, (lg_ex[]){A->rho, A->U, out}));
+    A->Q[g->coord] = lg_ex_add(a, A->Q[g->coord], prod(a, 3, (lg_ex[]){A->rho, A->U, out}));
     return lag_terms(A, y, b, c, g->first_coord);
 }
 
@@ -667,15 +621,11 @@ lg_status lg_lifting_air_terms(const lg_lifting *L, const lg_model *m, lg_ex *T_
         A.vs[k] = m->coords[k].v;
         Q_air[k] = lg_ex_int(a, 0);
     }
-    for (int s = 0; ok && s < L->nstrips; s++)
-        ok = strip_terms(&A, s);
+    for (int s = 0; ok && s < L->nstrips; s++) ok = strip_terms(&A, s);
     for (int i = 0; ok && i < L->nlags; i++)
-        if (L->lags[i].coord >= 0)
-            ok = channel_terms(&A, &L->lags[i]);
-    if (ok)
-        *T_air = lg_ex_sum(a, A.nT, A.T);
+        if (L->lags[i].coord >= 0) ok = channel_terms(&A, &L->lags[i]);
+    if (ok) *T_air = lg_ex_sum(a, A.nT, A.T);
     air_free(&A);
-    if (!ok || lg_ex_error(a) != LG_EX_OK)
-        return fail_msg(a, err, "the air's forces");
+    if (!ok || lg_ex_error(a) != LG_EX_OK) return fail_msg(a, err, "the air's forces");
     return LG_OK;
 }

@@ -43,8 +43,8 @@
 #define LG_LIFTING_H
 
 #include "base/error.h"
-#include "num/aero.h"
 #include "model/model.h"
+#include "num/aero.h"
 
 #define LG_LIFTING_MAX_STRIPS     200
 #define LG_LIFTING_DEFAULT_STRIPS 40
@@ -121,8 +121,7 @@ bool lg_lifting_add_torsion(lg_lifting *L, const lg_lifting_torsion *t);
 const lg_lifting_torsion *lg_lifting_torsion_of(const lg_lifting *L, int beam);
 
 /* Torsion shape n (0-based) of a support and its derivative in xi. */
-void lg_lifting_torsion_shape(lg_beam_support s, int n, double xi, double *psi,
-                              double *dpsi);
+void lg_lifting_torsion_shape(lg_beam_support s, int n, double xi, double *psi, double *dpsi);
 
 /* psi_n(xi) as an expression of the expression xi (a number when xi is). */
 lg_ex lg_lifting_torsion_shape_ex(lg_arena *a, lg_beam_support s, int n, lg_ex xi);
@@ -148,8 +147,7 @@ lg_status lg_lifting_build_strips(lg_lifting *L, const lg_model *m, lg_ex x, lg_
  * channel), whose names are lag_name(i).  -1 when out of memory. */
 int lg_lifting_plan_lags(lg_lifting *L, const lg_model *m);
 /* The name of lag coordinate i (0-based) into buf. */
-void lg_lifting_lag_name(const lg_lifting *L, const lg_model *m, int i, char *buf,
-                         size_t n);
+void lg_lifting_lag_name(const lg_lifting *L, const lg_model *m, int i, char *buf, size_t n);
 
 /* The air's terms at its speed over the model's coordinates (the lag ones
  * included, at L->lags[].first_coord): T_air, and Q_air[k] for every

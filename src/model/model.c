@@ -64,7 +64,8 @@ double *lg_model_symbol_values(const lg_model *m)
     uint32_t n = lg_sym_count(m->ar);
     double *v = lg_calloc(n ? n : 1, sizeof *v);
     if (!v) return NULL;
-    for (int i = 0; i < m->nparams; i++) v[lg_sym_number(m->ar, m->params[i].sym)] = m->params[i].value;
+    for (int i = 0; i < m->nparams; i++)
+        v[lg_sym_number(m->ar, m->params[i].sym)] = m->params[i].value;
     return v;
 }
 
@@ -129,7 +130,8 @@ static bool check_beams(const lg_model *m, const double *vals, lg_diags *d)
         if (isfinite(l) && l > 0) continue;
         if (d)
             lg_diag_add(d, LG_DIAG_ERROR, b->loc.line, b->loc.col, (int)strlen(b->name),
-                        "the length of beam '%s' becomes %g, which is not positive", b->name, l);
+                        "the length of beam '%s' becomes %g, which is not positive", b->name,
+                        l);
         return false;
     }
     return true;
@@ -141,7 +143,8 @@ int lg_model_set_param(lg_model *m, const char *name, double value, lg_diags *di
 {
     int k = lg_model_find_param(m, name);
     if (k < 0) {
-        if (diags) lg_diag_add(diags, LG_DIAG_ERROR, 0, 0, 1, "the model has no param '%s'", name);
+        if (diags)
+            lg_diag_add(diags, LG_DIAG_ERROR, 0, 0, 1, "the model has no param '%s'", name);
         return -1;
     }
     lg_param *pk = &m->params[k];

@@ -11,55 +11,55 @@
 #ifndef LG_MODEL_H
 #define LG_MODEL_H
 
-#include "sym/expr.h"
 #include "base/diag.h"
 #include "model/beam.h"
 #include "model/frame.h"
+#include "sym/expr.h"
 
 #define LG_MAX_COORDS 100000
 
-typedef struct lg_loc {         /* a place in the model text */
-    int line, col;              /* 1-based */
+typedef struct lg_loc { /* a place in the model text */
+    int line, col;      /* 1-based */
 } lg_loc;
 
-typedef struct lg_vec {         /* a 2-D or 3-D vector of expressions */
-    int dim;                    /* 2 or 3 */
-    lg_ex c[3];                 /* unused components are LG_EX_NONE */
+typedef struct lg_vec { /* a 2-D or 3-D vector of expressions */
+    int dim;            /* 2 or 3 */
+    lg_ex c[3];         /* unused components are LG_EX_NONE */
 } lg_vec;
 
 typedef struct lg_coord {
     char *name;
-    lg_ex q, v;                 /* the coordinate and velocity symbols */
-    char *unit;                 /* unit text as written, or NULL */
+    lg_ex q, v; /* the coordinate and velocity symbols */
+    char *unit; /* unit text as written, or NULL */
     lg_loc loc;
-    double q0, v0;              /* initial values (init; default 0) */
-    int beam;                   /* the beam whose shape amplitude this is, or -1 */
+    double q0, v0; /* initial values (init; default 0) */
+    int beam;      /* the beam whose shape amplitude this is, or -1 */
 } lg_coord;
 
 typedef struct lg_param {
     char *name;
-    lg_ex sym;                  /* the parameter symbol */
-    lg_ex def;                  /* defining expression: numbers and earlier params */
-    double value;               /* current value, in SI (units converted) */
-    double unit_scale;          /* factor from the written unit to SI (1 if none) */
-    char *unit;                 /* unit text as written, or NULL */
-    bool overridden;            /* set by --set: value no longer follows def */
+    lg_ex sym;         /* the parameter symbol */
+    lg_ex def;         /* defining expression: numbers and earlier params */
+    double value;      /* current value, in SI (units converted) */
+    double unit_scale; /* factor from the written unit to SI (1 if none) */
+    char *unit;        /* unit text as written, or NULL */
+    bool overridden;   /* set by --set: value no longer follows def */
     lg_loc loc;
 } lg_param;
 
 typedef struct lg_point {
     char *name;
-    lg_vec r;                   /* r(q, t) */
+    lg_vec r; /* r(q, t) */
     lg_loc loc;
 } lg_point;
 
-typedef struct lg_mass {        /* "mass EXPR at POINT" */
+typedef struct lg_mass { /* "mass EXPR at POINT" */
     lg_ex m;
-    int point;                  /* index into points */
+    int point; /* index into points */
     lg_loc loc;
 } lg_mass;
 
-typedef struct lg_load {        /* "load VEXPR at POINT" */
+typedef struct lg_load { /* "load VEXPR at POINT" */
     lg_vec F;
     int point;
     lg_loc loc;
@@ -74,87 +74,102 @@ typedef struct lg_load {        /* "load VEXPR at POINT" */
 typedef struct lg_beam {
     char *name;
     lg_loc loc;
-    lg_beam_basis *basis;       /* the N shape functions (owned) */
+    lg_beam_basis *basis; /* the N shape functions (owned) */
     int nmodes;
     int first_coord;
-    lg_ex length;               /* an expression of params (> 0) */
-    lg_ex mass, EI;             /* expressions of params and the beam's x */
+    lg_ex length;   /* an expression of params (> 0) */
+    lg_ex mass, EI; /* expressions of params and the beam's x */
 } lg_beam;
 
-typedef struct lg_output {      /* "output NAME = EXPR": a named quantity (such
-                                   as w(b, l/2)) for the writers to report */
+typedef struct lg_output { /* "output NAME = EXPR": a named quantity (such
+                              as w(b, l/2)) for the writers to report */
     char *name;
     lg_ex e;
     lg_loc loc;
 } lg_output;
 
-typedef struct lg_constraint {  /* "constraint EXPR": EXPR = 0, with the multiplier
-                                   lambda_K (K = its place among the constraints);
-                                   constraint.h derives G and the rest */
+typedef struct lg_constraint { /* "constraint EXPR": EXPR = 0, with the multiplier
+                                  lambda_K (K = its place among the constraints);
+                                  constraint.h derives G and the rest */
     lg_ex e;
-    bool holonomic;             /* EXPR depends on coordinates and t only; else it
-                                   is linear in the velocities (parse.c checks) */
-    lg_loc loc;                 /* where EXPR begins */
-    int span;                   /* its length on that line (>= 1) */
+    bool holonomic; /* EXPR depends on coordinates and t only; else it
+                       is linear in the velocities (parse.c checks) */
+    lg_loc loc;     /* where EXPR begins */
+    int span;       /* its length on that line (>= 1) */
 } lg_constraint;
 
 /* Where the text wrote the parts of T, V, D and Q, and its sub-expressions:
  * for diagnostics made after parsing (the units check, dimcheck_locate.c). */
 typedef enum lg_term_kind {
-    LG_TERM_KINETIC, LG_TERM_POTENTIAL, LG_TERM_DISSIPATION, LG_TERM_FORCE
+    LG_TERM_KINETIC,
+    LG_TERM_POTENTIAL,
+    LG_TERM_DISSIPATION,
+    LG_TERM_FORCE
 } lg_term_kind;
 
-typedef struct lg_term {        /* one statement's addition to T, V, D or Q */
+typedef struct lg_term { /* one statement's addition to T, V, D or Q */
     lg_term_kind kind;
-    int coord;                  /* LG_TERM_FORCE: the coordinate; else -1 */
+    int coord; /* LG_TERM_FORCE: the coordinate; else -1 */
     lg_ex e;
-    lg_loc loc;                 /* where the expression begins (a beam's terms:
-                                   the beam's name) */
-    int span;                   /* its length on that line (>= 1) */
+    lg_loc loc; /* where the expression begins (a beam's terms:
+                   the beam's name) */
+    int span;   /* its length on that line (>= 1) */
 } lg_term;
 
-typedef struct lg_ex_loc {      /* the first place the text wrote node e (sums,
-                                   products, powers, calls; not names, numbers) */
+typedef struct lg_ex_loc { /* the first place the text wrote node e (sums,
+                              products, powers, calls; not names, numbers) */
     lg_ex e;
     lg_loc loc;
     int span;
 } lg_ex_loc;
 
-typedef struct lg_init_item {   /* "init NAME = EXPR": EXPR of numbers and params */
-    int coord;                  /* index */
-    bool velocity;              /* NAME' */
+typedef struct lg_init_item { /* "init NAME = EXPR": EXPR of numbers and params */
+    int coord;                /* index */
+    bool velocity;            /* NAME' */
     lg_ex value;
     lg_loc loc;
 } lg_init_item;
 
 typedef struct lg_model {
     lg_arena *ar;
-    char *file;                 /* the name used in diagnostics */
-    lg_ex t;                    /* the time symbol */
+    char *file; /* the name used in diagnostics */
+    lg_ex t;    /* the time symbol */
 
-    lg_coord *coords;   int ncoords;
-    lg_param *params;   int nparams;
-    lg_point *points;   int npoints;
-    lg_mass *masses;    int nmasses;
-    lg_load *loads;     int nloads;
-    lg_init_item *inits; int ninits;
-    lg_beam *beams;     int nbeams;
-    lg_output *outputs; int noutputs;
-    lg_constraint *constraints; int nconstraints;
-    lg_frame *frames;   int nframes;        /* frame.h; N is not among them */
+    lg_coord *coords;
+    int ncoords;
+    lg_param *params;
+    int nparams;
+    lg_point *points;
+    int npoints;
+    lg_mass *masses;
+    int nmasses;
+    lg_load *loads;
+    int nloads;
+    lg_init_item *inits;
+    int ninits;
+    lg_beam *beams;
+    int nbeams;
+    lg_output *outputs;
+    int noutputs;
+    lg_constraint *constraints;
+    int nconstraints;
+    lg_frame *frames;
+    int nframes;                /* frame.h; N is not among them */
     struct lg_lifting *lifting; /* airfoils, torsion, lifting surfaces and the air
                                    (lifting.h), or NULL */
 
-    lg_ex T, V, D;              /* sums of the kinetic/potential/dissipation lines
-                                   (masses and gravity are NOT folded in here:
-                                   eom.c adds them) */
-    lg_ex *Q;                   /* ncoords entries: sums of the force lines */
+    lg_ex T, V, D; /* sums of the kinetic/potential/dissipation lines
+                      (masses and gravity are NOT folded in here:
+                      eom.c adds them) */
+    lg_ex *Q;      /* ncoords entries: sums of the force lines */
     bool has_gravity;
     lg_vec gravity;
-    lg_loc kinetic_loc, potential_loc, dissipation_loc;  /* first line of each */
-    lg_loc gravity_loc;         /* the gravity vector */
-    lg_term *terms;     int nterms;         /* in statement order */
-    lg_ex_loc *ex_locs; size_t nex_locs;    /* in the order written */
+    lg_loc kinetic_loc, potential_loc, dissipation_loc; /* first line of each */
+    lg_loc gravity_loc;                                 /* the gravity vector */
+    lg_term *terms;
+    int nterms; /* in statement order */
+    lg_ex_loc *ex_locs;
+    size_t nex_locs; /* in the order written */
 } lg_model;
 
 /* Parse model text (the language is docs/language.md).  `file` names it in
@@ -163,8 +178,8 @@ typedef struct lg_model {
  * is initialized here.  On success returns 0 and *out owns a model; on
  * failure returns the number of errors (>0), which are in `diags`, and *out
  * is NULL.  LG_DIAG_NOMEM (-1, and diags->nomem) when memory ran out. */
-int lg_model_parse(const char *file, const char *text, size_t len,
-                   lg_diags *diags, lg_model **out);
+int lg_model_parse(const char *file, const char *text, size_t len, lg_diags *diags,
+                   lg_model **out);
 void lg_model_free(lg_model *m);
 
 int lg_model_find_coord(const lg_model *m, const char *name);
@@ -177,8 +192,7 @@ int lg_model_find_param(const lg_model *m, const char *name);
  * non-finite value or a dependent param or initial value became non-finite:
  * message in `diags`, which may be NULL; also when a beam's length would not
  * stay positive); on -1 the model is unchanged. */
-int lg_model_set_param(lg_model *m, const char *name, double value,
-                       lg_diags *diags);
+int lg_model_set_param(lg_model *m, const char *name, double value, lg_diags *diags);
 /* The current length of beam b (its expression at the params' values). */
 double lg_model_beam_length(const lg_model *m, int b);
 /* values[] indexed by lg_sym_number, sized lg_sym_count(m->ar): fills the

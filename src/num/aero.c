@@ -4,7 +4,7 @@
  * j0, j1, y0, y1 are POSIX (XSI), not ISO C: hence the feature macro.
  */
 #define _DEFAULT_SOURCE 1
-#define _XOPEN_SOURCE 700
+#define _XOPEN_SOURCE   700
 
 #include "num/aero.h"
 
@@ -27,7 +27,6 @@
  * errors (~1e-17) become relative errors of Im C ~ -1/(8k). */
 #define THEODORSEN_K_HUGE 1e6
 
-
 static size_t at(int i, int j, int ncols) { return (size_t)i * (size_t)ncols + (size_t)j; }
 
 const char *lg_aero_theory_name(lg_aero_theory t)
@@ -43,13 +42,17 @@ const char *lg_aero_theory_name(lg_aero_theory t)
 
 bool lg_aero_theory_parse(const char *name, lg_aero_theory *out)
 {
-    static const struct { const char *name; lg_aero_theory t; } names[] = {
-        {"steady", LG_AERO_STEADY},         {"quasi-steady", LG_AERO_QUASI_STEADY},
-        {"quasi_steady", LG_AERO_QUASI_STEADY}, {"theodorsen", LG_AERO_THEODORSEN},
+    static const struct {
+        const char *name;
+        lg_aero_theory t;
+    } names[] = {
+        {"steady", LG_AERO_STEADY},
+        {"quasi-steady", LG_AERO_QUASI_STEADY},
+        {"quasi_steady", LG_AERO_QUASI_STEADY},
+        {"theodorsen", LG_AERO_THEODORSEN},
         {"jones", LG_AERO_JONES},
     };
-    if (!name || !out)
-        return false;
+    if (!name || !out) return false;
     for (size_t i = 0; i < sizeof names / sizeof names[0]; i++)
         if (strcmp(name, names[i].name) == 0) {
             *out = names[i].t;
@@ -85,14 +88,10 @@ lg_status lg_aero_status_code(int status)
 
 double complex lg_aero_theodorsen(double k)
 {
-    if (isnan(k))
-        return CMPLX(NAN, NAN);
-    if (k < 0.0)
-        return conj(lg_aero_theodorsen(-k));
-    if (k < THEODORSEN_K_TINY)
-        return 1.0;
-    if (isinf(k))
-        return 0.5;
+    if (isnan(k)) return CMPLX(NAN, NAN);
+    if (k < 0.0) return conj(lg_aero_theodorsen(-k));
+    if (k < THEODORSEN_K_TINY) return 1.0;
+    if (isinf(k)) return 0.5;
     if (k > THEODORSEN_K_HUGE)
         return CMPLX(0.5 + 0.0625 / (k * k), -0.125 / k + 0.0546875 / (k * k * k));
     double complex h1 = CMPLX(j1(k), -y1(k));
@@ -102,8 +101,8 @@ double complex lg_aero_theodorsen(double k)
 
 double complex lg_aero_jones(double complex s)
 {
-    return 1.0 - LG_AERO_JONES_A1 * s / (s + LG_AERO_JONES_B1)
-               - LG_AERO_JONES_A2 * s / (s + LG_AERO_JONES_B2);
+    return 1.0 - LG_AERO_JONES_A1 * s / (s + LG_AERO_JONES_B1) -
+           LG_AERO_JONES_A2 * s / (s + LG_AERO_JONES_B2);
 }
 
 /* 1 - A1 s/(s+B1) - A2 s/(s+B2) = (1 - A1 - A2) + A1 B1/(s+B1) + A2 B2/(s+B2):
@@ -125,8 +124,7 @@ void lg_aero_jones_state_space(double A[4], double B[2], double Cm[2], double *D
 
 void lg_aero_model_free(lg_aero_model *m)
 {
-    if (!m)
-        return;
+    if (!m) return;
     lg_free(m->E);
     lg_free(m->W0);
     lg_free(m->W1);
@@ -160,19 +158,18 @@ static int check_strip(int n, int s, const lg_aero_strip *st, lg_err *err)
 {
     if (!st->h || !st->alpha)
         return fail(err, LG_AERO_EINVAL, "aero: strip %d has no mode values", s + 1);
-    bool finite = isfinite(st->weight) && isfinite(st->b) && isfinite(st->a) &&
-                  isfinite(st->lift_slope);
+    bool finite =
+        isfinite(st->weight) && isfinite(st->b) && isfinite(st->a) && isfinite(st->lift_slope);
     for (int j = 0; j < n && finite; j++)
         finite = isfinite(st->h[j]) && isfinite(st->alpha[j]);
     if (!finite)
-        return fail(err, LG_AERO_ENONFINITE, "aero: strip %d: a NaN or infinite value",
-                    s + 1);
+        return fail(err, LG_AERO_ENONFINITE, "aero: strip %d: a NaN or infinite value", s + 1);
     if (!(st->b > 0.0))
         return fail(err, LG_AERO_EINVAL, "aero: strip %d: semi-chord %g is not positive",
                     s + 1, st->b);
     if (st->weight < 0.0 || st->lift_slope < 0.0)
-        return fail(err, LG_AERO_EINVAL,
-                    "aero: strip %d: negative weight or lift-curve slope", s + 1);
+        return fail(err, LG_AERO_EINVAL, "aero: strip %d: negative weight or lift-curve slope",
+                    s + 1);
     return LG_AERO_OK;
 }
 
@@ -202,8 +199,7 @@ static void strip_noncirculatory(lg_aero_model *m, const lg_aero_strip *st)
     double c2 = 2.0 * PI * b * b / (br * br);
     for (int j = 0; j < n; j++) {
         double hj = st->h[j], aj = st->alpha[j];
-        if (hj == 0.0 && aj == 0.0)
-            continue;
+        if (hj == 0.0 && aj == 0.0) continue;
         for (int l = 0; l < n; l++) {
             double hl = st->h[l], al = st->alpha[l];
             double lift_v = 2.0 * PI * b * b / br * al;
@@ -222,8 +218,7 @@ static int condense(lg_aero_model *m)
 {
     int n = m->n, r = m->r;
     lg_aero_model c;
-    if (model_alloc(&c, n, n, m->bref) != LG_AERO_OK)
-        return LG_AERO_ENOMEM;
+    if (model_alloc(&c, n, n, m->bref) != LG_AERO_OK) return LG_AERO_ENOMEM;
     for (int i = 0; i < n; i++) {
         c.E[at(i, i, n)] = 1.0;
         c.chord_ratio[i] = m->chord_ratio[0];
@@ -247,16 +242,14 @@ static int condense(lg_aero_model *m)
 static bool uniform_chord(const lg_aero_model *m)
 {
     for (int s = 1; s < m->r; s++)
-        if (m->chord_ratio[s] != m->chord_ratio[0])
-            return false;
+        if (m->chord_ratio[s] != m->chord_ratio[0]) return false;
     return true;
 }
 
 int lg_aero_strip_model(int n, int nstrips, const lg_aero_strip *strips, double bref,
                         lg_aero_model *out, lg_err *err)
 {
-    if (!out)
-        return fail(err, LG_AERO_EINVAL, "aero: no output model");
+    if (!out) return fail(err, LG_AERO_EINVAL, "aero: no output model");
     memset(out, 0, sizeof *out);
     if (n <= 0 || nstrips <= 0 || !strips)
         return fail(err, LG_AERO_EINVAL, "aero: need n > 0 coordinates and strips");
@@ -265,8 +258,7 @@ int lg_aero_strip_model(int n, int nstrips, const lg_aero_strip *strips, double 
                     bref);
     for (int s = 0; s < nstrips; s++) {
         int st = check_strip(n, s, &strips[s], err);
-        if (st != LG_AERO_OK)
-            return st;
+        if (st != LG_AERO_OK) return st;
     }
     lg_aero_model m;
     if (model_alloc(&m, n, nstrips, bref) != LG_AERO_OK)
@@ -307,7 +299,7 @@ static double complex circ_entry(const lg_aero_model *m, const double complex *c
     double complex s = 0.0;
     for (int ch = 0; ch < m->r; ch++) {
         double e = m->E[at(i, ch, m->r)];
-        if (e != 0.0)   /* condensed models have E = I */
+        if (e != 0.0) /* condensed models have E = I */
             s += e * (c ? c[ch] : 1.0) * W[at(ch, j, m->n)];
     }
     return s;
@@ -317,19 +309,16 @@ int lg_aero_matrices(const lg_aero_model *m, lg_aero_theory t, double *A0, doubl
                      double *A2, lg_err *err)
 {
     int st = check_model(m, err);
-    if (st != LG_AERO_OK)
-        return st;
+    if (st != LG_AERO_OK) return st;
     int n = m->n;
     bool rates = t != LG_AERO_STEADY;
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
             size_t ij = at(i, j, n);
-            if (A0)
-                A0[ij] = creal(circ_entry(m, NULL, m->W0, i, j));
+            if (A0) A0[ij] = creal(circ_entry(m, NULL, m->W0, i, j));
             if (A1)
                 A1[ij] = rates ? creal(circ_entry(m, NULL, m->W1, i, j)) + m->A1nc[ij] : 0.0;
-            if (A2)
-                A2[ij] = rates ? m->A2nc[ij] : 0.0;
+            if (A2) A2[ij] = rates ? m->A2nc[ij] : 0.0;
         }
     return LG_AERO_OK;
 }
@@ -341,7 +330,7 @@ static bool channel_c(const lg_aero_model *m, lg_aero_theory t, double complex s
 {
     for (int ch = 0; ch < m->r; ch++) {
         if (ch > 0 && m->chord_ratio[ch] == m->chord_ratio[ch - 1]) {
-            c[ch] = c[ch - 1];  /* strips of one chord share C: one Bessel evaluation */
+            c[ch] = c[ch - 1]; /* strips of one chord share C: one Bessel evaluation */
             continue;
         }
         double complex sj = s * m->chord_ratio[ch];
@@ -350,8 +339,7 @@ static bool channel_c(const lg_aero_model *m, lg_aero_theory t, double complex s
         case LG_AERO_QUASI_STEADY: c[ch] = 1.0; break;
         case LG_AERO_JONES: c[ch] = lg_aero_jones(sj); break;
         case LG_AERO_THEODORSEN:
-            if (creal(s) != 0.0)
-                return false;
+            if (creal(s) != 0.0) return false;
             c[ch] = lg_aero_theodorsen(cimag(sj));
             break;
         }
@@ -363,16 +351,13 @@ int lg_aero_Q_laplace(const lg_aero_model *m, lg_aero_theory t, double complex s
                       double complex *Q, lg_err *err)
 {
     int st = check_model(m, err);
-    if (st != LG_AERO_OK)
-        return st;
-    if (!Q)
-        return fail(err, LG_AERO_EINVAL, "aero: no output matrix");
+    if (st != LG_AERO_OK) return st;
+    if (!Q) return fail(err, LG_AERO_EINVAL, "aero: no output matrix");
     if (!isfinite(creal(s)) || !isfinite(cimag(s)))
         return fail(err, LG_AERO_ENONFINITE, "aero: non-finite frequency");
     int n = m->n;
     double complex *c = lg_malloc((size_t)(m->r > 0 ? m->r : 1) * sizeof *c);
-    if (!c)
-        return fail(err, LG_AERO_ENOMEM, "aero: out of memory");
+    if (!c) return fail(err, LG_AERO_ENOMEM, "aero: out of memory");
     if (!channel_c(m, t, s, c)) {
         lg_free(c);
         return fail(err, LG_AERO_ETHEORY,
@@ -403,7 +388,7 @@ int lg_aero_Q(const lg_aero_model *m, lg_aero_theory t, double k, double complex
 /* --- state space ------------------------------------------------------------- */
 
 typedef struct ss_layout {
-    int n, N, nlag;   /* nlag: lag states per channel (0 or 2) */
+    int n, N, nlag; /* nlag: lag states per channel (0 or 2) */
     double qdyn, qb, qbb, U;
 } ss_layout;
 
@@ -454,8 +439,7 @@ static void ss_lags(const lg_aero_model *m, const ss_layout *L, double *Am, doub
 static bool finite_matrix(int n, const double *A)
 {
     for (size_t i = 0; i < (size_t)n * (size_t)n; i++)
-        if (!isfinite(A[i]))
-            return false;
+        if (!isfinite(A[i])) return false;
     return true;
 }
 
@@ -464,8 +448,7 @@ int lg_aero_state_space(const lg_aero_model *m, lg_aero_theory t, const double *
                         double **Am, double **Bm, lg_err *err)
 {
     int st = check_model(m, err);
-    if (st != LG_AERO_OK)
-        return st;
+    if (st != LG_AERO_OK) return st;
     if (!M || !K || !N || !Am || !Bm)
         return fail(err, LG_AERO_EINVAL, "aero: state space: missing argument");
     *Am = *Bm = NULL;
@@ -477,8 +460,13 @@ int lg_aero_state_space(const lg_aero_model *m, lg_aero_theory t, const double *
     int n = m->n;
     if (!finite_matrix(n, M) || !finite_matrix(n, K) || (C && !finite_matrix(n, C)))
         return fail(err, LG_AERO_ENONFINITE, "aero: a NaN or infinite matrix entry");
-    ss_layout L = {n, 0, t == LG_AERO_JONES ? 2 : 0, 0.5 * rho * U * U,
-                   0.5 * rho * U * m->bref, 0.5 * rho * m->bref * m->bref, U};
+    ss_layout L = {n,
+                   0,
+                   t == LG_AERO_JONES ? 2 : 0,
+                   0.5 * rho * U * U,
+                   0.5 * rho * U * m->bref,
+                   0.5 * rho * m->bref * m->bref,
+                   U};
     L.N = 2 * n + L.nlag * m->r;
     size_t NN = (size_t)L.N * (size_t)L.N;
     double *a = lg_calloc(NN, sizeof *a), *b = lg_calloc(NN, sizeof *b);
@@ -527,8 +515,7 @@ int lg_aero_gauss_legendre(int npts, double y0, double y1, double *x, double *w)
             legendre(npts, t, &p, &dp);
             double dt = p / dp;
             t -= dt;
-            if (fabs(dt) <= 1e-16)
-                break;
+            if (fabs(dt) <= 1e-16) break;
         }
         legendre(npts, t, &p, &dp);
         double wt = 2.0 / ((1.0 - t * t) * dp * dp);

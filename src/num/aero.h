@@ -75,7 +75,7 @@ typedef enum lg_aero_status {
     LG_AERO_EINVAL,     /* bad arguments: n, sizes, a non-positive semi-chord */
     LG_AERO_ENONFINITE, /* a NaN or infinite input */
     LG_AERO_ENOMEM,
-    LG_AERO_ETHEORY     /* the theory cannot do that (Theodorsen off the imaginary axis) */
+    LG_AERO_ETHEORY /* the theory cannot do that (Theodorsen off the imaginary axis) */
 } lg_aero_status;
 
 typedef enum lg_aero_theory {

@@ -21,7 +21,8 @@
 
 /* Every failure goes through here: err gets the message and the public
  * code of status (lg_aeroelastic_status_code); returns status. */
-#define fail(err, status, ...) lg_err_fail(err, lg_aeroelastic_status_code, status, __VA_ARGS__)
+#define fail(err, status, ...) \
+    lg_err_fail(err, lg_aeroelastic_status_code, status, __VA_ARGS__)
 
 #define TWO_PI 6.283185307179586476925286766559
 /* Re p > UNSTABLE_RTOL |p| (p-k), or g > UNSTABLE_RTOL (k method), counts as
@@ -44,7 +45,6 @@
 /* Negative in-vacuo omega^2 below -this times the largest is an unstable
  * structure. */
 #define VACUO_NEG_RTOL 1e-10
-
 
 static size_t at(int i, int j, int ncols) { return (size_t)i * (size_t)ncols + (size_t)j; }
 
@@ -86,34 +86,36 @@ lg_status lg_aeroelastic_point_status_code(int status)
     return status == LG_AEROELASTIC_PT_NOCONV ? LG_ERR_NUMERIC : LG_OK;
 }
 
-static int from_eig(int st) { return st == LG_EIG_ENOMEM ? LG_AEROELASTIC_ENOMEM : LG_AEROELASTIC_EEIGEN; }
-static int from_aero(int st) { return st == LG_AERO_ENOMEM ? LG_AEROELASTIC_ENOMEM : LG_AEROELASTIC_EAERO; }
+static int from_eig(int st)
+{
+    return st == LG_EIG_ENOMEM ? LG_AEROELASTIC_ENOMEM : LG_AEROELASTIC_EEIGEN;
+}
+static int from_aero(int st)
+{
+    return st == LG_AERO_ENOMEM ? LG_AEROELASTIC_ENOMEM : LG_AEROELASTIC_EAERO;
+}
 
 /* --- arguments ---------------------------------------------------------------- */
 
 static bool finite_square(int n, const double *A)
 {
     for (size_t i = 0; i < (size_t)n * (size_t)n; i++)
-        if (!isfinite(A[i]))
-            return false;
+        if (!isfinite(A[i])) return false;
     return true;
 }
 
 static double max_abs(int n, const double *A)
 {
     double m = 0.0;
-    for (size_t i = 0; i < (size_t)n * (size_t)n; i++)
-        m = fmax(m, fabs(A[i]));
+    for (size_t i = 0; i < (size_t)n * (size_t)n; i++) m = fmax(m, fabs(A[i]));
     return m;
 }
 
 static bool any_nonzero(int n, const double *A)
 {
-    if (!A)
-        return false;
+    if (!A) return false;
     for (size_t i = 0; i < (size_t)n * (size_t)n; i++)
-        if (A[i] != 0.0)
-            return true;
+        if (A[i] != 0.0) return true;
     return false;
 }
 
@@ -142,8 +144,7 @@ static int check_problem(const lg_aeroelastic_problem *P, lg_aeroelastic_opts *o
 static int check_sweep(const double *x, int count, bool increasing, const char *what,
                        lg_err *err)
 {
-    if (!x || count < 1)
-        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no %s given", what);
+    if (!x || count < 1) return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no %s given", what);
     for (int i = 0; i < count; i++) {
         if (!isfinite(x[i]) || !(x[i] > 0.0))
             return fail(err, LG_AEROELASTIC_EINVAL, "flutter: %s %d (%g) is not positive",
@@ -161,32 +162,32 @@ static int check_sweep(const double *x, int count, bool increasing, const char *
 typedef struct flutter_ws {
     const lg_aeroelastic_problem *P;
     lg_aeroelastic_opts o;
-    int n, N;                 /* coordinates; pencil size (2n p-k, n k method) */
-    double b;                 /* reference semi-chord */
-    double *A, *B;            /* p-k real pencil, N x N */
-    double complex *CA, *CB;  /* k-method complex pencil, n x n */
-    double complex *Q, *Q0;   /* n x n: Q(k), and Q(0) for a real root */
-    double complex *lam;      /* N */
-    bool *fin;                /* N */
-    double complex *vec;      /* N x N, vector j at j*N */
-    double *macm;             /* n x N: MAC of mode m's reference with root r */
-    bool *taken;              /* N: roots already assigned */
-    int *assign;              /* n: the root assigned to each mode, or -1 */
-    double *amac;             /* n: its MAC */
+    int n, N;                         /* coordinates; pencil size (2n p-k, n k method) */
+    double b;                         /* reference semi-chord */
+    double *A, *B;                    /* p-k real pencil, N x N */
+    double complex *CA, *CB;          /* k-method complex pencil, n x n */
+    double complex *Q, *Q0;           /* n x n: Q(k), and Q(0) for a real root */
+    double complex *lam;              /* N */
+    bool *fin;                        /* N */
+    double complex *vec;              /* N x N, vector j at j*N */
+    double *macm;                     /* n x N: MAC of mode m's reference with root r */
+    bool *taken;                      /* N: roots already assigned */
+    int *assign;                      /* n: the root assigned to each mode, or -1 */
+    double *amac;                     /* n: its MAC */
     double complex *phi, *phi_prev;   /* n x n: mode m's vector at m*n, now and before */
     double complex *root, *root_prev; /* n: mode m's root p (p-k) or lambda (k) */
-    double complex *ptmp;     /* n: one mode's vector during a refinement */
-    double *omega0;           /* n */
+    double complex *ptmp;             /* n: one mode's vector during a refinement */
+    double *omega0;                   /* n */
     /* the local p-k solution (pk_local): T(p) = M p^2 + Cb p + Kb, scaled */
-    double *Kb, *Cb;          /* n x n */
-    double complex *J;        /* (n+1) x (n+1): the bordered Newton matrix */
-    double complex *rhs;      /* n + 1 */
-    double complex *lphi;     /* n x n: each mode's vector from the local solution */
-    double complex *lroot;    /* n: its root */
-    int *lstatus;             /* n: its status (OK or REAL) */
-    double mass_scale;        /* max |M_ij| */
-    double freq_scale;        /* sqrt(max |K_ij| / max |M_ij|), or 1 */
-    lg_err *err;              /* the caller's (may be NULL) */
+    double *Kb, *Cb;       /* n x n */
+    double complex *J;     /* (n+1) x (n+1): the bordered Newton matrix */
+    double complex *rhs;   /* n + 1 */
+    double complex *lphi;  /* n x n: each mode's vector from the local solution */
+    double complex *lroot; /* n: its root */
+    int *lstatus;          /* n: its status (OK or REAL) */
+    double mass_scale;     /* max |M_ij| */
+    double freq_scale;     /* sqrt(max |K_ij| / max |M_ij|), or 1 */
+    lg_err *err;           /* the caller's (may be NULL) */
 } flutter_ws;
 
 /* Where a mode is tracked from: every mode's reference vector and root. */
@@ -197,17 +198,16 @@ typedef struct track_ref {
 
 static void ws_free(flutter_ws *w)
 {
-    void *blocks[] = {w->A,    w->B,     w->CA,   w->CB,       w->Q,    w->Q0,
-                      w->lam,  w->fin,   w->vec,  w->macm,     w->taken, w->assign,
-                      w->amac, w->phi,   w->phi_prev, w->root, w->root_prev, w->ptmp,
-                      w->omega0, w->Kb, w->Cb, w->J, w->rhs, w->lphi, w->lroot, w->lstatus};
-    for (size_t i = 0; i < sizeof blocks / sizeof blocks[0]; i++)
-        lg_free(blocks[i]);
+    void *blocks[] = {w->A,        w->B,    w->CA,        w->CB,    w->Q,      w->Q0,   w->lam,
+                      w->fin,      w->vec,  w->macm,      w->taken, w->assign, w->amac, w->phi,
+                      w->phi_prev, w->root, w->root_prev, w->ptmp,  w->omega0, w->Kb,   w->Cb,
+                      w->J,        w->rhs,  w->lphi,      w->lroot, w->lstatus};
+    for (size_t i = 0; i < sizeof blocks / sizeof blocks[0]; i++) lg_free(blocks[i]);
     memset(w, 0, sizeof *w);
 }
 
-static int ws_init(flutter_ws *w, const lg_aeroelastic_problem *P, const lg_aeroelastic_opts *o,
-                   bool pk, lg_err *err)
+static int ws_init(flutter_ws *w, const lg_aeroelastic_problem *P,
+                   const lg_aeroelastic_opts *o, bool pk, lg_err *err)
 {
     memset(w, 0, sizeof *w);
     w->P = P;
@@ -218,8 +218,7 @@ static int ws_init(flutter_ws *w, const lg_aeroelastic_problem *P, const lg_aero
     w->mass_scale = max_abs(w->n, P->M);
     double kmax = max_abs(w->n, P->K);
     w->freq_scale = w->mass_scale > 0.0 && kmax > 0.0 ? sqrt(kmax / w->mass_scale) : 1.0;
-    if (!(w->mass_scale > 0.0))
-        w->mass_scale = 1.0;
+    if (!(w->mass_scale > 0.0)) w->mass_scale = 1.0;
     w->err = err;
     size_t n = (size_t)w->n, N = (size_t)w->N;
     if (pk) {
@@ -254,10 +253,9 @@ static int ws_init(flutter_ws *w, const lg_aeroelastic_problem *P, const lg_aero
     }
     w->omega0 = lg_malloc(n * sizeof *w->omega0);
     bool ok = (pk ? w->A && w->B : w->CA && w->CB) && w->Q && w->Q0 && w->lam && w->fin &&
-              w->vec && w->macm && w->taken && w->assign && w->amac && w->phi &&
-              w->phi_prev && w->root && w->root_prev && w->ptmp && w->omega0 &&
-              (!pk || (w->Kb && w->Cb && w->J && w->rhs && w->lphi && w->lroot &&
-                      w->lstatus));
+              w->vec && w->macm && w->taken && w->assign && w->amac && w->phi && w->phi_prev &&
+              w->root && w->root_prev && w->ptmp && w->omega0 &&
+              (!pk || (w->Kb && w->Cb && w->J && w->rhs && w->lphi && w->lroot && w->lstatus));
     if (!ok) {
         ws_free(w);
         return fail(err, LG_AEROELASTIC_ENOMEM, "flutter: out of memory");
@@ -281,8 +279,7 @@ static int vacuo_modes(flutter_ws *w)
     const lg_aeroelastic_problem *P = w->P;
     int n = w->n;
     int st = lg_eig_pencil_real(n, P->K, P->M, w->lam, w->fin, w->vec, w->err);
-    if (st != LG_EIG_OK)
-        return from_eig(st);
+    if (st != LG_EIG_OK) return from_eig(st);
     double top = 0.0;
     for (int j = 0; j < n; j++) {
         if (!w->fin[j])
@@ -294,8 +291,7 @@ static int vacuo_modes(flutter_ws *w)
     for (int m = 0; m < n; m++) {
         int best = -1;
         for (int j = 0; j < n; j++)
-            if (!w->taken[j] && (best < 0 || creal(w->lam[j]) < creal(w->lam[best])))
-                best = j;
+            if (!w->taken[j] && (best < 0 || creal(w->lam[j]) < creal(w->lam[best]))) best = j;
         w->taken[best] = true;
         double w2 = creal(w->lam[best]);
         if (w2 < -VACUO_NEG_RTOL * top)
@@ -312,8 +308,7 @@ static int vacuo_modes(flutter_ws *w)
 
 static bool candidate(const flutter_ws *w, int r, bool pk)
 {
-    if (!w->fin[r])
-        return false;
+    if (!w->fin[r]) return false;
     return pk ? cimag(w->lam[r]) >= 0.0 : creal(w->lam[r]) > 0.0;
 }
 
@@ -348,13 +343,13 @@ static void assign_roots(flutter_ws *w, int count, int vlen, bool pk, const trac
             for (int r = 0; r < count; r++)
                 if (w->assign[m] < 0 && !w->taken[r])
                     best = fmax(best, w->macm[at(m, r, count)]);
-        if (best < 0.0)
-            return;
+        if (best < 0.0) return;
         int bm = -1, br = -1;
         double bd = INFINITY;
         for (int m = 0; m < n; m++)
             for (int r = 0; r < count; r++) {
-                if (w->assign[m] >= 0 || w->taken[r] || w->macm[at(m, r, count)] < best - MAC_TIE)
+                if (w->assign[m] >= 0 || w->taken[r] ||
+                    w->macm[at(m, r, count)] < best - MAC_TIE)
                     continue;
                 double d = root_distance(w->lam[r], ref->root[m]);
                 if (d < bd) {
@@ -386,8 +381,7 @@ static int pk_split(flutter_ws *w, double U, double k)
         st = lg_aero_Q(P->aero, P->theory, 0.0, w->Q0, w->err);
         stiff = w->Q0;
     }
-    if (st != LG_AERO_OK)
-        return from_aero(st);
+    if (st != LG_AERO_OK) return from_aero(st);
     double q = 0.5 * P->rho * U * U, qb = q * w->b / U;
     for (size_t il = 0; il < (size_t)n * (size_t)n; il++) {
         w->Kb[il] = P->K[il] - q * creal(stiff[il]);
@@ -401,8 +395,7 @@ static int pk_eig(flutter_ws *w, double U, double k)
     const lg_aeroelastic_problem *P = w->P;
     int n = w->n, N = w->N;
     int st = pk_split(w, U, k);
-    if (st != LG_AEROELASTIC_OK)
-        return st;
+    if (st != LG_AEROELASTIC_OK) return st;
     /* In the time and mass units of the structure (p = ws p^, rows over
      * ms) every block is of order one: QZ's backward error is relative to
      * the whole pencil, and M of 1e12 beside the identity blocks would
@@ -422,18 +415,16 @@ static int pk_eig(flutter_ws *w, double U, double k)
         }
     }
     st = lg_eig_pencil_real(N, w->A, w->B, w->lam, w->fin, w->vec, w->err);
-    if (st != LG_EIG_OK)
-        return from_eig(st);
+    if (st != LG_EIG_OK) return from_eig(st);
     for (int j = 0; j < N; j++)
-        if (w->fin[j])
-            w->lam[j] *= ws;
+        if (w->fin[j]) w->lam[j] *= ws;
     return LG_AEROELASTIC_OK;
 }
 
 typedef struct pk_root {
     double complex p;
     double mac;
-    int status;   /* lg_aeroelastic_point_status */
+    int status; /* lg_aeroelastic_point_status */
 } pk_root;
 
 /* The next k: the fixed-point value k + f, or the secant step on
@@ -444,8 +435,7 @@ typedef struct pk_root {
  * about to turn real has none), and would cycle. */
 static double pk_next_k(double k, double f, double kprev, double fprev)
 {
-    if (!isfinite(kprev) || f == fprev)
-        return k + f;
+    if (!isfinite(kprev) || f == fprev) return k + f;
     double step = -f * (k - kprev) / (f - fprev);
     if (isfinite(step) && k + step > 0.0 && step * f > 0.0 && fabs(step) <= 2.0 * fabs(f))
         return k + step;
@@ -462,8 +452,7 @@ static int pk_track(flutter_ws *w, double U, double k0, int j, const track_ref *
     out->status = LG_AEROELASTIC_PT_NOCONV;
     for (int it = 0; it < w->o.maxiter; it++) {
         int st = pk_eig(w, U, k);
-        if (st != LG_AEROELASTIC_OK)
-            return st;
+        if (st != LG_AEROELASTIC_OK) return st;
         assign_roots(w, w->N, w->N, true, ref);
         int r = w->assign[j];
         if (r < 0)
@@ -485,7 +474,7 @@ static int pk_track(flutter_ws *w, double U, double k0, int j, const track_ref *
         fprev = f;
         k = fmax(next, kmin);
     }
-    return LG_AEROELASTIC_OK;   /* status NOCONV: the last iterate's values */
+    return LG_AEROELASTIC_OK; /* status NOCONV: the last iterate's values */
 }
 
 static lg_aeroelastic_point pk_point(double U, double b, const pk_root *r)
@@ -521,8 +510,7 @@ static int k_eig(flutter_ws *w, double k)
     const lg_aeroelastic_problem *P = w->P;
     int n = w->n;
     int st = lg_aero_Q(P->aero, P->theory, k, w->Q, w->err);
-    if (st != LG_AERO_OK)
-        return from_aero(st);
+    if (st != LG_AERO_OK) return from_aero(st);
     double c = P->rho * w->b * w->b / (2.0 * k * k);
     for (size_t i = 0; i < (size_t)n * (size_t)n; i++) {
         w->CA[i] = P->M[i] + c * w->Q[i];
@@ -551,14 +539,18 @@ static lg_aeroelastic_point k_point(double k, double b, double complex lam, doub
 
 static lg_aeroelastic_point k_point_none(double k)
 {
-    lg_aeroelastic_point pt = {NAN, k, NAN, NAN, NAN, NAN, NAN, NAN, 0.0, LG_AEROELASTIC_PT_NONE};
+    lg_aeroelastic_point pt = {NAN, k,   NAN, NAN, NAN,
+                               NAN, NAN, NAN, 0.0, LG_AEROELASTIC_PT_NONE};
     return pt;
 }
 
 static double k_damping(double complex lam) { return cimag(lam) / creal(lam) - UNSTABLE_RTOL; }
 static bool k_unstable(const lg_aeroelastic_point *pt) { return pt->g - UNSTABLE_RTOL > 0.0; }
 /* A point a k-method crossing may start or end at: a root was found. */
-static bool k_usable(const lg_aeroelastic_point *pt) { return pt->status == LG_AEROELASTIC_PT_OK; }
+static bool k_usable(const lg_aeroelastic_point *pt)
+{
+    return pt->status == LG_AEROELASTIC_PT_OK;
+}
 
 /* --- Brent's method ------------------------------------------------------------ */
 
@@ -589,8 +581,12 @@ static int brent(root_fn f, void *ctx, double a, double b, double fa, double fb,
             d = e = b - a;
         }
         if (fabs(fc) < fabs(fb)) {
-            a = b; b = c; c = a;
-            fa = fb; fb = fc; fc = fa;
+            a = b;
+            b = c;
+            c = a;
+            fa = fb;
+            fb = fc;
+            fc = fa;
         }
         double tol = 2.0 * DBL_EPSILON * fabs(b) + 0.5 * xtol, m = 0.5 * (c - b);
         if (fabs(m) <= tol || fb == 0.0) {
@@ -607,10 +603,8 @@ static int brent(root_fn f, void *ctx, double a, double b, double fa, double fb,
                 p = s * (2.0 * m * qa * (qa - r) - (b - a) * (r - 1.0));
                 q = (qa - 1.0) * (r - 1.0) * (s - 1.0);
             }
-            if (p > 0.0)
-                q = -q;
-            else
-                p = -p;
+            if (p > 0.0) q = -q;
+            else p = -p;
             if (2.0 * p < fmin(3.0 * m * q - fabs(tol * q), fabs(e * q))) {
                 e = d;
                 d = p / q;
@@ -624,8 +618,7 @@ static int brent(root_fn f, void *ctx, double a, double b, double fa, double fb,
         fa = fb;
         b += fabs(d) > tol ? d : (m > 0.0 ? tol : -tol);
         int st = f(ctx, b, &fb);
-        if (st != 0)
-            return st;
+        if (st != 0) return st;
     }
     return -1;
 }
@@ -661,8 +654,7 @@ static int add_crossing(lg_aeroelastic_result *r, const lg_aeroelastic_crossing 
 static int by_speed(const void *pa, const void *pb)
 {
     const lg_aeroelastic_crossing *a = pa, *b = pb;
-    if (a->speed != b->speed)
-        return a->speed < b->speed ? -1 : 1;
+    if (a->speed != b->speed) return a->speed < b->speed ? -1 : 1;
     return a->mode - b->mode;
 }
 
@@ -678,8 +670,7 @@ static void finish_result(lg_aeroelastic_result *r, const flutter_ws *w)
             break;
         }
     for (int i = 0; i < r->npoints * r->nmodes; i++)
-        if (r->points[i].status == LG_AEROELASTIC_PT_NOCONV)
-            r->nunconverged++;
+        if (r->points[i].status == LG_AEROELASTIC_PT_NOCONV) r->nunconverged++;
 }
 
 static double crossing_fraction(double f0, double f1) { return f0 / (f0 - f1); }
@@ -720,10 +711,8 @@ static bool complex_solve(int m, double complex *J, double complex *x)
     for (int c = 0; c < m; c++) {
         int piv = c;
         for (int r = c + 1; r < m; r++)
-            if (cnorm1(J[at(r, c, m)]) > cnorm1(J[at(piv, c, m)]))
-                piv = r;
-        if (!(cnorm1(J[at(piv, c, m)]) > 0.0))
-            return false;
+            if (cnorm1(J[at(r, c, m)]) > cnorm1(J[at(piv, c, m)])) piv = r;
+        if (!(cnorm1(J[at(piv, c, m)]) > 0.0)) return false;
         if (piv != c) {
             for (int l = 0; l < m; l++) {
                 double complex t = J[at(c, l, m)];
@@ -735,20 +724,17 @@ static bool complex_solve(int m, double complex *J, double complex *x)
             x[piv] = t;
         }
         double complex inv = crecip(J[at(c, c, m)]);
-        J[at(c, c, m)] = inv;   /* kept for the back substitution */
+        J[at(c, c, m)] = inv; /* kept for the back substitution */
         for (int r = c + 1; r < m; r++) {
             double complex f = J[at(r, c, m)] * inv;
-            if (f == 0.0)
-                continue;
-            for (int l = c + 1; l < m; l++)
-                J[at(r, l, m)] -= f * J[at(c, l, m)];
+            if (f == 0.0) continue;
+            for (int l = c + 1; l < m; l++) J[at(r, l, m)] -= f * J[at(c, l, m)];
             x[r] -= f * x[c];
         }
     }
     for (int c = m - 1; c >= 0; c--) {
         double complex sum = x[c];
-        for (int l = c + 1; l < m; l++)
-            sum -= J[at(c, l, m)] * x[l];
+        for (int l = c + 1; l < m; l++) sum -= J[at(c, l, m)] * x[l];
         x[c] = sum * J[at(c, c, m)];
     }
     return true;
@@ -785,10 +771,8 @@ static double pk_newton_step(flutter_ws *w, double complex *p, const double comp
     }
     w->J[at(n, n, m)] = 0.0;
     w->rhs[n] = 1.0 - vphi;
-    if (!complex_solve(m, w->J, w->rhs))
-        return NAN;
-    for (int l = 0; l < n; l++)
-        phi[l] += w->rhs[l];
+    if (!complex_solve(m, w->J, w->rhs)) return NAN;
+    for (int l = 0; l < n; l++) phi[l] += w->rhs[l];
     ph += w->rhs[n];
     *p = ph * ws;
     double step = cabs(w->rhs[n]) / fmax(cabs(ph), DBL_MIN);
@@ -801,10 +785,8 @@ static bool pk_newton(flutter_ws *w, double complex *p, const double complex *v,
 {
     for (int s = 0; s < 12; s++) {
         double step = pk_newton_step(w, p, v, phi);
-        if (!isfinite(step))
-            return false;
-        if (step <= 1e-13)
-            return true;
+        if (!isfinite(step)) return false;
+        if (step <= 1e-13) return true;
     }
     return false;
 }
@@ -833,20 +815,18 @@ static bool pk_local(flutter_ws *w, double U, double k0, const double complex *v
         /* One Newton step per k while k still moves (it squares the root's
          * error, and k's fixed point converges only linearly anyway); once
          * k is consistent, Newton to the end at that k and check again. */
-        if (pk_split_quiet(w, U, k) != LG_AEROELASTIC_OK || !isfinite(pk_newton_step(w, p, v, phi)))
+        if (pk_split_quiet(w, U, k) != LG_AEROELASTIC_OK ||
+            !isfinite(pk_newton_step(w, p, v, phi)))
             return false;
         double kp = cimag(*p) * w->b / U;
         double f = kp - k;
         if (fabs(f) <= w->o.ktol * fmax(k, kmin)) {
-            if (!pk_newton(w, p, v, phi))
-                return false;
+            if (!pk_newton(w, p, v, phi)) return false;
             kp = cimag(*p) * w->b / U;
             f = kp - k;
-            if (kp > 10.0 * kmin && fabs(f) <= w->o.ktol * fmax(k, kmin))
-                return true;
+            if (kp > 10.0 * kmin && fabs(f) <= w->o.ktol * fmax(k, kmin)) return true;
         }
-        if (!(kp > 10.0 * kmin))
-            return false;
+        if (!(kp > 10.0 * kmin)) return false;
         double next = pk_next_k(k, f, kprev, fprev);
         kprev = k;
         fprev = f;
@@ -880,12 +860,9 @@ static bool pk_local_verified(const flutter_ws *w)
         double own = cabs(p - w->root_prev[j]);
         double mac = lg_eig_mac(n, phi, w->phi_prev + (size_t)j * (size_t)n);
         for (int l = 0; l < n; l++) {
-            if (l == j)
-                continue;
-            if (l > j && root_distance(w->lroot[l], p) <= 1e-6)
-                return false;
-            if (cabs(p - w->root_prev[l]) <= own)
-                return false;
+            if (l == j) continue;
+            if (l > j && root_distance(w->lroot[l], p) <= 1e-6) return false;
+            if (cabs(p - w->root_prev[l]) <= own) return false;
             if (lg_eig_mac(n, phi, w->phi_prev + (size_t)l * (size_t)n) > mac - MAC_TIE)
                 return false;
         }
@@ -899,7 +876,7 @@ typedef struct pk_refine_ctx {
     flutter_ws *w;
     int mode;
     track_ref ref;
-    double U0, U1, w0, w1;  /* bracket and the mode's frequencies at its ends */
+    double U0, U1, w0, w1; /* bracket and the mode's frequencies at its ends */
     pk_root last;
 } pk_refine_ctx;
 
@@ -910,12 +887,12 @@ static bool pk_refine_local(flutter_ws *w, pk_refine_ctx *c, double U, double om
     int n = w->n, j = c->mode;
     const double complex *v = c->ref.phi + (size_t)j * (size_t)n;
     double complex p = CMPLX(creal(c->ref.root[j]), omega);
-    if (!w->o.continuation || !pk_local(w, U, omega * w->b / U, v, &p, w->ptmp))
-        return false;
+    if (!w->o.continuation || !pk_local(w, U, omega * w->b / U, v, &p, w->ptmp)) return false;
     double own = cabs(p - c->ref.root[j]), mac = lg_eig_mac(n, w->ptmp, v);
     for (int l = 0; l < n; l++)
-        if (l != j && (cabs(p - c->ref.root[l]) <= own ||
-                       lg_eig_mac(n, w->ptmp, c->ref.phi + (size_t)l * (size_t)n) > mac - MAC_TIE))
+        if (l != j &&
+            (cabs(p - c->ref.root[l]) <= own ||
+             lg_eig_mac(n, w->ptmp, c->ref.phi + (size_t)l * (size_t)n) > mac - MAC_TIE))
             return false;
     c->last = (pk_root){p, mac, LG_AEROELASTIC_PT_OK};
     return true;
@@ -932,10 +909,8 @@ static int pk_refine_eval(void *vctx, double U, double *fx)
         return 0;
     }
     int st = pk_track(w, U, omega * w->b / U, c->mode, &c->ref, &c->last, w->ptmp);
-    if (st != LG_AEROELASTIC_OK)
-        return st;
-    if (c->last.status == LG_AEROELASTIC_PT_NOCONV)
-        return -1;
+    if (st != LG_AEROELASTIC_OK) return st;
+    if (c->last.status == LG_AEROELASTIC_PT_NOCONV) return -1;
     *fx = pk_damping(c->last.p);
     return 0;
 }
@@ -954,15 +929,21 @@ static int pk_crossing(flutter_ws *w, int j, const lg_aeroelastic_point *pa,
     cr->speed = pa->speed + t * (pb->speed - pa->speed);
     cr->omega = pa->p_im + t * (pb->p_im - pa->p_im);
     cr->k = cr->omega * w->b / cr->speed;
-    cr->divergence = pa->status == LG_AEROELASTIC_PT_REAL || pb->status == LG_AEROELASTIC_PT_REAL;
+    cr->divergence =
+        pa->status == LG_AEROELASTIC_PT_REAL || pb->status == LG_AEROELASTIC_PT_REAL;
     if (w->o.refine) {
-        pk_refine_ctx c = {w, j, bracket_ref(w, cr->onset), pa->speed, pb->speed,
-                           pa->p_im, pb->p_im, {0.0, 0.0, 0}};
+        pk_refine_ctx c = {w,
+                           j,
+                           bracket_ref(w, cr->onset),
+                           pa->speed,
+                           pb->speed,
+                           pa->p_im,
+                           pb->p_im,
+                           {0.0, 0.0, 0}};
         double root, fx;
-        int st = brent(pk_refine_eval, &c, pa->speed, pb->speed, fa, fb,
-                       w->o.rtol * pb->speed, &root);
-        if (st > 0)
-            return st;
+        int st = brent(pk_refine_eval, &c, pa->speed, pb->speed, fa, fb, w->o.rtol * pb->speed,
+                       &root);
+        if (st > 0) return st;
         if (st == 0 && quietly_ok(w, pk_refine_eval, &c, root, &fx)) {
             lg_aeroelastic_point pt = pk_point(root, w->b, &c.last);
             cr->refined = true;
@@ -983,12 +964,10 @@ static double pk_predict_omega(const flutter_ws *w, const lg_aeroelastic_result 
                                const double *speeds, int i, int j)
 {
     double last = cimag(w->root_prev[j]);
-    if (i < 2)
-        return last;
+    if (i < 2) return last;
     const lg_aeroelastic_point *p1 = &r->points[at(i - 1, j, w->n)];
     const lg_aeroelastic_point *p2 = &r->points[at(i - 2, j, w->n)];
-    if (p1->status != LG_AEROELASTIC_PT_OK || p2->status != LG_AEROELASTIC_PT_OK)
-        return last;
+    if (p1->status != LG_AEROELASTIC_PT_OK || p2->status != LG_AEROELASTIC_PT_OK) return last;
     double guess = p1->omega + (p1->omega - p2->omega) * (speeds[i] - speeds[i - 1]) /
                                    (speeds[i - 1] - speeds[i - 2]);
     return guess > 0.0 ? guess : last;
@@ -996,7 +975,8 @@ static double pk_predict_omega(const flutter_ws *w, const lg_aeroelastic_result 
 
 /* All modes at speed i by continuation; false (nothing changed) when a
  * mode needs QZ. */
-static bool pk_local_speed(flutter_ws *w, lg_aeroelastic_result *r, const double *speeds, int i)
+static bool pk_local_speed(flutter_ws *w, lg_aeroelastic_result *r, const double *speeds,
+                           int i)
 {
     int n = w->n;
     double U = speeds[i];
@@ -1012,14 +992,13 @@ static bool pk_local_speed(flutter_ws *w, lg_aeroelastic_result *r, const double
         } else {
             double omega = pk_predict_omega(w, r, speeds, i, j);
             w->lroot[j] = CMPLX(creal(w->root_prev[j]), omega);
-            ok = prev == LG_AEROELASTIC_PT_OK && pk_local(w, U, omega * w->b / U, v, &w->lroot[j], phi);
+            ok = prev == LG_AEROELASTIC_PT_OK &&
+                 pk_local(w, U, omega * w->b / U, v, &w->lroot[j], phi);
         }
-        if (!ok)
-            return false;
+        if (!ok) return false;
         w->lstatus[j] = prev;
     }
-    if (!pk_local_verified(w))
-        return false;
+    if (!pk_local_verified(w)) return false;
     for (int j = 0; j < n; j++) {
         const double complex *phi = w->lphi + (size_t)j * (size_t)n;
         pk_root root = {w->lroot[j], lg_eig_mac(n, phi, w->phi_prev + (size_t)j * (size_t)n),
@@ -1043,26 +1022,27 @@ static int pk_speed(flutter_ws *w, lg_aeroelastic_result *r, const double *speed
     for (int j = 0; j < n && !local; j++) {
         pk_root root;
         double omega = pk_predict_omega(w, r, speeds, i, j);
-        int st = pk_track(w, U, omega * w->b / U, j, &ref, &root, w->phi + (size_t)j * (size_t)n);
-        if (st != LG_AEROELASTIC_OK)
-            return st;
+        int st =
+            pk_track(w, U, omega * w->b / U, j, &ref, &root, w->phi + (size_t)j * (size_t)n);
+        if (st != LG_AEROELASTIC_OK) return st;
         w->root[j] = root.p;
         r->points[at(i, j, n)] = pk_point(U, w->b, &root);
     }
     for (int j = 0; j < n; j++)
         for (int l = j + 1; l < n; l++)
-            if (root_distance(w->root[l], w->root[j]) <= SAME_ROOT_RTOL)
-                r->nambiguous++;
+            if (root_distance(w->root[l], w->root[j]) <= SAME_ROOT_RTOL) r->nambiguous++;
     return LG_AEROELASTIC_OK;
 }
 
 /* A point a p-k crossing may start or end at: its iteration converged. */
-static bool pk_usable(const lg_aeroelastic_point *pt) { return pt->status != LG_AEROELASTIC_PT_NOCONV; }
+static bool pk_usable(const lg_aeroelastic_point *pt)
+{
+    return pt->status != LG_AEROELASTIC_PT_NOCONV;
+}
 
 static void pk_start(flutter_ws *w)
 {
-    for (int j = 0; j < w->n; j++)
-        w->root[j] = CMPLX(0.0, w->omega0[j]);
+    for (int j = 0; j < w->n; j++) w->root[j] = CMPLX(0.0, w->omega0[j]);
 }
 
 /* --- the k sweep ------------------------------------------------------------------ */
@@ -1080,12 +1060,10 @@ static int k_refine_eval(void *vctx, double k, double *fx)
     k_refine_ctx *c = vctx;
     flutter_ws *w = c->w;
     int st = k_eig(w, k);
-    if (st != LG_AEROELASTIC_OK)
-        return st;
+    if (st != LG_AEROELASTIC_OK) return st;
     assign_roots(w, w->n, w->n, false, &c->ref);
     int r = w->assign[c->mode];
-    if (r < 0)
-        return -1;
+    if (r < 0) return -1;
     c->lam = w->lam[r];
     c->mac = w->amac[c->mode];
     *fx = k_damping(c->lam);
@@ -1110,8 +1088,7 @@ static int k_crossing(flutter_ws *w, int j, const lg_aeroelastic_point *pa,
         double root, fx;
         double xtol = 0.1 * w->o.rtol * fmin(pa->k, pb->k);
         int st = brent(k_refine_eval, &c, pa->k, pb->k, fa, fb, xtol, &root);
-        if (st > 0)
-            return st;
+        if (st > 0) return st;
         if (st == 0 && quietly_ok(w, k_refine_eval, &c, root, &fx)) {
             lg_aeroelastic_point pt = k_point(root, w->b, c.lam, c.mac);
             cr->refined = true;
@@ -1129,8 +1106,7 @@ static int k_point_at(flutter_ws *w, lg_aeroelastic_result *r, const double *kva
     double k = kvals[i];
     int n = w->n;
     int st = k_eig(w, k);
-    if (st != LG_AEROELASTIC_OK)
-        return st;
+    if (st != LG_AEROELASTIC_OK) return st;
     save_references(w);
     track_ref ref = bracket_ref(w, false);
     assign_roots(w, n, n, false, &ref);
@@ -1171,37 +1147,39 @@ static int k_check(const lg_aeroelastic_problem *prob, lg_err *err)
  * in-vacuo modes, crossings between neighbouring points) is the same. */
 typedef struct sweep_method {
     lg_aeroelastic_method method;
-    bool pk;                    /* for ws_init */
-    bool increasing;            /* the sweep's values must increase */
-    const char *what;           /* the sweep's values, for messages */
+    bool pk;          /* for ws_init */
+    bool increasing;  /* the sweep's values must increase */
+    const char *what; /* the sweep's values, for messages */
     int (*check)(const lg_aeroelastic_problem *prob, lg_err *err); /* or NULL */
-    void (*start)(flutter_ws *w);                 /* the reference roots */
+    void (*start)(flutter_ws *w);                                  /* the reference roots */
     int (*point)(flutter_ws *w, lg_aeroelastic_result *r, const double *x, int i);
-    bool (*usable)(const lg_aeroelastic_point *pt);   /* may bound a crossing */
+    bool (*usable)(const lg_aeroelastic_point *pt); /* may bound a crossing */
     bool (*unstable)(const lg_aeroelastic_point *pt);
     int (*crossing)(flutter_ws *w, int j, const lg_aeroelastic_point *pa,
                     const lg_aeroelastic_point *pb, lg_aeroelastic_crossing *cr);
 } sweep_method;
 
-static const sweep_method PK_SWEEP = {LG_AEROELASTIC_PK, true, true, "speeds", NULL,
-                                      pk_start, pk_speed, pk_usable, pk_unstable, pk_crossing};
-static const sweep_method K_SWEEP = {LG_AEROELASTIC_K, false, false, "reduced frequencies", k_check,
-                                     k_start, k_point_at, k_usable, k_unstable, k_crossing};
+static const sweep_method PK_SWEEP = {
+    LG_AEROELASTIC_PK, true,     true,      "speeds",    NULL,
+    pk_start,          pk_speed, pk_usable, pk_unstable, pk_crossing};
+static const sweep_method K_SWEEP = {
+    LG_AEROELASTIC_K, false,     false,      "reduced frequencies",
+    k_check,          k_start,   k_point_at, k_usable,
+    k_unstable,       k_crossing};
 
 /* The crossings of each mode's stability between points i-1 and i. */
 static int crossings_at(const sweep_method *sm, flutter_ws *w, lg_aeroelastic_result *r, int i)
 {
     int n = w->n;
     for (int j = 0; j < n; j++) {
-        const lg_aeroelastic_point *pa = &r->points[at(i - 1, j, n)], *pb = &r->points[at(i, j, n)];
+        const lg_aeroelastic_point *pa = &r->points[at(i - 1, j, n)],
+                                   *pb = &r->points[at(i, j, n)];
         if (!sm->usable(pa) || !sm->usable(pb) || sm->unstable(pa) == sm->unstable(pb))
             continue;
         lg_aeroelastic_crossing cr;
         int st = sm->crossing(w, j, pa, pb, &cr);
-        if (st == LG_AEROELASTIC_OK)
-            st = add_crossing(r, &cr);
-        if (st != LG_AEROELASTIC_OK)
-            return st;
+        if (st == LG_AEROELASTIC_OK) st = add_crossing(r, &cr);
+        if (st != LG_AEROELASTIC_OK) return st;
     }
     return LG_AEROELASTIC_OK;
 }
@@ -1209,36 +1187,27 @@ static int crossings_at(const sweep_method *sm, flutter_ws *w, lg_aeroelastic_re
 static int sweep(const sweep_method *sm, const lg_aeroelastic_problem *prob, const double *x,
                  int count, lg_aeroelastic_result *out, lg_err *err)
 {
-    if (!out)
-        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no result");
+    if (!out) return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no result");
     memset(out, 0, sizeof *out);
     lg_aeroelastic_opts o;
     int st = check_problem(prob, &o, err);
-    if (st == LG_AEROELASTIC_OK)
-        st = check_sweep(x, count, sm->increasing, sm->what, err);
-    if (st == LG_AEROELASTIC_OK && sm->check)
-        st = sm->check(prob, err);
-    if (st != LG_AEROELASTIC_OK)
-        return st;
+    if (st == LG_AEROELASTIC_OK) st = check_sweep(x, count, sm->increasing, sm->what, err);
+    if (st == LG_AEROELASTIC_OK && sm->check) st = sm->check(prob, err);
+    if (st != LG_AEROELASTIC_OK) return st;
     flutter_ws w;
-    if ((st = ws_init(&w, prob, &o, sm->pk, err)) != LG_AEROELASTIC_OK)
-        return st;
+    if ((st = ws_init(&w, prob, &o, sm->pk, err)) != LG_AEROELASTIC_OK) return st;
     if (result_alloc(out, sm->method, prob, count) != LG_AEROELASTIC_OK) {
         ws_free(&w);
         return fail(err, LG_AEROELASTIC_ENOMEM, "flutter: out of memory");
     }
     st = vacuo_modes(&w);
-    if (st == LG_AEROELASTIC_OK)
-        sm->start(&w);
+    if (st == LG_AEROELASTIC_OK) sm->start(&w);
     for (int i = 0; i < count && st == LG_AEROELASTIC_OK; i++) {
         st = sm->point(&w, out, x, i);
-        if (st == LG_AEROELASTIC_OK && i > 0)
-            st = crossings_at(sm, &w, out, i);
+        if (st == LG_AEROELASTIC_OK && i > 0) st = crossings_at(sm, &w, out, i);
     }
-    if (st == LG_AEROELASTIC_OK)
-        finish_result(out, &w);
-    else
-        lg_aeroelastic_result_free(out);
+    if (st == LG_AEROELASTIC_OK) finish_result(out, &w);
+    else lg_aeroelastic_result_free(out);
     if (st == LG_AEROELASTIC_ENOMEM) {
         /* one message for every allocation that failed, inner ones too */
         lg_err_clear(err);
@@ -1249,21 +1218,20 @@ static int sweep(const sweep_method *sm, const lg_aeroelastic_problem *prob, con
 }
 
 int lg_aeroelastic_pk(const lg_aeroelastic_problem *prob, const double *speeds, int nspeeds,
-                  lg_aeroelastic_result *out, lg_err *err)
+                      lg_aeroelastic_result *out, lg_err *err)
 {
     return sweep(&PK_SWEEP, prob, speeds, nspeeds, out, err);
 }
 
 int lg_aeroelastic_k(const lg_aeroelastic_problem *prob, const double *kvals, int nk,
-                 lg_aeroelastic_result *out, lg_err *err)
+                     lg_aeroelastic_result *out, lg_err *err)
 {
     return sweep(&K_SWEEP, prob, kvals, nk, out, err);
 }
 
 void lg_aeroelastic_result_free(lg_aeroelastic_result *r)
 {
-    if (!r)
-        return;
+    if (!r) return;
     lg_free(r->points);
     lg_free(r->omega0);
     lg_free(r->crossings);
@@ -1274,8 +1242,7 @@ void lg_aeroelastic_result_free(lg_aeroelastic_result *r)
 
 void lg_aeroelastic_divergence_result_free(lg_aeroelastic_divergence_result *d)
 {
-    if (!d)
-        return;
+    if (!d) return;
     lg_free(d->shape);
     lg_free(d->roots);
     memset(d, 0, sizeof *d);
@@ -1294,31 +1261,26 @@ static void divergence_roots(int n, const double complex *lam, const bool *fin,
 {
     int lowest = -1;
     for (int j = 0; j < n; j++) {
-        if (!fin[j] || cimag(lam[j]) != 0.0 || !(creal(lam[j]) > 0.0))
-            continue;
+        if (!fin[j] || cimag(lam[j]) != 0.0 || !(creal(lam[j]) > 0.0)) continue;
         d->roots[d->nroots++] = creal(lam[j]);
-        if (lowest < 0 || creal(lam[j]) < creal(lam[lowest]))
-            lowest = j;
+        if (lowest < 0 || creal(lam[j]) < creal(lam[lowest])) lowest = j;
     }
     qsort(d->roots, (size_t)d->nroots, sizeof *d->roots, ascending);
-    if (lowest < 0)
-        return;
+    if (lowest < 0) return;
     d->found = true;
     d->qdyn = creal(lam[lowest]);
     for (int i = 0; i < n; i++)
         d->shape[i] = creal(vec[(size_t)lowest * (size_t)n + (size_t)i]);
 }
 
-int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob, lg_aeroelastic_divergence_result *out,
-                          lg_err *err)
+int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob,
+                              lg_aeroelastic_divergence_result *out, lg_err *err)
 {
-    if (!out)
-        return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no result");
+    if (!out) return fail(err, LG_AEROELASTIC_EINVAL, "flutter: no result");
     memset(out, 0, sizeof *out);
     lg_aeroelastic_opts o;
     int st = check_problem(prob, &o, err);
-    if (st != LG_AEROELASTIC_OK)
-        return st;
+    if (st != LG_AEROELASTIC_OK) return st;
     int n = prob->n;
     size_t nn = (size_t)n * (size_t)n;
     double *A0 = lg_malloc(nn * sizeof *A0);
@@ -1332,20 +1294,17 @@ int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob, lg_aeroelastic
     } else if ((st = lg_aero_matrices(prob->aero, prob->theory, A0, NULL, NULL, err)) !=
                LG_AERO_OK) {
         st = from_aero(st);
-    } else if ((st = lg_eig_pencil_real(n, prob->K, A0, lam, fin, vec, err)) !=
-               LG_EIG_OK) {
+    } else if ((st = lg_eig_pencil_real(n, prob->K, A0, lam, fin, vec, err)) != LG_EIG_OK) {
         st = from_eig(st);
     } else {
         divergence_roots(n, lam, fin, vec, out);
-        if (out->found)
-            out->speed = sqrt(2.0 * out->qdyn / prob->rho);
+        if (out->found) out->speed = sqrt(2.0 * out->qdyn / prob->rho);
     }
     lg_free(A0);
     lg_free(lam);
     lg_free(vec);
     lg_free(fin);
-    if (st != LG_AEROELASTIC_OK)
-        lg_aeroelastic_divergence_result_free(out);
+    if (st != LG_AEROELASTIC_OK) lg_aeroelastic_divergence_result_free(out);
     return st;
 }
 
@@ -1353,22 +1312,22 @@ int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob, lg_aeroelastic
 
 static bool section_finite(const lg_aeroelastic_section *s)
 {
-    const double v[] = {s->b,           s->a,   s->x_alpha, s->r_alpha2, s->mu,
-                        s->omega_h, s->omega_alpha, s->rho, s->zeta_h,    s->zeta_alpha};
+    const double v[] = {s->b,       s->a,           s->x_alpha, s->r_alpha2, s->mu,
+                        s->omega_h, s->omega_alpha, s->rho,     s->zeta_h,   s->zeta_alpha};
     for (size_t i = 0; i < sizeof v / sizeof v[0]; i++)
-        if (!isfinite(v[i]))
-            return false;
+        if (!isfinite(v[i])) return false;
     return true;
 }
 
-int lg_aeroelastic_section_build(const lg_aeroelastic_section *s, lg_aeroelastic_section_system *out,
-                             lg_err *err)
+int lg_aeroelastic_section_build(const lg_aeroelastic_section *s,
+                                 lg_aeroelastic_section_system *out, lg_err *err)
 {
     if (!s || !out)
         return fail(err, LG_AEROELASTIC_EINVAL, "flutter: section: missing argument");
     memset(out, 0, sizeof *out);
     if (!section_finite(s))
-        return fail(err, LG_AEROELASTIC_ENONFINITE, "flutter: section: a non-finite parameter");
+        return fail(err, LG_AEROELASTIC_ENONFINITE,
+                    "flutter: section: a non-finite parameter");
     if (!(s->b > 0.0) || !(s->mu > 0.0) || !(s->rho > 0.0) || !(s->omega_alpha > 0.0) ||
         s->omega_h < 0.0 || s->zeta_h < 0.0 || s->zeta_alpha < 0.0)
         return fail(err, LG_AEROELASTIC_EINVAL,
@@ -1377,7 +1336,8 @@ int lg_aeroelastic_section_build(const lg_aeroelastic_section *s, lg_aeroelastic
     if (!(s->r_alpha2 > s->x_alpha * s->x_alpha))
         return fail(err, LG_AEROELASTIC_EINVAL,
                     "flutter: section: r_alpha^2 (%g) must exceed x_alpha^2 (%g) for a "
-                    "positive-definite mass matrix", s->r_alpha2, s->x_alpha * s->x_alpha);
+                    "positive-definite mass matrix",
+                    s->r_alpha2, s->x_alpha * s->x_alpha);
     double m = s->mu * 3.14159265358979323846 * s->rho * s->b * s->b;
     double S = m * s->b * s->x_alpha, Ia = m * s->b * s->b * s->r_alpha2;
     out->mass = m;
@@ -1394,12 +1354,11 @@ int lg_aeroelastic_section_build(const lg_aeroelastic_section *s, lg_aeroelastic
 
 void lg_aeroelastic_section_system_free(lg_aeroelastic_section_system *sys)
 {
-    if (sys)
-        lg_aero_model_free(&sys->aero);
+    if (sys) lg_aero_model_free(&sys->aero);
 }
 
-lg_aeroelastic_problem lg_aeroelastic_section_problem(const lg_aeroelastic_section_system *sys, double rho,
-                                              lg_aero_theory theory)
+lg_aeroelastic_problem lg_aeroelastic_section_problem(const lg_aeroelastic_section_system *sys,
+                                                      double rho, lg_aero_theory theory)
 {
     lg_aeroelastic_problem p;
     memset(&p, 0, sizeof p);

@@ -49,24 +49,27 @@
 
 typedef enum lg_aeroelastic_status {
     LG_AEROELASTIC_OK = 0,
-    LG_AEROELASTIC_EINVAL,     /* bad arguments (sizes, speeds, density, C with the k method) */
+    LG_AEROELASTIC_EINVAL, /* bad arguments (sizes, speeds, density, C with the k method) */
     LG_AEROELASTIC_ENONFINITE, /* a NaN or infinite input */
     LG_AEROELASTIC_ENOMEM,
-    LG_AEROELASTIC_ESTRUCT,    /* M singular, or the structure unstable at U = 0 */
-    LG_AEROELASTIC_EEIGEN,     /* an eigen solution failed */
-    LG_AEROELASTIC_EAERO       /* the aerodynamic model failed */
+    LG_AEROELASTIC_ESTRUCT, /* M singular, or the structure unstable at U = 0 */
+    LG_AEROELASTIC_EEIGEN,  /* an eigen solution failed */
+    LG_AEROELASTIC_EAERO    /* the aerodynamic model failed */
 } lg_aeroelastic_status;
 
-typedef enum lg_aeroelastic_method { LG_AEROELASTIC_PK = 0, LG_AEROELASTIC_K } lg_aeroelastic_method;
+typedef enum lg_aeroelastic_method {
+    LG_AEROELASTIC_PK = 0,
+    LG_AEROELASTIC_K
+} lg_aeroelastic_method;
 
 typedef struct lg_aeroelastic_opts {
-    double ktol;  /* p-k: |k_new - k| <= ktol max(k, kmin) is converged (1e-9) */
-    int maxiter;  /* p-k: iterations per mode and speed (200) */
-    double kmin;  /* p-k: floor on k; a root with Im p b/U below it is a real
-                   * (zero-frequency) root, its aerodynamics evaluated at kmin,
-                   * where Theodorsen's Im C(k)/k ~ ln k is finite (1e-4) */
-    double rtol;  /* crossing refinement: relative tolerance on the speed (1e-10) */
-    bool refine;  /* refine crossings (true) */
+    double ktol;       /* p-k: |k_new - k| <= ktol max(k, kmin) is converged (1e-9) */
+    int maxiter;       /* p-k: iterations per mode and speed (200) */
+    double kmin;       /* p-k: floor on k; a root with Im p b/U below it is a real
+                        * (zero-frequency) root, its aerodynamics evaluated at kmin,
+                        * where Theodorsen's Im C(k)/k ~ ln k is finite (1e-4) */
+    double rtol;       /* crossing refinement: relative tolerance on the speed (1e-10) */
+    bool refine;       /* refine crossings (true) */
     bool continuation; /* p-k: solve each speed from the last by Newton's method on
                         * the bordered eigenproblem, verified, with QZ where it is in
                         * doubt (true); false: QZ at every iteration */
@@ -76,31 +79,31 @@ lg_aeroelastic_opts lg_aeroelastic_default_opts(void);
 
 typedef struct lg_aeroelastic_problem {
     int n;
-    const double *M, *C, *K;     /* n x n row-major; C may be NULL */
-    double rho;                  /* air density, > 0 */
-    const lg_aero_model *aero;   /* aero->n == n; aero->bref is b */
+    const double *M, *C, *K;   /* n x n row-major; C may be NULL */
+    double rho;                /* air density, > 0 */
+    const lg_aero_model *aero; /* aero->n == n; aero->bref is b */
     lg_aero_theory theory;
     const lg_aeroelastic_opts *opts; /* NULL: lg_aeroelastic_default_opts() */
 } lg_aeroelastic_problem;
 
 typedef enum lg_aeroelastic_point_status {
     LG_AEROELASTIC_PT_OK = 0,
-    LG_AEROELASTIC_PT_REAL,    /* p-k: a real (zero-frequency) root; g undefined (NaN) */
-    LG_AEROELASTIC_PT_NOCONV,  /* p-k: k did not converge (values of the last iterate) */
-    LG_AEROELASTIC_PT_NONE     /* k method: no root with omega^2 > 0 left for the mode */
+    LG_AEROELASTIC_PT_REAL,   /* p-k: a real (zero-frequency) root; g undefined (NaN) */
+    LG_AEROELASTIC_PT_NOCONV, /* p-k: k did not converge (values of the last iterate) */
+    LG_AEROELASTIC_PT_NONE    /* k method: no root with omega^2 > 0 left for the mode */
 } lg_aeroelastic_point_status;
 
 typedef struct lg_aeroelastic_point {
-    double speed;    /* U */
-    double k;        /* omega b / U */
-    double omega;    /* rad/s */
+    double speed; /* U */
+    double k;     /* omega b / U */
+    double omega; /* rad/s */
     double freq_hz;
-    double g;        /* p-k: 2 Re p / Im p; k method: the required structural damping */
-    double zeta;     /* p-k: -Re p / |p|; k method: -g/2 */
+    double g;          /* p-k: 2 Re p / Im p; k method: the required structural damping */
+    double zeta;       /* p-k: -Re p / |p|; k method: -g/2 */
     double p_re, p_im; /* p-k: the root p; k method: (g omega / 2, omega) */
-    double mac;      /* correlation with the same mode at the previous point
-                      * (first point: with its in-vacuo mode) */
-    int status;      /* lg_aeroelastic_point_status */
+    double mac;        /* correlation with the same mode at the previous point
+                        * (first point: with its in-vacuo mode) */
+    int status;        /* lg_aeroelastic_point_status */
 } lg_aeroelastic_point;
 
 typedef struct lg_aeroelastic_crossing {
@@ -115,42 +118,42 @@ typedef struct lg_aeroelastic_result {
     lg_aeroelastic_method method;
     lg_aero_theory theory;
     int n;
-    int nmodes;                 /* = n */
-    int npoints;                /* speeds (p-k) or reduced frequencies (k) */
-    lg_aeroelastic_point *points;   /* point i of mode j at points[i*nmodes + j] */
-    double *omega0;             /* nmodes in-vacuo natural frequencies, rad/s */
+    int nmodes;                   /* = n */
+    int npoints;                  /* speeds (p-k) or reduced frequencies (k) */
+    lg_aeroelastic_point *points; /* point i of mode j at points[i*nmodes + j] */
+    double *omega0;               /* nmodes in-vacuo natural frequencies, rad/s */
     int ncrossings;
     lg_aeroelastic_crossing *crossings; /* in order of speed */
-    size_t capcrossings;        /* allocated length of crossings */
-    bool flutter;               /* an onset crossing that is not divergence */
-    lg_aeroelastic_crossing first;  /* when flutter: the lowest-speed such onset */
-    int nunconverged;           /* points with status NOCONV */
-    int nambiguous;             /* p-k: two modes converged on one root at a speed */
-    int ncontinued;             /* p-k: speeds solved by continuation (no QZ) */
+    size_t capcrossings;                /* allocated length of crossings */
+    bool flutter;                       /* an onset crossing that is not divergence */
+    lg_aeroelastic_crossing first;      /* when flutter: the lowest-speed such onset */
+    int nunconverged;                   /* points with status NOCONV */
+    int nambiguous;                     /* p-k: two modes converged on one root at a speed */
+    int ncontinued;                     /* p-k: speeds solved by continuation (no QZ) */
 } lg_aeroelastic_result;
 
 /* The p-k method at nspeeds strictly increasing positive speeds. */
 int lg_aeroelastic_pk(const lg_aeroelastic_problem *prob, const double *speeds, int nspeeds,
-                  lg_aeroelastic_result *out, lg_err *err);
+                      lg_aeroelastic_result *out, lg_err *err);
 
 /* The k method at nk positive reduced frequencies, in the order given
  * (tracking follows that order; descending k is ascending speed). */
 int lg_aeroelastic_k(const lg_aeroelastic_problem *prob, const double *kvals, int nk,
-                 lg_aeroelastic_result *out, lg_err *err);
+                     lg_aeroelastic_result *out, lg_err *err);
 
 void lg_aeroelastic_result_free(lg_aeroelastic_result *r);
 
 typedef struct lg_aeroelastic_divergence_result {
     bool found;
-    double qdyn;        /* lowest positive divergence dynamic pressure */
-    double speed;       /* sqrt(2 qdyn / rho) */
-    double *shape;      /* n: its shape (unit 2-norm, largest entry positive) */
+    double qdyn;   /* lowest positive divergence dynamic pressure */
+    double speed;  /* sqrt(2 qdyn / rho) */
+    double *shape; /* n: its shape (unit 2-norm, largest entry positive) */
     int nroots;
-    double *roots;      /* all positive real divergence pressures, ascending */
+    double *roots; /* all positive real divergence pressures, ascending */
 } lg_aeroelastic_divergence_result;
 
-int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob, lg_aeroelastic_divergence_result *out,
-                          lg_err *err);
+int lg_aeroelastic_divergence(const lg_aeroelastic_problem *prob,
+                              lg_aeroelastic_divergence_result *out, lg_err *err);
 void lg_aeroelastic_divergence_result_free(lg_aeroelastic_divergence_result *d);
 
 /* --- the typical section ---------------------------------------------------- */
@@ -160,31 +163,31 @@ void lg_aeroelastic_divergence_result_free(lg_aeroelastic_divergence_result *d);
  * K = diag(m omega_h^2, I_alpha omega_alpha^2), uncoupled viscous damping
  * C = diag(2 zeta_h m omega_h, 2 zeta_alpha I_alpha omega_alpha). */
 typedef struct lg_aeroelastic_section {
-    double b;           /* semi-chord */
-    double a;           /* elastic axis, semi-chords aft of mid-chord */
-    double x_alpha;     /* centre of mass, semi-chords aft of the elastic axis */
-    double r_alpha2;    /* (radius of gyration about the elastic axis / b)^2 */
-    double mu;          /* mass ratio m / (pi rho b^2) */
+    double b;                    /* semi-chord */
+    double a;                    /* elastic axis, semi-chords aft of mid-chord */
+    double x_alpha;              /* centre of mass, semi-chords aft of the elastic axis */
+    double r_alpha2;             /* (radius of gyration about the elastic axis / b)^2 */
+    double mu;                   /* mass ratio m / (pi rho b^2) */
     double omega_h, omega_alpha; /* uncoupled natural frequencies, rad/s */
-    double rho;         /* air density */
+    double rho;                  /* air density */
     double zeta_h, zeta_alpha;   /* structural damping ratios (0 for none) */
 } lg_aeroelastic_section;
 
 typedef struct lg_aeroelastic_section_system {
     double M[4], C[4], K[4];
-    double mass;        /* m per unit span */
+    double mass; /* m per unit span */
     lg_aero_model aero;
 } lg_aeroelastic_section_system;
 
-int lg_aeroelastic_section_build(const lg_aeroelastic_section *s, lg_aeroelastic_section_system *out,
-                             lg_err *err);
+int lg_aeroelastic_section_build(const lg_aeroelastic_section *s,
+                                 lg_aeroelastic_section_system *out, lg_err *err);
 void lg_aeroelastic_section_system_free(lg_aeroelastic_section_system *sys);
 
 /* A problem over a built section (pointers into *sys; C NULL when undamped).
  * rho is the flight condition's density; the section's own rho fixed its
  * mass through mu, so passing the same value keeps mu as given. */
-lg_aeroelastic_problem lg_aeroelastic_section_problem(const lg_aeroelastic_section_system *sys, double rho,
-                                              lg_aero_theory theory);
+lg_aeroelastic_problem lg_aeroelastic_section_problem(const lg_aeroelastic_section_system *sys,
+                                                      double rho, lg_aero_theory theory);
 
 const char *lg_aeroelastic_status_name(int status);
 /* The public code of a status: LG_ERR_NOMEM, LG_ERR_USAGE for

@@ -20,7 +20,8 @@
 
 lg_dae_options lg_dae_default_options(void)
 {
-    lg_dae_options o = {LG_ODE_DEFAULT_RTOL, LG_ODE_DEFAULT_ATOL, LG_ODE_DEFAULT_MAX_STEPS, 0.0};
+    lg_dae_options o = {LG_ODE_DEFAULT_RTOL, LG_ODE_DEFAULT_ATOL, LG_ODE_DEFAULT_MAX_STEPS,
+                        0.0};
     return o;
 }
 
@@ -31,11 +32,11 @@ typedef struct dae_run {
     SUNMatrix A;
     SUNLinearSolver ls;
     void *mem;
-    char cb_msg[LG_ODE_MSG_MAX];        /* handed to the residual */
-    bool fatal, recoverable;            /* what the residual last reported */
+    char cb_msg[LG_ODE_MSG_MAX]; /* handed to the residual */
+    bool fatal, recoverable;     /* what the residual last reported */
     double cb_t;
-    int bad_component;                  /* a non-finite residual's index, or -1 */
-    char cb_last[LG_ODE_MSG_MAX];       /* the residual's last failure message */
+    int bad_component;            /* a non-finite residual's index, or -1 */
+    char cb_last[LG_ODE_MSG_MAX]; /* the residual's last failure message */
     char sundials_msg[LG_ODE_MSG_MAX];
 } dae_run;
 
@@ -75,7 +76,8 @@ static void error_handler(int code, const char *module, const char *function, ch
 {
     dae_run *run = data;
     if (code > 0) return;
-    lg_ode_sundials_message(run->sundials_msg, sizeof run->sundials_msg, module, function, msg);
+    lg_ode_sundials_message(run->sundials_msg, sizeof run->sundials_msg, module, function,
+                            msg);
 }
 
 /* ---- setup and teardown ---- */
@@ -158,12 +160,13 @@ static void report_residual_failure(const dae_run *run, lg_ode_report *rep, doub
 {
     if (run->fatal)
         lg_ode_report_fail(rep, LG_ODE_RHS_FAILED, t, "%.200s",
-                    run->cb_last[0] ? run->cb_last : "the residual returned an error");
+                           run->cb_last[0] ? run->cb_last : "the residual returned an error");
     else if (run->bad_component >= 0)
-        lg_ode_report_fail(rep, LG_ODE_NONFINITE, t, "%.200s at t = %.10g", run->cb_last, run->cb_t);
+        lg_ode_report_fail(rep, LG_ODE_NONFINITE, t, "%.200s at t = %.10g", run->cb_last,
+                           run->cb_t);
     else
         lg_ode_report_fail(rep, LG_ODE_RHS_REPEATED, t, "last at t = %.10g%s%.180s", run->cb_t,
-                    run->cb_last[0] ? ": " : "", run->cb_last);
+                           run->cb_last[0] ? ": " : "", run->cb_last);
 }
 
 static void report_flag(const dae_run *run, int flag, const lg_dae_options *o,
@@ -176,15 +179,14 @@ static void report_flag(const dae_run *run, int flag, const lg_dae_options *o,
     switch (flag) {
     case IDA_RES_FAIL:
     case IDA_REP_RES_ERR:
-    case IDA_FIRST_RES_FAIL:
-        report_residual_failure(run, rep, t);
-        return;
+    case IDA_FIRST_RES_FAIL: report_residual_failure(run, rep, t); return;
     case IDA_TOO_MUCH_WORK:
-        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_WORK, t, "%ld steps, h = %.3g", o->max_steps, h);
+        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_WORK, t, "%ld steps, h = %.3g", o->max_steps,
+                           h);
         return;
     case IDA_TOO_MUCH_ACC:
-        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_ACC, t, "rtol = %.3g, atol = %.3g; loosen them",
-                    o->rtol, o->atol);
+        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_ACC, t,
+                           "rtol = %.3g, atol = %.3g; loosen them", o->rtol, o->atol);
         return;
     case IDA_ERR_FAIL:
     case IDA_CONV_FAIL:
@@ -192,18 +194,24 @@ static void report_flag(const dae_run *run, int flag, const lg_dae_options *o,
         if (run->recoverable && fabs(run->cb_t - t) <= 1e3 * fabs(h) + 1e-12 * fabs(t)) {
             report_residual_failure(run, rep, t);
         } else if (stalled) {
-            lg_ode_report_fail(rep, LG_ODE_STEP_UNDERFLOW, t, "h = %.3g no longer advances t; the "
-                        "system is probably singular near this time", h);
+            lg_ode_report_fail(rep, LG_ODE_STEP_UNDERFLOW, t,
+                               "h = %.3g no longer advances t; the "
+                               "system is probably singular near this time",
+                               h);
         } else {
-            lg_ode_report_fail(rep, flag == IDA_ERR_FAIL ? LG_ODE_ERR_FAILURE : LG_ODE_CONV_FAILURE,
-                        t, "h = %.3g; the constraints may have become singular (dependent) "
-                        "here", h);
+            lg_ode_report_fail(
+                rep, flag == IDA_ERR_FAIL ? LG_ODE_ERR_FAILURE : LG_ODE_CONV_FAILURE, t,
+                "h = %.3g; the constraints may have become singular (dependent) "
+                "here",
+                h);
         }
         return;
     case IDA_LSETUP_FAIL:
     case IDA_LSOLVE_FAIL:
-        lg_ode_report_fail(rep, LG_ODE_LINSOL_FAILED, t, "h = %.3g; the constraints may have become "
-                    "dependent here", h);
+        lg_ode_report_fail(rep, LG_ODE_LINSOL_FAILED, t,
+                           "h = %.3g; the constraints may have become "
+                           "dependent here",
+                           h);
         return;
     case IDA_MEM_FAIL:
         lg_ode_report_fail(rep, LG_ODE_NOMEM, t, "%.200s", run->sundials_msg);
@@ -213,7 +221,8 @@ static void report_flag(const dae_run *run, int flag, const lg_dae_options *o,
         lg_ode_report_fail(rep, LG_ODE_BAD_INPUT, t, "%.200s", run->sundials_msg);
         return;
     default:
-        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, t, "IDA flag %d: %.200s", flag, run->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, t, "IDA flag %d: %.200s", flag,
+                           run->sundials_msg);
         return;
     }
 }

@@ -45,17 +45,17 @@ typedef int (*lg_dae_res_fn)(double t, const double *y, const double *yp, double
 typedef int (*lg_dae_out_fn)(double t, const double *y, const double *yp, void *user);
 
 typedef struct lg_dae_system {
-    int n;                      /* number of equations and variables, >= 1 */
-    lg_dae_res_fn res;          /* required */
-    const bool *algebraic;      /* n flags: true where y_i' does not appear in F;
-                                   NULL: none (an implicit ODE) */
-    void *user;                 /* passed to res */
+    int n;                 /* number of equations and variables, >= 1 */
+    lg_dae_res_fn res;     /* required */
+    const bool *algebraic; /* n flags: true where y_i' does not appear in F;
+                              NULL: none (an implicit ODE) */
+    void *user;            /* passed to res */
 } lg_dae_system;
 
 typedef struct lg_dae_options {
-    double rtol, atol;          /* scalar tolerances, > 0 and >= 0 */
-    long max_steps;             /* internal steps per output interval, > 0 */
-    double h_max;               /* largest internal step; 0 = no limit */
+    double rtol, atol; /* scalar tolerances, > 0 and >= 0 */
+    long max_steps;    /* internal steps per output interval, > 0 */
+    double h_max;      /* largest internal step; 0 = no limit */
 } lg_dae_options;
 
 /* rtol 1e-8, atol 1e-10, LG_ODE_DEFAULT_MAX_STEPS, no h_max. */

@@ -50,15 +50,16 @@
 static size_t ix(int i, int j, int ld) { return (size_t)i + (size_t)j * (size_t)ld; }
 static size_t count2(int a, int b) { return (size_t)a * (size_t)b; }
 
-static double *alloc_doubles(size_t count) { return malloc((count ? count : 1) * sizeof(double)); }
+static double *alloc_doubles(size_t count)
+{
+    return malloc((count ? count : 1) * sizeof(double));
+}
 
 /* "'q3'" when names are given, else "3" (1-based). */
 static const char *label(const lg_eig_opts *o, int i, char *buf, size_t len)
 {
-    if (o->names && o->names[i])
-        snprintf(buf, len, "'%s'", o->names[i]);
-    else
-        snprintf(buf, len, "%d", i + 1);
+    if (o->names && o->names[i]) snprintf(buf, len, "'%s'", o->names[i]);
+    else snprintf(buf, len, "%d", i + 1);
     return buf;
 }
 
@@ -105,8 +106,7 @@ lg_status lg_eig_status_code(int status)
 
 void lg_eig_result_free(lg_eig_result *r)
 {
-    if (!r)
-        return;
+    if (!r) return;
     free(r->modes);
     free(r->shape_storage);
     r->modes = NULL;
@@ -118,17 +118,16 @@ static int alloc_modes(lg_eig_result *out, int n, int nmodes)
 {
     out->modes = calloc((size_t)(nmodes > 0 ? nmodes : 1), sizeof *out->modes);
     out->shape_storage = alloc_doubles(count2(n, nmodes));
-    if (!out->modes || !out->shape_storage)
-        return LG_EIG_ENOMEM;
+    if (!out->modes || !out->shape_storage) return LG_EIG_ENOMEM;
     out->nmodes = nmodes;
-    for (int j = 0; j < nmodes; j++)
-        out->modes[j].shape = out->shape_storage + count2(n, j);
+    for (int j = 0; j < nmodes; j++) out->modes[j].shape = out->shape_storage + count2(n, j);
     return LG_EIG_OK;
 }
 
 /* ---- input checks ---------------------------------------------------- */
 
-static int check_finite(const char *what, const double *A, int n, const lg_eig_opts *o, lg_err *e)
+static int check_finite(const char *what, const double *A, int n, const lg_eig_opts *o,
+                        lg_err *e)
 {
     char a[64], b[64];
     for (int i = 0; i < n; i++)
@@ -142,12 +141,10 @@ static int check_finite(const char *what, const double *A, int n, const lg_eig_o
 
 static void mark_active(const double *A, int n, unsigned char *active)
 {
-    if (!A)
-        return;
+    if (!A) return;
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++)
-            if (A[count2(i, n) + (size_t)j] != 0.0)
-                active[i] = active[j] = 1;
+            if (A[count2(i, n) + (size_t)j] != 0.0) active[i] = active[j] = 1;
 }
 
 /* A coordinate whose rows and columns of M, C and K are all zero does not
@@ -156,18 +153,15 @@ static int check_idle_coordinates(int n, const double *M, const double *C, const
                                   const lg_eig_opts *o, lg_err *e)
 {
     unsigned char *active = calloc((size_t)n, 1);
-    if (!active)
-        return fail(e, LG_EIG_ENOMEM, "out of memory");
+    if (!active) return fail(e, LG_EIG_ENOMEM, "out of memory");
     mark_active(M, n, active);
     mark_active(K, n, active);
     mark_active(C, n, active);
     int idle = -1;
     for (int i = 0; i < n && idle < 0; i++)
-        if (!active[i])
-            idle = i;
+        if (!active[i]) idle = i;
     free(active);
-    if (idle < 0)
-        return LG_EIG_OK;
+    if (idle < 0) return LG_EIG_OK;
     char a[64];
     return fail(e, LG_EIG_EDEGENERATE, "coordinate %s has neither inertia nor stiffness",
                 label(o, idle, a, sizeof a));
@@ -177,8 +171,7 @@ static double max_abs(const double *A, size_t count)
 {
     double m = 0.0;
     for (size_t i = 0; i < count; i++)
-        if (fabs(A[i]) > m)
-            m = fabs(A[i]);
+        if (fabs(A[i]) > m) m = fabs(A[i]);
     return m;
 }
 
@@ -189,7 +182,7 @@ static bool all_zero(const double *A, size_t count) { return max_abs(A, count) =
 #define TILE 64
 
 typedef struct asymmetry {
-    double worst;       /* largest |A_ij - A_ji| */
+    double worst; /* largest |A_ij - A_ji| */
     int wi, wj;
 } asymmetry;
 
@@ -218,17 +211,15 @@ static bool is_symmetric(const char *sym, const double *A, int n, const lg_eig_o
 {
     asymmetry as = find_asymmetry(A, n);
     *exact = as.worst == 0.0;
-    if (as.worst <= LG_EIG_SYM_RTOL * max_abs(A, count2(n, n)))
-        return true;
+    if (as.worst <= LG_EIG_SYM_RTOL * max_abs(A, count2(n, n))) return true;
     char a[64], b[64];
     int wi = as.wi, wj = as.wj;
     /* a long name may truncate the note, which is fine for a note */
-    int len = snprintf(note, notelen,
-                       "%s is not symmetric: %s(%s, %s) = %.6g but %s(%s, %s) = %.6g", sym, sym,
-                       label(o, wi, a, sizeof a), label(o, wj, b, sizeof b),
-                       A[count2(wi, n) + (size_t)wj], sym, b, a, A[count2(wj, n) + (size_t)wi]);
-    if (len < 0)
-        note[0] = '\0';
+    int len =
+        snprintf(note, notelen, "%s is not symmetric: %s(%s, %s) = %.6g but %s(%s, %s) = %.6g",
+                 sym, sym, label(o, wi, a, sizeof a), label(o, wj, b, sizeof b),
+                 A[count2(wi, n) + (size_t)wj], sym, b, a, A[count2(wj, n) + (size_t)wi]);
+    if (len < 0) note[0] = '\0';
     return false;
 }
 
@@ -236,13 +227,13 @@ static bool is_symmetric(const char *sym, const double *A, int n, const lg_eig_o
 static double *symmetric_part(const double *A, int n)
 {
     double *S = alloc_doubles(count2(n, n));
-    if (!S)
-        return NULL;
+    if (!S) return NULL;
     for (int ib = 0; ib < n; ib += TILE)
         for (int jb = 0; jb <= ib; jb += TILE)
             for (int i = ib; i < ib + TILE && i < n; i++)
                 for (int j = jb; j < jb + TILE && j <= i; j++) {
-                    double v = 0.5 * (A[count2(i, n) + (size_t)j] + A[count2(j, n) + (size_t)i]);
+                    double v =
+                        0.5 * (A[count2(i, n) + (size_t)j] + A[count2(j, n) + (size_t)i]);
                     S[ix(i, j, n)] = v;
                     S[ix(j, i, n)] = v;
                 }
@@ -266,8 +257,7 @@ static double max_diag(const double *S, int n)
 {
     double m = 0.0;
     for (int i = 0; i < n; i++)
-        if (fabs(S[ix(i, i, n)]) > m)
-            m = fabs(S[ix(i, i, n)]);
+        if (fabs(S[ix(i, i, n)]) > m) m = fabs(S[ix(i, i, n)]);
     return m;
 }
 
@@ -285,8 +275,7 @@ static void symm_mult(const double *S, int n, int b, const double *X, int k, dou
             int lo = i - b > 0 ? i - b : 0, hi = i + b < n - 1 ? i + b : n - 1;
             const double *col = S + count2(n, i);
             double s = 0.0;
-            for (int l = lo; l <= hi; l++)
-                s += col[l] * x[l];
+            for (int l = lo; l <= hi; l++) s += col[l] * x[l];
             Y[ix(i, j, n)] = s;
         }
     }
@@ -296,14 +285,14 @@ static void symm_mult(const double *S, int n, int b, const double *X, int k, dou
 
 typedef struct reduction {
     int n, r, s;
-    bool rotated;       /* basis: eigenvectors of M; else a split of coordinates */
-    bool identity;      /* a split with nothing massless: the reduced problem is the full one */
-    int *massive;       /* split: r coordinate indices */
-    int *massless;      /* split: s coordinate indices */
-    double *U;          /* rotated: n x n eigenvectors of M, massless ones first */
-    const double *Mr, *Kr;      /* r x r reduced problem (the full matrices when identity) */
-    double *Mr_own, *Kr_own;    /* their storage when not borrowed */
-    double *X;          /* s x r: K_ss^{-1} K_sm, so massless part = -X * massive part */
+    bool rotated;  /* basis: eigenvectors of M; else a split of coordinates */
+    bool identity; /* a split with nothing massless: the reduced problem is the full one */
+    int *massive;  /* split: r coordinate indices */
+    int *massless; /* split: s coordinate indices */
+    double *U;     /* rotated: n x n eigenvectors of M, massless ones first */
+    const double *Mr, *Kr;   /* r x r reduced problem (the full matrices when identity) */
+    double *Mr_own, *Kr_own; /* their storage when not borrowed */
+    double *X;               /* s x r: K_ss^{-1} K_sm, so massless part = -X * massive part */
 } reduction;
 
 static void reduction_free(reduction *rd)
@@ -320,17 +309,16 @@ static void reduction_free(reduction *rd)
 /* K_red = K_mm - K_ms K_ss^{-1} K_sm.  Kmm (r x r) becomes K_red, Kss (s x s)
  * is destroyed.  *bad is the 0-based massless index where K_ss is singular,
  * -1 when it is only ill-conditioned. */
-static int condense(int r, int s, double *Kmm, const double *Ksm, double *Kss, double *X, int *bad)
+static int condense(int r, int s, double *Kmm, const double *Ksm, double *Kss, double *X,
+                    int *bad)
 {
     *bad = -1;
     lapack_int *ipiv = malloc((size_t)s * sizeof *ipiv);
-    if (!ipiv)
-        return LG_EIG_ENOMEM;
+    if (!ipiv) return LG_EIG_ENOMEM;
     double anorm = LAPACKE_dlange(LAPACK_COL_MAJOR, '1', s, s, Kss, s);
     lapack_int info = LAPACKE_dgetrf(LAPACK_COL_MAJOR, s, s, Kss, s, ipiv);
     double rcond = 0.0;
-    if (info == 0)
-        info = LAPACKE_dgecon(LAPACK_COL_MAJOR, '1', s, Kss, s, anorm, &rcond);
+    if (info == 0) info = LAPACKE_dgecon(LAPACK_COL_MAJOR, '1', s, Kss, s, anorm, &rcond);
     if (info > 0 || (info == 0 && rcond <= (double)s * DBL_EPSILON)) {
         *bad = info > 0 ? (int)info - 1 : -1;
         free(ipiv);
@@ -343,11 +331,10 @@ static int condense(int r, int s, double *Kmm, const double *Ksm, double *Kss, d
     memcpy(X, Ksm, count2(s, r) * sizeof *X);
     info = LAPACKE_dgetrs(LAPACK_COL_MAJOR, 'N', s, r, Kss, s, ipiv, X, s);
     free(ipiv);
-    if (info != 0)
-        return LG_EIG_ELAPACK;
+    if (info != 0) return LG_EIG_ELAPACK;
     cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, r, r, s, -1.0, Ksm, s, X, s, 1.0, Kmm,
                 r);
-    for (int j = 0; j < r; j++)     /* exact symmetry for the symmetric solvers */
+    for (int j = 0; j < r; j++) /* exact symmetry for the symmetric solvers */
         for (int i = 0; i < j; i++) {
             double v = 0.5 * (Kmm[ix(i, j, r)] + Kmm[ix(j, i, r)]);
             Kmm[ix(i, j, r)] = Kmm[ix(j, i, r)] = v;
@@ -358,8 +345,7 @@ static int condense(int r, int s, double *Kmm, const double *Ksm, double *Kss, d
 static int condense_message(int status, const reduction *rd, int bad, const lg_eig_opts *o,
                             lg_err *e)
 {
-    if (status == LG_EIG_ENOMEM)
-        return fail(e, status, "out of memory");
+    if (status == LG_EIG_ENOMEM) return fail(e, status, "out of memory");
     if (status != LG_EIG_EDEGENERATE)
         return fail(e, status, "LAPACK failed while condensing the massless coordinates");
     char a[64];
@@ -379,24 +365,21 @@ static void gather(const double *S, int n, const int *rows, int nr, const int *c
                    double *B)
 {
     for (int b = 0; b < nc; b++)
-        for (int a = 0; a < nr; a++)
-            B[ix(a, b, nr)] = S[ix(rows[a], cols[b], n)];
+        for (int a = 0; a < nr; a++) B[ix(a, b, nr)] = S[ix(rows[a], cols[b], n)];
 }
 
 /* Kr_own holds K_mm on entry and K_red on success. */
 static int condense_blocks(reduction *rd, double *Ksm, double *Kss, int *bad)
 {
     rd->X = alloc_doubles(count2(rd->s, rd->r));
-    if (!rd->X)
-        return LG_EIG_ENOMEM;
+    if (!rd->X) return LG_EIG_ENOMEM;
     return condense(rd->r, rd->s, rd->Kr_own, Ksm, Kss, rd->X, bad);
 }
 
 static bool zero_column(const double *S, int n, int j)
 {
     for (int i = 0; i < n; i++)
-        if (S[ix(i, j, n)] != 0.0)
-            return false;
+        if (S[ix(i, j, n)] != 0.0) return false;
     return true;
 }
 
@@ -406,16 +389,12 @@ static int reduce_split(const double *Ms, const double *Ks, int n, reduction *rd
     rd->n = n;
     rd->massive = malloc((size_t)n * sizeof(int));
     rd->massless = malloc((size_t)n * sizeof(int));
-    if (!rd->massive || !rd->massless)
-        return LG_EIG_ENOMEM;
+    if (!rd->massive || !rd->massless) return LG_EIG_ENOMEM;
     for (int i = 0; i < n; i++) {
-        if (zero_column(Ms, n, i))
-            rd->massless[rd->s++] = i;
-        else
-            rd->massive[rd->r++] = i;
+        if (zero_column(Ms, n, i)) rd->massless[rd->s++] = i;
+        else rd->massive[rd->r++] = i;
     }
-    if (rd->r == 0)
-        return LG_EIG_EMASS;
+    if (rd->r == 0) return LG_EIG_EMASS;
     if (rd->s == 0) {
         rd->identity = true;
         rd->Mr = Ms;
@@ -451,14 +430,11 @@ static int condense_rotated(reduction *rd, const double *Kt, const double *mu, i
     if (Mr && rd->Kr_own && Ksm && Kss) {
         for (int j = 0; j < r; j++) {
             Mr[ix(j, j, r)] = mu[s + j];
-            for (int i = 0; i < r; i++)
-                rd->Kr_own[ix(i, j, r)] = Kt[ix(s + i, s + j, n)];
-            for (int a = 0; a < s; a++)
-                Ksm[ix(a, j, s)] = Kt[ix(a, s + j, n)];
+            for (int i = 0; i < r; i++) rd->Kr_own[ix(i, j, r)] = Kt[ix(s + i, s + j, n)];
+            for (int a = 0; a < s; a++) Ksm[ix(a, j, s)] = Kt[ix(a, s + j, n)];
         }
         for (int b = 0; b < s; b++)
-            for (int a = 0; a < s; a++)
-                Kss[ix(a, b, s)] = Kt[ix(a, b, n)];
+            for (int a = 0; a < s; a++) Kss[ix(a, b, s)] = Kt[ix(a, b, n)];
         status = s > 0 ? condense_blocks(rd, Ksm, Kss, bad) : LG_EIG_OK;
     }
     free(Ksm);
@@ -493,19 +469,18 @@ static int reduce_rotated(const double *Ms, const double *Ks, int n, reduction *
     if (mu[0] < -tol) {
         status = fail(e, LG_EIG_EMASS,
                       "the mass matrix is not positive semi-definite: eigenvalue %.6g "
-                      "(largest %.6g)", mu[0], top);
+                      "(largest %.6g)",
+                      mu[0], top);
         goto done;
     }
-    while (rd->s < n && mu[rd->s] <= tol)
-        rd->s++;
+    while (rd->s < n && mu[rd->s] <= tol) rd->s++;
     rd->r = n - rd->s;
     cblas_dsymm(CblasColMajor, CblasLeft, CblasUpper, n, n, 1.0, Ks, n, rd->U, n, 0.0, T, n);
     cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, n, n, n, 1.0, rd->U, n, T, n, 0.0, Kt,
                 n);
     int bad = -1;
     status = condense_rotated(rd, Kt, mu, &bad);
-    if (status != LG_EIG_OK)
-        status = condense_message(status, rd, bad, o, e);
+    if (status != LG_EIG_OK) status = condense_message(status, rd, bad, o, e);
 done:
     free(mu);
     free(T);
@@ -517,28 +492,24 @@ done:
  * the reduction is the identity (then Z is Phi). */
 static int recover_shapes(const reduction *rd, const double *Z, int k, double *Phi)
 {
-    if (rd->identity)
-        return LG_EIG_OK;
+    if (rd->identity) return LG_EIG_OK;
     int n = rd->n, r = rd->r, s = rd->s;
     double *Y = alloc_doubles(count2(s, k));
-    if (!Y)
-        return LG_EIG_ENOMEM;
-    if (s > 0)   /* Y = X Z: the massless part is -Y */
-        cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, s, k, r, 1.0, rd->X, s, Z, r, 0.0,
-                    Y, s);
+    if (!Y) return LG_EIG_ENOMEM;
+    if (s > 0) /* Y = X Z: the massless part is -Y */
+        cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, s, k, r, 1.0, rd->X, s, Z, r,
+                    0.0, Y, s);
     if (!rd->rotated) {
         for (int j = 0; j < k; j++) {
-            for (int i = 0; i < r; i++)
-                Phi[ix(rd->massive[i], j, n)] = Z[ix(i, j, r)];
-            for (int a = 0; a < s; a++)
-                Phi[ix(rd->massless[a], j, n)] = -Y[ix(a, j, s)];
+            for (int i = 0; i < r; i++) Phi[ix(rd->massive[i], j, n)] = Z[ix(i, j, r)];
+            for (int a = 0; a < s; a++) Phi[ix(rd->massless[a], j, n)] = -Y[ix(a, j, s)];
         }
     } else {
-        cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, k, r, 1.0, rd->U + count2(n, s),
-                    n, Z, r, 0.0, Phi, n);
+        cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, k, r, 1.0,
+                    rd->U + count2(n, s), n, Z, r, 0.0, Phi, n);
         if (s > 0)
-            cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, k, s, -1.0, rd->U, n, Y, s,
-                        1.0, Phi, n);
+            cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, k, s, -1.0, rd->U, n, Y,
+                        s, 1.0, Phi, n);
     }
     free(Y);
     return LG_EIG_OK;
@@ -546,12 +517,12 @@ static int recover_shapes(const reduction *rd, const double *Z, int k, double *P
 
 /* ---- the reduced symmetric-definite problem ----------------------------- */
 
-enum { RS_MASS_SINGULAR = 100 };   /* M_red not positive definite: try rotating */
+enum { RS_MASS_SINGULAR = 100 }; /* M_red not positive definite: try rotating */
 
 typedef struct reduced_solution {
     lg_eig_method method;
-    int k;          /* modes computed */
-    double *w;      /* r: omega^2 ascending (first k valid) */
+    int k;     /* modes computed */
+    double *w; /* r: omega^2 ascending (first k valid) */
     int lapack_info;
     const char *routine;
 } reduced_solution;
@@ -560,8 +531,7 @@ static bool pivots_ok(const double *diag, int stride, int r, double scale)
 {
     for (int i = 0; i < r; i++) {
         double u = diag[(size_t)i * (size_t)stride];
-        if (!(u * u > LG_EIG_MASSLESS_RTOL * scale))
-            return false;
+        if (!(u * u > LG_EIG_MASSLESS_RTOL * scale)) return false;
     }
     return true;
 }
@@ -570,8 +540,7 @@ static int lapack_outcome(reduced_solution *sol, const char *routine, lapack_int
 {
     sol->routine = routine;
     sol->lapack_info = (int)info;
-    if (info > r)
-        return RS_MASS_SINGULAR;
+    if (info > r) return RS_MASS_SINGULAR;
     return info == 0 ? LG_EIG_OK : LG_EIG_ELAPACK;
 }
 
@@ -584,8 +553,7 @@ static int solve_dense(int r, const double *Mr, const double *Kr, int k, double 
     double *A = k == r ? Z : alloc_doubles(count2(r, r)), *B = alloc_doubles(count2(r, r));
     lapack_int *ifail = k == r ? NULL : malloc((size_t)r * sizeof *ifail);
     int status = LG_EIG_ENOMEM;
-    if (!A || !B || (k < r && !ifail))
-        goto done;
+    if (!A || !B || (k < r && !ifail)) goto done;
     memcpy(A, Kr, count2(r, r) * sizeof *A);
     memcpy(B, Mr, count2(r, r) * sizeof *B);
     if (k == r) {
@@ -593,19 +561,16 @@ static int solve_dense(int r, const double *Mr, const double *Kr, int k, double 
         status = lapack_outcome(sol, "dsygvd", info, r);
     } else {
         lapack_int m = 0;
-        lapack_int info = LAPACKE_dsygvx(LAPACK_COL_MAJOR, 1, 'V', 'I', 'U', r, A, r, B, r, 0.0,
-                                         0.0, 1, k, 2.0 * LAPACKE_dlamch('S'), &m, sol->w, Z, r,
-                                         ifail);
+        lapack_int info =
+            LAPACKE_dsygvx(LAPACK_COL_MAJOR, 1, 'V', 'I', 'U', r, A, r, B, r, 0.0, 0.0, 1, k,
+                           2.0 * LAPACKE_dlamch('S'), &m, sol->w, Z, r, ifail);
         status = lapack_outcome(sol, "dsygvx", info, r);
-        if (status == LG_EIG_OK && m != k)
-            status = LG_EIG_ELAPACK;
+        if (status == LG_EIG_OK && m != k) status = LG_EIG_ELAPACK;
     }
     /* B now holds the Cholesky factor of M: a tiny pivot is a massless direction */
-    if (status == LG_EIG_OK && !pivots_ok(B, r + 1, r, scale))
-        status = RS_MASS_SINGULAR;
+    if (status == LG_EIG_OK && !pivots_ok(B, r + 1, r, scale)) status = RS_MASS_SINGULAR;
 done:
-    if (A != Z)
-        free(A);
+    if (A != Z) free(A);
     free(B);
     free(ifail);
     return status;
@@ -627,8 +592,7 @@ static int solve_banded(int r, const double *Mr, const double *Kr, int ka, int k
     double *Q = k == r ? NULL : alloc_doubles(count2(r, r));
     lapack_int *ifail = k == r ? NULL : malloc((size_t)r * sizeof *ifail);
     int status = LG_EIG_ENOMEM;
-    if (!AB || !BB || (k < r && (!Q || !ifail)))
-        goto done;
+    if (!AB || !BB || (k < r && (!Q || !ifail))) goto done;
     to_band(Kr, r, ka, AB);
     to_band(Mr, r, kb, BB);
     if (k == r) {
@@ -637,12 +601,11 @@ static int solve_banded(int r, const double *Mr, const double *Kr, int ka, int k
         status = lapack_outcome(sol, "dsbgvd", info, r);
     } else {
         lapack_int m = 0;
-        lapack_int info = LAPACKE_dsbgvx(LAPACK_COL_MAJOR, 'V', 'I', 'U', r, ka, kb, AB, ka + 1,
-                                         BB, kb + 1, Q, r, 0.0, 0.0, 1, k,
+        lapack_int info = LAPACKE_dsbgvx(LAPACK_COL_MAJOR, 'V', 'I', 'U', r, ka, kb, AB,
+                                         ka + 1, BB, kb + 1, Q, r, 0.0, 0.0, 1, k,
                                          2.0 * LAPACKE_dlamch('S'), &m, sol->w, Z, r, ifail);
         status = lapack_outcome(sol, "dsbgvx", info, r);
-        if (status == LG_EIG_OK && m != k)
-            status = LG_EIG_ELAPACK;
+        if (status == LG_EIG_OK && m != k) status = LG_EIG_ELAPACK;
     }
     /* BB now holds the split Cholesky factor of M */
     if (status == LG_EIG_OK && !pivots_ok(BB + kb, kb + 1, r, scale))
@@ -665,34 +628,28 @@ static int solve_tridiagonal(int r, const double *Mr, const double *Kr, int k, d
     double *isq = alloc_doubles((size_t)r);
     lapack_int *isuppz = malloc(2 * (size_t)r * sizeof *isuppz);
     int status = LG_EIG_ENOMEM;
-    if (!d || !sd || !isq || !isuppz)
-        goto done;
+    if (!d || !sd || !isq || !isuppz) goto done;
     status = LG_EIG_OK;
     for (int i = 0; i < r && status == LG_EIG_OK; i++) {
         double m = Mr[ix(i, i, r)];
-        if (!(m > LG_EIG_MASSLESS_RTOL * scale))
-            status = RS_MASS_SINGULAR;
-        else
-            isq[i] = 1.0 / sqrt(m);
+        if (!(m > LG_EIG_MASSLESS_RTOL * scale)) status = RS_MASS_SINGULAR;
+        else isq[i] = 1.0 / sqrt(m);
     }
-    if (status != LG_EIG_OK)
-        goto done;
+    if (status != LG_EIG_OK) goto done;
     for (int i = 0; i < r; i++) {
         d[i] = Kr[ix(i, i, r)] * isq[i] * isq[i];
         sd[i] = i + 1 < r ? Kr[ix(i, i + 1, r)] * isq[i] * isq[i + 1] : 0.0;
     }
     lapack_int m = 0;
-    lapack_int info = LAPACKE_dstevr(LAPACK_COL_MAJOR, 'V', k == r ? 'A' : 'I', r, d, sd, 0.0,
-                                     0.0, 1, k, 2.0 * LAPACKE_dlamch('S'), &m, sol->w, Z, r,
-                                     isuppz);
+    lapack_int info =
+        LAPACKE_dstevr(LAPACK_COL_MAJOR, 'V', k == r ? 'A' : 'I', r, d, sd, 0.0, 0.0, 1, k,
+                       2.0 * LAPACKE_dlamch('S'), &m, sol->w, Z, r, isuppz);
     status = lapack_outcome(sol, "dstevr", info, r);
-    if (status == RS_MASS_SINGULAR)  /* info > r cannot be about M here */
+    if (status == RS_MASS_SINGULAR) /* info > r cannot be about M here */
         status = LG_EIG_ELAPACK;
-    if (status == LG_EIG_OK && m != k)
-        status = LG_EIG_ELAPACK;
+    if (status == LG_EIG_OK && m != k) status = LG_EIG_ELAPACK;
     for (int j = 0; status == LG_EIG_OK && j < k; j++)
-        for (int i = 0; i < r; i++)
-            Z[ix(i, j, r)] *= isq[i];
+        for (int i = 0; i < r; i++) Z[ix(i, j, r)] *= isq[i];
 done:
     free(d);
     free(sd);
@@ -703,8 +660,7 @@ done:
 
 static lg_eig_method choose_method(int r, int bm, int bk)
 {
-    if (bm == 0 && bk <= 1)
-        return LG_EIG_TRIDIAGONAL;
+    if (bm == 0 && bk <= 1) return LG_EIG_TRIDIAGONAL;
     int b = bm > bk ? bm : bk;
     return b <= LG_EIG_BANDED_MAX_HALFBAND && b < r ? LG_EIG_BANDED : LG_EIG_DENSE;
 }
@@ -720,14 +676,13 @@ static int solve_reduced(const reduction *rd, int k, lg_eig_method want, double 
     if (m == LG_EIG_TRIDIAGONAL && !(bm == 0 && bk <= 1))
         return fail(e, LG_EIG_EINVAL,
                     "method 'tridiagonal' needs a diagonal M and tridiagonal K (after "
-                    "condensation); their half-bandwidths are %d and %d", bm, bk);
+                    "condensation); their half-bandwidths are %d and %d",
+                    bm, bk);
     sol->method = m;
     sol->k = k;
     sol->w = alloc_doubles((size_t)r);
-    if (!sol->w)
-        return LG_EIG_ENOMEM;
-    if (m == LG_EIG_TRIDIAGONAL)
-        return solve_tridiagonal(r, rd->Mr, rd->Kr, k, Z, sol);
+    if (!sol->w) return LG_EIG_ENOMEM;
+    if (m == LG_EIG_TRIDIAGONAL) return solve_tridiagonal(r, rd->Mr, rd->Kr, k, Z, sol);
     if (m == LG_EIG_BANDED)
         return solve_banded(r, rd->Mr, rd->Kr, bk > bm ? bk : bm, bm, k, Z, sol);
     return solve_dense(r, rd->Mr, rd->Kr, k, Z, sol);
@@ -747,13 +702,11 @@ static int dominant_index(const double *re, const double *im, int n)
     double top = 0.0;
     for (int i = 0; i < n; i++) {
         double a = im ? hypot(re[i], im[i]) : fabs(re[i]);
-        if (a > top)
-            top = a;
+        if (a > top) top = a;
     }
     for (int i = 0; i < n; i++) {
         double a = im ? hypot(re[i], im[i]) : fabs(re[i]);
-        if (a >= (1.0 - TIE_RTOL) * top)
-            return i;
+        if (a >= (1.0 - TIE_RTOL) * top) return i;
     }
     return 0;
 }
@@ -829,49 +782,42 @@ static void fill_undamped_modes(const reduced_solution *sol, double scale, lg_ei
         md->freq_hz = md->omega / TWO_PI;
         double *phi = md->shape;
         if (phi[dominant_index(phi, NULL, n)] < 0.0)
-            for (int i = 0; i < n; i++)
-                phi[i] = -phi[i];
+            for (int i = 0; i < n; i++) phi[i] = -phi[i];
     }
 }
 
 static int solve_message(int status, const reduced_solution *sol, lg_err *e)
 {
-    if (status == LG_EIG_ENOMEM)
-        return fail(e, status, "out of memory");
+    if (status == LG_EIG_ENOMEM) return fail(e, status, "out of memory");
     if (status == LG_EIG_ELAPACK)
         return fail(e, status, "LAPACK %s failed (info %d)", sol->routine ? sol->routine : "?",
                     sol->lapack_info);
-    return status;   /* OK, RS_MASS_SINGULAR, or a status with its message set */
+    return status; /* OK, RS_MASS_SINGULAR, or a status with its message set */
 }
 
 /* One attempt: reduce (split or rotated), allocate the modes, solve into
  * them (directly when nothing was condensed), recover the full shapes. */
-static int attempt(const double *Ms, const double *Ks, int n, const lg_eig_opts *o, bool rotated,
-                   reduction *rd, reduced_solution *sol, lg_eig_result *out, lg_err *e)
+static int attempt(const double *Ms, const double *Ks, int n, const lg_eig_opts *o,
+                   bool rotated, reduction *rd, reduced_solution *sol, lg_eig_result *out,
+                   lg_err *e)
 {
     int bad = -1, status;
     if (rotated) {
         status = reduce_rotated(Ms, Ks, n, rd, o, e);
-        if (status != LG_EIG_OK)
-            return status;
+        if (status != LG_EIG_OK) return status;
     } else {
         status = reduce_split(Ms, Ks, n, rd, &bad);
         if (status == LG_EIG_EMASS)
             return fail(e, status, "the mass matrix is zero: no coordinate has inertia");
-        if (status != LG_EIG_OK)
-            return condense_message(status, rd, bad, o, e);
+        if (status != LG_EIG_OK) return condense_message(status, rd, bad, o, e);
     }
     int k = o->nlowest > 0 && o->nlowest < rd->r ? o->nlowest : rd->r;
-    if (alloc_modes(out, n, k) != LG_EIG_OK)
-        return fail(e, LG_EIG_ENOMEM, "out of memory");
+    if (alloc_modes(out, n, k) != LG_EIG_OK) return fail(e, LG_EIG_ENOMEM, "out of memory");
     double *Z = rd->identity ? out->shape_storage : alloc_doubles(count2(rd->r, k));
-    if (!Z)
-        return fail(e, LG_EIG_ENOMEM, "out of memory");
+    if (!Z) return fail(e, LG_EIG_ENOMEM, "out of memory");
     status = solve_reduced(rd, k, o->method, Z, sol, &out->halfband, e);
-    if (status == LG_EIG_OK)
-        status = recover_shapes(rd, Z, k, out->shape_storage);
-    if (Z != out->shape_storage)
-        free(Z);
+    if (status == LG_EIG_OK) status = recover_shapes(rd, Z, k, out->shape_storage);
+    if (Z != out->shape_storage) free(Z);
     return solve_message(status, sol, e);
 }
 
@@ -879,11 +825,11 @@ static int attempt(const double *Ms, const double *Ks, int n, const lg_eig_opts 
  * with pivots above LG_EIG_MASSLESS_RTOL) is rotated into its eigenbasis and
  * solved again. */
 static int reduce_and_solve(const double *Ms, const double *Ks, int n, const lg_eig_opts *o,
-                            reduction *rd, reduced_solution *sol, lg_eig_result *out, lg_err *e)
+                            reduction *rd, reduced_solution *sol, lg_eig_result *out,
+                            lg_err *e)
 {
     int status = attempt(Ms, Ks, n, o, false, rd, sol, out, e);
-    if (status != RS_MASS_SINGULAR)
-        return status;
+    if (status != RS_MASS_SINGULAR) return status;
     reduction_free(rd);
     reduced_solution_free(sol);
     lg_eig_result_free(out);
@@ -908,14 +854,12 @@ static int solve_undamped(int n, const double *M, const double *K, bool exact_m,
         goto done;
     }
     status = reduce_and_solve(Ms, Ks, n, o, &rd, &sol, out, e);
-    if (status != LG_EIG_OK)
-        goto done;
+    if (status != LG_EIG_OK) goto done;
     out->method = sol.method;
     out->ncondensed = rd.s;
     fill_undamped_modes(&sol, omega2_scale(&rd, &sol), out);
     status = modal_products(Ms, Ks, n, out->shape_storage, sol.k, o->skip_ortho, out);
-    if (status != LG_EIG_OK)
-        status = fail(e, status, "out of memory");
+    if (status != LG_EIG_OK) status = fail(e, status, "out of memory");
 done:
     reduction_free(&rd);
     reduced_solution_free(&sol);
@@ -941,7 +885,8 @@ static int check_mass_psd(const double *M, int n, lg_err *e)
         if (mu[0] < -tol)
             status = fail(e, LG_EIG_EMASS,
                           "the mass matrix is not positive semi-definite: eigenvalue %.6g "
-                          "(largest %.6g)", mu[0], top);
+                          "(largest %.6g)",
+                          mu[0], top);
     }
     free(S);
     free(mu);
@@ -969,7 +914,7 @@ static void build_pencil(int n, const double *M, const double *C, const double *
         A[ix(i, n + i, N)] = d * s;
         B[ix(i, i, N)] = d;
         for (int j = 0; j < n; j++) {
-            size_t rm = count2(i, n) + (size_t)j;   /* row-major (i, j) */
+            size_t rm = count2(i, n) + (size_t)j; /* row-major (i, j) */
             A[ix(n + i, j, N)] = -K[rm] / s;
             A[ix(n + i, n + j, N)] = C ? -C[rm] : 0.0;
             B[ix(n + i, n + j, N)] = M[rm];
@@ -979,13 +924,14 @@ static void build_pencil(int n, const double *M, const double *C, const double *
 
 typedef struct ss_eig {
     double re, im;
-    int col;        /* column of VR */
-    bool pair;      /* complex: VR(:, col) + i VR(:, col + 1) */
+    int col;   /* column of VR */
+    bool pair; /* complex: VR(:, col) + i VR(:, col + 1) */
 } ss_eig;
 
 /* The q-part shape: phase turned so the dominant entry is real positive,
  * then the real part, scaled so that entry is 1. */
-static void ss_shape(const double *VR, int n, const ss_eig *ev, double *phi, double *scratch_im)
+static void ss_shape(const double *VR, int n, const ss_eig *ev, double *phi,
+                     double *scratch_im)
 {
     int N = 2 * n;
     const double *vr = VR + count2(N, ev->col);
@@ -995,11 +941,9 @@ static void ss_shape(const double *VR, int n, const ss_eig *ev, double *phi, dou
     }
     int p = dominant_index(phi, scratch_im, n);
     double a = phi[p], b = scratch_im[p], mag2 = a * a + b * b;
-    if (!(mag2 > 0.0))
-        return;
+    if (!(mag2 > 0.0)) return;
     /* Re(v_i conj(v_p)) / |v_p|^2: v_p becomes 1 (set exactly, not to within rounding) */
-    for (int i = 0; i < n; i++)
-        phi[i] = (phi[i] * a + scratch_im[i] * b) / mag2;
+    for (int i = 0; i < n; i++) phi[i] = (phi[i] * a + scratch_im[i] * b) / mag2;
     phi[p] = 1.0;
 }
 
@@ -1016,7 +960,7 @@ static bool independent_rigid(double *const *kept, int nkept, const double *phi,
         if (kk > 0.0)
             cblas_daxpy(n, -cblas_ddot(n, kept[t], 1, work, 1) / kk, kept[t], 1, work, 1);
     }
-    for (int t = 0; t < nkept; t++) {   /* twice is enough */
+    for (int t = 0; t < nkept; t++) { /* twice is enough */
         double kk = cblas_ddot(n, kept[t], 1, kept[t], 1);
         if (kk > 0.0)
             cblas_daxpy(n, -cblas_ddot(n, kept[t], 1, work, 1) / kk, kept[t], 1, work, 1);
@@ -1027,11 +971,10 @@ static bool independent_rigid(double *const *kept, int nkept, const double *phi,
 static int cmp_modes(const void *pa, const void *pb)
 {
     const lg_eig_mode *a = pa, *b = pb;
-    if (a->omega != b->omega)
-        return a->omega < b->omega ? -1 : 1;
+    if (a->omega != b->omega) return a->omega < b->omega ? -1 : 1;
     if (a->damping_ratio != b->damping_ratio)
         return a->damping_ratio < b->damping_ratio ? -1 : 1;
-    return (a->shape > b->shape) - (a->shape < b->shape);   /* original order */
+    return (a->shape > b->shape) - (a->shape < b->shape); /* original order */
 }
 
 /* Finite eigenvalues (one per conjugate pair, Im >= 0), rounding noise
@@ -1046,13 +989,11 @@ static int collect_finite(int N, const double *ar, const double *ai, const doubl
     *ninfinite = 0;
     for (int j = 0; j < N; j++) {
         if (fabs(be[j]) <= tolB) {
-            if (hypot(ar[j], ai[j]) <= tolA)
-                return -1;
+            if (hypot(ar[j], ai[j]) <= tolA) return -1;
             (*ninfinite)++;
             continue;
         }
-        if (ai[j] < 0.0)
-            continue;   /* the partner of the pair before it */
+        if (ai[j] < 0.0) continue; /* the partner of the pair before it */
         ev[cnt].re = ar[j] / be[j];
         ev[cnt].im = ai[j] / be[j];
         ev[cnt].col = j;
@@ -1062,12 +1003,9 @@ static int collect_finite(int N, const double *ar, const double *ai, const doubl
     }
     for (int t = 0; t < cnt; t++) {
         ss_eig *v = &ev[t];
-        if (fabs(v->re) <= LG_EIG_TINY_RTOL * top)
-            v->re = 0.0;
-        if (fabs(v->im) <= LG_EIG_TINY_RTOL * top)
-            v->im = 0.0;
-        if (hypot(v->re, v->im) <= sqrt(LG_EIG_RIGID_RTOL) * top)
-            v->re = v->im = 0.0;
+        if (fabs(v->re) <= LG_EIG_TINY_RTOL * top) v->re = 0.0;
+        if (fabs(v->im) <= LG_EIG_TINY_RTOL * top) v->im = 0.0;
+        if (hypot(v->re, v->im) <= sqrt(LG_EIG_RIGID_RTOL) * top) v->re = v->im = 0.0;
     }
     return cnt;
 }
@@ -1088,14 +1026,14 @@ static double quad_form(const double *A, int n, const double *x)
 {
     double s = 0.0;
     for (int i = 0; i < n; i++)
-        s += x[i] * cblas_ddot(n, A + count2(i, n), 1, x, 1);   /* row-major row i */
+        s += x[i] * cblas_ddot(n, A + count2(i, n), 1, x, 1); /* row-major row i */
     return s;
 }
 
 /* Builds the modes from the eigenpairs: shapes, rigid de-duplication,
  * generalized mass and stiffness, sorting, the lowest nlowest. */
-static int ss_modes(int n, const double *M, const double *K, const double *VR, const ss_eig *ev,
-                    int cnt, const lg_eig_opts *o, lg_eig_result *out)
+static int ss_modes(int n, const double *M, const double *K, const double *VR,
+                    const ss_eig *ev, int cnt, const lg_eig_opts *o, lg_eig_result *out)
 {
     double *scratch = alloc_doubles((size_t)n);
     double **kept = malloc((size_t)(cnt > 0 ? cnt : 1) * sizeof *kept);
@@ -1111,8 +1049,7 @@ static int ss_modes(int n, const double *M, const double *K, const double *VR, c
         ss_shape(VR, n, &ev[t], md->shape, scratch);
         fill_ss_mode(md, &ev[t]);
         if (md->rigid) {
-            if (!independent_rigid(kept, nkept, md->shape, n, scratch))
-                continue;
+            if (!independent_rigid(kept, nkept, md->shape, n, scratch)) continue;
             kept[nkept++] = md->shape;
         }
         md->gen_mass = quad_form(M, n, md->shape);
@@ -1131,8 +1068,7 @@ static int solve_state_space(int n, const double *M, const double *C, const doub
                              const lg_eig_opts *o, lg_eig_result *out, lg_err *e)
 {
     int status = check_mass_psd(M, n, e);
-    if (status != LG_EIG_OK)
-        return status;
+    if (status != LG_EIG_OK) return status;
     int N = 2 * n;
     double *A = alloc_doubles(count2(N, N)), *B = alloc_doubles(count2(N, N));
     double *VR = alloc_doubles(count2(N, N));
@@ -1160,8 +1096,7 @@ static int solve_state_space(int n, const double *M, const double *C, const doub
         goto done;
     }
     status = ss_modes(n, M, K, VR, ev, cnt, o, out);
-    if (status != LG_EIG_OK)
-        status = fail(e, status, "out of memory");
+    if (status != LG_EIG_OK) status = fail(e, status, "out of memory");
     out->method = LG_EIG_STATE_SPACE;
     out->halfband = -1;
 done:
@@ -1186,27 +1121,22 @@ static int check_inputs(int n, const double *M, const double *C, const double *K
         return fail(e, LG_EIG_EINVAL, "lg_eig_solve: nlowest must be >= 0 (got %d)",
                     o->nlowest);
     int status = check_finite("mass matrix", M, n, o, e);
-    if (status == LG_EIG_OK && C)
-        status = check_finite("damping matrix", C, n, o, e);
-    if (status == LG_EIG_OK)
-        status = check_finite("stiffness matrix", K, n, o, e);
-    if (status == LG_EIG_OK)
-        status = check_idle_coordinates(n, M, C, K, o, e);
+    if (status == LG_EIG_OK && C) status = check_finite("damping matrix", C, n, o, e);
+    if (status == LG_EIG_OK) status = check_finite("stiffness matrix", K, n, o, e);
+    if (status == LG_EIG_OK) status = check_idle_coordinates(n, M, C, K, o, e);
     return status;
 }
 
 int lg_eig_solve(int n, const double *M, const double *C, const double *K,
                  const lg_eig_opts *opts, lg_eig_result *out, lg_err *err)
 {
-    if (!out)
-        return fail(err, LG_EIG_EINVAL, "lg_eig_solve: no result given");
+    if (!out) return fail(err, LG_EIG_EINVAL, "lg_eig_solve: no result given");
     memset(out, 0, sizeof *out);
     lg_eig_opts o = opts ? *opts : lg_eig_default_opts();
     int status = check_inputs(n, M, C, K, &o, err);
-    if (status != LG_EIG_OK)
-        return status;
+    if (status != LG_EIG_OK) return status;
     if (lg_lapack_require(err) != LG_OK)
-        return LG_EIG_ELAPACK;   /* err says why (LG_ERR_NUMERIC, as fail would) */
+        return LG_EIG_ELAPACK; /* err says why (LG_ERR_NUMERIC, as fail would) */
     out->n = n;
     out->damped = C && !all_zero(C, count2(n, n));
     bool exact_m = false, exact_k = false;
@@ -1219,10 +1149,8 @@ int lg_eig_solve(int n, const double *M, const double *C, const double *K,
         memset(out, 0, sizeof *out);
         return status;
     }
-    if (!state_space)
-        status = solve_undamped(n, M, K, exact_m, exact_k, &o, out, err);
-    else
-        status = solve_state_space(n, M, out->damped ? C : NULL, K, &o, out, err);
+    if (!state_space) status = solve_undamped(n, M, K, exact_m, exact_k, &o, out, err);
+    else status = solve_state_space(n, M, out->damped ? C : NULL, K, &o, out, err);
     if (status != LG_EIG_OK) {
         lg_eig_result_free(out);
         memset(out, 0, sizeof *out);

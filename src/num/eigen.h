@@ -58,8 +58,8 @@
 
 typedef enum lg_eig_status {
     LG_EIG_OK = 0,
-    LG_EIG_EINVAL,      /* bad arguments */
-    LG_EIG_ENONFINITE,  /* a NaN or infinite entry */
+    LG_EIG_EINVAL,     /* bad arguments */
+    LG_EIG_ENONFINITE, /* a NaN or infinite entry */
     LG_EIG_ENOMEM,
     LG_EIG_EMASS,       /* M not positive semi-definite, or M zero */
     LG_EIG_EDEGENERATE, /* a coordinate (or massless direction) without stiffness */
@@ -67,7 +67,7 @@ typedef enum lg_eig_status {
 } lg_eig_status;
 
 typedef enum lg_eig_method {
-    LG_EIG_AUTO = 0,    /* options only: choose (the result never says AUTO) */
+    LG_EIG_AUTO = 0, /* options only: choose (the result never says AUTO) */
     LG_EIG_DENSE,
     LG_EIG_BANDED,
     LG_EIG_TRIDIAGONAL,
@@ -75,49 +75,49 @@ typedef enum lg_eig_method {
 } lg_eig_method;
 
 typedef struct lg_eig_opts {
-    int nlowest;                /* 0 = all modes, else the lowest nlowest */
-    const char *const *names;   /* optional: n coordinate names, for messages */
-    lg_eig_method method;       /* AUTO; forcing one is for tests and benchmarks
-                                 * (DENSE/BANDED/TRIDIAGONAL need an undamped
-                                 * symmetric system, TRIDIAGONAL a diagonal M and
-                                 * tridiagonal K after condensation) */
-    bool skip_ortho;            /* do not form the O(n^3) Gram matrix: then
-                                 * ortho_residual is 0 and gen_mass is still
-                                 * computed, per mode */
+    int nlowest;              /* 0 = all modes, else the lowest nlowest */
+    const char *const *names; /* optional: n coordinate names, for messages */
+    lg_eig_method method;     /* AUTO; forcing one is for tests and benchmarks
+                               * (DENSE/BANDED/TRIDIAGONAL need an undamped
+                               * symmetric system, TRIDIAGONAL a diagonal M and
+                               * tridiagonal K after condensation) */
+    bool skip_ortho;          /* do not form the O(n^3) Gram matrix: then
+                               * ortho_residual is 0 and gen_mass is still
+                               * computed, per mode */
 } lg_eig_opts;
 
 lg_eig_opts lg_eig_default_opts(void);
 
 typedef struct lg_eig_mode {
-    double omega;         /* rad/s; < 0 for an unstable undamped mode */
-    double freq_hz;       /* omega / (2 pi), same sign as omega */
-    double damping_ratio; /* -Re(lambda)/|lambda|; 0 undamped */
-    double eig_re, eig_im;/* undamped: omega^2 (snapped), 0; state space: lambda */
-    double gen_mass;      /* shape^T M shape */
-    double gen_stiff;     /* shape^T K shape */
-    bool unstable;        /* omega^2 < 0, or Re(lambda) > 0 */
-    bool rigid;           /* omega (or lambda) snapped to exactly 0 */
-    double *shape;        /* n entries, owned by the result */
+    double omega;          /* rad/s; < 0 for an unstable undamped mode */
+    double freq_hz;        /* omega / (2 pi), same sign as omega */
+    double damping_ratio;  /* -Re(lambda)/|lambda|; 0 undamped */
+    double eig_re, eig_im; /* undamped: omega^2 (snapped), 0; state space: lambda */
+    double gen_mass;       /* shape^T M shape */
+    double gen_stiff;      /* shape^T K shape */
+    bool unstable;         /* omega^2 < 0, or Re(lambda) > 0 */
+    bool rigid;            /* omega (or lambda) snapped to exactly 0 */
+    double *shape;         /* n entries, owned by the result */
 } lg_eig_mode;
 
 typedef struct lg_eig_result {
-    int n;                /* coordinates */
+    int n; /* coordinates */
     int nmodes;
-    int ncondensed;       /* massless directions condensed out statically
-                           * (undamped; 0 in state space) */
-    int ninfinite;        /* state space: infinite eigenvalues dropped (what
-                           * massless directions become there) */
-    int halfband;         /* half-bandwidth of the reduced M, K (undamped;
-                           * -1 in state space) */
-    bool damped;          /* C given and not all zero */
-    lg_eig_method method; /* what was solved */
-    double ortho_residual;/* max |shape_i^T M shape_j|, i != j (undamped;
-                           * 0 in state space or with skip_ortho) */
-    char note[200];       /* why state space was used for an undamped system
-                           * (which entry is not symmetric), else empty */
-    lg_eig_mode *modes;   /* sorted by ascending omega */
-    double *shape_storage;/* the shapes' memory (not in mode order after the
-                           * state-space sort: use modes[i].shape) */
+    int ncondensed;        /* massless directions condensed out statically
+                            * (undamped; 0 in state space) */
+    int ninfinite;         /* state space: infinite eigenvalues dropped (what
+                            * massless directions become there) */
+    int halfband;          /* half-bandwidth of the reduced M, K (undamped;
+                            * -1 in state space) */
+    bool damped;           /* C given and not all zero */
+    lg_eig_method method;  /* what was solved */
+    double ortho_residual; /* max |shape_i^T M shape_j|, i != j (undamped;
+                            * 0 in state space or with skip_ortho) */
+    char note[200];        /* why state space was used for an undamped system
+                            * (which entry is not symmetric), else empty */
+    lg_eig_mode *modes;    /* sorted by ascending omega */
+    double *shape_storage; /* the shapes' memory (not in mode order after the
+                            * state-space sort: use modes[i].shape) */
 } lg_eig_result;
 
 /* Solves for the modes.  Returns LG_EIG_OK, or a status with err filled

@@ -24,16 +24,14 @@ static size_t sq(int n) { return (size_t)n * (size_t)n; }
 static bool all_finite_real(size_t count, const double *a)
 {
     for (size_t i = 0; i < count; i++)
-        if (!isfinite(a[i]))
-            return false;
+        if (!isfinite(a[i])) return false;
     return true;
 }
 
 static bool all_finite_complex(size_t count, const double complex *a)
 {
     for (size_t i = 0; i < count; i++)
-        if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i])))
-            return false;
+        if (!isfinite(creal(a[i])) || !isfinite(cimag(a[i]))) return false;
     return true;
 }
 
@@ -55,8 +53,7 @@ static void normalize(int n, double complex *v)
         norm2 += m * m;
         big = fmax(big, m);
     }
-    if (norm2 <= 0.0)
-        return;
+    if (norm2 <= 0.0) return;
     int at = 0;
     for (int i = 0; i < n; i++)
         if (cabs(v[i]) >= big * (1.0 - 1e-8)) {
@@ -65,8 +62,7 @@ static void normalize(int n, double complex *v)
         }
     double complex phase = conj(v[at]) / cabs(v[at]);
     double scale = 1.0 / sqrt(norm2);
-    for (int i = 0; i < n; i++)
-        v[i] *= phase * scale;
+    for (int i = 0; i < n; i++) v[i] *= phase * scale;
 }
 
 /* beta within 16 n eps ||B|| of zero is an infinite eigenvalue (the
@@ -77,8 +73,7 @@ static int classify(int n, double complex alpha, double complex beta, double nor
     double tolA = 16.0 * (double)n * DBL_EPSILON * normA;
     double tolB = 16.0 * (double)n * DBL_EPSILON * normB;
     if (cabs(beta) <= tolB) {
-        if (cabs(alpha) <= tolA)
-            return -1;
+        if (cabs(alpha) <= tolA) return -1;
         *lambda = INFINITY;
         *finite = false;
         return 0;
@@ -91,8 +86,7 @@ static int classify(int n, double complex alpha, double complex beta, double nor
 static double frob_real(size_t count, const double *a)
 {
     double s = 0.0;
-    for (size_t i = 0; i < count; i++)
-        s += a[i] * a[i];
+    for (size_t i = 0; i < count; i++) s += a[i] * a[i];
     return sqrt(s);
 }
 
@@ -116,8 +110,7 @@ static void unpack_real_vectors(int n, const double *vr, const double *alphai,
         double complex *v = vectors + (size_t)j * (size_t)n;
         const double *re = vr + (size_t)j * (size_t)n;
         if (alphai[j] == 0.0) {
-            for (int i = 0; i < n; i++)
-                v[i] = re[i];
+            for (int i = 0; i < n; i++) v[i] = re[i];
         } else if (alphai[j] > 0.0 && j + 1 < n) {
             const double *im = re + n;
             double complex *w = v + n;
@@ -138,15 +131,13 @@ int lg_eig_pencil_real(int n, const double *A, const double *B, double complex *
                        bool *finite, double complex *vectors, lg_err *err)
 {
     int st = check_args(n, A, B, lambda, finite, err);
-    if (st != LG_EIG_OK)
-        return st;
+    if (st != LG_EIG_OK) return st;
     size_t nn = sq(n);
     if (!all_finite_real(nn, A) || !all_finite_real(nn, B))
         return fail(err, LG_EIG_ENONFINITE, "eigen: a NaN or infinite matrix entry");
 
     double *work = lg_malloc((3 * nn + 3 * (size_t)n) * sizeof *work);
-    if (!work)
-        return fail(err, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
+    if (!work) return fail(err, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
     double *a = work, *b = a + nn, *vr = b + nn;
     double *ar = vr + nn, *ai = ar + n, *be = ai + n;
     for (int i = 0; i < n; i++)
@@ -156,21 +147,21 @@ int lg_eig_pencil_real(int n, const double *A, const double *B, double complex *
         }
     double normA = frob_real(nn, a), normB = frob_real(nn, b);
     double dummy = 0.0;
-    lapack_int info = LAPACKE_dggev(LAPACK_COL_MAJOR, 'N', vectors ? 'V' : 'N', n, a, n, b, n,
-                                    ar, ai, be, &dummy, 1, vectors ? vr : &dummy,
-                                    vectors ? n : 1);
+    lapack_int info =
+        LAPACKE_dggev(LAPACK_COL_MAJOR, 'N', vectors ? 'V' : 'N', n, a, n, b, n, ar, ai, be,
+                      &dummy, 1, vectors ? vr : &dummy, vectors ? n : 1);
     if (info != 0) {
         lg_free(work);
         return fail(err, LG_EIG_ELAPACK, "eigen: dggev failed (info %d)", (int)info);
     }
     for (int j = 0; j < n; j++)
-        if (classify(n, CMPLX(ar[j], ai[j]), be[j], normA, normB, &lambda[j], &finite[j]) < 0) {
+        if (classify(n, CMPLX(ar[j], ai[j]), be[j], normA, normB, &lambda[j], &finite[j]) <
+            0) {
             lg_free(work);
             return fail(err, LG_EIG_EDEGENERATE,
                         "eigen: singular pencil (det(A - lambda B) is identically 0)");
         }
-    if (vectors)
-        unpack_real_vectors(n, vr, ai, vectors);
+    if (vectors) unpack_real_vectors(n, vr, ai, vectors);
     lg_free(work);
     return LG_EIG_OK;
 }
@@ -180,15 +171,13 @@ int lg_eig_pencil_complex(int n, const double complex *A, const double complex *
                           lg_err *err)
 {
     int st = check_args(n, A, B, lambda, finite, err);
-    if (st != LG_EIG_OK)
-        return st;
+    if (st != LG_EIG_OK) return st;
     size_t nn = sq(n);
     if (!all_finite_complex(nn, A) || !all_finite_complex(nn, B))
         return fail(err, LG_EIG_ENONFINITE, "eigen: a NaN or infinite matrix entry");
 
     double complex *work = lg_malloc((3 * nn + 2 * (size_t)n) * sizeof *work);
-    if (!work)
-        return fail(err, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
+    if (!work) return fail(err, LG_EIG_ENOMEM, "eigen: out of memory (n = %d)", n);
     double complex *a = work, *b = a + nn, *vr = b + nn, *al = vr + nn, *be = al + n;
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
@@ -211,8 +200,7 @@ int lg_eig_pencil_complex(int n, const double complex *A, const double complex *
         }
     if (vectors) {
         memcpy(vectors, vr, nn * sizeof *vectors);
-        for (int j = 0; j < n; j++)
-            normalize(n, vectors + (size_t)j * (size_t)n);
+        for (int j = 0; j < n; j++) normalize(n, vectors + (size_t)j * (size_t)n);
     }
     lg_free(work);
     return LG_EIG_OK;
@@ -227,8 +215,7 @@ double lg_eig_mac(int n, const double complex *a, const double complex *b)
         aa += creal(a[i]) * creal(a[i]) + cimag(a[i]) * cimag(a[i]);
         bb += creal(b[i]) * creal(b[i]) + cimag(b[i]) * cimag(b[i]);
     }
-    if (aa <= 0.0 || bb <= 0.0)
-        return 0.0;
+    if (aa <= 0.0 || bb <= 0.0) return 0.0;
     double m = cabs(ab);
     return m * m / (aa * bb);
 }

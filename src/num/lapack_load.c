@@ -81,101 +81,112 @@ static void *resolve(const char *name, int blas)
  * FORWARD_LOOKUP declares f, the resolved function; FORWARD and
  * FORWARD_VOID differ only in returning its value (C has no `return`
  * of a void expression). */
-#define FORWARD_LOOKUP(blas, ret, name, params)                                \
-    typedef ret(*fn_t) params;                                                 \
-    static fn_t fn;                                                            \
-    fn_t f = __atomic_load_n(&fn, __ATOMIC_ACQUIRE);                           \
-    if (!f) {                                                                  \
-        *(void **)(&f) = resolve(#name, blas);                                 \
-        __atomic_store_n(&fn, f, __ATOMIC_RELEASE);                            \
+#define FORWARD_LOOKUP(blas, ret, name, params)      \
+    typedef ret(*fn_t) params;                       \
+    static fn_t fn;                                  \
+    fn_t f = __atomic_load_n(&fn, __ATOMIC_ACQUIRE); \
+    if (!f) {                                        \
+        *(void **)(&f) = resolve(#name, blas);       \
+        __atomic_store_n(&fn, f, __ATOMIC_RELEASE);  \
     }
 
-#define FORWARD(blas, ret, name, params, args)                                 \
-    ret name params                                                            \
-    {                                                                          \
-        FORWARD_LOOKUP(blas, ret, name, params)                                \
-        return f args;                                                         \
+#define FORWARD(blas, ret, name, params, args)  \
+    ret name params                             \
+    {                                           \
+        FORWARD_LOOKUP(blas, ret, name, params) \
+        return f args;                          \
     }
 
-#define FORWARD_VOID(blas, name, params, args)                                 \
-    void name params                                                           \
-    {                                                                          \
-        FORWARD_LOOKUP(blas, void, name, params)                               \
-        f args;                                                                \
+#define FORWARD_VOID(blas, name, params, args)   \
+    void name params                             \
+    {                                            \
+        FORWARD_LOOKUP(blas, void, name, params) \
+        f args;                                  \
     }
 
 typedef lapack_int li;
 typedef lapack_complex_double lcd;
 
 /* ---- LAPACKE ------------------------------------------------------------ */
-FORWARD(0, li, LAPACKE_dgecon, (int ml, char norm, li n, const double *a, li lda, double anorm,
-                                double *rcond), (ml, norm, n, a, lda, anorm, rcond))
+FORWARD(0, li, LAPACKE_dgecon,
+        (int ml, char norm, li n, const double *a, li lda, double anorm, double *rcond),
+        (ml, norm, n, a, lda, anorm, rcond))
 FORWARD(0, li, LAPACKE_dgetrf, (int ml, li m, li n, double *a, li lda, li *ipiv),
         (ml, m, n, a, lda, ipiv))
 FORWARD(0, li, LAPACKE_dgetrf_work, (int ml, li m, li n, double *a, li lda, li *ipiv),
         (ml, m, n, a, lda, ipiv))
-FORWARD(0, li, LAPACKE_dgetrs, (int ml, char trans, li n, li nrhs, const double *a, li lda,
-                                const li *ipiv, double *b, li ldb),
+FORWARD(0, li, LAPACKE_dgetrs,
+        (int ml, char trans, li n, li nrhs, const double *a, li lda, const li *ipiv, double *b,
+         li ldb),
         (ml, trans, n, nrhs, a, lda, ipiv, b, ldb))
-FORWARD(0, li, LAPACKE_dgetrs_work, (int ml, char trans, li n, li nrhs, const double *a,
-                                     li lda, const li *ipiv, double *b, li ldb),
+FORWARD(0, li, LAPACKE_dgetrs_work,
+        (int ml, char trans, li n, li nrhs, const double *a, li lda, const li *ipiv, double *b,
+         li ldb),
         (ml, trans, n, nrhs, a, lda, ipiv, b, ldb))
-FORWARD(0, li, LAPACKE_dggev, (int ml, char jobvl, char jobvr, li n, double *a, li lda,
-                               double *b, li ldb, double *alphar, double *alphai,
-                               double *beta, double *vl, li ldvl, double *vr, li ldvr),
+FORWARD(0, li, LAPACKE_dggev,
+        (int ml, char jobvl, char jobvr, li n, double *a, li lda, double *b, li ldb,
+         double *alphar, double *alphai, double *beta, double *vl, li ldvl, double *vr,
+         li ldvr),
         (ml, jobvl, jobvr, n, a, lda, b, ldb, alphar, alphai, beta, vl, ldvl, vr, ldvr))
-FORWARD(0, li, LAPACKE_zggev, (int ml, char jobvl, char jobvr, li n, lcd *a, li lda, lcd *b,
-                               li ldb, lcd *alpha, lcd *beta, lcd *vl, li ldvl, lcd *vr,
-                               li ldvr),
+FORWARD(0, li, LAPACKE_zggev,
+        (int ml, char jobvl, char jobvr, li n, lcd *a, li lda, lcd *b, li ldb, lcd *alpha,
+         lcd *beta, lcd *vl, li ldvl, lcd *vr, li ldvr),
         (ml, jobvl, jobvr, n, a, lda, b, ldb, alpha, beta, vl, ldvl, vr, ldvr))
 FORWARD(0, double, LAPACKE_dlamch, (char cmach), (cmach))
 FORWARD(0, double, LAPACKE_dlange, (int ml, char norm, li m, li n, const double *a, li lda),
         (ml, norm, m, n, a, lda))
 FORWARD(0, li, LAPACKE_dpotrf_work, (int ml, char uplo, li n, double *a, li lda),
         (ml, uplo, n, a, lda))
-FORWARD(0, li, LAPACKE_dpotrs_work, (int ml, char uplo, li n, li nrhs, const double *a, li lda,
-                                     double *b, li ldb),
+FORWARD(0, li, LAPACKE_dpotrs_work,
+        (int ml, char uplo, li n, li nrhs, const double *a, li lda, double *b, li ldb),
         (ml, uplo, n, nrhs, a, lda, b, ldb))
-FORWARD(0, li, LAPACKE_dsbgvd, (int ml, char jobz, char uplo, li n, li ka, li kb, double *ab,
-                                li ldab, double *bb, li ldbb, double *w, double *z, li ldz),
+FORWARD(0, li, LAPACKE_dsbgvd,
+        (int ml, char jobz, char uplo, li n, li ka, li kb, double *ab, li ldab, double *bb,
+         li ldbb, double *w, double *z, li ldz),
         (ml, jobz, uplo, n, ka, kb, ab, ldab, bb, ldbb, w, z, ldz))
-FORWARD(0, li, LAPACKE_dsbgvx, (int ml, char jobz, char range, char uplo, li n, li ka, li kb,
-                                double *ab, li ldab, double *bb, li ldbb, double *q, li ldq,
-                                double vl, double vu, li il, li iu, double abstol, li *m,
-                                double *w, double *z, li ldz, li *ifail),
+FORWARD(0, li, LAPACKE_dsbgvx,
+        (int ml, char jobz, char range, char uplo, li n, li ka, li kb, double *ab, li ldab,
+         double *bb, li ldbb, double *q, li ldq, double vl, double vu, li il, li iu,
+         double abstol, li *m, double *w, double *z, li ldz, li *ifail),
         (ml, jobz, range, uplo, n, ka, kb, ab, ldab, bb, ldbb, q, ldq, vl, vu, il, iu, abstol,
          m, w, z, ldz, ifail))
-FORWARD(0, li, LAPACKE_dstevr, (int ml, char jobz, char range, li n, double *d, double *e,
-                                double vl, double vu, li il, li iu, double abstol, li *m,
-                                double *w, double *z, li ldz, li *isuppz),
+FORWARD(0, li, LAPACKE_dstevr,
+        (int ml, char jobz, char range, li n, double *d, double *e, double vl, double vu,
+         li il, li iu, double abstol, li *m, double *w, double *z, li ldz, li *isuppz),
         (ml, jobz, range, n, d, e, vl, vu, il, iu, abstol, m, w, z, ldz, isuppz))
-FORWARD(0, li, LAPACKE_dsyevd, (int ml, char jobz, char uplo, li n, double *a, li lda,
-                                double *w), (ml, jobz, uplo, n, a, lda, w))
-FORWARD(0, li, LAPACKE_dsygvd, (int ml, li itype, char jobz, char uplo, li n, double *a,
-                                li lda, double *b, li ldb, double *w),
+FORWARD(0, li, LAPACKE_dsyevd,
+        (int ml, char jobz, char uplo, li n, double *a, li lda, double *w),
+        (ml, jobz, uplo, n, a, lda, w))
+FORWARD(0, li, LAPACKE_dsygvd,
+        (int ml, li itype, char jobz, char uplo, li n, double *a, li lda, double *b, li ldb,
+         double *w),
         (ml, itype, jobz, uplo, n, a, lda, b, ldb, w))
-FORWARD(0, li, LAPACKE_dsygvx, (int ml, li itype, char jobz, char range, char uplo, li n,
-                                double *a, li lda, double *b, li ldb, double vl, double vu,
-                                li il, li iu, double abstol, li *m, double *w, double *z,
-                                li ldz, li *ifail),
-        (ml, itype, jobz, range, uplo, n, a, lda, b, ldb, vl, vu, il, iu, abstol, m, w, z,
-         ldz, ifail))
+FORWARD(0, li, LAPACKE_dsygvx,
+        (int ml, li itype, char jobz, char range, char uplo, li n, double *a, li lda,
+         double *b, li ldb, double vl, double vu, li il, li iu, double abstol, li *m,
+         double *w, double *z, li ldz, li *ifail),
+        (ml, itype, jobz, range, uplo, n, a, lda, b, ldb, vl, vu, il, iu, abstol, m, w, z, ldz,
+         ifail))
 
 /* ---- CBLAS ----------------------------------------------------------------- */
 #define C OPENBLAS_CONST
-FORWARD(1, double, cblas_ddot, (C blasint n, C double *x, C blasint incx, C double *y,
-                                C blasint incy), (n, x, incx, y, incy))
+FORWARD(1, double, cblas_ddot,
+        (C blasint n, C double *x, C blasint incx, C double *y, C blasint incy),
+        (n, x, incx, y, incy))
 FORWARD(1, double, cblas_dnrm2, (C blasint n, C double *x, C blasint incx), (n, x, incx))
-FORWARD_VOID(1, cblas_daxpy, (C blasint n, C double alpha, C double *x, C blasint incx,
-                              double *y, C blasint incy), (n, alpha, x, incx, y, incy))
-FORWARD_VOID(1, cblas_dgemm, (C enum CBLAS_ORDER order, C enum CBLAS_TRANSPOSE ta,
-                              C enum CBLAS_TRANSPOSE tb, C blasint m, C blasint n, C blasint k,
-                              C double alpha, C double *a, C blasint lda, C double *b,
-                              C blasint ldb, C double beta, double *c, C blasint ldc),
+FORWARD_VOID(1, cblas_daxpy,
+             (C blasint n, C double alpha, C double *x, C blasint incx, double *y,
+              C blasint incy),
+             (n, alpha, x, incx, y, incy))
+FORWARD_VOID(1, cblas_dgemm,
+             (C enum CBLAS_ORDER order, C enum CBLAS_TRANSPOSE ta, C enum CBLAS_TRANSPOSE tb,
+              C blasint m, C blasint n, C blasint k, C double alpha, C double *a,
+              C blasint lda, C double *b, C blasint ldb, C double beta, double *c,
+              C blasint ldc),
              (order, ta, tb, m, n, k, alpha, a, lda, b, ldb, beta, c, ldc))
-FORWARD_VOID(1, cblas_dsymm, (C enum CBLAS_ORDER order, C enum CBLAS_SIDE side,
-                              C enum CBLAS_UPLO uplo, C blasint m, C blasint n, C double alpha,
-                              C double *a, C blasint lda, C double *b, C blasint ldb,
-                              C double beta, double *c, C blasint ldc),
+FORWARD_VOID(1, cblas_dsymm,
+             (C enum CBLAS_ORDER order, C enum CBLAS_SIDE side, C enum CBLAS_UPLO uplo,
+              C blasint m, C blasint n, C double alpha, C double *a, C blasint lda,
+              C double *b, C blasint ldb, C double beta, double *c, C blasint ldc),
              (order, side, uplo, m, n, alpha, a, lda, b, ldb, beta, c, ldc))
 #undef C

@@ -41,7 +41,7 @@ lg_newton_status lg_newton_solve(const lg_newton_problem *p, double *x, double *
     double *s = lg_malloc(2 * (size_t)(n > 0 ? n : 1) * sizeof *s), *trial = s + n;
     if (!s) return LG_NEWTON_NOMEM;
     lg_newton_status st = LG_NEWTON_OK;
-    bool evaluated = false;     /* F holds F(x) */
+    bool evaluated = false; /* F holds F(x) */
     double last_step = 0;
     for (int it = 0;; it++) {
         if (!evaluated && p->residual(p->user, x, F, err) != LG_OK) {
@@ -50,8 +50,8 @@ lg_newton_status lg_newton_solve(const lg_newton_problem *p, double *x, double *
         }
         double res = lg_newton_max_abs(F, n);
         rep->residual = res;
-        bool settled =
-            it == 0 || last_step <= p->settle_rtol * fmax(1.0, lg_newton_max_abs(x, p->nsettle));
+        bool settled = it == 0 || last_step <= p->settle_rtol *
+                                                   fmax(1.0, lg_newton_max_abs(x, p->nsettle));
         if (settled && p->converged(p->user, x, F)) {
             rep->iterations = it;
             break;

@@ -33,11 +33,11 @@
 #include <stdbool.h>
 
 typedef struct lg_newton_problem {
-    int n;                      /* unknowns (and equations) */
-    int nsettle;                /* the leading entries of x the settled test measures */
-    int max_iterations;         /* steps allowed; the test runs once more after the last */
-    int max_halvings;           /* line search trials per step (alpha = 1, 1/2, ...) */
-    double settle_rtol;         /* settled: alpha |s| <= this * max(1, |x|) (max norms) */
+    int n;              /* unknowns (and equations) */
+    int nsettle;        /* the leading entries of x the settled test measures */
+    int max_iterations; /* steps allowed; the test runs once more after the last */
+    int max_halvings;   /* line search trials per step (alpha = 1, 1/2, ...) */
+    double settle_rtol; /* settled: alpha |s| <= this * max(1, |x|) (max norms) */
     /* F at x; LG_OK, or a failure with err filled when err is not NULL. */
     lg_status (*residual)(void *user, const double *x, double *F, lg_err *err);
     /* The full step s = -J^-1 F at x (the last residual call's point). */
@@ -48,15 +48,15 @@ typedef struct lg_newton_problem {
 } lg_newton_problem;
 
 typedef enum lg_newton_status {
-    LG_NEWTON_OK,               /* converged */
-    LG_NEWTON_FAILED,           /* a callback failed: err is filled */
-    LG_NEWTON_MAX_ITER,         /* no convergence in max_iterations */
-    LG_NEWTON_NOMEM             /* no workspace */
+    LG_NEWTON_OK,       /* converged */
+    LG_NEWTON_FAILED,   /* a callback failed: err is filled */
+    LG_NEWTON_MAX_ITER, /* no convergence in max_iterations */
+    LG_NEWTON_NOMEM     /* no workspace */
 } lg_newton_status;
 
 typedef struct lg_newton_report {
-    int iterations;             /* steps taken */
-    double residual;            /* max |F| at the last x */
+    int iterations;  /* steps taken */
+    double residual; /* max |F| at the last x */
 } lg_newton_report;
 
 /* Iterates from x (n, updated in place; F, n, holds F at the final x).

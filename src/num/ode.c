@@ -45,22 +45,19 @@ static const lg_status status_codes[] = {
 
 const char *lg_ode_status_name(lg_ode_status s)
 {
-    if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT)
-        return "LG_ODE_?";
+    if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT) return "LG_ODE_?";
     return status_names[s];
 }
 
 const char *lg_ode_status_summary(lg_ode_status s)
 {
-    if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT)
-        return "unknown status";
+    if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT) return "unknown status";
     return status_summaries[s];
 }
 
 lg_status lg_ode_status_code(lg_ode_status s)
 {
-    if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT)
-        return LG_ERR_NUMERIC;
+    if ((int)s < 0 || s >= LG_ODE_STATUS_COUNT) return LG_ERR_NUMERIC;
     return status_codes[s];
 }
 
@@ -89,8 +86,7 @@ void lg_ode_report_fail(lg_ode_report *rep, lg_ode_status s, double t, const cha
 {
     char detail[LG_ODE_MSG_MAX];
     va_list ap;
-    if (rep->status != LG_ODE_OK)
-        return;
+    if (rep->status != LG_ODE_OK) return;
     detail[0] = '\0';
     va_start(ap, fmt);
     vsnprintf(detail, sizeof detail, fmt, ap);
@@ -112,26 +108,21 @@ lg_ode_status lg_ode_report_bad_input(lg_ode_report *rep, const char *what)
 static int first_nonfinite(const double *v, int n)
 {
     for (int i = 0; i < n; i++)
-        if (!isfinite(v[i]))
-            return i;
+        if (!isfinite(v[i])) return i;
     return -1;
 }
 
-static const char *nonfinite_word(double x)
-{
-    return isnan(x) ? "NaN" : "infinite";
-}
+static const char *nonfinite_word(double x) { return isnan(x) ? "NaN" : "infinite"; }
 
 /* ---- output grid ---- */
 
 long lg_ode_grid_count(double t0, double t_end, double dt)
 {
-    if (!isfinite(t0) || !isfinite(t_end) || !isfinite(dt) || !(dt > 0.0) ||
-        t_end < t0 || !isfinite(t_end - t0))
+    if (!isfinite(t0) || !isfinite(t_end) || !isfinite(dt) || !(dt > 0.0) || t_end < t0 ||
+        !isfinite(t_end - t0))
         return 0;
     double ratio = (t_end - t0) / dt;
-    if (ratio > 1e12)
-        return 0;
+    if (ratio > 1e12) return 0;
     long intervals = (long)ceil(ratio);
     /* The division may round up past an integer (1.0/0.1 style); a grid
      * time that lands on t_end up to rounding is t_end itself. */
@@ -142,17 +133,15 @@ long lg_ode_grid_count(double t0, double t_end, double dt)
 
 double lg_ode_grid_time(double t0, double t_end, double dt, long count, long k)
 {
-    if (k <= 0)
-        return t0;
-    if (k >= count - 1)
-        return t_end;
+    if (k <= 0) return t0;
+    if (k >= count - 1) return t_end;
     return t0 + (double)k * dt;
 }
 
 /* ---- one SUNDIALS run ---- */
 
-enum { CB_NONE, CB_RHS, CB_JAC };               /* which callback */
-enum { WHY_USER, WHY_NONFINITE };               /* why it failed */
+enum { CB_NONE, CB_RHS, CB_JAC }; /* which callback */
+enum { WHY_USER, WHY_NONFINITE }; /* why it failed */
 
 typedef struct ode_run {
     const lg_ode_system *sys;
@@ -162,24 +151,24 @@ typedef struct ode_run {
     N_Vector y;
     SUNMatrix jac_matrix;
     SUNLinearSolver linsol;
-    void *mem;                  /* ERKStep or CVODE memory */
-    double *jac_scratch;        /* row-major Jacobian from the callback */
+    void *mem;           /* ERKStep or CVODE memory */
+    double *jac_scratch; /* row-major Jacobian from the callback */
     /* ERK is driven one step at a time (see erk_advance): the last
      * accepted time and state, and the interpolated output. */
     double tn;
     N_Vector yn, yout;
 
-    char cb_msg[LG_ODE_MSG_MAX];    /* handed to the callbacks */
+    char cb_msg[LG_ODE_MSG_MAX]; /* handed to the callbacks */
     /* The last fatal and the last recoverable callback failure, so the
      * final message can say what the integrator's flag was about. */
     int fatal_cb, fatal_rc;
     double fatal_t;
     char fatal_msg[LG_ODE_MSG_MAX];
     int recov_cb, recov_why, recov_rc, recov_component;
-    int recov_pending;          /* since the last accepted ERK step */
+    int recov_pending; /* since the last accepted ERK step */
     double recov_t, recov_value;
     char recov_msg[LG_ODE_MSG_MAX];
-    char sundials_msg[LG_ODE_MSG_MAX];  /* last error text SUNDIALS sent */
+    char sundials_msg[LG_ODE_MSG_MAX]; /* last error text SUNDIALS sent */
 } ode_run;
 
 static void note_fatal(ode_run *r, int cb, double t, int rc)
@@ -190,8 +179,8 @@ static void note_fatal(ode_run *r, int cb, double t, int rc)
     memcpy(r->fatal_msg, r->cb_msg, sizeof r->fatal_msg);
 }
 
-static void note_recoverable(ode_run *r, int cb, int why, double t, int rc,
-                             int component, double value)
+static void note_recoverable(ode_run *r, int cb, int why, double t, int rc, int component,
+                             double value)
 {
     r->recov_cb = cb;
     r->recov_why = why;
@@ -209,8 +198,8 @@ static int rhs_adapter(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
     ode_run *r = data;
     double *dy = N_VGetArrayPointer(ydot);
     r->cb_msg[0] = '\0';
-    int rc = r->sys->rhs(t, N_VGetArrayPointer(y), dy, r->sys->user,
-                         r->cb_msg, sizeof r->cb_msg);
+    int rc =
+        r->sys->rhs(t, N_VGetArrayPointer(y), dy, r->sys->user, r->cb_msg, sizeof r->cb_msg);
     if (rc < 0) {
         note_fatal(r, CB_RHS, t, rc);
         return -1;
@@ -232,15 +221,15 @@ static int rhs_adapter(sunrealtype t, N_Vector y, N_Vector ydot, void *data)
 
 /* CVLsJacFn.  SUNDIALS' dense matrix is column-major with leading
  * dimension n; the callback fills a row-major scratch that is transposed. */
-static int jac_adapter(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jm,
-                       void *data, N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
+static int jac_adapter(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jm, void *data,
+                       N_Vector tmp1, N_Vector tmp2, N_Vector tmp3)
 {
     ode_run *r = data;
     int n = r->n;
     (void)tmp1, (void)tmp2, (void)tmp3;
     r->cb_msg[0] = '\0';
-    int rc = r->sys->jac(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy),
-                         r->jac_scratch, r->sys->user, r->cb_msg, sizeof r->cb_msg);
+    int rc = r->sys->jac(t, N_VGetArrayPointer(y), N_VGetArrayPointer(fy), r->jac_scratch,
+                         r->sys->user, r->cb_msg, sizeof r->cb_msg);
     if (rc < 0) {
         note_fatal(r, CB_JAC, t, rc);
         return -1;
@@ -264,12 +253,11 @@ static int jac_adapter(sunrealtype t, N_Vector y, N_Vector fy, SUNMatrix jm,
 
 /* Keep SUNDIALS quiet on stderr: remember its last error for the report,
  * drop warnings (e.g. "t + h = t", which we detect ourselves). */
-static void sundials_error_handler(int code, const char *module,
-                                   const char *function, char *msg, void *data)
+static void sundials_error_handler(int code, const char *module, const char *function,
+                                   char *msg, void *data)
 {
     ode_run *r = data;
-    if (code > 0)
-        return;
+    if (code > 0) return;
     lg_ode_sundials_message(r->sundials_msg, sizeof r->sundials_msg, module, function, msg);
 }
 
@@ -280,18 +268,15 @@ void lg_ode_sundials_message(char *buf, size_t len, const char *module, const ch
              msg ? msg : "");
 }
 
-static lg_ode_status erk_setup(ode_run *r, double t0, double t_end,
-                               const lg_ode_options *o)
+static lg_ode_status erk_setup(ode_run *r, double t0, double t_end, const lg_ode_options *o)
 {
     r->tn = t0;
     r->yn = N_VClone(r->y);
     r->yout = N_VClone(r->y);
-    if (!r->yn || !r->yout)
-        return LG_ODE_NOMEM;
+    if (!r->yn || !r->yout) return LG_ODE_NOMEM;
     N_VScale(1.0, r->y, r->yn);
     r->mem = ERKStepCreate(rhs_adapter, t0, r->y, r->ctx);
-    if (!r->mem)
-        return LG_ODE_NOMEM;
+    if (!r->mem) return LG_ODE_NOMEM;
     /* Dormand-Prince 5(4): 7 stages, first-same-as-last, order 5 with an
      * embedded order-4 error estimate; chosen over ERKStep's order-4
      * default (Zonneveld) for its accuracy at tight tolerances. */
@@ -305,13 +290,11 @@ static lg_ode_status erk_setup(ode_run *r, double t0, double t_end,
     return ok ? LG_ODE_OK : LG_ODE_SOLVER_ERROR;
 }
 
-static lg_ode_status bdf_setup(ode_run *r, double t0, double t_end,
-                               const lg_ode_options *o)
+static lg_ode_status bdf_setup(ode_run *r, double t0, double t_end, const lg_ode_options *o)
 {
     sunindextype n = (sunindextype)r->n;
     r->mem = CVodeCreate(CV_BDF, r->ctx);
-    if (!r->mem)
-        return LG_ODE_NOMEM;
+    if (!r->mem) return LG_ODE_NOMEM;
     int ok = CVodeSetErrHandlerFn(r->mem, sundials_error_handler, r) == CV_SUCCESS &&
              CVodeInit(r->mem, rhs_adapter, t0, r->y) == CV_SUCCESS &&
              CVodeSetUserData(r->mem, r) == CV_SUCCESS &&
@@ -319,58 +302,41 @@ static lg_ode_status bdf_setup(ode_run *r, double t0, double t_end,
              CVodeSetMaxNumSteps(r->mem, o->max_steps) == CV_SUCCESS &&
              CVodeSetStopTime(r->mem, t_end) == CV_SUCCESS &&
              (o->h_max == 0.0 || CVodeSetMaxStep(r->mem, o->h_max) == CV_SUCCESS);
-    if (!ok)
-        return LG_ODE_SOLVER_ERROR;
+    if (!ok) return LG_ODE_SOLVER_ERROR;
     r->jac_matrix = SUNDenseMatrix(n, n, r->ctx);
-    if (!r->jac_matrix)
-        return LG_ODE_NOMEM;
+    if (!r->jac_matrix) return LG_ODE_NOMEM;
     r->linsol = SUNLinSol_Dense(r->y, r->jac_matrix, r->ctx);
-    if (!r->linsol)
-        return LG_ODE_NOMEM;
+    if (!r->linsol) return LG_ODE_NOMEM;
     if (CVodeSetLinearSolver(r->mem, r->linsol, r->jac_matrix) != CV_SUCCESS)
         return LG_ODE_SOLVER_ERROR;
-    if (!r->sys->jac)
-        return LG_ODE_OK;       /* CVODE's difference quotients */
+    if (!r->sys->jac) return LG_ODE_OK; /* CVODE's difference quotients */
     r->jac_scratch = malloc((size_t)r->n * (size_t)r->n * sizeof *r->jac_scratch);
-    if (!r->jac_scratch)
-        return LG_ODE_NOMEM;
-    return CVodeSetJacFn(r->mem, jac_adapter) == CV_SUCCESS ? LG_ODE_OK
-                                                             : LG_ODE_SOLVER_ERROR;
+    if (!r->jac_scratch) return LG_ODE_NOMEM;
+    return CVodeSetJacFn(r->mem, jac_adapter) == CV_SUCCESS ? LG_ODE_OK : LG_ODE_SOLVER_ERROR;
 }
 
-static lg_ode_status run_open(ode_run *r, const double *y0, double t0,
-                              double t_end, const lg_ode_options *o)
+static lg_ode_status run_open(ode_run *r, const double *y0, double t0, double t_end,
+                              const lg_ode_options *o)
 {
-    if (SUNContext_Create(NULL, &r->ctx) != 0)
-        return LG_ODE_NOMEM;
+    if (SUNContext_Create(NULL, &r->ctx) != 0) return LG_ODE_NOMEM;
     r->y = N_VNew_Serial((sunindextype)r->n, r->ctx);
-    if (!r->y)
-        return LG_ODE_NOMEM;
+    if (!r->y) return LG_ODE_NOMEM;
     memcpy(N_VGetArrayPointer(r->y), y0, (size_t)r->n * sizeof *y0);
-    return o->method == LG_ODE_BDF ? bdf_setup(r, t0, t_end, o)
-                                   : erk_setup(r, t0, t_end, o);
+    return o->method == LG_ODE_BDF ? bdf_setup(r, t0, t_end, o) : erk_setup(r, t0, t_end, o);
 }
 
 static void run_close(ode_run *r)
 {
     if (r->mem) {
-        if (r->method == LG_ODE_BDF)
-            CVodeFree(&r->mem);
-        else
-            ERKStepFree(&r->mem);
+        if (r->method == LG_ODE_BDF) CVodeFree(&r->mem);
+        else ERKStepFree(&r->mem);
     }
-    if (r->linsol)
-        SUNLinSolFree(r->linsol);
-    if (r->jac_matrix)
-        SUNMatDestroy(r->jac_matrix);
-    if (r->yn)
-        N_VDestroy(r->yn);
-    if (r->yout)
-        N_VDestroy(r->yout);
-    if (r->y)
-        N_VDestroy(r->y);
-    if (r->ctx)
-        SUNContext_Free(&r->ctx);
+    if (r->linsol) SUNLinSolFree(r->linsol);
+    if (r->jac_matrix) SUNMatDestroy(r->jac_matrix);
+    if (r->yn) N_VDestroy(r->yn);
+    if (r->yout) N_VDestroy(r->yout);
+    if (r->y) N_VDestroy(r->y);
+    if (r->ctx) SUNContext_Free(&r->ctx);
     free(r->jac_scratch);
     r->linsol = NULL;
     r->jac_matrix = NULL;
@@ -398,8 +364,7 @@ static void run_stats(const ode_run *r, lg_ode_report *rep)
 {
     long steps = 0, nfe = 0, nfe_ls = 0;
     double h = 0.0;
-    if (!r->mem)
-        return;
+    if (!r->mem) return;
     if (r->method == LG_ODE_BDF) {
         CVodeGetNumSteps(r->mem, &steps);
         CVodeGetNumRhsEvals(r->mem, &nfe);
@@ -420,9 +385,17 @@ static void run_stats(const ode_run *r, lg_ode_report *rep)
 /* The SUNDIALS failures we tell apart; ARKODE's and CVODE's constants are
  * translated separately so that neither's numbering is assumed. */
 typedef enum {
-    FL_TOO_MUCH_WORK, FL_TOO_MUCH_ACC, FL_ERR_FAILURE, FL_CONV_FAILURE,
-    FL_LSETUP, FL_LSOLVE, FL_RHS_FATAL, FL_RHS_REPEATED, FL_ILL_INPUT,
-    FL_MEM, FL_OTHER
+    FL_TOO_MUCH_WORK,
+    FL_TOO_MUCH_ACC,
+    FL_ERR_FAILURE,
+    FL_CONV_FAILURE,
+    FL_LSETUP,
+    FL_LSOLVE,
+    FL_RHS_FATAL,
+    FL_RHS_REPEATED,
+    FL_ILL_INPUT,
+    FL_MEM,
+    FL_OTHER
 } flag_kind;
 
 static flag_kind classify_arkode(int flag)
@@ -474,10 +447,10 @@ static void report_callback_failure(const ode_run *r, lg_ode_report *rep, double
 {
     if (r->fatal_cb == CB_JAC)
         lg_ode_report_fail(rep, LG_ODE_JAC_FAILED, t, "at t = %.10g it returned %d%s%.160s",
-                    r->fatal_t, r->fatal_rc, r->fatal_msg[0] ? ": " : "", r->fatal_msg);
+                           r->fatal_t, r->fatal_rc, r->fatal_msg[0] ? ": " : "", r->fatal_msg);
     else
         lg_ode_report_fail(rep, LG_ODE_RHS_FAILED, t, "%.200s",
-                    r->fatal_msg[0] ? r->fatal_msg : "the callback returned an error");
+                           r->fatal_msg[0] ? r->fatal_msg : "the callback returned an error");
 }
 
 static void report_repeated_recoverable(const ode_run *r, lg_ode_report *rep, double t)
@@ -485,10 +458,10 @@ static void report_repeated_recoverable(const ode_run *r, lg_ode_report *rep, do
     const char *what = r->recov_cb == CB_JAC ? "Jacobian entry" : "derivative component";
     if (r->recov_why == WHY_NONFINITE)
         lg_ode_report_fail(rep, LG_ODE_NONFINITE, t, "%s %d is %s at t = %.10g", what,
-                    r->recov_component, nonfinite_word(r->recov_value), r->recov_t);
+                           r->recov_component, nonfinite_word(r->recov_value), r->recov_t);
     else
         lg_ode_report_fail(rep, LG_ODE_RHS_REPEATED, t, "last at t = %.10g%s%.180s",
-                    r->recov_t, r->recov_msg[0] ? ": " : "", r->recov_msg);
+                           r->recov_t, r->recov_msg[0] ? ": " : "", r->recov_msg);
 }
 
 /* The step shrank to nothing.  If a recoverable callback failure happened
@@ -501,8 +474,9 @@ static void report_stall(const ode_run *r, lg_ode_report *rep, double t, double 
         return;
     }
     lg_ode_report_fail(rep, LG_ODE_STEP_UNDERFLOW, t,
-                "h = %.3g no longer advances t; the solution is probably "
-                "singular (blowing up) near this time", h);
+                       "h = %.3g no longer advances t; the solution is probably "
+                       "singular (blowing up) near this time",
+                       h);
 }
 
 /* The message for a SUNDIALS flag taken at face value. */
@@ -512,58 +486,56 @@ static void report_flag(const ode_run *r, flag_kind kind, int flag, double t, do
     switch (kind) {
     case FL_TOO_MUCH_WORK:
         lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_WORK, t,
-                    "%ld steps, h = %.3g; the system may be stiff (try BDF) or "
-                    "max_steps too small", o->max_steps, h);
+                           "%ld steps, h = %.3g; the system may be stiff (try BDF) or "
+                           "max_steps too small",
+                           o->max_steps, h);
         break;
     case FL_TOO_MUCH_ACC:
-        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_ACC, t, "rtol = %.3g, atol = %.3g; loosen them",
-                    o->rtol, o->atol);
+        lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_ACC, t,
+                           "rtol = %.3g, atol = %.3g; loosen them", o->rtol, o->atol);
         break;
     case FL_ERR_FAILURE:
         lg_ode_report_fail(rep, LG_ODE_ERR_FAILURE, t,
-                    "h = %.3g; the solution may be singular or the right-hand "
-                    "side discontinuous here", h);
+                           "h = %.3g; the solution may be singular or the right-hand "
+                           "side discontinuous here",
+                           h);
         break;
     case FL_CONV_FAILURE:
         lg_ode_report_fail(rep, LG_ODE_CONV_FAILURE, t,
-                    "h = %.3g; the system may be singular here, or the Jacobian wrong", h);
+                           "h = %.3g; the system may be singular here, or the Jacobian wrong",
+                           h);
         break;
     case FL_LSETUP:
-    case FL_LSOLVE:
-        lg_ode_report_fail(rep, LG_ODE_LINSOL_FAILED, t, "h = %.3g", h);
-        break;
+    case FL_LSOLVE: lg_ode_report_fail(rep, LG_ODE_LINSOL_FAILED, t, "h = %.3g", h); break;
     case FL_RHS_FATAL:
         lg_ode_report_fail(rep, LG_ODE_RHS_FAILED, t, "the callback returned an error");
         break;
     case FL_ILL_INPUT:
         lg_ode_report_fail(rep, LG_ODE_BAD_INPUT, t, "%.200s", r->sundials_msg);
         break;
-    case FL_MEM:
-        lg_ode_report_fail(rep, LG_ODE_NOMEM, t, "%.200s", r->sundials_msg);
-        break;
+    case FL_MEM: lg_ode_report_fail(rep, LG_ODE_NOMEM, t, "%.200s", r->sundials_msg); break;
     case FL_RHS_REPEATED:
     case FL_OTHER:
-        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, t, "flag %d: %.200s", flag, r->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, t, "flag %d: %.200s", flag,
+                           r->sundials_msg);
         break;
     }
 }
 
-static void report_sundials_failure(const ode_run *r, int flag,
-                                    const lg_ode_options *o, lg_ode_report *rep)
+static void report_sundials_failure(const ode_run *r, int flag, const lg_ode_options *o,
+                                    lg_ode_report *rep)
 {
     double t, h;
     run_where(r, &t, &h);
     flag_kind kind = r->method == LG_ODE_BDF ? classify_cvode(flag) : classify_arkode(flag);
     /* A callback's own failure explains whatever flag it caused. */
-    if (r->fatal_cb != CB_NONE)
-        report_callback_failure(r, rep, t);
+    if (r->fatal_cb != CB_NONE) report_callback_failure(r, rep, t);
     else if (kind == FL_RHS_REPEATED || (kind == FL_RHS_FATAL && r->recov_pending))
         report_repeated_recoverable(r, rep, t);
-    else if (lg_ode_step_underflowed(t, h) && (kind == FL_TOO_MUCH_WORK ||
-                                        kind == FL_ERR_FAILURE || kind == FL_CONV_FAILURE))
+    else if (lg_ode_step_underflowed(t, h) &&
+             (kind == FL_TOO_MUCH_WORK || kind == FL_ERR_FAILURE || kind == FL_CONV_FAILURE))
         report_stall(r, rep, t, h);
-    else
-        report_flag(r, kind, flag, t, h, o, rep);
+    else report_flag(r, kind, flag, t, h, o, rep);
 }
 
 /* ---- advancing to an output time ---- */
@@ -580,8 +552,7 @@ static int erk_retry(ode_run *r)
 {
     double h = 0.0;
     ERKStepGetCurrentStep(r->mem, &h);
-    if (ERKStepReset(r->mem, r->tn, r->yn) != ARK_SUCCESS)
-        return 1;
+    if (ERKStepReset(r->mem, r->tn, r->yn) != ARK_SUCCESS) return 1;
     return ERKStepSetInitStep(r->mem, 0.25 * h) != ARK_SUCCESS;
 }
 
@@ -598,8 +569,9 @@ static lg_ode_status erk_advance(ode_run *r, double tout, const lg_ode_options *
         if (steps >= o->max_steps) {
             ERKStepGetCurrentStep(r->mem, &h);
             lg_ode_report_fail(rep, LG_ODE_TOO_MUCH_WORK, r->tn,
-                        "%ld steps, h = %.3g; the system may be stiff (try BDF) or "
-                        "max_steps too small", o->max_steps, h);
+                               "%ld steps, h = %.3g; the system may be stiff (try BDF) or "
+                               "max_steps too small",
+                               o->max_steps, h);
             return rep->status;
         }
         int flag = ERKStepEvolve(r->mem, tout, r->y, &t, ARK_ONE_STEP);
@@ -623,11 +595,10 @@ static lg_ode_status erk_advance(ode_run *r, double tout, const lg_ode_options *
             return rep->status;
         }
     }
-    if (r->tn == tout)
-        N_VScale(1.0, r->yn, r->yout);
+    if (r->tn == tout) N_VScale(1.0, r->yn, r->yout);
     else if (ERKStepGetDky(r->mem, tout, 0, r->yout) != ARK_SUCCESS) {
-        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, r->tn, "interpolating at t = %.10g: %.160s",
-                    tout, r->sundials_msg);
+        lg_ode_report_fail(rep, LG_ODE_SOLVER_ERROR, r->tn,
+                           "interpolating at t = %.10g: %.160s", tout, r->sundials_msg);
         return rep->status;
     }
     return LG_ODE_OK;
@@ -655,24 +626,26 @@ static double *run_state(const ode_run *r)
 
 /* ---- the driver ---- */
 
-static lg_ode_status check_solve_args(const lg_ode_system *sys, const double *y0,
-                                      double t0, double t_end, double dt,
-                                      const lg_ode_options *o, lg_ode_report *rep)
+static lg_ode_status check_solve_args(const lg_ode_system *sys, const double *y0, double t0,
+                                      double t_end, double dt, const lg_ode_options *o,
+                                      lg_ode_report *rep)
 {
     if (!sys || !sys->rhs || !y0)
-        return lg_ode_report_bad_input(rep, "missing system, right-hand side or initial state");
-    if (sys->n < 1 || sys->n > 46340)   /* n*n must fit in an int */
-        return lg_ode_report_bad_input(rep, "the number of equations must be between 1 and 46340");
+        return lg_ode_report_bad_input(rep,
+                                       "missing system, right-hand side or initial state");
+    if (sys->n < 1 || sys->n > 46340) /* n*n must fit in an int */
+        return lg_ode_report_bad_input(rep,
+                                       "the number of equations must be between 1 and 46340");
     if (o->method != LG_ODE_ERK && o->method != LG_ODE_BDF)
         return lg_ode_report_bad_input(rep, "unknown method");
     if (!(o->rtol > 0.0) || !isfinite(o->rtol) || !(o->atol >= 0.0) || !isfinite(o->atol))
         return lg_ode_report_bad_input(rep, "rtol must be > 0 and atol >= 0 (both finite)");
-    if (o->max_steps < 1)
-        return lg_ode_report_bad_input(rep, "max_steps must be >= 1");
+    if (o->max_steps < 1) return lg_ode_report_bad_input(rep, "max_steps must be >= 1");
     if (!(o->h_max >= 0.0) || !isfinite(o->h_max))
         return lg_ode_report_bad_input(rep, "h_max must be >= 0 (0: no limit)");
     if (lg_ode_grid_count(t0, t_end, dt) == 0)
-        return lg_ode_report_bad_input(rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 output times");
+        return lg_ode_report_bad_input(
+            rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 output times");
     int bad = first_nonfinite(y0, sys->n);
     if (bad >= 0) {
         char what[96];
@@ -688,22 +661,20 @@ static void run_grid(ode_run *r, double t0, double t_end, double dt, long count,
                      const lg_ode_options *o, lg_ode_out_fn out, void *out_user,
                      lg_ode_report *rep)
 {
-    if (r->method == LG_ODE_ERK)
-        N_VScale(1.0, r->y, r->yout);
+    if (r->method == LG_ODE_ERK) N_VScale(1.0, r->y, r->yout);
     double *y = run_state(r);
     for (long k = 0; k < count; k++) {
         double tout = lg_ode_grid_time(t0, t_end, dt, count, k);
         if (k > 0) {
             lg_ode_status s = r->method == LG_ODE_BDF ? bdf_advance(r, tout, o, rep)
                                                       : erk_advance(r, tout, o, rep);
-            if (s != LG_ODE_OK)
-                return;
+            if (s != LG_ODE_OK) return;
             /* A backstop: the integrators reject steps with non-finite
              * error estimates, so this should not trigger. */
             int bad = first_nonfinite(y, r->n);
             if (bad >= 0) {
                 lg_ode_report_fail(rep, LG_ODE_NONFINITE, tout, "state component %d is %s",
-                            bad, nonfinite_word(y[bad]));
+                                   bad, nonfinite_word(y[bad]));
                 return;
             }
         }
@@ -716,18 +687,14 @@ static void run_grid(ode_run *r, double t0, double t_end, double dt, long count,
     }
 }
 
-lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0,
-                           double t0, double t_end, double dt,
-                           const lg_ode_options *opt,
-                           lg_ode_out_fn out, void *out_user,
-                           lg_ode_report *rep)
+lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0, double t0, double t_end,
+                           double dt, const lg_ode_options *opt, lg_ode_out_fn out,
+                           void *out_user, lg_ode_report *rep)
 {
-    if (!rep)
-        return LG_ODE_BAD_INPUT;
+    if (!rep) return LG_ODE_BAD_INPUT;
     lg_ode_report_reset(rep, t0);
     lg_ode_options o = opt ? *opt : lg_ode_default_options();
-    if (check_solve_args(sys, y0, t0, t_end, dt, &o, rep) != LG_ODE_OK)
-        return rep->status;
+    if (check_solve_args(sys, y0, t0, t_end, dt, &o, rep) != LG_ODE_OK) return rep->status;
 
     ode_run r;
     memset(&r, 0, sizeof r);
@@ -737,10 +704,8 @@ lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0,
     lg_ode_status s = run_open(&r, y0, t0, t_end, &o);
     if (s != LG_ODE_OK)
         lg_ode_report_fail(rep, s, t0, "setting up the integrator%s%.200s",
-                    r.sundials_msg[0] ? ": " : "", r.sundials_msg);
-    else
-        run_grid(&r, t0, t_end, dt, lg_ode_grid_count(t0, t_end, dt), &o,
-                 out, out_user, rep);
+                           r.sundials_msg[0] ? ": " : "", r.sundials_msg);
+    else run_grid(&r, t0, t_end, dt, lg_ode_grid_count(t0, t_end, dt), &o, out, out_user, rep);
     run_stats(&r, rep);
     run_close(&r);
     return rep->status;
@@ -754,17 +719,14 @@ lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0,
 static int lu_factor(double *a, int *piv, int n)
 {
     double amax = 0.0;
-    for (int i = 0; i < n * n; i++)
-        amax = fmax(amax, fabs(a[i]));
+    for (int i = 0; i < n * n; i++) amax = fmax(amax, fabs(a[i]));
     double tiny = amax * (double)n * DBL_EPSILON;
     for (int k = 0; k < n; k++) {
         int p = k;
         for (int i = k + 1; i < n; i++)
-            if (fabs(a[i * n + k]) > fabs(a[p * n + k]))
-                p = i;
+            if (fabs(a[i * n + k]) > fabs(a[p * n + k])) p = i;
         piv[k] = p;
-        if (!(fabs(a[p * n + k]) > tiny))
-            return 1;
+        if (!(fabs(a[p * n + k]) > tiny)) return 1;
         if (p != k)
             for (int j = 0; j < n; j++) {
                 double tmp = a[k * n + j];
@@ -774,8 +736,7 @@ static int lu_factor(double *a, int *piv, int n)
         for (int i = k + 1; i < n; i++) {
             double l = a[i * n + k] / a[k * n + k];
             a[i * n + k] = l;
-            for (int j = k + 1; j < n; j++)
-                a[i * n + j] -= l * a[k * n + j];
+            for (int j = k + 1; j < n; j++) a[i * n + j] -= l * a[k * n + j];
         }
     }
     return 0;
@@ -790,11 +751,9 @@ static void lu_solve(const double *lu, const int *piv, int n, double *b)
         b[piv[k]] = tmp;
     }
     for (int i = 0; i < n; i++)
-        for (int j = 0; j < i; j++)
-            b[i] -= lu[i * n + j] * b[j];
+        for (int j = 0; j < i; j++) b[i] -= lu[i * n + j] * b[j];
     for (int i = n - 1; i >= 0; i--) {
-        for (int j = i + 1; j < n; j++)
-            b[i] -= lu[i * n + j] * b[j];
+        for (int j = i + 1; j < n; j++) b[i] -= lu[i * n + j] * b[j];
         b[i] /= lu[i * n + i];
     }
 }
@@ -802,18 +761,16 @@ static void lu_solve(const double *lu, const int *piv, int n, double *b)
 /* out += s * A x for row-major n*n A (A may be NULL: nothing). */
 static void add_matvec(double *out, double s, const double *a, const double *x, int n)
 {
-    if (!a)
-        return;
+    if (!a) return;
     for (int i = 0; i < n; i++) {
         double sum = 0.0;
-        for (int j = 0; j < n; j++)
-            sum += a[i * n + j] * x[j];
+        for (int j = 0; j < n; j++) sum += a[i * n + j] * x[j];
         out[i] += s * sum;
     }
 }
 
 typedef struct newmark_work {
-    double *lu;                 /* n*n, factored */
+    double *lu; /* n*n, factored */
     int *piv;
     double *f, *q, *v, *a, *pred, *vpred;
 } newmark_work;
@@ -824,8 +781,7 @@ static int newmark_alloc(newmark_work *w, int n)
     w->lu = malloc(nn * sizeof *w->lu);
     w->piv = malloc(un * sizeof *w->piv);
     w->f = calloc(6 * un, sizeof *w->f);
-    if (!w->lu || !w->piv || !w->f)
-        return 0;
+    if (!w->lu || !w->piv || !w->f) return 0;
     w->q = w->f + un;
     w->v = w->q + un;
     w->a = w->v + un;
@@ -842,8 +798,7 @@ static void newmark_free(newmark_work *w)
 }
 
 /* f = F(t), or 0 without a force callback; 0 on success. */
-static int newmark_force(const lg_ode_linear *sys, double t, double *f,
-                         lg_ode_report *rep)
+static int newmark_force(const lg_ode_linear *sys, double t, double *f, lg_ode_report *rep)
 {
     char msg[LG_ODE_MSG_MAX];
     msg[0] = '\0';
@@ -856,26 +811,25 @@ static int newmark_force(const lg_ode_linear *sys, double t, double *f,
     int rc = sys->force(t, f, sys->user, msg, sizeof msg);
     if (rc != 0) {
         lg_ode_report_fail(rep, LG_ODE_FORCE_FAILED, rep->t_reached, "F(%.10g): %.200s", t,
-                    msg[0] ? msg : "the callback returned an error");
+                           msg[0] ? msg : "the callback returned an error");
         return 1;
     }
     int bad = first_nonfinite(f, sys->n);
     if (bad >= 0) {
         lg_ode_report_fail(rep, LG_ODE_NONFINITE, rep->t_reached,
-                    "force component %d is %s at t = %.10g", bad,
-                    nonfinite_word(f[bad]), t);
+                           "force component %d is %s at t = %.10g", bad,
+                           nonfinite_word(f[bad]), t);
         return 1;
     }
     return 0;
 }
 
 /* M a0 = F(t0) - C v0 - K q0.  Uses w->lu as scratch. */
-static int newmark_initial_acceleration(const lg_ode_linear *sys, double t0,
-                                        newmark_work *w, lg_ode_report *rep)
+static int newmark_initial_acceleration(const lg_ode_linear *sys, double t0, newmark_work *w,
+                                        lg_ode_report *rep)
 {
     int n = sys->n;
-    if (newmark_force(sys, t0, w->a, rep))
-        return 1;
+    if (newmark_force(sys, t0, w->a, rep)) return 1;
     add_matvec(w->a, -1.0, sys->C, w->v, n);
     add_matvec(w->a, -1.0, sys->K, w->q, n);
     memcpy(w->lu, sys->M, (size_t)n * (size_t)n * sizeof *w->lu);
@@ -897,24 +851,22 @@ static int newmark_factor(const lg_ode_linear *sys, double h, newmark_work *w)
 {
     int n = sys->n;
     for (int i = 0; i < n * n; i++)
-        w->lu[i] = sys->M[i] + (sys->C ? 0.5 * h * sys->C[i] : 0.0) +
-                   0.25 * h * h * sys->K[i];
+        w->lu[i] = sys->M[i] + (sys->C ? 0.5 * h * sys->C[i] : 0.0) + 0.25 * h * h * sys->K[i];
     return lu_factor(w->lu, w->piv, n);
 }
 
-static int newmark_step(const lg_ode_linear *sys, double t1, double h,
-                        newmark_work *w, lg_ode_report *rep)
+static int newmark_step(const lg_ode_linear *sys, double t1, double h, newmark_work *w,
+                        lg_ode_report *rep)
 {
     int n = sys->n;
     for (int i = 0; i < n; i++) {
         w->pred[i] = w->q[i] + h * w->v[i] + 0.25 * h * h * w->a[i];
         w->vpred[i] = w->v[i] + 0.5 * h * w->a[i];
     }
-    if (newmark_force(sys, t1, w->f, rep))
-        return 1;
+    if (newmark_force(sys, t1, w->f, rep)) return 1;
     add_matvec(w->f, -1.0, sys->C, w->vpred, n);
     add_matvec(w->f, -1.0, sys->K, w->pred, n);
-    lu_solve(w->lu, w->piv, n, w->f);           /* f is now a1 */
+    lu_solve(w->lu, w->piv, n, w->f); /* f is now a1 */
     for (int i = 0; i < n; i++) {
         w->q[i] = w->pred[i] + 0.25 * h * h * w->f[i];
         w->v[i] = w->vpred[i] + 0.5 * h * w->f[i];
@@ -924,7 +876,7 @@ static int newmark_step(const lg_ode_linear *sys, double t1, double h,
     if (bad >= 0) {
         static const char *const which[] = {"displacement", "velocity", "acceleration"};
         lg_ode_report_fail(rep, LG_ODE_NONFINITE, rep->t_reached, "%s %d at t = %.10g",
-                    which[bad / n], bad % n, t1);
+                           which[bad / n], bad % n, t1);
         return 1;
     }
     rep->steps++;
@@ -933,15 +885,17 @@ static int newmark_step(const lg_ode_linear *sys, double t1, double h,
 }
 
 static lg_ode_status check_newmark_args(const lg_ode_linear *sys, const double *q0,
-                                        const double *v0, double t0, double t_end,
-                                        double dt, lg_ode_report *rep)
+                                        const double *v0, double t0, double t_end, double dt,
+                                        lg_ode_report *rep)
 {
     if (!sys || !sys->M || !sys->K || !q0 || !v0)
         return lg_ode_report_bad_input(rep, "missing system, M, K or initial state");
     if (sys->n < 1 || sys->n > 46340)
-        return lg_ode_report_bad_input(rep, "the number of degrees of freedom must be between 1 and 46340");
+        return lg_ode_report_bad_input(
+            rep, "the number of degrees of freedom must be between 1 and 46340");
     if (lg_ode_grid_count(t0, t_end, dt) == 0)
-        return lg_ode_report_bad_input(rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 steps");
+        return lg_ode_report_bad_input(
+            rep, "need finite t0 <= t_end, dt > 0, and at most 1e12 steps");
     int nn = sys->n * sys->n;
     if (first_nonfinite(sys->M, nn) >= 0 || first_nonfinite(sys->K, nn) >= 0 ||
         (sys->C && first_nonfinite(sys->C, nn) >= 0))
@@ -957,17 +911,15 @@ static void newmark_run(const lg_ode_linear *sys, double t0, double t_end, long 
 {
     double h = count > 1 ? (t_end - t0) / (double)(count - 1) : 0.0;
     rep->h_last = h;
-    if (newmark_initial_acceleration(sys, t0, w, rep))
-        return;
+    if (newmark_initial_acceleration(sys, t0, w, rep)) return;
     if (count > 1 && newmark_factor(sys, h, w)) {
         lg_ode_report_fail(rep, LG_ODE_SINGULAR, t0,
-                    "the effective stiffness K + 2/h C + 4/h^2 M (h = %.3g)", h);
+                           "the effective stiffness K + 2/h C + 4/h^2 M (h = %.3g)", h);
         return;
     }
     for (long k = 0; k < count; k++) {
         double t = k == count - 1 ? t_end : t0 + (double)k * h;
-        if (k > 0 && newmark_step(sys, t, h, w, rep))
-            return;
+        if (k > 0 && newmark_step(sys, t, h, w, rep)) return;
         if (out && out(t, w->q, w->v, out_user) != 0) {
             lg_ode_report_fail(rep, LG_ODE_OUTPUT_STOPPED, t, "output %ld", rep->outputs);
             return;
@@ -976,17 +928,13 @@ static void newmark_run(const lg_ode_linear *sys, double t0, double t_end, long 
     }
 }
 
-lg_ode_status lg_ode_newmark(const lg_ode_linear *sys,
-                             const double *q0, const double *v0,
-                             double t0, double t_end, double dt,
-                             lg_ode_newmark_out_fn out, void *out_user,
-                             lg_ode_report *rep)
+lg_ode_status lg_ode_newmark(const lg_ode_linear *sys, const double *q0, const double *v0,
+                             double t0, double t_end, double dt, lg_ode_newmark_out_fn out,
+                             void *out_user, lg_ode_report *rep)
 {
-    if (!rep)
-        return LG_ODE_BAD_INPUT;
+    if (!rep) return LG_ODE_BAD_INPUT;
     lg_ode_report_reset(rep, t0);
-    if (check_newmark_args(sys, q0, v0, t0, t_end, dt, rep) != LG_ODE_OK)
-        return rep->status;
+    if (check_newmark_args(sys, q0, v0, t0, t_end, dt, rep) != LG_ODE_OK) return rep->status;
     newmark_work w;
     memset(&w, 0, sizeof w);
     if (!newmark_alloc(&w, sys->n)) {

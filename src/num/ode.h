@@ -51,30 +51,35 @@
 /* Every status, with its public code (what api/ reports it as) and the
  * summary that starts its message.  One list: the enum, lg_ode_status_name,
  * lg_ode_status_code and the messages all come from it. */
-#define LG_ODE_STATUS_LIST(X)                                                \
-    X(LG_ODE_OK,             LG_OK,          "ok")                            \
-    X(LG_ODE_BAD_INPUT,      LG_ERR_NUMERIC, "invalid input")                 \
-    X(LG_ODE_NOMEM,          LG_ERR_NOMEM,   "out of memory")                 \
-    X(LG_ODE_OUTPUT_STOPPED, LG_ERR_IO,      "the output callback stopped the integration") \
-    X(LG_ODE_RHS_FAILED,     LG_ERR_NUMERIC, "the right-hand side failed")    \
-    X(LG_ODE_RHS_REPEATED,   LG_ERR_NUMERIC, "the right-hand side kept failing (recoverable errors) although the step was reduced") \
-    X(LG_ODE_JAC_FAILED,     LG_ERR_NUMERIC, "the Jacobian callback failed")  \
-    X(LG_ODE_FORCE_FAILED,   LG_ERR_NUMERIC, "the force callback failed")     \
-    X(LG_ODE_NONFINITE,      LG_ERR_NUMERIC, "the solution became non-finite") \
-    X(LG_ODE_TOO_MUCH_WORK,  LG_ERR_NUMERIC, "too much work: the maximum number of steps per output interval was reached") \
-    X(LG_ODE_TOO_MUCH_ACC,   LG_ERR_NUMERIC, "too much accuracy requested for the machine precision") \
-    X(LG_ODE_ERR_FAILURE,    LG_ERR_NUMERIC, "the error test failed repeatedly") \
-    X(LG_ODE_CONV_FAILURE,   LG_ERR_NUMERIC, "the Newton iteration failed to converge repeatedly") \
-    X(LG_ODE_STEP_UNDERFLOW, LG_ERR_NUMERIC, "the step size underflowed")     \
-    X(LG_ODE_LINSOL_FAILED,  LG_ERR_NUMERIC, "the linear solver failed (singular iteration matrix)") \
-    X(LG_ODE_SINGULAR,       LG_ERR_NUMERIC, "the matrix is singular")        \
-    X(LG_ODE_SOLVER_ERROR,   LG_ERR_NUMERIC, "internal integrator error")
+#define LG_ODE_STATUS_LIST(X)                                                                \
+    X(LG_ODE_OK, LG_OK, "ok")                                                                \
+    X(LG_ODE_BAD_INPUT, LG_ERR_NUMERIC, "invalid input")                                     \
+    X(LG_ODE_NOMEM, LG_ERR_NOMEM, "out of memory")                                           \
+    X(LG_ODE_OUTPUT_STOPPED, LG_ERR_IO, "the output callback stopped the integration")       \
+    X(LG_ODE_RHS_FAILED, LG_ERR_NUMERIC, "the right-hand side failed")                       \
+    X(LG_ODE_RHS_REPEATED, LG_ERR_NUMERIC,                                                   \
+      "the right-hand side kept failing (recoverable errors) although the step was reduced") \
+    X(LG_ODE_JAC_FAILED, LG_ERR_NUMERIC, "the Jacobian callback failed")                     \
+    X(LG_ODE_FORCE_FAILED, LG_ERR_NUMERIC, "the force callback failed")                      \
+    X(LG_ODE_NONFINITE, LG_ERR_NUMERIC, "the solution became non-finite")                    \
+    X(LG_ODE_TOO_MUCH_WORK, LG_ERR_NUMERIC,                                                  \
+      "too much work: the maximum number of steps per output interval was reached")          \
+    X(LG_ODE_TOO_MUCH_ACC, LG_ERR_NUMERIC,                                                   \
+      "too much accuracy requested for the machine precision")                               \
+    X(LG_ODE_ERR_FAILURE, LG_ERR_NUMERIC, "the error test failed repeatedly")                \
+    X(LG_ODE_CONV_FAILURE, LG_ERR_NUMERIC,                                                   \
+      "the Newton iteration failed to converge repeatedly")                                  \
+    X(LG_ODE_STEP_UNDERFLOW, LG_ERR_NUMERIC, "the step size underflowed")                    \
+    X(LG_ODE_LINSOL_FAILED, LG_ERR_NUMERIC,                                                  \
+      "the linear solver failed (singular iteration matrix)")                                \
+    X(LG_ODE_SINGULAR, LG_ERR_NUMERIC, "the matrix is singular")                             \
+    X(LG_ODE_SOLVER_ERROR, LG_ERR_NUMERIC, "internal integrator error")
 
 typedef enum lg_ode_status {
 #define LG_ODE_ENUM_(name, code, summary) name,
     LG_ODE_STATUS_LIST(LG_ODE_ENUM_)
 #undef LG_ODE_ENUM_
-    LG_ODE_STATUS_COUNT
+        LG_ODE_STATUS_COUNT
 } lg_ode_status;
 
 /* "LG_ODE_OK", ...; "LG_ODE_?" for a value outside the list. */
@@ -99,24 +104,24 @@ typedef enum lg_ode_method { LG_ODE_ERK, LG_ODE_BDF } lg_ode_method;
  *   below); same return convention.  BDF only.
  * out: called at every output time with the state; non-zero stops the
  *   integration (LG_ODE_OUTPUT_STOPPED), e.g. when writing failed. */
-typedef int (*lg_ode_rhs_fn)(double t, const double *y, double *ydot,
+typedef int (*lg_ode_rhs_fn)(double t, const double *y, double *ydot, void *user, char *msg,
+                             size_t msg_cap);
+typedef int (*lg_ode_jac_fn)(double t, const double *y, const double *fy, double *jac,
                              void *user, char *msg, size_t msg_cap);
-typedef int (*lg_ode_jac_fn)(double t, const double *y, const double *fy,
-                             double *jac, void *user, char *msg, size_t msg_cap);
 typedef int (*lg_ode_out_fn)(double t, const double *y, void *user);
 
 typedef struct lg_ode_system {
-    int n;                      /* number of first-order equations, >= 1 */
-    lg_ode_rhs_fn rhs;          /* required */
-    lg_ode_jac_fn jac;          /* optional, used by BDF only */
-    void *user;                 /* passed to rhs and jac */
+    int n;             /* number of first-order equations, >= 1 */
+    lg_ode_rhs_fn rhs; /* required */
+    lg_ode_jac_fn jac; /* optional, used by BDF only */
+    void *user;        /* passed to rhs and jac */
 } lg_ode_system;
 
 typedef struct lg_ode_options {
-    lg_ode_method method;       /* default LG_ODE_ERK */
-    double rtol, atol;          /* scalar tolerances, > 0 and >= 0 */
-    long max_steps;             /* internal steps per output interval, > 0 */
-    double h_max;               /* largest internal step; 0 = no limit */
+    lg_ode_method method; /* default LG_ODE_ERK */
+    double rtol, atol;    /* scalar tolerances, > 0 and >= 0 */
+    long max_steps;       /* internal steps per output interval, > 0 */
+    double h_max;         /* largest internal step; 0 = no limit */
 } lg_ode_options;
 
 lg_ode_options lg_ode_default_options(void);
@@ -127,11 +132,11 @@ lg_ode_options lg_ode_default_options(void);
 typedef struct lg_ode_report {
     lg_ode_status status;
     double t_reached;
-    long steps;                 /* internal steps taken (accepted) */
-    long rhs_evals;             /* F evaluations, difference quotients
-                                   included; Newmark: force evaluations */
-    long outputs;               /* output callbacks that returned 0 */
-    double h_last;              /* last step size used */
+    long steps;     /* internal steps taken (accepted) */
+    long rhs_evals; /* F evaluations, difference quotients
+                       included; Newmark: force evaluations */
+    long outputs;   /* output callbacks that returned 0 */
+    double h_last;  /* last step size used */
     char message[LG_ODE_MSG_MAX];
 } lg_ode_report;
 
@@ -169,11 +174,9 @@ void lg_ode_sundials_message(char *buf, size_t len, const char *module, const ch
  * every grid time; y0 is not modified.  opt NULL means the defaults.
  * Returns rep->status; rep must not be NULL.  All SUNDIALS objects are
  * freed before returning, on every path. */
-lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0,
-                           double t0, double t_end, double dt,
-                           const lg_ode_options *opt,
-                           lg_ode_out_fn out, void *out_user,
-                           lg_ode_report *rep);
+lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0, double t0, double t_end,
+                           double dt, const lg_ode_options *opt, lg_ode_out_fn out,
+                           void *out_user, lg_ode_report *rep);
 
 /* ---- Newmark, average acceleration (gamma = 1/2, beta = 1/4) ----
  *
@@ -192,22 +195,18 @@ lg_ode_status lg_ode_solve(const lg_ode_system *sys, const double *y0,
  *
  * force: f = F(t), length n; return 0, or non-zero on failure (message in
  * msg).  out: at t0 and after every step, with q and q'; non-zero stops. */
-typedef int (*lg_ode_force_fn)(double t, double *f, void *user,
-                               char *msg, size_t msg_cap);
-typedef int (*lg_ode_newmark_out_fn)(double t, const double *q,
-                                     const double *v, void *user);
+typedef int (*lg_ode_force_fn)(double t, double *f, void *user, char *msg, size_t msg_cap);
+typedef int (*lg_ode_newmark_out_fn)(double t, const double *q, const double *v, void *user);
 
 typedef struct lg_ode_linear {
-    int n;                      /* degrees of freedom, >= 1 */
-    const double *M, *C, *K;    /* row-major n*n; C may be NULL */
-    lg_ode_force_fn force;      /* may be NULL: free vibration */
-    void *user;                 /* passed to force */
+    int n;                   /* degrees of freedom, >= 1 */
+    const double *M, *C, *K; /* row-major n*n; C may be NULL */
+    lg_ode_force_fn force;   /* may be NULL: free vibration */
+    void *user;              /* passed to force */
 } lg_ode_linear;
 
-lg_ode_status lg_ode_newmark(const lg_ode_linear *sys,
-                             const double *q0, const double *v0,
-                             double t0, double t_end, double dt,
-                             lg_ode_newmark_out_fn out, void *out_user,
-                             lg_ode_report *rep);
+lg_ode_status lg_ode_newmark(const lg_ode_linear *sys, const double *q0, const double *v0,
+                             double t0, double t_end, double dt, lg_ode_newmark_out_fn out,
+                             void *out_user, lg_ode_report *rep);
 
 #endif

@@ -23,8 +23,8 @@
  * ------------------------------------------------------------------------- */
 typedef struct num {
     bool exact;
-    int64_t p, q;               /* exact: p/q, q > 0, gcd 1 */
-    double d;                   /* always the value as a double */
+    int64_t p, q; /* exact: p/q, q > 0, gcd 1 */
+    double d;     /* always the value as a double */
 } num;
 
 static int64_t gcd64(int64_t x, int64_t y)
@@ -100,10 +100,8 @@ static num num_add(num a, num b)
 {
     if (a.exact && b.exact) {
         int64_t x, y, den, r;
-        if (!__builtin_mul_overflow(a.p, b.q, &x) &&
-            !__builtin_mul_overflow(b.p, a.q, &y) &&
-            !__builtin_add_overflow(x, y, &r) &&
-            !__builtin_mul_overflow(a.q, b.q, &den)) {
+        if (!__builtin_mul_overflow(a.p, b.q, &x) && !__builtin_mul_overflow(b.p, a.q, &y) &&
+            !__builtin_add_overflow(x, y, &r) && !__builtin_mul_overflow(a.q, b.q, &den)) {
             num n;
             if (num_rat(r, den, &n)) return n;
         }
@@ -140,22 +138,22 @@ static num num_neg(num a)
 /* ---------------------------------------------------------------------------
  * Nodes and the arena.
  * ------------------------------------------------------------------------- */
-#define LG_FEW 4                /* symbols a node can list exactly */
+#define LG_FEW   4 /* symbols a node can list exactly */
 #define FEW_MANY 255
 
 typedef struct node {
-    uint8_t op;                 /* lg_op */
-    uint8_t fn;                 /* lg_fn for LG_OP_FN */
-    uint8_t deps;               /* LG_DEP_* */
+    uint8_t op;   /* lg_op */
+    uint8_t fn;   /* lg_fn for LG_OP_FN */
+    uint8_t deps; /* LG_DEP_* */
     uint8_t pad;
     uint32_t nargs;
-    uint32_t args;              /* offset into the operand pool */
+    uint32_t args; /* offset into the operand pool */
     uint32_t hash;
-    uint64_t bloom;             /* symbols contained (Bloom filter) */
-    uint32_t few[LG_FEW];       /* the symbols contained, exactly, sorted... */
-    uint8_t nfew;               /* ...when there are at most LG_FEW; else FEW_MANY */
-    num val;                    /* LG_OP_NUM */
-    uint32_t sym;               /* LG_OP_SYM: symbol number */
+    uint64_t bloom;       /* symbols contained (Bloom filter) */
+    uint32_t few[LG_FEW]; /* the symbols contained, exactly, sorted... */
+    uint8_t nfew;         /* ...when there are at most LG_FEW; else FEW_MANY */
+    num val;              /* LG_OP_NUM */
+    uint32_t sym;         /* LG_OP_SYM: symbol number */
 } node;
 
 typedef struct symbol {
@@ -165,13 +163,13 @@ typedef struct symbol {
     lg_ex id;
 } symbol;
 
-typedef struct memo_entry {     /* (key1, key2) -> value; key1 == 0 is empty */
+typedef struct memo_entry { /* (key1, key2) -> value; key1 == 0 is empty */
     uint32_t k1, k2, v;
 } memo_entry;
 
 typedef struct memo {
     memo_entry *slots;
-    size_t cap, used;           /* cap is a power of two */
+    size_t cap, used; /* cap is a power of two */
 } memo;
 
 struct lg_arena {
@@ -179,17 +177,17 @@ struct lg_arena {
     size_t nnodes, capnodes, limit;
     uint32_t *pool;
     size_t npool, cappool;
-    uint32_t *table;            /* unique table of node ids, 0 = empty */
+    uint32_t *table; /* unique table of node ids, 0 = empty */
     size_t tablecap;
     symbol *syms;
     size_t nsyms, capsyms;
-    uint32_t *symtable;         /* symbol numbers + 1 by name hash */
+    uint32_t *symtable; /* symbol numbers + 1 by name hash */
     size_t symtablecap;
-    memo diffs;                 /* (node, symbol node) -> derivative */
-    memo expands;               /* (node, 0) -> expanded form */
+    memo diffs;   /* (node, symbol node) -> derivative */
+    memo expands; /* (node, 0) -> expanded form */
     lg_ex_status status;
     lg_ex time_sym;
-    lg_ex zero, one;            /* built once: derivatives return them often */
+    lg_ex zero, one; /* built once: derivatives return them often */
 };
 
 static lg_ex fail(lg_arena *a, lg_ex_status s)
@@ -251,8 +249,9 @@ const char *lg_ex_status_message(lg_ex_status s)
     case LG_EX_EDIV0: return "division by zero";
     case LG_EX_EDOMAIN: return "a constant leaves the real numbers or overflows";
     case LG_EX_ETOOBIG: return "expressions grew beyond the node limit";
-    case LG_EX_EVEL: return "the time derivative of an expression that depends on "
-                            "a velocity would need an acceleration";
+    case LG_EX_EVEL:
+        return "the time derivative of an expression that depends on "
+               "a velocity would need an acceleration";
     }
     return "unknown error";
 }
@@ -264,13 +263,10 @@ lg_status lg_ex_status_code(lg_ex_status s)
 }
 
 static const node *N(const lg_arena *a, lg_ex e) { return &a->nodes[e]; }
-static const uint32_t *ARGS(const lg_arena *a, lg_ex e)
-{
-    return a->pool + a->nodes[e].args;
-}
+static const uint32_t *ARGS(const lg_arena *a, lg_ex e) { return a->pool + a->nodes[e].args; }
 
-static uint32_t node_hash(uint8_t op, uint8_t fn, const uint32_t *args,
-                          uint32_t nargs, const num *val, uint32_t sym)
+static uint32_t node_hash(uint8_t op, uint8_t fn, const uint32_t *args, uint32_t nargs,
+                          const num *val, uint32_t sym)
 {
     uint64_t h = (uint64_t)op * 0x9E3779B97F4A7C15ULL ^ (uint64_t)fn << 8;
     for (uint32_t i = 0; i < nargs; i++) h = (h ^ args[i]) * 0x100000001B3ULL + i;
@@ -283,8 +279,7 @@ static uint32_t node_hash(uint8_t op, uint8_t fn, const uint32_t *args,
 }
 
 static bool node_equal(const lg_arena *a, const node *n, uint8_t op, uint8_t fn,
-                       const uint32_t *args, uint32_t nargs, const num *val,
-                       uint32_t sym)
+                       const uint32_t *args, uint32_t nargs, const num *val, uint32_t sym)
 {
     if (n->op != op || n->fn != fn || n->nargs != nargs) return false;
     if (op == LG_OP_NUM) {
@@ -339,18 +334,16 @@ static bool table_rehash(lg_arena *a)
 
 /* The one place nodes are created: returns the existing node with this
  * structure or a new one. */
-static lg_ex intern(lg_arena *a, uint8_t op, uint8_t fn, const uint32_t *args,
-                    uint32_t nargs, const num *val, uint32_t sym)
+static lg_ex intern(lg_arena *a, uint8_t op, uint8_t fn, const uint32_t *args, uint32_t nargs,
+                    const num *val, uint32_t sym)
 {
     uint32_t h = node_hash(op, fn, args, nargs, val, sym);
     size_t mask = a->tablecap - 1, j = h & mask;
     for (uint32_t id; (id = a->table[j]) != 0; j = (j + 1) & mask) {
         const node *n = &a->nodes[id];
-        if (n->hash == h && node_equal(a, n, op, fn, args, nargs, val, sym))
-            return id;
+        if (n->hash == h && node_equal(a, n, op, fn, args, nargs, val, sym)) return id;
     }
-    if (a->nnodes >= a->limit || a->nnodes >= UINT32_MAX - 1)
-        return fail(a, LG_EX_ETOOBIG);
+    if (a->nnodes >= a->limit || a->nnodes >= UINT32_MAX - 1) return fail(a, LG_EX_ETOOBIG);
     /* Operands may point into the pool itself (a sub-list of a node's
      * operands): growing the pool would move them, so take them from a copy. */
     uint32_t tmp[16], *copy = NULL;
@@ -360,8 +353,9 @@ static lg_ex intern(lg_arena *a, uint8_t op, uint8_t fn, const uint32_t *args,
         memcpy(copy, args, nargs * sizeof *copy);
         args = copy;
     }
-    bool grown = lg_grow((void **)&a->nodes, &a->capnodes, a->nnodes + 1, sizeof(node)) &&
-                 lg_grow((void **)&a->pool, &a->cappool, a->npool + nargs + 1, sizeof(uint32_t));
+    bool grown =
+        lg_grow((void **)&a->nodes, &a->capnodes, a->nnodes + 1, sizeof(node)) &&
+        lg_grow((void **)&a->pool, &a->cappool, a->npool + nargs + 1, sizeof(uint32_t));
     if (!grown) {
         if (copy && copy != tmp) lg_free(copy);
         return fail(a, LG_EX_ENOMEM);
@@ -422,7 +416,8 @@ lg_ex lg_ex_num(lg_arena *a, double v)
  * ------------------------------------------------------------------------- */
 static uint64_t sym_bloom_bit(uint32_t number)
 {
-    return 1ULL << ((uint32_t)lg_hash_mix64((uint64_t)number * 0x9E3779B97F4A7C15ULL + 7) & 63);
+    return 1ULL << ((uint32_t)lg_hash_mix64((uint64_t)number * 0x9E3779B97F4A7C15ULL + 7) &
+                    63);
 }
 
 static uint8_t sym_dep(lg_sym_kind k)
@@ -541,16 +536,16 @@ bool lg_ex_may_contain(const lg_arena *a, lg_ex e, lg_ex sym)
 {
     const node *n = N(a, e);
     if (!(n->bloom & N(a, sym)->bloom)) return false;
-    if (n->nfew == FEW_MANY) return true;   /* the Bloom filter's maybe */
+    if (n->nfew == FEW_MANY) return true; /* the Bloom filter's maybe */
     uint32_t s = N(a, sym)->sym;
     for (uint8_t i = 0; i < n->nfew; i++)
         if (n->few[i] == s) return true;
     return false;
 }
 
-static const char *const fn_names[LG_FN_COUNT_] = {
-    "sin", "cos", "tan", "asin", "acos", "atan", "atan2",
-    "sinh", "cosh", "tanh", "exp", "log", "abs", "sign"};
+static const char *const fn_names[LG_FN_COUNT_] = {"sin",  "cos",   "tan",  "asin", "acos",
+                                                   "atan", "atan2", "sinh", "cosh", "tanh",
+                                                   "exp",  "log",   "abs",  "sign"};
 
 const char *lg_fn_name(lg_fn f) { return (unsigned)f < LG_FN_COUNT_ ? fn_names[f] : "?"; }
 int lg_fn_arity(lg_fn f) { return f == LG_FN_ATAN2 ? 2 : 1; }
@@ -617,7 +612,7 @@ static void memo_free(memo *m)
 /* ---------------------------------------------------------------------------
  * Canonical products and powers.
  * ------------------------------------------------------------------------- */
-typedef struct idvec {          /* a growable list of ids, on the heap */
+typedef struct idvec { /* a growable list of ids, on the heap */
     uint32_t *v;
     size_t n, cap;
     bool oom;
@@ -698,8 +693,8 @@ static lg_ex make_mul(lg_arena *a, num coef, idvec *fs)
 }
 
 /* Flattens nested products into coefficient and base^exponent pairs. */
-static bool collect_factors(lg_arena *a, size_t n, const lg_ex *fs, num *coef,
-                            bexp **out, size_t *nout, size_t *cap, lg_ex one)
+static bool collect_factors(lg_arena *a, size_t n, const lg_ex *fs, num *coef, bexp **out,
+                            size_t *nout, size_t *cap, lg_ex one)
 {
     for (size_t i = 0; i < n; i++) {
         lg_ex f = fs[i];
@@ -745,7 +740,7 @@ lg_ex lg_ex_product(lg_arena *a, size_t n, const lg_ex *factors)
     }
     qsort(be, nbe, sizeof *be, cmp_bexp);
     idvec fs = {0};
-    bool again = false;         /* a rebuilt power produced a product or number */
+    bool again = false; /* a rebuilt power produced a product or number */
     for (size_t i = 0; i < nbe;) {
         lg_ex base = be[i].base, expo = be[i].expo;
         size_t j = i + 1;
@@ -771,8 +766,7 @@ lg_ex lg_ex_product(lg_arena *a, size_t n, const lg_ex *factors)
         lg_ex c = mk_num(a, coef);
         iv_push(&fs, c);
         r = fs.oom ? fail(a, LG_EX_ENOMEM) : c ? lg_ex_product(a, fs.n, fs.v) : LG_EX_NONE;
-    } else
-        r = make_mul(a, coef, &fs);
+    } else r = make_mul(a, coef, &fs);
     iv_free(&fs);
     return r;
 }
@@ -798,7 +792,7 @@ static lg_ex pow_numbers(lg_arena *a, num b, num e)
             if (sp * sp == b.p && sq * sq == b.q) return lg_ex_rat(a, sp, sq);
         }
         if (b.p < 0) return fail(a, LG_EX_EDOMAIN);
-        return LG_EX_NONE;      /* the caller keeps the power symbolic */
+        return LG_EX_NONE; /* the caller keeps the power symbolic */
     }
     if (b.d == 0.0 && e.d < 0) return fail(a, LG_EX_EDIV0);
     if (b.d < 0 && !num_is_int(e)) return fail(a, LG_EX_EDOMAIN);
@@ -865,7 +859,7 @@ lg_ex lg_ex_neg(lg_arena *a, lg_ex x) { return lg_ex_mul(a, lg_ex_int(a, -1), x)
 /* ---------------------------------------------------------------------------
  * Canonical sums.
  * ------------------------------------------------------------------------- */
-typedef struct cterm {          /* coefficient * rest */
+typedef struct cterm { /* coefficient * rest */
     num c;
     uint32_t rest;
 } cterm;
@@ -889,8 +883,8 @@ static lg_ex split_coef(lg_arena *a, lg_ex t, num *c)
     return t;
 }
 
-static bool flatten_sum(lg_arena *a, size_t n, const lg_ex *ts, num *cst,
-                        cterm **out, size_t *nout, size_t *cap)
+static bool flatten_sum(lg_arena *a, size_t n, const lg_ex *ts, num *cst, cterm **out,
+                        size_t *nout, size_t *cap)
 {
     for (size_t i = 0; i < n; i++) {
         lg_ex t = ts[i];
@@ -918,8 +912,8 @@ static bool flatten_sum(lg_arena *a, size_t n, const lg_ex *ts, num *cst,
 
 /* If `rest` has a factor fn(u)^2 with fn = from, returns the product with that
  * factor replaced by to(u)^2 in *swapped and without it in *stripped. */
-static bool swap_square(lg_arena *a, lg_ex rest, lg_fn from, lg_fn to,
-                        lg_ex *swapped, lg_ex *stripped)
+static bool swap_square(lg_arena *a, lg_ex rest, lg_fn from, lg_fn to, lg_ex *swapped,
+                        lg_ex *stripped)
 {
     bool is_mul = N(a, rest)->op == LG_OP_MUL;
     uint32_t k = is_mul ? N(a, rest)->nargs : 1;
@@ -961,8 +955,7 @@ static bool fold_pythagoras(lg_arena *a, cterm *ts, size_t n, idvec *folded)
     for (size_t i = 0; i < n && !a->status; i++) {
         if (num_is_zero(ts[i].c)) continue;
         lg_ex swapped, stripped;
-        if (!swap_square(a, ts[i].rest, LG_FN_SIN, LG_FN_COS, &swapped, &stripped))
-            continue;
+        if (!swap_square(a, ts[i].rest, LG_FN_SIN, LG_FN_COS, &swapped, &stripped)) continue;
         cterm key = {ts[i].c, swapped};
         cterm *hit = bsearch(&key, ts, n, sizeof *ts, cmp_cterm);
         if (!hit || num_is_zero(hit->c) || !num_equal(hit->c, ts[i].c)) continue;
@@ -982,7 +975,7 @@ static lg_ex build_term(lg_arena *a, num c, lg_ex rest)
     lg_ex f[2] = {mk_num(a, c), rest};
     if (!f[0]) return LG_EX_NONE;
     const node *rn = N(a, rest);
-    if (rn->op == LG_OP_MUL) {  /* rest is canonical and has no coefficient */
+    if (rn->op == LG_OP_MUL) { /* rest is canonical and has no coefficient */
         idvec all = {0};
         iv_push(&all, f[0]);
         for (uint32_t i = 0; i < rn->nargs; i++) iv_push(&all, ARGS(a, rest)[i]);
@@ -1002,10 +995,8 @@ static void merge_terms(cterm *ts, size_t *n)
     qsort(ts, *n, sizeof *ts, cmp_cterm);
     size_t w = 0;
     for (size_t i = 0; i < *n; i++) {
-        if (w > 0 && ts[w - 1].rest == ts[i].rest)
-            ts[w - 1].c = num_add(ts[w - 1].c, ts[i].c);
-        else
-            ts[w++] = ts[i];
+        if (w > 0 && ts[w - 1].rest == ts[i].rest) ts[w - 1].c = num_add(ts[w - 1].c, ts[i].c);
+        else ts[w++] = ts[i];
     }
     size_t k = 0;
     for (size_t i = 0; i < w; i++)
@@ -1034,7 +1025,7 @@ static lg_ex sum_terms(lg_arena *a, size_t n, const uint32_t *terms)
             return a->status ? LG_EX_NONE : fail(a, LG_EX_ENOMEM);
         }
         if (!changed) break;
-        merge_terms(ts, &nts);  /* a folded term may meet a like term */
+        merge_terms(ts, &nts); /* a folded term may meet a like term */
     }
     if (a->status) {
         lg_free(ts);
@@ -1139,11 +1130,16 @@ lg_ex lg_ex_fn1(lg_arena *a, lg_fn f, lg_ex x)
     if (is_negated(a, x)) {
         lg_ex mx = lg_ex_neg(a, x);
         switch (f) {
-        case LG_FN_SIN: case LG_FN_TAN: case LG_FN_ASIN: case LG_FN_ATAN:
-        case LG_FN_SINH: case LG_FN_TANH: case LG_FN_SIGN:
-            return lg_ex_neg(a, lg_ex_fn1(a, f, mx));
-        case LG_FN_COS: case LG_FN_COSH: case LG_FN_ABS:
-            return lg_ex_fn1(a, f, mx);
+        case LG_FN_SIN:
+        case LG_FN_TAN:
+        case LG_FN_ASIN:
+        case LG_FN_ATAN:
+        case LG_FN_SINH:
+        case LG_FN_TANH:
+        case LG_FN_SIGN: return lg_ex_neg(a, lg_ex_fn1(a, f, mx));
+        case LG_FN_COS:
+        case LG_FN_COSH:
+        case LG_FN_ABS: return lg_ex_fn1(a, f, mx);
         default: break;
         }
     }
@@ -1171,7 +1167,7 @@ static lg_ex diff_fn(lg_arena *a, lg_ex e, lg_ex s)
 {
     lg_fn f = (lg_fn)N(a, e)->fn;
     lg_ex u = ARGS(a, e)[0];
-    if (f == LG_FN_ATAN2) {     /* d atan2(y, x) = (x dy - y dx) / (x^2 + y^2) */
+    if (f == LG_FN_ATAN2) { /* d atan2(y, x) = (x dy - y dx) / (x^2 + y^2) */
         lg_ex y = u, x = ARGS(a, e)[1];
         lg_ex num_ = lg_ex_sub(a, lg_ex_mul(a, x, lg_ex_diff(a, y, s)),
                                lg_ex_mul(a, y, lg_ex_diff(a, x, s)));
@@ -1189,8 +1185,8 @@ static lg_ex diff_fn(lg_arena *a, lg_ex e, lg_ex s)
         d = lg_ex_pow(a, lg_ex_sub(a, one, lg_ex_powi(a, u, 2)), lg_ex_rat(a, -1, 2));
         break;
     case LG_FN_ACOS:
-        d = lg_ex_neg(a, lg_ex_pow(a, lg_ex_sub(a, one, lg_ex_powi(a, u, 2)),
-                                   lg_ex_rat(a, -1, 2)));
+        d = lg_ex_neg(
+            a, lg_ex_pow(a, lg_ex_sub(a, one, lg_ex_powi(a, u, 2)), lg_ex_rat(a, -1, 2)));
         break;
     case LG_FN_ATAN: d = lg_ex_powi(a, lg_ex_add(a, one, lg_ex_powi(a, u, 2)), -1); break;
     case LG_FN_SINH: d = lg_ex_fn1(a, LG_FN_COSH, u); break;
@@ -1218,7 +1214,8 @@ static lg_ex diff_mul(lg_arena *a, lg_ex e, lg_ex s)
         iv_push(&terms, fs.oom ? LG_EX_NONE : lg_ex_product(a, fs.n, fs.v));
     }
     lg_ex r = (terms.oom || fs.oom) ? fail(a, LG_EX_ENOMEM)
-              : a->status ? LG_EX_NONE : lg_ex_sum(a, terms.n, terms.v);
+              : a->status           ? LG_EX_NONE
+                                    : lg_ex_sum(a, terms.n, terms.v);
     iv_free(&terms);
     iv_free(&fs);
     return r;
@@ -1271,8 +1268,7 @@ lg_ex lg_ex_diff(lg_arena *a, lg_ex e, lg_ex s)
     return r;
 }
 
-lg_ex lg_ex_total_dt(lg_arena *a, lg_ex e, size_t n, const lg_ex *coords,
-                     const lg_ex *vels)
+lg_ex lg_ex_total_dt(lg_arena *a, lg_ex e, size_t n, const lg_ex *coords, const lg_ex *vels)
 {
     if (!e) return LG_EX_NONE;
     if (lg_ex_flags(a, e) & LG_DEP_VEL) return fail(a, LG_EX_EVEL);
@@ -1368,7 +1364,7 @@ typedef struct subst_ctx {
     memo seen;
     size_t n;
     const lg_ex *from, *to;
-    uint64_t bloom;             /* of all `from` symbols */
+    uint64_t bloom; /* of all `from` symbols */
 } subst_ctx;
 
 static lg_ex subst_rec(subst_ctx *c, lg_ex e)
@@ -1435,7 +1431,7 @@ bool lg_ex_contains(lg_arena *a, lg_ex e, lg_ex s)
     memo_free(&seen);
     if (r < 0) {
         fail(a, LG_EX_ENOMEM);
-        return true;            /* the safe answer */
+        return true; /* the safe answer */
     }
     return r == 1;
 }
@@ -1443,7 +1439,7 @@ bool lg_ex_contains(lg_arena *a, lg_ex e, lg_ex s)
 typedef struct eval_ctx {
     const lg_arena *a;
     const double *values;
-    memo seen;                  /* node -> index into cache */
+    memo seen; /* node -> index into cache */
     double *cache;
     size_t ncache, capcache;
     bool oom;
@@ -1475,17 +1471,15 @@ static double eval_rec(eval_ctx *c, lg_ex e)
             r = b >= 0 ? sqrt(b) : NAN;
         else if (en->op == LG_OP_NUM && en->val.exact && en->val.q == 1 && b == 0 &&
                  en->val.p < 0)
-            r = NAN;            /* division by zero is a failure, not +-inf */
-        else
-            r = pow(b, eval_rec(c, a->pool[n->args + 1]));
+            r = NAN; /* division by zero is a failure, not +-inf */
+        else r = pow(b, eval_rec(c, a->pool[n->args + 1]));
         break;
     }
     case LG_OP_FN:
         if (n->fn == LG_FN_ATAN2) {
             double y = eval_rec(c, args[0]);
             r = atan2(y, eval_rec(c, a->pool[n->args + 1]));
-        } else
-            r = fn_apply((lg_fn)n->fn, eval_rec(c, args[0]));
+        } else r = fn_apply((lg_fn)n->fn, eval_rec(c, args[0]));
         break;
     default: r = NAN;
     }
@@ -1521,7 +1515,7 @@ static uint64_t own_ops(const lg_arena *a, lg_ex e)
     switch (n->op) {
     case LG_OP_ADD:
     case LG_OP_MUL: return n->nargs - 1; /* -x counts its NEG like a MUL */
-    case LG_OP_POW: return 1;           /* x^-1 counts as one DIV */
+    case LG_OP_POW: return 1;            /* x^-1 counts as one DIV */
     case LG_OP_FN: return 1;
     default: return 0;
     }

@@ -28,14 +28,14 @@
 #ifndef LG_EXPR_H
 #define LG_EXPR_H
 
+#include <stdbool.h>
 #include <stddef.h>
 #include <stdint.h>
-#include <stdbool.h>
 
 #include "lagrange.h" /* lg_status */
 
-typedef uint32_t lg_ex;           /* a node id */
-#define LG_EX_NONE ((lg_ex)0)     /* "no expression" / an error occurred */
+typedef uint32_t lg_ex;       /* a node id */
+#define LG_EX_NONE ((lg_ex)0) /* "no expression" / an error occurred */
 
 typedef struct lg_arena lg_arena;
 
@@ -49,10 +49,20 @@ typedef enum lg_op {
 } lg_op;
 
 typedef enum lg_fn {
-    LG_FN_SIN, LG_FN_COS, LG_FN_TAN, LG_FN_ASIN, LG_FN_ACOS, LG_FN_ATAN,
+    LG_FN_SIN,
+    LG_FN_COS,
+    LG_FN_TAN,
+    LG_FN_ASIN,
+    LG_FN_ACOS,
+    LG_FN_ATAN,
     LG_FN_ATAN2, /* atan2(y, x) */
-    LG_FN_SINH, LG_FN_COSH, LG_FN_TANH, LG_FN_EXP, LG_FN_LOG,
-    LG_FN_ABS, LG_FN_SIGN, /* sign(x): d|x|/dx; derivative 0 */
+    LG_FN_SINH,
+    LG_FN_COSH,
+    LG_FN_TANH,
+    LG_FN_EXP,
+    LG_FN_LOG,
+    LG_FN_ABS,
+    LG_FN_SIGN, /* sign(x): d|x|/dx; derivative 0 */
     LG_FN_COUNT_
 } lg_fn;
 
@@ -66,26 +76,27 @@ typedef enum lg_sym_kind {
 
 typedef enum lg_ex_status {
     LG_EX_OK = 0,
-    LG_EX_ENOMEM,   /* allocation failed                      */
-    LG_EX_EDIV0,    /* division by zero while folding numbers */
-    LG_EX_EDOMAIN,  /* a numeric fold left the real numbers (log(-1), sqrt(-2)) or overflowed */
-    LG_EX_ETOOBIG,  /* the arena reached its node limit       */
-    LG_EX_EVEL      /* total time derivative of an expression that depends on a velocity (would need q'') */
+    LG_EX_ENOMEM,  /* allocation failed                      */
+    LG_EX_EDIV0,   /* division by zero while folding numbers */
+    LG_EX_EDOMAIN, /* a numeric fold left the real numbers (log(-1), sqrt(-2)) or overflowed */
+    LG_EX_ETOOBIG, /* the arena reached its node limit       */
+    LG_EX_EVEL /* total time derivative of an expression that depends on a velocity (would need
+                  q'') */
 } lg_ex_status;
 
 /* Flags of what an expression depends on (lg_ex_flags). */
 enum {
-    LG_DEP_TIME  = 1u << 0,
+    LG_DEP_TIME = 1u << 0,
     LG_DEP_COORD = 1u << 1,
-    LG_DEP_VEL   = 1u << 2,
+    LG_DEP_VEL = 1u << 2,
     LG_DEP_PARAM = 1u << 3,
     LG_DEP_OTHER = 1u << 4
 };
 
 /* ---- arena ------------------------------------------------------------ */
-lg_arena *lg_arena_new(void);            /* NULL when out of memory */
-void lg_arena_free(lg_arena *a);         /* NULL is a no-op         */
-lg_ex_status lg_ex_error(const lg_arena *a);   /* first error, or LG_EX_OK */
+lg_arena *lg_arena_new(void);                /* NULL when out of memory */
+void lg_arena_free(lg_arena *a);             /* NULL is a no-op         */
+lg_ex_status lg_ex_error(const lg_arena *a); /* first error, or LG_EX_OK */
 void lg_ex_clear_error(lg_arena *a);
 /* Records an error found outside the builders (an allocation of the
  * caller's); returns LG_EX_NONE. */
@@ -105,7 +116,7 @@ void lg_arena_set_limit(lg_arena *a, size_t max_nodes);
  * caller's number for it (coordinate k, parameter k); the name is copied.
  * For LG_SYM_VEL, `index` is the coordinate's index. */
 lg_ex lg_sym(lg_arena *a, const char *name, lg_sym_kind kind, int index);
-lg_ex lg_sym_time(lg_arena *a);          /* the symbol t */
+lg_ex lg_sym_time(lg_arena *a); /* the symbol t */
 const char *lg_sym_name(const lg_arena *a, lg_ex sym);
 lg_sym_kind lg_sym_kind_of(const lg_arena *a, lg_ex sym);
 int lg_sym_index(const lg_arena *a, lg_ex sym);
@@ -116,8 +127,8 @@ lg_ex lg_sym_by_number(const lg_arena *a, uint32_t number);
 
 /* ---- builders ------------------------------------------------------------ */
 lg_ex lg_ex_int(lg_arena *a, int64_t v);
-lg_ex lg_ex_rat(lg_arena *a, int64_t p, int64_t q);  /* p/q, q != 0 */
-lg_ex lg_ex_num(lg_arena *a, double v);  /* exact when v is an integer of |v| < 2^53 */
+lg_ex lg_ex_rat(lg_arena *a, int64_t p, int64_t q); /* p/q, q != 0 */
+lg_ex lg_ex_num(lg_arena *a, double v); /* exact when v is an integer of |v| < 2^53 */
 lg_ex lg_ex_add(lg_arena *a, lg_ex x, lg_ex y);
 lg_ex lg_ex_sub(lg_arena *a, lg_ex x, lg_ex y);
 lg_ex lg_ex_mul(lg_arena *a, lg_ex x, lg_ex y);
@@ -125,7 +136,7 @@ lg_ex lg_ex_div(lg_arena *a, lg_ex x, lg_ex y);
 lg_ex lg_ex_neg(lg_arena *a, lg_ex x);
 lg_ex lg_ex_pow(lg_arena *a, lg_ex base, lg_ex expo);
 lg_ex lg_ex_powi(lg_arena *a, lg_ex base, int64_t n);
-lg_ex lg_ex_sqrt(lg_arena *a, lg_ex x);                 /* x^(1/2) */
+lg_ex lg_ex_sqrt(lg_arena *a, lg_ex x); /* x^(1/2) */
 lg_ex lg_ex_fn1(lg_arena *a, lg_fn f, lg_ex x);
 lg_ex lg_ex_fn2(lg_arena *a, lg_fn f, lg_ex y, lg_ex x); /* atan2(y, x) */
 /* n-ary sum / product of n terms (n may be 0: 0 / 1). Faster than folding
@@ -135,21 +146,21 @@ lg_ex lg_ex_product(lg_arena *a, size_t n, const lg_ex *factors);
 
 /* ---- inspection ------------------------------------------------------------ */
 lg_op lg_ex_op(const lg_arena *a, lg_ex e);
-uint32_t lg_ex_nargs(const lg_arena *a, lg_ex e);      /* 0 for NUM, SYM */
+uint32_t lg_ex_nargs(const lg_arena *a, lg_ex e); /* 0 for NUM, SYM */
 lg_ex lg_ex_arg(const lg_arena *a, lg_ex e, uint32_t i);
-lg_fn lg_ex_fn_of(const lg_arena *a, lg_ex e);         /* for LG_OP_FN */
+lg_fn lg_ex_fn_of(const lg_arena *a, lg_ex e); /* for LG_OP_FN */
 bool lg_ex_is_num(const lg_arena *a, lg_ex e);
-double lg_ex_num_value(const lg_arena *a, lg_ex e);    /* for LG_OP_NUM */
+double lg_ex_num_value(const lg_arena *a, lg_ex e); /* for LG_OP_NUM */
 /* True and p/q when e is an exact rational number. */
 bool lg_ex_num_rational(const lg_arena *a, lg_ex e, int64_t *p, int64_t *q);
 bool lg_ex_is_zero(const lg_arena *a, lg_ex e);
 bool lg_ex_is_one(const lg_arena *a, lg_ex e);
-unsigned lg_ex_flags(const lg_arena *a, lg_ex e);      /* LG_DEP_* */
+unsigned lg_ex_flags(const lg_arena *a, lg_ex e); /* LG_DEP_* */
 /* False when e does not contain `sym`.  Exact for expressions of at most 4
  * symbols (a sorted list kept per node); beyond that a Bloom filter test,
  * where true may be a false positive. */
 bool lg_ex_may_contain(const lg_arena *a, lg_ex e, lg_ex sym);
-bool lg_ex_contains(lg_arena *a, lg_ex e, lg_ex sym);  /* exact */
+bool lg_ex_contains(lg_arena *a, lg_ex e, lg_ex sym); /* exact */
 const char *lg_fn_name(lg_fn f);
 int lg_fn_arity(lg_fn f);
 /* The function of that name (sin, cos, ..., sqrt is not one: use lg_ex_sqrt),
@@ -162,16 +173,14 @@ lg_ex lg_ex_diff(lg_arena *a, lg_ex e, lg_ex sym);
 /* Total time derivative: sum_k de/dq_k q_k' + de/dt, where `coords` and
  * `vels` are the n coordinate symbols and their velocity symbols.  Fails
  * with LG_EX_EVEL when e depends on a velocity. */
-lg_ex lg_ex_total_dt(lg_arena *a, lg_ex e, size_t n, const lg_ex *coords,
-                     const lg_ex *vels);
+lg_ex lg_ex_total_dt(lg_arena *a, lg_ex e, size_t n, const lg_ex *coords, const lg_ex *vels);
 /* Multiplies out products of sums and small positive integer powers of sums
  * (not inside function arguments), memoized.  A product whose expansion
  * would have more than LG_EX_EXPAND_MAX_TERMS terms is left as it is. */
 #define LG_EX_EXPAND_MAX_TERMS 4096
 lg_ex lg_ex_expand(lg_arena *a, lg_ex e);
 /* Replace symbols from[i] by expressions to[i] everywhere in e. */
-lg_ex lg_ex_subst(lg_arena *a, lg_ex e, size_t n, const lg_ex *from,
-                  const lg_ex *to);
+lg_ex lg_ex_subst(lg_arena *a, lg_ex e, size_t n, const lg_ex *from, const lg_ex *to);
 
 /* ---- numeric evaluation (slow path; the tape is the fast path) ------------- */
 /* values[lg_sym_number(sym)] is each symbol's value.  Returns NaN when the

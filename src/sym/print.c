@@ -44,7 +44,9 @@ static int require_finite(double v, lg_strbuf *out)
 {
     if (isfinite(v)) return 0;
     return lg_strbuf_fail(out, LG_PRINT_ENONFINITE, "cannot print the non-finite number %s",
-                       isnan(v) ? "NaN" : v > 0 ? "inf" : "-inf");
+                          isnan(v) ? "NaN"
+                          : v > 0  ? "inf"
+                                   : "-inf");
 }
 
 int lg_print_double(double v, lg_strbuf *out)
@@ -108,8 +110,8 @@ static bool enter(printer *pr)
     if (!ok(pr)) return false;
     if (pr->depth >= LG_PRINT_MAX_DEPTH) {
         (void)lg_strbuf_fail(pr->out, LG_PRINT_EDEPTH,
-                          "expression too deeply nested to print (more than %d levels)",
-                          LG_PRINT_MAX_DEPTH);
+                             "expression too deeply nested to print (more than %d levels)",
+                             LG_PRINT_MAX_DEPTH);
         return false;
     }
     pr->depth++;
@@ -128,8 +130,8 @@ static void printer_free(printer *pr)
 /* A number, split as printers want it: sign apart from magnitude. */
 typedef struct num {
     bool exact, neg;
-    uint64_t p, q;              /* exact: |value| = p/q in lowest terms */
-    double d;                   /* the value (signed) */
+    uint64_t p, q; /* exact: |value| = p/q in lowest terms */
+    double d;      /* the value (signed) */
 } num;
 
 static num num_of(const lg_arena *a, lg_ex e)
@@ -200,7 +202,7 @@ static int cmp_names(const char *x, const char *y)
         }
     }
     if (*s || *t) return *s ? 1 : -1;
-    int c = strcmp(x, y);       /* q01 vs q1: equal as numbers */
+    int c = strcmp(x, y); /* q01 vs q1: equal as numbers */
     return (c > 0) - (c < 0);
 }
 
@@ -232,7 +234,7 @@ typedef int (*cmp_fn)(printer *, lg_ex, lg_ex);
 
 /* A list of operands in print order: `off` into the pool, or one id. */
 typedef struct span {
-    lg_ex one;                  /* != LG_EX_NONE: the list is just this */
+    lg_ex one; /* != LG_EX_NONE: the list is just this */
     size_t off, n;
 } span;
 
@@ -244,7 +246,7 @@ static lg_ex span_at(const printer *pr, span s, size_t i)
 static void sort_range(printer *pr, lg_ex *v, lg_ex *tmp, size_t n, cmp_fn cmp)
 {
     if (n < 2) return;
-    if (n <= 8) {               /* insertion sort: small lists are the rule */
+    if (n <= 8) { /* insertion sort: small lists are the rule */
         for (size_t i = 1; i < n; i++) {
             lg_ex x = v[i];
             size_t j = i;
@@ -406,7 +408,7 @@ static int cmp_exponents(printer *pr, lg_ex x, lg_ex y)
 {
     if (x == y) return 0;
     num one = {true, false, 1, 1, 1.0};
-    if (!x || !y) {             /* 1 against a number, or numbers first */
+    if (!x || !y) { /* 1 against a number, or numbers first */
         lg_ex e = x ? x : y;
         int c = is_num(pr, e) ? cmp_nums(one, num_of(pr->a, e)) : -1;
         return x ? -c : c;
@@ -440,7 +442,8 @@ static double term_degree(const printer *pr, lg_ex t)
 {
     if (lg_ex_op(pr->a, t) != LG_OP_MUL) return factor_degree(pr, t);
     double d = 0;
-    for (uint32_t i = 0; i < lg_ex_nargs(pr->a, t); i++) d += factor_degree(pr, lg_ex_arg(pr->a, t, i));
+    for (uint32_t i = 0; i < lg_ex_nargs(pr->a, t); i++)
+        d += factor_degree(pr, lg_ex_arg(pr->a, t, i));
     return d;
 }
 
@@ -489,19 +492,19 @@ static int cmp_term(printer *pr, lg_ex x, lg_ex y)
  * Precedence.
  * ------------------------------------------------------------------------- */
 enum {
-    PREC_TOP = 0,               /* anywhere: no parentheses ever needed */
-    PREC_SUM = 1,               /* a + b, a - b */
-    PREC_NEG = 2,               /* -a, -2*x: only where a sum's first term may stand */
-    PREC_PROD = 3,              /* a*b, a/b, 1/2 */
-    PREC_POW = 4,               /* a^b */
-    PREC_ATOM = 5               /* 2, x, f(x), sqrt(x), (...) */
+    PREC_TOP = 0,  /* anywhere: no parentheses ever needed */
+    PREC_SUM = 1,  /* a + b, a - b */
+    PREC_NEG = 2,  /* -a, -2*x: only where a sum's first term may stand */
+    PREC_PROD = 3, /* a*b, a/b, 1/2 */
+    PREC_POW = 4,  /* a^b */
+    PREC_ATOM = 5  /* 2, x, f(x), sqrt(x), (...) */
 };
 
 static bool latex_double_is_product(double v)
 {
     char buf[LG_NUMFMT_CHARS];
     lg_numfmt_shortest(v, buf);
-    return strchr(buf, 'e') != NULL;  /* m \cdot 10^{e} */
+    return strchr(buf, 'e') != NULL; /* m \cdot 10^{e} */
 }
 
 static int num_prec(const printer *pr, num n)
@@ -519,7 +522,7 @@ static int prec_of(const printer *pr, lg_ex e)
     case LG_OP_SYM:
     case LG_OP_FN: return PREC_ATOM;
     case LG_OP_POW:
-        if (num_exponent(pr, e, &x) && x.neg) return PREC_PROD;   /* 1/x^n */
+        if (num_exponent(pr, e, &x) && x.neg) return PREC_PROD; /* 1/x^n */
         if (num_exponent(pr, e, &x) && num_is_half(x)) return PREC_ATOM;
         return PREC_POW;
     case LG_OP_MUL: return term_coef(pr, e).neg ? PREC_NEG : PREC_PROD;
@@ -538,7 +541,7 @@ static bool is_negative_term(const printer *pr, lg_ex t)
  * order) as numerator factors and denominator factors. */
 typedef struct product {
     num coef;
-    span fs;                    /* factors after the coefficient */
+    span fs; /* factors after the coefficient */
     size_t n_num, n_den;
 } product;
 
@@ -685,7 +688,7 @@ static void text_sum(printer *pr, lg_ex e)
     for (size_t i = 0; i < s.n && ok(pr); i++) {
         lg_ex t = span_at(pr, s, i);
         bool neg = is_negative_term(pr, t);
-        if (i == 0) {           /* a unary minus, which the term prints itself */
+        if (i == 0) { /* a unary minus, which the term prints itself */
             text_node(pr, t, PREC_NEG);
             continue;
         }
@@ -733,10 +736,10 @@ static void text_node(printer *pr, lg_ex e, int min_prec)
  * LaTeX.
  * ------------------------------------------------------------------------- */
 static const char *const greek[] = {
-    "alpha", "beta", "gamma", "delta", "epsilon", "zeta", "eta", "theta",
-    "iota", "kappa", "lambda", "mu", "nu", "xi", "pi", "rho", "sigma", "tau",
-    "upsilon", "phi", "chi", "psi", "omega", "Gamma", "Delta", "Theta",
-    "Lambda", "Xi", "Pi", "Sigma", "Upsilon", "Phi", "Psi", "Omega"};
+    "alpha",   "beta",   "gamma", "delta",   "epsilon", "zeta",  "eta",   "theta", "iota",
+    "kappa",   "lambda", "mu",    "nu",      "xi",      "pi",    "rho",   "sigma", "tau",
+    "upsilon", "phi",    "chi",   "psi",     "omega",   "Gamma", "Delta", "Theta", "Lambda",
+    "Xi",      "Pi",     "Sigma", "Upsilon", "Phi",     "Psi",   "Omega"};
 
 static const char *greek_of(const char *s, size_t n)
 {
@@ -770,12 +773,12 @@ static int tex_letters(lg_strbuf *b, const char *s, size_t n)
     if (n == 1 && is_alpha(s[0])) return lg_strbuf_append(b, s, 1);
     bool digits = n > 0;
     for (size_t i = 0; i < n; i++) digits = digits && is_digit(s[i]);
-    if (digits) return lg_strbuf_append(b, s, n);       /* a subscript like 11 */
+    if (digits) return lg_strbuf_append(b, s, n); /* a subscript like 11 */
     if (lg_strbuf_puts(b, "\\mathrm{") != 0 || tex_escaped(b, s, n) != 0) return -1;
     return lg_strbuf_puts(b, "}");
 }
 
-#define TEX_NAME_NEST 8         /* a_b_c_... deeper than this prints flat */
+#define TEX_NAME_NEST 8 /* a_b_c_... deeper than this prints flat */
 
 /* name := head ['_' name] primes; head := letters [digits].
  * The digits and the part after '_' become one subscript; primes become
@@ -787,10 +790,10 @@ static int tex_name(lg_strbuf *b, const char *s, size_t n, int nest)
     n -= primes;
     const char *us = nest < TEX_NAME_NEST && n > 1 ? memchr(s + 1, '_', n - 1) : NULL;
     size_t head = us ? (size_t)(us - s) : n;
-    if (us && us + 1 == s + n) head = n, us = NULL;     /* a trailing _ is literal */
+    if (us && us + 1 == s + n) head = n, us = NULL; /* a trailing _ is literal */
     size_t letters = head;
     while (letters > 0 && is_digit(s[letters - 1])) letters--;
-    if (letters == 0) letters = head;                    /* all digits */
+    if (letters == 0) letters = head; /* all digits */
     static const char *const dots[] = {"", "\\dot{", "\\ddot{", "\\dddot{"};
     int rc = 0;
     if (primes >= 1 && primes <= 3) rc = lg_strbuf_puts(b, dots[primes]);
@@ -981,7 +984,7 @@ static void tex_product(printer *pr, lg_ex e, bool magnitude)
     num c = pp.coef;
     if (c.neg && !magnitude) put(pr, "-");
     c.neg = false;
-    if (pp.n_den == 0) {        /* \frac{1}{2}\,m\,\dot{q}_{1}^{2} */
+    if (pp.n_den == 0) { /* \frac{1}{2}\,m\,\dot{q}_{1}^{2} */
         bool coef = !num_is_one(c);
         if (coef) tex_num_mag(pr, c);
         tex_factors(pr, &pp, false, coef, false);

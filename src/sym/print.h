@@ -51,17 +51,17 @@
 #include <stddef.h>
 #include <stdio.h>
 
-#define LG_PRINT_MAX_DEPTH 10000                /* expression nesting */
+#define LG_PRINT_MAX_DEPTH 10000 /* expression nesting */
 
 /* The printers' status is the buffer's (base/strbuf.h), under the names the
  * printers have always used. */
 typedef lg_strbuf_code lg_print_status;
-#define LG_PRINT_OK LG_STRBUF_OK
-#define LG_PRINT_ENOMEM LG_STRBUF_ENOMEM         /* allocation failed */
-#define LG_PRINT_ETOOLARGE LG_STRBUF_ETOOLARGE   /* past the buffer's limit */
-#define LG_PRINT_EDEPTH LG_STRBUF_EDEPTH         /* nested past LG_PRINT_MAX_DEPTH */
+#define LG_PRINT_OK         LG_STRBUF_OK
+#define LG_PRINT_ENOMEM     LG_STRBUF_ENOMEM     /* allocation failed */
+#define LG_PRINT_ETOOLARGE  LG_STRBUF_ETOOLARGE  /* past the buffer's limit */
+#define LG_PRINT_EDEPTH     LG_STRBUF_EDEPTH     /* nested past LG_PRINT_MAX_DEPTH */
 #define LG_PRINT_ENONFINITE LG_STRBUF_ENONFINITE /* a NaN or infinity */
-#define LG_PRINT_EINVAL LG_STRBUF_EINVAL         /* no expression, bad format */
+#define LG_PRINT_EINVAL     LG_STRBUF_EINVAL     /* no expression, bad format */
 
 const char *lg_print_status_message(lg_print_status s);
 

@@ -34,8 +34,8 @@
 #include <stdbool.h>
 #include <string.h>
 
-#define OP_NOP 0xFFu                    /* a deleted instruction, before compaction */
-#define MAX_VREGS ((uint32_t)1 << 28)   /* keeps (op, a, b) packable in 64 bits     */
+#define OP_NOP    0xFFu               /* a deleted instruction, before compaction */
+#define MAX_VREGS ((uint32_t)1 << 28) /* keeps (op, a, b) packable in 64 bits     */
 /* Integer powers up to this are multiplications: the error of repeated
  * multiplication grows with n (about n ulps), so big ones go through pow(). */
 #define POWI_MAX 16
@@ -43,8 +43,8 @@
 struct lg_tape {
     size_t nin, nout, nconst, ninstr, nwork;
     lg_tape_instr *code;
-    lg_ex *node;                        /* per instruction, for diagnostics */
-    double *consts;                     /* loaded at work[nin ...] */
+    lg_ex *node;    /* per instruction, for diagnostics */
+    double *consts; /* loaded at work[nin ...] */
     uint32_t *outreg;
 };
 
@@ -53,7 +53,7 @@ struct lg_tape {
  * ------------------------------------------------------------------------- */
 typedef struct u64map {
     uint64_t *keys;
-    uint32_t *vals;                     /* value + 1; 0 marks an empty slot */
+    uint32_t *vals; /* value + 1; 0 marks an empty slot */
     size_t cap, n;
 } u64map;
 
@@ -115,8 +115,8 @@ static void map_free(u64map *m)
  * The compiler's state.
  * ------------------------------------------------------------------------- */
 typedef struct sref {
-    uint32_t reg;                       /* a vreg */
-    bool neg;                           /* the value is -reg */
+    uint32_t reg; /* a vreg */
+    bool neg;     /* the value is -reg */
 } sref;
 
 /* A sum (in num) or a product (num / den, negated when neg) being built. */
@@ -133,8 +133,8 @@ typedef struct accum {
 typedef enum vkind { VK_INPUT, VK_CONST, VK_TEMP } vkind;
 
 typedef struct vinfo {
-    uint8_t kind;                       /* vkind */
-    uint32_t aux;                       /* input number or constant number */
+    uint8_t kind; /* vkind */
+    uint32_t aux; /* input number or constant number */
 } vinfo;
 
 typedef struct ninfo {
@@ -145,22 +145,22 @@ typedef struct ninfo {
 
 typedef struct frame {
     lg_ex id;
-    uint32_t next;                      /* next child to visit */
-    bool pending;                       /* child next-1 was pushed: combine it on return */
-    accum acc;                          /* for a sum or product */
+    uint32_t next; /* next child to visit */
+    bool pending;  /* child next-1 was pushed: combine it on return */
+    accum acc;     /* for a sum or product */
 } frame;
 
 typedef struct compiler {
     const lg_arena *a;
-    lg_err *err;                        /* may be NULL */
+    lg_err *err; /* may be NULL */
     bool failed;
-    lg_ex cur;                          /* the node being lowered */
+    lg_ex cur; /* the node being lowered */
 
-    u64map nodes;                       /* node id -> index into info */
+    u64map nodes; /* node id -> index into info */
     ninfo *info;
     size_t ninfo, capinfo;
-    u64map vn;                          /* (op, a, b) -> vreg */
-    u64map cmap;                        /* bits of a constant -> vreg */
+    u64map vn;   /* (op, a, b) -> vreg */
+    u64map cmap; /* bits of a constant -> vreg */
 
     vinfo *v;
     size_t nv, capv;
@@ -187,7 +187,10 @@ static void fail(compiler *c, lg_status code, const char *fmt, ...)
     va_end(ap);
 }
 
-static void fail_nomem(compiler *c) { fail(c, LG_ERR_NOMEM, "out of memory compiling a tape"); }
+static void fail_nomem(compiler *c)
+{
+    fail(c, LG_ERR_NOMEM, "out of memory compiling a tape");
+}
 
 static uint32_t new_vreg(compiler *c, vkind kind, uint32_t aux)
 {
@@ -208,7 +211,7 @@ static uint32_t new_vreg(compiler *c, vkind kind, uint32_t aux)
 static uint32_t const_reg(compiler *c, double v)
 {
     if (c->failed) return 0;
-    if (v == 0) v = 0.0;                /* -0.0 and 0.0 are one constant */
+    if (v == 0) v = 0.0; /* -0.0 and 0.0 are one constant */
     uint64_t bits;
     memcpy(&bits, &v, sizeof bits);
     uint32_t r;
@@ -226,8 +229,8 @@ static uint32_t const_reg(compiler *c, double v)
 
 static bool is_binary(unsigned op)
 {
-    return op == LG_TAPE_ADD || op == LG_TAPE_SUB || op == LG_TAPE_MUL ||
-           op == LG_TAPE_DIV || op == LG_TAPE_POW || op == LG_TAPE_ATAN2;
+    return op == LG_TAPE_ADD || op == LG_TAPE_SUB || op == LG_TAPE_MUL || op == LG_TAPE_DIV ||
+           op == LG_TAPE_POW || op == LG_TAPE_ATAN2;
 }
 
 static double apply(lg_tape_op op, double x, double y);
@@ -253,7 +256,7 @@ static uint32_t emit(compiler *c, lg_tape_op op, uint32_t x, uint32_t y)
     uint32_t folded;
     if (fold_constants(c, op, x, y, &folded)) return folded;
     if ((op == LG_TAPE_ADD || op == LG_TAPE_MUL) && x > y) {
-        uint32_t t = x;                 /* commutative: one canonical order */
+        uint32_t t = x; /* commutative: one canonical order */
         x = y;
         y = t;
     }
@@ -320,7 +323,7 @@ static sref pow_positive(compiler *c, sref x, double e)
         int64_t n = (int64_t)e;
         return (sref){powi_reg(c, x.reg, n), x.neg && n % 2 != 0};
     }
-    uint32_t base = positive(c, x);     /* a root needs the true sign */
+    uint32_t base = positive(c, x); /* a root needs the true sign */
     uint32_t s = emit(c, LG_TAPE_SQRT, base, base);
     int64_t m = (int64_t)(e - 0.5);
     if (m == 0) return (sref){s, false};
@@ -397,8 +400,7 @@ static sref mul_finish(compiler *c, const accum *s)
                    s->num.acc.neg != s->den.acc.neg};
     else if (s->den.any)
         r = (sref){emit(c, LG_TAPE_RECIP, s->den.acc.reg, s->den.acc.reg), s->den.acc.neg};
-    else if (!s->num.any)
-        r = (sref){const_reg(c, 1.0), false};   /* only a coefficient of +-1 */
+    else if (!s->num.any) r = (sref){const_reg(c, 1.0), false}; /* only a coefficient of +-1 */
     r.neg = r.neg != s->neg;
     return r;
 }
@@ -472,7 +474,7 @@ static sref lower_node(compiler *c, lg_ex e)
         fail(c, LG_ERR_USAGE, "symbol '%s' is not an input of the tape", lg_sym_name(c->a, e));
         return (sref){0, false};
     case LG_OP_ADD:
-    case LG_OP_MUL: break;              /* built by add_step / mul_step */
+    case LG_OP_MUL: break; /* built by add_step / mul_step */
     case LG_OP_POW: return lower_pow(c, e);
     case LG_OP_FN: return lower_fn(c, e);
     }
@@ -522,7 +524,8 @@ static bool push(compiler *c, lg_ex e)
         fail_nomem(c);
         return false;
     }
-    c->stack[c->nstack++] = (frame){e, 0, false, {{{0, false}, false}, {{0, false}, false}, false}};
+    c->stack[c->nstack++] =
+        (frame){e, 0, false, {{{0, false}, false}, {{0, false}, false}, false}};
     return true;
 }
 
@@ -539,7 +542,7 @@ static void finish(compiler *c, const frame *fr)
 {
     lg_ex e = fr->id;
     lg_op op = lg_ex_op(c->a, e);
-    sref r = op == LG_OP_ADD ? fr->acc.num.acc
+    sref r = op == LG_OP_ADD   ? fr->acc.num.acc
              : op == LG_OP_MUL ? mul_finish(c, &fr->acc)
                                : lower_node(c, e);
     uint32_t k;
@@ -563,10 +566,10 @@ static void lower_root(compiler *c, lg_ex root)
             uint32_t i = fr->next++;
             lg_ex ch = child_at(c->a, fr->id, i);
             if (ch && enter(c, ch, (sref){0, false}, false)) {
-                fr->pending = true;     /* before push: it may move the stack */
+                fr->pending = true; /* before push: it may move the stack */
                 push(c, ch);
             } else {
-                step(c, fr, i);         /* a constant, or lowered already */
+                step(c, fr, i); /* a constant, or lowered already */
             }
             continue;
         }
@@ -654,9 +657,9 @@ static size_t heap_pop(heap *h)
 }
 
 typedef struct sched {
-    size_t *def;                        /* vreg -> defining instruction, or SIZE_MAX */
-    uint32_t *npred;                    /* unscheduled operand definitions */
-    size_t *uoff, *users;               /* CSR: instructions reading each instruction */
+    size_t *def;          /* vreg -> defining instruction, or SIZE_MAX */
+    uint32_t *npred;      /* unscheduled operand definitions */
+    size_t *uoff, *users; /* CSR: instructions reading each instruction */
     bool *taken;
     size_t *order;
     heap ready[LG_TAPE_OP_COUNT_];
@@ -668,7 +671,8 @@ static int operand_defs(const compiler *c, const sched *s, size_t i, size_t d[2]
     const lg_tape_instr *in = &c->code[i];
     int n = 0;
     if (s->def[in->a] != SIZE_MAX) d[n++] = s->def[in->a];
-    if (is_binary(in->op) && in->b != in->a && s->def[in->b] != SIZE_MAX) d[n++] = s->def[in->b];
+    if (is_binary(in->op) && in->b != in->a && s->def[in->b] != SIZE_MAX)
+        d[n++] = s->def[in->b];
     return n;
 }
 
@@ -710,7 +714,7 @@ static void sched_graph(const compiler *c, sched *s)
         for (int j = 0; j < k; j++) s->uoff[d[j] + 1]++;
     }
     for (size_t i = 0; i < n; i++) s->uoff[i + 1] += s->uoff[i];
-    size_t *fill = s->order;            /* scratch: next free slot per instruction */
+    size_t *fill = s->order; /* scratch: next free slot per instruction */
     for (size_t i = 0; i < n; i++) fill[i] = s->uoff[i];
     for (size_t i = 0; i < n; i++) {
         int k = operand_defs(c, s, i, d);
@@ -788,10 +792,10 @@ static void schedule(compiler *c)
  * Register allocation.  Physical layout: inputs, constants, temporaries.
  * ------------------------------------------------------------------------- */
 typedef struct regalloc {
-    uint32_t *phys;                     /* vreg -> register */
-    size_t *last;                       /* vreg -> last instruction reading it */
+    uint32_t *phys; /* vreg -> register */
+    size_t *last;   /* vreg -> last instruction reading it */
     uint32_t *freelist;
-    size_t nfree, top;                  /* top: next never-used register */
+    size_t nfree, top; /* top: next never-used register */
 } regalloc;
 
 #define PINNED SIZE_MAX
@@ -824,8 +828,8 @@ static void find_last_uses(compiler *c, regalloc *ra, const uint32_t *outv, size
     for (size_t k = 0; k < nout; k++) ra->last[outv[k]] = PINNED;
 }
 
-static void allocate_registers(compiler *c, regalloc *ra, const uint32_t *outv,
-                               size_t nout, size_t nin)
+static void allocate_registers(compiler *c, regalloc *ra, const uint32_t *outv, size_t nout,
+                               size_t nin)
 {
     assign_fixed(c, ra, nin);
     find_last_uses(c, ra, outv, nout);
@@ -846,11 +850,11 @@ static void allocate_registers(compiler *c, regalloc *ra, const uint32_t *outv,
             if (ins->b != ins->a) release(c, ra, ins->b, i);
             ra->phys[dsts[0]] = take_reg(ra);
         }
-        for (int k = 0; k < (two ? 2 : 1); k++)   /* a result nothing reads */
+        for (int k = 0; k < (two ? 2 : 1); k++) /* a result nothing reads */
             if (ra->last[dsts[k]] != PINNED && ra->last[dsts[k]] <= i)
                 ra->freelist[ra->nfree++] = ra->phys[dsts[k]];
         ins->a = ra->phys[ins->a];
-        ins->b = ra->phys[ins->b];     /* b = a when unary; SINCOS's cos */
+        ins->b = ra->phys[ins->b]; /* b = a when unary; SINCOS's cos */
         ins->dst = ra->phys[ins->dst];
     }
 }
@@ -903,7 +907,7 @@ static lg_tape *tape_alloc(size_t nin, size_t nout, size_t nconst, size_t ninstr
     t->nout = nout;
     t->nconst = nconst;
     t->ninstr = ninstr;
-    t->code = lg_malloc((ninstr + 1) * sizeof *t->code);   /* + the sentinel */
+    t->code = lg_malloc((ninstr + 1) * sizeof *t->code); /* + the sentinel */
     t->node = lg_malloc((ninstr ? ninstr : 1) * sizeof *t->node);
     t->consts = lg_malloc((nconst ? nconst : 1) * sizeof *t->consts);
     t->outreg = lg_malloc((nout ? nout : 1) * sizeof *t->outreg);
@@ -959,8 +963,8 @@ static void lower_outputs(compiler *c, size_t nout, const lg_ex *outputs, uint32
     }
 }
 
-lg_tape *lg_tape_compile(const lg_arena *a, size_t nout, const lg_ex *outputs,
-                         size_t nin, const lg_ex *inputs, lg_err *err)
+lg_tape *lg_tape_compile(const lg_arena *a, size_t nout, const lg_ex *outputs, size_t nin,
+                         const lg_ex *inputs, lg_err *err)
 {
     compiler c;
     memset(&c, 0, sizeof c);
@@ -1000,9 +1004,9 @@ lg_tape_instr lg_tape_instr_at(const lg_tape *t, size_t i) { return t->code[i]; 
 lg_ex lg_tape_instr_node(const lg_tape *t, size_t i) { return t->node[i]; }
 
 static const char *const op_names[LG_TAPE_OP_COUNT_] = {
-    "add", "sub", "mul", "div", "neg", "recip", "sqrt", "rsqrt", "pow",
-    "sin", "cos", "sincos", "tan", "asin", "acos", "atan", "atan2",
-    "sinh", "cosh", "tanh", "exp", "log", "abs", "sign"};
+    "add",   "sub",  "mul",  "div",    "neg", "recip", "sqrt", "rsqrt",
+    "pow",   "sin",  "cos",  "sincos", "tan", "asin",  "acos", "atan",
+    "atan2", "sinh", "cosh", "tanh",   "exp", "log",   "abs",  "sign"};
 
 const char *lg_tape_op_name(lg_tape_op op)
 {
@@ -1063,24 +1067,24 @@ static void step_one(const lg_tape_instr *ip, double *r)
     double x = r[ip->a];
     lg_tape_op op = (lg_tape_op)ip->op;
     if (op == LG_TAPE_SINCOS) {
-        r[ip->dst] = sin(x);            /* adjacent: the compiler makes one sincos call */
+        r[ip->dst] = sin(x); /* adjacent: the compiler makes one sincos call */
         r[ip->b] = cos(x);
         return;
     }
-    r[ip->dst] = apply(op, x, r[ip->b]);   /* b = a when unary: always valid */
+    r[ip->dst] = apply(op, x, r[ip->b]); /* b = a when unary: always valid */
 }
 
 /* A run of one arithmetic operation: its cost per instruction is a few
  * loads and a well-predicted branch.  The code array ends with a sentinel
  * (LG_TAPE_OP_COUNT_), so ip[1] is always readable. */
-#define RUN_OF(OP, EXPR)                                                     \
-    case OP:                                                                 \
-        for (;;) {                                                           \
-            double y = r[ip->b];                                             \
-            r[ip->dst] = (EXPR);                                             \
-            if (ip[1].op != OP) break;                                       \
-            x = r[(++ip)->a];                                                \
-        }                                                                    \
+#define RUN_OF(OP, EXPR)               \
+    case OP:                           \
+        for (;;) {                     \
+            double y = r[ip->b];       \
+            r[ip->dst] = (EXPR);       \
+            if (ip[1].op != OP) break; \
+            x = r[(++ip)->a];          \
+        }                              \
         break;
 
 /* Runs [ip, end).  Register numbers were validated by construction, so the
@@ -1130,15 +1134,15 @@ static bool first_bad_input(const lg_tape *t, const double *in, lg_tape_fault *f
 {
     for (size_t k = 0; k < t->nin; k++) {
         if (isfinite(in[k])) continue;
-        *f = (lg_tape_fault){LG_TAPE_FAULT_INPUT, SIZE_MAX, k, LG_TAPE_OP_COUNT_,
-                             LG_EX_NONE, in[k], in[k]};
+        *f = (lg_tape_fault){LG_TAPE_FAULT_INPUT, SIZE_MAX, k,    LG_TAPE_OP_COUNT_,
+                             LG_EX_NONE,          in[k],    in[k]};
         return true;
     }
     return false;
 }
 
-int lg_tape_eval_checked(const lg_tape *t, const double *in, double *out,
-                         double *work, lg_tape_fault *fault)
+int lg_tape_eval_checked(const lg_tape *t, const double *in, double *out, double *work,
+                         lg_tape_fault *fault)
 {
     lg_tape_fault f = {LG_TAPE_FAULT_NONE, SIZE_MAX, 0, LG_TAPE_OP_COUNT_, LG_EX_NONE, 0, 0};
     bool found = first_bad_input(t, in, &f);
@@ -1148,8 +1152,8 @@ int lg_tape_eval_checked(const lg_tape *t, const double *in, double *out,
         double x = work[ip->a], y = is_binary(ip->op) ? work[ip->b] : x;
         step_one(ip, work);
         if (found) continue;
-        bool bad = !isfinite(work[ip->dst]) ||
-                   (ip->op == LG_TAPE_SINCOS && !isfinite(work[ip->b]));
+        bool bad =
+            !isfinite(work[ip->dst]) || (ip->op == LG_TAPE_SINCOS && !isfinite(work[ip->b]));
         if (!bad) continue;
         lg_tape_op op = (lg_tape_op)ip->op;
         f = (lg_tape_fault){classify(op, x, y), i, 0, op, t->node[i], x, y};
@@ -1196,15 +1200,15 @@ void lg_tape_fault_format(const lg_tape_fault *f, char *buf, size_t len)
     if (!buf || !len) return;
     const char *msg = lg_tape_fault_message(f->kind);
     const char *sym = infix_symbol(f->op);
-    if (f->kind == LG_TAPE_FAULT_NONE)
-        snprintf(buf, len, "%s", msg);
+    if (f->kind == LG_TAPE_FAULT_NONE) snprintf(buf, len, "%s", msg);
     else if (f->kind == LG_TAPE_FAULT_INPUT)
         snprintf(buf, len, "input %lu is %g", (unsigned long)f->input, f->a);
     else if (sym)
         snprintf(buf, len, "%s: %.17g %s %.17g (instruction %lu)", msg, f->a, sym, f->b,
                  (unsigned long)f->instr);
     else if (f->op == LG_TAPE_RECIP)
-        snprintf(buf, len, "%s: 1 / %.17g (instruction %lu)", msg, f->a, (unsigned long)f->instr);
+        snprintf(buf, len, "%s: 1 / %.17g (instruction %lu)", msg, f->a,
+                 (unsigned long)f->instr);
     else if (f->op == LG_TAPE_ATAN2)
         snprintf(buf, len, "%s: atan2(%.17g, %.17g) (instruction %lu)", msg, f->a, f->b,
                  (unsigned long)f->instr);
@@ -1239,12 +1243,9 @@ void lg_tape_dump(const lg_tape *t, FILE *out)
 /* The C text of register `reg`: in[k], a constant, or r[k]. */
 static void c_operand(const lg_tape *t, uint32_t reg, char *buf, size_t len)
 {
-    if (reg < t->nin)
-        snprintf(buf, len, "in[%lu]", (unsigned long)reg);
-    else if (reg < t->nin + t->nconst)
-        snprintf(buf, len, "(%.17g)", t->consts[reg - t->nin]);
-    else
-        snprintf(buf, len, "r[%lu]", (unsigned long)(reg - t->nin - t->nconst));
+    if (reg < t->nin) snprintf(buf, len, "in[%lu]", (unsigned long)reg);
+    else if (reg < t->nin + t->nconst) snprintf(buf, len, "(%.17g)", t->consts[reg - t->nin]);
+    else snprintf(buf, len, "r[%lu]", (unsigned long)(reg - t->nin - t->nconst));
 }
 
 static bool c_identifier(const char *s)
@@ -1267,22 +1268,19 @@ static void emit_c_instr(const lg_tape *t, FILE *out, lg_tape_instr in)
     c_operand(t, in.b, y, sizeof y);
     lg_tape_op op = (lg_tape_op)in.op;
     const char *sym = infix_symbol(op);
-    if (sym && op != LG_TAPE_POW)
-        fprintf(out, "    %s = %s %s %s;\n", d, x, sym, y);
+    if (sym && op != LG_TAPE_POW) fprintf(out, "    %s = %s %s %s;\n", d, x, sym, y);
     else if (op == LG_TAPE_POW || op == LG_TAPE_ATAN2)
         fprintf(out, "    %s = %s(%s, %s);\n", d, op == LG_TAPE_POW ? "pow" : "atan2", x, y);
-    else if (op == LG_TAPE_NEG)
-        fprintf(out, "    %s = -%s;\n", d, x);
-    else if (op == LG_TAPE_RECIP)
-        fprintf(out, "    %s = 1.0 / %s;\n", d, x);
-    else if (op == LG_TAPE_RSQRT)
-        fprintf(out, "    %s = 1.0 / sqrt(%s);\n", d, x);
+    else if (op == LG_TAPE_NEG) fprintf(out, "    %s = -%s;\n", d, x);
+    else if (op == LG_TAPE_RECIP) fprintf(out, "    %s = 1.0 / %s;\n", d, x);
+    else if (op == LG_TAPE_RSQRT) fprintf(out, "    %s = 1.0 / sqrt(%s);\n", d, x);
     else if (op == LG_TAPE_SINCOS)
         fprintf(out, "    %s = sin(%s);\n    %s = cos(%s);\n", d, x, y, x);
     else if (op == LG_TAPE_SIGN)
         fprintf(out, "    %s = (double)((%s > 0) - (%s < 0));\n", d, x, x);
     else
-        fprintf(out, "    %s = %s(%s);\n", d, op == LG_TAPE_ABS ? "fabs" : lg_tape_op_name(op), x);
+        fprintf(out, "    %s = %s(%s);\n", d, op == LG_TAPE_ABS ? "fabs" : lg_tape_op_name(op),
+                x);
 }
 
 int lg_tape_emit_c(const lg_tape *t, FILE *out, const char *fname)

@@ -40,15 +40,15 @@ typedef struct lg_tape lg_tape;
 /* Instruction set.  r[] is the register file; every instruction writes
  * r[dst] from r[a] (and r[b] for binary operations). */
 typedef enum lg_tape_op {
-    LG_TAPE_ADD,    /* r[a] + r[b]                                        */
-    LG_TAPE_SUB,    /* r[a] - r[b]                                        */
-    LG_TAPE_MUL,    /* r[a] * r[b]                                        */
-    LG_TAPE_DIV,    /* r[a] / r[b]                                        */
-    LG_TAPE_NEG,    /* -r[a]                                              */
-    LG_TAPE_RECIP,  /* 1 / r[a]                                           */
-    LG_TAPE_SQRT,   /* sqrt(r[a])                                         */
-    LG_TAPE_RSQRT,  /* 1 / sqrt(r[a])                                     */
-    LG_TAPE_POW,    /* pow(r[a], r[b])                                    */
+    LG_TAPE_ADD,   /* r[a] + r[b]                                        */
+    LG_TAPE_SUB,   /* r[a] - r[b]                                        */
+    LG_TAPE_MUL,   /* r[a] * r[b]                                        */
+    LG_TAPE_DIV,   /* r[a] / r[b]                                        */
+    LG_TAPE_NEG,   /* -r[a]                                              */
+    LG_TAPE_RECIP, /* 1 / r[a]                                           */
+    LG_TAPE_SQRT,  /* sqrt(r[a])                                         */
+    LG_TAPE_RSQRT, /* 1 / sqrt(r[a])                                     */
+    LG_TAPE_POW,   /* pow(r[a], r[b])                                    */
     LG_TAPE_SIN,
     LG_TAPE_COS,
     LG_TAPE_SINCOS, /* r[dst] = sin(r[a]), r[b] = cos(r[a]): b is a second destination */
@@ -56,20 +56,20 @@ typedef enum lg_tape_op {
     LG_TAPE_ASIN,
     LG_TAPE_ACOS,
     LG_TAPE_ATAN,
-    LG_TAPE_ATAN2,  /* atan2(r[a], r[b])                                  */
+    LG_TAPE_ATAN2, /* atan2(r[a], r[b])                                  */
     LG_TAPE_SINH,
     LG_TAPE_COSH,
     LG_TAPE_TANH,
     LG_TAPE_EXP,
     LG_TAPE_LOG,
     LG_TAPE_ABS,
-    LG_TAPE_SIGN,   /* (r[a] > 0) - (r[a] < 0)                            */
+    LG_TAPE_SIGN, /* (r[a] > 0) - (r[a] < 0)                            */
     LG_TAPE_OP_COUNT_
 } lg_tape_op;
 
 typedef struct lg_tape_instr {
-    uint8_t op;                 /* lg_tape_op */
-    uint32_t dst, a, b;         /* register numbers; b = a for unary operations */
+    uint8_t op;         /* lg_tape_op */
+    uint32_t dst, a, b; /* register numbers; b = a for unary operations */
 } lg_tape_instr;
 
 /* Compiles `nout` outputs over the `nin` input symbols (coordinates,
@@ -78,11 +78,11 @@ typedef struct lg_tape_instr {
  * LG_ERR_USAGE for a symbol that is not an input (named), an input that is
  * not a symbol or is listed twice, LG_EX_NONE as an output; LG_ERR_NOMEM for
  * out of memory or more values (or inputs) than a tape holds. */
-lg_tape *lg_tape_compile(const lg_arena *a, size_t nout, const lg_ex *outputs,
-                         size_t nin, const lg_ex *inputs, lg_err *err);
-void lg_tape_free(lg_tape *t);  /* NULL is a no-op */
+lg_tape *lg_tape_compile(const lg_arena *a, size_t nout, const lg_ex *outputs, size_t nin,
+                         const lg_ex *inputs, lg_err *err);
+void lg_tape_free(lg_tape *t); /* NULL is a no-op */
 
-size_t lg_tape_work_size(const lg_tape *t);  /* doubles of work buffer (>= 1) */
+size_t lg_tape_work_size(const lg_tape *t); /* doubles of work buffer (>= 1) */
 size_t lg_tape_ninstr(const lg_tape *t);
 size_t lg_tape_nin(const lg_tape *t);
 size_t lg_tape_nout(const lg_tape *t);
@@ -103,26 +103,26 @@ void lg_tape_eval(const lg_tape *t, const double *in, double *out, double *work)
 /* What made a value non-finite. */
 typedef enum lg_tape_fault_kind {
     LG_TAPE_FAULT_NONE = 0,
-    LG_TAPE_FAULT_INPUT,        /* an input value is NaN or infinite        */
-    LG_TAPE_FAULT_DIV_ZERO,     /* division by zero                         */
-    LG_TAPE_FAULT_LOG_NEG,      /* log of a negative number                 */
-    LG_TAPE_FAULT_LOG_ZERO,     /* log of zero                              */
-    LG_TAPE_FAULT_SQRT_NEG,     /* square root of a negative number         */
-    LG_TAPE_FAULT_POW_NEG,      /* negative number to a non-integer power   */
-    LG_TAPE_FAULT_POW_ZERO,     /* zero to a negative power                 */
-    LG_TAPE_FAULT_ASIN_DOMAIN,  /* asin of a number outside [-1, 1]         */
-    LG_TAPE_FAULT_ACOS_DOMAIN,  /* acos of a number outside [-1, 1]         */
-    LG_TAPE_FAULT_OVERFLOW,     /* a finite operation overflowed            */
+    LG_TAPE_FAULT_INPUT,       /* an input value is NaN or infinite        */
+    LG_TAPE_FAULT_DIV_ZERO,    /* division by zero                         */
+    LG_TAPE_FAULT_LOG_NEG,     /* log of a negative number                 */
+    LG_TAPE_FAULT_LOG_ZERO,    /* log of zero                              */
+    LG_TAPE_FAULT_SQRT_NEG,    /* square root of a negative number         */
+    LG_TAPE_FAULT_POW_NEG,     /* negative number to a non-integer power   */
+    LG_TAPE_FAULT_POW_ZERO,    /* zero to a negative power                 */
+    LG_TAPE_FAULT_ASIN_DOMAIN, /* asin of a number outside [-1, 1]         */
+    LG_TAPE_FAULT_ACOS_DOMAIN, /* acos of a number outside [-1, 1]         */
+    LG_TAPE_FAULT_OVERFLOW,    /* a finite operation overflowed            */
     LG_TAPE_FAULT_COUNT_
 } lg_tape_fault_kind;
 
 typedef struct lg_tape_fault {
     lg_tape_fault_kind kind;
-    size_t instr;               /* failing instruction; SIZE_MAX for an input */
-    size_t input;               /* for LG_TAPE_FAULT_INPUT: which input     */
-    lg_tape_op op;              /* the failing instruction's operation      */
-    lg_ex node;                 /* the node it computes (lg_tape_instr_node) */
-    double a, b;                /* its operand values (b = a when unary)    */
+    size_t instr;  /* failing instruction; SIZE_MAX for an input */
+    size_t input;  /* for LG_TAPE_FAULT_INPUT: which input     */
+    lg_tape_op op; /* the failing instruction's operation      */
+    lg_ex node;    /* the node it computes (lg_tape_instr_node) */
+    double a, b;   /* its operand values (b = a when unary)    */
 } lg_tape_fault;
 
 /* As lg_tape_eval, and reports the first non-finite value: an input, or the
@@ -130,8 +130,8 @@ typedef struct lg_tape_fault {
  * no output depends on it being finite (atan(1/x) at x = 0).  Returns 0 when
  * every value was finite, else 1 with *fault filled (fault may be NULL).
  * The outputs are written in both cases. */
-int lg_tape_eval_checked(const lg_tape *t, const double *in, double *out,
-                         double *work, lg_tape_fault *fault);
+int lg_tape_eval_checked(const lg_tape *t, const double *in, double *out, double *work,
+                         lg_tape_fault *fault);
 const char *lg_tape_fault_message(lg_tape_fault_kind k);
 /* One line, e.g. "log of a negative number: log(-1) (instruction 3)". */
 void lg_tape_fault_format(const lg_tape_fault *f, char *buf, size_t len);

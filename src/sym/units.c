@@ -28,7 +28,7 @@ lg_dim lg_dim_invalid(void)
 {
     lg_dim d;
     memset(&d, 0, sizeof d);
-    return d;                   /* den == 0 */
+    return d; /* den == 0 */
 }
 
 lg_dim lg_dim_none(void)
@@ -42,21 +42,17 @@ lg_dim lg_dim_none(void)
  * Callers keep every operand below 2^62, so nothing here overflows. */
 static lg_dim dim_from_wide(const int64_t e[LG_DIM_COUNT], int64_t den)
 {
-    if (den == 0)
-        return lg_dim_invalid();
+    if (den == 0) return lg_dim_invalid();
     int64_t sign = den < 0 ? -1 : 1;
     int64_t g = abs64(den);
-    for (int i = 0; i < LG_DIM_COUNT; i++)
-        g = gcd64(g, e[i]);
+    for (int i = 0; i < LG_DIM_COUNT; i++) g = gcd64(g, e[i]);
     int64_t d = abs64(den) / g;
-    if (d > LG_DIM_LIMIT)
-        return lg_dim_invalid();
+    if (d > LG_DIM_LIMIT) return lg_dim_invalid();
     lg_dim out = lg_dim_none();
     out.den = (int32_t)d;
     for (int i = 0; i < LG_DIM_COUNT; i++) {
         int64_t v = sign * e[i] / g;
-        if (abs64(v) > LG_DIM_LIMIT)
-            return lg_dim_invalid();
+        if (abs64(v) > LG_DIM_LIMIT) return lg_dim_invalid();
         out.e[i] = (int32_t)v;
     }
     return out;
@@ -70,8 +66,7 @@ lg_dim lg_dim_make(int m, int l, int t, int i, int theta, int n, int j)
 
 lg_dim lg_dim_base(int index)
 {
-    if (index < 0 || index >= LG_DIM_COUNT)
-        return lg_dim_invalid();
+    if (index < 0 || index >= LG_DIM_COUNT) return lg_dim_invalid();
     lg_dim d = lg_dim_none();
     d.e[index] = 1;
     return d;
@@ -84,14 +79,12 @@ bool lg_dim_is_valid(lg_dim a) { return a.den >= 1 && a.den <= LG_DIM_LIMIT; }
 /* a * b^sign, over the least common denominator. */
 static lg_dim dim_combine(lg_dim a, lg_dim b, int sign)
 {
-    if (!lg_dim_is_valid(a) || !lg_dim_is_valid(b))
-        return lg_dim_invalid();
+    if (!lg_dim_is_valid(a) || !lg_dim_is_valid(b)) return lg_dim_invalid();
     int64_t g = gcd64(a.den, b.den);
     int64_t den = (int64_t)a.den / g * b.den;
     int64_t fa = den / a.den, fb = den / b.den;
     int64_t e[LG_DIM_COUNT];
-    for (int i = 0; i < LG_DIM_COUNT; i++)
-        e[i] = a.e[i] * fa + sign * b.e[i] * fb;
+    for (int i = 0; i < LG_DIM_COUNT; i++) e[i] = a.e[i] * fa + sign * b.e[i] * fb;
     return dim_from_wide(e, den);
 }
 
@@ -100,21 +93,17 @@ lg_dim lg_dim_div(lg_dim a, lg_dim b) { return dim_combine(a, b, -1); }
 
 lg_dim lg_dim_pow(lg_dim a, int32_t num, int32_t den)
 {
-    if (!lg_dim_is_valid(a) || den == 0)
-        return lg_dim_invalid();
+    if (!lg_dim_is_valid(a) || den == 0) return lg_dim_invalid();
     int64_t e[LG_DIM_COUNT];
-    for (int i = 0; i < LG_DIM_COUNT; i++)
-        e[i] = (int64_t)a.e[i] * num;
+    for (int i = 0; i < LG_DIM_COUNT; i++) e[i] = (int64_t)a.e[i] * num;
     return dim_from_wide(e, (int64_t)a.den * den);
 }
 
 bool lg_dim_equal(lg_dim a, lg_dim b)
 {
-    if (!lg_dim_is_valid(a) || !lg_dim_is_valid(b) || a.den != b.den)
-        return false;
+    if (!lg_dim_is_valid(a) || !lg_dim_is_valid(b) || a.den != b.den) return false;
     for (int i = 0; i < LG_DIM_COUNT; i++)
-        if (a.e[i] != b.e[i])
-            return false;
+        if (a.e[i] != b.e[i]) return false;
     return true;
 }
 
@@ -122,13 +111,10 @@ bool lg_dim_is_dimensionless(lg_dim a) { return lg_dim_equal(a, lg_dim_none()); 
 
 bool lg_dim_exponent(lg_dim a, int index, int32_t *num, int32_t *den)
 {
-    if (!lg_dim_is_valid(a) || index < 0 || index >= LG_DIM_COUNT)
-        return false;
+    if (!lg_dim_is_valid(a) || index < 0 || index >= LG_DIM_COUNT) return false;
     int32_t g = (int32_t)gcd64(a.e[index], a.den);
-    if (num)
-        *num = a.e[index] / g;
-    if (den)
-        *den = a.den / g;
+    if (num) *num = a.e[index] / g;
+    if (den) *den = a.den / g;
     return true;
 }
 
@@ -143,8 +129,7 @@ typedef struct sbuf {
 static void sb_puts(sbuf *b, const char *s)
 {
     for (; *s; s++, b->len++)
-        if (b->len + 1 < b->cap)
-            b->buf[b->len] = *s;
+        if (b->len + 1 < b->cap) b->buf[b->len] = *s;
 }
 
 static void sb_int(sbuf *b, int32_t v)
@@ -160,10 +145,8 @@ static const char *const base_symbol[LG_DIM_COUNT] = {"kg", "m", "s", "A", "K", 
 static void sb_power(sbuf *b, int index, int32_t num, int32_t den)
 {
     sb_puts(b, base_symbol[index]);
-    if (num < 0)
-        num = -num;
-    if (num == 1 && den == 1)
-        return;
+    if (num < 0) num = -num;
+    if (num == 1 && den == 1) return;
     sb_puts(b, "^");
     if (den == 1) {
         sb_int(b, num);
@@ -184,10 +167,8 @@ static int sb_factors(sbuf *b, lg_dim a, int sign)
     for (int i = 0; i < LG_DIM_COUNT; i++) {
         int32_t num = 0, den = 1;
         lg_dim_exponent(a, i, &num, &den);
-        if ((sign > 0 && num <= 0) || (sign < 0 && num >= 0))
-            continue;
-        if (count++ > 0)
-            sb_puts(b, "*");
+        if ((sign > 0 && num <= 0) || (sign < 0 && num >= 0)) continue;
+        if (count++ > 0) sb_puts(b, "*");
         sb_power(b, i, num, den);
     }
     return count;
@@ -196,17 +177,18 @@ static int sb_factors(sbuf *b, lg_dim a, int sign)
 static int count_with_sign(lg_dim a, int sign)
 {
     int count = 0;
-    for (int i = 0; i < LG_DIM_COUNT; i++)
-        count += sign > 0 ? a.e[i] > 0 : a.e[i] < 0;
+    for (int i = 0; i < LG_DIM_COUNT; i++) count += sign > 0 ? a.e[i] > 0 : a.e[i] < 0;
     return count;
 }
 
 /* Named derived units preferred by lg_dim_format when exactly equal. */
 static const char *named_dimension(lg_dim a)
 {
-    static const struct { const char *name; int8_t m, l, t; } named[] = {
-        {"N", 1, 1, -2}, {"J", 1, 2, -2}, {"W", 1, 2, -3},
-        {"Pa", 1, -1, -2}, {"Hz", 0, 0, -1},
+    static const struct {
+        const char *name;
+        int8_t m, l, t;
+    } named[] = {
+        {"N", 1, 1, -2}, {"J", 1, 2, -2}, {"W", 1, 2, -3}, {"Pa", 1, -1, -2}, {"Hz", 0, 0, -1},
     };
     for (size_t k = 0; k < sizeof named / sizeof named[0]; k++)
         if (lg_dim_equal(a, lg_dim_make(named[k].m, named[k].l, named[k].t, 0, 0, 0, 0)))
@@ -218,25 +200,19 @@ int lg_dim_format(lg_dim a, char *buf, size_t n)
 {
     sbuf b = {buf, buf ? n : 0, 0};
     const char *name = lg_dim_is_valid(a) ? named_dimension(a) : NULL;
-    if (!lg_dim_is_valid(a))
-        sb_puts(&b, "(invalid)");
-    else if (name)
-        sb_puts(&b, name);
-    else if (lg_dim_is_dimensionless(a))
-        sb_puts(&b, "1");
+    if (!lg_dim_is_valid(a)) sb_puts(&b, "(invalid)");
+    else if (name) sb_puts(&b, name);
+    else if (lg_dim_is_dimensionless(a)) sb_puts(&b, "1");
     else {
-        if (sb_factors(&b, a, 1) == 0)
-            sb_puts(&b, "1");
+        if (sb_factors(&b, a, 1) == 0) sb_puts(&b, "1");
         int below = count_with_sign(a, -1);
         if (below > 0) {
             sb_puts(&b, below > 1 ? "/(" : "/");
             sb_factors(&b, a, -1);
-            if (below > 1)
-                sb_puts(&b, ")");
+            if (below > 1) sb_puts(&b, ")");
         }
     }
-    if (b.cap > 0)
-        b.buf[b.len < b.cap ? b.len : b.cap - 1] = '\0';
+    if (b.cap > 0) b.buf[b.len < b.cap ? b.len : b.cap - 1] = '\0';
     return b.len > INT_MAX ? INT_MAX : (int)b.len;
 }
 
@@ -250,7 +226,8 @@ static bool force_like(lg_dim a, int *length, int *time)
         if (num[i] != 0) return false;
     *length = (int)num[LG_DIM_LENGTH];
     *time = (int)num[LG_DIM_TIME];
-    return num[LG_DIM_MASS] == 1 && (*time == -2 || *time == -1) && *length > -100 && *length < 100;
+    return num[LG_DIM_MASS] == 1 && (*time == -2 || *time == -1) && *length > -100 &&
+           *length < 100;
 }
 
 int lg_dim_format_mechanical(lg_dim a, char *buf, size_t n)
@@ -260,20 +237,19 @@ int lg_dim_format_mechanical(lg_dim a, char *buf, size_t n)
     sbuf b = {buf, buf ? n : 0, 0};
     char part[16];
     sb_puts(&b, "N");
-    int lm = l - 1;                     /* N = kg*m/s^2 takes one m */
+    int lm = l - 1; /* N = kg*m/s^2 takes one m */
     if (lm == 1) sb_puts(&b, "*m");
     else if (lm > 1) {
         snprintf(part, sizeof part, "*m^%d", lm);
         sb_puts(&b, part);
     }
-    if (t == -1) sb_puts(&b, "*s");     /* N*s = kg*m/s */
+    if (t == -1) sb_puts(&b, "*s"); /* N*s = kg*m/s */
     if (lm == -1) sb_puts(&b, "/m");
     else if (lm < -1) {
         snprintf(part, sizeof part, "/m^%d", -lm);
         sb_puts(&b, part);
     }
-    if (b.cap > 0)
-        b.buf[b.len < b.cap ? b.len : b.cap - 1] = '\0';
+    if (b.cap > 0) b.buf[b.len < b.cap ? b.len : b.cap - 1] = '\0';
     return b.len > INT_MAX ? INT_MAX : (int)b.len;
 }
 
@@ -283,23 +259,23 @@ int lg_dim_format_mechanical(lg_dim a, char *buf, size_t n)
  * integers (every operand below 2^53), so each is the correctly rounded
  * double of the exact value: one rounding instead of three. */
 #define PI_VALUE 3.14159265358979323846
-#define FT_M 0.3048                      /* international foot, exact */
-#define IN_M 0.0254                      /* inch, exact */
-#define LB_KG 0.45359237                 /* avoirdupois pound, exact */
+#define FT_M     0.3048     /* international foot, exact */
+#define IN_M     0.0254     /* inch, exact */
+#define LB_KG    0.45359237 /* avoirdupois pound, exact */
 /* lbf = 0.45359237 kg * 9.80665 m/s^2 = 44482216152605e-13 N */
 #define LBF_N (44482216152605.0 / 1e13)
 /* slug = lbf*s^2/ft = 44482216152605e-13 / 3048e-4 kg */
 #define SLUG_KG (44482216152605.0 / 3048e9)
 /* psi = lbf/in^2 = 44482216152605e-13 / 64516e-8 Pa */
-#define PSI_PA (44482216152605.0 / 6451600000.0)
-#define MPH_MS 0.44704                   /* 1609.344 m / 3600 s, exact decimal */
-#define KNOT_MS (1852.0 / 3600.0)        /* nautical mile per hour */
+#define PSI_PA  (44482216152605.0 / 6451600000.0)
+#define MPH_MS  0.44704           /* 1609.344 m / 3600 s, exact decimal */
+#define KNOT_MS (1852.0 / 3600.0) /* nautical mile per hour */
 
 typedef struct unit_def {
     const char *name;
-    bool prefixable;            /* SI units take a prefix */
-    int8_t pow10;               /* prefixable: the scale is 10^pow10 */
-    double scale;               /* not prefixable: the scale to SI */
+    bool prefixable; /* SI units take a prefix */
+    int8_t pow10;    /* prefixable: the scale is 10^pow10 */
+    double scale;    /* not prefixable: the scale to SI */
     int8_t m, l, t, i, th, n, j;
 } unit_def;
 
@@ -321,7 +297,7 @@ static const unit_def unit_table[] = {
     {"rad", true, 0, 0, 0, 0, 0, 0, 0, 0, 0},
     /* accepted non-SI */
     {"deg", false, 0, PI_VALUE / 180.0, 0, 0, 0, 0, 0, 0, 0},
-    {"rpm", false, 0, PI_VALUE / 30.0, 0, 0, -1, 0, 0, 0, 0},   /* 2 pi rad / 60 s */
+    {"rpm", false, 0, PI_VALUE / 30.0, 0, 0, -1, 0, 0, 0, 0}, /* 2 pi rad / 60 s */
     {"min", false, 0, 60.0, 0, 0, 1, 0, 0, 0, 0},
     {"h", false, 0, 3600.0, 0, 0, 1, 0, 0, 0, 0},
     /* US customary */
@@ -344,17 +320,16 @@ typedef struct prefix_def {
 } prefix_def;
 
 static const prefix_def prefix_table[] = {
-    {"p", -12}, {"n", -9}, {"u", -6}, {"\xc2\xb5", -6}, {"\xce\xbc", -6},
-    {"m", -3}, {"c", -2}, {"d", -1}, {"k", 3}, {"M", 6}, {"G", 9}, {"T", 12},
+    {"p", -12}, {"n", -9}, {"u", -6}, {"\xc2\xb5", -6}, {"\xce\xbc", -6}, {"m", -3},
+    {"c", -2},  {"d", -1}, {"k", 3},  {"M", 6},         {"G", 9},         {"T", 12},
 };
 #define PREFIX_COUNT (sizeof prefix_table / sizeof prefix_table[0])
 
 /* Decimal literals are correctly rounded, so 10^k from this table is the
  * nearest double (a product like 1e-3 * 1e-3 would not be). */
 static const double pow10_table[] = {
-    1e-15, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6,
-    1e-5, 1e-4, 1e-3, 1e-2, 1e-1, 1e0, 1e1, 1e2, 1e3, 1e4, 1e5, 1e6,
-    1e7, 1e8, 1e9, 1e10, 1e11, 1e12,
+    1e-15, 1e-14, 1e-13, 1e-12, 1e-11, 1e-10, 1e-9, 1e-8, 1e-7, 1e-6, 1e-5, 1e-4, 1e-3, 1e-2,
+    1e-1,  1e0,   1e1,   1e2,   1e3,   1e4,   1e5,  1e6,  1e7,  1e8,  1e9,  1e10, 1e11, 1e12,
 };
 #define POW10_MIN (-15)
 
@@ -366,8 +341,7 @@ static bool name_is(const char *name, size_t len, const char *want)
 static const unit_def *find_exact(const char *name, size_t len)
 {
     for (size_t k = 0; k < UNIT_COUNT; k++)
-        if (name_is(name, len, unit_table[k].name))
-            return &unit_table[k];
+        if (name_is(name, len, unit_table[k].name)) return &unit_table[k];
     return NULL;
 }
 
@@ -389,8 +363,7 @@ static bool lookup(const char *name, size_t len, lg_unit *out)
     }
     for (size_t k = 0; k < PREFIX_COUNT; k++) {
         size_t pl = strlen(prefix_table[k].text);
-        if (len <= pl || memcmp(name, prefix_table[k].text, pl) != 0)
-            continue;
+        if (len <= pl || memcmp(name, prefix_table[k].text, pl) != 0) continue;
         u = find_exact(name + pl, len - pl);
         if (u && u->prefixable) {
             *out = unit_of(u, prefix_table[k].pow10);
@@ -402,7 +375,7 @@ static bool lookup(const char *name, size_t len, lg_unit *out)
 
 /* ---- suggestions for unknown names ---- */
 
-#define SUGGEST_MAX 16          /* longer names get no suggestion */
+#define SUGGEST_MAX 16 /* longer names get no suggestion */
 
 static char lower_ascii(char c) { return c >= 'A' && c <= 'Z' ? (char)(c - 'A' + 'a') : c; }
 
@@ -410,12 +383,10 @@ static char lower_ascii(char c) { return c >= 'A' && c <= 'Z' ? (char)(c - 'A' +
  * differ otherwise. */
 static int case_differences(const char *a, size_t la, const char *b)
 {
-    if (strlen(b) != la)
-        return -1;
+    if (strlen(b) != la) return -1;
     int count = 0;
     for (size_t k = 0; k < la; k++) {
-        if (lower_ascii(a[k]) != lower_ascii(b[k]))
-            return -1;
+        if (lower_ascii(a[k]) != lower_ascii(b[k])) return -1;
         count += a[k] != b[k];
     }
     return count;
@@ -432,10 +403,8 @@ static size_t min3(size_t a, size_t b, size_t c)
 static size_t edit_distance(const char *a, size_t la, const char *b, size_t lb)
 {
     size_t d[SUGGEST_MAX + 1][SUGGEST_MAX + 1];
-    for (size_t x = 0; x <= la; x++)
-        d[x][0] = x;
-    for (size_t y = 0; y <= lb; y++)
-        d[0][y] = y;
+    for (size_t x = 0; x <= la; x++) d[x][0] = x;
+    for (size_t y = 0; y <= lb; y++) d[0][y] = y;
     for (size_t x = 1; x <= la; x++)
         for (size_t y = 1; y <= lb; y++) {
             size_t cost = a[x - 1] != b[y - 1];
@@ -456,8 +425,7 @@ static bool candidate(size_t k, char *buf, size_t n)
         return true;
     }
     k -= UNIT_COUNT;
-    if (k >= PREFIX_COUNT * UNIT_COUNT)
-        return false;
+    if (k >= PREFIX_COUNT * UNIT_COUNT) return false;
     const prefix_def *p = &prefix_table[k / UNIT_COUNT];
     const unit_def *u = &unit_table[k % UNIT_COUNT];
     buf[0] = '\0';
@@ -472,8 +440,7 @@ static bool suggest(const char *name, size_t len, char *out, size_t n)
 {
     char c[24];
     int best = -1;
-    if (len > SUGGEST_MAX)
-        return false;
+    if (len > SUGGEST_MAX) return false;
     for (size_t k = 0; candidate(k, c, sizeof c); k++) {
         int diff = c[0] ? case_differences(name, len, c) : -1;
         if (diff >= 0 && (best < 0 || diff < best)) {
@@ -481,8 +448,7 @@ static bool suggest(const char *name, size_t len, char *out, size_t n)
             snprintf(out, n, "%s", c);
         }
     }
-    if (best >= 0)
-        return true;
+    if (best >= 0) return true;
     for (size_t k = 0; candidate(k, c, sizeof c); k++)
         if (c[0] && strlen(c) <= SUGGEST_MAX && edit_distance(name, len, c, strlen(c)) == 1) {
             snprintf(out, n, "%s", c);
@@ -496,14 +462,14 @@ static bool suggest(const char *name, size_t len, char *out, size_t n)
 typedef struct parser {
     const char *s;
     size_t len, pos;
-    int depth;                  /* open parentheses */
-    size_t last, last_len;      /* the last primary read, for hints */
-    lg_unit_status status;      /* the first failure's */
+    int depth;             /* open parentheses */
+    size_t last, last_len; /* the last primary read, for hints */
+    lg_unit_status status; /* the first failure's */
     size_t err_pos;
-    lg_err *err;                /* may be NULL */
+    lg_err *err; /* may be NULL */
 } parser;
 
-#define QUOTE_MAX 32            /* longest name quoted in a message */
+#define QUOTE_MAX 32 /* longest name quoted in a message */
 
 /* Records the first failure: its status, offset and message. */
 static bool fail(parser *p, lg_unit_status st, size_t pos, const char *fmt, ...)
@@ -511,8 +477,7 @@ static bool fail(parser *p, lg_unit_status st, size_t pos, const char *fmt, ...)
 
 static bool fail(parser *p, lg_unit_status st, size_t pos, const char *fmt, ...)
 {
-    if (p->status != LG_UNIT_OK)
-        return false;
+    if (p->status != LG_UNIT_OK) return false;
     p->status = st;
     p->err_pos = pos;
     va_list ap;
@@ -529,8 +494,7 @@ static char peek(const parser *p) { return at_end(p) ? '\0' : p->s[p->pos]; }
 static bool skip_blanks(parser *p)
 {
     size_t start = p->pos;
-    while (!at_end(p) && (peek(p) == ' ' || peek(p) == '\t'))
-        p->pos++;
+    while (!at_end(p) && (peek(p) == ' ' || peek(p) == '\t')) p->pos++;
     return p->pos > start;
 }
 
@@ -541,15 +505,12 @@ static bool is_letter(char c) { return (c >= 'a' && c <= 'z') || (c >= 'A' && c 
  * micro sign or Greek mu; 0 when there is none. */
 static size_t name_char(const parser *p, size_t pos)
 {
-    if (pos >= p->len)
-        return 0;
+    if (pos >= p->len) return 0;
     unsigned char c = (unsigned char)p->s[pos];
-    if (is_letter((char)c))
-        return 1;
+    if (is_letter((char)c)) return 1;
     if (pos + 1 < p->len) {
         unsigned char c2 = (unsigned char)p->s[pos + 1];
-        if ((c == 0xC2 && c2 == 0xB5) || (c == 0xCE && c2 == 0xBC))
-            return 2;
+        if ((c == 0xC2 && c2 == 0xB5) || (c == 0xCE && c2 == 0xBC)) return 2;
     }
     return 0;
 }
@@ -557,8 +518,7 @@ static size_t name_char(const parser *p, size_t pos)
 static size_t name_length(const parser *p, size_t pos)
 {
     size_t end = pos, step;
-    while ((step = name_char(p, end)) > 0)
-        end += step;
+    while ((step = name_char(p, end)) > 0) end += step;
     return end - pos;
 }
 
@@ -572,10 +532,8 @@ static bool starts_primary(const parser *p)
 static void describe_char(const parser *p, size_t pos, char *buf, size_t n)
 {
     unsigned char c = (unsigned char)p->s[pos];
-    if (c > 0x20 && c < 0x7F)
-        snprintf(buf, n, "'%c'", c);
-    else
-        snprintf(buf, n, "byte 0x%02X", (unsigned)c);
+    if (c > 0x20 && c < 0x7F) snprintf(buf, n, "'%c'", c);
+    else snprintf(buf, n, "byte 0x%02X", (unsigned)c);
 }
 
 static int quote_len(size_t len) { return (int)(len > QUOTE_MAX ? QUOTE_MAX : len); }
@@ -605,8 +563,7 @@ static bool parse_term(parser *p, lg_unit *out);
 static bool parse_one(parser *p, lg_unit *out)
 {
     size_t start = p->pos;
-    while (!at_end(p) && (is_digit(peek(p)) || peek(p) == '.'))
-        p->pos++;
+    while (!at_end(p) && (is_digit(peek(p)) || peek(p) == '.')) p->pos++;
     size_t len = p->pos - start;
     if (len != 1 || p->s[start] != '1')
         return fail(p, LG_UNIT_ESYNTAX, start,
@@ -622,8 +579,7 @@ static bool parse_name(parser *p, lg_unit *out)
 {
     size_t start = p->pos, len = name_length(p, p->pos);
     p->pos += len;
-    if (!lookup(p->s + start, len, out))
-        return fail_unknown(p, start, len);
+    if (!lookup(p->s + start, len, out)) return fail_unknown(p, start, len);
     return true;
 }
 
@@ -638,15 +594,12 @@ static bool parse_group(parser *p, lg_unit *out)
     p->depth++;
     p->pos++;
     skip_blanks(p);
-    if (peek(p) == ')')
-        return fail(p, LG_UNIT_ESYNTAX, p->pos, "empty parentheses in a unit");
+    if (peek(p) == ')') return fail(p, LG_UNIT_ESYNTAX, p->pos, "empty parentheses in a unit");
     if (!starts_primary(p))
         return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected a unit after '('");
-    if (!parse_term(p, out))
-        return false;
+    if (!parse_term(p, out)) return false;
     skip_blanks(p);
-    if (peek(p) != ')')
-        return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected ')'");
+    if (peek(p) != ')') return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected ')'");
     p->pos++;
     p->depth--;
     return true;
@@ -657,14 +610,10 @@ static bool parse_primary(parser *p, lg_unit *out)
 {
     size_t start = p->pos;
     bool ok;
-    if (peek(p) == '(')
-        ok = parse_group(p, out);
-    else if (is_digit(peek(p)))
-        ok = parse_one(p, out);
-    else if (name_char(p, p->pos) > 0)
-        ok = parse_name(p, out);
-    else if (at_end(p))
-        return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected a unit");
+    if (peek(p) == '(') ok = parse_group(p, out);
+    else if (is_digit(peek(p))) ok = parse_one(p, out);
+    else if (name_char(p, p->pos) > 0) ok = parse_name(p, out);
+    else if (at_end(p)) return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected a unit");
     else {
         char what[16];
         describe_char(p, p->pos, what, sizeof what);
@@ -707,8 +656,7 @@ static bool parse_exponent_fraction(parser *p, int32_t *num, int32_t *den)
         p->pos++;
         skip_blanks(p);
     }
-    if (!parse_exponent_int(p, num))
-        return false;
+    if (!parse_exponent_int(p, num)) return false;
     *num *= sign;
     *den = 1;
     skip_blanks(p);
@@ -716,10 +664,8 @@ static bool parse_exponent_fraction(parser *p, int32_t *num, int32_t *den)
         p->pos++;
         skip_blanks(p);
         size_t at = p->pos;
-        if (!parse_exponent_int(p, den))
-            return false;
-        if (*den == 0)
-            return fail(p, LG_UNIT_ESYNTAX, at, "zero denominator in an exponent");
+        if (!parse_exponent_int(p, den)) return false;
+        if (*den == 0) return fail(p, LG_UNIT_ESYNTAX, at, "zero denominator in an exponent");
         skip_blanks(p);
     }
     if (peek(p) != ')')
@@ -739,11 +685,9 @@ static bool parse_exponent(parser *p, int32_t *num, int32_t *den)
         skip_blanks(p);
     }
     if (peek(p) == '(') {
-        if (!parse_exponent_fraction(p, num, den))
-            return false;
+        if (!parse_exponent_fraction(p, num, den)) return false;
     } else if (is_digit(peek(p))) {
-        if (!parse_exponent_int(p, num))
-            return false;
+        if (!parse_exponent_int(p, num)) return false;
         *den = 1;
     } else
         return fail(p, LG_UNIT_ESYNTAX, p->pos,
@@ -765,18 +709,16 @@ static bool check_range(parser *p, const lg_unit *u, size_t at)
 /* factor = primary [ "^" exponent ] */
 static bool parse_factor(parser *p, lg_unit *out)
 {
-    if (!parse_primary(p, out))
-        return false;
+    if (!parse_primary(p, out)) return false;
     size_t before = p->pos;
     skip_blanks(p);
     if (peek(p) != '^') {
-        p->pos = before;        /* the caller looks at the blanks */
+        p->pos = before; /* the caller looks at the blanks */
         return true;
     }
     size_t caret = p->pos++;
     int32_t num = 0, den = 1;
-    if (!parse_exponent(p, &num, &den))
-        return false;
+    if (!parse_exponent(p, &num, &den)) return false;
     out->scale = den == 1 ? pow(out->scale, num) : pow(out->scale, (double)num / den);
     out->dim = lg_dim_pow(out->dim, num, den);
     return check_range(p, out, caret);
@@ -805,7 +747,8 @@ static bool fail_after_factor(parser *p, bool blank)
         return fail(p, LG_UNIT_ESYNTAX, p->pos,
                     "a power cannot be raised again without parentheses, as in '(m^2)^3'");
     if (c == '(' || name_char(p, p->pos) > 0)
-        return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected '*' or '/' after '%.*s'", plen, prev);
+        return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected '*' or '/' after '%.*s'", plen,
+                    prev);
     if (c == '-')
         return fail(p, LG_UNIT_ESYNTAX, p->pos,
                     "unexpected '-': write a negative power as 'm^-1'");
@@ -817,26 +760,21 @@ static bool fail_after_factor(parser *p, bool blank)
 /* term = factor { ("*" | "/") factor } */
 static bool parse_term(parser *p, lg_unit *out)
 {
-    if (!parse_factor(p, out))
-        return false;
+    if (!parse_factor(p, out)) return false;
     for (;;) {
         bool blank = skip_blanks(p);
         char op = peek(p);
-        if (at_end(p) || op == ')')
-            return true;
-        if (op != '*' && op != '/')
-            return fail_after_factor(p, blank);
+        if (at_end(p) || op == ')') return true;
+        if (op != '*' && op != '/') return fail_after_factor(p, blank);
         size_t at = p->pos++;
         skip_blanks(p);
         if (!starts_primary(p))
             return fail(p, LG_UNIT_ESYNTAX, p->pos, "expected a unit after '%c'", op);
         lg_unit rhs;
-        if (!parse_factor(p, &rhs))
-            return false;
+        if (!parse_factor(p, &rhs)) return false;
         out->scale = op == '*' ? out->scale * rhs.scale : out->scale / rhs.scale;
         out->dim = op == '*' ? lg_dim_mul(out->dim, rhs.dim) : lg_dim_div(out->dim, rhs.dim);
-        if (!check_range(p, out, at))
-            return false;
+        if (!check_range(p, out, at)) return false;
     }
 }
 
@@ -844,11 +782,9 @@ static bool parse_term(parser *p, lg_unit *out)
 static bool parse_unit(parser *p, lg_unit *out)
 {
     skip_blanks(p);
-    if (at_end(p))
-        return fail(p, LG_UNIT_ESYNTAX, 0, "empty unit");
-    if (!parse_term(p, out))
-        return false;
-    if (!at_end(p))             /* parse_term stops early only at ')' */
+    if (at_end(p)) return fail(p, LG_UNIT_ESYNTAX, 0, "empty unit");
+    if (!parse_term(p, out)) return false;
+    if (!at_end(p)) /* parse_term stops early only at ')' */
         return fail(p, LG_UNIT_ESYNTAX, p->pos, "unexpected ')' without a matching '('");
     return true;
 }
@@ -863,12 +799,10 @@ lg_unit_status lg_unit_parse(const char *text, size_t len, lg_unit *out, int *er
     p.err = err;
     lg_unit u;
     if (!parse_unit(&p, &u)) {
-        if (err_offset)
-            *err_offset = p.err_pos > INT_MAX ? INT_MAX : (int)p.err_pos;
+        if (err_offset) *err_offset = p.err_pos > INT_MAX ? INT_MAX : (int)p.err_pos;
         return p.status;
     }
-    if (out)
-        *out = u;
+    if (out) *out = u;
     return LG_UNIT_OK;
 }
 

@@ -46,13 +46,13 @@
 
 /* The SI base dimensions, in the order of lg_dim.e[]. */
 enum {
-    LG_DIM_MASS,            /* M, kg */
-    LG_DIM_LENGTH,          /* L, m */
-    LG_DIM_TIME,            /* T, s */
-    LG_DIM_CURRENT,         /* I, A */
-    LG_DIM_TEMPERATURE,     /* Theta, K */
-    LG_DIM_AMOUNT,          /* N, mol */
-    LG_DIM_LUMINOSITY,      /* J, cd */
+    LG_DIM_MASS,        /* M, kg */
+    LG_DIM_LENGTH,      /* L, m */
+    LG_DIM_TIME,        /* T, s */
+    LG_DIM_CURRENT,     /* I, A */
+    LG_DIM_TEMPERATURE, /* Theta, K */
+    LG_DIM_AMOUNT,      /* N, mol */
+    LG_DIM_LUMINOSITY,  /* J, cd */
     LG_DIM_COUNT
 };
 
@@ -70,12 +70,12 @@ typedef struct lg_dim {
     int32_t den;
 } lg_dim;
 
-lg_dim lg_dim_none(void);                   /* dimensionless */
+lg_dim lg_dim_none(void); /* dimensionless */
 lg_dim lg_dim_invalid(void);
 /* Integer exponents of M, L, T, I, Theta, N, J. */
 lg_dim lg_dim_make(int m, int l, int t, int i, int theta, int n, int j);
-lg_dim lg_dim_base(int index);              /* one of LG_DIM_*; invalid otherwise */
-lg_dim lg_dim_energy(void);                 /* kg*m^2/s^2 */
+lg_dim lg_dim_base(int index); /* one of LG_DIM_*; invalid otherwise */
+lg_dim lg_dim_energy(void);    /* kg*m^2/s^2 */
 
 lg_dim lg_dim_mul(lg_dim a, lg_dim b);
 lg_dim lg_dim_div(lg_dim a, lg_dim b);
@@ -83,8 +83,8 @@ lg_dim lg_dim_div(lg_dim a, lg_dim b);
 lg_dim lg_dim_pow(lg_dim a, int32_t num, int32_t den);
 
 bool lg_dim_is_valid(lg_dim a);
-bool lg_dim_equal(lg_dim a, lg_dim b);      /* false if either is invalid */
-bool lg_dim_is_dimensionless(lg_dim a);     /* false if invalid */
+bool lg_dim_equal(lg_dim a, lg_dim b);  /* false if either is invalid */
+bool lg_dim_is_dimensionless(lg_dim a); /* false if invalid */
 /* Exponent of base dimension index as num/den in lowest terms (den >= 1);
  * false for an invalid dimension or index. */
 bool lg_dim_exponent(lg_dim a, int index, int32_t *num, int32_t *den);
@@ -104,17 +104,17 @@ int lg_dim_format_mechanical(lg_dim a, char *buf, size_t n);
 
 /* ---- units ---------------------------------------------------------- */
 
-#define LG_UNIT_MAX_DEPTH 32        /* parentheses nested deeper are an error */
+#define LG_UNIT_MAX_DEPTH 32 /* parentheses nested deeper are an error */
 /* |numerator| and denominator of a written exponent: as large as a valid
  * dimension's, so every lg_dim_format text parses back. */
 #define LG_UNIT_MAX_EXPONENT LG_DIM_LIMIT
 
 typedef enum lg_unit_status {
     LG_UNIT_OK = 0,
-    LG_UNIT_ESYNTAX,        /* malformed expression */
-    LG_UNIT_EUNKNOWN,       /* a name that is not a unit */
-    LG_UNIT_EDEPTH,         /* parentheses nested too deeply */
-    LG_UNIT_ERANGE          /* exponent, scale or dimension out of range */
+    LG_UNIT_ESYNTAX,  /* malformed expression */
+    LG_UNIT_EUNKNOWN, /* a name that is not a unit */
+    LG_UNIT_EDEPTH,   /* parentheses nested too deeply */
+    LG_UNIT_ERANGE    /* exponent, scale or dimension out of range */
 } lg_unit_status;
 
 /* A value v written in this unit is v * scale in SI, of dimension dim. */

@@ -28,8 +28,7 @@ static int goland_wing(int nb, int nt, wing_system *ws)
     int n = nb + nt;
     double y[NQ], w[NQ], H[NQ][16] = {{0}}, AL[NQ][16] = {{0}};
     lg_aero_strip strips[NQ];
-    if (n > 16 || lg_aero_gauss_legendre(NQ, 0.0, l, y, w) != LG_AERO_OK)
-        return -1;
+    if (n > 16 || lg_aero_gauss_legendre(NQ, 0.0, l, y, w) != LG_AERO_OK) return -1;
     ws->n = n;
     memset(ws->M, 0, sizeof ws->M);
     memset(ws->K, 0, sizeof ws->K);

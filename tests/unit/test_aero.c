@@ -3,8 +3,8 @@
  * references. */
 #include "../harness.h"
 
-#include "num/aero.h"
 #include "base/alloc.h"
+#include "num/aero.h"
 #include "num/eigen_complex.h"
 
 #include <complex.h>
@@ -39,8 +39,9 @@ TEST(theodorsen_limits)
  * to half a unit of the last one. */
 TEST(theodorsen_published)
 {
-    const struct { double k, F, G; } tab[] = {
-        {0.1, 0.8319, -0.1723}, {0.5, 0.5979, -0.1507}, {1.0, 0.5394, -0.1003}};
+    const struct {
+        double k, F, G;
+    } tab[] = {{0.1, 0.8319, -0.1723}, {0.5, 0.5979, -0.1507}, {1.0, 0.5394, -0.1003}};
     for (size_t i = 0; i < sizeof tab / sizeof tab[0]; i++) {
         double complex c = lg_aero_theodorsen(tab[i].k);
         CHECK_NEAR(creal(c), tab[i].F, 5e-5);
@@ -52,7 +53,9 @@ TEST(theodorsen_published)
  * implementation independent of libm's j0/j1/y0/y1), rounded to 20 digits. */
 TEST(theodorsen_reference)
 {
-    const struct { double k, F, G; } ref[] = {
+    const struct {
+        double k, F, G;
+    } ref[] = {
         {0.001, 0.99838258134641569252, -0.0070013018659403214695},
         {0.01, 0.98242150283309600308, -0.04565209274931732953},
         {0.05, 0.90900899747733568568, -0.13064438969385623142},
@@ -96,7 +99,7 @@ TEST(jones_accuracy)
            worst_rel);
     CHECK(worst_abs <= 1.5e-2);
     CHECK(worst_rel <= 2.5e-2);
-    CHECK(worst_abs >= 1.0e-2);   /* it is an approximation: a zero here means C_J == C */
+    CHECK(worst_abs >= 1.0e-2); /* it is an approximation: a zero here means C_J == C */
 }
 
 TEST(jones_state_space)
@@ -119,7 +122,8 @@ TEST(jones_state_space)
 /* Q(k) columns from Theodorsen's lift and moment written out in the test,
  * for unit harmonic plunge and pitch: U = 1, rho = 2 (q_dyn = 1),
  * omega = k U / b; generalized forces (-L, M_ea). */
-static void section_Q_by_hand(double b, double a, double k, double complex C, double complex *Q)
+static void section_Q_by_hand(double b, double a, double k, double complex C,
+                              double complex *Q)
 {
     double rho = 2.0, U = 1.0, omega = k * U / b;
     double complex iw = CMPLX(0.0, omega), w2 = -omega * omega;
@@ -127,10 +131,11 @@ static void section_Q_by_hand(double b, double a, double k, double complex C, do
         double h = col == 0 ? 1.0 : 0.0, al = col == 1 ? 1.0 : 0.0;
         double complex hd = iw * h, hdd = w2 * h, ad = iw * al, add = w2 * al;
         double complex w = hd + U * al + b * (0.5 - a) * ad;
-        double complex L = PI * rho * b * b * (hdd + U * ad - b * a * add) +
-                           2.0 * PI * rho * U * b * C * w;
+        double complex L =
+            PI * rho * b * b * (hdd + U * ad - b * a * add) + 2.0 * PI * rho * U * b * C * w;
         double complex Mea =
-            PI * rho * b * b * (b * a * hdd - U * b * (0.5 - a) * ad - b * b * (0.125 + a * a) * add) +
+            PI * rho * b * b *
+                (b * a * hdd - U * b * (0.5 - a) * ad - b * b * (0.125 + a * a) * add) +
             2.0 * PI * rho * U * b * b * (0.5 + a) * C * w;
         Q[0 * 2 + col] = -L;
         Q[1 * 2 + col] = Mea;
@@ -170,8 +175,7 @@ TEST(section_steady_and_time_domain)
     double complex Q[4];
     CHECK(lg_aero_Q(&m, LG_AERO_STEADY, 0.7, Q, &err) == LG_AERO_OK);
     const double steady[4] = {0.0, -4.0 * PI * b, 0.0, 4.0 * PI * b * b * (0.5 + a)};
-    for (int e = 0; e < 4; e++)
-        CHECK_NEAR(cdist(Q[e], steady[e]), 0.0, 1e-14);
+    for (int e = 0; e < 4; e++) CHECK_NEAR(cdist(Q[e], steady[e]), 0.0, 1e-14);
     double A0[4], A1[4], A2[4];
     CHECK(lg_aero_matrices(&m, LG_AERO_QUASI_STEADY, A0, A1, A2, &err) == LG_AERO_OK);
     const double complex s = CMPLX(-0.13, 0.61);
@@ -201,14 +205,14 @@ TEST(strip_model_sums_sections)
             h[s][j] = sin(0.7 * (s + 1) * (j + 1));
             al[s][j] = cos(0.3 * (s + 2) * (j + 1)) * 0.2;
         }
-        strips[s] = (lg_aero_strip){0.1 + 0.05 * s, 1.2 - 0.15 * s, -0.3 + 0.08 * s,
-                                    s == 2 ? 5.5 : 0.0, h[s], al[s]};
+        strips[s] = (lg_aero_strip){0.1 + 0.05 * s,     1.2 - 0.15 * s, -0.3 + 0.08 * s,
+                                    s == 2 ? 5.5 : 0.0, h[s],           al[s]};
     }
     lg_aero_model m;
     lg_err err = LG_ERR_INIT;
     double bref = 1.0;
     CHECK(lg_aero_strip_model(N, S, strips, bref, &m, &err) == LG_AERO_OK);
-    CHECK(m.r == S);   /* chords differ: no condensation */
+    CHECK(m.r == S); /* chords differ: no condensation */
     const double ks[] = {0.0, 0.2, 1.1};
     for (int ik = 0; ik < 3; ik++) {
         double complex Q[N * N], R[N * N] = {0};
@@ -220,13 +224,12 @@ TEST(strip_model_sums_sections)
             lg_aero_model sec;
             double complex Qfull[4], Qnc[4], Qs[4];
             double kstrip = ks[ik] * strips[s].b / bref;
-            CHECK(lg_aero_section_model(strips[s].b, strips[s].a, &sec, &err) ==
-                  LG_AERO_OK);
+            CHECK(lg_aero_section_model(strips[s].b, strips[s].a, &sec, &err) == LG_AERO_OK);
             CHECK(lg_aero_Q(&sec, LG_AERO_THEODORSEN, kstrip, Qfull, &err) == LG_AERO_OK);
             section_Q_by_hand(strips[s].b, strips[s].a, kstrip, 0.0, Qnc);
-            double scale = strips[s].lift_slope > 0.0 ? strips[s].lift_slope / (2.0 * PI) : 1.0;
-            for (int e = 0; e < 4; e++)
-                Qs[e] = Qnc[e] + scale * (Qfull[e] - Qnc[e]);
+            double scale =
+                strips[s].lift_slope > 0.0 ? strips[s].lift_slope / (2.0 * PI) : 1.0;
+            for (int e = 0; e < 4; e++) Qs[e] = Qnc[e] + scale * (Qfull[e] - Qnc[e]);
             for (int i = 0; i < N; i++)
                 for (int j = 0; j < N; j++) {
                     double ti[2] = {h[s][i], al[s][i]}, tj[2] = {h[s][j], al[s][j]};
@@ -250,8 +253,7 @@ TEST(strip_model_condenses_uniform_chord)
     static const double h[2] = {1.0, 0.0}, al[2] = {0.0, 1.0};
     lg_aero_strip strips[S];
     double l = 3.5;
-    for (int s = 0; s < S; s++)
-        strips[s] = (lg_aero_strip){l / S, 0.6, -0.1, 0.0, h, al};
+    for (int s = 0; s < S; s++) strips[s] = (lg_aero_strip){l / S, 0.6, -0.1, 0.0, h, al};
     lg_aero_model wing, sec;
     lg_err err = LG_ERR_INIT;
     CHECK(lg_aero_strip_model(2, S, strips, 0.6, &wing, &err) == LG_AERO_OK);
@@ -297,8 +299,7 @@ static void check_state_space_roots(lg_aero_theory t, int expect_N)
         double U = speeds[iu], q = 0.5 * rho * U * U;
         int N = 0;
         double *Am = NULL, *Bm = NULL;
-        CHECK(lg_aero_state_space(&am, t, M, C, K, rho, U, &N, &Am, &Bm, &err) ==
-              LG_AERO_OK);
+        CHECK(lg_aero_state_space(&am, t, M, C, K, rho, U, &N, &Am, &Bm, &err) == LG_AERO_OK);
         CHECK(N == expect_N);
         double complex lam[8];
         bool fin[8];
@@ -308,8 +309,7 @@ static void check_state_space_roots(lg_aero_theory t, int expect_N)
             CHECK(fin[j]);
             double complex p = lam[j], Q[4], D[4];
             CHECK(lg_aero_Q_laplace(&am, t, p * b / U, Q, &err) == LG_AERO_OK);
-            for (int e = 0; e < 4; e++)
-                D[e] = p * p * M[e] + p * C[e] + K[e] - q * Q[e];
+            for (int e = 0; e < 4; e++) D[e] = p * p * M[e] + p * C[e] + K[e] - q * Q[e];
             CHECK_NEAR(rel_det2(D), 0.0, 1e-10);
         }
         lg_free(Am);
@@ -332,13 +332,11 @@ TEST(gauss_legendre_exact_degree)
         CHECK(lg_aero_gauss_legendre(n, y0, y1, x, w) == LG_AERO_OK);
         for (int d = 0; d <= 2 * n - 1; d++) {
             double sum = 0.0;
-            for (int i = 0; i < n; i++)
-                sum += w[i] * pow(x[i], d);
+            for (int i = 0; i < n; i++) sum += w[i] * pow(x[i], d);
             double exact = (pow(y1, d + 1) - pow(y0, d + 1)) / (d + 1);
             CHECK_NEAR(sum, exact, 1e-13 * pow(2.1, d + 1));
         }
-        for (int i = 1; i < n; i++)
-            CHECK(x[i] > x[i - 1]);
+        for (int i = 1; i < n; i++) CHECK(x[i] > x[i - 1]);
     }
     CHECK(lg_aero_gauss_legendre(0, 0.0, 1.0, x, w) == LG_AERO_EINVAL);
 }
@@ -363,8 +361,10 @@ TEST(errors)
     CHECK(lg_aero_Q(&m, LG_AERO_THEODORSEN, -1.0, Q, &err) == LG_AERO_EINVAL);
     double M[4] = {1, 0, 0, 1}, K[4] = {1, 0, 0, 1}, *A = NULL, *B = NULL;
     int N = 0;
-    CHECK(lg_aero_state_space(&m, LG_AERO_THEODORSEN, M, NULL, K, 1.0, 1.0, &N, &A, &B, &err) == LG_AERO_ETHEORY);
-    CHECK(lg_aero_state_space(&m, LG_AERO_JONES, M, NULL, K, 1.0, 0.0, &N, &A, &B, &err) == LG_AERO_EINVAL);
+    CHECK(lg_aero_state_space(&m, LG_AERO_THEODORSEN, M, NULL, K, 1.0, 1.0, &N, &A, &B,
+                              &err) == LG_AERO_ETHEORY);
+    CHECK(lg_aero_state_space(&m, LG_AERO_JONES, M, NULL, K, 1.0, 0.0, &N, &A, &B, &err) ==
+          LG_AERO_EINVAL);
     CHECK(A == NULL && B == NULL);
     lg_aero_model_free(&m);
 
@@ -388,12 +388,10 @@ TEST(allocation_failures)
         lg_alloc_fail_after(n);
         int st = lg_aero_strip_model(2, 3, strips, 1.0, &m, &err);
         double complex Q[4];
-        if (st == LG_AERO_OK)
-            st = lg_aero_Q(&m, LG_AERO_JONES, 0.3, Q, &err);
+        if (st == LG_AERO_OK) st = lg_aero_Q(&m, LG_AERO_JONES, 0.3, Q, &err);
         lg_alloc_fail_after(-1);
         lg_aero_model_free(&m);
-        if (st == LG_AERO_OK)
-            break;
+        if (st == LG_AERO_OK) break;
         CHECK(st == LG_AERO_ENOMEM);
         failures++;
     }

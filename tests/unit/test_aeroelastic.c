@@ -2,17 +2,17 @@
  * flutter methods against closed forms and independent computations. */
 #include "../harness.h"
 
-#include "num/aero.h"
 #include "base/alloc.h"
-#include "num/eigen_complex.h"
+#include "num/aero.h"
 #include "num/aeroelastic.h"
+#include "num/eigen_complex.h"
 
 #include <complex.h>
 #include <stdlib.h>
 
 #define PI 3.14159265358979323846
 
-#include "goland_wing.h"   /* the Goland wing assembled by hand, needs PI */
+#include "goland_wing.h" /* the Goland wing assembled by hand, needs PI */
 
 /* The Hodges & Pierce typical section (Introduction to Structural Dynamics
  * and Aeroelasticity, ch. 5): a = -1/5, x_alpha = e - a = 1/10, mu = 20,
@@ -27,8 +27,7 @@ static lg_aeroelastic_section hp_section(void)
 static double *linspace(double a, double b, int n)
 {
     double *x = malloc((size_t)n * sizeof *x);
-    for (int i = 0; i < n; i++)
-        x[i] = a + (b - a) * i / (n - 1);
+    for (int i = 0; i < n; i++) x[i] = a + (b - a) * i / (n - 1);
     return x;
 }
 
@@ -36,8 +35,7 @@ static double *linspace(double a, double b, int n)
 static double *kspace(double k0, double k1, int n)
 {
     double *x = malloc((size_t)n * sizeof *x);
-    for (int i = 0; i < n; i++)
-        x[i] = k0 * pow(k1 / k0, (double)i / (n - 1));
+    for (int i = 0; i < n; i++) x[i] = k0 * pow(k1 / k0, (double)i / (n - 1));
     return x;
 }
 
@@ -48,20 +46,17 @@ static double *kspace(double k0, double k1, int n)
 TEST(pencil_real_known_roots)
 {
     /* coefficients of x^6 + c5 x^5 + ... + c0 */
-    double p1[3] = {2.0, -3.0, 1.0};        /* (x-1)(x-2) = x^2 - 3x + 2 */
-    double p2[3] = {9.0, 0.0, 1.0};         /* x^2 + 9 */
-    double p3[3] = {4.25, 1.0, 1.0};        /* x^2 + x + 4.25 */
+    double p1[3] = {2.0, -3.0, 1.0}; /* (x-1)(x-2) = x^2 - 3x + 2 */
+    double p2[3] = {9.0, 0.0, 1.0};  /* x^2 + 9 */
+    double p3[3] = {4.25, 1.0, 1.0}; /* x^2 + x + 4.25 */
     double t[5] = {0}, c[7] = {0};
     for (int i = 0; i < 3; i++)
-        for (int j = 0; j < 3; j++)
-            t[i + j] += p1[i] * p2[j];
+        for (int j = 0; j < 3; j++) t[i + j] += p1[i] * p2[j];
     for (int i = 0; i < 5; i++)
-        for (int j = 0; j < 3; j++)
-            c[i + j] += t[i] * p3[j];
+        for (int j = 0; j < 3; j++) c[i + j] += t[i] * p3[j];
     enum { N = 6 };
     double A[N * N] = {0}, B[N * N] = {0};
-    for (int i = 0; i + 1 < N; i++)
-        A[(i + 1) * N + i] = 1.0;
+    for (int i = 0; i + 1 < N; i++) A[(i + 1) * N + i] = 1.0;
     for (int i = 0; i < N; i++) {
         A[i * N + N - 1] = -c[i];
         B[i * N + i] = 1.0;
@@ -70,15 +65,14 @@ TEST(pencil_real_known_roots)
     bool fin[N];
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_pencil_real(N, A, B, lam, fin, vec, &err) == 0);
-    const double complex roots[N] = {1.0, 2.0, CMPLX(0, 3), CMPLX(0, -3), CMPLX(-0.5, 2),
-                                     CMPLX(-0.5, -2)};
+    const double complex roots[N] = {
+        1.0, 2.0, CMPLX(0, 3), CMPLX(0, -3), CMPLX(-0.5, 2), CMPLX(-0.5, -2)};
     for (int r = 0; r < N; r++) {
         double best = INFINITY;
-        for (int j = 0; j < N; j++)
-            best = fmin(best, cabs(lam[j] - roots[r]));
+        for (int j = 0; j < N; j++) best = fmin(best, cabs(lam[j] - roots[r]));
         CHECK_NEAR(best, 0.0, 1e-12);
     }
-    for (int j = 0; j < N; j++) {   /* A v = lambda B v, |v| = 1 */
+    for (int j = 0; j < N; j++) { /* A v = lambda B v, |v| = 1 */
         double res = 0.0, norm = 0.0;
         CHECK(fin[j]);
         for (int i = 0; i < N; i++) {
@@ -112,22 +106,19 @@ TEST(pencil_complex_known_roots)
             aug[i][j] = j < 3 ? X[i * 3 + j] : (j - 3 == i ? 1.0 : 0.0);
     for (int c = 0; c < 3; c++) {
         double complex piv = aug[c][c];
-        for (int j = 0; j < 6; j++)
-            aug[c][j] /= piv;
+        for (int j = 0; j < 6; j++) aug[c][j] /= piv;
         for (int r = 0; r < 3; r++)
             if (r != c) {
                 double complex f = aug[r][c];
-                for (int j = 0; j < 6; j++)
-                    aug[r][j] -= f * aug[c][j];
+                for (int j = 0; j < 6; j++) aug[r][j] -= f * aug[c][j];
             }
     }
     double complex A[9], B[9];
     for (int i = 0; i < 3; i++)
         for (int j = 0; j < 3; j++) {
             double complex s = 0.0;
-            for (int l = 0; l < 3; l++)
-                s += X[i * 3 + l] * d[l] * aug[l][3 + j];
-            A[i * 3 + j] = 2.5 * s;    /* pencil (2.5 A, 2.5 I): same eigenvalues */
+            for (int l = 0; l < 3; l++) s += X[i * 3 + l] * d[l] * aug[l][3 + j];
+            A[i * 3 + j] = 2.5 * s; /* pencil (2.5 A, 2.5 I): same eigenvalues */
             B[i * 3 + j] = i == j ? 2.5 : 0.0;
         }
     double complex lam[3], vec[9];
@@ -137,17 +128,17 @@ TEST(pencil_complex_known_roots)
     for (int r = 0; r < 3; r++) {
         int hit = -1;
         for (int j = 0; j < 3; j++)
-            if (cabs(lam[j] - d[r]) < 1e-12)
-                hit = j;
+            if (cabs(lam[j] - d[r]) < 1e-12) hit = j;
         CHECK(hit >= 0);
-        if (hit >= 0) {   /* the eigenvector is column r of X */
+        if (hit >= 0) { /* the eigenvector is column r of X */
             double complex col[3] = {X[0 * 3 + r], X[1 * 3 + r], X[2 * 3 + r]};
             CHECK_NEAR(lg_eig_mac(3, col, vec + hit * 3), 1.0, 1e-12);
         }
     }
-    const double complex u[2] = {1, CMPLX(0, 1)}, v[2] = {CMPLX(0, 2), -2.0}, o[2] = {1, CMPLX(0, -1)};
-    CHECK_NEAR(lg_eig_mac(2, u, v), 1.0, 1e-15);   /* v = 2i u */
-    CHECK_NEAR(lg_eig_mac(2, u, o), 0.0, 1e-15);   /* u^H o = 1 - 1 = 0 */
+    const double complex u[2] = {1, CMPLX(0, 1)}, v[2] = {CMPLX(0, 2), -2.0},
+                         o[2] = {1, CMPLX(0, -1)};
+    CHECK_NEAR(lg_eig_mac(2, u, v), 1.0, 1e-15); /* v = 2i u */
+    CHECK_NEAR(lg_eig_mac(2, u, o), 0.0, 1e-15); /* u^H o = 1 - 1 = 0 */
 }
 
 /* --- divergence -------------------------------------------------------------------- */
@@ -161,14 +152,16 @@ TEST(pencil_complex_known_roots)
 TEST(section_divergence_closed_form)
 {
     lg_aeroelastic_section cases[3] = {hp_section(), hp_section(), hp_section()};
-    cases[1] = (lg_aeroelastic_section){0.7, 0.15, 0.25, 0.3, 35.0, 31.0, 77.0, 1.225, 0.01, 0.02};
+    cases[1] =
+        (lg_aeroelastic_section){0.7, 0.15, 0.25, 0.3, 35.0, 31.0, 77.0, 1.225, 0.01, 0.02};
     cases[2] = (lg_aeroelastic_section){2.0, -0.45, -0.05, 0.2, 8.0, 9.0, 4.0, 0.5, 0.0, 0.0};
     for (int c = 0; c < 3; c++) {
         const lg_aeroelastic_section *s = &cases[c];
         lg_aeroelastic_section_system sys;
         lg_err err = LG_ERR_INIT;
         CHECK(lg_aeroelastic_section_build(s, &sys, &err) == LG_AEROELASTIC_OK);
-        lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, s->rho, LG_AERO_THEODORSEN);
+        lg_aeroelastic_problem p =
+            lg_aeroelastic_section_problem(&sys, s->rho, LG_AERO_THEODORSEN);
         lg_aeroelastic_divergence_result d;
         CHECK(lg_aeroelastic_divergence(&p, &d, &err) == LG_AEROELASTIC_OK);
         double Ka = sys.M[3] * s->omega_alpha * s->omega_alpha;
@@ -182,8 +175,10 @@ TEST(section_divergence_closed_form)
         double ratio = -4.0 * PI * s->b * qD / sys.K[0];
         CHECK_REL(d.shape[0] / d.shape[1], ratio, 1e-10);
         if (c == 0)
-            printf("H&P section: divergence U_D/(b omega_alpha) = %.12f (closed form sqrt(8) = "
-                   "%.12f)\n", d.speed, sqrt(8.0));
+            printf(
+                "H&P section: divergence U_D/(b omega_alpha) = %.12f (closed form sqrt(8) = "
+                "%.12f)\n",
+                d.speed, sqrt(8.0));
         lg_aeroelastic_divergence_result_free(&d);
         lg_aeroelastic_section_system_free(&sys);
     }
@@ -229,13 +224,11 @@ static int torsion_divergence(int N, shape_fn f, lg_aeroelastic_divergence_resul
     const double l = 6.0, GJ = 2.5e5, b = 0.9, a = -0.2, slope = 5.7, rho = 1.2;
     double y[NQ], w[NQ], alpha[NQ][8], h0[8] = {0};
     lg_aero_strip strips[NQ];
-    if (lg_aero_gauss_legendre(NQ, 0.0, l, y, w) != LG_AERO_OK || N > 8)
-        return -1;
+    if (lg_aero_gauss_legendre(NQ, 0.0, l, y, w) != LG_AERO_OK || N > 8) return -1;
     double M[64] = {0}, K[64] = {0};
     for (int s = 0; s < NQ; s++) {
         double dj[8];
-        for (int j = 0; j < N; j++)
-            alpha[s][j] = f(j, y[s], l, &dj[j]);
+        for (int j = 0; j < N; j++) alpha[s][j] = f(j, y[s], l, &dj[j]);
         for (int i = 0; i < N; i++)
             for (int j = 0; j < N; j++) {
                 K[i * N + j] += w[s] * GJ * dj[i] * dj[j];
@@ -245,8 +238,7 @@ static int torsion_divergence(int N, shape_fn f, lg_aeroelastic_divergence_resul
     }
     lg_aero_model am;
     lg_err err = LG_ERR_INIT;
-    if (lg_aero_strip_model(N, NQ, strips, b, &am, &err) != LG_AERO_OK)
-        return -1;
+    if (lg_aero_strip_model(N, NQ, strips, b, &am, &err) != LG_AERO_OK) return -1;
     lg_aeroelastic_problem p = {N, M, NULL, K, rho, &am, LG_AERO_STEADY, NULL};
     int st = lg_aeroelastic_divergence(&p, d, &err);
     lg_aero_model_free(&am);
@@ -272,14 +264,12 @@ TEST(cantilever_torsion_divergence)
         lg_aeroelastic_divergence_result d;
         CHECK(torsion_divergence(N, poly_mode, &d) == LG_AEROELASTIC_OK);
         CHECK(d.found);
-        if (N == 1)
-            CHECK_REL(d.qdyn, 3.0 * GJ / (e * c * slope * l * l), 1e-12);
-        CHECK(d.qdyn >= qD * (1.0 - 1e-12));   /* Ritz: an upper bound ... */
-        CHECK(d.qdyn <= prev);                 /* ... improving with N */
-        if (N == 6)
-            CHECK_REL(d.qdyn, qD, 1e-6);
-        printf("cantilever torsion divergence, %d polynomial modes: q_D / exact - 1 = %.3e\n", N,
-               d.qdyn / qD - 1.0);
+        if (N == 1) CHECK_REL(d.qdyn, 3.0 * GJ / (e * c * slope * l * l), 1e-12);
+        CHECK(d.qdyn >= qD * (1.0 - 1e-12)); /* Ritz: an upper bound ... */
+        CHECK(d.qdyn <= prev);               /* ... improving with N */
+        if (N == 6) CHECK_REL(d.qdyn, qD, 1e-6);
+        printf("cantilever torsion divergence, %d polynomial modes: q_D / exact - 1 = %.3e\n",
+               N, d.qdyn / qD - 1.0);
         prev = d.qdyn;
         lg_aeroelastic_divergence_result_free(&d);
     }
@@ -321,10 +311,11 @@ TEST(pk_and_k_agree_theodorsen)
     CHECK_REL(r.pk.first.omega, r.k.first.omega, 1e-6);
     CHECK_REL(r.pk.first.k, r.k.first.k, 1e-6);
     CHECK(r.pk.first.mode == r.k.first.mode);
-    printf("H&P section, Theodorsen: p-k U_F/(b w_a) = %.10f, w_F/w_a = %.10f, k_F = %.10f\n"
-           "                         k   U_F/(b w_a) = %.10f, w_F/w_a = %.10f (rel diff %.1e)\n",
-           r.pk.first.speed, r.pk.first.omega, r.pk.first.k, r.k.first.speed, r.k.first.omega,
-           fabs(r.pk.first.speed / r.k.first.speed - 1.0));
+    printf(
+        "H&P section, Theodorsen: p-k U_F/(b w_a) = %.10f, w_F/w_a = %.10f, k_F = %.10f\n"
+        "                         k   U_F/(b w_a) = %.10f, w_F/w_a = %.10f (rel diff %.1e)\n",
+        r.pk.first.speed, r.pk.first.omega, r.pk.first.k, r.k.first.speed, r.k.first.omega,
+        fabs(r.pk.first.speed / r.k.first.speed - 1.0));
     /* the same section's divergence shows in p-k as a real root through 0 */
     int ndiv = 0;
     for (int c = 0; c < r.pk.ncrossings; c++)
@@ -345,8 +336,7 @@ static double complex flutter_det(const lg_aeroelastic_section_system *sys, doub
     double complex Q[4], D[4];
     lg_err err = LG_ERR_INIT;
     lg_aero_Q(&sys->aero, LG_AERO_THEODORSEN, w / U, Q, &err);
-    for (int e = 0; e < 4; e++)
-        D[e] = sys->K[e] - w * w * sys->M[e] - 0.5 * U * U * Q[e];
+    for (int e = 0; e < 4; e++) D[e] = sys->K[e] - w * w * sys->M[e] - 0.5 * U * U * Q[e];
     return D[0] * D[3] - D[1] * D[2];
 }
 
@@ -359,16 +349,17 @@ TEST(theodorsen_flutter_by_determinant)
     double U = 2.2, w = 0.65, h = 1e-7;
     for (int it = 0; it < 50; it++) {
         double complex f = flutter_det(&sys, U, w);
-        double complex fU = (flutter_det(&sys, U + h, w) - flutter_det(&sys, U - h, w)) / (2 * h);
-        double complex fw = (flutter_det(&sys, U, w + h) - flutter_det(&sys, U, w - h)) / (2 * h);
+        double complex fU =
+            (flutter_det(&sys, U + h, w) - flutter_det(&sys, U - h, w)) / (2 * h);
+        double complex fw =
+            (flutter_det(&sys, U, w + h) - flutter_det(&sys, U, w - h)) / (2 * h);
         double a11 = creal(fU), a12 = creal(fw), a21 = cimag(fU), a22 = cimag(fw);
         double det = a11 * a22 - a12 * a21;
         double dU = (creal(f) * a22 - a12 * cimag(f)) / det;
         double dw = (a11 * cimag(f) - a21 * creal(f)) / det;
         U -= dU;
         w -= dw;
-        if (fabs(dU) < 1e-14 && fabs(dw) < 1e-14)
-            break;
+        if (fabs(dU) < 1e-14 && fabs(dw) < 1e-14) break;
     }
     lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
     double *speeds = linspace(0.05, 3.0, 60);
@@ -399,13 +390,13 @@ static double qs_max_real(const lg_aeroelastic_section *s, double U)
                     Ia + pr * b * b * b * b * (0.125 + a * a)};
     double Ct[4] = {2 * pr * U * b, pr * b * b * U + 2 * pr * U * b * b * (0.5 - a),
                     -2 * pr * U * b * b * (0.5 + a),
-                    pr * b * b * b * U * (0.5 - a) - 2 * pr * U * b * b * b * (0.5 + a) * (0.5 - a)};
+                    pr * b * b * b * U * (0.5 - a) -
+                        2 * pr * U * b * b * b * (0.5 + a) * (0.5 - a)};
     double Kt[4] = {Kh, 2 * pr * U * U * b, 0.0, Ka - 2 * pr * U * U * b * b * (0.5 + a)};
     double det = Mt[0] * Mt[3] - Mt[1] * Mt[2];
     double Mi[4] = {Mt[3] / det, -Mt[1] / det, -Mt[2] / det, Mt[0] / det};
     double A[16] = {0}, B[16] = {0};
-    for (int i = 0; i < 4; i++)
-        B[i * 4 + i] = 1.0;
+    for (int i = 0; i < 4; i++) B[i * 4 + i] = 1.0;
     A[0 * 4 + 2] = A[1 * 4 + 3] = 1.0;
     for (int i = 0; i < 2; i++)
         for (int j = 0; j < 2; j++) {
@@ -422,8 +413,7 @@ static double qs_max_real(const lg_aeroelastic_section *s, double U)
     lg_err err = LG_ERR_INIT;
     lg_eig_pencil_real(4, A, B, lam, fin, NULL, &err);
     double top = -INFINITY;
-    for (int j = 0; j < 4; j++)
-        top = fmax(top, creal(lam[j]));
+    for (int j = 0; j < 4; j++) top = fmax(top, creal(lam[j]));
     return top;
 }
 
@@ -432,10 +422,8 @@ static double bisect(double (*f)(const void *, double), const void *ctx, double 
     CHECK(f(ctx, lo) < 0.0 && f(ctx, hi) > 0.0);
     for (int it = 0; it < 200 && hi - lo > 1e-14 * hi; it++) {
         double mid = 0.5 * (lo + hi);
-        if (f(ctx, mid) > 0.0)
-            hi = mid;
-        else
-            lo = mid;
+        if (f(ctx, mid) > 0.0) hi = mid;
+        else lo = mid;
     }
     return 0.5 * (lo + hi);
 }
@@ -452,9 +440,9 @@ TEST(quasi_steady_flutter_exact)
     CHECK_REL(r.pk.first.speed, UF, 1e-6);
     CHECK_REL(r.k.first.speed, UF, 1e-6);
     printf("H&P section, quasi-steady: state matrix U_F = %.10f; p-k %.10f (rel %.1e), "
-           "k %.10f (rel %.1e), w_F = %.10f\n", UF, r.pk.first.speed,
-           fabs(r.pk.first.speed / UF - 1.0), r.k.first.speed, fabs(r.k.first.speed / UF - 1.0),
-           r.pk.first.omega);
+           "k %.10f (rel %.1e), w_F = %.10f\n",
+           UF, r.pk.first.speed, fabs(r.pk.first.speed / UF - 1.0), r.k.first.speed,
+           fabs(r.k.first.speed / UF - 1.0), r.pk.first.omega);
     lg_aeroelastic_result_free(&r.pk);
     lg_aeroelastic_result_free(&r.k);
 }
@@ -472,15 +460,14 @@ static double jones_max_real(const void *vctx, double U)
     int N = 0;
     double *A = NULL, *B = NULL;
     lg_err err = LG_ERR_INIT;
-    lg_aero_state_space(&c->sys->aero, LG_AERO_JONES, c->sys->M, NULL, c->sys->K, 1.0, U, &N, &A,
-                        &B, &err);
+    lg_aero_state_space(&c->sys->aero, LG_AERO_JONES, c->sys->M, NULL, c->sys->K, 1.0, U, &N,
+                        &A, &B, &err);
     double complex lam[8];
     bool fin[8];
     double top = -INFINITY;
     if (N <= 8 && lg_eig_pencil_real(N, A, B, lam, fin, NULL, &err) == 0)
         for (int j = 0; j < N; j++)
-            if (fin[j])
-                top = fmax(top, creal(lam[j]));
+            if (fin[j]) top = fmax(top, creal(lam[j]));
     lg_free(A);
     lg_free(B);
     return top;
@@ -499,8 +486,8 @@ TEST(jones_flutter_state_space)
     CHECK(r.pk.flutter && r.k.flutter);
     CHECK_REL(r.pk.first.speed, UF, 1e-6);
     CHECK_REL(r.k.first.speed, UF, 1e-6);
-    printf("H&P section, Jones: state space U_F = %.10f; p-k %.10f, k %.10f, w_F = %.10f\n", UF,
-           r.pk.first.speed, r.k.first.speed, r.pk.first.omega);
+    printf("H&P section, Jones: state space U_F = %.10f; p-k %.10f, k %.10f, w_F = %.10f\n",
+           UF, r.pk.first.speed, r.k.first.speed, r.pk.first.omega);
     lg_aeroelastic_result_free(&r.pk);
     lg_aeroelastic_result_free(&r.k);
     lg_aeroelastic_section_system_free(&sys);
@@ -509,8 +496,8 @@ TEST(jones_flutter_state_space)
 /* Steady aerodynamics: M q'' + (K - q A0) q = 0 is exact in p-k (Q does not
  * depend on k), and flutter is the coalescence of the two frequencies:
  * det(K - q A0 - lambda M) = A lambda^2 - B(q) lambda + C(q) with
- *   A = m Ia - S^2,  B = Kh Ia + m Ka' - 4 pi b S q,  C = Kh Ka',  Ka' = Ka - 4 pi b^2 (1/2 + a) q,
- * whose discriminant B^2 - 4 A C, quadratic in q, vanishes at flutter. */
+ *   A = m Ia - S^2,  B = Kh Ia + m Ka' - 4 pi b S q,  C = Kh Ka',  Ka' = Ka - 4 pi b^2 (1/2 +
+ * a) q, whose discriminant B^2 - 4 A C, quadratic in q, vanishes at flutter. */
 TEST(steady_flutter_coalescence)
 {
     lg_aeroelastic_section s = hp_section();
@@ -521,8 +508,8 @@ TEST(steady_flutter_coalescence)
     /* det = (Kh - l m)(Ka - e4 q - l Ia) + l S (4 pi b q - l S)
      *     = l^2 (m Ia - S^2) - l (Kh Ia + m (Ka - e4 q) - 4 pi b S q) + Kh (Ka - e4 q) */
     double A = m * Ia - S * S;
-    double B0 = Kh * Ia + m * Ka, B1 = -m * e4 - 4.0 * PI * b * S;   /* B = B0 + B1 q */
-    double C0 = Kh * Ka, C1 = -Kh * e4;                           /* C = C0 + C1 q */
+    double B0 = Kh * Ia + m * Ka, B1 = -m * e4 - 4.0 * PI * b * S; /* B = B0 + B1 q */
+    double C0 = Kh * Ka, C1 = -Kh * e4;                            /* C = C0 + C1 q */
     /* (B0 + B1 q)^2 - 4 A (C0 + C1 q) = 0 */
     double qa = B1 * B1, qb = 2.0 * B0 * B1 - 4.0 * A * C1, qc = B0 * B0 - 4.0 * A * C0;
     double disc = sqrt(qb * qb - 4.0 * qa * qc);
@@ -537,7 +524,7 @@ TEST(steady_flutter_coalescence)
     int onsets = 0;
     for (int c = 0; c < r.pk.ncrossings; c++)
         onsets += r.pk.crossings[c].onset && !r.pk.crossings[c].divergence;
-    CHECK(onsets == 1);   /* one branch of the coalesced pair goes unstable, not both */
+    CHECK(onsets == 1); /* one branch of the coalesced pair goes unstable, not both */
     printf("H&P section, steady: coalescence U_F = %.10f (closed form %.10f), w_F = %.10f; "
            "k method's g = 0 at %.6f (not a flutter point with steady aerodynamics)\n",
            r.pk.first.speed, UF, r.pk.first.omega,
@@ -547,7 +534,6 @@ TEST(steady_flutter_coalescence)
 }
 
 /* --- a cantilever wing in bending and torsion --------------------------------------- */
-
 
 /* Divergence of the straight wing is its torsion's alone (the lift does not
  * depend on bending), q_D = pi^2 GJ / (4 e c 2 pi l^2), whatever bending
@@ -564,7 +550,8 @@ TEST(cantilever_bending_torsion_goland)
         wing_system ws;
         lg_err err = LG_ERR_INIT;
         CHECK(goland_wing(nm, nm, &ws) == LG_AERO_OK);
-        lg_aeroelastic_problem p = {ws.n, ws.M, NULL, ws.K, rho, &ws.aero, LG_AERO_THEODORSEN, NULL};
+        lg_aeroelastic_problem p = {ws.n, ws.M, NULL, ws.K, rho, &ws.aero, LG_AERO_THEODORSEN,
+                                    NULL};
         lg_aeroelastic_divergence_result d;
         CHECK(lg_aeroelastic_divergence(&p, &d, &err) == LG_AEROELASTIC_OK);
         CHECK(d.found);
@@ -585,9 +572,9 @@ TEST(cantilever_bending_torsion_goland)
         CHECK(ndiv == 1);
         UF[c] = rp.first.speed;
         printf("Goland wing, %d+%d modes: U_F = %.4f ft/s (%.3f m/s), w_F = %.4f rad/s, "
-               "k_F = %.4f; U_D = %.4f ft/s; in vacuo %.3f %.3f %.3f rad/s\n", nm, nm,
-               rp.first.speed, rp.first.speed * 0.3048, rp.first.omega, rp.first.k, d.speed,
-               rp.omega0[0], rp.omega0[1], rp.omega0[2]);
+               "k_F = %.4f; U_D = %.4f ft/s; in vacuo %.3f %.3f %.3f rad/s\n",
+               nm, nm, rp.first.speed, rp.first.speed * 0.3048, rp.first.omega, rp.first.k,
+               d.speed, rp.omega0[0], rp.omega0[1], rp.omega0[2]);
         lg_aeroelastic_result_free(&rp);
         lg_aeroelastic_result_free(&rk);
         lg_aeroelastic_divergence_result_free(&d);
@@ -605,7 +592,7 @@ TEST(cantilever_bending_torsion_goland)
  * its own coordinate (sorting frequencies would swap the labels). */
 TEST(tracking_through_frequency_crossing)
 {
-    double M[4] = {1, 0, 0, 1}, K[4] = {1.0, 0, 0, 0.25};   /* omega 1 (q0), 0.5 (q1) */
+    double M[4] = {1, 0, 0, 1}, K[4] = {1.0, 0, 0, 0.25}; /* omega 1 (q0), 0.5 (q1) */
     lg_aero_model am;
     lg_err err = LG_ERR_INIT;
     static const double h[2] = {0.0, 0.0}, al[2] = {0.0, 1.0};
@@ -618,7 +605,8 @@ TEST(tracking_through_frequency_crossing)
     CHECK(lg_aeroelastic_pk(&p, U, 29, &r, &err) == LG_AEROELASTIC_OK);
     CHECK_NEAR(r.omega0[0], 0.5, 1e-14);
     CHECK_NEAR(r.omega0[1], 1.0, 1e-14);
-    /* omega_1^2 = 0.25 + q pi (4 * 0.25... ) exactly: K - q A0, A0[1][1] = 4 pi b^2 (1/2 + a) */
+    /* omega_1^2 = 0.25 + q pi (4 * 0.25... ) exactly: K - q A0, A0[1][1] = 4 pi b^2 (1/2 + a)
+     */
     double A11 = 4.0 * PI * (0.5 - 0.75);
     for (int i = 0; i < 29; i++) {
         double q = 0.5 * U[i] * U[i];
@@ -626,7 +614,7 @@ TEST(tracking_through_frequency_crossing)
         CHECK_NEAR(r.points[i * 2 + 1].omega, 1.0, 1e-12);
         CHECK_NEAR(r.points[i * 2 + 0].mac, 1.0, 1e-12);
     }
-    CHECK(r.points[28 * 2 + 0].omega > 1.5);   /* it did pass the other */
+    CHECK(r.points[28 * 2 + 0].omega > 1.5); /* it did pass the other */
     CHECK(r.ncrossings == 0 && !r.flutter);
     free(U);
     lg_aeroelastic_result_free(&r);
@@ -642,7 +630,7 @@ TEST(pk_structural_damping)
     s.x_alpha = 0.0;
     s.zeta_h = 0.03;
     s.zeta_alpha = 0.05;
-    s.mu = 1e12;   /* next to no air: aerodynamic forces 1e-12 of the inertia */
+    s.mu = 1e12; /* next to no air: aerodynamic forces 1e-12 of the inertia */
     lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
     CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
@@ -687,7 +675,7 @@ TEST(argument_errors)
     CHECK(lg_aeroelastic_pk(&p, down + 1, 1, &r, &err) == LG_AEROELASTIC_EINVAL);
     lg_aeroelastic_section_system_free(&sys);
     lg_aeroelastic_section bad = hp_section();
-    bad.r_alpha2 = 0.005;   /* below x_alpha^2: M not positive definite */
+    bad.r_alpha2 = 0.005; /* below x_alpha^2: M not positive definite */
     CHECK(lg_aeroelastic_section_build(&bad, &sys, &err) == LG_AEROELASTIC_EINVAL);
     bad = hp_section();
     bad.mu = NAN;
@@ -703,7 +691,7 @@ TEST(allocation_failures)
     CHECK(lg_aeroelastic_section_build(&s, &sys, &err) == LG_AEROELASTIC_OK);
     lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.0, LG_AERO_THEODORSEN);
     lg_aeroelastic_opts o = lg_aeroelastic_default_opts();
-    o.refine = false;   /* keeps the count of allocations, and so the test, small */
+    o.refine = false; /* keeps the count of allocations, and so the test, small */
     p.opts = &o;
     double U[2] = {2.0, 2.4}, k[3] = {0.4, 0.3, 0.22};
     for (int method = 0; method < 3; method++) {

@@ -18,13 +18,12 @@
 
 #define LG_PI_TEST 3.14159265358979323846
 
-static const char pendulum[] =
-    "param m = 2 [kg], l = 150 [cm], g = 9.81 [m/s^2]\n"
-    "coord th [rad]\n"
-    "point bob = (l*sin(th), -l*cos(th))\n"
-    "mass m at bob\n"
-    "gravity (0, -g)\n"
-    "init th = 0.1\n";
+static const char pendulum[] = "param m = 2 [kg], l = 150 [cm], g = 9.81 [m/s^2]\n"
+                               "coord th [rad]\n"
+                               "point bob = (l*sin(th), -l*cos(th))\n"
+                               "mass m at bob\n"
+                               "gravity (0, -g)\n"
+                               "init th = 0.1\n";
 
 static lg_system *load(const char *file, const char *text)
 {
@@ -57,8 +56,9 @@ TEST(version_and_status_names)
     CHECK_STR(LAGRANGE_VERSION, want);
     CHECK_STR(lg_version(), LAGRANGE_VERSION);
     CHECK(LAGRANGE_VERSION_NUMBER == LAGRANGE_VERSION_MAJOR * 10000 +
-                                         LAGRANGE_VERSION_MINOR * 100 + LAGRANGE_VERSION_PATCH);
-    const lg_status all[] = {LG_OK, LG_ERR_MODEL, LG_ERR_USAGE, LG_ERR_NUMERIC,
+                                         LAGRANGE_VERSION_MINOR * 100 +
+                                         LAGRANGE_VERSION_PATCH);
+    const lg_status all[] = {LG_OK,     LG_ERR_MODEL, LG_ERR_USAGE, LG_ERR_NUMERIC,
                              LG_ERR_IO, LG_ERR_NOMEM, LG_ERR_LIMIT};
     for (size_t i = 0; i < sizeof all / sizeof all[0]; i++) {
         CHECK(lg_status_name(all[i]) != NULL && lg_status_name(all[i])[0] != '\0');
@@ -67,7 +67,7 @@ TEST(version_and_status_names)
             CHECK(strcmp(lg_status_name(all[i]), lg_status_name(all[k])) != 0);
     }
     CHECK_STR(lg_status_name((lg_status)99), "unknown status");
-    lg_string_free(NULL);   /* accepted */
+    lg_string_free(NULL); /* accepted */
     lg_system_free(NULL);
     lg_modes_free(NULL);
     lg_linearization_free(NULL);
@@ -86,7 +86,7 @@ TEST(load_from_string)
     CHECK_STR(lg_system_coord_name(s, 0), "th");
     CHECK(lg_system_nparams(s) == 3);
     CHECK_STR(lg_system_param_name(s, 1), "l");
-    CHECK_REL(lg_system_param_value(s, 1), 1.5, 1e-15);   /* 150 cm in SI */
+    CHECK_REL(lg_system_param_value(s, 1), 1.5, 1e-15); /* 150 cm in SI */
     CHECK(lg_system_param_value(s, 2) == 9.81);
     /* not NUL-terminated: only len bytes are read */
     char *copy = malloc(strlen(pendulum) + 8);
@@ -104,7 +104,7 @@ TEST(load_from_string)
 TEST(load_errors)
 {
     const char bad[] = "param m = 1\ncoord x\nkinetic 1/2*m*x'^2 +\n";
-    lg_system *s = (lg_system *)&s;     /* must be set to NULL */
+    lg_system *s = (lg_system *)&s; /* must be set to NULL */
     char *err = NULL;
     CHECK(lg_system_load("bad.lgr", bad, strlen(bad), &s, &err) == LG_ERR_MODEL);
     CHECK(s == NULL);
@@ -119,7 +119,7 @@ TEST(load_errors)
     CHECK(err != NULL && strstr(err, "/nonexistent/model.lgr") != NULL);
     lg_string_free(err);
     CHECK(lg_system_load_file("/nonexistent/model.lgr", &s, NULL) == LG_ERR_IO);
-    size_t big = ((size_t)16 << 20) + 1;  /* one byte over the documented limit */
+    size_t big = ((size_t)16 << 20) + 1; /* one byte over the documented limit */
     char *text = malloc(big);
     if (text) {
         memset(text, ' ', big);
@@ -146,12 +146,12 @@ TEST(set_param_contract)
     CHECK(lg_system_set_param(s, "nope", 1.0, NULL) == LG_ERR_USAGE);
     CHECK(lg_system_set_param(s, "a", NAN, NULL) == LG_ERR_USAGE);
     CHECK(lg_system_set_param(s, "a", INFINITY, NULL) == LG_ERR_USAGE);
-    CHECK(lg_system_param_value(s, 0) == 2.0);      /* refused: unchanged */
+    CHECK(lg_system_param_value(s, 0) == 2.0); /* refused: unchanged */
     CHECK(lg_system_set_param(s, "a", 5.0, NULL) == LG_OK);
     CHECK(lg_system_param_value(s, 0) == 5.0);
-    CHECK(lg_system_param_value(s, 1) == 15.0);     /* b = 3 a follows */
+    CHECK(lg_system_param_value(s, 1) == 15.0); /* b = 3 a follows */
     CHECK(lg_system_set_param(s, "c", 250.0, NULL) == LG_OK);
-    CHECK_REL(lg_system_param_value(s, 2), 2.5, 1e-15);  /* in the written unit */
+    CHECK_REL(lg_system_param_value(s, 2), 2.5, 1e-15); /* in the written unit */
     /* already derived equations use the new values */
     double M, f, q = 0.2;
     lg_state st = {&q, NULL, 0};
@@ -177,7 +177,7 @@ TEST(eval_pendulum_closed_form)
     CHECK(lg_system_eval(s, st, &M, &f, NULL) == LG_OK);
     CHECK_REL(M, m * l * l, 1e-15);
     CHECK_REL(f, -m * g * l * sin(th), 1e-14);
-    lg_state zero = {NULL, NULL, 0};    /* NULL q and v: zeros */
+    lg_state zero = {NULL, NULL, 0}; /* NULL q and v: zeros */
     CHECK(lg_system_eval(s, zero, &M, &f, NULL) == LG_OK);
     CHECK(f == 0.0);
     lg_system_free(s);
@@ -211,7 +211,7 @@ TEST(write_equations_and_failing_stream)
     CHECK(st == LG_OK);
     CHECK(text != NULL && strstr(text, "th''") != NULL && strstr(text, "sin(th)") != NULL);
     free(text);
-    FILE *full = fopen("/dev/full", "w");   /* every write fails: ENOSPC */
+    FILE *full = fopen("/dev/full", "w"); /* every write fails: ENOSPC */
     if (full) {
         char *err = NULL;
         CHECK(lg_system_write_equations(s, LG_FORMAT_LATEX, full, &err) == LG_ERR_IO);
@@ -227,10 +227,9 @@ TEST(write_equations_and_failing_stream)
 
 /* Two equal masses m between three equal springs k (fixed-fixed):
  * omega^2 = k/m and 3k/m, shapes (1, 1)/sqrt(2m) and (1, -1)/sqrt(2m). */
-static const char chain[] =
-    "param m = 2, k = 50\ncoord x1, x2\n"
-    "kinetic 1/2*m*x1'^2 + 1/2*m*x2'^2\n"
-    "potential 1/2*k*x1^2 + 1/2*k*(x2 - x1)^2 + 1/2*k*x2^2\n";
+static const char chain[] = "param m = 2, k = 50\ncoord x1, x2\n"
+                            "kinetic 1/2*m*x1'^2 + 1/2*m*x2'^2\n"
+                            "potential 1/2*k*x1^2 + 1/2*k*(x2 - x1)^2 + 1/2*k*x2^2\n";
 
 TEST(modes_accessors_closed_form)
 {
@@ -252,7 +251,7 @@ TEST(modes_accessors_closed_form)
     CHECK_REL(p0[1], 0.5, 1e-12);
     CHECK_REL(fabs(p1[0]), 0.5, 1e-12);
     CHECK_REL(p1[0] * p1[1], -0.25, 1e-12);
-    CHECK(p1[0] > 0);   /* the first largest-magnitude entry positive */
+    CHECK(p1[0] > 0); /* the first largest-magnitude entry positive */
     CHECK_NEAR(lg_modes_equilibrium(md)[0], 0.0, 1e-15);
     CHECK_REL(lg_modes_matrix(md, LG_MATRIX_M)[0], 2.0, 1e-15);
     CHECK_REL(lg_modes_matrix(md, LG_MATRIX_K)[1], -50.0, 1e-15);
@@ -277,7 +276,7 @@ TEST(linearize_about_equilibria)
     lg_linearize_opts o = lg_linearize_default_opts();
     CHECK(o.about == NULL && o.t == 0 && o.max_iterations == 100);
     lg_linearization *lin = NULL;
-    CHECK(lg_system_linearize(s, NULL, &lin, NULL) == LG_OK);   /* from init th = 0.1 */
+    CHECK(lg_system_linearize(s, NULL, &lin, NULL) == LG_OK); /* from init th = 0.1 */
     if (lin) {
         CHECK(lg_linearization_ncoords(lin) == 1);
         CHECK_NEAR(lg_linearization_equilibrium(lin)[0], 0.0, 1e-12);
@@ -289,10 +288,10 @@ TEST(linearize_about_equilibria)
         CHECK(lg_linearization_matrix(lin, (lg_matrix_kind)-1) == NULL);
     }
     lg_linearization_free(lin);
-    double start = 3.0;     /* the inverted position: K = -m g l */
+    double start = 3.0; /* the inverted position: K = -m g l */
     o.about = &start;
     CHECK(lg_system_linearize(s, &o, &lin, NULL) == LG_OK);
-    lg_system_free(s);      /* the result does not refer to the system */
+    lg_system_free(s); /* the result does not refer to the system */
     if (lin) {
         CHECK_REL(lg_linearization_equilibrium(lin)[0], LG_PI_TEST, 1e-12);
         CHECK_REL(lg_linearization_matrix(lin, LG_MATRIX_K)[0], -m * g * l, 1e-12);
@@ -302,7 +301,7 @@ TEST(linearize_about_equilibria)
     s = load("p", pendulum);
     CHECK(s != NULL);
     if (!s) return;
-    o.max_iterations = 0;   /* 3.0 is no equilibrium */
+    o.max_iterations = 0; /* 3.0 is no equilibrium */
     lin = (lg_linearization *)&lin;
     char *err = NULL;
     CHECK(lg_system_linearize(s, &o, &lin, &err) == LG_ERR_NUMERIC);
@@ -362,7 +361,7 @@ TEST(simulate_contract)
     CHECK(r.count == 21 && stats.rows == 21);
     CHECK(stats.rhs_evals > 0 && stats.steps > 0);
     CHECK_REL(stats.t_reached, 2.0, 1e-15);
-    CHECK_NEAR(r.max_err, 0.0, 1e-8);   /* x = x0 cos(omega t), omega = sqrt(k/m) = 3 */
+    CHECK_NEAR(r.max_err, 0.0, 1e-8); /* x = x0 cos(omega t), omega = sqrt(k/m) = 3 */
     rows stop = {0, 5, 0, 3.0, 0.5};
     char *err = NULL;
     CHECK(lg_system_simulate(s, &o, row_cb, &stop, &stats, &err) == LG_ERR_IO);
@@ -370,7 +369,7 @@ TEST(simulate_contract)
     CHECK(err != NULL);
     lg_string_free(err);
     stop.count = 0;
-    CHECK(lg_system_simulate(s, &o, row_cb, &stop, NULL, NULL) == LG_ERR_IO);  /* NULLs */
+    CHECK(lg_system_simulate(s, &o, row_cb, &stop, NULL, NULL) == LG_ERR_IO); /* NULLs */
     CHECK(stop.count == 5);
     lg_system_free(s);
 }
@@ -405,7 +404,7 @@ TEST(write_c_names_and_refusals)
     CHECK(st == LG_OK && c != NULL);
     CHECK(c && strstr(c, "typedef struct my_pendulum_params {") != NULL);
     CHECK(c && strstr(c, "int my_pendulum_rhs(const my_pendulum_params *p, double t") != NULL);
-    CHECK(c && strstr(c, "p->l = 1.5;") != NULL);   /* 150 cm, in SI */
+    CHECK(c && strstr(c, "p->l = 1.5;") != NULL); /* 150 cm, in SI */
     free(c);
     c = generate("<stdin>", NULL, &st, NULL);
     CHECK(st == LG_OK && c && strstr(c, "model_params") != NULL);
@@ -428,7 +427,7 @@ TEST(write_c_names_and_refusals)
         c = generate("x", &o, &st, &err);
         CHECK(st == LG_ERR_USAGE);
         CHECK(err != NULL && strstr(err, "C identifier") != NULL);
-        CHECK(c != NULL && c[0] == '\0');   /* nothing written */
+        CHECK(c != NULL && c[0] == '\0'); /* nothing written */
         lg_string_free(err);
         free(c);
     }

@@ -6,30 +6,29 @@
  * the core's state-space flutter speeds, and the errors. */
 #include "../harness.h"
 
-#include "num/aero.h"
 #include "base/alloc.h"
-#include "num/aeroelastic.h"
 #include "lagrange.h"
+#include "num/aero.h"
+#include "num/aeroelastic.h"
 
 #include <complex.h>
 #include <stdlib.h>
 
 #define PI 3.14159265358979323846
 
-#include "goland_wing.h"   /* the Goland wing assembled by hand, needs PI */
+#include "goland_wing.h" /* the Goland wing assembled by hand, needs PI */
 
 /* Hodges & Pierce's section with b = 1 m, omega_alpha = 50 rad/s, rho =
  * 1.225 (as examples/hodges_pierce_section.lgr); AIR is the air line. */
-#define HP_MODEL(AIR)                                                                   \
-    "param b = 1, span = 1, a = -0.2, xa = 0.1, r2 = 0.24, mu = 20, sigma = 0.4\n"      \
-    "param wa = 50, rho = 1.225, U = 40\n"                                              \
-    "param m = mu*pi*rho*b^2*span, Sa = m*b*xa, Ia = m*b^2*r2\n"                        \
-    "param kh = m*(sigma*wa)^2, ka = Ia*wa^2\n"                                         \
-    "coord h, alpha\n"                                                                  \
-    "kinetic 1/2*m*h'^2 + Sa*h'*alpha' + 1/2*Ia*alpha'^2\n"                             \
-    "potential 1/2*kh*h^2 + 1/2*ka*alpha^2\n"                                           \
-    "airfoil sec plunge = h, pitch = alpha, semichord = b, axis = a, span = span\n" AIR \
-    "\n"
+#define HP_MODEL(AIR)                                                              \
+    "param b = 1, span = 1, a = -0.2, xa = 0.1, r2 = 0.24, mu = 20, sigma = 0.4\n" \
+    "param wa = 50, rho = 1.225, U = 40\n"                                         \
+    "param m = mu*pi*rho*b^2*span, Sa = m*b*xa, Ia = m*b^2*r2\n"                   \
+    "param kh = m*(sigma*wa)^2, ka = Ia*wa^2\n"                                    \
+    "coord h, alpha\n"                                                             \
+    "kinetic 1/2*m*h'^2 + Sa*h'*alpha' + 1/2*Ia*alpha'^2\n"                        \
+    "potential 1/2*kh*h^2 + 1/2*ka*alpha^2\n"                                      \
+    "airfoil sec plunge = h, pitch = alpha, semichord = b, axis = a, span = span\n" AIR "\n"
 
 static lg_system *load(const char *text)
 {
@@ -69,19 +68,17 @@ TEST(section_matches_core)
 {
     lg_system *s = load(HP_MODEL("air density = rho, theory = theodorsen"));
     CHECK(s != NULL);
-    if (!s)
-        return;
+    if (!s) return;
     lg_flutter *f = run(s, 10, 150, 57, LG_FLUTTER_KIND_PK, NULL);
     CHECK(f != NULL);
     lg_aeroelastic_section sec = {1.0,        -0.2, 0.1,   0.24, 20.0,
-                              0.4 * 50.0, 50.0, 1.225, 0.0,  0.0};
+                                  0.4 * 50.0, 50.0, 1.225, 0.0,  0.0};
     lg_aeroelastic_section_system sys;
     lg_err err = LG_ERR_INIT;
     CHECK(lg_aeroelastic_section_build(&sec, &sys, &err) == LG_AEROELASTIC_OK);
     lg_aeroelastic_problem p = lg_aeroelastic_section_problem(&sys, 1.225, LG_AERO_THEODORSEN);
     double U[57];
-    for (int i = 0; i < 57; i++)
-        U[i] = 10.0 + 140.0 * i / 56.0;
+    for (int i = 0; i < 57; i++) U[i] = 10.0 + 140.0 * i / 56.0;
     lg_aeroelastic_result r;
     CHECK(lg_aeroelastic_pk(&p, U, 57, &r, &err) == LG_AEROELASTIC_OK);
     if (f) {
@@ -123,8 +120,7 @@ TEST(section_pk_equals_k)
         CHECK(lg_flutter_found(pk) && lg_flutter_found(k));
         CHECK_REL(lg_flutter_speed(k), lg_flutter_speed(pk), 1e-8);
         CHECK_REL(lg_flutter_omega(k), lg_flutter_omega(pk), 1e-8);
-        CHECK_REL(lg_flutter_reduced_frequency(k), lg_flutter_reduced_frequency(pk),
-                  1e-8);
+        CHECK_REL(lg_flutter_reduced_frequency(k), lg_flutter_reduced_frequency(pk), 1e-8);
     }
     lg_flutter_free(pk);
     lg_flutter_free(k);
@@ -160,21 +156,19 @@ TEST(section_divergence_closed_form)
 /* --- a wing: beam + torsion + lifting surface ------------------------------------------
  */
 
-
 /* In feet, slugs and pounds as numbers (the model is in whatever units its
  * numbers are: this one is consistent in US units). */
 static char *goland_text(int N, const char *basis, const char *air)
 {
     char *t = malloc(1200);
-    snprintf(
-        t, 1200,
-        "param l = 20, b = 3, d = 0.6, a = -0.34, m = 0.746, Ia = 1.943\n"
-        "param EI = 23.65e6, GJ = 2.39e6, rho = 0.002378, U = 300\n"
-        "beam wing length = l, mass = m, EI = EI, support = clamped-free, modes = %d%s\n"
-        "torsion wing GJ = GJ, inertia = Ia, offset = d, modes = %d\n"
-        "lifting_surface wing semichord = b, axis = a, strips = 40\n"
-        "%s\n",
-        N, basis, N, air);
+    snprintf(t, 1200,
+             "param l = 20, b = 3, d = 0.6, a = -0.34, m = 0.746, Ia = 1.943\n"
+             "param EI = 23.65e6, GJ = 2.39e6, rho = 0.002378, U = 300\n"
+             "beam wing length = l, mass = m, EI = EI, support = clamped-free, modes = %d%s\n"
+             "torsion wing GJ = GJ, inertia = Ia, offset = d, modes = %d\n"
+             "lifting_surface wing semichord = b, axis = a, strips = 40\n"
+             "%s\n",
+             N, basis, N, air);
     return t;
 }
 
@@ -187,11 +181,10 @@ TEST(goland_matches_hand_assembly)
     lg_flutter *f = s ? run(s, 300, 600, 31, LG_FLUTTER_KIND_PK, NULL) : NULL;
     wing_system hw;
     CHECK(goland_wing(3, 3, &hw) == LG_AERO_OK);
-    lg_aeroelastic_problem p = {
-        hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN, NULL};
+    lg_aeroelastic_problem p = {hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN,
+                                NULL};
     double U[31];
-    for (int i = 0; i < 31; i++)
-        U[i] = 300.0 + 10.0 * i;
+    for (int i = 0; i < 31; i++) U[i] = 300.0 + 10.0 * i;
     lg_aeroelastic_result r;
     lg_err err = LG_ERR_INIT;
     CHECK(lg_aeroelastic_pk(&p, U, 31, &r, &err) == LG_AEROELASTIC_OK);
@@ -202,10 +195,9 @@ TEST(goland_matches_hand_assembly)
         CHECK_REL(lg_flutter_speed(f), r.first.speed, 1e-9);
         CHECK_REL(lg_flutter_omega(f), r.first.omega, 1e-9);
         CHECK_REL(lg_flutter_divergence_speed(f), sqrt(2.0 * qD / 0.002378), 1e-10);
-        printf(
-            "Goland 3+3 (polynomials) through the language: U_F = %.6f ft/s, w_F = %.6f "
-            "rad/s (by hand %.6f, %.6f)\n",
-            lg_flutter_speed(f), lg_flutter_omega(f), r.first.speed, r.first.omega);
+        printf("Goland 3+3 (polynomials) through the language: U_F = %.6f ft/s, w_F = %.6f "
+               "rad/s (by hand %.6f, %.6f)\n",
+               lg_flutter_speed(f), lg_flutter_omega(f), r.first.speed, r.first.omega);
     }
     lg_aeroelastic_result_free(&r);
     lg_aero_model_free(&hw.aero);
@@ -226,10 +218,9 @@ TEST(continuation_equals_qz)
     lg_aeroelastic_opts on = lg_aeroelastic_default_opts(), off = on;
     off.continuation = false;
     double U[120];
-    for (int i = 0; i < 120; i++)
-        U[i] = 100.0 + 6.0 * i; /* to 814 ft/s: real roots too */
-    lg_aeroelastic_problem p = {
-        hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN, &on};
+    for (int i = 0; i < 120; i++) U[i] = 100.0 + 6.0 * i; /* to 814 ft/s: real roots too */
+    lg_aeroelastic_problem p = {hw.n, hw.M, NULL, hw.K, 0.002378, &hw.aero, LG_AERO_THEODORSEN,
+                                &on};
     lg_aeroelastic_result a, b;
     lg_err err = LG_ERR_INIT;
     CHECK(lg_aeroelastic_pk(&p, U, 120, &a, &err) == LG_AEROELASTIC_OK);
@@ -299,14 +290,13 @@ TEST(air_in_time_flutters_where_core_does)
         snprintf(text, sizeof text, HP_MODEL("%s"), cases[c].air);
         lg_system *s = load(text);
         CHECK(s != NULL);
-        if (!s)
-            continue;
+        if (!s) continue;
         CHECK(lg_system_ncoords(s) == (c == 0 ? 2 : 4));
         double below = least_damping(s, 50.0 * cases[c].UF * (1 - 2e-6));
         double above = least_damping(s, 50.0 * cases[c].UF * (1 + 2e-6));
         CHECK(below > 0 && above < 0);
-        printf("%s: damping ratio %.3g just below U_F, %.3g just above\n", cases[c].air,
-               below, above);
+        printf("%s: damping ratio %.3g just below U_F, %.3g just above\n", cases[c].air, below,
+               above);
         lg_system_free(s);
     }
 }
@@ -341,8 +331,7 @@ TEST(wing_air_in_time_matches_flutter)
     static const char *const theories[] = {"quasi_steady", "jones"};
     for (int c = 0; c < 2; c++) {
         char air[100];
-        snprintf(air, sizeof air, "air density = rho, speed = U, theory = %s",
-                 theories[c]);
+        snprintf(air, sizeof air, "air density = rho, speed = U, theory = %s", theories[c]);
         char *text = goland_text(3, "", air);
         lg_system *s = load(text);
         lg_flutter *f = s ? run(s, 50, 900, 86, LG_FLUTTER_KIND_PK, theories[c]) : NULL;
@@ -352,10 +341,9 @@ TEST(wing_air_in_time_matches_flutter)
             double below = least_damping(s, UF * (1 - 2e-6)),
                    above = least_damping(s, UF * (1 + 2e-6));
             CHECK(below > 0 && above < 0);
-            printf(
-                "Goland 3+3, %s: flutter at %.6f ft/s; modes with the air in the model: "
-                "damping ratio %.3g below, %.3g above\n",
-                theories[c], UF, below, above);
+            printf("Goland 3+3, %s: flutter at %.6f ft/s; modes with the air in the model: "
+                   "damping ratio %.3g below, %.3g above\n",
+                   theories[c], UF, below, above);
         }
         lg_flutter_free(f);
         lg_system_free(s);
@@ -399,8 +387,7 @@ static lg_status flutter_status(const char *text, double U0, double U1, int n,
                                 const char *theory, const char *unit)
 {
     lg_system *s = load(text);
-    if (!s)
-        return LG_ERR_MODEL;
+    if (!s) return LG_ERR_MODEL;
     lg_flutter_run_opts o = lg_flutter_run_default_opts();
     o.speed_min = U0;
     o.speed_max = U1;
@@ -457,23 +444,18 @@ TEST(errors)
                                "axis = a")) == LG_ERR_MODEL);
     CHECK(load_status(HP_MODEL("airfoil s2 plunge = h, semichord = b, axis = a")) ==
           LG_ERR_MODEL);
-    CHECK(load_status(HP_MODEL("torsion sec GJ = 1, inertia = 1, modes = 2")) ==
+    CHECK(load_status(HP_MODEL("torsion sec GJ = 1, inertia = 1, modes = 2")) == LG_ERR_MODEL);
+    CHECK(load_status("coord x\nkinetic x'^2\nlifting_surface x semichord = 1, axis = 0\n") ==
           LG_ERR_MODEL);
-    CHECK(load_status(
-              "coord x\nkinetic x'^2\nlifting_surface x semichord = 1, axis = 0\n") ==
+    CHECK(load_status("param l = 1\nbeam b length = l, mass = 1, EI = 1, support = "
+                      "clamped-free, modes = 2\ntorsion b GJ = 1, inertia = 1, modes = 0\n") ==
           LG_ERR_MODEL);
-    CHECK(load_status(
-              "param l = 1\nbeam b length = l, mass = 1, EI = 1, support = "
-              "clamped-free, modes = 2\ntorsion b GJ = 1, inertia = 1, modes = 0\n") ==
-          LG_ERR_MODEL);
-    CHECK(
-        load_status("param l = 1\nbeam b length = l, mass = 1, EI = 1, support = "
-                    "clamped-free, modes = 2\ntorsion b GJ = 1, inertia = 1, modes = 2\n"
-                    "torsion b GJ = 1, inertia = 1, modes = 2\n") == LG_ERR_MODEL);
-    CHECK(
-        load_status("param l = 1\nbeam b length = l, mass = 1, EI = 1, support = "
-                    "clamped-free, modes = 2\nlifting_surface b semichord = 1, axis = 0, "
-                    "strips = 201\n") == LG_ERR_MODEL);
+    CHECK(load_status("param l = 1\nbeam b length = l, mass = 1, EI = 1, support = "
+                      "clamped-free, modes = 2\ntorsion b GJ = 1, inertia = 1, modes = 2\n"
+                      "torsion b GJ = 1, inertia = 1, modes = 2\n") == LG_ERR_MODEL);
+    CHECK(load_status("param l = 1\nbeam b length = l, mass = 1, EI = 1, support = "
+                      "clamped-free, modes = 2\nlifting_surface b semichord = 1, axis = 0, "
+                      "strips = 201\n") == LG_ERR_MODEL);
     /* twist() of a beam without torsion, and off the beam */
     CHECK(load_status("param l = 1\nbeam b length = l, mass = 1, EI = 1, support = "
                       "clamped-free, modes = 2\noutput o = twist(b, l)\n") == LG_ERR_MODEL);
@@ -488,8 +470,7 @@ TEST(errors)
 TEST(allocation_failures)
 {
     char *wing = goland_text(2, "", "air density = rho, speed = U, theory = jones");
-    const char *texts[2] = {HP_MODEL("air density = rho, speed = U, theory = jones"),
-                            wing};
+    const char *texts[2] = {HP_MODEL("air density = rho, speed = U, theory = jones"), wing};
     for (int t = 0; t < 2; t++) {
         int clean = 0, completed = -1;
         for (long n = 0; n < 200000 && completed < 0; n += 1 + n / 50) {
@@ -507,13 +488,10 @@ TEST(allocation_failures)
                 st = lg_system_flutter(s, &o, &f, &err);
             }
             lg_alloc_fail_after(-1);
-            if (st == LG_OK)
-                completed = (int)n;
-            else
-                clean += st == LG_ERR_NOMEM;
+            if (st == LG_OK) completed = (int)n;
+            else clean += st == LG_ERR_NOMEM;
             if (!(st == LG_OK || st == LG_ERR_NOMEM || st == LG_ERR_MODEL))
-                fprintf(stderr, "allocation %ld: status %d: %s\n", n, (int)st,
-                        err ? err : "");
+                fprintf(stderr, "allocation %ld: status %d: %s\n", n, (int)st, err ? err : "");
             CHECK(st == LG_OK || st == LG_ERR_NOMEM || st == LG_ERR_MODEL);
             lg_string_free(err);
             lg_flutter_free(f);

@@ -26,7 +26,7 @@ TEST(grow_doubles_and_keeps_contents)
     for (int i = 0; i < 1000; i++) ok &= v[i] == i;
     CHECK(ok);
     size_t before = cap;
-    CHECK(lg_grow((void **)&v, &cap, 10, sizeof *v));      /* already room */
+    CHECK(lg_grow((void **)&v, &cap, 10, sizeof *v)); /* already room */
     CHECK(cap == before);
     lg_free(v);
 }
@@ -37,7 +37,7 @@ TEST(grow_refuses_overflow_and_keeps_the_array)
     size_t cap = 0;
     CHECK(lg_grow((void **)&v, &cap, 4, sizeof *v));
     double *was = v;
-    CHECK(!lg_grow((void **)&v, &cap, SIZE_MAX / 4, sizeof *v));   /* bytes overflow */
+    CHECK(!lg_grow((void **)&v, &cap, SIZE_MAX / 4, sizeof *v)); /* bytes overflow */
     CHECK(v == was && cap >= 4);
     lg_free(v);
 }
@@ -79,9 +79,9 @@ TEST(strbuf_limit_and_sticky_status)
     CHECK(lg_strbuf_printf(&b, "%d", 12345) == -1);
     CHECK(lg_strbuf_status(&b) == LG_STRBUF_ETOOLARGE);
     CHECK_STR(lg_strbuf_cstr(&b), "abcd");
-    CHECK(lg_strbuf_puts(&b, "e") == -1);                 /* sticky */
+    CHECK(lg_strbuf_puts(&b, "e") == -1); /* sticky */
     CHECK(lg_strbuf_fail(&b, LG_STRBUF_EINVAL, "later") == -1);
-    CHECK(lg_strbuf_status(&b) == LG_STRBUF_ETOOLARGE);   /* the first one stays */
+    CHECK(lg_strbuf_status(&b) == LG_STRBUF_ETOOLARGE); /* the first one stays */
     lg_strbuf_reset(&b);
     CHECK(lg_strbuf_status(&b) == LG_STRBUF_OK && lg_strbuf_message(&b)[0] == '\0');
     CHECK(lg_strbuf_puts(&b, "xyz") == 0);
@@ -93,9 +93,12 @@ TEST(strbuf_limit_and_sticky_status)
 TEST(numfmt_shortest_forms)
 {
     char buf[LG_NUMFMT_CHARS];
-    const struct { double v; const char *s; } cases[] = {
-        {0.1, "0.1"}, {-0.0, "0"}, {1e20, "1e20"}, {1e-5, "1e-5"}, {-2, "-2"},
-        {9007199254740994.0, "9007199254740994"}, {1e-300, "1e-300"}};
+    const struct {
+        double v;
+        const char *s;
+    } cases[] = {{0.1, "0.1"},      {-0.0, "0"}, {1e20, "1e20"},
+                 {1e-5, "1e-5"},    {-2, "-2"},  {9007199254740994.0, "9007199254740994"},
+                 {1e-300, "1e-300"}};
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         lg_numfmt_shortest(cases[i].v, buf);
         CHECK_STR(buf, cases[i].s);
@@ -132,9 +135,10 @@ TEST(json_writer_layout)
     lg_json_key(&j, "none");
     lg_json_null(&j);
     CHECK(lg_json_end_object(&j) == 0);
-    CHECK_STR(lg_strbuf_cstr(&b), "{\"a\\\"b\": [1, 0.5, null],\n \"m\": [[1, 2], [3, 4]], "
-                                  "\"items\": [\n  {\"i\": 0, \"ok\": false},\n  {\"i\": 1, "
-                                  "\"ok\": true}], \"s\": \"tab\\there\\u0001\", \"none\": null}");
+    CHECK_STR(lg_strbuf_cstr(&b),
+              "{\"a\\\"b\": [1, 0.5, null],\n \"m\": [[1, 2], [3, 4]], "
+              "\"items\": [\n  {\"i\": 0, \"ok\": false},\n  {\"i\": 1, "
+              "\"ok\": true}], \"s\": \"tab\\there\\u0001\", \"none\": null}");
     lg_strbuf_free(&b);
 }
 
@@ -171,10 +175,10 @@ TEST(svg_curves_break_at_gaps_and_text_is_escaped)
     lg_svg_plot p = {10, 10, 100, 50, lg_svg_nice_axis(0, 4), lg_svg_nice_axis(-1, 1)};
     CHECK(p.x.lo <= 0 && p.x.hi >= 4 && p.y.lo <= -1 && p.y.hi >= 1);
     lg_svg_axes(&b, &p, "a<b & \"c\"", "x", "y");
-    double x[] = {0, 1, 2, 3, 4, 5}, y[] = {0, 0.5, NAN, 0.5, 0, 0};    /* x = 5: off the axis */
+    double x[] = {0, 1, 2, 3, 4, 5}, y[] = {0, 0.5, NAN, 0.5, 0, 0}; /* x = 5: off the axis */
     lg_svg_polyline(&b, &p, 6, x, y, lg_svg_color(0));
     lg_svg_mark(&b, &p, 1, 0.5, "flutter");
-    lg_svg_mark(&b, &p, 99, 0, "flutter");                              /* outside: nothing */
+    lg_svg_mark(&b, &p, 99, 0, "flutter"); /* outside: nothing */
     lg_svg_panel_end(&b);
     const char *labels[] = {"one", "two"};
     lg_svg_legend(&b, 150, 20, 2, labels);

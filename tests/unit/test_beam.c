@@ -18,10 +18,10 @@
  *   - stations X/l that depend on params, the coordinates' order, located
  *     parse errors, and allocation failures.
  */
-#include "harness.h"
 #include "base/alloc.h"
-#include "model/beam.h"
+#include "harness.h"
 #include "lagrange.h"
+#include "model/beam.h"
 
 #include <float.h>
 #include <math.h>
@@ -37,7 +37,8 @@
  * ------------------------------------------------------------------------- */
 
 /* Bisection to the last bit on [lo, hi] (f changes sign). */
-static double bisect(double (*f)(double, const double *), const double *par, double lo, double hi)
+static double bisect(double (*f)(double, const double *), const double *par, double lo,
+                     double hi)
 {
     double flo = f(lo, par);
     for (int i = 0; i < 200; i++) {
@@ -57,9 +58,21 @@ static double bisect(double (*f)(double, const double *), const double *par, dou
 /* The unscaled characteristic equations, divided by cosh b only where
  * that keeps them finite: cos b + 1/cosh b (clamped-free), cos b - 1/cosh b
  * (clamped-clamped, free-free), sin b - cos b tanh b (clamped-pinned). */
-static double eq_cf(double b, const double *par) { (void)par; return cos(b) + 1 / cosh(b); }
-static double eq_cc(double b, const double *par) { (void)par; return cos(b) - 1 / cosh(b); }
-static double eq_cp(double b, const double *par) { (void)par; return sin(b) - cos(b) * tanh(b); }
+static double eq_cf(double b, const double *par)
+{
+    (void)par;
+    return cos(b) + 1 / cosh(b);
+}
+static double eq_cc(double b, const double *par)
+{
+    (void)par;
+    return cos(b) - 1 / cosh(b);
+}
+static double eq_cp(double b, const double *par)
+{
+    (void)par;
+    return sin(b) - cos(b) * tanh(b);
+}
 
 /* Roots refined from the asymptotic values by bisection. */
 static double ref_root(lg_beam_support s, int n)
@@ -95,7 +108,7 @@ static void gram_by_panels(const lg_beam_basis *b, int deriv, int panels, double
 {
     int N = lg_beam_basis_count(b);
     double *c = calloc((size_t)(N * N), sizeof *c), *f = malloc((size_t)N * sizeof *f);
-    double (*d)[4] = malloc((size_t)N * sizeof *d);
+    double(*d)[4] = malloc((size_t)N * sizeof *d);
     for (int i = 0; i < N * N; i++) G[i] = 0;
     for (int p = 0; p < panels; p++)
         for (int j = 0; j < 5; j++) {
@@ -227,12 +240,13 @@ static void check_normal_basis(lg_beam_support s, int N, double *worst0, double 
         double B = fmax(lg_beam_basis_beta(b, n), 1.0);
         for (int e = 0; e < 2; e++) {
             lg_beam_shape(b, n, e ? 1 - in : in, d);
-            char kind = e ? far[0] : ends[0];              /* 'c', 'p' or 'f' */
+            char kind = e ? far[0] : ends[0]; /* 'c', 'p' or 'f' */
             /* at a distance 2^-40 the vanishing values are O(B^k 2^-40) */
             double tol = 1e-9;
             if (kind == 'c') CHECK(fabs(d[0]) < tol && fabs(d[1]) / B < tol);
             if (kind == 'p') CHECK(fabs(d[0]) < tol && fabs(d[2]) / (B * B) < tol);
-            if (kind == 'f') CHECK(fabs(d[2]) / (B * B) < tol && fabs(d[3]) / (B * B * B) < tol);
+            if (kind == 'f')
+                CHECK(fabs(d[2]) / (B * B) < tol && fabs(d[3]) / (B * B * B) < tol);
         }
     }
     free(G);
@@ -242,8 +256,8 @@ static void check_normal_basis(lg_beam_support s, int N, double *worst0, double 
 
 TEST(normal_modes_are_orthonormal_to_mode_50)
 {
-    const lg_beam_support s[7] = {LG_BEAM_CLAMPED_FREE, LG_BEAM_FREE_CLAMPED,
-                                  LG_BEAM_PINNED_PINNED, LG_BEAM_CLAMPED_CLAMPED,
+    const lg_beam_support s[7] = {LG_BEAM_CLAMPED_FREE,   LG_BEAM_FREE_CLAMPED,
+                                  LG_BEAM_PINNED_PINNED,  LG_BEAM_CLAMPED_CLAMPED,
                                   LG_BEAM_CLAMPED_PINNED, LG_BEAM_PINNED_CLAMPED,
                                   LG_BEAM_FREE_FREE};
     for (int k = 0; k < 7; k++) {
@@ -276,8 +290,8 @@ TEST(free_free_starts_with_the_rigid_modes)
 TEST(polynomials_are_admissible_and_orthonormal)
 {
     lg_err err = LG_ERR_INIT;
-    const lg_beam_support s[7] = {LG_BEAM_CLAMPED_FREE, LG_BEAM_FREE_CLAMPED,
-                                  LG_BEAM_PINNED_PINNED, LG_BEAM_CLAMPED_CLAMPED,
+    const lg_beam_support s[7] = {LG_BEAM_CLAMPED_FREE,   LG_BEAM_FREE_CLAMPED,
+                                  LG_BEAM_PINNED_PINNED,  LG_BEAM_CLAMPED_CLAMPED,
                                   LG_BEAM_CLAMPED_PINNED, LG_BEAM_PINNED_CLAMPED,
                                   LG_BEAM_FREE_FREE};
     for (int k = 0; k < 7; k++) {
@@ -288,7 +302,8 @@ TEST(polynomials_are_admissible_and_orthonormal)
         /* degree-100 polynomials steepen near the ends: 2000 panels */
         double *G = malloc((size_t)(N * N) * sizeof *G), worst = 0;
         gram_by_panels(b, 0, 2000, G);
-        for (int i = 0; i < N * N; i++) worst = fmax(worst, fabs(G[i] - (i % (N + 1) ? 0 : 1)));
+        for (int i = 0; i < N * N; i++)
+            worst = fmax(worst, fabs(G[i] - (i % (N + 1) ? 0 : 1)));
         CHECK(worst < 1e-12);
         /* the stiffness Gram matrix summed by beam.c's rule against ours */
         gram_by_panels(b, 2, 2000, G);
@@ -319,7 +334,7 @@ TEST(polynomials_are_admissible_and_orthonormal)
     lg_beam_basis *b = lg_beam_basis_new(LG_BEAM_CLAMPED_FREE, LG_BEAM_POLYNOMIAL, 2, &err);
     double d[4];
     lg_beam_shape(b, 0, 0.5, d);
-    CHECK_NEAR(d[0], sqrt(5.0) * 0.25, 1e-15);          /* ||xi^2|| = 1/sqrt 5 */
+    CHECK_NEAR(d[0], sqrt(5.0) * 0.25, 1e-15); /* ||xi^2|| = 1/sqrt 5 */
     CHECK_NEAR(d[3], 0, 1e-12);
     lg_beam_basis_free(b);
 }
@@ -406,8 +421,9 @@ TEST(example4_sine_series_frequencies_are_exact)
 {
     const double EI = 2.0e4, l = 2.0, m = 3.0;
     lg_system *s = load("param EI = %g, l = %g, m = %g\n"
-                               "beam a length = l, mass = m, EI = EI, support = pinned-pinned, "
-                               "modes = 50, basis = sine\n", EI, l, m);
+                        "beam a length = l, mass = m, EI = EI, support = pinned-pinned, "
+                        "modes = 50, basis = sine\n",
+                        EI, l, m);
     lg_modes *md = modes_of(s);
     CHECK(md && lg_modes_nmodes(md) == 50);
     for (int n = 1; md && n <= 50; n++)
@@ -423,8 +439,9 @@ TEST(example5_normal_mode_frequencies_to_mode_50)
 {
     const double EI = 2.0e4, l = 1.2, m = 3.0;
     lg_system *s = load("param EI = %g, l = %g, m = %g\n"
-                               "beam b length = l, mass = m, EI = EI, support = clamped-free, "
-                               "modes = 50\n", EI, l, m);
+                        "beam b length = l, mass = m, EI = EI, support = clamped-free, "
+                        "modes = 50\n",
+                        EI, l, m);
     lg_modes *md = modes_of(s);
     CHECK(md && lg_modes_nmodes(md) == 50);
     double worst = 0;
@@ -489,16 +506,16 @@ static double tip_mass_omega(int N, double mu, double j, const char *basis)
 {
     const double EI = 2.0e4, l = 1.2, m = 3.0;
     lg_system *s = load("param EI = %g, l = %g, m = %g, M = %.17g, J = %.17g\n"
-                               "beam b length = l, mass = m, EI = EI, support = clamped-free, "
-                               "modes = %d, basis = %s\n"
-                               "point tip = (l, w(b, l))\nmass M at tip\n"
-                               "kinetic 1/2*J*der(slope(b, l))^2\n",
-                               EI, l, m, mu * m * l, j * m * l * l * l, N, basis);
+                        "beam b length = l, mass = m, EI = EI, support = clamped-free, "
+                        "modes = %d, basis = %s\n"
+                        "point tip = (l, w(b, l))\nmass M at tip\n"
+                        "kinetic 1/2*J*der(slope(b, l))^2\n",
+                        EI, l, m, mu * m * l, j * m * l * l * l, N, basis);
     lg_modes *md = modes_of(s);
     double w = md ? lg_modes_omega(md, 0) : NAN;
     lg_modes_free(md);
     lg_system_free(s);
-    return w / sqrt(EI / (m * pow(l, 4)));      /* b^2 */
+    return w / sqrt(EI / (m * pow(l, 4))); /* b^2 */
 }
 
 TEST(tip_mass_frequency_converges_to_its_equation)
@@ -511,7 +528,7 @@ TEST(tip_mass_frequency_converges_to_its_equation)
     for (int with_j = 0; with_j < 2; with_j++) {
         double par[2] = {0.5, with_j ? 0.05 : 0.0};
         double b = first_root(with_j ? tip_det : tip_published, par);
-        if (!with_j) CHECK_REL(first_root(tip_det, par), b, 1e-12);   /* the two agree */
+        if (!with_j) CHECK_REL(first_root(tip_det, par), b, 1e-12); /* the two agree */
         printf("cantilever, tip mass M = 0.5 m l%s: b^2 = %.12f\n"
                "  modes  normal error  polynomial error\n",
                with_j ? ", J = 0.05 m l^3" : "", b * b);
@@ -533,14 +550,15 @@ static double tip_deflection(int N, const char *basis)
 {
     const double EI = 2.0e4, l = 1.2, m = 3.0, P = 100;
     lg_system *s = load("param EI = %g, l = %g, m = %g, P = %g\n"
-                               "beam b length = l, mass = m, EI = EI, support = clamped-free, "
-                               "modes = %d, basis = %s\n"
-                               "point tip = (l, w(b, l))\nload (0, P) at tip\n",
-                               EI, l, m, P, N, basis);
+                        "beam b length = l, mass = m, EI = EI, support = clamped-free, "
+                        "modes = %d, basis = %s\n"
+                        "point tip = (l, w(b, l))\nload (0, P) at tip\n",
+                        EI, l, m, P, N, basis);
     lg_modes *md = modes_of(s);
     double w = NAN, x = l;
     char *err = NULL;
-    if (md && lg_system_beam_field(s, 0, lg_modes_equilibrium(md), 0, 1, &x, &w, &err) != LG_OK)
+    if (md &&
+        lg_system_beam_field(s, 0, lg_modes_equilibrium(md), 0, 1, &x, &w, &err) != LG_OK)
         w = NAN;
     lg_string_free(err);
     lg_modes_free(md);
@@ -555,7 +573,7 @@ TEST(static_tip_deflection_approaches_pl3_over_3ei)
     for (int N = 2; N <= 16; N *= 2) {
         double e = 1 - tip_deflection(N, "normal");
         printf("  %5d  %.3e\n", N, -e);
-        CHECK(e > 0 && e < prev);       /* a stiffer model deflects less */
+        CHECK(e > 0 && e < prev); /* a stiffer model deflects less */
         prev = e;
     }
     CHECK(prev < 2e-5);
@@ -592,7 +610,8 @@ static void taper_shoot(double lam, double a, double b, double out[2])
         taper_rhs(x + 0.5 * h, t, lam, k[2]);
         for (int j = 0; j < 4; j++) t[j] = y[j] + h * k[2][j];
         taper_rhs(x + h, t, lam, k[3]);
-        for (int j = 0; j < 4; j++) y[j] += h / 6 * (k[0][j] + 2 * k[1][j] + 2 * k[2][j] + k[3][j]);
+        for (int j = 0; j < 4; j++)
+            y[j] += h / 6 * (k[0][j] + 2 * k[1][j] + 2 * k[2][j] + k[3][j]);
     }
     out[0] = y[2];
     out[1] = y[3];
@@ -625,19 +644,22 @@ TEST(tapered_cantilever_against_shooting)
     taper_reference(s);
     const double EI0 = 2.0e4, l = 1.2, m0 = 3.0, unit = sqrt(EI0 / (m0 * pow(l, 4)));
     printf("tapered cantilever (depth 1 - x/2l): reference s^2 = %.10f %.10f %.10f\n"
-           "  basis       modes  rel. error of omega_1..3\n", s[0] * s[0], s[1] * s[1], s[2] * s[2]);
+           "  basis       modes  rel. error of omega_1..3\n",
+           s[0] * s[0], s[1] * s[1], s[2] * s[2]);
     const char *bases[2] = {"normal", "polynomial"};
     for (int k = 0; k < 2; k++)
         for (int N = 4; N <= 16; N *= 2) {
-            lg_system *sys = load(
-                "param EI0 = %g, l = %g, m0 = %g\n"
-                "beam b length = l, mass = m0*(1 - 0.5*x/l), EI = EI0*(1 - 0.5*x/l)^3, "
-                "support = clamped-free, modes = %d, basis = %s\n", EI0, l, m0, N, bases[k]);
+            lg_system *sys =
+                load("param EI0 = %g, l = %g, m0 = %g\n"
+                     "beam b length = l, mass = m0*(1 - 0.5*x/l), EI = EI0*(1 - 0.5*x/l)^3, "
+                     "support = clamped-free, modes = %d, basis = %s\n",
+                     EI0, l, m0, N, bases[k]);
             lg_modes *md = modes_of(sys);
             double e[3] = {NAN, NAN, NAN};
-            for (int i = 0; md && i < 3; i++) e[i] = lg_modes_omega(md, i) / (s[i] * s[i] * unit) - 1;
+            for (int i = 0; md && i < 3; i++)
+                e[i] = lg_modes_omega(md, i) / (s[i] * s[i] * unit) - 1;
             printf("  %-10s  %5d  %.2e %.2e %.2e\n", bases[k], N, e[0], e[1], e[2]);
-            for (int i = 0; i < 3; i++) CHECK(e[i] > -1e-9);    /* from above */
+            for (int i = 0; i < 3; i++) CHECK(e[i] > -1e-9); /* from above */
             if (N == 16)
                 for (int i = 0; i < 3; i++) CHECK(e[i] < (k == 0 ? 1e-6 : 1e-9));
             lg_modes_free(md);
@@ -652,16 +674,18 @@ TEST(example3_weightless_free_free_beam_tends_to_the_lumped_answer)
     const double EI = 1e6, b = 5, M = 1000, J = 200, m = 100, k = 3 * EI / (b * b * b);
     double sym = sqrt(k / m + 2 * k / M), anti = sqrt(k / m + 2 * k * b * b / J);
     printf("example 3 (free-free, mass = 0): lumped-mass omega = %.10g, %.10g\n"
-           "  modes  condensed  rigid omegas  rel. error sym.  rel. error antisym.\n", sym, anti);
+           "  modes  condensed  rigid omegas  rel. error sym.  rel. error antisym.\n",
+           sym, anti);
     double prev_s = INFINITY, prev_a = INFINITY;
     for (int N = 4; N <= 64; N *= 2) {
-        lg_system *s = load(
-            "param EI = %g, b = %g, M = %g, J = %g, m = %g\n"
-            "beam wing length = 2*b, mass = 0, EI = EI, support = free-free, modes = %d\n"
-            "point left = (0, w(wing, 0))\npoint body = (b, w(wing, b))\n"
-            "point right = (2*b, w(wing, 2*b))\n"
-            "mass m at left\nmass M at body\nmass m at right\n"
-            "kinetic 1/2*J*der(slope(wing, b))^2\n", EI, b, M, J, m, N);
+        lg_system *s =
+            load("param EI = %g, b = %g, M = %g, J = %g, m = %g\n"
+                 "beam wing length = 2*b, mass = 0, EI = EI, support = free-free, modes = %d\n"
+                 "point left = (0, w(wing, 0))\npoint body = (b, w(wing, b))\n"
+                 "point right = (2*b, w(wing, 2*b))\n"
+                 "mass m at left\nmass M at body\nmass m at right\n"
+                 "kinetic 1/2*J*der(slope(wing, b))^2\n",
+                 EI, b, M, J, m, N);
         lg_modes *md = modes_of(s);
         CHECK(md && lg_modes_nmodes(md) == 4);
         if (!md) {
@@ -696,7 +720,8 @@ TEST(elastic_foundation_adds_k_over_m_to_omega_squared)
     const double EI = 2.0e4, l = 1.2, m = 3.0, k = 5e5;
     lg_system *s = load("param EI = %g, l = %g, m = %g, k = %g\n"
                         "beam b length = l, mass = m, EI = EI, support = clamped-free, "
-                        "modes = 8\nbeam_load b: -k*w(b, x)\n", EI, l, m, k);
+                        "modes = 8\nbeam_load b: -k*w(b, x)\n",
+                        EI, l, m, k);
     lg_modes *md = modes_of(s);
     for (int n = 1; md && n <= 8; n++) {
         double B = ref_root(LG_BEAM_CLAMPED_FREE, n);
@@ -705,7 +730,7 @@ TEST(elastic_foundation_adds_k_over_m_to_omega_squared)
     const double *K = md ? lg_modes_matrix(md, LG_MATRIX_K) : NULL;
     for (int i = 0; K && i < 8; i++)
         for (int j = 0; j < 8; j++)
-            if (i != j) CHECK(K[i * 8 + j] == 0);      /* orthogonality: exact zeros */
+            if (i != j) CHECK(K[i * 8 + j] == 0); /* orthogonality: exact zeros */
     lg_modes_free(md);
     lg_system_free(s);
 }
@@ -714,9 +739,10 @@ TEST(elastic_foundation_adds_k_over_m_to_omega_squared)
 
 TEST(stations_that_depend_on_params_follow_set)
 {
-    lg_system *s = load("param l = 2, d = 0.5, m = 1, EI = 1\n"
-                        "beam b length = l, mass = m, EI = EI, support = clamped-free, modes = 3\n"
-                        "output wd = w(b, d)\noutput sd = slope(b, d)\noutput tip = w(b, l)\n");
+    lg_system *s =
+        load("param l = 2, d = 0.5, m = 1, EI = 1\n"
+             "beam b length = l, mass = m, EI = EI, support = clamped-free, modes = 3\n"
+             "output wd = w(b, d)\noutput sd = slope(b, d)\noutput tip = w(b, l)\n");
     CHECK(s && lg_system_noutputs(s) == 3);
     if (!s) return;
     CHECK_STR(lg_system_output_name(s, 0), "wd");
@@ -732,7 +758,7 @@ TEST(stations_that_depend_on_params_follow_set)
         CHECK(lg_system_beam_field(s, 0, q, 1, 1, &x, &want[1], &err) == LG_OK);
         CHECK_NEAR(got[0], want[0], 1e-14);
         CHECK_NEAR(got[1], want[1], 1e-14);
-        CHECK_NEAR(got[2], 2 * (q[0] - q[1] + q[2]), 1e-14);  /* phi_n(1) = +-2 */
+        CHECK_NEAR(got[2], 2 * (q[0] - q[1] + q[2]), 1e-14); /* phi_n(1) = +-2 */
         lg_outputs_free(o);
         CHECK(lg_system_set_param(s, "d", 1.7, &err) == LG_OK);
     }
@@ -744,12 +770,13 @@ TEST(stations_that_depend_on_params_follow_set)
 
 TEST(beam_coordinates_come_after_every_coord)
 {
-    lg_system *s = load("param l = 1\n"
-                        "beam b length = l, mass = 1, EI = 1, support = pinned-pinned, modes = 2\n"
-                        "coord z\nkinetic 1/2*z'^2\npotential 1/2*4*z^2\n"
-                        "beam c length = 2, mass = 1, EI = 1, support = clamped-clamped, modes = 3\n"
-                        "coord y\nkinetic 1/2*y'^2\npotential 1/2*9*y^2\n"
-                        "init b_2 = 0.25, y = 1\nforce b_1: 1\n");
+    lg_system *s =
+        load("param l = 1\n"
+             "beam b length = l, mass = 1, EI = 1, support = pinned-pinned, modes = 2\n"
+             "coord z\nkinetic 1/2*z'^2\npotential 1/2*4*z^2\n"
+             "beam c length = 2, mass = 1, EI = 1, support = clamped-clamped, modes = 3\n"
+             "coord y\nkinetic 1/2*y'^2\npotential 1/2*9*y^2\n"
+             "init b_2 = 0.25, y = 1\nforce b_1: 1\n");
     CHECK(s && lg_system_ncoords(s) == 7);
     if (!s) return;
     const char *want[7] = {"z", "y", "b_1", "b_2", "c_1", "c_2", "c_3"};
@@ -775,7 +802,9 @@ static void expect_error(const char *text, const char *where, const char *what)
     lg_status st = lg_system_load("bad.lgr", text, strlen(text), &s, &err);
     CHECK(st == LG_ERR_MODEL);
     bool ok = err && strstr(err, where) && strstr(err, what);
-    if (!ok) fprintf(stderr, "for:\n%s\nwanted %s ... %s, got:\n%s\n", text, where, what, err ? err : "(none)");
+    if (!ok)
+        fprintf(stderr, "for:\n%s\nwanted %s ... %s, got:\n%s\n", text, where, what,
+                err ? err : "(none)");
     CHECK(ok);
     lg_string_free(err);
     lg_system_free(s);
@@ -785,30 +814,36 @@ static void expect_error(const char *text, const char *where, const char *what)
 
 TEST(beam_errors_are_located)
 {
-    expect_error("beam b length = 1, mass = 1, EI = 1, modes = 2\n", "bad.lgr:1:6:",
-                 "has no support");
+    expect_error("beam b length = 1, mass = 1, EI = 1, modes = 2\n",
+                 "bad.lgr:1:6:", "has no support");
     expect_error("beam b length = 1, mass = 1, EI = 1, support = clamped-hinged, modes = 2\n",
                  "bad.lgr:1:48:", "expected a support");
     expect_error("beam b length = 1, mass = 1, EI = 1, support = clamped-free, modes = 2, "
-                 "basis = sine\n", "bad.lgr:1:81:", "pinned-pinned beam only");
+                 "basis = sine\n",
+                 "bad.lgr:1:81:", "pinned-pinned beam only");
     expect_error("beam b length = 1, mass = 1, EI = 1, support = clamped-free, modes = 2.5\n",
                  "bad.lgr:1:70:", "whole number");
     expect_error("beam b length = 0, mass = 1, EI = 1, support = clamped-free, modes = 2\n",
                  "bad.lgr:1:17:", "must be positive");
     expect_error("beam b length = 1, mass = 1, mass = 2\n", "bad.lgr:1:30:", "already given");
-    expect_error("param x = 1\nbeam b length = 1, mass = 1 + x, EI = 1, support = clamped-free, "
-                 "modes = 2\n", "bad.lgr:2:31:", "x is the position along the beam");
+    expect_error(
+        "param x = 1\nbeam b length = 1, mass = 1 + x, EI = 1, support = clamped-free, "
+        "modes = 2\n",
+        "bad.lgr:2:31:", "x is the position along the beam");
     expect_error("coord q\nbeam b length = 1, mass = q, EI = 1, support = clamped-free, "
-                 "modes = 2\n", "bad.lgr:2:27:", "may use only numbers, x");
+                 "modes = 2\n",
+                 "bad.lgr:2:27:", "may use only numbers, x");
     expect_error(BEAM "\ncoord q\nkinetic w(q, 1)*q'^2\n", "bad.lgr:3:11:", "not a beam");
     expect_error(BEAM "\ncoord q\nkinetic w(b, 2)*q'^2\n", "bad.lgr:3:14:", "not on the beam");
-    expect_error(BEAM "\nkinetic w(b, b_1')*b_1'^2\n", "bad.lgr:2:14:", "depends on a velocity");
+    expect_error(BEAM "\nkinetic w(b, b_1')*b_1'^2\n",
+                 "bad.lgr:2:14:", "depends on a velocity");
     expect_error("coord b_2\n" BEAM "\n", "bad.lgr:2:6:", "'b_2' is already declared");
     expect_error(BEAM "\nparam b_1 = 3\n", "bad.lgr:2:7:", "already declared");
     expect_error(BEAM "\nbeam_load c: 1\n", "bad.lgr:2:11:", "unknown beam");
     expect_error(BEAM "\nkinetic b\n", "bad.lgr:2:9:", "is a beam");
     expect_error(BEAM "\nparam p = w(b, 1)\n", "bad.lgr:2:11:", "may use only numbers");
-    expect_error("coord q\nkinetic w(b, 1)*q'^2\n", "bad.lgr:2:9:", "w() needs a beam declared");
+    expect_error("coord q\nkinetic w(b, 1)*q'^2\n",
+                 "bad.lgr:2:9:", "w() needs a beam declared");
 }
 
 TEST(allocation_failures_are_clean)

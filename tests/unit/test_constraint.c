@@ -36,12 +36,12 @@
  *     constrained simulate (with the projection) is a clean error or the
  *     same result (leaks: under ASan).
  */
+#include "base/alloc.h"
 #include "harness.h"
 #include "lagrange.h"
-#include "base/alloc.h"
 #include "mech/constraint.h"
-#include "num/dae.h"
 #include "model/model.h"
+#include "num/dae.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -194,7 +194,8 @@ static const struct bad_case {
     {"coord x\nconstraint (x, 1)", 2, 12, "a constraint is a scalar"},
     {"coord x\nconstraint y", 2, 12, "unknown name 'y'"},
     {"coord x, y\nconstraint x^2 + y^2 - 1", 2, 12, "the Jacobian of constraint 1 vanishes"},
-    {"coord x, y\nconstraint x - y\n\nconstraint 2*x - 2*y", 4, 12, "constraint 2 is redundant"},
+    {"coord x, y\nconstraint x - y\n\nconstraint 2*x - 2*y", 4, 12,
+     "constraint 2 is redundant"},
     {"coord x, y\nconstraint x + y - 1\nconstraint x + y - 2", 3, 12, "or contradicts"},
     {"coord x\nconstraint x\nconstraint x - 1", 3, 12, "constraint 2 is one too many"},
     {"coord x\nconstraint sqrt(x) - 1", 2, 12, "not finite at the initial state"},
@@ -235,7 +236,7 @@ TEST(rank_test_in_statement_order)
     CHECK(lg_cons_first_dependent(2, 3, apart) == -1);
     const double zero_first[] = {0, 0, 0, 1, 0, 0};
     CHECK(lg_cons_first_dependent(2, 3, zero_first) == 0);
-    const double third_of_two[] = {1, 0, 0, 1, 1, 1};  /* 3 rows of 2 columns */
+    const double third_of_two[] = {1, 0, 0, 1, 1, 1}; /* 3 rows of 2 columns */
     CHECK(lg_cons_first_dependent(3, 2, third_of_two) == 2);
 }
 
@@ -311,8 +312,9 @@ TEST(jacobian_and_acceleration_level_against_finite_differences)
     lg_state st = {q0, v0, t0};
     CHECK(lg_system_eval_constraints(s, st, c, G, gamma, NULL) == LG_OK);
     const double h = 1e-4, hq = 1e-6;
-    double d2 = (c_along(s, 0, q0, v0, a, t0, h) - 2 * c[0] + c_along(s, 0, q0, v0, a, t0, -h)) /
-                (h * h);
+    double d2 =
+        (c_along(s, 0, q0, v0, a, t0, h) - 2 * c[0] + c_along(s, 0, q0, v0, a, t0, -h)) /
+        (h * h);
     CHECK_NEAR(d2, G[0] * a[0] + G[1] * a[1] - gamma[0], 1e-6);
     double d1 = (c_along(s, 1, q0, v0, a, t0, h) - c_along(s, 1, q0, v0, a, t0, -h)) / (2 * h);
     CHECK_NEAR(d1, G[2] * a[0] + G[3] * a[1] - gamma[1], 1e-7);
@@ -327,7 +329,7 @@ TEST(jacobian_and_acceleration_level_against_finite_differences)
         CHECK(lg_system_eval_constraints(s, sm, cm, NULL, NULL, NULL) == LG_OK);
         CHECK_NEAR((cp[0] - cm[0]) / (2 * hq), G[k], 1e-8);
         double vp[2] = {v0[0], v0[1]};
-        vp[k] += 1.0;       /* c is linear in the velocities: exact */
+        vp[k] += 1.0; /* c is linear in the velocities: exact */
         lg_state sv = {q0, vp, t0};
         CHECK(lg_system_eval_constraints(s, sv, cp, NULL, NULL, NULL) == LG_OK);
         CHECK_NEAR(cp[1] - c[1], G[2 + k], 1e-13);
@@ -406,21 +408,19 @@ TEST(dae_core_keeps_both_constraint_levels)
 
 /* ---- the pendulum in Cartesian coordinates ------------------------------------------ */
 
-static const char pendulum_xy[] =
-    "param m = 1.5, l = 0.8, g = 9.81\n"
-    "coord x, y\n"
-    "point p = (x, y)\n"
-    "mass m at p\n"
-    "gravity (0, -g)\n"
-    "constraint x^2 + y^2 - l^2\n"
-    "init x = l*sin(0.5), y = -l*cos(0.5)\n";
+static const char pendulum_xy[] = "param m = 1.5, l = 0.8, g = 9.81\n"
+                                  "coord x, y\n"
+                                  "point p = (x, y)\n"
+                                  "mass m at p\n"
+                                  "gravity (0, -g)\n"
+                                  "constraint x^2 + y^2 - l^2\n"
+                                  "init x = l*sin(0.5), y = -l*cos(0.5)\n";
 
-static const char pendulum_th[] =
-    "param m = 1.5, l = 0.8, g = 9.81\n"
-    "coord th\n"
-    "kinetic 1/2*m*l^2*th'^2\n"
-    "potential -m*g*l*cos(th)\n"
-    "init th = 0.5\n";
+static const char pendulum_th[] = "param m = 1.5, l = 0.8, g = 9.81\n"
+                                  "coord th\n"
+                                  "kinetic 1/2*m*l^2*th'^2\n"
+                                  "potential -m*g*l*cos(th)\n"
+                                  "init th = 0.5\n";
 
 static const double PM = 1.5, PL = 0.8, PG = 9.81;
 
@@ -502,7 +502,7 @@ TEST(pendulum_constraints_do_not_drift_over_100_s)
 {
     lg_system *s = load(pendulum_xy);
     run r;
-    bool ok = s && simulate(s, 100, 0.05, 0, 0, &r, NULL);     /* default tolerances */
+    bool ok = s && simulate(s, 100, 0.05, 0, 0, &r, NULL); /* default tolerances */
     CHECK(ok);
     if (ok) {
         double dc = 0, dw = 0, e0 = row_at(&r, 0)[6] + row_at(&r, 0)[7], de = 0;
@@ -524,11 +524,10 @@ TEST(pendulum_constraints_do_not_drift_over_100_s)
 
 TEST(initial_values_are_projected_with_a_note)
 {
-    static const char text[] =
-        "param m = 1.5, l = 0.8, g = 9.81\n"
-        "coord x, y\npoint p = (x, y)\nmass m at p\ngravity (0, -g)\n"
-        "constraint x^2 + y^2 - l^2\n"
-        "init x = 0.5, y = -0.6, x' = 1, y' = 1\n";
+    static const char text[] = "param m = 1.5, l = 0.8, g = 9.81\n"
+                               "coord x, y\npoint p = (x, y)\nmass m at p\ngravity (0, -g)\n"
+                               "constraint x^2 + y^2 - l^2\n"
+                               "init x = 0.5, y = -0.6, x' = 1, y' = 1\n";
     lg_system *s = load(text);
     run r;
     lg_sim_stats stats;
@@ -573,13 +572,12 @@ static const char double_xy[] =
     "init x1 = l1*sin(0.5), y1 = -l1*cos(0.5)\n"
     "init x2 = l1*sin(0.5) + l2*sin(0.3), y2 = -l1*cos(0.5) - l2*cos(0.3)\n";
 
-static const char double_th[] =
-    "param m1 = 1, m2 = 1, l1 = 1, l2 = 1, g = 9.81\n"
-    "coord th1, th2\n"
-    "point p1 = (l1*sin(th1), -l1*cos(th1))\n"
-    "point p2 = p1 + (l2*sin(th2), -l2*cos(th2))\n"
-    "mass m1 at p1\nmass m2 at p2\ngravity (0, -g)\n"
-    "init th1 = 0.5, th2 = 0.3\n";
+static const char double_th[] = "param m1 = 1, m2 = 1, l1 = 1, l2 = 1, g = 9.81\n"
+                                "coord th1, th2\n"
+                                "point p1 = (l1*sin(th1), -l1*cos(th1))\n"
+                                "point p2 = p1 + (l2*sin(th2), -l2*cos(th2))\n"
+                                "mass m1 at p1\nmass m2 at p2\ngravity (0, -g)\n"
+                                "init th1 = 0.5, th2 = 0.3\n";
 
 TEST(double_pendulum_against_its_angle_twin)
 {
@@ -685,13 +683,12 @@ TEST(driven_end_response_and_driving_force)
     /* x1 = a sin(W t) imposed; m2 x2'' = k (x1 - x2) from rest:
        x2 = A (sin W t - (W/w0) sin w0 t), A = a w0^2/(w0^2 - W^2); the
        driving force lambda = m1 x1'' - k (x2 - x1) */
-    static const char text[] =
-        "param m1 = 2, m2 = 0.5, k = 50, a = 0.1, W = 3\n"
-        "coord x1, x2\n"
-        "kinetic 1/2*m1*x1'^2 + 1/2*m2*x2'^2\n"
-        "potential 1/2*k*(x2 - x1)^2\n"
-        "constraint x1 - a*sin(W*t)\n"
-        "init x1' = a*W\n";
+    static const char text[] = "param m1 = 2, m2 = 0.5, k = 50, a = 0.1, W = 3\n"
+                               "coord x1, x2\n"
+                               "kinetic 1/2*m1*x1'^2 + 1/2*m2*x2'^2\n"
+                               "potential 1/2*k*(x2 - x1)^2\n"
+                               "constraint x1 - a*sin(W*t)\n"
+                               "init x1' = a*W\n";
     const double m1 = 2, m2 = 0.5, k = 50, a = 0.1, W = 3, w0 = sqrt(k / m2);
     const double A = a * w0 * w0 / (w0 * w0 - W * W);
     lg_system *s = load(text);
@@ -771,13 +768,12 @@ TEST(knife_edge_on_an_incline)
        (cos th, sin th), no sideways slip: x' sin th - y' cos th = 0.  From
        rest with th' = w: th = w t, x = c sin^2(w t),
        y = c (w t - sin(2 w t)/2), c = g sin(alpha)/(2 w^2) */
-    static const char text[] =
-        "param m = 1.2, I = 0.05, g = 9.81, alpha = 0.3\n"
-        "coord x, y, th\n"
-        "kinetic 1/2*m*(x'^2 + y'^2) + 1/2*I*th'^2\n"
-        "potential -m*g*sin(alpha)*x\n"
-        "constraint x'*sin(th) - y'*cos(th)\n"
-        "init th' = 2\n";
+    static const char text[] = "param m = 1.2, I = 0.05, g = 9.81, alpha = 0.3\n"
+                               "coord x, y, th\n"
+                               "kinetic 1/2*m*(x'^2 + y'^2) + 1/2*I*th'^2\n"
+                               "potential -m*g*sin(alpha)*x\n"
+                               "constraint x'*sin(th) - y'*cos(th)\n"
+                               "init th' = 2\n";
     const double g = 9.81, alpha = 0.3, w = 2, c = g * sin(alpha) / (2 * w * w);
     lg_system *s = load(text);
     run r;
@@ -892,11 +888,10 @@ TEST(refusals_and_the_plain_path)
  * else the first failing status; *rows and *lambda0 the results. */
 static int pipeline(long *rows, double *lambda0)
 {
-    static const char text[] =
-        "param m = 1.5, l = 0.8, g = 9.81\n"
-        "coord x, y\npoint p = (x, y)\nmass m at p\ngravity (0, -g)\n"
-        "constraint x^2 + y^2 - l^2\n"
-        "init x = 0.5, y = -0.6\n";
+    static const char text[] = "param m = 1.5, l = 0.8, g = 9.81\n"
+                               "coord x, y\npoint p = (x, y)\nmass m at p\ngravity (0, -g)\n"
+                               "constraint x^2 + y^2 - l^2\n"
+                               "init x = 0.5, y = -0.6\n";
     lg_system *s = NULL;
     char *err = NULL;
     lg_status st = lg_system_load("oom.lgr", text, strlen(text), &s, &err);

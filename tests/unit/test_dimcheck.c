@@ -12,8 +12,8 @@
 #include "base/diag.h"
 #include "mech/dimcheck.h"
 #include "mech/eom.h"
-#include "sym/expr.h"
 #include "model/model.h"
+#include "sym/expr.h"
 #include "sym/print.h"
 #include "sym/units.h"
 
@@ -102,16 +102,16 @@ static int derive(fixture *f)
 }
 
 /* Shorthands over the fixture's arena. */
-#define AR (f->m.ar)
-#define NUM(x) lg_ex_num(AR, (x))
-#define RAT(p, q) lg_ex_rat(AR, (p), (q))
-#define ADD(x, y) lg_ex_add(AR, (x), (y))
-#define SUB(x, y) lg_ex_sub(AR, (x), (y))
-#define MUL(x, y) lg_ex_mul(AR, (x), (y))
-#define DIV(x, y) lg_ex_div(AR, (x), (y))
+#define AR         (f->m.ar)
+#define NUM(x)     lg_ex_num(AR, (x))
+#define RAT(p, q)  lg_ex_rat(AR, (p), (q))
+#define ADD(x, y)  lg_ex_add(AR, (x), (y))
+#define SUB(x, y)  lg_ex_sub(AR, (x), (y))
+#define MUL(x, y)  lg_ex_mul(AR, (x), (y))
+#define DIV(x, y)  lg_ex_div(AR, (x), (y))
 #define POWI(x, n) lg_ex_powi(AR, (x), (n))
-#define FN(fn, x) lg_ex_fn1(AR, (fn), (x))
-#define HALF(x) MUL(RAT(1, 2), (x))
+#define FN(fn, x)  lg_ex_fn1(AR, (fn), (x))
+#define HALF(x)    MUL(RAT(1, 2), (x))
 
 static bool dim_is(lg_dim d, int m, int l, int t)
 {
@@ -131,7 +131,10 @@ static char *report(fixture *f)
     return s;
 }
 
-static bool contains(const char *hay, const char *needle) { return hay && strstr(hay, needle) != NULL; }
+static bool contains(const char *hay, const char *needle)
+{
+    return hay && strstr(hay, needle) != NULL;
+}
 
 /* ---- the source's Example 2 -------------------------------------------------- */
 
@@ -228,7 +231,8 @@ TEST(wrong_stiffness_makes_V_inconsistent)
     CHECK(d.V.verdict == LG_DIMCHECK_INCONSISTENT && !d.V.known);
     CHECK(d.T.verdict == LG_DIMCHECK_OK);
     /* K22 = 4 EI/l^2: N, and K22 q2 q2 is not energy; K11, K12 unchanged. */
-    CHECK(d.K[3].known && dim_is(d.K[3].dim, 1, 1, -2) && d.K[3].verdict == LG_DIMCHECK_MISMATCH);
+    CHECK(d.K[3].known && dim_is(d.K[3].dim, 1, 1, -2) &&
+          d.K[3].verdict == LG_DIMCHECK_MISMATCH);
     CHECK(d.K[0].verdict == LG_DIMCHECK_OK && d.K[1].verdict == LG_DIMCHECK_OK);
     lg_dimcheck_free(&d);
     char *r = report(f);
@@ -302,7 +306,8 @@ TEST(sin_of_a_length_is_reported)
     CHECK(d.T.verdict == LG_DIMCHECK_OK);
     lg_dimcheck_free(&d);
     char *r = report(f);
-    CHECK(contains(r, "problem: V: cos(x): the argument of cos has dimension m; it must be dimensionless\n"));
+    CHECK(contains(r, "problem: V: cos(x): the argument of cos has dimension m; it must be "
+                      "dimensionless\n"));
     free(r);
     fx_free(f);
 }
@@ -314,7 +319,8 @@ TEST(coordinate_units_are_inferred)
 {
     fixture fs, *f = &fs;
     fx_init(f);
-    lg_ex m = param(f, "m", 2, "kg"), k = param(f, "k", 100, "N/m"), g = param(f, "g", 9.81, "m/s^2");
+    lg_ex m = param(f, "m", 2, "kg"), k = param(f, "k", 100, "N/m"),
+          g = param(f, "g", 9.81, "m/s^2");
     lg_ex F = param(f, "F", 1, "N");
     lg_ex x = coord(f, "x", "x'", NULL);
     lg_ex y = coord(f, "y", "y'", NULL);
@@ -330,12 +336,15 @@ TEST(coordinate_units_are_inferred)
     CHECK(d.coords[2].source == LG_DIMCHECK_NO_UNIT);
     CHECK(d.problems == 0);
     CHECK(d.T.verdict == LG_DIMCHECK_OK && d.V.verdict == LG_DIMCHECK_OK);
-    CHECK(d.Q[2].verdict == LG_DIMCHECK_UNKNOWN && d.Q[2].known && dim_is(d.Q[2].dim, 1, 1, -2));
+    CHECK(d.Q[2].verdict == LG_DIMCHECK_UNKNOWN && d.Q[2].known &&
+          dim_is(d.Q[2].dim, 1, 1, -2));
     CHECK(d.unchecked == 1);
     CHECK(d.nmissing == 1 && d.missing[0] == f->coords[2].q);
     lg_dimcheck_free(&d);
     char *r = report(f);
-    CHECK(contains(r, "x: m (length, inferred from T)    y: m (length, inferred from V)    z: no unit\n"));
+    CHECK(contains(
+        r,
+        "x: m (length, inferred from T)    y: m (length, inferred from V)    z: no unit\n"));
     CHECK(contains(r, "Q[z]*z: not checked (z has no unit) (Q[z]: N)\n"));
     CHECK(contains(r, "verdict: partly checked (no unit: coordinate z)\n"));
     free(r);
@@ -390,7 +399,9 @@ static void pendulum(fixture *f, bool mixed_point)
     lg_ex l1 = param(f, "l1", 1, "m"), l2 = param(f, "l2", 1, "m");
     lg_ex g = param(f, "g", 9.81, "m/s^2");
     lg_ex th1 = coord(f, "th1", "th1'", "rad"), th2 = coord(f, "th2", "th2'", "rad");
-    lg_vec p1 = {2, {MUL(l1, FN(LG_FN_SIN, th1)), lg_ex_neg(AR, MUL(l1, FN(LG_FN_COS, th1))), LG_EX_NONE}};
+    lg_vec p1 = {
+        2,
+        {MUL(l1, FN(LG_FN_SIN, th1)), lg_ex_neg(AR, MUL(l1, FN(LG_FN_COS, th1))), LG_EX_NONE}};
     lg_ex y2 = mixed_point ? lg_ex_neg(AR, MUL(POWI(l2, 2), FN(LG_FN_COS, th2)))
                            : lg_ex_neg(AR, MUL(l2, FN(LG_FN_COS, th2)));
     lg_vec p2 = {2, {ADD(p1.c[0], MUL(l2, FN(LG_FN_SIN, th2))), ADD(p1.c[1], y2), LG_EX_NONE}};
@@ -441,7 +452,8 @@ TEST(point_of_mixed_dimension_is_reported)
     CHECK(d.problems >= 1);
     bool sum_in_y = false;
     for (int i = 0; i < d.nlist; i++)
-        sum_in_y = sum_in_y || (d.list[i].kind == LG_DIMCHECK_SUM && contains(d.list[i].text, "m^2"));
+        sum_in_y =
+            sum_in_y || (d.list[i].kind == LG_DIMCHECK_SUM && contains(d.list[i].text, "m^2"));
     CHECK(sum_in_y);
     CHECK(d.T.verdict == LG_DIMCHECK_INCONSISTENT || d.T.verdict == LG_DIMCHECK_MISMATCH);
     lg_dimcheck_free(&d);
@@ -503,7 +515,9 @@ TEST(load_at_a_point)
     CHECK(d.Q[0].verdict == LG_DIMCHECK_OK && dim_is(d.Q[0].dim, 1, 1, -2));
     CHECK(d.T.verdict == LG_DIMCHECK_OK);
     CHECK(d.problems == 1 && d.list[0].kind == LG_DIMCHECK_VECTOR);
-    CHECK(d.nlist == 1 && strncmp(d.list[0].text, "load at p: component 2 has dimension kg*m/s, component 1 N", 58) == 0);
+    CHECK(d.nlist == 1 &&
+          strncmp(d.list[0].text, "load at p: component 2 has dimension kg*m/s, component 1 N",
+                  58) == 0);
     lg_dimcheck_free(&d);
     fx_free(f);
 }
@@ -514,9 +528,10 @@ TEST(params_defined_by_params)
 {
     fixture fs, *f = &fs;
     fx_init(f);
-    lg_ex EI = param(f, "EI", 2e4, "N*m^2"), l = param(f, "l", 1.2, "m"), m = param(f, "m", 3, "kg");
-    lg_ex K = param_def(f, "K", DIV(MUL(NUM(12), EI), POWI(l, 3)), NULL);          /* N/m */
-    param_def(f, "K2", DIV(EI, POWI(l, 2)), "N/m");                               /* N: wrong */
+    lg_ex EI = param(f, "EI", 2e4, "N*m^2"), l = param(f, "l", 1.2, "m"),
+          m = param(f, "m", 3, "kg");
+    lg_ex K = param_def(f, "K", DIV(MUL(NUM(12), EI), POWI(l, 3)), NULL); /* N/m */
+    param_def(f, "K2", DIV(EI, POWI(l, 2)), "N/m");                       /* N: wrong */
     lg_ex x = coord(f, "x", "x'", "m");
     f->m.T = HALF(MUL(m, POWI(vel(f, 0), 2)));
     f->m.V = HALF(MUL(K, POWI(x, 2)));
@@ -526,7 +541,9 @@ TEST(params_defined_by_params)
     CHECK(d.V.verdict == LG_DIMCHECK_OK);
     CHECK(d.K[0].known && dim_is(d.K[0].dim, 1, 0, -2));
     CHECK(d.problems == 1 && d.list[0].kind == LG_DIMCHECK_PARAM);
-    CHECK(d.nlist == 1 && strncmp(d.list[0].text, "param K2: its definition has dimension N but its unit [N/m]", 59) == 0);
+    CHECK(d.nlist == 1 &&
+          strncmp(d.list[0].text,
+                  "param K2: its definition has dimension N but its unit [N/m]", 59) == 0);
     lg_dimcheck_free(&d);
     fx_free(f);
 }
@@ -583,11 +600,16 @@ TEST(expression_rules)
     lg_dim d;
     bool partial;
     char msg[200];
-    struct { lg_ex e; int rc; int m, l, t; bool partial; } cases[] = {
-        {ADD(L, H), 1, 0, 1, 0, false},                           /* m + m              */
-        {ADD(L, NUM(1)), -1, 0, 0, 0, false},                     /* m + 1: mismatch    */
-        {ADD(L, tau), -1, 0, 0, 0, false},                        /* m + s              */
-        {MUL(L, DIV(E, tau)), 1, 1, 3, -3, false},                /* m * J / s          */
+    struct {
+        lg_ex e;
+        int rc;
+        int m, l, t;
+        bool partial;
+    } cases[] = {
+        {ADD(L, H), 1, 0, 1, 0, false},            /* m + m              */
+        {ADD(L, NUM(1)), -1, 0, 0, 0, false},      /* m + 1: mismatch    */
+        {ADD(L, tau), -1, 0, 0, 0, false},         /* m + s              */
+        {MUL(L, DIV(E, tau)), 1, 1, 3, -3, false}, /* m * J / s          */
         {POWI(L, -2), 1, 0, -2, 0, false},
         {lg_ex_fn2(AR, LG_FN_ATAN2, L, H), 1, 0, 0, 0, false},    /* atan2(m, m)        */
         {lg_ex_fn2(AR, LG_FN_ATAN2, L, tau), -1, 0, 0, 0, false}, /* atan2(m, s)        */
@@ -595,17 +617,18 @@ TEST(expression_rules)
         {FN(LG_FN_EXP, DIV(t, tau)), 1, 0, 0, 0, false},          /* exp(s/s)           */
         {FN(LG_FN_EXP, t), -1, 0, 0, 0, false},                   /* exp(s)             */
         {FN(LG_FN_LOG, DIV(L, H)), 1, 0, 0, 0, false},
-        {FN(LG_FN_SIN, c), 1, 0, 0, 0, true},                     /* sin(unknown)       */
-        {MUL(c, L), 0, 0, 0, 0, false},                           /* unknown * m        */
-        {ADD(MUL(c, L), H), 1, 0, 1, 0, true},                    /* unknown term + m   */
-        {lg_ex_pow(AR, L, DIV(t, tau)), -1, 0, 0, 0, false},      /* m^(t/tau)          */
-        {lg_ex_pow(AR, NUM(2), t), -1, 0, 0, 0, false},           /* 2^t                */
-        {lg_ex_pow(AR, NUM(2), DIV(t, tau)), 1, 0, 0, 0, false},  /* 2^(t/tau)          */
+        {FN(LG_FN_SIN, c), 1, 0, 0, 0, true},                    /* sin(unknown)       */
+        {MUL(c, L), 0, 0, 0, 0, false},                          /* unknown * m        */
+        {ADD(MUL(c, L), H), 1, 0, 1, 0, true},                   /* unknown term + m   */
+        {lg_ex_pow(AR, L, DIV(t, tau)), -1, 0, 0, 0, false},     /* m^(t/tau)          */
+        {lg_ex_pow(AR, NUM(2), t), -1, 0, 0, 0, false},          /* 2^t                */
+        {lg_ex_pow(AR, NUM(2), DIV(t, tau)), 1, 0, 0, 0, false}, /* 2^(t/tau)          */
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         d = lg_dim_invalid();
         int rc = expr_msg(ctx, cases[i].e, &d, &partial, msg, sizeof msg);
-        if (rc != cases[i].rc) fprintf(stderr, "case %zu: rc %d, expected %d (%s)\n", i, rc, cases[i].rc, msg);
+        if (rc != cases[i].rc)
+            fprintf(stderr, "case %zu: rc %d, expected %d (%s)\n", i, rc, cases[i].rc, msg);
         CHECK(rc == cases[i].rc);
         if (rc == 1) {
             CHECK(dim_is(d, cases[i].m, cases[i].l, cases[i].t));
@@ -646,7 +669,8 @@ static bool parse_and_check(parsed *p, const char *text)
         lg_diags_print(&p->diags, stderr);
         return false;
     }
-    if (lg_eom_derive(p->m, &p->e, &err) != 0 || lg_dimcheck_run(p->m, p->e, &p->d, NULL) != 0) return false;
+    if (lg_eom_derive(p->m, &p->e, &err) != 0 || lg_dimcheck_run(p->m, p->e, &p->d, NULL) != 0)
+        return false;
     lg_strbuf b;
     lg_strbuf_init(&b);
     int rc = lg_dimcheck_write(p->m, &p->d, &b, NULL);
@@ -664,16 +688,16 @@ static void parsed_free(parsed *p)
     lg_diags_clear(&p->diags);
 }
 
-#define EXAMPLE2_HEAD                                                              \
-    "param EI = 2.0e4 [N*m^2]\n"                                                   \
-    "param l  = 1.2   [m]\n"                                                       \
-    "param m  = 3.0   [kg]\n"                                                      \
-    "param I  = 0.02  [kg*m^2]\n"                                                  \
-    "let K11 = 12*EI/l^3\n"                                                        \
-    "let K12 = -6*EI/l^2\n"                                                        \
-    "let K22 = 4*EI/l\n"                                                           \
-    "coord q1 [m], q2 [rad]\n"                                                     \
-    "kinetic   1/2*m*q1'^2 + 1/2*I*q2'^2\n"                                        \
+#define EXAMPLE2_HEAD                       \
+    "param EI = 2.0e4 [N*m^2]\n"            \
+    "param l  = 1.2   [m]\n"                \
+    "param m  = 3.0   [kg]\n"               \
+    "param I  = 0.02  [kg*m^2]\n"           \
+    "let K11 = 12*EI/l^3\n"                 \
+    "let K12 = -6*EI/l^2\n"                 \
+    "let K22 = 4*EI/l\n"                    \
+    "coord q1 [m], q2 [rad]\n"              \
+    "kinetic   1/2*m*q1'^2 + 1/2*I*q2'^2\n" \
     "potential 1/2*K11*q1^2 + K12*q1*q2 + 1/2*K22*q2^2\n"
 
 /* The contract's text: the force 10*sin(30*t) is written without units, so
@@ -696,15 +720,17 @@ TEST(contract_example2_text)
 TEST(example2_text_with_force_units)
 {
     parsed p;
-    CHECK(parse_and_check(&p, EXAMPLE2_HEAD "param F0 = 10 [N], w = 30 [rad/s]\n"
-                                            "force q1: F0*sin(w*t)\nforce q2: 0.1*F0*l*cos(w*t)\n"));
+    CHECK(parse_and_check(&p, EXAMPLE2_HEAD
+                          "param F0 = 10 [N], w = 30 [rad/s]\n"
+                          "force q1: F0*sin(w*t)\nforce q2: 0.1*F0*l*cos(w*t)\n"));
     CHECK(p.d.problems == 0 && p.d.unchecked == 0);
     CHECK(contains(p.report, "  verdict: consistent\n"));
     parsed_free(&p);
 
     CHECK(parse_and_check(&p, EXAMPLE2_HEAD "param F0 = 10 [N]\nforce q1: F0*sin(30*t)\n"));
     CHECK(p.d.problems == 1 && p.d.nlist == 1 && p.d.list[0].kind == LG_DIMCHECK_FN_ARG);
-    CHECK(contains(p.report, "problem: Q[q1]: sin(30*t): the argument of sin has dimension s"));
+    CHECK(
+        contains(p.report, "problem: Q[q1]: sin(30*t): the argument of sin has dimension s"));
     parsed_free(&p);
 
     /* A moment on the angle written as a force: N*rad is not J. */
@@ -718,8 +744,9 @@ TEST(example2_text_with_force_units)
 TEST(number_added_to_a_length)
 {
     parsed p;
-    CHECK(parse_and_check(&p, "param m = 1 [kg], k = 2 [N/m]\ncoord x [m]\nkinetic 1/2*m*x'^2\n"
-                              "potential 1/2*k*(x + 1)^2\n"));
+    CHECK(parse_and_check(&p,
+                          "param m = 1 [kg], k = 2 [N/m]\ncoord x [m]\nkinetic 1/2*m*x'^2\n"
+                          "potential 1/2*k*(x + 1)^2\n"));
     CHECK(p.d.problems == 1 && p.d.nlist == 1 && p.d.list[0].kind == LG_DIMCHECK_SUM);
     CHECK(contains(p.report, "problem: V: terms of unlike dimension in a sum: "));
     CHECK(p.d.V.verdict == LG_DIMCHECK_INCONSISTENT);
@@ -752,7 +779,7 @@ TEST(out_of_memory_is_clean)
         lg_strbuf_free(&b);
         fx_free(f);
     }
-    CHECK(failures > 20);   /* the analysis allocates more than that: each point failed */
+    CHECK(failures > 20); /* the analysis allocates more than that: each point failed */
     CHECK(successes == 1);
 }
 

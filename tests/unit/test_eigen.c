@@ -16,8 +16,7 @@ static void chain(int N, double m, double k, bool grounded, double *M, double *K
     for (int i = 0; i < N; i++) {
         M[i * N + i] = m;
         double kd = 0.0;
-        if (i > 0 || grounded)
-            kd += k;
+        if (i > 0 || grounded) kd += k;
         if (i + 1 < N) {
             kd += k;
             K[i * N + i + 1] = K[(i + 1) * N + i] = -k;
@@ -26,7 +25,7 @@ static void chain(int N, double m, double k, bool grounded, double *M, double *K
     }
 }
 
-static double fixed_free_omega(int N, double m, double k, int j)   /* j = 1..N */
+static double fixed_free_omega(int N, double m, double k, int j) /* j = 1..N */
 {
     return 2.0 * sqrt(k / m) * sin((2.0 * j - 1.0) * PI / (2.0 * (2.0 * N + 1.0)));
 }
@@ -36,8 +35,7 @@ static bool dominant_positive(const double *phi, int n)
 {
     int p = 0;
     for (int i = 1; i < n; i++)
-        if (fabs(phi[i]) > fabs(phi[p]) * (1.0 + 1e-8))
-            p = i;
+        if (fabs(phi[i]) > fabs(phi[p]) * (1.0 + 1e-8)) p = i;
     return phi[p] > 0.0;
 }
 
@@ -46,14 +44,11 @@ static bool dominant_positive(const double *phi, int n)
 static double eig_residual(int n, const double *M, const double *K, const lg_eig_mode *md)
 {
     double w2 = md->eig_re, worst = 0.0, kmax = 0.0, pmax = 0.0;
-    for (int i = 0; i < n * n; i++)
-        kmax = fmax(kmax, fabs(K[i]));
-    for (int i = 0; i < n; i++)
-        pmax = fmax(pmax, fabs(md->shape[i]));
+    for (int i = 0; i < n * n; i++) kmax = fmax(kmax, fabs(K[i]));
+    for (int i = 0; i < n; i++) pmax = fmax(pmax, fabs(md->shape[i]));
     for (int i = 0; i < n; i++) {
         double r = 0.0;
-        for (int j = 0; j < n; j++)
-            r += (K[i * n + j] - w2 * M[i * n + j]) * md->shape[j];
+        for (int j = 0; j < n; j++) r += (K[i * n + j] - w2 * M[i * n + j]) * md->shape[j];
         worst = fmax(worst, fabs(r));
     }
     return worst / (kmax * pmax);
@@ -64,8 +59,7 @@ static void check_fixed_free(int N, double m, double k, lg_eig_method method, in
 {
     double *M = zeros(N), *K = zeros(N);
     CHECK(M && K);
-    if (!M || !K)
-        return;
+    if (!M || !K) return;
     chain(N, m, k, true, M, K);
     lg_eig_opts o = lg_eig_default_opts();
     o.method = method;
@@ -80,8 +74,7 @@ static void check_fixed_free(int N, double m, double k, lg_eig_method method, in
     }
     CHECK(r.method == expect);
     CHECK(r.nmodes == (nlowest ? nlowest : N));
-    if (r.nmodes != (nlowest ? nlowest : N))
-        goto done;
+    if (r.nmodes != (nlowest ? nlowest : N)) goto done;
     CHECK(!r.damped && r.ncondensed == 0);
     CHECK(r.ortho_residual < 1e-10);
     double worst = 0.0, worst_mass = 0.0, worst_stiff = 0.0;
@@ -90,7 +83,8 @@ static void check_fixed_free(int N, double m, double k, lg_eig_method method, in
         double exact = fixed_free_omega(N, m, k, j + 1);
         worst = fmax(worst, fabs(r.modes[j].omega - exact) / exact);
         worst_mass = fmax(worst_mass, fabs(r.modes[j].gen_mass - 1.0));
-        worst_stiff = fmax(worst_stiff, fabs(r.modes[j].gen_stiff - exact * exact) / (exact * exact));
+        worst_stiff =
+            fmax(worst_stiff, fabs(r.modes[j].gen_stiff - exact * exact) / (exact * exact));
         bad_sign += !dominant_positive(r.modes[j].shape, N);
         CHECK(!r.modes[j].rigid && !r.modes[j].unstable);
         CHECK(r.modes[j].damping_ratio == 0.0);
@@ -104,8 +98,7 @@ static void check_fixed_free(int N, double m, double k, lg_eig_method method, in
         fprintf(stderr, "  %s N=%d: omega rel %g, mass %g, stiff %g\n",
                 lg_eig_method_name(method), N, worst, worst_mass, worst_stiff);
     /* the lowest mode of a fixed-free chain: all entries one sign, growing to the tip */
-    for (int i = 1; i < N; i++)
-        CHECK(r.modes[0].shape[i] > r.modes[0].shape[i - 1]);
+    for (int i = 1; i < N; i++) CHECK(r.modes[0].shape[i] > r.modes[0].shape[i - 1]);
 done:
     lg_eig_result_free(&r);
     free(M);
@@ -171,8 +164,7 @@ TEST(two_dof_against_characteristic_equation)
         lg_err err = LG_ERR_INIT;
         CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, &err) == LG_EIG_OK);
         CHECK(r.nmodes == 2 && r.method == methods[t] && r.halfband == 1);
-        if (r.nmodes != 2)
-            continue;
+        if (r.nmodes != 2) continue;
         CHECK_REL(r.modes[0].omega, sqrt(l1), 1e-13);
         CHECK_REL(r.modes[1].omega, sqrt(l2), 1e-13);
         for (int j = 0; j < r.nmodes; j++) {
@@ -207,13 +199,11 @@ TEST(free_free_chain_rigid_mode)
         lg_err err = LG_ERR_INIT;
         CHECK(lg_eig_solve(N, M, NULL, K, &o, &r, &err) == LG_EIG_OK);
         CHECK(r.nmodes == N);
-        if (r.nmodes != N)
-            continue;
+        if (r.nmodes != N) continue;
         CHECK(r.modes[0].omega == 0.0);
         CHECK(r.modes[0].eig_re == 0.0);
         CHECK(r.modes[0].rigid && !r.modes[0].unstable);
-        for (int i = 0; i < N; i++)
-            CHECK_NEAR(r.modes[0].shape[i], 1.0 / sqrt(N * m), 1e-12);
+        for (int i = 0; i < N; i++) CHECK_NEAR(r.modes[0].shape[i], 1.0 / sqrt(N * m), 1e-12);
         for (int j = 1; j < N; j++) {
             CHECK(!r.modes[j].rigid);
             CHECK_REL(r.modes[j].omega, 2 * sqrt(k / m) * sin(j * PI / (2.0 * N)), 1e-11);
@@ -234,8 +224,7 @@ TEST(damped_single_oscillator)
     CHECK(lg_eig_solve(1, &m, &c, &k, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.damped && r.method == LG_EIG_STATE_SPACE && r.nmodes == 1);
     CHECK_STR(err.msg, "");
-    if (r.nmodes != 1)
-        return;
+    if (r.nmodes != 1) return;
     double wn = sqrt(k / m), zeta = c / (2 * sqrt(k * m));
     CHECK_REL(r.modes[0].omega, wn, 1e-12);
     CHECK_REL(r.modes[0].damping_ratio, zeta, 1e-12);
@@ -251,7 +240,7 @@ TEST(damped_single_oscillator)
 /* Overdamped: two real roots of m l^2 + c l + k, both listed, ratio +1. */
 TEST(overdamped_single_oscillator_lists_both_real_roots)
 {
-    const double m = 1.0, c = 10.0, k = 9.0;   /* roots -1 and -9 */
+    const double m = 1.0, c = 10.0, k = 9.0; /* roots -1 and -9 */
     lg_eig_result r;
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(1, &m, &c, &k, NULL, &r, &err) == LG_EIG_OK);
@@ -276,8 +265,7 @@ static void char_poly_2x2(const double *M, const double *C, const double *K, dou
             a[i][j][1] = C[2 * i + j];
             a[i][j][2] = M[2 * i + j];
         }
-    for (int d = 0; d < 5; d++)
-        p[d] = 0.0;
+    for (int d = 0; d < 5; d++) p[d] = 0.0;
     for (int u = 0; u < 3; u++)
         for (int v = 0; v < 3; v++)
             p[u + v] += a[0][0][u] * a[1][1][v] - a[0][1][u] * a[1][0][v];
@@ -308,8 +296,7 @@ TEST(damped_two_dof_against_determinant)
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(2, M, C, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2 && r.damped);
-    if (r.nmodes != 2)
-        return;
+    if (r.nmodes != 2) return;
     double complex l1 = r.modes[0].eig_re + I * r.modes[0].eig_im;
     double complex l2 = r.modes[1].eig_re + I * r.modes[1].eig_im;
     CHECK(poly_residual(p, l1) < 1e-14);
@@ -329,13 +316,12 @@ TEST(damped_two_dof_against_determinant)
          * its larger entry is 1, its real part is the contract's shape (the
          * damping is not proportional, so the phase matters) */
         double complex l = j ? l2 : l1, a[4];
-        for (int e = 0; e < 4; e++)
-            a[e] = l * l * M[e] + l * C[e] + K[e];
+        for (int e = 0; e < 4; e++) a[e] = l * l * M[e] + l * C[e] + K[e];
         double complex v[2] = {-a[1], a[0]};
         double complex piv = cabs(v[0]) >= cabs(v[1]) ? v[0] : v[1];
         CHECK_NEAR(s[0], creal(v[0] / piv), 1e-10);
         CHECK_NEAR(s[1], creal(v[1] / piv), 1e-10);
-        CHECK(fabs(cimag(v[1] / piv)) + fabs(cimag(v[0] / piv)) > 1e-3);   /* really complex */
+        CHECK(fabs(cimag(v[1] / piv)) + fabs(cimag(v[0] / piv)) > 1e-3); /* really complex */
     }
     lg_eig_result_free(&r);
 }
@@ -348,8 +334,7 @@ TEST(unstable_negative_stiffness)
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
-    if (r.nmodes != 2)
-        return;
+    if (r.nmodes != 2) return;
     CHECK_REL(r.modes[0].omega, -2.0, 1e-14);
     CHECK(r.modes[0].unstable && !r.modes[0].rigid);
     CHECK_REL(r.modes[0].eig_re, -4.0, 1e-14);
@@ -357,7 +342,7 @@ TEST(unstable_negative_stiffness)
     CHECK_REL(r.modes[1].omega, 3.0, 1e-14);
     CHECK(!r.modes[1].unstable);
     CHECK_NEAR(r.modes[0].shape[0], 1.0, 1e-15);
-    CHECK_NEAR(r.modes[1].shape[1], 0.5, 1e-15);   /* 4 * 0.5^2 = 1 */
+    CHECK_NEAR(r.modes[1].shape[1], 0.5, 1e-15); /* 4 * 0.5^2 = 1 */
     lg_eig_result_free(&r);
 }
 
@@ -374,15 +359,13 @@ TEST(singular_mass_massless_middle_node)
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(3, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.ncondensed == 1 && r.nmodes == 2);
-    if (r.nmodes != 2)
-        return;
+    if (r.nmodes != 2) return;
     CHECK(r.modes[0].omega == 0.0 && r.modes[0].rigid);
-    for (int i = 0; i < 3; i++)
-        CHECK_NEAR(r.modes[0].shape[i], 1.0 / sqrt(m1 + m3), 1e-14);
+    for (int i = 0; i < 3; i++) CHECK_NEAR(r.modes[0].shape[i], 1.0 / sqrt(m1 + m3), 1e-14);
     CHECK_REL(r.modes[1].omega, sqrt(keq * (1 / m1 + 1 / m3)), 1e-13);
     const double *p = r.modes[1].shape;
     CHECK_REL(p[1], (k1 * p[0] + k2 * p[2]) / (k1 + k2), 1e-13);
-    CHECK_REL(p[0] / p[2], -m3 / m1, 1e-13);         /* momentum balance */
+    CHECK_REL(p[0] / p[2], -m3 / m1, 1e-13); /* momentum balance */
     CHECK_NEAR(m1 * p[0] * p[0] + m3 * p[2] * p[2], 1.0, 1e-14);
     CHECK_NEAR(r.modes[1].gen_mass, 1.0, 1e-14);
     CHECK_REL(r.modes[1].gen_stiff, keq * (1 / m1 + 1 / m3), 1e-13);
@@ -402,8 +385,7 @@ TEST(singular_mass_rotated_null_space)
     CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.ncondensed == 1 && r.nmodes == 1);
     CHECK_STR(err.msg, "");
-    if (r.nmodes != 1)
-        return;
+    if (r.nmodes != 1) return;
     CHECK_REL(r.modes[0].omega, sqrt(k1 * k2 / ((k1 + k2) * m)), 1e-13);
     const double *p = r.modes[0].shape;
     CHECK_REL(p[0] / p[1], k2 / k1, 1e-13);
@@ -451,8 +433,7 @@ TEST(dense_pair_normalization_orthogonality_residual)
         CHECK_NEAR(r.modes[a].gen_mass, 1.0, 1e-10);
         CHECK_REL(r.modes[a].gen_stiff, r.modes[a].eig_re, 1e-10);
         CHECK(dominant_positive(r.modes[a].shape, n));
-        if (a > 0)
-            CHECK(r.modes[a].omega >= r.modes[a - 1].omega);
+        if (a > 0) CHECK(r.modes[a].omega >= r.modes[a - 1].omega);
         worst_res = fmax(worst_res, eig_residual(n, M, K, &r.modes[a]));
         for (int b = 0; b < a; b++) {
             double s = 0.0;
@@ -482,8 +463,7 @@ TEST(banded_agrees_with_dense_on_pentadiagonal)
             M[i * n + i + 1] = M[(i + 1) * n + i] = 1.0;
             K[i * n + i + 1] = K[(i + 1) * n + i] = -4.0;
         }
-        if (i + 2 < n)
-            K[i * n + i + 2] = K[(i + 2) * n + i] = 1.0;
+        if (i + 2 < n) K[i * n + i + 2] = K[(i + 2) * n + i] = 1.0;
     }
     lg_eig_result rb, rd;
     lg_err err = LG_ERR_INIT;
@@ -518,8 +498,7 @@ TEST(nonsymmetric_follower_force_stable)
     CHECK(lg_eig_solve(2, M, NULL, K, &o, &r, &err) == LG_EIG_OK);
     CHECK(r.method == LG_EIG_STATE_SPACE && !r.damped && r.nmodes == 2);
     CHECK_STR(r.note, "K is not symmetric: K('b', 'a') = 0.5 but K('a', 'b') = -1");
-    if (r.nmodes != 2)
-        return;
+    if (r.nmodes != 2) return;
     CHECK_REL(r.modes[0].omega, sqrt(mu1), 1e-13);
     CHECK_REL(r.modes[1].omega, sqrt(mu2), 1e-13);
     for (int j = 0; j < 2; j++) {
@@ -543,15 +522,14 @@ TEST(nonsymmetric_follower_force_stable)
 TEST(nonsymmetric_follower_force_flutter)
 {
     const double M[4] = {1, 0, 0, 1}, K[4] = {2, -2, 1, 1};
-    double complex mu = 1.5 + I * sqrt(7.0) / 2;       /* eigenvalue of K */
+    double complex mu = 1.5 + I * sqrt(7.0) / 2; /* eigenvalue of K */
     double complex l = csqrt(-mu);
     double zeta = fabs(creal(l)) / cabs(l);
     lg_eig_result r;
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
-    if (r.nmodes != 2)
-        return;
+    if (r.nmodes != 2) return;
     CHECK_REL(r.modes[0].omega, sqrt(2.0), 1e-13);
     CHECK_REL(r.modes[1].omega, sqrt(2.0), 1e-13);
     /* equal omegas: either order; one grows, one decays */
@@ -573,14 +551,13 @@ TEST(damped_massless_node_gives_infinite_eigenvalue)
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(2, M, C, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.ninfinite == 1 && r.ncondensed == 0 && r.halfband == -1);
-    double disc = m * m * k * k - 4 * m * c * c * k;   /* < 0: a complex pair */
+    double disc = m * m * k * k - 4 * m * c * c * k; /* < 0: a complex pair */
     CHECK(disc < 0);
     double complex root = (-m * k + I * sqrt(-disc)) / (2 * m * c);
     CHECK(r.nmodes == 2);
-    if (r.nmodes != 2)
-        return;
+    if (r.nmodes != 2) return;
     CHECK(r.modes[0].rigid && r.modes[0].omega == 0.0);
-    CHECK_NEAR(r.modes[0].shape[0], 1.0, 1e-12);   /* both move together */
+    CHECK_NEAR(r.modes[0].shape[0], 1.0, 1e-12); /* both move together */
     CHECK_NEAR(r.modes[0].shape[1], 1.0, 1e-12);
     CHECK_REL(r.modes[1].eig_re, creal(root), 1e-12);
     CHECK_REL(r.modes[1].eig_im, cimag(root), 1e-12);
@@ -600,15 +577,14 @@ TEST(damped_free_pair_lists_rigid_mode_once)
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(2, M, C, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
-    if (r.nmodes != 2)
-        return;
+    if (r.nmodes != 2) return;
     CHECK(r.modes[0].rigid && r.modes[0].omega == 0.0 && r.modes[0].damping_ratio == 0.0);
     CHECK_NEAR(r.modes[0].shape[0], 1.0, 1e-7);
     CHECK_NEAR(r.modes[0].shape[1], 1.0, 1e-7);
     CHECK(!r.modes[1].rigid);
     CHECK_REL(r.modes[1].eig_re, creal(root), 1e-12);
     CHECK_REL(r.modes[1].eig_im, cimag(root), 1e-12);
-    CHECK_NEAR(r.modes[1].shape[0], 1.0, 1e-15);       /* the light mass moves most */
+    CHECK_NEAR(r.modes[1].shape[0], 1.0, 1e-15); /* the light mass moves most */
     CHECK_REL(r.modes[1].shape[1], -m1 / m2, 1e-12);
     lg_eig_result_free(&r);
 }
@@ -633,7 +609,7 @@ TEST(errors_are_statuses_with_messages)
     lg_err_clear(&err);
     CHECK(lg_eig_solve(2, Mi, NULL, K, &o, &r, &err) == LG_EIG_EMASS);
     CHECK(strstr(err.msg, "not positive semi-definite: eigenvalue -1") != NULL);
-    const double Cd[4] = {0.1, 0, 0, 0.1};   /* the state-space path checks M too */
+    const double Cd[4] = {0.1, 0, 0, 0.1}; /* the state-space path checks M too */
     lg_err_clear(&err);
     CHECK(lg_eig_solve(2, Mi, Cd, K, &o, &r, &err) == LG_EIG_EMASS);
     CHECK(strstr(err.msg, "not positive semi-definite: eigenvalue -1") != NULL);
@@ -688,9 +664,8 @@ TEST(nearly_symmetric_takes_symmetric_path)
     lg_err err = LG_ERR_INIT;
     CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.method != LG_EIG_STATE_SPACE && r.note[0] == '\0' && r.nmodes == 2);
-    CHECK_STR(err.msg, "");   /* nothing written on success */
-    if (r.nmodes != 2)
-        return;
+    CHECK_STR(err.msg, ""); /* nothing written on success */
+    if (r.nmodes != 2) return;
     CHECK_REL(r.modes[0].omega, 1.0, 1e-13);
     CHECK_REL(r.modes[1].omega, sqrt(3.0), 1e-13);
     lg_eig_result_free(&r);
@@ -712,8 +687,7 @@ TEST(single_dof_and_all_rigid)
     const double M[4] = {2, 0, 0, 8}, K[4] = {0, 0, 0, 0};
     CHECK(lg_eig_solve(2, M, NULL, K, NULL, &r, &err) == LG_EIG_OK);
     CHECK(r.nmodes == 2);
-    for (int j = 0; j < r.nmodes; j++)
-        CHECK(r.modes[j].rigid && r.modes[j].omega == 0.0);
+    for (int j = 0; j < r.nmodes; j++) CHECK(r.modes[j].rigid && r.modes[j].omega == 0.0);
     lg_eig_result_free(&r);
 }
 

@@ -22,18 +22,18 @@ static lg_system *load(const char *text)
     return s;
 }
 
-static void eval(lg_system *s, const double *q, const double *v, double t, double *M, double *f)
+static void eval(lg_system *s, const double *q, const double *v, double t, double *M,
+                 double *f)
 {
     lg_state st = {q, v, t};
     CHECK(lg_system_eval(s, st, M, f, NULL) == LG_OK);
 }
 
-static const char *double_pendulum =
-    "param m1 = 1.3, m2 = 0.7, l1 = 1.1, l2 = 0.6, g = 9.81\n"
-    "coord th1 [rad], th2 [rad]\n"
-    "point p1 = (l1*sin(th1), -l1*cos(th1))\n"
-    "point p2 = p1 + (l2*sin(th2), -l2*cos(th2))\n"
-    "mass m1 at p1\nmass m2 at p2\ngravity (0, -g)\n";
+static const char *double_pendulum = "param m1 = 1.3, m2 = 0.7, l1 = 1.1, l2 = 0.6, g = 9.81\n"
+                                     "coord th1 [rad], th2 [rad]\n"
+                                     "point p1 = (l1*sin(th1), -l1*cos(th1))\n"
+                                     "point p2 = p1 + (l2*sin(th2), -l2*cos(th2))\n"
+                                     "mass m1 at p1\nmass m2 at p2\ngravity (0, -g)\n";
 
 /* The textbook equations of the double pendulum (absolute angles). */
 TEST(double_pendulum_closed_form)
@@ -42,7 +42,8 @@ TEST(double_pendulum_closed_form)
     CHECK(s != NULL);
     if (!s) return;
     const double m1 = 1.3, m2 = 0.7, l1 = 1.1, l2 = 0.6, g = 9.81;
-    const double states[3][4] = {{0.3, -0.2, 0.5, 1.1}, {2.0, 1.0, -0.7, 0.4}, {-1.2, 0.9, 2.2, -1.5}};
+    const double states[3][4] = {
+        {0.3, -0.2, 0.5, 1.1}, {2.0, 1.0, -0.7, 0.4}, {-1.2, 0.9, 2.2, -1.5}};
     for (int i = 0; i < 3; i++) {
         double q[2] = {states[i][0], states[i][1]}, v[2] = {states[i][2], states[i][3]};
         double M[4], f[2], d = q[0] - q[1];
@@ -82,11 +83,10 @@ TEST(particles_agree_with_hessian)
     lg_system_free(b);
 }
 
-static const char *hoop =
-    "param m = 0.2, R = 0.5, W = 7, g = 9.81\n"
-    "coord th [rad]\n"
-    "point p = (R*sin(th)*cos(W*t), R*sin(th)*sin(W*t), -R*cos(th))\n"
-    "mass m at p\ngravity (0, 0, -g)\n";
+static const char *hoop = "param m = 0.2, R = 0.5, W = 7, g = 9.81\n"
+                          "coord th [rad]\n"
+                          "point p = (R*sin(th)*cos(W*t), R*sin(th)*sin(W*t), -R*cos(th))\n"
+                          "mass m at p\ngravity (0, 0, -g)\n";
 
 /* A transformation that depends on t, whose equations do not. */
 TEST(spinning_hoop_loses_t)
@@ -108,15 +108,14 @@ TEST(spinning_hoop_loses_t)
 /* Dissipation, force lines and loads at points. */
 TEST(dissipation_forces_and_loads)
 {
-    const char *text =
-        "param m = 2, c = 0.3, k = 5, F = 1.5, l = 0.8\n"
-        "coord x [m], th [rad]\n"
-        "kinetic 1/2*m*x'^2 + 1/2*m*l^2*th'^2\n"
-        "potential 1/2*k*x^2\n"
-        "dissipation 1/2*c*x'^2 + 1/2*c*th'^2\n"
-        "force x: 3*cos(t)\n"
-        "point tip = (l*sin(th), -l*cos(th))\n"
-        "load (F, 0) at tip\n";
+    const char *text = "param m = 2, c = 0.3, k = 5, F = 1.5, l = 0.8\n"
+                       "coord x [m], th [rad]\n"
+                       "kinetic 1/2*m*x'^2 + 1/2*m*l^2*th'^2\n"
+                       "potential 1/2*k*x^2\n"
+                       "dissipation 1/2*c*x'^2 + 1/2*c*th'^2\n"
+                       "force x: 3*cos(t)\n"
+                       "point tip = (l*sin(th), -l*cos(th))\n"
+                       "load (F, 0) at tip\n";
     lg_system *s = load(text);
     CHECK(s != NULL);
     if (!s) return;

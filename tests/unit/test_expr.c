@@ -42,7 +42,7 @@ TEST(like_terms_and_rationals)
     lg_ex half = lg_ex_rat(A, 1, 2);
     int64_t p, q;
     CHECK(lg_ex_num_rational(A, half, &p, &q) && p == 1 && q == 2);
-    CHECK(lg_ex_num(A, 0.5) == half);          /* dyadic doubles are exact */
+    CHECK(lg_ex_num(A, 0.5) == half); /* dyadic doubles are exact */
     CHECK(lg_ex_num(A, -0.0) == lg_ex_int(A, 0));
     lg_ex e = lg_ex_add(A, lg_ex_mul(A, half, X), lg_ex_mul(A, half, X));
     CHECK(e == X);
@@ -68,8 +68,9 @@ TEST(pythagoras)
     CHECK(lg_ex_add(A, s2, c2) == lg_ex_int(A, 1));
     /* 1 + 2 sin^2 + 2 cos^2 is the number 3, not 1 + 2*1 */
     lg_ex two = lg_ex_int(A, 2);
-    CHECK(lg_ex_sum(A, 3, (lg_ex[]){lg_ex_int(A, 1), lg_ex_mul(A, two, s2), lg_ex_mul(A, two, c2)}) ==
-          lg_ex_int(A, 3));
+    CHECK(lg_ex_sum(A, 3,
+                    (lg_ex[]){lg_ex_int(A, 1), lg_ex_mul(A, two, s2),
+                              lg_ex_mul(A, two, c2)}) == lg_ex_int(A, 3));
     /* a*y^2*sin^2 + a*y^2*cos^2 + z = a*y^2 + z, nested */
     lg_ex k = lg_ex_mul(A, Z, lg_ex_powi(A, Y, 2));
     lg_ex e = lg_ex_sum(A, 3, (lg_ex[]){lg_ex_mul(A, k, s2), lg_ex_mul(A, k, c2), Z});
@@ -128,9 +129,11 @@ static lg_ex random_expr(int d)
     }
     lg_ex a = random_expr(d - 1), b = random_expr(d - 1);
     switch (rnd(9)) {
-    case 0: case 1: return lg_ex_add(A, a, b);
+    case 0:
+    case 1: return lg_ex_add(A, a, b);
     case 2: return lg_ex_sub(A, a, b);
-    case 3: case 4: return lg_ex_mul(A, a, b);
+    case 3:
+    case 4: return lg_ex_mul(A, a, b);
     case 5: return lg_ex_powi(A, a, (int64_t)rnd(4) + 1);
     case 6: return lg_ex_fn1(A, LG_FN_SIN, a);
     case 7: return lg_ex_fn1(A, LG_FN_COS, lg_ex_add(A, a, b));

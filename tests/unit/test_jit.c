@@ -12,9 +12,9 @@
  * depends on q' are refused with a reason.  Each lg_jit_open runs the C
  * compiler once (about 0.3 s), so the cases are few.
  */
-#include "harness.h"
 #include "api/api.h"
 #include "exec/jit.h"
+#include "harness.h"
 
 #include <stdlib.h>
 #include <string.h>
@@ -198,7 +198,7 @@ TEST(jit_without_compiler_or_with_a_failing_one)
     CHECK(strstr(why, "no C compiler") != NULL);
     char cc[300];
     snprintf(cc, sizeof cc, "%s/cc", dir);
-    CHECK(lg_jit_find_compiler(why, sizeof why) == 0);  /* the real PATH has one */
+    CHECK(lg_jit_find_compiler(why, sizeof why) == 0); /* the real PATH has one */
     FILE *f = fopen(cc, "w");
     CHECK(f != NULL);
     if (f) {

@@ -1,7 +1,7 @@
 /* test_lex.c - the model lexer (tokens, locations, bad bytes, limits) and
  * the diagnostics printer (exact text, carets under tabs and UTF-8). */
-#include "harness.h"
 #include "base/diag.h"
+#include "harness.h"
 #include "lang/lex.h"
 
 #include <stdint.h>
@@ -39,8 +39,8 @@ TEST(statement_tokens)
 {
     lexed L;
     lex_str(&L, "param EI = 2.0e4 [N*m^2]  # bending stiffness\n");
-    lg_tok_kind want[] = {LG_TK_NAME, LG_TK_NAME, LG_TK_EQUALS, LG_TK_NUMBER, LG_TK_UNIT,
-                          LG_TK_NEWLINE, LG_TK_EOF};
+    lg_tok_kind want[] = {LG_TK_NAME, LG_TK_NAME,    LG_TK_EQUALS, LG_TK_NUMBER,
+                          LG_TK_UNIT, LG_TK_NEWLINE, LG_TK_EOF};
     int cols[] = {1, 7, 10, 12, 18, 46, 1};
     size_t lens[] = {5, 2, 1, 5, 7, 1, 0};
     CHECK(L.n == 7);
@@ -65,9 +65,9 @@ TEST(operators)
 {
     lexed L;
     lex_str(&L, "+-*/^(),=:;");
-    lg_tok_kind want[] = {LG_TK_PLUS, LG_TK_MINUS, LG_TK_STAR, LG_TK_SLASH, LG_TK_CARET,
-                          LG_TK_LPAREN, LG_TK_RPAREN, LG_TK_COMMA, LG_TK_EQUALS,
-                          LG_TK_COLON, LG_TK_SEMI, LG_TK_EOF};
+    lg_tok_kind want[] = {LG_TK_PLUS,   LG_TK_MINUS,  LG_TK_STAR,   LG_TK_SLASH,
+                          LG_TK_CARET,  LG_TK_LPAREN, LG_TK_RPAREN, LG_TK_COMMA,
+                          LG_TK_EQUALS, LG_TK_COLON,  LG_TK_SEMI,   LG_TK_EOF};
     CHECK(L.n == 12);
     for (int i = 0; i < 12 && i < L.n; i++) {
         CHECK(L.tok[i].kind == want[i]);
@@ -94,13 +94,14 @@ TEST(numbers)
 
 TEST(malformed_numbers)
 {
-    const struct { const char *text; size_t span; const char *msg; } cases[] = {
-        {"2x", 2, "malformed number '2x'"},
-        {"1.5.3", 5, "malformed number '1.5.3'"},
-        {"1e", 2, "malformed number '1e'"},
-        {"1e+", 2, "malformed number '1e'"},
-        {".5e_", 4, "malformed number"},
-        {"1e999", 5, "out of range"},
+    const struct {
+        const char *text;
+        size_t span;
+        const char *msg;
+    } cases[] = {
+        {"2x", 2, "malformed number '2x'"}, {"1.5.3", 5, "malformed number '1.5.3'"},
+        {"1e", 2, "malformed number '1e'"}, {"1e+", 2, "malformed number '1e'"},
+        {".5e_", 4, "malformed number"},    {"1e999", 5, "out of range"},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         lexed L;
@@ -150,7 +151,7 @@ TEST(double_prime_is_rejected)
     CHECK(L.diags.items[0].line == 1 && L.diags.items[0].col == 13);
     CHECK(L.diags.items[0].span == 3);
     lg_diags_clear(&L.diags);
-    lex_str(&L, "x''' ' ]");   /* three primes, a stray prime, a stray bracket */
+    lex_str(&L, "x''' ' ]"); /* three primes, a stray prime, a stray bracket */
     CHECK(L.diags.count == 3);
     CHECK(has_message(&L.diags, 0, "x'' is not allowed"));
     CHECK(has_message(&L.diags, 1, "prime ' must follow"));
@@ -202,7 +203,7 @@ TEST(lines_columns_tabs_crlf)
     CHECK(L.n == 8);
     CHECK(L.tok[0].line == 1 && L.tok[0].col == 1);
     CHECK(L.tok[1].kind == LG_TK_NEWLINE && L.tok[1].col == 2);
-    CHECK(L.tok[2].line == 2 && L.tok[2].col == 2);   /* a tab is one byte */
+    CHECK(L.tok[2].line == 2 && L.tok[2].col == 2); /* a tab is one byte */
     CHECK(L.tok[3].line == 2 && L.tok[3].col == 5);
     CHECK(L.tok[4].kind == LG_TK_NEWLINE && L.tok[4].line == 2 && L.tok[4].col == 7);
     CHECK(L.tok[5].kind == LG_TK_NEWLINE && L.tok[5].line == 3);
@@ -254,7 +255,7 @@ TEST(units)
     CHECK(L.n == 4);
     CHECK(L.tok[0].kind == LG_TK_UNIT && L.tok[0].len == 8);
     CHECK(L.tok[1].kind == LG_TK_UNIT && L.tok[1].col == 10);
-    CHECK(L.tok[2].kind == LG_TK_UNIT && L.tok[2].len == 5);   /* UTF-8 micro sign passes */
+    CHECK(L.tok[2].kind == LG_TK_UNIT && L.tok[2].len == 5); /* UTF-8 micro sign passes */
     CHECK(L.diags.count == 0);
     lg_diags_clear(&L.diags);
     lex_str(&L, "x [m\ny");
@@ -327,7 +328,7 @@ TEST(random_bytes_progress)
                 break;
             }
         }
-        if (d.count < errors) ok = false;   /* a unit may report inside, one each */
+        if (d.count < errors) ok = false; /* a unit may report inside, one each */
         lg_diags_clear(&d);
     }
     CHECK(ok);
@@ -417,9 +418,9 @@ TEST(print_long_line_window)
         char *l2 = strchr(s, '\n') + 1, *l3 = strchr(l2, '\n') + 1;
         char *caret = strchr(l3, '^');
         size_t at = (size_t)(caret - l3);
-        CHECK(strncmp(l2 + at, text + 900, 3) == 0);   /* the caret is under byte 901 */
+        CHECK(strncmp(l2 + at, text + 900, 3) == 0); /* the caret is under byte 901 */
         CHECK(strncmp(caret, "^~~\n", 4) == 0);
-        CHECK(strchr(l2, '\n') - l2 < 420);          /* a window, not the whole line */
+        CHECK(strchr(l2, '\n') - l2 < 420); /* a window, not the whole line */
         CHECK(strncmp(l2, "   1 | ...", 10) == 0);
     }
     free(s);
@@ -435,7 +436,8 @@ TEST(max_errors)
     CHECK(d.errors == 20 && d.dropped == 5 && d.count == 21 && lg_diags_full(&d));
     CHECK_STR(d.items[19].message, "e19");
     char *s = printed(&d);
-    CHECK(s && strstr(s, "f:20:1: error: e19\n") && strstr(s, "f: note: 5 more errors not shown\n"));
+    CHECK(s && strstr(s, "f:20:1: error: e19\n") &&
+          strstr(s, "f: note: 5 more errors not shown\n"));
     free(s);
     lg_diags_clear(&d);
     CHECK(d.count == 0 && d.errors == 0 && !lg_diags_full(&d));

@@ -5,7 +5,8 @@
 #include <float.h>
 #include <stdlib.h>
 
-static const lg_la_chol_impl IMPLS[] = {LG_LA_CHOL_UNBLOCKED, LG_LA_CHOL_LAPACK, LG_LA_CHOL_AUTO};
+static const lg_la_chol_impl IMPLS[] = {LG_LA_CHOL_UNBLOCKED, LG_LA_CHOL_LAPACK,
+                                        LG_LA_CHOL_AUTO};
 #define NIMPLS 3
 
 /* M = L L^T for a known lower-triangular L with positive diagonal, so the
@@ -18,8 +19,7 @@ static void spd_from_factor(int n, double *L, double *M)
     for (int i = 0; i < n; i++)
         for (int j = 0; j < n; j++) {
             double s = 0.0;
-            for (int k = 0; k < n; k++)
-                s += L[i * n + k] * L[j * n + k];
+            for (int k = 0; k < n; k++) s += L[i * n + k] * L[j * n + k];
             M[i * n + j] = s;
         }
 }
@@ -28,8 +28,7 @@ static void matvec(int n, const double *A, const double *x, double *y)
 {
     for (int i = 0; i < n; i++) {
         y[i] = 0.0;
-        for (int j = 0; j < n; j++)
-            y[i] += A[i * n + j] * x[j];
+        for (int j = 0; j < n; j++) y[i] += A[i * n + j] * x[j];
     }
 }
 
@@ -42,8 +41,7 @@ TEST(chol_3x3_by_hand)
     for (int t = 0; t < NIMPLS; t++) {
         lg_la_chol *c = lg_la_chol_create_impl(3, IMPLS[t]);
         CHECK(c != NULL);
-        if (!c)
-            continue;
+        if (!c) continue;
         CHECK(lg_la_chol_size(c) == 3);
         double b[3] = {-6, -12, 12};
         CHECK(lg_la_chol_factor(c, M) == 0);
@@ -61,19 +59,17 @@ TEST(chol_sizes_and_impls_agree_with_exact_solution)
     for (int n = 1; n <= 70; n += (n < 30 ? 1 : 7)) {
         double *L = malloc(sizeof(double) * (size_t)(n * n));
         double *M = malloc(sizeof(double) * (size_t)(n * n));
-        double *x = malloc(sizeof(double) * (size_t)n), *b = malloc(sizeof(double) * (size_t)n);
+        double *x = malloc(sizeof(double) * (size_t)n),
+               *b = malloc(sizeof(double) * (size_t)n);
         CHECK(L && M && x && b);
-        if (!L || !M || !x || !b)
-            return;
+        if (!L || !M || !x || !b) return;
         spd_from_factor(n, L, M);
         for (int t = 0; t < NIMPLS; t++) {
-            for (int i = 0; i < n; i++)
-                x[i] = 1.0 + (i % 5) - 0.25 * i;
+            for (int i = 0; i < n; i++) x[i] = 1.0 + (i % 5) - 0.25 * i;
             matvec(n, M, x, b);
             lg_la_chol *c = lg_la_chol_create_impl(n, IMPLS[t]);
             CHECK(c != NULL);
-            if (!c)
-                continue;
+            if (!c) continue;
             CHECK(lg_la_chol_factor(c, M) == 0);
             lg_la_chol_solve(c, b);
             double err = 0.0, scale = 0.0;
@@ -125,8 +121,7 @@ TEST(chol_reports_first_bad_pivot)
         lg_la_chol *c3 = lg_la_chol_create_impl(3, IMPLS[t]);
         lg_la_chol *c2 = lg_la_chol_create_impl(2, IMPLS[t]);
         CHECK(c3 && c2);
-        if (!c3 || !c2)
-            continue;
+        if (!c3 || !c2) continue;
         CHECK(lg_la_chol_factor(c3, neg) == 3);
         CHECK(lg_la_chol_factor(c2, sing) == 2);
         CHECK(lg_la_chol_factor(c2, noise) == 2);
@@ -145,17 +140,16 @@ TEST(chol_reports_first_bad_pivot)
 TEST(chol_workspace_reuse)
 {
     const double M1[4] = {2, 0, 0, 8};
-    const double M2[4] = {4, 2, 2, 10};     /* L = [[2, 0], [1, 3]] */
+    const double M2[4] = {4, 2, 2, 10}; /* L = [[2, 0], [1, 3]] */
     lg_la_chol *c = lg_la_chol_create(2);
     CHECK(c != NULL);
-    if (!c)
-        return;
+    if (!c) return;
     double b1[2] = {2, 8};
     CHECK(lg_la_chol_factor(c, M1) == 0);
     lg_la_chol_solve(c, b1);
     CHECK_NEAR(b1[0], 1.0, 1e-15);
     CHECK_NEAR(b1[1], 1.0, 1e-15);
-    double b2[2] = {4 * 1 + 2 * -1, 2 * 1 + 10 * -1};   /* x = (1, -1) */
+    double b2[2] = {4 * 1 + 2 * -1, 2 * 1 + 10 * -1}; /* x = (1, -1) */
     CHECK(lg_la_chol_factor(c, M2) == 0);
     lg_la_chol_solve(c, b2);
     CHECK_NEAR(b2[0], 1.0, 1e-15);
@@ -167,7 +161,7 @@ TEST(chol_create_rejects_bad_size)
 {
     CHECK(lg_la_chol_create(0) == NULL);
     CHECK(lg_la_chol_create(-3) == NULL);
-    lg_la_chol_free(NULL);   /* harmless */
+    lg_la_chol_free(NULL); /* harmless */
     CHECK(lg_la_chol_size(NULL) == 0);
 }
 
@@ -178,8 +172,7 @@ TEST(lu_non_symmetric_needs_pivoting)
     double b[3] = {0 * 1 + 2 * 2 + 1 * 3, 1 * 1 - 1 * 2 + 4 * 3, 3 * 1 + 0 * 2 - 2 * 3};
     lg_la_lu *lu = lg_la_lu_create(3);
     CHECK(lu != NULL);
-    if (!lu)
-        return;
+    if (!lu) return;
     CHECK(lg_la_lu_factor(lu, A) == 0);
     lg_la_lu_solve(lu, b);
     CHECK_NEAR(b[0], 1.0, 1e-14);
@@ -203,7 +196,7 @@ TEST(lu_singular_and_nonfinite)
     const double N[4] = {1, 2, INFINITY, 4};
     double b[3] = {1, 2, 3};
     CHECK(lg_la_lu_solve_once(3, S, b) == 3);
-    CHECK(b[0] == 1 && b[1] == 2 && b[2] == 3);   /* untouched on failure */
+    CHECK(b[0] == 1 && b[1] == 2 && b[2] == 3); /* untouched on failure */
     CHECK(lg_la_lu_solve_once(2, Z, b) == 2);
     CHECK(lg_la_lu_solve_once(2, N, b) == -1);
     CHECK(lg_la_lu_solve_once(0, N, b) == -2);

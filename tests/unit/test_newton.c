@@ -36,8 +36,13 @@ static bool small(void *u, const double *x, const double *F)
 
 static lg_newton_problem problem(int n, void *user)
 {
-    lg_newton_problem p = {.n = n, .nsettle = n, .max_iterations = 50, .max_halvings = 30,
-                           .settle_rtol = 1e-6, .converged = small, .user = user};
+    lg_newton_problem p = {.n = n,
+                           .nsettle = n,
+                           .max_iterations = 50,
+                           .max_halvings = 30,
+                           .settle_rtol = 1e-6,
+                           .converged = small,
+                           .user = user};
     return p;
 }
 
@@ -129,7 +134,7 @@ TEST(runaway_is_not_settled)
     CHECK(rep.iterations == 20);
     CHECK_NEAR(x, -20.0, 1e-12);
     CHECK_NEAR(rep.residual, exp(-20.0), 1e-20);
-    CHECK(err.code == LG_OK);   /* the caller words it */
+    CHECK(err.code == LG_OK); /* the caller words it */
 }
 
 /* ---- log(x) = 0 from 3: the full step leaves the domain; trials fail silently --- */

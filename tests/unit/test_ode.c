@@ -12,10 +12,7 @@
 
 #define PI 3.14159265358979323846
 
-static void info(const char *what, double value)
-{
-    printf("info: %-58s %.3g\n", what, value);
-}
+static void info(const char *what, double value) { printf("info: %-58s %.3g\n", what, value); }
 
 /* ---- output trackers ---- */
 
@@ -29,7 +26,7 @@ typedef struct tracker {
     long rows;
     double times[MAX_ROWS];
     double y0[MAX_ROWS];
-    int stop_at;                /* return non-zero on this call (1-based); 0 never */
+    int stop_at; /* return non-zero on this call (1-based); 0 never */
 } tracker;
 
 static int track(double t, const double *y, void *user)
@@ -42,7 +39,7 @@ static int track(double t, const double *y, void *user)
     tr->rows++;
     if (tr->exact) {
         double e = fabs(y[0] - tr->exact(t, tr->p));
-        if (!(e <= tr->max_err))        /* NaN sticks */
+        if (!(e <= tr->max_err)) /* NaN sticks */
             tr->max_err = e;
     }
     return tr->stop_at > 0 && tr->rows == tr->stop_at;
@@ -70,12 +67,12 @@ static lg_ode_options opts(lg_ode_method m, double rtol, double atol)
 /* ---- oscillators: y = (x, x') ---- */
 
 typedef struct oscillator {
-    double m, c, k;             /* m x'' + c x' + k x = P0 sin(w t) */
+    double m, c, k; /* m x'' + c x' + k x = P0 sin(w t) */
     double p0, w;
 } oscillator;
 
-static int oscillator_rhs(double t, const double *y, double *dy, void *user,
-                          char *msg, size_t cap)
+static int oscillator_rhs(double t, const double *y, double *dy, void *user, char *msg,
+                          size_t cap)
 {
     const oscillator *o = user;
     (void)msg, (void)cap;
@@ -102,8 +99,8 @@ static double decay_exact(double t, const void *p)
     return exp(-zeta * omega * t) * (x0 * cos(wd * t) + zeta * omega * x0 / wd * sin(wd * t));
 }
 
-static const oscillator forced = {2.0, 0.0, 50.0, 1.5, 3.0};      /* omega = 5 */
-static const oscillator damped = {1.0, 0.4, 25.0, 0.0, 0.0};      /* zeta = 0.04 */
+static const oscillator forced = {2.0, 0.0, 50.0, 1.5, 3.0}; /* omega = 5 */
+static const oscillator damped = {1.0, 0.4, 25.0, 0.0, 0.0}; /* zeta = 0.04 */
 
 static double forced_error(lg_ode_method m, double rtol, double atol, lg_ode_report *rep)
 {
@@ -111,8 +108,7 @@ static double forced_error(lg_ode_method m, double rtol, double atol, lg_ode_rep
     lg_ode_options o = opts(m, rtol, atol);
     double y0[2] = {0.0, 0.0};
     tracker *tr = tracker_new(forced_exact, &forced);
-    if (!tr)
-        return INFINITY;
+    if (!tr) return INFINITY;
     lg_ode_solve(&sys, y0, 0.0, 10.0, 0.05, &o, track, tr, rep);
     double e = tr->rows == 201 ? tr->max_err : INFINITY;
     free(tr);
@@ -156,8 +152,7 @@ static double decay_error(lg_ode_method m, double rtol, double atol, lg_ode_repo
     lg_ode_options o = opts(m, rtol, atol);
     double y0[2] = {0.1, 0.0};
     tracker *tr = tracker_new(decay_exact, &damped);
-    if (!tr)
-        return INFINITY;
+    if (!tr) return INFINITY;
     lg_ode_solve(&sys, y0, 0.0, 20.0, 0.01, &o, track, tr, rep);
     double e = tr->rows == 2001 ? tr->max_err : INFINITY;
     free(tr);
@@ -179,8 +174,8 @@ TEST(damped_free_decay)
 
 /* ---- pendulum: theta'' = -(g/l) sin theta ---- */
 
-static int pendulum_rhs(double t, const double *y, double *dy, void *user,
-                        char *msg, size_t cap)
+static int pendulum_rhs(double t, const double *y, double *dy, void *user, char *msg,
+                        size_t cap)
 {
     (void)t, (void)user, (void)msg, (void)cap;
     dy[0] = y[1];
@@ -188,18 +183,19 @@ static int pendulum_rhs(double t, const double *y, double *dy, void *user,
     return 0;
 }
 
-typedef struct energy_track { double e0, max_drift; long rows; } energy_track;
+typedef struct energy_track {
+    double e0, max_drift;
+    long rows;
+} energy_track;
 
 static int pendulum_energy(double t, const double *y, void *user)
 {
     energy_track *et = user;
     double e = 0.5 * y[1] * y[1] - 9.81 * cos(y[0]);
     (void)t;
-    if (et->rows++ == 0)
-        et->e0 = e;
+    if (et->rows++ == 0) et->e0 = e;
     double drift = fabs(e - et->e0) / fabs(et->e0);
-    if (!(drift <= et->max_drift))
-        et->max_drift = drift;
+    if (!(drift <= et->max_drift)) et->max_drift = drift;
     return 0;
 }
 
@@ -210,7 +206,8 @@ TEST(pendulum_energy_conservation)
     double y0[2] = {1.0, 0.0};
     energy_track et = {0.0, 0.0, 0};
     lg_ode_report rep;
-    CHECK(lg_ode_solve(&sys, y0, 0.0, 20.0, 0.02, &o, pendulum_energy, &et, &rep) == LG_ODE_OK);
+    CHECK(lg_ode_solve(&sys, y0, 0.0, 20.0, 0.02, &o, pendulum_energy, &et, &rep) ==
+          LG_ODE_OK);
     CHECK(et.rows == 1001);
     info("pendulum 20 s, ERK rtol 1e-11: max relative energy drift", et.max_drift);
     CHECK(et.max_drift < 1e-9);
@@ -222,10 +219,11 @@ TEST(pendulum_energy_conservation)
 
 #define FAST 1e6
 
-typedef struct stiff { long jac_calls; } stiff;
+typedef struct stiff {
+    long jac_calls;
+} stiff;
 
-static int stiff_rhs(double t, const double *y, double *dy, void *user,
-                     char *msg, size_t cap)
+static int stiff_rhs(double t, const double *y, double *dy, void *user, char *msg, size_t cap)
 {
     double a = -(1.0 + FAST) / 2.0, b = (FAST - 1.0) / 2.0;
     (void)t, (void)user, (void)msg, (void)cap;
@@ -234,8 +232,8 @@ static int stiff_rhs(double t, const double *y, double *dy, void *user,
     return 0;
 }
 
-static int stiff_jac(double t, const double *y, const double *fy, double *jac,
-                     void *user, char *msg, size_t cap)
+static int stiff_jac(double t, const double *y, const double *fy, double *jac, void *user,
+                     char *msg, size_t cap)
 {
     stiff *s = user;
     double a = -(1.0 + FAST) / 2.0, b = (FAST - 1.0) / 2.0;
@@ -258,8 +256,7 @@ static double stiff_error(lg_ode_method m, lg_ode_jac_fn jac, stiff *s, lg_ode_r
     lg_ode_options o = opts(m, 1e-8, 1e-10);
     double y0[2] = {1.0, 0.0};
     tracker *tr = tracker_new(stiff_exact, NULL);
-    if (!tr)
-        return INFINITY;
+    if (!tr) return INFINITY;
     lg_ode_solve(&sys, y0, 0.0, 1.0, 0.1, &o, track, tr, rep);
     double e = tr->rows == 11 ? tr->max_err : INFINITY;
     free(tr);
@@ -299,8 +296,7 @@ TEST(stiff_bdf_vs_erk)
  * u = 1e6/(1e6 - 1) (e^-t - e^-1e6 t).  A Jacobian read with the wrong
  * storage order would be the transpose, far from the true one, and
  * Newton would need many more steps or fail. */
-static int lower_rhs(double t, const double *y, double *dy, void *user,
-                     char *msg, size_t cap)
+static int lower_rhs(double t, const double *y, double *dy, void *user, char *msg, size_t cap)
 {
     (void)t, (void)user, (void)msg, (void)cap;
     dy[0] = FAST * (y[1] - y[0]);
@@ -308,13 +304,13 @@ static int lower_rhs(double t, const double *y, double *dy, void *user,
     return 0;
 }
 
-static int lower_jac(double t, const double *y, const double *fy, double *jac,
-                     void *user, char *msg, size_t cap)
+static int lower_jac(double t, const double *y, const double *fy, double *jac, void *user,
+                     char *msg, size_t cap)
 {
     stiff *s = user;
     (void)t, (void)y, (void)fy, (void)msg, (void)cap;
     s->jac_calls++;
-    jac[0 * 2 + 0] = -FAST, jac[0 * 2 + 1] = FAST;  /* row-major: row 0 */
+    jac[0 * 2 + 0] = -FAST, jac[0 * 2 + 1] = FAST; /* row-major: row 0 */
     jac[1 * 2 + 0] = 0.0, jac[1 * 2 + 1] = -1.0;
     return 0;
 }
@@ -352,8 +348,8 @@ TEST(jacobian_is_row_major)
     free(t2);
 }
 
-static int failing_jac(double t, const double *y, const double *fy, double *jac,
-                       void *user, char *msg, size_t cap)
+static int failing_jac(double t, const double *y, const double *fy, double *jac, void *user,
+                       char *msg, size_t cap)
 {
     (void)y, (void)fy, (void)jac, (void)user;
     snprintf(msg, cap, "d/dq of the mass matrix undefined at t = %g", t);
@@ -375,8 +371,8 @@ TEST(jacobian_failure_stops)
 
 /* ---- output grid ---- */
 
-static int constant_rate(double t, const double *y, double *dy, void *user,
-                         char *msg, size_t cap)
+static int constant_rate(double t, const double *y, double *dy, void *user, char *msg,
+                         size_t cap)
 {
     (void)t, (void)y, (void)user, (void)msg, (void)cap;
     dy[0] = 1.0;
@@ -410,8 +406,7 @@ TEST(output_grid)
         CHECK(tr->rows == count);
         CHECK(rep.outputs == count);
         CHECK(tr->times[0] == t0);
-        for (long k = 1; k < count - 1; k++)
-            CHECK(tr->times[k] == t0 + (double)k * dt);
+        for (long k = 1; k < count - 1; k++) CHECK(tr->times[k] == t0 + (double)k * dt);
         CHECK(tr->times[count - 1] == t_end);
         CHECK(rep.t_reached == t_end);
         CHECK(tr->max_err < 1e-12);
@@ -442,7 +437,7 @@ TEST(max_step_option)
         CHECK(lg_ode_solve(&sys, y0, 0.0, 1.0, 0.5, &o, NULL, NULL, &free_run) == LG_ODE_OK);
         o.h_max = 0.01;
         CHECK(lg_ode_solve(&sys, y0, 0.0, 1.0, 0.5, &o, NULL, NULL, &capped) == LG_ODE_OK);
-        CHECK(free_run.steps < 50);        /* y' = 1 is integrated exactly */
+        CHECK(free_run.steps < 50); /* y' = 1 is integrated exactly */
         CHECK(capped.steps >= 100);
         CHECK(capped.h_last <= 0.01 * (1.0 + 1e-12));
     }
@@ -459,7 +454,8 @@ TEST(output_callback_stops)
         return;
     }
     tr->stop_at = 3;
-    CHECK(lg_ode_solve(&sys, y0, 0.0, 1.0, 0.1, NULL, track, tr, &rep) == LG_ODE_OUTPUT_STOPPED);
+    CHECK(lg_ode_solve(&sys, y0, 0.0, 1.0, 0.1, NULL, track, tr, &rep) ==
+          LG_ODE_OUTPUT_STOPPED);
     CHECK(tr->rows == 3);
     CHECK(rep.outputs == 2);
     CHECK_NEAR(rep.t_reached, 0.2, 1e-15);
@@ -468,8 +464,7 @@ TEST(output_callback_stops)
 
 /* ---- failures ---- */
 
-static int blowup_rhs(double t, const double *y, double *dy, void *user,
-                      char *msg, size_t cap)
+static int blowup_rhs(double t, const double *y, double *dy, void *user, char *msg, size_t cap)
 {
     (void)t, (void)user, (void)msg, (void)cap;
     dy[0] = y[0] * y[0];
@@ -496,21 +491,24 @@ TEST(blowup_is_reported)
             return;
         }
         lg_ode_status s = lg_ode_solve(&sys, y0, 0.0, 2.0, 0.1, &o, track, tr, &rep);
-        printf("info: y' = y^2 (%s): %s: %s\n", m ? "BDF" : "ERK",
-               lg_ode_status_name(s), rep.message);
+        printf("info: y' = y^2 (%s): %s: %s\n", m ? "BDF" : "ERK", lg_ode_status_name(s),
+               rep.message);
         CHECK(s != LG_ODE_OK);
         CHECK(rep.status == s);
         CHECK_NEAR(rep.t_reached, 1.0, 1e-3);
         CHECK_NEAR(time_in_message(rep.message), rep.t_reached, 1e-9);
-        CHECK(tr->rows == 10 || tr->rows == 11);    /* t = 0 .. 0.9 (or 1.0-) */
+        CHECK(tr->rows == 10 || tr->rows == 11); /* t = 0 .. 0.9 (or 1.0-) */
         free(tr);
     }
 }
 
-typedef struct failing { double t_fail; long calls_failed; int budget; } failing;
+typedef struct failing {
+    double t_fail;
+    long calls_failed;
+    int budget;
+} failing;
 
-static int fatal_rhs(double t, const double *y, double *dy, void *user,
-                     char *msg, size_t cap)
+static int fatal_rhs(double t, const double *y, double *dy, void *user, char *msg, size_t cap)
 {
     failing *f = user;
     if (t > f->t_fail) {
@@ -535,8 +533,8 @@ TEST(rhs_fatal_error_stops)
             return;
         }
         lg_ode_status s = lg_ode_solve(&sys, y0, 0.0, 1.0, 0.1, &o, track, tr, &rep);
-        printf("info: RHS < 0 (%s): %s: %s\n", m ? "BDF" : "ERK",
-               lg_ode_status_name(s), rep.message);
+        printf("info: RHS < 0 (%s): %s: %s\n", m ? "BDF" : "ERK", lg_ode_status_name(s),
+               rep.message);
         CHECK(s == LG_ODE_RHS_FAILED);
         CHECK(strstr(rep.message, "mass matrix singular at t = 0.5") != NULL);
         CHECK(rep.t_reached <= 0.5);
@@ -548,8 +546,7 @@ TEST(rhs_fatal_error_stops)
 }
 
 /* Fails recoverably `budget` times once t > t_fail, then works. */
-static int flaky_rhs(double t, const double *y, double *dy, void *user,
-                     char *msg, size_t cap)
+static int flaky_rhs(double t, const double *y, double *dy, void *user, char *msg, size_t cap)
 {
     failing *f = user;
     if (t > f->t_fail && f->budget > 0) {
@@ -610,8 +607,7 @@ TEST(rhs_recoverable_forever_stops)
 }
 
 /* y0' = 1, y1' = sqrt(1 - t): the derivative is NaN past t = 1. */
-static int nan_rhs(double t, const double *y, double *dy, void *user,
-                   char *msg, size_t cap)
+static int nan_rhs(double t, const double *y, double *dy, void *user, char *msg, size_t cap)
 {
     (void)y, (void)user, (void)msg, (void)cap;
     dy[0] = 1.0;
@@ -627,8 +623,8 @@ TEST(nonfinite_derivative_is_reported)
         double y0[2] = {0.0, 0.0};
         lg_ode_report rep;
         lg_ode_status s = lg_ode_solve(&sys, y0, 0.0, 2.0, 0.25, &o, NULL, NULL, &rep);
-        printf("info: NaN derivative (%s): %s: %s\n", m ? "BDF" : "ERK",
-               lg_ode_status_name(s), rep.message);
+        printf("info: NaN derivative (%s): %s: %s\n", m ? "BDF" : "ERK", lg_ode_status_name(s),
+               rep.message);
         CHECK(s == LG_ODE_NONFINITE);
         CHECK(strstr(rep.message, "component 1 is NaN") != NULL);
         CHECK_NEAR(rep.t_reached, 1.0, 1e-3);
@@ -645,7 +641,8 @@ TEST(bad_input)
     lg_ode_report rep;
     CHECK(lg_ode_solve(&sys, y0, 0.0, 1.0, 0.0, NULL, NULL, NULL, &rep) == LG_ODE_BAD_INPUT);
     CHECK(strstr(rep.message, "dt > 0") != NULL);
-    CHECK(lg_ode_solve(&no_rhs, y0, 0.0, 1.0, 0.1, NULL, NULL, NULL, &rep) == LG_ODE_BAD_INPUT);
+    CHECK(lg_ode_solve(&no_rhs, y0, 0.0, 1.0, 0.1, NULL, NULL, NULL, &rep) ==
+          LG_ODE_BAD_INPUT);
     CHECK(lg_ode_solve(&sys, ynan, 0.0, 1.0, 0.1, NULL, NULL, NULL, &rep) == LG_ODE_BAD_INPUT);
     CHECK(strstr(rep.message, "component 0 is NaN") != NULL);
     o.rtol = 0.0;
@@ -679,7 +676,8 @@ TEST(status_names)
     CHECK_STR(lg_ode_status_name(LG_ODE_NONFINITE), "LG_ODE_NONFINITE");
     CHECK_STR(lg_ode_status_name(LG_ODE_SOLVER_ERROR), "LG_ODE_SOLVER_ERROR");
     CHECK_STR(lg_ode_status_name(LG_ODE_STATUS_COUNT), "LG_ODE_?");
-    CHECK(strstr(lg_ode_status_summary(LG_ODE_TOO_MUCH_WORK), "maximum number of steps") != NULL);
+    CHECK(strstr(lg_ode_status_summary(LG_ODE_TOO_MUCH_WORK), "maximum number of steps") !=
+          NULL);
 }
 
 /* ---- Newmark ----
@@ -694,8 +692,8 @@ static const double nm_lambda[2] = {2.0, 5.0};
 static const double nm_q0[2] = {0.1, -0.05}, nm_v0[2] = {0.0, 0.2};
 
 typedef struct modal {
-    double eta0[2], etad0[2];   /* modal initial values */
-    double h;                   /* Newmark step, for the discrete solution */
+    double eta0[2], etad0[2]; /* modal initial values */
+    double h;                 /* Newmark step, for the discrete solution */
     double max_err_exact, max_err_discrete, max_excess, max_drift, e0;
     long rows;
     double t_last;
@@ -760,8 +758,7 @@ static int modal_track(double t, const double *q, const double *v, void *user)
     modal_q(md, t, 0, qe);
     modal_q(md, t, 1, qd);
     double e = nm_energy(q, v);
-    if (md->rows++ == 0)
-        md->e0 = e;
+    if (md->rows++ == 0) md->e0 = e;
     for (int i = 0; i < 2; i++) {
         double err = fabs(q[i] - qe[i]), errd = fabs(q[i] - qd[i]);
         md->max_err_exact = fmax(md->max_err_exact, err);
@@ -783,7 +780,8 @@ TEST(newmark_two_dof_modal)
     modal_init(&md);
     long count = lg_ode_grid_count(0.0, t_end, dt);
     md.h = t_end / (double)(count - 1);
-    CHECK(lg_ode_newmark(&sys, nm_q0, nm_v0, 0.0, t_end, dt, modal_track, &md, &rep) == LG_ODE_OK);
+    CHECK(lg_ode_newmark(&sys, nm_q0, nm_v0, 0.0, t_end, dt, modal_track, &md, &rep) ==
+          LG_ODE_OK);
     CHECK(md.rows == count);
     CHECK(md.t_last == t_end);
     CHECK(rep.h_last <= dt);
@@ -793,7 +791,7 @@ TEST(newmark_two_dof_modal)
     info("Newmark 2-dof: phase-error bound at t_end", modal_bound(&md, t_end));
     info("Newmark 2-dof: max error vs exact discrete solution", md.max_err_discrete);
     info("Newmark 2-dof: max relative energy drift", md.max_drift);
-    CHECK(md.max_excess <= 1e-12);                  /* within the dt-derived bound */
+    CHECK(md.max_excess <= 1e-12);                           /* within the dt-derived bound */
     CHECK(md.max_err_exact > 0.1 * modal_bound(&md, t_end)); /* the lag is real */
     CHECK(md.max_err_discrete < 1e-12);
     CHECK(md.max_drift < 1e-12);
@@ -812,7 +810,7 @@ static double damped_forced_exact(double t)
     /* steady state X sin(wt - phi) */
     double re = o->k - o->m * o->w * o->w, im = o->c * o->w;
     double den = re * re + im * im;
-    double a = o->p0 * re / den, b = -o->p0 * im / den;   /* x_p = a sin + b cos */
+    double a = o->p0 * re / den, b = -o->p0 * im / den; /* x_p = a sin + b cos */
     /* transient e^{-zeta omega t}(A cos wd t + B sin wd t) cancels x_p(0), x_p'(0) */
     double A = -b, B = (-(a * o->w) + zeta * omega * A) / wd;
     return a * sin(o->w * t) + b * cos(o->w * t) +
@@ -826,7 +824,9 @@ static int nm_force(double t, double *f, void *user, char *msg, size_t cap)
     return 0;
 }
 
-typedef struct sdof_err { double max_err; } sdof_err;
+typedef struct sdof_err {
+    double max_err;
+} sdof_err;
 
 static int sdof_track(double t, const double *q, const double *v, void *user)
 {
@@ -845,10 +845,13 @@ TEST(newmark_second_order_damped_forced)
     lg_ode_report rep;
     /* Check the closed form itself: x(0) = 0 and the ODE residual. */
     double hh = 1e-4, t = 0.7;
-    double x = damped_forced_exact(t), xp = (damped_forced_exact(t + hh) - damped_forced_exact(t - hh)) / (2 * hh);
-    double xpp = (damped_forced_exact(t + hh) - 2 * x + damped_forced_exact(t - hh)) / (hh * hh);
+    double x = damped_forced_exact(t),
+           xp = (damped_forced_exact(t + hh) - damped_forced_exact(t - hh)) / (2 * hh);
+    double xpp =
+        (damped_forced_exact(t + hh) - 2 * x + damped_forced_exact(t - hh)) / (hh * hh);
     CHECK_NEAR(damped_forced_exact(0.0), 0.0, 1e-15);
-    CHECK_NEAR(nm_osc.m * xpp + nm_osc.c * xp + nm_osc.k * x, nm_osc.p0 * sin(nm_osc.w * t), 1e-5);
+    CHECK_NEAR(nm_osc.m * xpp + nm_osc.c * xp + nm_osc.k * x, nm_osc.p0 * sin(nm_osc.w * t),
+               1e-5);
     CHECK(lg_ode_newmark(&sys, q0, v0, 0.0, 5.0, 0.01, sdof_track, &e1, &rep) == LG_ODE_OK);
     CHECK(rep.steps == 500);
     CHECK(rep.rhs_evals == 501);
@@ -875,14 +878,17 @@ TEST(newmark_failures)
     lg_ode_linear singular = {1, M0, NULL, K, NULL, NULL};
     lg_ode_linear forced_bad = {1, M, NULL, K, failing_force, NULL};
     lg_ode_report rep;
-    CHECK(lg_ode_newmark(&singular, q0, v0, 0.0, 1.0, 0.1, NULL, NULL, &rep) == LG_ODE_SINGULAR);
+    CHECK(lg_ode_newmark(&singular, q0, v0, 0.0, 1.0, 0.1, NULL, NULL, &rep) ==
+          LG_ODE_SINGULAR);
     CHECK(strstr(rep.message, "mass matrix") != NULL);
-    CHECK(lg_ode_newmark(&forced_bad, q0, v0, 0.0, 1.0, 0.1, NULL, NULL, &rep) == LG_ODE_FORCE_FAILED);
+    CHECK(lg_ode_newmark(&forced_bad, q0, v0, 0.0, 1.0, 0.1, NULL, NULL, &rep) ==
+          LG_ODE_FORCE_FAILED);
     CHECK(strstr(rep.message, "F(0.3): load table ends") != NULL);
     CHECK_NEAR(time_in_message(rep.message), 0.2, 1e-12);
     CHECK_NEAR(rep.t_reached, 0.2, 1e-12);
     CHECK(rep.steps == 2);
-    CHECK(lg_ode_newmark(&forced_bad, q0, v0, 0.0, 1.0, -0.1, NULL, NULL, &rep) == LG_ODE_BAD_INPUT);
+    CHECK(lg_ode_newmark(&forced_bad, q0, v0, 0.0, 1.0, -0.1, NULL, NULL, &rep) ==
+          LG_ODE_BAD_INPUT);
 }
 
 int main(void)

@@ -40,38 +40,46 @@ static const char pendulum_text[] =
     "gravity (0, -g)\n"
     "init th1 = 0.5, th2 = 0.5\n";
 
-static const char example2_text[] =
-    "param EI = 2.0e4 [N*m^2]\n"
-    "param l  = 1.2   [m]\n"
-    "param m  = 3.0   [kg]\n"
-    "param I  = 0.02  [kg*m^2]\n"
-    "param c  = 0.5   [N*s/m], F0 = 10 [N], w = 30 [rad/s]\n"
-    "let K11 = 12*EI/l^3\n"
-    "let K12 = -6*EI/l^2\n"
-    "let K22 = 4*EI/l\n"
-    "coord q1 [m], q2 [rad]\n"
-    "kinetic   1/2*m*q1'^2 + 1/2*I*q2'^2\n"
-    "potential 1/2*K11*q1^2 + K12*q1*q2 + 1/2*K22*q2^2\n"
-    "dissipation 1/2*c*q1'^2\n"
-    "force q1: F0*sin(w*t)\n"
-    "init q1 = 0.001, q2' = 0.1\n";
+static const char example2_text[] = "param EI = 2.0e4 [N*m^2]\n"
+                                    "param l  = 1.2   [m]\n"
+                                    "param m  = 3.0   [kg]\n"
+                                    "param I  = 0.02  [kg*m^2]\n"
+                                    "param c  = 0.5   [N*s/m], F0 = 10 [N], w = 30 [rad/s]\n"
+                                    "let K11 = 12*EI/l^3\n"
+                                    "let K12 = -6*EI/l^2\n"
+                                    "let K22 = 4*EI/l\n"
+                                    "coord q1 [m], q2 [rad]\n"
+                                    "kinetic   1/2*m*q1'^2 + 1/2*I*q2'^2\n"
+                                    "potential 1/2*K11*q1^2 + K12*q1*q2 + 1/2*K22*q2^2\n"
+                                    "dissipation 1/2*c*q1'^2\n"
+                                    "force q1: F0*sin(w*t)\n"
+                                    "init q1 = 0.001, q2' = 0.1\n";
 
-#define MAXN 4              /* coordinates of the models above, at most */
+#define MAXN     4          /* coordinates of the models above, at most */
 #define MAXMODES (2 * MAXN) /* a damped system has up to 2n (state space) */
-#define MAXSIMS 3           /* simulate runs per scenario */
+#define MAXSIMS  3          /* simulate runs per scenario */
 
 typedef enum stage {
-    ST_LOAD, ST_DERIVE, ST_TEXT, ST_LATEX, ST_JSON, ST_CHECK, ST_EVAL, ST_MODES,
-    ST_MODES_WRITE, ST_SIMULATE, ST_DONE
+    ST_LOAD,
+    ST_DERIVE,
+    ST_TEXT,
+    ST_LATEX,
+    ST_JSON,
+    ST_CHECK,
+    ST_EVAL,
+    ST_MODES,
+    ST_MODES_WRITE,
+    ST_SIMULATE,
+    ST_DONE
 } stage;
 
-static const char *const stage_names[] = {
-    "load", "derive", "text", "latex", "json", "check", "eval", "modes", "modes table",
-    "simulate", "done"};
+static const char *const stage_names[] = {"load",        "derive",   "text", "latex",
+                                          "json",        "check",    "eval", "modes",
+                                          "modes table", "simulate", "done"};
 
 /* What one run produced: where it stopped, and the numbers to compare. */
 typedef struct outcome {
-    stage reached;          /* the stage that failed, or ST_DONE */
+    stage reached; /* the stage that failed, or ST_DONE */
     lg_status status;
     int n, nmodes;
     double M[MAXN * MAXN], f[MAXN];
@@ -85,7 +93,7 @@ typedef struct scenario {
     const char *name;
     const char *text;
     int nmethods;
-    lg_method methods[MAXSIMS];   /* simulated one after the other */
+    lg_method methods[MAXSIMS]; /* simulated one after the other */
     double t_end, dt;
 } scenario;
 
@@ -143,7 +151,7 @@ static bool run_equations(lg_system *s, outcome *o, FILE *sink)
         if (!stage_ok(o, stages[i], st, err)) return false;
     }
     char *err = NULL;
-    lg_status st = lg_system_write_check(s, sink, &err);   /* sets err: call first */
+    lg_status st = lg_system_write_check(s, sink, &err); /* sets err: call first */
     return stage_ok(o, ST_CHECK, st, err);
 }
 
@@ -213,7 +221,8 @@ typedef struct tally {
 static void print_tally(const scenario *sc, long total, const tally *t)
 {
     printf("%s: %ld allocations, %ld runs: %ld out of memory, %ld other errors, "
-           "%ld recovered;", sc->name, total, t->runs, t->nomem, t->other, t->recovered);
+           "%ld recovered;",
+           sc->name, total, t->runs, t->nomem, t->other, t->recovered);
     for (int s = 0; s < ST_DONE; s++)
         if (t->per_stage[s]) printf(" %s %ld", stage_names[s], t->per_stage[s]);
     printf("\n");
@@ -221,7 +230,7 @@ static void print_tally(const scenario *sc, long total, const tally *t)
 
 static void check_scenario(const scenario *sc)
 {
-    FILE *sink = tmpfile();   /* the outputs go here, each overwriting the last */
+    FILE *sink = tmpfile(); /* the outputs go here, each overwriting the last */
     CHECK(sink != NULL);
     if (!sink) return;
     outcome ref, o;
@@ -263,8 +272,10 @@ static void check_scenario(const scenario *sc)
         if (o.reached == ST_DONE) {
             t.recovered++;
             if (!same_results(&o, &ref)) {
-                fprintf(stderr, "%s: allocation %ld failed and the run succeeded with "
-                        "different results\n", sc->name, n);
+                fprintf(stderr,
+                        "%s: allocation %ld failed and the run succeeded with "
+                        "different results\n",
+                        sc->name, n);
                 CHECK(same_results(&o, &ref));
             }
             continue;
@@ -282,7 +293,7 @@ static void check_scenario(const scenario *sc)
             fprintf(stderr, "note: %s: allocation %ld failed: %s at %s (not LG_ERR_NOMEM)\n",
                     sc->name, n, lg_status_name(o.status), stage_names[o.reached]);
         }
-        if (n > total + 1) {    /* the count must be the same from run to run */
+        if (n > total + 1) { /* the count must be the same from run to run */
             CHECK(n <= total + 1);
             break;
         }
@@ -293,15 +304,19 @@ static void check_scenario(const scenario *sc)
 
 TEST(oom_double_pendulum)
 {
-    scenario sc = {"double pendulum (rk, bdf)", pendulum_text, 2,
-                   {LG_METHOD_RK, LG_METHOD_BDF}, 0.05, 0.01};
+    scenario sc = {"double pendulum (rk, bdf)",   pendulum_text, 2,
+                   {LG_METHOD_RK, LG_METHOD_BDF}, 0.05,          0.01};
     check_scenario(&sc);
 }
 
 TEST(oom_example2)
 {
-    scenario sc = {"example 2 (rk, bdf, newmark)", example2_text, 3,
-                   {LG_METHOD_RK, LG_METHOD_BDF, LG_METHOD_NEWMARK}, 0.02, 0.005};
+    scenario sc = {"example 2 (rk, bdf, newmark)",
+                   example2_text,
+                   3,
+                   {LG_METHOD_RK, LG_METHOD_BDF, LG_METHOD_NEWMARK},
+                   0.02,
+                   0.005};
     check_scenario(&sc);
 }
 

@@ -3,8 +3,8 @@
  * forms), a table of bad models with the expected line, column and message,
  * parameter overrides, the guards (deep nesting, huge names, random input,
  * failing allocations) and the printed form of a diagnostic. */
-#include "harness.h"
 #include "base/alloc.h"
+#include "harness.h"
 #include "model/model.h"
 
 #include <stdint.h>
@@ -58,28 +58,26 @@ static double param_value(const lg_model *m, const char *name)
     return k >= 0 ? m->params[k].value : NAN;
 }
 
-static const char example2[] =
-    "param EI = 2.0e4 [N*m^2]\n"
-    "param l  = 1.2   [m]\n"
-    "param m  = 3.0   [kg]\n"
-    "param I  = 0.02  [kg*m^2]\n"
-    "let K11 = 12*EI/l^3\n"
-    "let K12 = -6*EI/l^2\n"
-    "let K22 = 4*EI/l\n"
-    "coord q1 [m], q2 [rad]\n"
-    "kinetic   1/2*m*q1'^2 + 1/2*I*q2'^2\n"
-    "potential 1/2*K11*q1^2 + K12*q1*q2 + 1/2*K22*q2^2\n"
-    "force q1: 10*sin(30*t)\n";
+static const char example2[] = "param EI = 2.0e4 [N*m^2]\n"
+                               "param l  = 1.2   [m]\n"
+                               "param m  = 3.0   [kg]\n"
+                               "param I  = 0.02  [kg*m^2]\n"
+                               "let K11 = 12*EI/l^3\n"
+                               "let K12 = -6*EI/l^2\n"
+                               "let K22 = 4*EI/l\n"
+                               "coord q1 [m], q2 [rad]\n"
+                               "kinetic   1/2*m*q1'^2 + 1/2*I*q2'^2\n"
+                               "potential 1/2*K11*q1^2 + K12*q1*q2 + 1/2*K22*q2^2\n"
+                               "force q1: 10*sin(30*t)\n";
 
-static const char pendulum[] =
-    "param m1 = 1, m2 = 1, l1 = 1, l2 = 1, g = 9.81\n"
-    "coord th1 [rad], th2 [rad]\n"
-    "point p1 = (l1*sin(th1), -l1*cos(th1))\n"
-    "point p2 = p1 + (l2*sin(th2), -l2*cos(th2))\n"
-    "mass m1 at p1\n"
-    "mass m2 at p2\n"
-    "gravity (0, -g)\n"
-    "init th1 = 0.5, th2 = 0.5\n";
+static const char pendulum[] = "param m1 = 1, m2 = 1, l1 = 1, l2 = 1, g = 9.81\n"
+                               "coord th1 [rad], th2 [rad]\n"
+                               "point p1 = (l1*sin(th1), -l1*cos(th1))\n"
+                               "point p2 = p1 + (l2*sin(th2), -l2*cos(th2))\n"
+                               "mass m1 at p1\n"
+                               "mass m2 at p2\n"
+                               "gravity (0, -g)\n"
+                               "init th1 = 0.5, th2 = 0.5\n";
 
 /* ---- (a) the contract's examples ------------------------------------------- */
 
@@ -192,16 +190,30 @@ TEST(precedence_and_associativity)
 {
     static const struct {
         const char *e;
-        double want;        /* at x = 3, y = 2 */
+        double want; /* at x = 3, y = 2 */
     } cases[] = {
-        {"-x^2", -9},          {"2^-1", 0.5},         {"2^3^2", 512},
-        {"-2^2", -4},          {"x - y - 1", 0},      {"x/y/2", 0.75},
-        {"x/y*4", 6},          {"2*-3", -6},          {"(x - y)*(x + y)", 5},
-        {"-x*y", -6},          {"x^-y", 1.0 / 9},     {"2^-x^2", 1.0 / 512},
-        {"x--y", 5},           {"1/2*x", 1.5},        {"((x))", 3},
-        {"x^(1/2)", 1.7320508075688772}, {"sqrt(x)*sqrt(x)", 3},
-        {"atan2(y, x)", 0.5880026035475675}, {"abs(-x)", 3},
-        {"exp(log(x))", 3},    {"pi", 3.141592653589793}, {"1.5e-3*1e3", 1.5},
+        {"-x^2", -9},
+        {"2^-1", 0.5},
+        {"2^3^2", 512},
+        {"-2^2", -4},
+        {"x - y - 1", 0},
+        {"x/y/2", 0.75},
+        {"x/y*4", 6},
+        {"2*-3", -6},
+        {"(x - y)*(x + y)", 5},
+        {"-x*y", -6},
+        {"x^-y", 1.0 / 9},
+        {"2^-x^2", 1.0 / 512},
+        {"x--y", 5},
+        {"1/2*x", 1.5},
+        {"((x))", 3},
+        {"x^(1/2)", 1.7320508075688772},
+        {"sqrt(x)*sqrt(x)", 3},
+        {"atan2(y, x)", 0.5880026035475675},
+        {"abs(-x)", 3},
+        {"exp(log(x))", 3},
+        {"pi", 3.141592653589793},
+        {"1.5e-3*1e3", 1.5},
     };
     for (size_t i = 0; i < sizeof cases / sizeof cases[0]; i++) {
         int rc;
@@ -225,12 +237,14 @@ TEST(functions_time_and_der)
     CHECK_REL(kinetic_at("", "der(x^2*sin(t))", x, xd, t, &rc),
               2 * x * xd * sin(t) + x * x * cos(t), 1e-14);
     /* a name directly followed by '(' is a call, so params may be called w or exp */
-    CHECK_REL(kinetic_at("param w = 2, exp = 3, sin = 5\n", "w*exp*x + exp(0) + sin", x, 0, 0,
-                         &rc), 6 * x + 1 + 5, 1e-15);
+    CHECK_REL(
+        kinetic_at("param w = 2, exp = 3, sin = 5\n", "w*exp*x + exp(0) + sin", x, 0, 0, &rc),
+        6 * x + 1 + 5, 1e-15);
     CHECK(rc == 0);
     /* keywords are not reserved either */
     CHECK_REL(kinetic_at("param param = 2, at = 3\nlet kinetic = param*at\n", "kinetic*x", x,
-                         0, 0, &rc), 6 * x, 1e-15);
+                         0, 0, &rc),
+              6 * x, 1e-15);
     CHECK(rc == 0);
 }
 
@@ -243,7 +257,7 @@ TEST(lets_are_inlined)
     if (P.m) {
         lg_arena *a = P.m->ar;
         lg_ex x2 = lg_ex_powi(a, P.m->coords[0].q, 2);
-        CHECK(P.m->V == x2);        /* hash-consed: the same node */
+        CHECK(P.m->V == x2); /* hash-consed: the same node */
         CHECK(P.m->T == lg_ex_mul(a, lg_ex_int(a, 2), x2));
     }
     done(&P);
@@ -252,8 +266,9 @@ TEST(lets_are_inlined)
 TEST(params_units_and_values)
 {
     parsed P;
-    parse_str(&P, "param l = 120 [ cm ], k = 2 [N/mm], a = 2, b = 3*a + l, c = sqrt(b - 0.2) [m]\n"
-                  "param ang = 90 [deg]\ncoord x\ninit x = c, x' = -a\n");
+    parse_str(&P,
+              "param l = 120 [ cm ], k = 2 [N/mm], a = 2, b = 3*a + l, c = sqrt(b - 0.2) [m]\n"
+              "param ang = 90 [deg]\ncoord x\ninit x = c, x' = -a\n");
     show_errors(&P);
     CHECK(P.rc == 0);
     if (P.m) {
@@ -343,7 +358,8 @@ TEST(long_sums_are_built_once)
     CHECK(text != NULL);
     if (!text) return;
     size_t n = (size_t)snprintf(text, cap, "coord x\nkinetic ");
-    for (int k = 1; k <= N; k++) n += (size_t)snprintf(text + n, cap - n, "%sx^%d", k > 1 ? "+" : "", k);
+    for (int k = 1; k <= N; k++)
+        n += (size_t)snprintf(text + n, cap - n, "%sx^%d", k > 1 ? "+" : "", k);
     n += (size_t)snprintf(text + n, cap - n, "\npotential ");
     for (int k = 1; k <= 2000; k++)
         n += (size_t)snprintf(text + n, cap - n, "%ssin(%d*x)", k > 1 ? "*" : "", k);
@@ -378,12 +394,15 @@ static const struct bad_case {
     {"param a = 1, a = 2\ncoord x", 1, 14, "'a' is already declared, as a param at 1:7"},
     {"param t = 1\ncoord x", 1, 7, "'t' is reserved"},
     {"param pi = 1\ncoord x", 1, 7, "'pi' is reserved"},
-    {"coord x\nparam a = x", 2, 11, "'x' is a coordinate; a param's value may use only numbers"},
+    {"coord x\nparam a = x", 2, 11,
+     "'x' is a coordinate; a param's value may use only numbers"},
     {"coord x\nparam a = 2*t", 2, 13, "'t' is time"},
     {"coord x\nlet k = 2\nparam a = k", 3, 11, "'k' is a let; a param's value may use only"},
     {"param a = 1/0\ncoord x", 1, 12, "division by zero"},
-    {"param a = 0\nparam b = 1/a\ncoord x", 2, 11, "the value of 'b' is not a finite number (a division by zero"},
-    {"param a = -1\nparam b = log(a)\ncoord x", 2, 11, "the value of 'b' is not a finite number"},
+    {"param a = 0\nparam b = 1/a\ncoord x", 2, 11,
+     "the value of 'b' is not a finite number (a division by zero"},
+    {"param a = -1\nparam b = log(a)\ncoord x", 2, 11,
+     "the value of 'b' is not a finite number"},
     {"param a = log(-1)\ncoord x", 1, 11, "not a finite real number"},
     {"param a = sqrt(-2)\ncoord x", 1, 11, "not a finite real number"},
     {"param a = 1e308*10\ncoord x", 1, 16, "not a finite real number"},
@@ -393,7 +412,8 @@ static const struct bad_case {
     {"param a = 2 [m*]\ncoord x", 1, 16, "in the unit [m*]"},
     {"param a = 2 [  kg m]\ncoord x", 1, 19, "in the unit [kg m]"},
     {"param a = 1 [m], b = 2*a [cm]\ncoord x", 1, 26, "a unit with a scale"},
-    {"param a = (1, 2)\ncoord x", 1, 11, "a param's value is a scalar, but this is a 2-D vector"},
+    {"param a = (1, 2)\ncoord x", 1, 11,
+     "a param's value is a scalar, but this is a 2-D vector"},
     /* let */
     {"let k = 1\nlet k = 2\ncoord x", 2, 5, "'k' is already declared, as a let at 1:5"},
     {"let u = u + 1\ncoord x", 1, 9, "'u' is used in its own definition"},
@@ -406,7 +426,8 @@ static const struct bad_case {
     {"coord 1", 1, 7, "expected the name of a coordinate, got '1'"},
     {"coord t", 1, 7, "'t' is reserved (time)"},
     {"kinetic 1\n", 2, 1, "the model declares no coordinates"},
-    {"param a = 1\nlet p = a\ncoord x\npoint p = (x, 0)", 4, 7, "'p' is already declared, as a let at 2:5"},
+    {"param a = 1\nlet p = a\ncoord x\npoint p = (x, 0)", 4, 7,
+     "'p' is already declared, as a let at 2:5"},
     /* velocities and q'' */
     {"coord x\nkinetic x''", 2, 9, "x'' is not allowed in a model: "},
     {"coord x\nkinetic y'", 2, 9, "unknown coordinate 'y' in y'"},
@@ -416,9 +437,12 @@ static const struct bad_case {
     {"coord x\npotential 1/2*x'^2", 2, 15, "V is a function of position only"},
     {"coord x\nlet e = x'^2\npotential e + x", 3, 11, "V is a function of position only"},
     {"coord x\npotential der(x)", 2, 11, "V is a function of position only"},
-    {"coord x\npoint p = (x, 0)\nkinetic p", 3, 9, "'p' is a point (a vector); the kinetic energy is a scalar"},
-    {"coord x\npoint p = (x, 0)\npotential 1/2*p", 3, 11, "the potential is a scalar, but this is a 2-D vector"},
-    {"coord x\npoint p = (x, 0)\npotential p^2", 3, 12, "'^' needs scalars; its base is a vector"},
+    {"coord x\npoint p = (x, 0)\nkinetic p", 3, 9,
+     "'p' is a point (a vector); the kinetic energy is a scalar"},
+    {"coord x\npoint p = (x, 0)\npotential 1/2*p", 3, 11,
+     "the potential is a scalar, but this is a 2-D vector"},
+    {"coord x\npoint p = (x, 0)\npotential p^2", 3, 12,
+     "'^' needs scalars; its base is a vector"},
     {"coord x\nkinetic 2^(x, 1)", 2, 10, "'^' needs scalars; its exponent is a vector"},
     {"coord x\npoint p = (x, 0)\nkinetic 2*p*p", 3, 12, "cannot multiply two vectors"},
     {"coord x\nkinetic 1/(x, 1)", 2, 10, "cannot divide by a vector"},
@@ -439,7 +463,8 @@ static const struct bad_case {
     /* points */
     {"coord x\npoint p = x", 2, 11, "a point's position is a vector"},
     {"coord x\npoint p = (x, 0) + (0, 0, 1)", 2, 18, "cannot add a 2-D and a 3-D vector"},
-    {"coord x\npoint p = (x, 0)\npoint q = (x, 0, 0)", 3, 11, "this point is 3-D, but the point at 2:11 is 2-D"},
+    {"coord x\npoint p = (x, 0)\npoint q = (x, 0, 0)", 3, 11,
+     "this point is 3-D, but the point at 2:11 is 2-D"},
     {"coord x\npoint p = (x', 0)", 2, 12, "a point's position depends on a velocity"},
     {"coord x\npoint p = p + (1, 0)", 2, 11, "'p' is used in its own definition"},
     {"coord x\npoint p = (x, (1, 2))", 2, 15, "a vector's components are scalars"},
@@ -451,39 +476,47 @@ static const struct bad_case {
     {"coord x\npoint p = (x, 0)\nmass (1, 2) at p", 3, 6, "a mass is a scalar"},
     {"coord x\npoint p = (x, 0)\nmass 1 at", 3, 10, "expected a point's name after 'at'"},
     /* gravity */
-    {"coord x\npoint p = (x, 0)\ngravity (0, 0, -9.81)", 3, 9, "gravity is 3-D, but the point at 2:11 is 2-D"},
+    {"coord x\npoint p = (x, 0)\ngravity (0, 0, -9.81)", 3, 9,
+     "gravity is 3-D, but the point at 2:11 is 2-D"},
     {"coord x\ngravity (0, -1)\ngravity (0, -2)", 3, 1, "gravity is already given at 2:1"},
     {"coord x\ngravity -9.81", 2, 9, "gravity is a vector"},
     {"coord x\ngravity (0, -x')", 2, 14, "gravity depends on a velocity"},
-    {"coord x\ngravity (0, -1)\npoint p = (x, 0, 0)", 3, 11, "this point is 3-D, but gravity at 2:9 is 2-D"},
+    {"coord x\ngravity (0, -1)\npoint p = (x, 0, 0)", 3, 11,
+     "this point is 3-D, but gravity at 2:9 is 2-D"},
     /* load */
     {"coord x\npoint p = (x, 0)\nload 1 at p", 3, 6, "a load is a vector"},
     {"coord x\npoint p = (x, 0)\nload (1, 0) at z", 3, 16, "load at unknown point 'z'"},
     {"coord x\npoint p = (x, 0)\nload (1, 0, 0) at p", 3, 6, "this load is 3-D"},
     /* force */
     {"coord x\nforce y: 1", 2, 7, "force on unknown coordinate 'y'"},
-    {"param a = 1\ncoord x\nforce a: 1", 3, 7, "force on 'a', which is a param, not a coordinate"},
+    {"param a = 1\ncoord x\nforce a: 1", 3, 7,
+     "force on 'a', which is a param, not a coordinate"},
     {"coord x\nforce x 1", 2, 9, "expected ':' after the force's coordinate"},
     {"coord x\nforce x: (1, 0)", 2, 10, "a generalized force is a scalar"},
     /* init */
     {"coord x\ninit y = 1", 2, 6, "init of unknown coordinate 'y'"},
-    {"param a = 1\ncoord x\ninit a = 1", 3, 6, "init of 'a', which is a param, not a coordinate"},
-    {"coord x\ninit x = x", 2, 10, "'x' is a coordinate; an initial value may use only numbers"},
+    {"param a = 1\ncoord x\ninit a = 1", 3, 6,
+     "init of 'a', which is a param, not a coordinate"},
+    {"coord x\ninit x = x", 2, 10,
+     "'x' is a coordinate; an initial value may use only numbers"},
     {"coord x\ninit x' = t", 2, 11, "'t' is time; an initial value may use only"},
     {"coord x\ninit x = 1, x = 2", 2, 13, "'x' is already initialized"},
     {"coord x\ninit x = 1/0", 2, 11, "division by zero"},
     {"param a = 0\ncoord x\ninit x' = 1/a", 3, 11, "the initial value is not a finite number"},
     {"coord x\ninit x 1", 2, 8, "expected '=' after the name to initialize"},
     /* statements and tokens */
-    {"coord x\nkinetic x y", 2, 11, "expected an operator or the end of the statement, got 'y'"},
+    {"coord x\nkinetic x y", 2, 11,
+     "expected an operator or the end of the statement, got 'y'"},
     {"coord x\nkinetic (x", 2, 11, "expected ')' to close the '(', got end of input"},
     {"coord x\nkinetic (x, 1", 2, 14, "expected ')' to close the vector"},
     {"coord x\nkinetic 1 +", 2, 12, "expected an expression, got end of input"},
     {"coord x\nfoo x", 2, 1, "unknown statement 'foo'"},
     {"coord x\n= 1", 2, 1, "expected a statement"},
     {"coord x\nbeam b length = 1", 2, 6, "the beam has no mass"},
-    {"coord x\nconstraint x'^2", 2, 12, "neither holonomic (a function of the coordinates and t) nor linear in the velocities"},
-    {"coord x\nkinetic x [m]", 2, 11, "a unit may follow only a param's value or a coordinate's name"},
+    {"coord x\nconstraint x'^2", 2, 12,
+     "neither holonomic (a function of the coordinates and t) nor linear in the velocities"},
+    {"coord x\nkinetic x [m]", 2, 11,
+     "a unit may follow only a param's value or a coordinate's name"},
     {"coord x\nkinetic x @", 2, 11, "unexpected character '@'"},
     {"coord x\nkinetic \xC3\xA9", 2, 9, "non-ASCII"},
     {"coord x\nkinetic 2x", 2, 9, "malformed number '2x'"},
@@ -564,7 +597,7 @@ TEST(set_param_reevaluates)
     CHECK(lg_model_set_param(m, "a", 4, &d) == 0);
     CHECK(param_value(m, "b") == 12 && param_value(m, "c") == 13 && param_value(m, "d") == -1);
     CHECK(m->coords[0].q0 == 13 && m->coords[0].v0 == -1);
-    CHECK(lg_model_set_param(m, "b", 1, &d) == 0);      /* b no longer follows a */
+    CHECK(lg_model_set_param(m, "b", 1, &d) == 0); /* b no longer follows a */
     CHECK(lg_model_set_param(m, "a", 6, &d) == 0);
     CHECK(param_value(m, "b") == 1 && param_value(m, "c") == 2 && param_value(m, "d") == 1);
     CHECK(m->params[1].overridden && m->params[0].overridden && !m->params[2].overridden);
@@ -636,7 +669,7 @@ TEST(a_million_parentheses)
     CHECK(P.d.count == 1 && strstr(P.d.items[0].message, "nested too deeply") &&
           P.d.items[0].line == 2);
     done(&P);
-    memset(text + k, '-', n);       /* a million unary minuses */
+    memset(text + k, '-', n); /* a million unary minuses */
     parse_str(&P, text);
     CHECK(P.rc == 1 && P.d.count == 1 && strstr(P.d.items[0].message, "nested too deeply"));
     done(&P);
@@ -687,11 +720,15 @@ static uint32_t rng(void)
 }
 
 static const char *const vocabulary[] = {
-    "param ", "let ", "coord ", "kinetic ", "potential ", "dissipation ", "force ",
-    "point ", "mass ", "gravity ", "load ", "init ", " at ", "x", "y", "x'", "y'", "a", "p",
-    "q", "=", "(", ")", ",", ":", "+", "-", "*", "/", "^", "1", "0", "2.5", "\n", ";",
-    "[m]", "[cm]", "[", "]", "sin(", "der(", "atan2(", "t", "pi", " ", "# c\n", "x''",
-    "1e999", "\t", "w(", "\xC3", "\0", "@",
+    "param ", "let ",   "coord ", "kinetic ", "potential ", "dissipation ",
+    "force ", "point ", "mass ",  "gravity ", "load ",      "init ",
+    " at ",   "x",      "y",      "x'",       "y'",         "a",
+    "p",      "q",      "=",      "(",        ")",          ",",
+    ":",      "+",      "-",      "*",        "/",          "^",
+    "1",      "0",      "2.5",    "\n",       ";",          "[m]",
+    "[cm]",   "[",      "]",      "sin(",     "der(",       "atan2(",
+    "t",      "pi",     " ",      "# c\n",    "x''",        "1e999",
+    "\t",     "w(",     "\xC3",   "\0",       "@",
 };
 
 /* 2000 inputs, half random bytes and half random token soup after a valid
@@ -732,7 +769,7 @@ TEST(random_inputs)
     }
     if (sink) fclose(sink);
     CHECK(ok);
-    CHECK(models > 0 && failures > 1000);   /* both paths were exercised */
+    CHECK(models > 0 && failures > 1000); /* both paths were exercised */
 }
 
 /* Every allocation failing in turn: a clean LG_DIAG_NOMEM, nothing leaked

@@ -21,7 +21,7 @@ static lg_arena *A;
 static lg_strbuf B;
 
 /* Symbols of the tests: name, kind. */
-static const char *const sym_names[] = {"a", "b", "c", "x", "y", "z", "m", "l",
+static const char *const sym_names[] = {"a",  "b",   "c",  "x",   "y",   "z",    "m", "l",
                                         "q1", "q1'", "q2", "q10", "th1", "K_11", "I", "t"};
 #define NSYMS (sizeof sym_names / sizeof *sym_names)
 static lg_ex S[NSYMS];
@@ -96,7 +96,7 @@ static lg_ex mul3(lg_ex x, lg_ex y, lg_ex z) { return mul(mul(x, y), z); }
 TEST(text_precedence)
 {
     lg_ex a = sym("a"), b = sym("b"), c = sym("c"), x = sym("x");
-    CHECK_STR(text(add(a, mul(b, c))), "b*c + a");      /* degree 2 before 1 */
+    CHECK_STR(text(add(a, mul(b, c))), "b*c + a"); /* degree 2 before 1 */
     CHECK_STR(text(mul(add(a, b), c)), "c*(a + b)");
     CHECK_STR(text(pw(a, add(b, c))), "a^(b + c)");
     CHECK_STR(text(pw(add(a, b), c)), "(a + b)^c");
@@ -135,7 +135,7 @@ TEST(text_signs_and_numbers)
     CHECK_STR(text(I(-7)), "-7");
     CHECK_STR(text(I(-INT64_MAX)), "-9223372036854775807");
     CHECK_STR(text(D(0.1)), "0.1");
-    CHECK_STR(text(D(2.5)), "5/2");                     /* dyadic: exact */
+    CHECK_STR(text(D(2.5)), "5/2"); /* dyadic: exact */
     CHECK_STR(text(mul(D(0.1), x)), "0.1*x");
     CHECK_STR(text(mul(D(-0.1), x)), "-0.1*x");
     CHECK_STR(text(dv(mul(D(0.1), x), y)), "0.1*x/y");
@@ -213,12 +213,12 @@ TEST(text_functions_and_symbols)
     CHECK_STR(text(sym("q1'")), "q1'");
     lg_ex acc = lg_sym(A, "q1''", LG_SYM_OTHER, 0);
     CHECK_STR(text(mul(sym("m"), acc)), "m*q1''");
-    CHECK_STR(text(add(sym("q10"), sym("q2"))), "q2 + q10");      /* digits as numbers */
+    CHECK_STR(text(add(sym("q10"), sym("q2"))), "q2 + q10"); /* digits as numbers */
     CHECK_STR(text(add(add(sym("a"), sym("b")), add(sym("c"), I(1)))), "a + b + c + 1");
     /* 1/2*m*q1'^2 + 1/2*I*q2'^2: same degree, ordered by factors */
     lg_ex v2 = lg_sym(A, "q2'", LG_SYM_VEL, 10);
-    lg_ex T = add(mul3(R(1, 2), sym("m"), pwi(sym("q1'"), 2)),
-                  mul3(R(1, 2), sym("I"), pwi(v2, 2)));
+    lg_ex T =
+        add(mul3(R(1, 2), sym("m"), pwi(sym("q1'"), 2)), mul3(R(1, 2), sym("I"), pwi(v2, 2)));
     CHECK_STR(text(T), "1/2*I*q2'^2 + 1/2*m*q1'^2");
     lg_ex k = sym("K_11"), c = sym("c");
     CHECK_STR(text(sub(add(mul(k, x), I(1)), mul(c, pwi(x, 3)))), "-c*x^3 + K_11*x + 1");
@@ -239,7 +239,7 @@ TEST(text_error_cases)
     CHECK(lg_print_text(A, sym("x"), &B) == 0);
     CHECK_STR(lg_strbuf_cstr(&B), "x");
     CHECK(lg_print_text(A, (lg_ex)(lg_arena_size(A) + 1), &B) == -1);
-    CHECK_STR(lg_strbuf_cstr(&B), "x");             /* nothing half-written */
+    CHECK_STR(lg_strbuf_cstr(&B), "x"); /* nothing half-written */
 }
 
 /* ---------------------------------------------------------------------------
@@ -258,9 +258,9 @@ TEST(doubles_shortest_round_trip)
     CHECK_STR(dbl(1e-300), "1e-300");
     CHECK_STR(dbl(1.5e-5), "1.5e-5");
     CHECK_STR(dbl(1e20), "1e20");
-    CHECK_STR(dbl(9007199254740994.0), "9007199254740994");   /* 2^53 + 2 */
+    CHECK_STR(dbl(9007199254740994.0), "9007199254740994"); /* 2^53 + 2 */
     CHECK_STR(dbl(9007199254740992.0 * 4 + 8), "36028797018963976");
-    CHECK_STR(dbl(1152921504606846976.0), "1152921504606847000");   /* 2^60 */
+    CHECK_STR(dbl(1152921504606846976.0), "1152921504606847000"); /* 2^60 */
     CHECK_STR(dbl(-1152921504606846976.0), "-1152921504606847000");
     CHECK_STR(dbl(-0.0), "0");
     CHECK_STR(dbl(0.0), "0");
@@ -401,7 +401,8 @@ TEST(latex_expressions)
     CHECK_STR(latex(sub(a, mul(I(2), b))), "a - 2\\,b");
     CHECK_STR(latex(fn(LG_FN_ABS, x)), "\\left|x\\right|");
     CHECK_STR(latex(fn(LG_FN_LOG, x)), "\\ln\\left(x\\right)");
-    CHECK_STR(latex(lg_ex_fn2(A, LG_FN_ATAN2, a, x)), "\\operatorname{atan2}\\left(a, x\\right)");
+    CHECK_STR(latex(lg_ex_fn2(A, LG_FN_ATAN2, a, x)),
+              "\\operatorname{atan2}\\left(a, x\\right)");
     CHECK_STR(latex(mul(I(3), pw(I(2), sym("t")))), "3 \\cdot 2^{t}");
     CHECK_STR(latex(mul(D(1.5e-5), x)), "1.5 \\cdot 10^{-5}\\,x");
     CHECK_STR(latex(D(1e-300)), "10^{-300}");
@@ -426,7 +427,8 @@ TEST(size_guard_on_shared_dag)
     CHECK(lg_strbuf_puts(&B, "prefix ") == 0);
     CHECK(lg_print_text(A, e, &B) == -1);
     CHECK(lg_strbuf_status(&B) == LG_PRINT_ETOOLARGE);
-    CHECK_STR(lg_strbuf_message(&B), "expression too large to print (more than 100000 characters)");
+    CHECK_STR(lg_strbuf_message(&B),
+              "expression too large to print (more than 100000 characters)");
     CHECK_STR(lg_strbuf_cstr(&B), "prefix ");
     lg_strbuf_reset(&B);
     CHECK(lg_print_latex(A, e, &B) == -1);
@@ -529,8 +531,8 @@ typedef struct val {
 typedef struct reader {
     const char *p;
     bool err;
-    const double *values;       /* by lg_sym_number */
-    bool generic;               /* every function a distinct affine map */
+    const double *values; /* by lg_sym_number */
+    bool generic;         /* every function a distinct affine map */
 } reader;
 
 static val rd_expr(reader *r);
@@ -550,7 +552,8 @@ static bool rd_eat(reader *r, char c)
 
 static bool name_char(char c)
 {
-    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') || c == '_';
+    return (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
+           c == '_';
 }
 
 static double dfn(const char *f, double x)
@@ -567,7 +570,7 @@ static double dfn(const char *f, double x)
     if (!strcmp(f, "log")) return 1 / fabs(x);
     if (!strcmp(f, "sqrt")) return 0.5 / sqrt(x);
     if (!strcmp(f, "abs")) return 1;
-    return 0;                   /* sign */
+    return 0; /* sign */
 }
 
 /* In generic mode each function is x*c1 + c2 with constants of its own: a
@@ -612,7 +615,7 @@ static val rd_call(reader *r, const char *f)
     }
     if (!strcmp(f, "atan2")) {
         if (!rd_eat(r, ',')) r->err = true;
-        val y = rd_expr(r);     /* atan2(x, y) here: x is the first argument */
+        val y = rd_expr(r); /* atan2(x, y) here: x is the first argument */
         if (!rd_eat(r, ')')) r->err = true;
         double d = x.v * x.v + y.v * y.v, v = atan2(x.v, y.v);
         return (val){v, fabs(v) + (fabs(y.v) * x.s + fabs(x.v) * y.s) / d};
@@ -670,7 +673,7 @@ static val rd_power(reader *r)
 {
     val b = rd_primary(r);
     if (!rd_eat(r, '^')) return b;
-    val e = rd_unary(r);        /* right-associative, and -x allowed */
+    val e = rd_unary(r); /* right-associative, and -x allowed */
     double v = pow(b.v, e.v);
     double s = fabs(v);
     if (b.v != 0) s += fabs(v) * (fabs(e.v) * b.s / fabs(b.v) + fabs(log(fabs(b.v))) * e.s);
@@ -758,9 +761,11 @@ static lg_ex rand_expr(lg_arena *ar, const lg_ex *syms, uint64_t *rng, int depth
     if (depth == 0 || pick(rng, 5) == 0) return rand_leaf(ar, syms, rng);
     lg_ex x = rand_expr(ar, syms, rng, depth - 1);
     switch (pick(rng, 16)) {
-    case 0: case 1: return lg_ex_add(ar, x, rand_expr(ar, syms, rng, depth - 1));
+    case 0:
+    case 1: return lg_ex_add(ar, x, rand_expr(ar, syms, rng, depth - 1));
     case 2: return lg_ex_sub(ar, x, rand_expr(ar, syms, rng, depth - 1));
-    case 3: case 4: return lg_ex_mul(ar, x, rand_expr(ar, syms, rng, depth - 1));
+    case 3:
+    case 4: return lg_ex_mul(ar, x, rand_expr(ar, syms, rng, depth - 1));
     case 5: return lg_ex_div(ar, x, positive(ar, rand_expr(ar, syms, rng, depth - 1)));
     case 6: return lg_ex_neg(ar, x);
     case 7: return lg_ex_powi(ar, x, pick(rng, 5) - 1);
@@ -770,14 +775,19 @@ static lg_ex rand_expr(lg_arena *ar, const lg_ex *syms, uint64_t *rng, int depth
         int k = pick(rng, 6);
         return lg_ex_pow(ar, positive(ar, x), lg_ex_rat(ar, ps[k], qs[k]));
     }
-    case 10: return lg_ex_pow(ar, positive(ar, x), lg_ex_fn1(ar, LG_FN_SIN, rand_expr(ar, syms, rng, depth - 1)));
+    case 10:
+        return lg_ex_pow(ar, positive(ar, x),
+                         lg_ex_fn1(ar, LG_FN_SIN, rand_expr(ar, syms, rng, depth - 1)));
     case 11: {
-        static const lg_fn fs[] = {LG_FN_SIN, LG_FN_COS, LG_FN_ATAN, LG_FN_TANH, LG_FN_ABS, LG_FN_SIGN};
+        static const lg_fn fs[] = {LG_FN_SIN,  LG_FN_COS, LG_FN_ATAN,
+                                   LG_FN_TANH, LG_FN_ABS, LG_FN_SIGN};
         return lg_ex_fn1(ar, fs[pick(rng, 6)], x);
     }
     case 12: return lg_ex_fn1(ar, LG_FN_EXP, lg_ex_fn1(ar, LG_FN_SIN, x));
     case 13: return lg_ex_fn1(ar, LG_FN_LOG, positive(ar, x));
-    case 14: return lg_ex_fn2(ar, LG_FN_ATAN2, x, positive(ar, rand_expr(ar, syms, rng, depth - 1)));
+    case 14:
+        return lg_ex_fn2(ar, LG_FN_ATAN2, x,
+                         positive(ar, rand_expr(ar, syms, rng, depth - 1)));
     default: return lg_ex_mul(ar, lg_ex_num(ar, 0.1 * (pick(rng, 40) - 20) + 0.05), x);
     }
 }
@@ -802,12 +812,13 @@ static int redundant_groups(const char *s, const double *values)
             level += (s[j] == '(') - (s[j] == ')');
             top_pow += level == 1 && s[j] == '^';
         }
-        j--;                    /* s[j] == ')' */
+        j--; /* s[j] == ')' */
         if (i > 0 && s[i - 1] == '^' && (s[i + 1] == '-' || top_pow)) continue;
         /* -((a + b)*c) and 2*((a + b)/c): kept so that the number is not
          * distributed over the sum when read back */
         if (s[i + 1] == '(' && i > 0 &&
-            (s[i - 1] == '-' || (s[i - 1] == '*' && i > 1 && s[i - 2] >= '0' && s[i - 2] <= '9')))
+            (s[i - 1] == '-' ||
+             (s[i - 1] == '*' && i > 1 && s[i - 2] >= '0' && s[i - 2] <= '9')))
             continue;
         /* (1/2)^x and 1/2^x are equal numbers but not equal nodes */
         if (s[i + 1] == '1' && s[i + 2] == '/' && j + 1 < n && s[j + 1] == '^') continue;
@@ -908,13 +919,15 @@ TEST(output_independent_of_creation_order)
         same_id += e1 == e2;
         lg_strbuf_reset(&b2);
         const char *s1 = text(e1);
-        if (!s1 || lg_print_text(other, e2, &b2) != 0 || strcmp(s1, lg_strbuf_cstr(&b2))) differ++;
+        if (!s1 || lg_print_text(other, e2, &b2) != 0 || strcmp(s1, lg_strbuf_cstr(&b2)))
+            differ++;
         lg_strbuf_reset(&b2);
         const char *t1 = latex(e1);
-        if (!t1 || lg_print_latex(other, e2, &b2) != 0 || strcmp(t1, lg_strbuf_cstr(&b2))) differ++;
+        if (!t1 || lg_print_latex(other, e2, &b2) != 0 || strcmp(t1, lg_strbuf_cstr(&b2)))
+            differ++;
     }
     CHECK(differ == 0);
-    CHECK(same_id < 30);        /* the ids really are different */
+    CHECK(same_id < 30); /* the ids really are different */
     lg_strbuf_free(&b2);
     lg_arena_free(other);
 }

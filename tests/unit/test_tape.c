@@ -40,7 +40,7 @@ static int rng_int(rng *r, int n) { return (int)(rng_next(r) % (uint64_t)n); }
 
 /* ---- a first-order roundoff bound, in units of u = 2^-53 ------------------ */
 typedef struct vb {
-    double v, err;              /* value and |error| bound / u */
+    double v, err; /* value and |error| bound / u */
 } vb;
 
 static vb err_bound(const lg_arena *a, lg_ex e, const double *vals);
@@ -132,7 +132,7 @@ static vb err_bound(const lg_arena *a, lg_ex e, const double *vals)
 /* ---- comparing the tape with lg_ex_eval ------------------------------------ */
 typedef struct stats {
     long points, identical, nonfinite, by_bound, bad;
-    double max_rel;             /* over points within 1e-14 relative */
+    double max_rel; /* over points within 1e-14 relative */
 } stats;
 
 typedef struct domain {
@@ -220,8 +220,9 @@ static void report(const char *what, const stats *st)
 {
     printf("  %-22s %6ld points: %5.1f%% bit-identical, max rel %.2g, %ld by bound, "
            "%ld non-finite, %ld bad\n",
-           what, st->points, 100.0 * (double)st->identical / (double)(st->points ? st->points : 1),
-           st->max_rel, st->by_bound, st->nonfinite, st->bad);
+           what, st->points,
+           100.0 * (double)st->identical / (double)(st->points ? st->points : 1), st->max_rel,
+           st->by_bound, st->nonfinite, st->bad);
 }
 
 typedef struct ctx {
@@ -247,12 +248,15 @@ static lg_ex SUB(ctx *c, lg_ex x, lg_ex y) { return lg_ex_sub(c->a, x, y); }
 static lg_ex MUL(ctx *c, lg_ex x, lg_ex y) { return lg_ex_mul(c->a, x, y); }
 static lg_ex DIV(ctx *c, lg_ex x, lg_ex y) { return lg_ex_div(c->a, x, y); }
 static lg_ex POWI(ctx *c, lg_ex x, int64_t n) { return lg_ex_powi(c->a, x, n); }
-static lg_ex POWR(ctx *c, lg_ex x, int64_t p, int64_t q) { return lg_ex_pow(c->a, x, R(c, p, q)); }
+static lg_ex POWR(ctx *c, lg_ex x, int64_t p, int64_t q)
+{
+    return lg_ex_pow(c->a, x, R(c, p, q));
+}
 static lg_ex FN(ctx *c, lg_fn f, lg_ex x) { return lg_ex_fn1(c->a, f, x); }
 
 /* Runs a list of expressions over one box, strict or not. */
-static void compare_n(ctx *c, const char *what, size_t ne, const lg_ex *es,
-                      const domain *d, bool strict, uint64_t seed, int npts)
+static void compare_n(ctx *c, const char *what, size_t ne, const lg_ex *es, const domain *d,
+                      bool strict, uint64_t seed, int npts)
 {
     rng r = {seed};
     stats st = {0, 0, 0, 0, 0, 0};
@@ -263,8 +267,8 @@ static void compare_n(ctx *c, const char *what, size_t ne, const lg_ex *es,
     CHECK(st.points == (long)ne * npts);
 }
 
-static void compare_all(ctx *c, const char *what, size_t ne, const lg_ex *es,
-                        const domain *d, bool strict, uint64_t seed)
+static void compare_all(ctx *c, const char *what, size_t ne, const lg_ex *es, const domain *d,
+                        bool strict, uint64_t seed)
 {
     compare_n(c, what, ne, es, d, strict, seed, 1000);
 }
@@ -276,12 +280,16 @@ TEST(polynomials)
     lg_ex x = c.x, y = c.y, z = c.z;
     lg_ex es[] = {
         /* 3x^4 - 2x^3 y + 5 x y^2 - 7 + x^2 y^2 z */
-        lg_ex_sum(c.a, 5, (lg_ex[]){MUL(&c, I(&c, 3), POWI(&c, x, 4)),
-                                    MUL(&c, I(&c, -2), MUL(&c, POWI(&c, x, 3), y)),
-                                    MUL(&c, I(&c, 5), MUL(&c, x, POWI(&c, y, 2))), I(&c, -7),
-                                    MUL(&c, MUL(&c, POWI(&c, x, 2), POWI(&c, y, 2)), z)}),
+        lg_ex_sum(c.a, 5,
+                  (lg_ex[]){MUL(&c, I(&c, 3), POWI(&c, x, 4)),
+                            MUL(&c, I(&c, -2), MUL(&c, POWI(&c, x, 3), y)),
+                            MUL(&c, I(&c, 5), MUL(&c, x, POWI(&c, y, 2))), I(&c, -7),
+                            MUL(&c, MUL(&c, POWI(&c, x, 2), POWI(&c, y, 2)), z)}),
         POWI(&c, SUB(&c, x, MUL(&c, I(&c, 2), y)), 5),
-        POWI(&c, x, 16), POWI(&c, x, 17), POWI(&c, x, 7), POWI(&c, x, -3),
+        POWI(&c, x, 16),
+        POWI(&c, x, 17),
+        POWI(&c, x, 7),
+        POWI(&c, x, -3),
         MUL(&c, R(&c, -1, 3), MUL(&c, POWI(&c, x, 6), POWI(&c, z, -2))),
         SUB(&c, MUL(&c, x, y), MUL(&c, y, z)),
         lg_ex_neg(c.a, MUL(&c, x, y)),
@@ -292,10 +300,13 @@ TEST(polynomials)
     compare_all(&c, "polynomials", sizeof es / sizeof *es, es, &d, false, 1);
     /* the same family without cancellation: positive terms on a positive box */
     lg_ex pos[] = {
-        lg_ex_sum(c.a, 4, (lg_ex[]){MUL(&c, I(&c, 3), POWI(&c, x, 4)),
-                                    MUL(&c, I(&c, 2), MUL(&c, POWI(&c, x, 3), y)), I(&c, 7),
-                                    MUL(&c, MUL(&c, POWI(&c, x, 2), POWI(&c, y, 2)), z)}),
-        POWI(&c, ADD(&c, x, MUL(&c, I(&c, 2), y)), 5), POWI(&c, x, 16), POWI(&c, y, -7),
+        lg_ex_sum(c.a, 4,
+                  (lg_ex[]){MUL(&c, I(&c, 3), POWI(&c, x, 4)),
+                            MUL(&c, I(&c, 2), MUL(&c, POWI(&c, x, 3), y)), I(&c, 7),
+                            MUL(&c, MUL(&c, POWI(&c, x, 2), POWI(&c, y, 2)), z)}),
+        POWI(&c, ADD(&c, x, MUL(&c, I(&c, 2), y)), 5),
+        POWI(&c, x, 16),
+        POWI(&c, y, -7),
         DIV(&c, POWI(&c, x, 3), MUL(&c, POWI(&c, y, 2), z)),
     };
     const double plo[] = {0.25, 0.25, 0.25};
@@ -312,11 +323,23 @@ TEST(signs)
     lg_ex x = c.x, y = c.y, z = c.z;
     lg_ex m = SUB(&c, lg_ex_neg(c.a, y), z), m2 = SUB(&c, lg_ex_neg(c.a, x), y);
     lg_ex es[] = {
-        m, POWI(&c, m, 2), POWI(&c, m, 3), POWI(&c, m, -2), POWI(&c, m, -3),
-        DIV(&c, I(&c, 1), MUL(&c, x, m)), DIV(&c, MUL(&c, x, m), MUL(&c, z, m2)),
-        DIV(&c, m, POWI(&c, m2, 2)), MUL(&c, POWI(&c, m, 5), z), FN(&c, LG_FN_SIN, m),
-        lg_ex_fn2(c.a, LG_FN_ATAN2, m, m2), lg_ex_sqrt(c.a, m), POWR(&c, m, -3, 2),
-        ADD(&c, m, m2), SUB(&c, m, m2), MUL(&c, m, m2), MUL(&c, I(&c, -3), MUL(&c, m, x)),
+        m,
+        POWI(&c, m, 2),
+        POWI(&c, m, 3),
+        POWI(&c, m, -2),
+        POWI(&c, m, -3),
+        DIV(&c, I(&c, 1), MUL(&c, x, m)),
+        DIV(&c, MUL(&c, x, m), MUL(&c, z, m2)),
+        DIV(&c, m, POWI(&c, m2, 2)),
+        MUL(&c, POWI(&c, m, 5), z),
+        FN(&c, LG_FN_SIN, m),
+        lg_ex_fn2(c.a, LG_FN_ATAN2, m, m2),
+        lg_ex_sqrt(c.a, m),
+        POWR(&c, m, -3, 2),
+        ADD(&c, m, m2),
+        SUB(&c, m, m2),
+        MUL(&c, m, m2),
+        MUL(&c, I(&c, -3), MUL(&c, m, x)),
         lg_ex_pow(c.a, m, x),
     };
     const lg_ex syms[] = {x, y, z};
@@ -331,12 +354,22 @@ TEST(rational_powers)
     ctx c = ctx_new();
     lg_ex x = c.x, y = c.y;
     lg_ex es[] = {
-        POWR(&c, x, 1, 2), POWR(&c, x, 3, 2), POWR(&c, x, -1, 2), POWR(&c, x, -3, 2),
-        MUL(&c, POWR(&c, x, 5, 2), y), POWR(&c, x, 1, 3), POWR(&c, x, -2, 3),
-        POWR(&c, x, -7, 3), POWR(&c, x, 33, 2), POWR(&c, x, 35, 2), POWR(&c, x, -33, 2),
+        POWR(&c, x, 1, 2),
+        POWR(&c, x, 3, 2),
+        POWR(&c, x, -1, 2),
+        POWR(&c, x, -3, 2),
+        MUL(&c, POWR(&c, x, 5, 2), y),
+        POWR(&c, x, 1, 3),
+        POWR(&c, x, -2, 3),
+        POWR(&c, x, -7, 3),
+        POWR(&c, x, 33, 2),
+        POWR(&c, x, 35, 2),
+        POWR(&c, x, -33, 2),
         MUL(&c, lg_ex_sqrt(c.a, ADD(&c, POWI(&c, x, 2), POWI(&c, y, 2))), POWR(&c, y, -1, 2)),
-        MUL(&c, x, POWR(&c, y, -5, 2)), lg_ex_pow(c.a, x, lg_ex_num(c.a, 2.7)),
-        lg_ex_pow(c.a, x, y), lg_ex_pow(c.a, x, ADD(&c, y, I(&c, 1))),
+        MUL(&c, x, POWR(&c, y, -5, 2)),
+        lg_ex_pow(c.a, x, lg_ex_num(c.a, 2.7)),
+        lg_ex_pow(c.a, x, y),
+        lg_ex_pow(c.a, x, ADD(&c, y, I(&c, 1))),
         lg_ex_pow(c.a, I(&c, 2), y),
     };
     const lg_ex syms[] = {x, y};
@@ -411,7 +444,8 @@ TEST(deep_sums_and_products)
     const double plo[] = {0, 0.5};
     domain dp = {2, syms, plo, hi};
     compare_all(&c, "deep product", 1, &prod, &dp, true, 7);
-    compare_n(&c, "3000-deep chain", 1, &chain, &dp, true, 8, 50);  /* lg_ex_eval is slow here */
+    compare_n(&c, "3000-deep chain", 1, &chain, &dp, true, 8,
+              50); /* lg_ex_eval is slow here */
     lg_arena_free(c.a);
 }
 
@@ -430,22 +464,24 @@ static lg_ex random_expr(lg_arena *a, rng *r, const lg_ex *syms, int depth)
     if (depth >= 8 || rng_unit(r) < 0.15 + 0.1 * depth) return random_leaf(a, r, syms);
     lg_ex t[4];
     int n = 2 + rng_int(r, 3);
-    static const lg_fn fns[] = {LG_FN_SIN, LG_FN_COS, LG_FN_TAN, LG_FN_ASIN, LG_FN_ACOS,
-                                LG_FN_ATAN, LG_FN_SINH, LG_FN_COSH, LG_FN_TANH, LG_FN_EXP,
-                                LG_FN_LOG, LG_FN_ABS};
+    static const lg_fn fns[] = {LG_FN_SIN,  LG_FN_COS,  LG_FN_TAN,  LG_FN_ASIN,
+                                LG_FN_ACOS, LG_FN_ATAN, LG_FN_SINH, LG_FN_COSH,
+                                LG_FN_TANH, LG_FN_EXP,  LG_FN_LOG,  LG_FN_ABS};
     switch (rng_int(r, 10)) {
     case 0:
     case 1:
         for (int i = 0; i < n; i++) t[i] = random_expr(a, r, syms, depth + 1);
         return lg_ex_sum(a, (size_t)n, t);
     case 2:
-        return lg_ex_sub(a, random_expr(a, r, syms, depth + 1), random_expr(a, r, syms, depth + 1));
+        return lg_ex_sub(a, random_expr(a, r, syms, depth + 1),
+                         random_expr(a, r, syms, depth + 1));
     case 3:
     case 4:
         for (int i = 0; i < n - 1; i++) t[i] = random_expr(a, r, syms, depth + 1);
         return lg_ex_product(a, (size_t)n - 1, t);
     case 5:
-        return lg_ex_div(a, random_expr(a, r, syms, depth + 1), random_expr(a, r, syms, depth + 1));
+        return lg_ex_div(a, random_expr(a, r, syms, depth + 1),
+                         random_expr(a, r, syms, depth + 1));
     case 6: return lg_ex_powi(a, random_expr(a, r, syms, depth + 1), rng_int(r, 11) - 4);
     case 7:
         return lg_ex_pow(a, random_expr(a, r, syms, depth + 1),
@@ -470,7 +506,7 @@ TEST(random_expressions)
     int made = 0;
     while (made < 500) {
         lg_ex e = random_expr(c.a, &gen, syms, 0);
-        if (!e) {               /* a fold left the reals (log(-2)): skip it */
+        if (!e) { /* a fold left the reals (log(-2)): skip it */
             lg_ex_clear_error(c.a);
             continue;
         }
@@ -480,7 +516,7 @@ TEST(random_expressions)
     report("random expressions", &st);
     CHECK(st.bad == 0);
     CHECK(st.points == 500L * 200);
-    CHECK(st.nonfinite < st.points / 2);   /* the test mostly compares numbers */
+    CHECK(st.nonfinite < st.points / 2); /* the test mostly compares numbers */
     lg_arena_free(c.a);
 }
 
@@ -514,12 +550,12 @@ TEST(shared_subexpressions)
     CHECK(ninstr_of(&c, lg_ex_sum(c.a, 4, p)) == 7);
     /* sqrt(x) shared by x^(1/2), x^(3/2) and x^(-1/2) in a product's denominator */
     lg_ex q[] = {lg_ex_sqrt(c.a, x), POWR(&c, x, 3, 2), DIV(&c, y, lg_ex_sqrt(c.a, x))};
-    CHECK(ninstr_of(&c, lg_ex_sum(c.a, 3, q)) == 5);   /* sqrt, mul, div, 2 adds */
+    CHECK(ninstr_of(&c, lg_ex_sum(c.a, 3, q)) == 5); /* sqrt, mul, div, 2 adds */
     /* signs fold into subtractions */
     CHECK(ninstr_of(&c, SUB(&c, x, y)) == 1);
     CHECK(ninstr_of(&c, SUB(&c, c.z, MUL(&c, x, y))) == 2);
     CHECK(ninstr_of(&c, SUB(&c, x, MUL(&c, I(&c, 2), y))) == 2);
-    CHECK(ninstr_of(&c, SUB(&c, lg_ex_neg(c.a, x), y)) == 2);  /* -(x + y): add, neg */
+    CHECK(ninstr_of(&c, SUB(&c, lg_ex_neg(c.a, x), y)) == 2); /* -(x + y): add, neg */
     CHECK(ninstr_of(&c, MUL(&c, lg_ex_neg(c.a, x), lg_ex_neg(c.a, y))) == 1);
     /* reciprocals become divisions */
     CHECK(ninstr_of(&c, DIV(&c, x, y)) == 1);
@@ -557,7 +593,8 @@ TEST(sincos_is_fused)
     CHECK(count_op(t, LG_TAPE_SINCOS) == 1);
     for (size_t i = 0; i < lg_tape_ninstr(t); i++) {
         lg_tape_instr ins = lg_tape_instr_at(t, i);
-        if (ins.op == LG_TAPE_SINCOS) CHECK(ins.dst != ins.a && ins.b != ins.a && ins.dst != ins.b);
+        if (ins.op == LG_TAPE_SINCOS)
+            CHECK(ins.dst != ins.a && ins.b != ins.a && ins.dst != ins.b);
     }
     lg_tape_eval(t, in, out, work);
     CHECK(out[0] == sin(0.3 - 1.7) + cos(0.3 - 1.7));
@@ -569,23 +606,22 @@ TEST(registers_are_reused)
 {
     ctx c = ctx_new();
     lg_ex terms[1000];
-    for (int k = 1; k <= 1000; k++)
-        terms[k - 1] = FN(&c, LG_FN_SIN, MUL(&c, I(&c, k), c.x));
+    for (int k = 1; k <= 1000; k++) terms[k - 1] = FN(&c, LG_FN_SIN, MUL(&c, I(&c, k), c.x));
     lg_ex e = lg_ex_sum(c.a, 1000, terms);
     lg_tape *t = lg_tape_compile(c.a, 1, &e, 1, &c.x, NULL);
     CHECK(t != NULL);
     if (!t) return;
-    CHECK(lg_tape_ninstr(t) == 2998);          /* 999 mul (1*x is x), 1000 sin, 999 add */
-    CHECK(lg_tape_nconst(t) == 999);           /* 2 .. 1000 (1 is no factor) */
+    CHECK(lg_tape_ninstr(t) == 2998); /* 999 mul (1*x is x), 1000 sin, 999 add */
+    CHECK(lg_tape_nconst(t) == 999);  /* 2 .. 1000 (1 is no factor) */
     /* a sum holds its accumulator and the terms in flight, which the
      * scheduler's look-ahead (256 instructions) bounds: not all 1000 */
     size_t temps = lg_tape_work_size(t) - 1 - lg_tape_nconst(t);
     CHECK(temps >= 2 && temps <= 300);
-    double in = 0.37, out = NAN, ref = 0;   /* NaN fails the check if work is NULL */
+    double in = 0.37, out = NAN, ref = 0; /* NaN fails the check if work is NULL */
     double *work = malloc(lg_tape_work_size(t) * sizeof *work);
     for (int k = 1; k <= 1000; k++) ref += sin(k * 0.37);
     if (work) lg_tape_eval(t, &in, &out, work);
-    CHECK_REL(out, ref, 1e-13);  /* the same terms in another order: 1000 roundings */
+    CHECK_REL(out, ref, 1e-13); /* the same terms in another order: 1000 roundings */
     free(work);
     lg_tape_free(t);
     lg_arena_free(c.a);
@@ -595,8 +631,8 @@ TEST(outputs_of_every_kind)
 {
     ctx c = ctx_new();
     lg_ex s = FN(&c, LG_FN_SIN, c.x);
-    lg_ex outs[] = {s, MUL(&c, I(&c, 2), s), c.y, I(&c, 3), lg_ex_neg(c.a, c.x), s,
-                    R(&c, -1, 4)};
+    lg_ex outs[] = {s, MUL(&c, I(&c, 2), s), c.y, I(&c, 3), lg_ex_neg(c.a, c.x),
+                    s, R(&c, -1, 4)};
     const lg_ex syms[] = {c.x, c.y};
     lg_tape *t = lg_tape_compile(c.a, 7, outs, 2, syms, NULL);
     CHECK(t != NULL);
@@ -668,7 +704,7 @@ TEST(faults_are_reported)
     CHECK(lg_ex_op(c.a, big) == LG_OP_FN);
     f = fault_at(&c, ADD(&c, big, c.x), 1, 0, &st);
     CHECK(st == 1 && f.kind == LG_TAPE_FAULT_OVERFLOW && f.op == LG_TAPE_EXP && f.a == 1000);
-    CHECK(ninstr_of(&c, MUL(&c, FN(&c, LG_FN_SIN, I(&c, 2)), c.x)) == 1);  /* sin(2) folded */
+    CHECK(ninstr_of(&c, MUL(&c, FN(&c, LG_FN_SIN, I(&c, 2)), c.x)) == 1); /* sin(2) folded */
     f = fault_at(&c, lx, NAN, 0, &st);
     CHECK(st == 1 && f.kind == LG_TAPE_FAULT_INPUT && f.input == 0 && f.instr == SIZE_MAX);
     /* the first fault is the one reported, later NaNs follow from it */
@@ -700,7 +736,7 @@ TEST(compile_errors)
     t = compile_msg(c.a, 1, &none, 2, xy, err, sizeof err);
     CHECK(t == NULL);
     CHECK_STR(err, "tape output 0 is not an expression");
-    t = compile_msg(c.a, 1, &e, 1, &c.x, err, 8);   /* a short buffer is cut */
+    t = compile_msg(c.a, 1, &e, 1, &c.x, err, 8); /* a short buffer is cut */
     CHECK(t == NULL && strlen(err) == 7);
     t = compile_msg(c.a, 1, &e, 2, xy, err, sizeof err);
     CHECK(t != NULL && err[0] == '\0');
@@ -713,7 +749,8 @@ TEST(out_of_memory_is_clean)
     ctx c = ctx_new();
     lg_ex terms[40];
     for (int k = 0; k < 40; k++)
-        terms[k] = MUL(&c, I(&c, k + 2), FN(&c, LG_FN_COS, POWI(&c, ADD(&c, c.x, I(&c, k)), 3)));
+        terms[k] =
+            MUL(&c, I(&c, k + 2), FN(&c, LG_FN_COS, POWI(&c, ADD(&c, c.x, I(&c, k)), 3)));
     lg_ex e = lg_ex_sum(c.a, 40, terms);
     const lg_ex syms[] = {c.x};
     char err[200];
@@ -729,7 +766,7 @@ TEST(out_of_memory_is_clean)
         failures++;
         CHECK_STR(err, "out of memory compiling a tape");
     }
-    CHECK(failures > 5);        /* the compiler allocates, and each failure was clean */
+    CHECK(failures > 5); /* the compiler allocates, and each failure was clean */
     lg_arena_free(c.a);
 }
 
@@ -756,7 +793,7 @@ TEST(evaluation_is_deterministic)
     CHECK(w1 && w2);
     if (w1 && w2) {
         lg_tape_eval(t, in, o1, w1);
-        for (size_t k = 0; k < nw; k++) w1[k] = (double)k * 1e300;  /* dirty it */
+        for (size_t k = 0; k < nw; k++) w1[k] = (double)k * 1e300; /* dirty it */
         lg_tape_eval(t, in, o2, w1);
         lg_tape_eval(t, in, o3, w2);
         CHECK(memcmp(o1, o2, sizeof o1) == 0);

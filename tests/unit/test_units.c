@@ -26,14 +26,16 @@ static lg_unit must_parse(const char *text)
     char msg[200];
     int off = -1;
     lg_unit_status st = unit_parse(text, strlen(text), &u, &off, msg, sizeof msg);
-    if (st != LG_UNIT_OK)
-        fprintf(stderr, "parse of '%s' failed at %d: %s\n", text, off, msg);
+    if (st != LG_UNIT_OK) fprintf(stderr, "parse of '%s' failed at %d: %s\n", text, off, msg);
     return u;
 }
 
 static double scale_of(const char *text) { return must_parse(text).scale; }
 
-static bool dim_is(const char *text, lg_dim want) { return lg_dim_equal(must_parse(text).dim, want); }
+static bool dim_is(const char *text, lg_dim want)
+{
+    return lg_dim_equal(must_parse(text).dim, want);
+}
 
 static lg_dim mlt(int m, int l, int t) { return lg_dim_make(m, l, t, 0, 0, 0, 0); }
 
@@ -41,7 +43,7 @@ static lg_dim mlt(int m, int l, int t) { return lg_dim_make(m, l, t, 0, 0, 0, 0)
 
 TEST(length_factors_are_exact)
 {
-    CHECK(30.0 * scale_of("ft") == 9.144);          /* exact in double */
+    CHECK(30.0 * scale_of("ft") == 9.144); /* exact in double */
     CHECK(scale_of("ft") == 0.3048);
     CHECK(scale_of("in") == 0.0254);
     CHECK_REL(12.0 * scale_of("in"), scale_of("ft"), 1e-15);
@@ -61,7 +63,7 @@ TEST(mass_and_force_factors)
 
 TEST(slug_is_lbf_s2_per_ft)
 {
-    double ref = 0.45359237 * 9.80665 / 0.3048;     /* from the definitions */
+    double ref = 0.45359237 * 9.80665 / 0.3048; /* from the definitions */
     CHECK_REL(scale_of("slug"), ref, 1e-15);
     CHECK_REL(scale_of("slug"), 14.593902937206364, 1e-15);
     CHECK_REL(scale_of("lbf*s^2/ft"), ref, 1e-15);
@@ -117,7 +119,7 @@ TEST(prefixes_scale_by_powers_of_ten)
     CHECK(scale_of("km") == 1e3);
     CHECK(scale_of("g") == 1e-3);
     CHECK(scale_of("kg") == 1.0);
-    CHECK(scale_of("mg") == 1e-6);          /* nearest double, not 1e-3 * 1e-3 */
+    CHECK(scale_of("mg") == 1e-6); /* nearest double, not 1e-3 * 1e-3 */
     CHECK(scale_of("Mg") == 1e3);
     CHECK(scale_of("pg") == 1e-15);
     CHECK(scale_of("Tm") == 1e12);
@@ -127,8 +129,8 @@ TEST(prefixes_scale_by_powers_of_ten)
     CHECK(scale_of("mrad") == 1e-3);
     CHECK(scale_of("nm") == 1e-9);
     CHECK(scale_of("um") == 1e-6);
-    CHECK(scale_of("\xc2\xb5m") == 1e-6);   /* micro sign */
-    CHECK(scale_of("\xce\xbcs") == 1e-6);   /* Greek mu */
+    CHECK(scale_of("\xc2\xb5m") == 1e-6); /* micro sign */
+    CHECK(scale_of("\xce\xbcs") == 1e-6); /* Greek mu */
     CHECK(scale_of("mmol") == 1e-3);
     CHECK_REL(scale_of("kN*m^2"), 1e3, 1e-16);
     CHECK_REL(scale_of("cm^2"), 1e-4, 1e-15);
@@ -169,7 +171,7 @@ TEST(dimensions_of_products_and_quotients)
 {
     CHECK(dim_is("N*m^2", mlt(1, 3, -2)));
     CHECK(dim_is("J", must_parse("N*m").dim));
-    CHECK(dim_is("N*m*rad", lg_dim_energy()));      /* a moment through an angle */
+    CHECK(dim_is("N*m*rad", lg_dim_energy())); /* a moment through an angle */
     CHECK(dim_is("Pa*m^2", must_parse("N").dim));
     CHECK(dim_is("Hz", must_parse("1/s").dim));
     CHECK(dim_is("W", must_parse("J/s").dim));
@@ -178,7 +180,7 @@ TEST(dimensions_of_products_and_quotients)
     CHECK(dim_is("m/s^2", mlt(0, 1, -2)));
     CHECK(dim_is("kg/(m*s^2)", must_parse("Pa").dim));
     CHECK(dim_is("kg*m^-3", mlt(1, -3, 0)));
-    CHECK(dim_is("m/s*s", lg_dim_base(LG_DIM_LENGTH)));   /* left to right */
+    CHECK(dim_is("m/s*s", lg_dim_base(LG_DIM_LENGTH))); /* left to right */
     CHECK(dim_is(" kg * m ^ 2 / s ", mlt(1, 2, -1)));
     CHECK(dim_is("1", lg_dim_none()));
     CHECK(dim_is("(m^2)^3", mlt(0, 6, 0)));
@@ -245,7 +247,7 @@ TEST(invalid_dimensions_propagate)
     CHECK(!lg_dim_is_valid(lg_dim_mul(big, lg_dim_base(LG_DIM_LENGTH))));
     CHECK(!lg_dim_is_valid(lg_dim_pow(big, INT32_MAX, 1)));
     CHECK(!lg_dim_is_valid(lg_dim_pow(lg_dim_base(LG_DIM_LENGTH), 1, INT32_MAX)));
-    lg_dim tiny = lg_dim_pow(lg_dim_base(LG_DIM_LENGTH), 1, 999983);      /* a prime */
+    lg_dim tiny = lg_dim_pow(lg_dim_base(LG_DIM_LENGTH), 1, 999983); /* a prime */
     CHECK(lg_dim_is_valid(tiny));
     CHECK(!lg_dim_is_valid(lg_dim_mul(tiny, lg_dim_pow(lg_dim_base(LG_DIM_MASS), 1, 999979))));
 }
@@ -322,8 +324,7 @@ TEST(format_then_parse_round_trips)
                         lg_unit_status st = lg_unit_parse(buf, strlen(buf), &u, NULL, NULL);
                         count++;
                         if (st != LG_UNIT_OK || !lg_dim_equal(u.dim, d) || u.scale != 1.0) {
-                            if (bad++ < 5)
-                                fprintf(stderr, "round trip failed: '%s'\n", buf);
+                            if (bad++ < 5) fprintf(stderr, "round trip failed: '%s'\n", buf);
                         }
                     }
     /* extremes: the largest exponents a valid dimension can hold */
@@ -381,7 +382,8 @@ static const bad_case bad_cases[] = {
     {"", LG_UNIT_ESYNTAX, 0, "empty unit"},
     {"  \t", LG_UNIT_ESYNTAX, 0, "empty unit"},
     {"*m", LG_UNIT_ESYNTAX, 0, "expected a unit, found '*'"},
-    {"m2", LG_UNIT_ESYNTAX, 1, "unexpected number after 'm': write a power with '^', as in 'm^2'"},
+    {"m2", LG_UNIT_ESYNTAX, 1,
+     "unexpected number after 'm': write a power with '^', as in 'm^2'"},
     {"m^2^3", LG_UNIT_ESYNTAX, 3,
      "a power cannot be raised again without parentheses, as in '(m^2)^3'"},
     {"m(s)", LG_UNIT_ESYNTAX, 1, "expected '*' or '/' after 'm'"},
@@ -422,7 +424,7 @@ TEST(bad_units_table)
         CHECK(st == c->status);
         CHECK(off == c->offset);
         CHECK_STR(msg, c->message);
-        CHECK(u.scale == -7.0);                 /* *out untouched on error */
+        CHECK(u.scale == -7.0); /* *out untouched on error */
     }
 }
 
@@ -430,8 +432,7 @@ static char *repeat(char c, size_t n, const char *tail)
 {
     size_t tl = strlen(tail);
     char *s = malloc(n + tl + 1);
-    if (!s)
-        return NULL;
+    if (!s) return NULL;
     memset(s, c, n);
     memcpy(s + n, tail, tl + 1);
     return s;
@@ -441,8 +442,7 @@ TEST(a_long_identifier)
 {
     char *s = repeat('x', 10000, "");
     CHECK(s != NULL);
-    if (!s)
-        return;
+    if (!s) return;
     lg_unit u;
     int off = -1;
     char msg[200];
@@ -462,8 +462,7 @@ TEST(deep_nesting_is_bounded)
     size_t n = 100000;
     char *s = malloc(2 * n + 2);
     CHECK(s != NULL);
-    if (!s)
-        return;
+    if (!s) return;
     memset(s, '(', n);
     s[n] = 'm';
     memset(s + n + 1, ')', n);
@@ -494,15 +493,13 @@ TEST(deep_nesting_is_bounded)
 /* 1001 factors m^1000: the exponent passes LG_DIM_LIMIT at the last '*'. */
 TEST(dimension_overflow_in_a_long_product)
 {
-    size_t count = 1001, piece = 6;         /* "m^1000" */
+    size_t count = 1001, piece = 6; /* "m^1000" */
     char *s = malloc(count * (piece + 1));
     CHECK(s != NULL);
-    if (!s)
-        return;
+    if (!s) return;
     size_t len = 0;
     for (size_t k = 0; k < count; k++) {
-        if (k > 0)
-            s[len++] = '*';
+        if (k > 0) s[len++] = '*';
         memcpy(s + len, "m^1000", piece);
         len += piece;
     }
