@@ -13,6 +13,7 @@
 
 #include "base/diag.h"
 #include "model/beam.h"
+#include "model/frame.h"
 #include "sym/expr.h"
 
 #define LG_MAX_COORDS 100000
@@ -152,6 +153,8 @@ typedef struct lg_model {
     int noutputs;
     lg_constraint *constraints;
     int nconstraints;
+    lg_frame *frames;
+    int nframes;                /* frame.h; N is not among them */
     struct lg_lifting *lifting; /* airfoils, torsion, lifting surfaces and the air
                                    (lifting.h), or NULL */
 
