@@ -266,16 +266,18 @@ static int jac_fn(double t, const double *y, const double *fy, double *J, void *
 
 /* ---- output ---------------------------------------------------------------------- */
 
-static int deliver(sim *s, double t, const double *q, const double *v)
+int lg_simulate_deliver(lg_prog *energy, lg_simulate_row_fn row, void *user, long *rows,
+                        double t, const double *q, const double *v)
 {
     double ev[2];
-    const double *energy = NULL;
-    if (s->energy) {
-        lg_prog_eval(s->energy, q, v, t, ev);
-        energy = ev;
-    }
-    s->rows++;
-    return s->row(t, q, v, energy, s->user);
+    if (energy) lg_prog_eval(energy, q, v, t, ev);
+    ++*rows;
+    return row(t, q, v, energy ? ev : NULL, user);
+}
+
+static int deliver(sim *s, double t, const double *q, const double *v)
+{
+    return lg_simulate_deliver(s->energy, s->row, s->user, &s->rows, t, q, v);
 }
 
 static int out_fn(double t, const double *y, void *user)

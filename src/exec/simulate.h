@@ -21,6 +21,7 @@
 
 #include "base/error.h"
 #include "mech/eom.h"
+#include "mech/program.h"
 #include "model/model.h"
 #include "num/ode.h"
 
@@ -70,6 +71,12 @@ lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
  * callback that stopped (LG_ERR_IO), memory, or a failed integration
  * ("FILE: error: the integration ENGINE failed at t = ..."; engine "" or
  * " (IDA, constrained)"), rows the rows delivered. */
+/* One output row: T and V from energy (a program of {T, V}, or NULL for
+ * none) at (t, q, v), then row(); counts it in *rows.  Both engines deliver
+ * their rows through it.  Returns row's result. */
+int lg_simulate_deliver(lg_prog *energy, lg_simulate_row_fn row, void *user, long *rows,
+                        double t, const double *q, const double *v);
+
 lg_status lg_simulate_outcome(const lg_ode_report *rep, const char *file, const char *engine,
                               long rows, lg_err *err);
 #endif

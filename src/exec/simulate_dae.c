@@ -204,14 +204,7 @@ static int out_fn(double t, const double *y, const double *yp, void *user)
         memcpy(q, y, 2 * n * sizeof *q); /* singular there: the state as it is */
     if (s->reactions && s->reactions(t, row_multipliers(s, t, q, v, yp), s->user) != 0)
         return 1;
-    double ev[2];
-    const double *energy = NULL;
-    if (s->energy) {
-        lg_prog_eval(s->energy, q, v, t, ev);
-        energy = ev;
-    }
-    s->rows++;
-    return s->row(t, q, v, energy, s->user);
+    return lg_simulate_deliver(s->energy, s->row, s->user, &s->rows, t, q, v);
 }
 
 /* "x = 0.479426, y = -0.877583": the coordinates (and velocities) moved. */
