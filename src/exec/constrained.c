@@ -12,6 +12,7 @@
 #include "exec/constrained.h"
 #include "base/alloc.h"
 #include "base/error.h"
+#include "base/grow.h"
 #include "mech/program.h"
 #include "num/linalg.h"
 #include "num/newton.h"
@@ -34,7 +35,7 @@ typedef struct cmodes {
     int n, m;
     lg_prog *prog; /* f (n), c (m), then the entries */
     entry *entries;
-    size_t count, cap;
+    size_t count, capentries, capouts;
     lg_ex *outs;
     double *out;
     double *f, *c;        /* n, m (into out) */
@@ -44,17 +45,11 @@ typedef struct cmodes {
 static bool push_entry(cmodes *cm, lg_ex e, int kind, size_t index)
 {
     if (e == LG_EX_NONE || lg_ex_is_zero(cm->model->ar, e)) return true;
-    if (cm->count == cm->cap) {
-        size_t nc = cm->cap ? 2 * cm->cap : 256;
-        entry *ne = lg_realloc(cm->entries, nc * sizeof *ne);
-        if (!ne) return false;
-        cm->entries = ne;
-        lg_ex *no = lg_realloc(cm->outs, (nc + (size_t)(cm->n + cm->m)) * sizeof *no);
-        if (!no) return false;
-        cm->outs = no;
-        cm->cap = nc;
-    }
-    cm->outs[(size_t)(cm->n + cm->m) + cm->count] = e;
+    size_t lead = (size_t)(cm->n + cm->m); /* outs: f and c first, then the entries */
+    if (!lg_grow((void **)&cm->entries, &cm->capentries, cm->count + 1, sizeof *cm->entries) ||
+        !lg_grow((void **)&cm->outs, &cm->capouts, lead + cm->count + 1, sizeof *cm->outs))
+        return false;
+    cm->outs[lead + cm->count] = e;
     cm->entries[cm->count++] = (entry){kind, index};
     return true;
 }
@@ -107,10 +102,7 @@ static bool cmodes_alloc(cmodes *cm)
         cm->mat[k] = lg_calloc(sizes[k] + 1, sizeof(double));
         ok = ok && cm->mat[k];
     }
-    cm->cap = 256;
-    cm->entries = lg_malloc(cm->cap * sizeof *cm->entries);
-    cm->outs = lg_malloc((n + mc + cm->cap) * sizeof *cm->outs);
-    return ok && cm->entries && cm->outs;
+    return ok && lg_grow((void **)&cm->outs, &cm->capouts, n + mc, sizeof *cm->outs);
 }
 
 static lg_status cmodes_build(cmodes *cm, lg_err *err)

@@ -1,6 +1,7 @@
 /* linear.c - equilibrium by Newton's method and linearization (linear.h). */
 #include "mech/linear.h"
 #include "base/alloc.h"
+#include "base/grow.h"
 #include "mech/program.h"
 #include "num/linalg.h"
 #include "num/newton.h"
@@ -14,23 +15,16 @@
 typedef struct entries {
     lg_ex *ex;  /* f_1..f_n first, then the matrix entries */
     int *where; /* per matrix entry: matrix * n*n + j*n + k */
-    size_t count, cap;
+    size_t count, capex, capwhere;
 } entries;
 
 enum { MAT_M, MAT_C, MAT_K };
 
 static bool push(entries *es, lg_ex e, int where)
 {
-    if (es->count == es->cap) {
-        size_t nc = es->cap ? 2 * es->cap : 256;
-        lg_ex *ne = lg_realloc(es->ex, nc * sizeof *ne);
-        if (!ne) return false;
-        es->ex = ne;
-        int *nw = lg_realloc(es->where, nc * sizeof *nw);
-        if (!nw) return false;
-        es->where = nw;
-        es->cap = nc;
-    }
+    if (!lg_grow((void **)&es->ex, &es->capex, es->count + 1, sizeof *es->ex) ||
+        !lg_grow((void **)&es->where, &es->capwhere, es->count + 1, sizeof *es->where))
+        return false;
     es->ex[es->count] = e;
     es->where[es->count] = where;
     es->count++;
