@@ -136,10 +136,10 @@ static lg_status linearize_structure(lg_system *s, lg_flutter *f, char **err)
     for (int k = 0; k < view.ncoords; k++) start[k] = m->coords[k].q0;
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
-    int rc = lg_linear_about(&view, eom, &lo, &f->lin, &e);
+    lg_status rc = lg_linear_about(&view, eom, &lo, &f->lin, &e);
     lg_free(start);
     lg_eom_free(eom);
-    if (rc != 0) return lg_api_fail_err(err, s, &e);
+    if (rc != LG_OK) return lg_api_fail_err(err, s, &e);
     f->n = view.ncoords;
     return LG_OK;
 }

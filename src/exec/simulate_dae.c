@@ -260,10 +260,10 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     char msg[300];
     lg_cons_projection rep;
     lg_err e = LG_ERR_INIT;
-    int rc = lg_cons_project(s->ce, q, v, 0.0, &rep, &e);
+    lg_status projected = lg_cons_project(s->ce, q, v, 0.0, &rep, &e);
     lg_err_copy(&e, msg, sizeof msg);
-    if (rc == LG_ERR_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    if (rc != LG_OK)
+    if (projected == LG_ERR_NOMEM) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    if (projected != LG_OK)
         return lg_err_set(err, LG_ERR_NUMERIC,
                           "%s: error: the initial values cannot be "
                           "projected onto the constraints: %s",
@@ -272,7 +272,7 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
     if (evaluate(s, q, v, 0.0, msg, sizeof msg) != 0)
         return lg_err_set(err, LG_ERR_NUMERIC, "%s: error: %s", s->file, msg);
     double *lam = yp0 + 2 * n;
-    rc = lg_cons_accelerations(s->n, s->m, s->M, s->f, s->cv.G, s->cv.gamma, yp0 + n, lam);
+    int rc = lg_cons_accelerations(s->n, s->m, s->M, s->f, s->cv.G, s->cv.gamma, yp0 + n, lam);
     if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     if (rc != 0)
         return lg_err_set(

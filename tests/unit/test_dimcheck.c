@@ -94,10 +94,10 @@ static lg_ex param_def(fixture *f, const char *name, lg_ex def, const char *unit
     return s;
 }
 
-static int derive(fixture *f)
+static lg_status derive(fixture *f)
 {
     lg_err err = LG_ERR_INIT;
-    if (lg_ex_error(f->m.ar) != LG_EX_OK) return -1;
+    if (lg_ex_error(f->m.ar) != LG_EX_OK) return LG_ERR_NOMEM;
     return lg_eom_derive(&f->m, &f->e, &err);
 }
 
@@ -673,7 +673,7 @@ static bool parse_and_check(parsed *p, const char *text)
         return false;
     lg_strbuf b;
     lg_strbuf_init(&b);
-    int rc = lg_dimcheck_write(p->m, &p->d, &b, NULL);
+    lg_status rc = lg_dimcheck_write(p->m, &p->d, &b, NULL);
     p->report = strdup(lg_strbuf_cstr(&b));
     lg_strbuf_free(&b);
     return rc == 0 && p->report != NULL;
@@ -768,7 +768,7 @@ TEST(out_of_memory_is_clean)
         lg_strbuf b;
         lg_strbuf_init(&b);
         lg_alloc_fail_after(n);
-        int rc = lg_dimcheck_report(&f->m, f->e, &b, NULL);
+        lg_status rc = lg_dimcheck_report(&f->m, f->e, &b, NULL);
         lg_alloc_fail_after(-1);
         if (rc == 0) {
             successes++;
