@@ -16,6 +16,20 @@ static bool has_param(const lg_system *s, const char *name)
     return false;
 }
 
+/* The library words a refused value "parameter 'NAME' = V: WHY" (WHY: the
+ * located errors the value causes); the program says it of its option, as
+ * "error: --set NAME=V: WHY". */
+static int set_failed(lg_status st, const char *name, double v, char *err)
+{
+    char lib[300];
+    snprintf(lib, sizeof lib, "parameter '%s' = %g: ", name, v);
+    size_t n = strlen(lib);
+    if (!err || strncmp(err, lib, n) != 0) return cli_report(st, err);
+    fprintf(stderr, "error: --set %s=%g: ", name, v);
+    memmove(err, err + n, strlen(err + n) + 1);
+    return cli_report(st, err);
+}
+
 int cli_load(const cli_args *a, lg_system **out)
 {
     *out = NULL;
@@ -49,7 +63,7 @@ int cli_load(const cli_args *a, lg_system **out)
         if (st != LG_OK) {
             lg_system_free(*out);
             *out = NULL;
-            return cli_report(st, err);
+            return set_failed(st, name, v, err);
         }
     }
     return 0;

@@ -49,6 +49,8 @@ USAGE_ERRORS = [  # (name, arguments, exit status, message must contain)
     ("--set without a value", ["derive", ok_model, "--set", "x"], 2, "--set"),
     ("--set to inf", ["modes", div_param, "--set", "a=inf"], 2, "--set"),
     ("--set making a dependent param infinite", ["modes", div_param, "--set", "a=1"], 2, "b"),
+    ("--set making a dependent param infinite, in the option's words",
+     ["modes", div_param, "--set", "a=1"], 2, "error: --set a=1: "),
     ("unknown option", ["derive", ok_model, "--frobnicate"], 2, "--frobnicate"),
     ("flag given a value", ["modes", ok_model, "--json=3"], 2, "--json"),
     ("unknown command", ["frobnicate", ok_model], 2, "frobnicate"),
