@@ -152,12 +152,34 @@ static const char *sim_opts_problem(const lg_sim_opts *o)
     return NULL;
 }
 
+/* The library's notes name the option fields (jit, method newmark); the
+ * program says them in its options' words, as it always has. */
+static void print_note(const char *note)
+{
+    static const struct {
+        const char *field, *option;
+    } words[] = {
+        {"jit has no effect with method newmark", "--jit has no effect with --method newmark"},
+        {"jit does not apply", "--jit does not apply"},
+        {"jit: ", "--jit: "},
+    };
+    if (!note[0]) return;
+    for (size_t k = 0; k < sizeof words / sizeof words[0]; k++) {
+        size_t n = strlen(words[k].field);
+        if (strncmp(note, words[k].field, n) == 0) {
+            fprintf(stderr, "lagrange: note: %s%s\n", words[k].option, note + n);
+            return;
+        }
+    }
+    fprintf(stderr, "lagrange: note: %s\n", note);
+}
+
 /* Runs and writes to w->out (already open); returns the status. */
 static lg_status run(lg_system *s, const lg_sim_opts *o, writer *w, char **err)
 {
     lg_sim_stats stats;
     lg_status st = lg_system_simulate(s, o, row, w, &stats, err);
-    if (stats.note[0]) fprintf(stderr, "lagrange: note: %s\n", stats.note);
+    print_note(stats.note);
     if (w->json && w->rows) fputs("]}\n", w->out);
     if (fflush(w->out) != 0 && st == LG_OK) {
         st = LG_ERR_IO;
