@@ -83,7 +83,7 @@ args = ["--t-end", "1", "--dt", "0.05"]
 tape = simulate(example("double_pendulum.lgr"), args)
 fallback = simulate(example("double_pendulum.lgr"), args + ["--jit"], env=env)
 c.check("no compiler: exit 0", fallback.returncode == 0, fallback.stderr)
-c.check("no compiler: a note on stderr", "note" in fallback.stderr
+c.check("no compiler: a note on stderr", "note: --jit: " in fallback.stderr
         and "no C compiler" in fallback.stderr, repr(fallback.stderr))
 c.check("no compiler: the tape's CSV, byte for byte", fallback.stdout == tape.stdout)
 
@@ -99,8 +99,8 @@ c.check("... with the tape's message", jit.stderr == tape.stderr,
 
 p = simulate(example("example2_cantilever_tip.lgr"),
              ["--t-end", "0.1", "--dt", "0.001", "--method", "newmark", "--jit"])
-c.check("newmark: --jit noted as without effect", p.returncode == 0
-        and "no effect" in p.stderr, p.stderr)
+c.check("newmark: --jit noted as without effect, in the options' words", p.returncode == 0
+        and "note: --jit has no effect with --method newmark" in p.stderr, p.stderr)
 r = run(["simulate", "--help"])
 c.check("simulate --help lists --jit", r.rc == 0 and "--jit" in r.out, r.describe())
 raise SystemExit(c.summary())
