@@ -174,6 +174,22 @@ static void print_note(const char *note)
     fprintf(stderr, "lagrange: note: %s\n", note);
 }
 
+/* The library's refusals of Newmark name the field ("error: method newmark
+ * needs a linear model ..."); the program says "--method newmark".
+ * Reports err (the library's message, freed) as cli_report does. */
+static int report_in_option_words(lg_status st, char *err)
+{
+    static const char field[] = "error: method newmark ";
+    char *at = err ? strstr(err, field) : NULL;
+    if (!at) return cli_report(st, err);
+    size_t head = (size_t)(at - err) + strlen("error: ");
+    fwrite(err, 1, head, stderr);
+    fputs("--", stderr);
+    char *rest = err + head;
+    memmove(err, rest, strlen(rest) + 1);
+    return cli_report(st, err);
+}
+
 /* Runs and writes to w->out (already open); returns the status. */
 static lg_status run(lg_system *s, const lg_sim_opts *o, writer *w, char **err)
 {
@@ -298,5 +314,6 @@ int cli_cmd_simulate(const cli_args *a)
     }
     writer_free(&w);
     lg_system_free(s);
-    return problem ? cli_error(st, "%s", problem) : cli_report(st, err);
+    if (problem) return cli_error(st, "%s", problem);
+    return report_in_option_words(st, err);
 }

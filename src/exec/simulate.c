@@ -48,7 +48,7 @@ typedef struct sim {
 
 /* ---- compiling the right-hand side ---------------------------------------------- */
 
-static int build_rhs(sim *s, char *msg, size_t len)
+static lg_status build_rhs(sim *s, lg_err *err)
 {
     const lg_model *m = s->model;
     const lg_eom *e = s->eom;
@@ -61,8 +61,7 @@ static int build_rhs(sim *s, char *msg, size_t len)
     s->chol = lg_la_chol_create(n);
     if (!outs || !s->m_where || !s->M || !s->vals || !s->chol) {
         lg_free(outs);
-        snprintf(msg, len, "out of memory");
-        return -1;
+        return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     }
     unsigned deps = 0;
     memcpy(outs, e->f, (size_t)n * sizeof *outs);
@@ -73,11 +72,9 @@ static int build_rhs(sim *s, char *msg, size_t len)
         s->m_where[s->m_count++] = (int)i;
     }
     s->m_constant = !(deps & (LG_DEP_COORD | LG_DEP_TIME | LG_DEP_VEL));
-    lg_err pe = LG_ERR_INIT;
-    s->rhs = lg_prog_new_folded(m, (size_t)n + s->m_count, outs, &pe);
-    lg_err_copy(&pe, msg, len);
+    s->rhs = lg_prog_new_folded(m, (size_t)n + s->m_count, outs, err);
     lg_free(outs);
-    return s->rhs ? 0 : -1;
+    return s->rhs ? LG_OK : LG_ERR_NOMEM;
 }
 
 /* The largest n for which a q-dependent mass matrix gets its dM/dq
@@ -99,7 +96,7 @@ static void add_partial(sim *s, lg_ex *outs, lg_ex expr, lg_ex sym, int where)
  * on q, dM/dq (d(M^-1 f)/dq_k = M^-1 (df/dq_k - dM/dq_k M^-1 f)).  Entries
  * are numbered: [0, nn) df/dq, [nn, 2nn) df/dq', then k*nn + j*n + l for
  * dM_jl/dq_k. */
-static int build_jacobian(sim *s, char *msg, size_t len)
+static lg_status build_jacobian(sim *s, lg_err *err)
 {
     const lg_model *m = s->model;
     const lg_eom *e = s->eom;
@@ -118,8 +115,7 @@ static int build_jacobian(sim *s, char *msg, size_t len)
     if (!outs || !s->jac_where || !s->jvals || !s->dfdq || !s->dfdv || !s->acc || !s->col ||
         (with_dm && !s->dmdq)) {
         lg_free(outs);
-        snprintf(msg, len, "out of memory");
-        return -1;
+        return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     }
     for (int j = 0; j < n; j++)
         for (int k = 0; k < n; k++) {
@@ -130,12 +126,10 @@ static int build_jacobian(sim *s, char *msg, size_t len)
         for (size_t i = 0; i < s->m_count; i++)
             add_partial(s, outs, e->M[s->m_where[i]], m->coords[k].q,
                         (int)(2 * nn) + k * (int)nn + s->m_where[i]);
-    lg_err pe = LG_ERR_INIT;
     s->jac = lg_prog_new_folded(m, s->jac_count ? s->jac_count : 1,
-                                s->jac_count ? outs : &e->f[0], &pe);
-    lg_err_copy(&pe, msg, len);
+                                s->jac_count ? outs : &e->f[0], err);
     lg_free(outs);
-    return s->jac ? 0 : -1;
+    return s->jac ? LG_OK : LG_ERR_NOMEM;
 }
 
 /* ---- evaluation ---------------------------------------------------------------- */
@@ -336,7 +330,7 @@ static lg_status run_newmark(sim *s, double dt, lg_ode_report *rep, lg_err *err)
     size_t nn = (size_t)n * (size_t)n;
     if (!s->m_constant || !s->jac)
         return lg_err_set(err, LG_ERR_USAGE,
-                          "%s: error: --method newmark needs a linear model (constant mass "
+                          "%s: error: method newmark needs a linear model (constant mass "
                           "matrix)",
                           s->file);
     for (size_t i = 0; i < s->jac_count; i++) {
@@ -344,7 +338,7 @@ static lg_status run_newmark(sim *s, double dt, lg_ode_report *rep, lg_err *err)
         lg_ex d = lg_ex_diff(m->ar, e->f[j], w < (int)nn ? m->coords[k].q : m->coords[k].v);
         if (lg_ex_flags(m->ar, d) & (LG_DEP_COORD | LG_DEP_VEL | LG_DEP_TIME))
             return lg_err_set(err, LG_ERR_USAGE,
-                              "%s: error: --method newmark needs a linear model with constant "
+                              "%s: error: method newmark needs a linear model with constant "
                               "M, C and K; f[%s] is nonlinear in %s",
                               s->file, m->coords[j].name, m->coords[k].name);
     }
@@ -415,16 +409,15 @@ lg_status lg_simulate_outcome(const lg_ode_report *rep, const char *file, const 
 
 /* ---- the run --------------------------------------------------------------------------- */
 
-static int build(sim *s, char *msg, size_t len)
+/* The programs of a run: the right-hand side, BDF's Jacobian, the energies. */
+static lg_status build(sim *s, lg_err *err)
 {
-    int rc = build_rhs(s, msg, len);
-    if (rc == 0 && s->opts->method != LG_SIMULATE_RK) rc = build_jacobian(s, msg, len);
-    if (rc == 0 && s->opts->energy) {
+    lg_status rc = build_rhs(s, err);
+    if (rc == LG_OK && s->opts->method != LG_SIMULATE_RK) rc = build_jacobian(s, err);
+    if (rc == LG_OK && s->opts->energy) {
         lg_ex tv[2] = {s->eom->T, s->eom->V};
-        lg_err e = LG_ERR_INIT;
-        s->energy = lg_prog_new_folded(s->model, 2, tv, &e);
-        lg_err_copy(&e, msg, len);
-        rc = s->energy ? 0 : -1;
+        s->energy = lg_prog_new_folded(s->model, 2, tv, err);
+        rc = s->energy ? LG_OK : LG_ERR_NOMEM;
     }
     return rc;
 }
@@ -443,10 +436,10 @@ lg_status lg_simulate_run(const lg_model *m, const lg_eom *e, const char *file,
     s.opts = o;
     s.row = row;
     s.user = user;
-    char msg[512] = "";
     lg_status st = LG_OK;
-    if (build(&s, msg, sizeof msg) != 0)
-        st = lg_err_set(err, LG_ERR_NOMEM, "%s: error: %s", file, msg);
+    lg_err built = LG_ERR_INIT; /* its message goes out with the file's name */
+    if (build(&s, &built) != LG_OK)
+        st = lg_err_set(err, LG_ERR_NOMEM, "%s: error: %s", file, built.msg);
     if (st == LG_OK && o->jit && o->method != LG_SIMULATE_NEWMARK) {
         lg_err why = LG_ERR_INIT; /* no error: the tape takes over */
         s.jit = lg_jit_open(m, e, file, &why);

@@ -292,7 +292,7 @@ static lg_status prepare(csim *s, lg_err *err)
     char msg[512] = "";
     if (s->opts->method == LG_SIMULATE_NEWMARK)
         return lg_err_set(err, LG_ERR_USAGE,
-                          "%s: error: --method newmark is for "
+                          "%s: error: method newmark is for "
                           "unconstrained linear models; a model with constraints is "
                           "integrated by IDA",
                           s->file);
