@@ -93,17 +93,14 @@ static int csim_alloc(csim *s)
 
 /* One program for the residual: f (n), c (m), w (m), gamma (m), then the
  * nonzero entries of M and of G. */
-static int build_program(csim *s, char *msg, size_t len)
+static lg_status build_program(csim *s, lg_err *err)
 {
     const lg_model *m = s->model;
     const lg_eom *e = s->eom;
     const lg_cons *c = s->cons;
     size_t n = (size_t)s->n, mc = (size_t)s->m, base = n + 3 * mc;
     lg_ex *outs = lg_malloc((base + n * n + mc * n + 1) * sizeof *outs);
-    if (!outs) {
-        snprintf(msg, len, "out of memory");
-        return -1;
-    }
+    if (!outs) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
     memcpy(outs, e->f, n * sizeof *outs);
     memcpy(outs + n, c->c, mc * sizeof *outs);
     memcpy(outs + n + mc, c->w, mc * sizeof *outs);
@@ -114,11 +111,9 @@ static int build_program(csim *s, char *msg, size_t len)
         outs[base + s->nentries] = x;
         s->where[s->nentries++] = (int)i;
     }
-    lg_err pe = LG_ERR_INIT;
-    s->prog = lg_prog_new(m, base + s->nentries, outs, &pe);
-    lg_err_copy(&pe, msg, len);
+    s->prog = lg_prog_new(m, base + s->nentries, outs, err);
     lg_free(outs);
-    return s->prog ? 0 : -1;
+    return s->prog ? LG_OK : LG_ERR_NOMEM;
 }
 
 /* Evaluates at the state into M, f and cv.  0, or 1 (not finite there:
@@ -289,7 +284,6 @@ static lg_status initial_state(csim *s, double *y0, double *yp0, lg_simulate_sta
 
 static lg_status prepare(csim *s, lg_err *err)
 {
-    char msg[512] = "";
     if (s->opts->method == LG_SIMULATE_NEWMARK)
         return lg_err_set(err, LG_ERR_USAGE,
                           "%s: error: method newmark is for "
@@ -297,20 +291,16 @@ static lg_status prepare(csim *s, lg_err *err)
                           "integrated by IDA",
                           s->file);
     if (csim_alloc(s) != 0) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    int rc = build_program(s, msg, sizeof msg);
-    lg_err e = LG_ERR_INIT;
-    if (rc == 0 && !(s->ce = lg_cons_eval_new(s->model, s->cons, &e))) {
-        lg_err_copy(&e, msg, sizeof msg);
-        rc = -1;
-    }
-    if (rc == 0 && s->opts->energy) {
+    lg_err built = LG_ERR_INIT; /* its message goes out with the file's name */
+    lg_status rc = build_program(s, &built);
+    if (rc == LG_OK && !(s->ce = lg_cons_eval_new(s->model, s->cons, &built)))
+        rc = LG_ERR_NOMEM;
+    if (rc == LG_OK && s->opts->energy) {
         lg_ex tv[2] = {s->eom->T, s->eom->V};
-        lg_err pe = LG_ERR_INIT;
-        s->energy = lg_prog_new(s->model, 2, tv, &pe);
-        lg_err_copy(&pe, msg, sizeof msg);
-        rc = s->energy ? 0 : -1;
+        s->energy = lg_prog_new(s->model, 2, tv, &built);
+        rc = s->energy ? LG_OK : LG_ERR_NOMEM;
     }
-    if (rc != 0) return lg_err_set(err, LG_ERR_NOMEM, "%s: error: %s", s->file, msg);
+    if (rc != LG_OK) return lg_err_set(err, LG_ERR_NOMEM, "%s: error: %s", s->file, built.msg);
     return LG_OK;
 }
 
