@@ -206,9 +206,9 @@ lg_status lg_system_derive(lg_system *s, char **err)
 lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err)
 {
     lg_status st = LG_OK;
-    if (lg_strbuf_status(b) != LG_PRINT_OK)
+    if (lg_strbuf_status(b) != LG_STRBUF_OK)
         st = lg_api_fail(err,
-                         lg_strbuf_status(b) == LG_PRINT_ENOMEM ? LG_ERR_NOMEM : LG_ERR_LIMIT,
+                         lg_strbuf_status(b) == LG_STRBUF_ENOMEM ? LG_ERR_NOMEM : LG_ERR_LIMIT,
                          "error: %s", lg_strbuf_message(b));
     else if (fputs(lg_strbuf_cstr(b), out) == EOF || fflush(out) != 0)
         st = lg_api_fail(err, LG_ERR_IO, "error: writing the output failed");

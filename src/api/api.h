@@ -56,7 +56,6 @@ lg_status lg_api_flush(lg_strbuf *b, FILE *out, char **err);
  * (units missing).  LG_ERR_MODEL when the units are inconsistent: *err then
  * holds the located errors; LG_ERR_NOMEM. */
 lg_status lg_api_write_units_check(lg_system *s, lg_strbuf *b, char **err);
-typedef struct lg_outunits lg_api_units;
 /* Makes s->units (derives first); LG_ERR_NOMEM. */
 lg_status lg_api_units_get(lg_system *s, char **err);
 /* Coordinate j's unit ("m", "rad", inferred "kg^(1/2)*m"), or NULL when
@@ -93,15 +92,13 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
 /* The `constraints:` part of the check report (nothing without). */
 void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b);
 /* What the modes of a holonomically constrained model add (constrained.h). */
-typedef lg_constrained_result lg_api_cons_modes;
 /* lg_constrained_modes on the system's derived equations and constraints
  * (base/error.h: LG_OK, or err filled). */
 lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
                                    struct lg_linear *lin, struct lg_eig_result *eig,
-                                   lg_api_cons_modes *cm, lg_err *err);
-void lg_api_cons_modes_free(lg_api_cons_modes *cm);
+                                   lg_constrained_result *cm, lg_err *err);
 /* The members "independent_motions", "multipliers" and
  * "constraint_jacobian" (nothing when cm->m is 0), and the table's lines. */
-void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_json *j);
-void lg_api_cons_modes_table(const lg_api_cons_modes *cm, lg_strbuf *b);
+void lg_api_cons_modes_json(const lg_constrained_result *cm, int n, lg_json *j);
+void lg_api_cons_modes_table(const lg_constrained_result *cm, lg_strbuf *b);
 #endif

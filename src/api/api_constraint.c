@@ -87,10 +87,8 @@ void lg_api_json_constraint_exprs(lg_system *s, lg_json *j)
 
 /* ---- values at a state --------------------------------------------------------------- */
 
-typedef lg_cons_values cons_values; /* c, w, gamma, G in one block (constraint.h) */
-
 /* The slow path (lg_ex_eval): derive's JSON and the API's single states. */
-static lg_status values_at(lg_system *s, lg_state st, cons_values *cv, char **err)
+static lg_status values_at(lg_system *s, lg_state st, lg_cons_values *cv, char **err)
 {
     const lg_cons *c = s->cons;
     const lg_model *m = s->model;
@@ -124,7 +122,7 @@ lg_status lg_system_eval_constraints(lg_system *s, lg_state st, double *c, doubl
     lg_status rc = lg_system_derive(s, err);
     if (rc != LG_OK || !s->cons) return rc;
     int m = s->cons->m, n = s->cons->n;
-    cons_values cv;
+    lg_cons_values cv;
     if (!lg_cons_values_alloc(&cv, m, n))
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     rc = values_at(s, st, &cv, err);
@@ -148,7 +146,7 @@ static lg_status augmented_failure(int rc, char **err)
 
 /* acc and lambda from M, f and the constraint values (m may be 0). */
 static lg_status solve_state(int n, int m, const double *M, const double *f,
-                             const cons_values *cv, double *acc, double *lambda, char **err)
+                             const lg_cons_values *cv, double *acc, double *lambda, char **err)
 {
     int rc =
         lg_cons_accelerations(n, m, M, f, m ? cv->G : NULL, m ? cv->gamma : NULL, acc, lambda);
@@ -162,7 +160,7 @@ lg_status lg_system_eval_constrained(lg_system *s, lg_state st, double *acc, dou
     if (rc != LG_OK) return rc;
     int n = s->model->ncoords, m = s->model->nconstraints;
     double *M = lg_malloc(((size_t)n * (size_t)n + 2 * (size_t)n + (size_t)m + 1) * sizeof *M);
-    cons_values cv = {NULL, NULL, NULL, NULL};
+    lg_cons_values cv = {NULL, NULL, NULL, NULL};
     if (!M || (m && !lg_cons_values_alloc(&cv, m, n))) {
         lg_free(M);
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
@@ -178,7 +176,7 @@ lg_status lg_system_eval_constrained(lg_system *s, lg_state st, double *acc, dou
     return rc;
 }
 
-static void json_values(lg_json *j, const lg_system *s, const cons_values *cv)
+static void json_values(lg_json *j, const lg_system *s, const lg_cons_values *cv)
 {
     size_t m = (size_t)s->cons->m, n = (size_t)s->cons->n;
     lg_api_json_member(j, "constraint_kinds");
@@ -200,7 +198,7 @@ lg_status lg_api_json_constraint_values(lg_system *s, lg_state st, const double 
 {
     if (!s->cons) return LG_OK;
     int m = s->cons->m, n = s->cons->n;
-    cons_values cv;
+    lg_cons_values cv;
     double *acc = lg_malloc(((size_t)n + (size_t)m) * sizeof *acc);
     if (!acc || !lg_cons_values_alloc(&cv, m, n)) {
         lg_free(acc);
@@ -255,14 +253,12 @@ void lg_api_write_constraints_check(lg_system *s, lg_strbuf *b)
 
 lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowest,
                                    struct lg_linear *lin, struct lg_eig_result *eig,
-                                   lg_api_cons_modes *cm, lg_err *err)
+                                   lg_constrained_result *cm, lg_err *err)
 {
     return lg_constrained_modes(s->model, s->eom, s->cons, start, nlowest, lin, eig, cm, err);
 }
 
-void lg_api_cons_modes_free(lg_api_cons_modes *cm) { lg_constrained_result_free(cm); }
-
-void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_json *j)
+void lg_api_cons_modes_json(const lg_constrained_result *cm, int n, lg_json *j)
 {
     if (cm->m == 0) return;
     lg_api_json_member(j, "independent_motions");
@@ -273,7 +269,7 @@ void lg_api_cons_modes_json(const lg_api_cons_modes *cm, int n, lg_json *j)
     lg_json_number_matrix(j, cm->G, (size_t)cm->m, (size_t)n);
 }
 
-void lg_api_cons_modes_table(const lg_api_cons_modes *cm, lg_strbuf *b)
+void lg_api_cons_modes_table(const lg_constrained_result *cm, lg_strbuf *b)
 {
     if (cm->m == 0) return;
     lg_strbuf_printf(b,

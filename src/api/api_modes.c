@@ -18,7 +18,7 @@ struct lg_modes {
     const lg_system *sys; /* for names; must outlive the result */
     lg_linear lin;
     lg_eig_result eig;
-    lg_api_cons_modes cons; /* the multipliers and G (zeros without constraints) */
+    lg_constrained_result cons; /* the multipliers and G (zeros without constraints) */
 };
 
 lg_modes_opts lg_modes_default_opts(void)
@@ -84,7 +84,7 @@ void lg_modes_free(lg_modes *md)
     if (!md) return;
     lg_linear_free(&md->lin);
     lg_eig_result_free(&md->eig);
-    lg_api_cons_modes_free(&md->cons);
+    lg_constrained_result_free(&md->cons);
     lg_free(md);
 }
 

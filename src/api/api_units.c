@@ -34,7 +34,7 @@ lg_status lg_api_units_get(lg_system *s, char **err)
 
 /* ---- accessors ------------------------------------------------------------------ */
 
-static const lg_outunits_class *cls(const lg_api_units *u, int j)
+static const lg_outunits_class *cls(const lg_outunits *u, int j)
 {
     return &u->classes[u->cls[j]];
 }
@@ -44,7 +44,7 @@ const char *lg_api_units_coord(const lg_system *s, int j)
     return s->units && cls(s->units, j)->known ? cls(s->units, j)->coord : NULL;
 }
 
-static const char *entry(const lg_api_units *u, int j, int k, int which,
+static const char *entry(const lg_outunits *u, int j, int k, int which,
                          lg_outunits_text scratch)
 {
     return lg_outunits_entry(u, j, k, which, scratch);
@@ -60,7 +60,7 @@ static void json_unit(lg_json *j, const char *s)
 
 typedef enum per_coord { PC_COORD, PC_VELOCITY, PC_ACCELERATION, PC_FORCE } per_coord;
 
-static const char *coord_unit(const lg_api_units *u, int j, per_coord what)
+static const char *coord_unit(const lg_outunits *u, int j, per_coord what)
 {
     const lg_outunits_class *c = cls(u, j);
     return !c->known                 ? NULL
@@ -78,7 +78,7 @@ static void unit_member(lg_json *j, const char *key, bool first)
     lg_json_key(j, key);
 }
 
-static void json_per_coord(lg_json *j, const lg_api_units *u, const char *key, per_coord what,
+static void json_per_coord(lg_json *j, const lg_outunits *u, const char *key, per_coord what,
                            bool first)
 {
     unit_member(j, key, first);
@@ -90,7 +90,7 @@ static void json_per_coord(lg_json *j, const lg_api_units *u, const char *key, p
     lg_json_end_array(j);
 }
 
-static void json_matrix(lg_json *j, const lg_api_units *u, const char *key, int which)
+static void json_matrix(lg_json *j, const lg_outunits *u, const char *key, int which)
 {
     lg_outunits_text scratch;
     unit_member(j, key, false);
@@ -112,7 +112,7 @@ static void json_fixed(lg_json *j, const char *key, const char *unit)
 
 void lg_api_units_json_derive(const lg_system *s, lg_json *j)
 {
-    const lg_api_units *u = s->units;
+    const lg_outunits *u = s->units;
     if (!u) return;
     lg_api_json_member(j, "units");
     lg_json_begin_object(j);
@@ -127,7 +127,7 @@ void lg_api_units_json_derive(const lg_system *s, lg_json *j)
 
 void lg_api_units_json_modes(const lg_system *s, lg_json *j)
 {
-    const lg_api_units *u = s->units;
+    const lg_outunits *u = s->units;
     if (!u) return;
     lg_api_json_member(j, "units");
     lg_json_begin_object(j);
@@ -157,7 +157,7 @@ void lg_api_units_json_modes(const lg_system *s, lg_json *j)
 
 void lg_api_units_text_comment(const lg_system *s, lg_strbuf *b)
 {
-    const lg_api_units *u = s->units;
+    const lg_outunits *u = s->units;
     if (!u || !u->any) return;
     const lg_model *m = s->model;
     int shown = u->n < LG_DIMCHECK_LIST_MAX ? u->n : LG_DIMCHECK_LIST_MAX;
@@ -194,7 +194,7 @@ void lg_api_units_param(const lg_system *s, int k, lg_strbuf *b)
  * all alike, else a block laid out like the numbers (%13s columns). */
 void lg_api_units_table_matrix(const lg_system *s, lg_matrix_kind which, lg_strbuf *b)
 {
-    const lg_api_units *u = s->units;
+    const lg_outunits *u = s->units;
     if (!u || !u->any || u->n == 0) return;
     int w = which == LG_MATRIX_M ? 0 : which == LG_MATRIX_C ? 1 : 2; /* outunits' numbering */
     lg_outunits_text scratch, first;
@@ -227,7 +227,7 @@ lg_status lg_system_write_column_units(lg_system *s, const lg_sim_opts *o, FILE 
 {
     lg_status st = lg_api_units_get(s, err);
     if (st != LG_OK) return st;
-    const lg_api_units *u = s->units;
+    const lg_outunits *u = s->units;
     lg_strbuf b;
     lg_strbuf_init(&b);
     b.sink = out;

@@ -24,26 +24,13 @@
 #include <stdlib.h>
 #include <string.h>
 
-const char *lg_print_status_message(lg_print_status s)
-{
-    switch (s) {
-    case LG_PRINT_OK: return "ok";
-    case LG_PRINT_ENOMEM: return "out of memory while printing";
-    case LG_PRINT_ETOOLARGE: return "expression too large to print";
-    case LG_PRINT_EDEPTH: return "expression too deeply nested to print";
-    case LG_PRINT_ENONFINITE: return "a NaN or infinity cannot be printed";
-    case LG_PRINT_EINVAL: return "nothing to print (no expression)";
-    }
-    return "unknown print status";
-}
-
 /* ---------------------------------------------------------------------------
  * Numbers.
  * ------------------------------------------------------------------------- */
 static int require_finite(double v, lg_strbuf *out)
 {
     if (isfinite(v)) return 0;
-    return lg_strbuf_fail(out, LG_PRINT_ENONFINITE, "cannot print the non-finite number %s",
+    return lg_strbuf_fail(out, LG_STRBUF_ENONFINITE, "cannot print the non-finite number %s",
                           isnan(v) ? "NaN"
                           : v > 0  ? "inf"
                                    : "-inf");
@@ -51,7 +38,7 @@ static int require_finite(double v, lg_strbuf *out)
 
 int lg_print_double(double v, lg_strbuf *out)
 {
-    if (out->status != LG_PRINT_OK || require_finite(v, out) != 0) return -1;
+    if (out->status != LG_STRBUF_OK || require_finite(v, out) != 0) return -1;
     char buf[LG_NUMFMT_CHARS];
     lg_numfmt_shortest(v, buf);
     return lg_strbuf_puts(out, buf);
@@ -93,13 +80,13 @@ typedef struct printer {
     size_t pool_len, pool_cap;
 } printer;
 
-static bool ok(const printer *pr) { return pr->out->status == LG_PRINT_OK; }
+static bool ok(const printer *pr) { return pr->out->status == LG_STRBUF_OK; }
 
 static void put(printer *pr, const char *s) { (void)lg_strbuf_puts(pr->out, s); }
 
 static bool nomem(printer *pr)
 {
-    (void)lg_strbuf_fail(pr->out, LG_PRINT_ENOMEM, "out of memory while printing");
+    (void)lg_strbuf_fail(pr->out, LG_STRBUF_ENOMEM, "out of memory while printing");
     return false;
 }
 
@@ -109,7 +96,7 @@ static bool enter(printer *pr)
 {
     if (!ok(pr)) return false;
     if (pr->depth >= LG_PRINT_MAX_DEPTH) {
-        (void)lg_strbuf_fail(pr->out, LG_PRINT_EDEPTH,
+        (void)lg_strbuf_fail(pr->out, LG_STRBUF_EDEPTH,
                              "expression too deeply nested to print (more than %d levels)",
                              LG_PRINT_MAX_DEPTH);
         return false;
@@ -1043,9 +1030,9 @@ static void tex_node(printer *pr, lg_ex e, int min_prec)
  * ------------------------------------------------------------------------- */
 static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
 {
-    if (out->status != LG_PRINT_OK) return -1;
+    if (out->status != LG_STRBUF_OK) return -1;
     if (e == LG_EX_NONE || e > lg_arena_size(a))
-        return lg_strbuf_fail(out, LG_PRINT_EINVAL, "nothing to print (no expression)");
+        return lg_strbuf_fail(out, LG_STRBUF_EINVAL, "nothing to print (no expression)");
     printer pr = {0};
     pr.a = a;
     pr.out = out;
@@ -1054,8 +1041,8 @@ static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
     if (latex) tex_node(&pr, e, PREC_TOP);
     else text_node(&pr, e, PREC_TOP);
     printer_free(&pr);
-    if (out->status == LG_PRINT_OK) return 0;
-    if (out->status == LG_PRINT_ETOOLARGE)
+    if (out->status == LG_STRBUF_OK) return 0;
+    if (out->status == LG_STRBUF_ETOOLARGE)
         snprintf(out->message, sizeof out->message,
                  "expression too large to print (more than %zu characters)", out->limit);
     if (out->data) lg_strbuf_truncate(out, start);
@@ -1074,7 +1061,7 @@ int lg_print_latex(const lg_arena *a, lg_ex e, lg_strbuf *out)
 
 int lg_print_json_expr(const lg_arena *a, lg_ex e, lg_strbuf *out)
 {
-    if (out->status != LG_PRINT_OK) return -1;
+    if (out->status != LG_STRBUF_OK) return -1;
     lg_strbuf text;
     lg_strbuf_init(&text);
     /* The text may take only what is left, quotes aside. */

@@ -35,8 +35,8 @@
  * it had appended, so a buffer never holds half an expression.  Printing a
  * DAG as a tree can take exponential room: the buffer's size limit
  * (lg_strbuf_set_limit) bounds it, and printing past it fails with
- * LG_PRINT_ETOOLARGE.  Nesting deeper than LG_PRINT_MAX_DEPTH fails with
- * LG_PRINT_EDEPTH instead of exhausting the stack.
+ * LG_STRBUF_ETOOLARGE.  Nesting deeper than LG_PRINT_MAX_DEPTH fails with
+ * LG_STRBUF_EDEPTH instead of exhausting the stack.
  *
  * The buffer itself is base/strbuf.h (included here for the printers' users).
  *
@@ -53,18 +53,6 @@
 
 #define LG_PRINT_MAX_DEPTH 10000 /* expression nesting */
 
-/* The printers' status is the buffer's (base/strbuf.h), under the names the
- * printers have always used. */
-typedef lg_strbuf_code lg_print_status;
-#define LG_PRINT_OK         LG_STRBUF_OK
-#define LG_PRINT_ENOMEM     LG_STRBUF_ENOMEM     /* allocation failed */
-#define LG_PRINT_ETOOLARGE  LG_STRBUF_ETOOLARGE  /* past the buffer's limit */
-#define LG_PRINT_EDEPTH     LG_STRBUF_EDEPTH     /* nested past LG_PRINT_MAX_DEPTH */
-#define LG_PRINT_ENONFINITE LG_STRBUF_ENONFINITE /* a NaN or infinity */
-#define LG_PRINT_EINVAL     LG_STRBUF_EINVAL     /* no expression, bad format */
-
-const char *lg_print_status_message(lg_print_status s);
-
 /* ---- printers: each appends to `out` and returns 0, or -1 (see out->status)
  * ------------------------------------------------------------------------ */
 int lg_print_text(const lg_arena *a, lg_ex e, lg_strbuf *out);
@@ -78,7 +66,7 @@ int lg_print_json_expr(const lg_arena *a, lg_ex e, lg_strbuf *out);
 int lg_print_json_string(const char *s, lg_strbuf *out);
 int lg_print_json_string_n(const char *s, size_t n, lg_strbuf *out);
 /* A finite double as a JSON number (shortest round trip, -0 as 0); a NaN or
- * infinity fails with LG_PRINT_ENONFINITE. */
+ * infinity fails with LG_STRBUF_ENONFINITE. */
 int lg_print_json_number(double v, lg_strbuf *out);
 /* The shortest decimal that strtod reads back as exactly v ("0.1", "1e-300",
  * "9007199254740994"); -0 prints as "0"; non-finite fails. */

@@ -228,13 +228,13 @@ TEST(text_error_cases)
 {
     lg_strbuf_reset(&B);
     CHECK(lg_print_text(A, LG_EX_NONE, &B) == -1);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_EINVAL);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_EINVAL);
     CHECK(strlen(lg_strbuf_message(&B)) > 0);
     /* sticky until reset */
     CHECK(lg_strbuf_puts(&B, "x") == -1);
     CHECK(lg_print_text(A, sym("x"), &B) == -1);
     lg_strbuf_reset(&B);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_OK);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_OK);
     CHECK_STR(lg_strbuf_message(&B), "");
     CHECK(lg_print_text(A, sym("x"), &B) == 0);
     CHECK_STR(lg_strbuf_cstr(&B), "x");
@@ -313,13 +313,13 @@ TEST(doubles_non_finite_refused)
     lg_strbuf_reset(&B);
     CHECK(lg_strbuf_puts(&B, "[") == 0);
     CHECK(lg_print_json_number(NAN, &B) == -1);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_ENONFINITE);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_ENONFINITE);
     CHECK_STR(lg_strbuf_cstr(&B), "[");
     lg_strbuf_reset(&B);
     CHECK(lg_print_double(INFINITY, &B) == -1);
     lg_strbuf_reset(&B);
     CHECK(lg_print_json_number(-INFINITY, &B) == -1);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_ENONFINITE);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_ENONFINITE);
     lg_strbuf_reset(&B);
     CHECK(lg_print_json_number(-0.0, &B) == 0);
     CHECK(lg_strbuf_puts(&B, ",") == 0);
@@ -426,16 +426,16 @@ TEST(size_guard_on_shared_dag)
     lg_strbuf_set_limit(&B, 100000);
     CHECK(lg_strbuf_puts(&B, "prefix ") == 0);
     CHECK(lg_print_text(A, e, &B) == -1);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_ETOOLARGE);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_ETOOLARGE);
     CHECK_STR(lg_strbuf_message(&B),
               "expression too large to print (more than 100000 characters)");
     CHECK_STR(lg_strbuf_cstr(&B), "prefix ");
     lg_strbuf_reset(&B);
     CHECK(lg_print_latex(A, e, &B) == -1);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_ETOOLARGE);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_ETOOLARGE);
     lg_strbuf_reset(&B);
     CHECK(lg_print_json_expr(A, e, &B) == -1);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_ETOOLARGE);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_ETOOLARGE);
     CHECK(B.len == 0);
     /* a small one still fits, exactly to the character */
     lg_strbuf_reset(&B);
@@ -468,15 +468,15 @@ TEST(depth_guard)
     CHECK(latex(sum) != NULL);
     for (int k = 0; k < 20; k++) u = fn(LG_FN_SIN, u);
     CHECK(text(u) == NULL);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_EDEPTH);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_EDEPTH);
     CHECK(B.len == 0);
     CHECK(latex(u) == NULL);
-    CHECK(lg_strbuf_status(&B) == LG_PRINT_EDEPTH);
+    CHECK(lg_strbuf_status(&B) == LG_STRBUF_EDEPTH);
     lg_strbuf_reset(&B);
 }
 
 /* Every allocation the printers make, failed in turn: each failure is a
- * clean -1 / LG_PRINT_ENOMEM with the buffer as it was (ASan sees leaks). */
+ * clean -1 / LG_STRBUF_ENOMEM with the buffer as it was (ASan sees leaks). */
 TEST(out_of_memory)
 {
     lg_ex x = sym("x"), y = sym("y"), z = sym("z");
@@ -502,7 +502,7 @@ TEST(out_of_memory)
                 succeeded++;
             } else {
                 failures++;
-                CHECK(pre && lg_strbuf_status(&buf) == LG_PRINT_ENOMEM);
+                CHECK(pre && lg_strbuf_status(&buf) == LG_STRBUF_ENOMEM);
                 CHECK_STR(lg_strbuf_cstr(&buf), "keep");
             }
             lg_strbuf_free(&buf);
