@@ -25,6 +25,11 @@ int cli_error(lg_status st, const char *fmt, ...)
     __attribute__((format(printf, 2, 3)))
 #endif
     ;
-/* Prints err (if any) as the library wrote it, frees it, returns st. */
+/* Prints err (if any) as the library wrote it, with the library's option
+ * fields in the program's words (--jit, --method newmark), frees it,
+ * returns st. */
 int cli_report(lg_status st, char *err);
+/* "lagrange: note: NOTE" for a library's note (nothing when ""), in the
+ * program's words as cli_report. */
+void cli_note(const char *note);
 #endif

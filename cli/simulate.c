@@ -152,50 +152,12 @@ static const char *sim_opts_problem(const lg_sim_opts *o)
     return NULL;
 }
 
-/* The library's notes name the option fields (jit, method newmark); the
- * program says them in its options' words, as it always has. */
-static void print_note(const char *note)
-{
-    static const struct {
-        const char *field, *option;
-    } words[] = {
-        {"jit has no effect with method newmark", "--jit has no effect with --method newmark"},
-        {"jit does not apply", "--jit does not apply"},
-        {"jit: ", "--jit: "},
-    };
-    if (!note[0]) return;
-    for (size_t k = 0; k < sizeof words / sizeof words[0]; k++) {
-        size_t n = strlen(words[k].field);
-        if (strncmp(note, words[k].field, n) == 0) {
-            fprintf(stderr, "lagrange: note: %s%s\n", words[k].option, note + n);
-            return;
-        }
-    }
-    fprintf(stderr, "lagrange: note: %s\n", note);
-}
-
-/* The library's refusals of Newmark name the field ("error: method newmark
- * needs a linear model ..."); the program says "--method newmark".
- * Reports err (the library's message, freed) as cli_report does. */
-static int report_in_option_words(lg_status st, char *err)
-{
-    static const char field[] = "error: method newmark ";
-    char *at = err ? strstr(err, field) : NULL;
-    if (!at) return cli_report(st, err);
-    size_t head = (size_t)(at - err) + strlen("error: ");
-    fwrite(err, 1, head, stderr);
-    fputs("--", stderr);
-    char *rest = err + head;
-    memmove(err, rest, strlen(rest) + 1);
-    return cli_report(st, err);
-}
-
 /* Runs and writes to w->out (already open); returns the status. */
 static lg_status run(lg_system *s, const lg_sim_opts *o, writer *w, char **err)
 {
     lg_sim_stats stats;
     lg_status st = lg_system_simulate(s, o, row, w, &stats, err);
-    print_note(stats.note);
+    cli_note(stats.note);
     if (w->json && w->rows) fputs("]}\n", w->out);
     if (fflush(w->out) != 0 && st == LG_OK) {
         st = LG_ERR_IO;
@@ -315,5 +277,5 @@ int cli_cmd_simulate(const cli_args *a)
     writer_free(&w);
     lg_system_free(s);
     if (problem) return cli_error(st, "%s", problem);
-    return report_in_option_words(st, err);
+    return cli_report(st, err);
 }
