@@ -10,14 +10,14 @@
 # with ReferenceFrame.orientnew('Axis'), Point.locatenew, .dt(N) and
 # LagrangesMethod, and `lagrange derive --format json --at STATE` must give
 # the same M and f at random states, to 1e-10 norm-wise relative.  `check`
-# lists the frames.  Skipped (a pass, with a message) when SymPy is missing
-# (`make test` installs python3-sympy: scripts/install-deps.sh --test).
+# lists the frames.  Without SymPy it fails, saying so (`make test`
+# installs python3-sympy: scripts/install-deps.sh --test).
 set -u
 . "$(dirname "$0")/lib/common.bash"
 if ! "$PYTHON" -c "import sympy.physics.mechanics" 2>/dev/null; then
-    echo "SKIP frames_sympy: python3-sympy is not installed (scripts/install-deps.sh --test)"
-    echo "1 passed, 0 failed"
-    exit 0
+    echo "frames_sympy: python3-sympy is not installed (scripts/install-deps.sh --test installs it)"
+    echo "0 passed, 1 failed"
+    exit 1
 fi
 exec "$PYTHON" - <<'PY'
 import random
