@@ -4,6 +4,7 @@
  */
 #include "api/api.h"
 #include "base/alloc.h"
+#include "model/body.h"
 #include "sym/print.h"
 
 static void check_energy_line(lg_strbuf *b, const lg_arena *a, const char *label, lg_ex e)
@@ -51,6 +52,7 @@ lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
     }
     lg_strbuf_puts(&b, "\n");
     lg_frame_write_list(m->frames, m->nframes, m->ar, &b);
+    lg_body_write_list(m, &b);
     check_energy_line(&b, m->ar, "kinetic energy T = ", s->eom->T);
     check_energy_line(&b, m->ar, "potential energy V = ", s->eom->V);
     check_energy_line(&b, m->ar, "dissipation D = ", s->eom->D);

@@ -64,6 +64,9 @@ static const struct statement {
     {"constraint", lg_parse_constraint_stmt},
     /* stmt_frame.c */
     {"frame", lg_parse_frame_stmt},
+    /* stmt_body.c */
+    {"body", lg_parse_body_stmt},
+    {"torque", lg_parse_torque_stmt},
     /* stmt_beam.c */
     {"beam", lg_parse_beam_stmt},
     {"beam_load", lg_parse_beam_load_stmt},

@@ -160,6 +160,13 @@ static bool name_value(parser *p, value *out)
                                  "%.*s.x, %.*s.y, %.*s.z or its angular velocity omega(%.*s)",
                                  (int)t.len, s, (int)t.len, s, (int)t.len, s, (int)t.len, s,
                                  (int)t.len, s);
+    if (e->kind == NAME_BODY) {
+        const lg_body *b = &p->m->bodies[e->index];
+        return lg_parse_error_at(p, &t,
+                                 "'%.*s' is a body; in an expression write its mass centre %s "
+                                 "or its frame's vectors and omega()",
+                                 (int)t.len, s, p->m->points[b->point].name);
+    }
     if (p->allow == NUMERIC_ONLY && e->kind != NAME_PARAM)
         return lg_parse_restricted(p, &t, lg_parse_kind_article(e->kind));
     if (e->kind == NAME_BEAM)

@@ -47,14 +47,15 @@ typedef enum name_kind {
     NAME_COORD,
     NAME_POINT,
     NAME_BEAM,
-    NAME_FRAME
+    NAME_FRAME,
+    NAME_BODY
 } name_kind;
 
 typedef struct name_entry {
     char *name; /* owned; NULL marks an empty slot */
     size_t len;
     name_kind kind;
-    int index;     /* into params, coords, points, beams or frames */
+    int index;     /* into params, coords, points, beams, frames or bodies */
     lg_ex ex;      /* a param's or coordinate's symbol, a let's expression */
     int line, col; /* where it was declared */
 } name_entry;
@@ -103,7 +104,7 @@ typedef struct parser {
     ex_list stack;  /* terms of the + and * runs being collected */
     lg_ex *qs, *vs; /* coordinate and velocity symbols, for der() */
     size_t capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams;
-    size_t capoutputs, capconstraints, capframes;
+    size_t capoutputs, capconstraints, capframes, capbodies, captorques;
     double *values;    /* symbol values while params are evaluated */
     size_t nvalues;    /* entries of values (new ones zeroed) */
     bool *initialized; /* [2*k + velocity]: an init was given */
@@ -203,6 +204,10 @@ bool lg_parse_constraint_stmt(parser *p, const lg_token *kw);
 
 /* stmt_frame.c */
 bool lg_parse_frame_stmt(parser *p, const lg_token *kw);
+
+/* stmt_body.c */
+bool lg_parse_body_stmt(parser *p, const lg_token *kw);
+bool lg_parse_torque_stmt(parser *p, const lg_token *kw);
 
 /* stmt_beam.c */
 bool lg_parse_beam_expr(parser *p, restriction allow, const char *what, lg_ex *out);

@@ -79,6 +79,7 @@ const char *lg_parse_kind_article(name_kind k)
     case NAME_POINT: return "a point";
     case NAME_BEAM: return "a beam";
     case NAME_FRAME: return "a frame";
+    case NAME_BODY: return "a body";
     }
     return "a name";
 }

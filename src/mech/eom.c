@@ -2,6 +2,7 @@
 #include "mech/eom.h"
 #include "base/alloc.h"
 #include "base/grow.h"
+#include "sym/vec3.h"
 
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,11 +37,29 @@ static size_t slot_f(const build *b, int j) { return (size_t)b->n * (size_t)b->n
 static size_t slot_Q(const build *b, int j) { return slot_f(b, b->n) + (size_t)j; }
 static size_t slot_T(const build *b) { return slot_Q(b, b->n); }
 
+/* Above this many tree operations in x and y together, dot() leaves the
+ * product of their sums as it is.  A chain of frames nests each axis in
+ * its parent's (a DAG of linear size whose tree doubles per rotation):
+ * multiplying that out is exponential in the chain's length, 3.3 s and
+ * 130 MB for a 4-link 3-D chain of rods, while every model of examples/
+ * stays far below the bound and is expanded as before. */
+#define DOT_EXPAND_BUDGET 2000
+
+static lg_ex plain_dot(lg_arena *a, const lg_vec *x, const lg_vec *y)
+{
+    return lg_vec3_dot(a, x->dim, x->c, y->c);
+}
+
 /* x . y with products of sums multiplied out, so that like terms of
  * different components meet and s*sin^2 + s*cos^2 folds: this is what
- * removes the explicit t of a rotating frame (the spinning hoop). */
+ * removes the explicit t of a rotating frame (the spinning hoop).  Large
+ * operands (DOT_EXPAND_BUDGET) are multiplied as they are. */
 static lg_ex dot(lg_arena *a, const lg_vec *x, const lg_vec *y)
 {
+    if (!lg_ex_tree_within(a, (size_t)x->dim, x->c, DOT_EXPAND_BUDGET / 2) ||
+        !lg_ex_tree_within(a, (size_t)y->dim, y->c, DOT_EXPAND_BUDGET / 2))
+        return plain_dot(a, x, y);
+
     size_t cap = 0, n = 0;
     lg_ex *terms = NULL;
     bool ok = true;
@@ -155,11 +174,12 @@ static lg_ex convective_accel(build *b, const lg_vec *J, const lg_vec *rt, int c
     return acc;
 }
 
-/* A particle: M_jk += m J_j.J_k, f_j -= m J_j.a0, T += 1/2 m |v|^2. */
-static int add_particle(build *b, const lg_mass *pm)
+/* A particle of mass `mass` at point `point` (a `mass` line, or a body's
+ * mass centre): M_jk += m J_j.J_k, f_j -= m J_j.a0, T += 1/2 m |v|^2. */
+static int add_particle(build *b, lg_ex mass, int point)
 {
     lg_arena *a = b->a;
-    const lg_vec *r = &b->m->points[pm->point].r;
+    const lg_vec *r = &b->m->points[point].r;
     lg_vec rt;
     lg_vec *J = point_jacobian(b, r, &rt);
     if (!J) return -1;
@@ -175,25 +195,135 @@ static int add_particle(build *b, const lg_mass *pm)
         if (vec_is_zero(a, &J[j])) continue;
         for (int k = j; k < b->n; k++) {
             if (vec_is_zero(a, &J[k])) continue;
-            add_to(b, slot_M(b, j, k), lg_ex_mul(a, pm->m, dot(a, &J[j], &J[k])));
+            add_to(b, slot_M(b, j, k), lg_ex_mul(a, mass, dot(a, &J[j], &J[k])));
         }
-        add_to(b, slot_f(b, j), lg_ex_neg(a, lg_ex_mul(a, pm->m, dot(a, &J[j], &acc))));
+        add_to(b, slot_f(b, j), lg_ex_neg(a, lg_ex_mul(a, mass, dot(a, &J[j], &acc))));
     }
-    lg_ex half_m = lg_ex_mul(a, lg_ex_rat(a, 1, 2), pm->m);
+    lg_ex half_m = lg_ex_mul(a, lg_ex_rat(a, 1, 2), mass);
     add_to(b, slot_T(b), lg_ex_mul(a, half_m, dot(a, &vel, &vel)));
     lg_free(J);
     return 0;
 }
 
-/* V += -m g.r for every particle. */
+/* The body's rotation, by Euler's equations in its own axes (Kane's form
+ * of Lagrange's equations, which is the same for holonomic coordinates):
+ * with w its angular velocity in its axes (frame.h's wb), W_j = dw/dq_j'
+ * its partial angular velocities and a0 = dw/dt at q'' = 0,
+ *   M_jk += W_j . I W_k,   f_j -= W_j . (I a0 + w x I w),
+ *   T += 1/2 w . I w.
+ * Summing the products of this form keeps each entry a short sum where
+ * differentiating T twice would multiply the direction cosines out. */
+static void add_rotation(build *b, const lg_body *bd)
+{
+    lg_arena *a = b->a;
+    if (bd->frame == LG_FRAME_N) return; /* N does not turn */
+    const lg_frame *f = &b->m->frames[bd->frame];
+    bool planar = bd->ninertia == 1;
+    int lo = planar ? 2 : 0;
+    const lg_ex *In = bd->inertia; /* Ixx, Iyy, Izz, Ixy, Iyz, Izx */
+    const lg_ex I3[9] = {In[0], In[3], In[5], In[3], In[1], In[4], In[5], In[4], In[2]};
+    lg_ex w[3], a0[3], Iw[3], rhs[3];
+    lg_ex zero = lg_ex_int(a, 0);
+    for (int c = 0; c < 3; c++) {
+        w[c] = c >= lo ? f->wb[c] : zero;
+        a0[c] = lg_ex_diff(a, w[c], lg_sym_time(a));
+        for (int k = 0; k < b->n; k++)
+            if (lg_ex_may_contain(a, w[c], b->q[k]))
+                a0[c] =
+                    lg_ex_add(a, a0[c], lg_ex_mul(a, lg_ex_diff(a, w[c], b->q[k]), b->v[k]));
+    }
+    for (int r = 0; r < 3; r++) {
+        lg_ex t1[3], t2[3];
+        for (int c = 0; c < 3; c++) {
+            t1[c] = lg_ex_mul(a, I3[3 * r + c], w[c]);
+            t2[c] = lg_ex_mul(a, I3[3 * r + c], a0[c]);
+        }
+        Iw[r] = lg_ex_sum(a, 3, t1);
+        rhs[r] = lg_ex_sum(a, 3, t2);
+    }
+    lg_ex gyro[3];
+    if (!planar && lg_vec3_cross(a, w, Iw, gyro))
+        for (int r = 0; r < 3; r++) rhs[r] = lg_ex_add(a, rhs[r], gyro[r]);
+    lg_ex *W = lg_calloc((size_t)b->n * 3, sizeof *W);
+    if (!W) {
+        b->oom = true;
+        return;
+    }
+    bool *moves = lg_calloc((size_t)b->n, sizeof *moves);
+    if (!moves) {
+        lg_free(W);
+        b->oom = true;
+        return;
+    }
+    for (int j = 0; j < b->n; j++)
+        for (int c = 0; c < 3; c++) {
+            W[3 * j + c] = c >= lo && lg_ex_may_contain(a, w[c], b->v[j])
+                               ? lg_ex_diff(a, w[c], b->v[j])
+                               : zero;
+            moves[j] = moves[j] || !lg_ex_is_zero(a, W[3 * j + c]);
+        }
+    for (int j = 0; j < b->n; j++) {
+        if (!moves[j]) continue;
+        lg_ex IWj[3];
+        for (int r = 0; r < 3; r++) {
+            lg_ex t[3];
+            for (int c = 0; c < 3; c++) t[c] = lg_ex_mul(a, I3[3 * r + c], W[3 * j + c]);
+            IWj[r] = lg_ex_sum(a, 3, t);
+        }
+        lg_vec iw = {3, {IWj[0], IWj[1], IWj[2]}}, rv = {3, {rhs[0], rhs[1], rhs[2]}};
+        lg_vec wj = {3, {W[3 * j], W[3 * j + 1], W[3 * j + 2]}};
+        for (int k = j; k < b->n; k++)
+            if (moves[k]) {
+                lg_vec wk = {3, {W[3 * k], W[3 * k + 1], W[3 * k + 2]}};
+                add_to(b, slot_M(b, j, k), dot(a, &wk, &iw));
+            }
+        add_to(b, slot_f(b, j), lg_ex_neg(a, dot(a, &wj, &rv)));
+    }
+    lg_vec wv = {3, {w[0], w[1], w[2]}}, iwv = {3, {Iw[0], Iw[1], Iw[2]}};
+    add_to(b, slot_T(b), lg_ex_mul(a, lg_ex_rat(a, 1, 2), dot(a, &wv, &iwv)));
+    lg_free(W);
+    lg_free(moves);
+}
+
+/* A rigid body: its mass at its mass centre, then its rotation. */
+static int add_body(build *b, const lg_body *bd)
+{
+    if (add_particle(b, bd->m, bd->point) != 0) return -1;
+    add_rotation(b, bd);
+    return b->oom ? -1 : 0;
+}
+
+/* V -= m g.r at the mass's point. */
+static void add_weight(build *b, lg_ex mass, int point)
+{
+    const lg_vec *r = &b->m->points[point].r;
+    lg_ex mg_r = lg_ex_mul(b->a, mass, dot(b->a, &b->m->gravity, r));
+    b->e->V = lg_ex_sub(b->a, b->e->V, mg_r);
+}
+
+/* V += -m g.r for every particle and every body's mass centre. */
 static void add_gravity(build *b)
 {
     const lg_model *m = b->m;
     if (!m->has_gravity) return;
-    for (int i = 0; i < m->nmasses; i++) {
-        const lg_vec *r = &m->points[m->masses[i].point].r;
-        lg_ex mg_r = lg_ex_mul(b->a, m->masses[i].m, dot(b->a, &m->gravity, r));
-        b->e->V = lg_ex_sub(b->a, b->e->V, mg_r);
+    for (int i = 0; i < m->nmasses; i++) add_weight(b, m->masses[i].m, m->masses[i].point);
+    for (int i = 0; i < m->nbodies; i++) add_weight(b, m->bodies[i].m, m->bodies[i].point);
+}
+
+/* Q_j += tau . d(omega)/dq_j' (the torque's virtual work tau . delta theta,
+ * the partial angular velocities in N); 2-D: the scalar about z. */
+static void add_torque(build *b, const lg_torque *tq)
+{
+    if (tq->frame == LG_FRAME_N) return; /* N does not turn: no virtual work */
+    const lg_frame *f = &b->m->frames[tq->frame];
+    int lo = tq->tau.dim == 3 ? 0 : 2;
+    for (int j = 0; j < b->n; j++) {
+        lg_ex terms[3];
+        size_t n = 0;
+        for (int c = lo; c < 3; c++)
+            if (lg_ex_may_contain(b->a, f->w[c], b->v[j]))
+                terms[n++] = lg_ex_mul(b->a, tq->tau.c[c], lg_ex_diff(b->a, f->w[c], b->v[j]));
+        if (n) add_to(b, slot_Q(b, j), lg_ex_sum(b->a, n, terms));
     }
 }
 
@@ -289,11 +419,14 @@ lg_status lg_eom_derive(const lg_model *m, lg_eom **out, lg_err *err)
     b.n = m->ncoords;
     *out = NULL;
     int rc = alloc_eom(&b);
-    for (int i = 0; rc == 0 && i < m->nmasses; i++) rc = add_particle(&b, &m->masses[i]);
+    for (int i = 0; rc == 0 && i < m->nmasses; i++)
+        rc = add_particle(&b, m->masses[i].m, m->masses[i].point);
+    for (int i = 0; rc == 0 && i < m->nbodies; i++) rc = add_body(&b, &m->bodies[i]);
     if (rc == 0) {
         b.e->V = m->V;
         add_gravity(&b);
         for (int i = 0; i < m->nloads; i++) add_load(&b, &m->loads[i]);
+        for (int i = 0; i < m->ntorques; i++) add_torque(&b, &m->torques[i]);
         add_lagrangian(&b, m->T, b.e->V);
         add_to(&b, slot_T(&b), m->T);
         b.e->D = m->D;

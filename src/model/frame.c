@@ -10,7 +10,7 @@ bool lg_frame_inertial(lg_arena *a, lg_frame *out)
     lg_ex zero = lg_ex_int(a, 0), one = lg_ex_int(a, 1);
     for (int j = 0; j < 3; j++) {
         for (int i = 0; i < 3; i++) out->axes[j][i] = i == j ? one : zero;
-        out->w[j] = zero;
+        out->w[j] = out->wb[j] = zero;
     }
     out->planar = true;
     return zero != LG_EX_NONE && one != LG_EX_NONE;
@@ -34,6 +34,13 @@ bool lg_frame_rotate(lg_arena *a, const lg_frame *parent, int axis, lg_ex angle,
     ok = ok && lg_vec3_combine(a, 3, lg_ex_neg(a, sn), parent->axes[b], cs, parent->axes[c],
                                out->axes[c]);
     ok = ok && lg_vec3_combine(a, 3, one, parent->w, rate, parent->axes[axis], out->w);
+    out->wb[axis] = lg_ex_add(a, parent->wb[axis], rate);
+    out->wb[b] =
+        lg_ex_add(a, lg_ex_mul(a, cs, parent->wb[b]), lg_ex_mul(a, sn, parent->wb[c]));
+    out->wb[c] =
+        lg_ex_sub(a, lg_ex_mul(a, cs, parent->wb[c]), lg_ex_mul(a, sn, parent->wb[b]));
+    ok =
+        ok && out->wb[0] != LG_EX_NONE && out->wb[1] != LG_EX_NONE && out->wb[2] != LG_EX_NONE;
     out->axis = axis;
     out->angle = angle;
     out->planar = parent->planar && axis == 2;

@@ -12,11 +12,18 @@
  *       B.c = -sin(ANGLE) A.b + cos(ANGLE) A.c      ((a, b, c) cyclic);
  *   - w, its angular velocity, components in N, by the kinematics of the
  *     rotations: w_B = w_A + ANGLE' A.a, with ANGLE' the total time
- *     derivative (sym/expr.h's lg_ex_total_dt), never a numerical one.
+ *     derivative (sym/expr.h's lg_ex_total_dt), never a numerical one;
+ *   - wb, the same angular velocity with components in the frame's own
+ *     axes, built by the same recursion in the rotated axes,
+ *       wb_B.a = wb_A.a + ANGLE',  wb_B.b = c wb_A.b + s wb_A.c,
+ *       wb_B.c = -s wb_A.b + c wb_A.c,
+ *     which gives the textbook body rates (p, q, r of a 3-2-1 sequence)
+ *     directly instead of as w . axes[j], whose sin^2 + cos^2 would have
+ *     to cancel.  A rigid body (mech/eom.c) takes its rotational kinetic
+ *     energy and Euler's equations from wb and its central inertia tensor
+ *     in the same axes, so no tensor is ever rotated.
  * The same convention as SymPy's ReferenceFrame.orientnew(.., 'Axis',
- * (ANGLE, A.AXIS)).  A rigid body (the next slice of issue 16) reads its
- * orientation from here: its angular velocity in its own axes is
- * axes[j] . w, and its inertia tensor turns with the same matrix.
+ * (ANGLE, A.AXIS)).
  *
  * Prefix: lg_frame_.  The model (model.h: frames, nframes) owns the table
  * and each frame's name; N is not in it (LG_FRAME_N).  Errors: as the
@@ -40,6 +47,7 @@ typedef struct lg_frame {
     lg_ex angle;      /* of coordinates, params and t */
     lg_ex axes[3][3]; /* axes[j][i]: component i in N of unit vector j */
     lg_ex w[3];       /* angular velocity relative to N, components in N */
+    lg_ex wb[3];      /* the same, components in the frame's own axes */
     bool planar;      /* every rotation from N is about z (a 2-D frame) */
     int line, col;    /* where the frame's name is declared */
 } lg_frame;

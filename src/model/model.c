@@ -26,6 +26,9 @@ void lg_model_free(lg_model *m)
     }
     for (int i = 0; i < m->noutputs; i++) lg_free(m->outputs[i].name);
     for (int i = 0; i < m->nframes; i++) lg_free(m->frames[i].name);
+    for (int i = 0; i < m->nbodies; i++) lg_free(m->bodies[i].name);
+    lg_free(m->bodies);
+    lg_free(m->torques);
     lg_free(m->frames);
     lg_free(m->beams);
     lg_free(m->outputs);

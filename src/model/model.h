@@ -1,5 +1,6 @@
 /* model.h - a parsed model: coordinates, parameters, T, V, D, Q, points,
- * masses, loads, gravity and initial values, all as expressions in one arena.
+ * masses, rigid bodies, loads, torques, gravity and initial values, all as expressions in one
+ * arena.
  *
  * The parser (parse.c) fills it; the derivation (eom.c) reads it.  A model is
  * immutable once loaded except for parameter values (lg_model_set_param),
@@ -64,6 +65,37 @@ typedef struct lg_load { /* "load VEXPR at POINT" */
     int point;
     lg_loc loc;
 } lg_load;
+
+/* "body NAME mass = .., inertia = .., frame = .., at = ..": a rigid body
+ * whose mass centre is a point and whose orientation is a frame.  Its
+ * translational energy is that of a particle of its mass at the point, its
+ * rotational energy 1/2 wb . I . wb with wb the frame's angular velocity in
+ * its own axes (frame.h) and I the central inertia tensor in the same axes
+ * (eom.c derives both).  inertia holds the tensor's components in the contract's
+ * order (Ixx, Iyy, Izz, Ixy, Iyz, Izx), Ixy = -integral of x*y dm; a body
+ * given principal moments has 0 products; a 2-D body's scalar inertia
+ * about z is inertia[2], the others 0.  (Not `I`: complex.h takes it.) */
+typedef struct lg_body {
+    char *name;
+    lg_ex m;          /* numbers and params (> 0) */
+    lg_ex inertia[6]; /* numbers and params (positive semi-definite) */
+    int ninertia;     /* as written: 1 (2-D), 3 (principal) or 6 (full) */
+    int frame;        /* index into frames, or LG_FRAME_N */
+    int point;        /* the mass centre: index into points */
+    lg_loc loc;       /* the body's name */
+    lg_loc mass_loc, inertia_loc;
+    int mass_span, inertia_span;
+} lg_body;
+
+/* "torque VEXPR on FRAME": a torque acting on the body (or anything) whose
+ * orientation is FRAME; its virtual work is tau . delta(theta), so it adds
+ * Q_j += tau . d(omega(FRAME))/dq_j'.  tau has components in N; in a 2-D
+ * model it is the scalar about z, in c[2] (c[0] = c[1] = LG_EX_NONE). */
+typedef struct lg_torque {
+    lg_vec tau; /* dim 3, or dim 2 with the scalar in c[2] */
+    int frame;
+    lg_loc loc;
+} lg_torque;
 
 /* "beam NAME length = .., mass = .., EI = .., support = .., modes = N":
  * w(x, t) = sum_n q_n(t) phi_n(x / length) with the coordinates NAME_1 ..
@@ -154,7 +186,11 @@ typedef struct lg_model {
     lg_constraint *constraints;
     int nconstraints;
     lg_frame *frames;
-    int nframes;                /* frame.h; N is not among them */
+    int nframes; /* frame.h; N is not among them */
+    lg_body *bodies;
+    int nbodies;
+    lg_torque *torques;
+    int ntorques;
     struct lg_lifting *lifting; /* airfoils, torsion, lifting surfaces and the air
                                    (lifting.h), or NULL */
 

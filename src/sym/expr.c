@@ -910,14 +910,17 @@ static bool flatten_sum(lg_arena *a, size_t n, const lg_ex *ts, num *cst, cterm 
     return true;
 }
 
-/* If `rest` has a factor fn(u)^2 with fn = from, returns the product with that
- * factor replaced by to(u)^2 in *swapped and without it in *stripped. */
-static bool swap_square(lg_arena *a, lg_ex rest, lg_fn from, lg_fn to, lg_ex *swapped,
-                        lg_ex *stripped)
+/* If `rest` has a factor fn(u)^2 with fn = from at or after factor *at,
+ * returns the product with that factor replaced by to(u)^2 in *swapped and
+ * without it in *stripped, and sets *at past it (so a caller can try each
+ * such factor in turn: I cos(a)^2 sin(b)^2 pairs with I cos(a)^2 cos(b)^2
+ * through its second one). */
+static bool swap_square(lg_arena *a, lg_ex rest, lg_fn from, lg_fn to, uint32_t *at,
+                        lg_ex *swapped, lg_ex *stripped)
 {
     bool is_mul = N(a, rest)->op == LG_OP_MUL;
     uint32_t k = is_mul ? N(a, rest)->nargs : 1;
-    for (uint32_t i = 0; i < k; i++) {
+    for (uint32_t i = *at; i < k; i++) {
         lg_ex f = is_mul ? ARGS(a, rest)[i] : rest;
         if (N(a, f)->op != LG_OP_POW) continue;
         lg_ex b = ARGS(a, f)[0], e = ARGS(a, f)[1];
@@ -934,6 +937,7 @@ static bool swap_square(lg_arena *a, lg_ex rest, lg_fn from, lg_fn to, lg_ex *sw
         iv_push(&fs, other);
         *swapped = fs.oom ? fail(a, LG_EX_ENOMEM) : lg_ex_product(a, fs.n, fs.v);
         iv_free(&fs);
+        *at = i + 1;
         return *swapped && *stripped;
     }
     return false;
@@ -953,16 +957,18 @@ static bool fold_pythagoras(lg_arena *a, cterm *ts, size_t n, idvec *folded)
 {
     bool changed = false;
     for (size_t i = 0; i < n && !a->status; i++) {
-        if (num_is_zero(ts[i].c)) continue;
         lg_ex swapped, stripped;
-        if (!swap_square(a, ts[i].rest, LG_FN_SIN, LG_FN_COS, &swapped, &stripped)) continue;
-        cterm key = {ts[i].c, swapped};
-        cterm *hit = bsearch(&key, ts, n, sizeof *ts, cmp_cterm);
-        if (!hit || num_is_zero(hit->c) || !num_equal(hit->c, ts[i].c)) continue;
-        iv_push(folded, build_term(a, ts[i].c, stripped));
-        hit->c = num_int(0);
-        ts[i].c = num_int(0);
-        changed = true;
+        uint32_t at = 0;
+        while (!num_is_zero(ts[i].c) && !a->status &&
+               swap_square(a, ts[i].rest, LG_FN_SIN, LG_FN_COS, &at, &swapped, &stripped)) {
+            cterm key = {ts[i].c, swapped};
+            cterm *hit = bsearch(&key, ts, n, sizeof *ts, cmp_cterm);
+            if (!hit || num_is_zero(hit->c) || !num_equal(hit->c, ts[i].c)) continue;
+            iv_push(folded, build_term(a, ts[i].c, stripped));
+            hit->c = num_int(0);
+            ts[i].c = num_int(0);
+            changed = true;
+        }
     }
     return changed;
 }
@@ -1551,6 +1557,27 @@ uint64_t lg_ex_count_ops_tree(const lg_arena *a, size_t n, const lg_ex *es)
     memo_free(&seen);
     lg_free(vals);
     return total;
+}
+
+/* The tree's operations, counted down from *budget; false once it runs
+ * out (so at most budget + 1 nodes are visited, whatever the DAG). */
+static bool within_rec(const lg_arena *a, lg_ex e, uint64_t *budget)
+{
+    const node *n = N(a, e);
+    if (n->op == LG_OP_NUM || n->op == LG_OP_SYM) return true;
+    uint64_t own = own_ops(a, e);
+    if (own > *budget) return false;
+    *budget -= own;
+    for (uint32_t i = 0; i < n->nargs; i++)
+        if (!within_rec(a, ARGS(a, e)[i], budget)) return false;
+    return true;
+}
+
+bool lg_ex_tree_within(const lg_arena *a, size_t n, const lg_ex *es, uint64_t budget)
+{
+    for (size_t i = 0; i < n; i++)
+        if (es[i] && !within_rec(a, es[i], &budget)) return false;
+    return true;
 }
 
 uint64_t lg_ex_count_ops_dag(const lg_arena *a, size_t n, const lg_ex *es)

@@ -191,6 +191,10 @@ double lg_ex_eval(const lg_arena *a, lg_ex e, const double *values);
 /* Operations counted as SymPy's count_ops counts them on the tree (each
  * binary +,*,/,^ and each function call; a - b and -x count as one). */
 uint64_t lg_ex_count_ops_tree(const lg_arena *a, size_t n, const lg_ex *es);
+/* Whether the roots' tree operations (as lg_ex_count_ops_tree counts
+ * them) total at most `budget`; stops as soon as they exceed it, so the
+ * cost is bounded by the budget, never by the tree. */
+bool lg_ex_tree_within(const lg_arena *a, size_t n, const lg_ex *es, uint64_t budget);
 /* Distinct operation nodes reachable from the roots (common subexpressions
  * counted once): the cost of a straight-line evaluation. */
 uint64_t lg_ex_count_ops_dag(const lg_arena *a, size_t n, const lg_ex *es);
