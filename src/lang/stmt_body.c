@@ -35,10 +35,11 @@ static bool body_dimension(parser *p, const lg_token *at, int *dim)
         *dim = p->dim;
         return true;
     }
-    return lg_parse_error_at(p, at,
-                             "a body's inertia is a scalar in a 2-D model and (Ixx, Iyy, Izz) "
-                             "in a 3-D one, but no vector has decided this model's dimension "
-                             "yet: declare the body's point (`point G = ...`) before the body");
+    return lg_parse_error_at(
+        p, at,
+        "a body's inertia is a scalar in a 2-D model and (Ixx, Iyy, Izz) "
+        "in a 3-D one, but no vector has decided this model's dimension "
+        "yet: declare the body's point (`point G = ...`) before the body");
 }
 
 /* One inertia component: numbers and params. */
@@ -106,7 +107,8 @@ static bool body_inertia(parser *p, lg_body *b)
 static bool body_point(parser *p, int *k)
 {
     lg_token t;
-    if (!lg_parse_expect_name(p, "a point's name", "after 'at =' (the body's mass centre)", &t))
+    if (!lg_parse_expect_name(p, "a point's name", "after 'at =' (the body's mass centre)",
+                              &t))
         return false;
     const char *s = lg_parse_tok_text(p, &t);
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
@@ -116,10 +118,11 @@ static bool body_point(parser *p, int *k)
                                  "declared before it (`point %.*s = ...`)",
                                  (int)t.len, s, (int)t.len, s);
     if (e->kind != NAME_POINT)
-        return lg_parse_error_at(p, &t,
-                                 "a body is at a point, its mass centre; '%.*s' is %s (declare "
-                                 "`point G = ...` and write at = G)",
-                                 (int)t.len, s, lg_parse_kind_article(e->kind));
+        return lg_parse_error_at(
+            p, &t,
+            "a body is at a point, its mass centre; '%.*s' is %s (declare "
+            "`point G = ...` and write at = G)",
+            (int)t.len, s, lg_parse_kind_article(e->kind));
     lg_parse_advance(p);
     *k = e->index;
     return true;
@@ -134,9 +137,9 @@ static bool body_item(parser *p, body_spec *bs)
     for (int i = 0; i < KEY_COUNT && key.kind == LG_TK_NAME; i++)
         if (lg_parse_tok_is(p, &key, body_keys[i])) k = i;
     if (k < 0)
-        return lg_parse_error_at(p, &key,
-                                 "expected a body property (mass, inertia, frame or at), got %s",
-                                 lg_parse_describe(p, &key, buf, sizeof buf));
+        return lg_parse_error_at(
+            p, &key, "expected a body property (mass, inertia, frame or at), got %s",
+            lg_parse_describe(p, &key, buf, sizeof buf));
     if (bs->have[k])
         return lg_parse_error_at(p, &key, "the body's %s is already given", body_keys[k]);
     lg_parse_advance(p);
@@ -214,8 +217,7 @@ bool lg_parse_body_stmt(parser *p, const lg_token *kw)
                                      "the body has no %s (a body gives mass, inertia, frame "
                                      "and at: `body %.*s mass = m, inertia = ..., frame = B, "
                                      "at = G`)",
-                                     body_keys[k], (int)name.len,
-                                     lg_parse_tok_text(p, &name));
+                                     body_keys[k], (int)name.len, lg_parse_tok_text(p, &name));
     return body_values(p, &bs) && add_body(p, &name, &bs);
 }
 

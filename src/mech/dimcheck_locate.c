@@ -197,26 +197,93 @@ static bool check_particles(locator *L)
     return any;
 }
 
-/* -m g . r of each particle. */
-static bool check_gravity(locator *L)
+/* A body's 1/2 m |v|^2 (as a particle's) and 1/2 w . I w: with angles
+ * without dimension, each inertia component is a mass times a length
+ * squared. */
+static bool check_bodies(locator *L)
 {
     bool any = false;
     char d1[48], d2[48], d3[48];
+    lg_dim want =
+        lg_dim_mul(lg_dim_base(LG_DIM_MASS), lg_dim_pow(lg_dim_base(LG_DIM_LENGTH), 2, 1));
+    for (int i = 0; i < L->m->nbodies && !L->nomem; i++) {
+        const lg_body *b = &L->m->bodies[i];
+        const lg_point *p = point_of(L, b->point);
+        lg_dim dm, dr, di;
+        if (p && dim_of(L, b->m, &dm) && vec_dim(L, &p->r, &dr)) {
+            lg_dim e =
+                lg_dim_mul(dm, lg_dim_pow(lg_dim_div(dr, lg_dim_base(LG_DIM_TIME)), 2, 1));
+            if (!is_energy(e))
+                any |=
+                    error_at(L, b->mass_loc, b->mass_span,
+                             "the kinetic energy 1/2 m |v|^2 of body '%s' has dimension %s, "
+                             "not energy (its mass is %s, its point '%s' %s)",
+                             b->name, fmt_dim(e, d1, sizeof d1), fmt_dim(dm, d2, sizeof d2),
+                             p->name, fmt_dim(dr, d3, sizeof d3));
+        }
+        for (int k = 0; k < 6; k++) {
+            if (lg_ex_is_zero(L->m->ar, b->inertia[k]) || !dim_of(L, b->inertia[k], &di) ||
+                lg_dim_equal(di, want))
+                continue;
+            any |= error_at(L, b->inertia_loc, b->inertia_span,
+                            "the inertia of body '%s' has dimension %s, not mass times length "
+                            "squared (kg*m^2)",
+                            b->name, fmt_dim(di, d1, sizeof d1));
+            break;
+        }
+    }
+    return any;
+}
+
+/* tau . delta(theta) of each torque: with angles without dimension, a
+ * torque is an energy (N*m). */
+static bool check_torques(locator *L)
+{
+    bool any = false;
+    char d1[48];
+    for (int i = 0; i < L->m->ntorques && !L->nomem; i++) {
+        const lg_torque *tq = &L->m->torques[i];
+        lg_dim dt;
+        lg_vec tau = tq->tau;
+        if (tau.dim == 2) tau = (lg_vec){3, {LG_EX_NONE, LG_EX_NONE, tq->tau.c[2]}};
+        if (!vec_dim(L, &tau, &dt) || is_energy(dt)) continue;
+        any |= error_at(L, tq->loc, 6,
+                        "this torque has dimension %s, not a force times a length (N*m)",
+                        fmt_dim(dt, d1, sizeof d1));
+    }
+    return any;
+}
+
+/* The potential -m g . r of one mass at point k; true when it is not energy
+ * (reported at gravity, naming the mass's line). */
+static bool weight_not_energy(locator *L, lg_dim dg, lg_ex mass, int k, lg_loc from)
+{
+    char d1[48], d2[48], d3[48];
+    const lg_point *p = point_of(L, k);
+    lg_dim dm, dr;
+    if (!p || !dim_of(L, mass, &dm) || !vec_dim(L, &p->r, &dr)) return false;
+    lg_dim e = lg_dim_mul(lg_dim_mul(dm, dg), dr);
+    if (is_energy(e)) return false;
+    return error_at(L, L->m->gravity_loc, 1,
+                    "the potential m g.r of the mass at '%s' (line %d) has dimension %s, not "
+                    "energy (gravity is %s, the mass %s)",
+                    p->name, from.line, fmt_dim(e, d1, sizeof d1), fmt_dim(dg, d2, sizeof d2),
+                    fmt_dim(dm, d3, sizeof d3));
+}
+
+/* -m g . r of each particle and each body. */
+static bool check_gravity(locator *L)
+{
+    bool any = false;
     lg_dim dg;
     if (!L->m->has_gravity || !vec_dim(L, &L->m->gravity, &dg)) return false;
     for (int i = 0; i < L->m->nmasses && !L->nomem; i++) {
         const lg_mass *ms = &L->m->masses[i];
-        const lg_point *p = point_of(L, ms->point);
-        lg_dim dm, dr;
-        if (!p || !dim_of(L, ms->m, &dm) || !vec_dim(L, &p->r, &dr)) continue;
-        lg_dim e = lg_dim_mul(lg_dim_mul(dm, dg), dr);
-        if (is_energy(e)) continue;
-        any |= error_at(
-            L, L->m->gravity_loc, 1,
-            "the potential m g.r of the mass at '%s' (line %d) has dimension %s, not energy "
-            "(gravity is %s, the mass %s)",
-            p->name, ms->loc.line, fmt_dim(e, d1, sizeof d1), fmt_dim(dg, d2, sizeof d2),
-            fmt_dim(dm, d3, sizeof d3));
+        any |= weight_not_energy(L, dg, ms->m, ms->point, ms->loc);
+    }
+    for (int i = 0; i < L->m->nbodies && !L->nomem; i++) {
+        const lg_body *b = &L->m->bodies[i];
+        any |= weight_not_energy(L, dg, b->m, b->point, b->loc);
     }
     return any;
 }
@@ -247,11 +314,12 @@ static bool check_loads(locator *L)
  * every check runs (each reports what it finds), so no short circuit. */
 static bool attribute(locator *L, const lg_dimcheck_problem *p)
 {
-    bool found[3] = {false, false, false};
+    bool found[4] = {false, false, false, false};
     switch (p->root) {
     case LG_DIMCHECK_IN_T:
         found[0] = check_terms(L, LG_TERM_KINETIC, -1);
         found[1] = check_particles(L);
+        found[2] = check_bodies(L);
         break;
     case LG_DIMCHECK_IN_V:
         found[0] = check_terms(L, LG_TERM_POTENTIAL, -1);
@@ -262,10 +330,11 @@ static bool attribute(locator *L, const lg_dimcheck_problem *p)
         found[0] = check_terms(L, LG_TERM_FORCE, p->index);
         found[1] = check_loads(L);
         found[2] = check_terms(L, LG_TERM_DISSIPATION, -1);
+        found[3] = check_torques(L);
         break;
     default: break;
     }
-    return found[0] || found[1] || found[2];
+    return found[0] || found[1] || found[2] || found[3];
 }
 
 /* ---- where a root begins, when nothing more precise is known ----------------- */

@@ -57,9 +57,9 @@ lg_body_fault lg_body_examine(double m, const double In[6], int ninertia, char *
         else
             snprintf(why, n,
                      "the inertia tensor (%g, %g, %g, %g, %g, %g) is not positive "
-                     "semi-definite: a body's kinetic energy of rotation can never be "
-                     "negative (the products Ixy, Iyz, Izx are tensor components, "
-                     "-integral of x*y dm, and small beside the moments)",
+                     "semi-definite (some rotation would have a negative kinetic energy): "
+                     "the products Ixy, Iyz, Izx are tensor components, -integral of "
+                     "x*y dm; check their signs and sizes",
                      In[0], In[1], In[2], In[3], In[4], In[5]);
         return LG_BODY_INDEFINITE;
     }
@@ -161,5 +161,3 @@ void lg_body_write_list(const lg_model *mod, lg_strbuf *b)
         warn_if_not_physical(mod, bd, b);
     }
 }
-
-

@@ -29,10 +29,10 @@
 
 typedef enum lg_body_fault {
     LG_BODY_SOUND = 0,
-    LG_BODY_MASS,          /* the mass is not positive (or not finite) */
-    LG_BODY_NONFINITE,     /* an inertia component is not finite */
-    LG_BODY_INDEFINITE,    /* the tensor is not positive semi-definite */
-    LG_BODY_NOT_PHYSICAL   /* semi-definite, but breaks the triangle inequality */
+    LG_BODY_MASS,        /* the mass is not positive (or not finite) */
+    LG_BODY_NONFINITE,   /* an inertia component is not finite */
+    LG_BODY_INDEFINITE,  /* the tensor is not positive semi-definite */
+    LG_BODY_NOT_PHYSICAL /* semi-definite, but breaks the triangle inequality */
 } lg_body_fault;
 
 /* The 3 x 3 tensor (row-major) of inertia components I (model.h's order:

@@ -3,6 +3,7 @@
  * The parser that builds a model is parse.c. */
 #include "model/model.h"
 #include "base/alloc.h"
+#include "model/body.h"
 #include "model/lifting.h"
 
 #include <math.h>
@@ -140,6 +141,27 @@ static bool check_beams(const lg_model *m, const double *vals, lg_diags *d)
     return true;
 }
 
+/* A body's mass and inertia must stay what body.h allows. */
+static bool check_bodies(const lg_model *m, const double *vals, lg_diags *d)
+{
+    for (int i = 0; i < m->nbodies; i++) {
+        const lg_body *b = &m->bodies[i];
+        double mass, In[6];
+        lg_body_values(m, b, vals, &mass, In);
+        char why[400];
+        lg_body_fault f = lg_body_examine(mass, In, b->ninertia, why, sizeof why);
+        if (f == LG_BODY_SOUND || f == LG_BODY_NOT_PHYSICAL) continue;
+        bool at_mass = f == LG_BODY_MASS;
+        lg_loc at = at_mass ? b->mass_loc : b->inertia_loc;
+        if (d)
+            lg_diag_add(d, LG_DIAG_ERROR, at.line, at.col,
+                        at_mass ? b->mass_span : b->inertia_span, "body '%s': %s", b->name,
+                        why);
+        return false;
+    }
+    return true;
+}
+
 /* Computes everything into scratch arrays first and commits only when all
  * of it is finite, so a rejected override leaves the model as it was. */
 int lg_model_set_param(lg_model *m, const char *name, double value, lg_diags *diags)
@@ -174,7 +196,7 @@ int lg_model_set_param(lg_model *m, const char *name, double value, lg_diags *di
         pk->overridden = true;
         newv[k] = si;
         if (evaluate_params(m, vals, newv, diags) && evaluate_inits(m, vals, q0, v0, diags) &&
-            check_beams(m, vals, diags)) {
+            check_beams(m, vals, diags) && check_bodies(m, vals, diags)) {
             for (int i = 0; i < m->nparams; i++) m->params[i].value = newv[i];
             for (int i = 0; i < m->ncoords; i++) {
                 m->coords[i].q0 = q0[i];

@@ -66,7 +66,8 @@ static const double STATES[3][2][NQ] = {
 };
 
 /* The DCM of f (R[i][j] = component i in N of unit vector j) against R,
- * and the body components omega . F.j against wb. */
+ * and the body components omega . F.j against wb, both as projected from
+ * N and as the frame's own recursion builds them (f->wb). */
 static void check_frame(const rig *r, const lg_frame *f, double R[3][3], const double wb[3])
 {
     for (int i = 0; i < 3; i++)
@@ -74,6 +75,7 @@ static void check_frame(const rig *r, const lg_frame *f, double R[3][3], const d
     for (int j = 0; j < 3; j++) {
         lg_ex wj = lg_vec3_dot(r->a, 3, f->w, f->axes[j]);
         CHECK_NEAR(ev(r, wj), wb[j], 1e-13);
+        CHECK_NEAR(ev(r, f->wb[j]), wb[j], 1e-13);
     }
 }
 
