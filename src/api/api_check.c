@@ -52,7 +52,9 @@ lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
     }
     lg_strbuf_puts(&b, "\n");
     lg_frame_write_list(m->frames, m->nframes, m->ar, &b);
-    lg_body_write_list(m, &b);
+    double *vals = lg_model_symbol_values(m);
+    lg_body_write_list(m, vals, &b);
+    lg_free(vals);
     check_energy_line(&b, m->ar, "kinetic energy T = ", s->eom->T);
     check_energy_line(&b, m->ar, "potential energy V = ", s->eom->V);
     check_energy_line(&b, m->ar, "dissipation D = ", s->eom->D);

@@ -1,7 +1,6 @@
 /* body.c - the rules for a rigid body's mass and inertia, and `check`'s
  * list of bodies (body.h). */
 #include "model/body.h"
-#include "base/alloc.h"
 #include "sym/print.h"
 
 #include <math.h>
@@ -125,19 +124,18 @@ static void write_torques(const lg_model *mod, lg_strbuf *b)
 
 /* The load-time checks refuse what cannot be; an inertia that no mass
  * distribution has is allowed, and said here. */
-static void warn_if_not_physical(const lg_model *mod, const lg_body *bd, lg_strbuf *b)
+static void warn_if_not_physical(const lg_model *mod, const lg_body *bd, const double *vals,
+                                 lg_strbuf *b)
 {
-    double *vals = lg_model_symbol_values(mod);
     if (!vals) return;
     double m, In[6];
     lg_body_values(mod, bd, vals, &m, In);
-    lg_free(vals);
     char why[400];
     if (lg_body_examine(m, In, bd->ninertia, why, sizeof why) == LG_BODY_NOT_PHYSICAL)
         lg_strbuf_printf(b, "    warning: %s\n", why);
 }
 
-void lg_body_write_list(const lg_model *mod, lg_strbuf *b)
+void lg_body_write_list(const lg_model *mod, const double *vals, lg_strbuf *b)
 {
     write_torques(mod, b);
     if (mod->nbodies <= 0) return;
@@ -158,6 +156,6 @@ void lg_body_write_list(const lg_model *mod, lg_strbuf *b)
         lg_strbuf_puts(b, ", frame ");
         write_frame_chain(mod, bd->frame, b);
         lg_strbuf_printf(b, ", at %s\n", mod->points[bd->point].name);
-        warn_if_not_physical(mod, bd, b);
+        warn_if_not_physical(mod, bd, vals, b);
     }
 }

@@ -50,7 +50,8 @@ void lg_body_values(const lg_model *mod, const lg_body *b, const double *vals, d
 /* `check`'s lines: "torques (K): ..." and "bodies (K):" with one line per
  * body (mass, inertia, frame and its chain of rotations from N, mass
  * centre, and a warning when no real body has that inertia); nothing for
- * a model without them. */
-void lg_body_write_list(const lg_model *mod, lg_strbuf *b);
+ * a model without them.  vals: the symbol values (lg_model_symbol_values),
+ * for the warning; NULL leaves it out. */
+void lg_body_write_list(const lg_model *mod, const double *vals, lg_strbuf *b);
 
 #endif
