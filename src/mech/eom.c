@@ -40,10 +40,13 @@ static size_t slot_T(const build *b) { return slot_Q(b, b->n); }
 /* Above this many tree operations in x and y together, dot() leaves the
  * product of their sums as it is.  A chain of frames nests each axis in
  * its parent's (a DAG of linear size whose tree doubles per rotation):
- * multiplying that out is exponential in the chain's length, 3.3 s and
- * 130 MB for a 4-link 3-D chain of rods, while every model of examples/
- * stays far below the bound and is expanded as before. */
-#define DOT_EXPAND_BUDGET 2000
+ * multiplying that out is exponential in the chain's length (3.3 s and
+ * 130 MB for a 4-link 3-D chain of rods without a bound).  Every model of
+ * examples/ derives byte-identically with any bound from 200 up (100
+ * leaves the spherical pendulum's and the spinning hoop's sin^2 + cos^2
+ * unfolded); `modes` of a 10-link chain takes 4.75 s at 2000, 2.66 s at
+ * 500, 2.48 s at 200: 500 keeps a margin above the examples. */
+#define DOT_EXPAND_BUDGET 500
 
 static lg_ex plain_dot(lg_arena *a, const lg_vec *x, const lg_vec *y)
 {
