@@ -33,18 +33,25 @@ PREFIX         ?= /usr/local
 DESTDIR        ?=
 DOXYGEN        ?= doxygen
 
-.PHONY: all build test test-build test-asan test-fuzz demo bench deps deps-test deps-bench clean
+.PHONY: all configure build test test-build test-asan test-fuzz demo bench deps deps-test deps-bench clean
 
 all: build
 
-# Configure only once per directory; afterwards `cmake --build` re-runs the
+# Configure once per directory; afterwards `cmake --build` re-runs the
 # configure step by itself when a CMake file changes or a globbed file
-# appears.
+# appears.  A configure that failed (a missing package on a first `make`)
+# leaves a CMakeCache.txt but no generated build files: configure again
+# then, or the next `make` would find no Makefile to run.
 define configure
-	@if [ ! -f $(1)/CMakeCache.txt ]; then \
+	@if [ ! -f $(1)/CMakeCache.txt ] || \
+	    { [ ! -f $(1)/Makefile ] && [ ! -f $(1)/build.ninja ]; }; then \
 	    $(CMAKE) -S . -B $(1) $(2) $(CMAKE_ARGS); \
 	fi
 endef
+
+# The configure step alone (tests/cli/make_reconfigure.sh runs it).
+configure:
+	$(call configure,$(BUILD_DIR),)
 
 build:
 	$(call configure,$(BUILD_DIR),)

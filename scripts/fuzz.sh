@@ -38,7 +38,7 @@ if [ -z "$cc" ] || ! command -v "$cc" > /dev/null 2>&1; then
     exit 1
 fi
 
-if [ ! -f "$build/CMakeCache.txt" ]; then
+if [ ! -f "$build/CMakeCache.txt" ] || { [ ! -f "$build/Makefile" ] && [ ! -f "$build/build.ninja" ]; }; then
     # Static only: a shared library would need the sanitizer runtimes linked in.
     CC=$cc cmake -S "$src" -B "$build" -DLG_FUZZ=ON -DLG_BUILD_TESTS=OFF -DLG_BUILD_SHARED=OFF
 fi
