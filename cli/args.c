@@ -47,8 +47,8 @@ int cli_args_parse(int argc, char **argv, cli_takes_value_fn takes_value, cli_ar
             a->nopts++;
             continue;
         }
-        if (a->model) return cli_fail(LG_ERR_USAGE, "unexpected argument '%s'", arg);
-        a->model = arg;
+        if (a->model && !a->stray) a->stray = arg;
+        if (!a->model) a->model = arg;
     }
     return 0;
 }
@@ -69,6 +69,7 @@ int cli_check_known(const cli_args *a)
         if (!o->value && a->opts[i].value)
             return cli_fail(LG_ERR_USAGE, "option %s takes no value", a->opts[i].key);
     }
+    if (a->stray) return cli_fail(LG_ERR_USAGE, "unexpected argument '%s'", a->stray);
     return 0;
 }
 

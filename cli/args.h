@@ -33,6 +33,9 @@ typedef struct cli_args {
     const cli_option *known; /* the command's options (set by the caller) */
     cli_opt_item opts[CLI_MAX_OPTS];
     int nopts;
+    const char *stray; /* a second MODEL argument, reported by cli_check_known
+                          after the options: `--nmodes 3` is the unknown
+                          option --nmodes, not an unexpected '3' */
 } cli_args;
 
 /* Whether an option, written anywhere, takes a value: the splitter needs it
@@ -41,7 +44,8 @@ typedef bool (*cli_takes_value_fn)(const char *name);
 
 /* Splits argv (after the command) into the MODEL, --help and options. */
 int cli_args_parse(int argc, char **argv, cli_takes_value_fn takes_value, cli_args *a);
-/* Rejects an option not in a->known, and a value given to a flag. */
+/* Rejects an option not in a->known, a value given to a flag, and then a
+ * stray argument. */
 int cli_check_known(const cli_args *a);
 /* The last value of an option ("" for a flag), or NULL when absent. */
 const char *cli_opt(const cli_args *a, const char *key);
