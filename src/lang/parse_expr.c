@@ -154,6 +154,7 @@ static bool name_value(parser *p, value *out)
         return lg_parse_error_at(p, &t, "'%.*s' is used in its own definition", (int)t.len, s);
     if (!e && lg_parse_tok_is(p, &t, "N")) e = &inertial_entry;
     if (!e) return lg_parse_error_at(p, &t, "unknown name '%.*s'", (int)t.len, s);
+    if (lg_parse_refused(p, &t)) return false;
     if (e->kind == NAME_FRAME)
         return lg_parse_error_at(p, &t,
                                  "'%.*s' is a frame; in an expression write its unit vectors "
@@ -293,6 +294,7 @@ bool lg_parse_beam_named(parser *p, const char *what, int *index)
     const char *s = lg_parse_tok_text(p, &t);
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e) return lg_parse_error_at(p, &t, "unknown beam '%.*s'", (int)t.len, s);
+    if (lg_parse_refused(p, &t)) return false;
     if (e->kind != NAME_BEAM)
         return lg_parse_error_at(p, &t, "'%.*s' is %s, not a beam", (int)t.len, s,
                                  lg_parse_kind_article(e->kind));
@@ -336,6 +338,10 @@ static bool beam_field(parser *p, const lg_beam *b, bool slope, const value *X, 
 bool lg_parse_beam_call(parser *p, const lg_token *fname, value *out)
 {
     bool slope = lg_parse_tok_is(p, fname, "slope");
+    if (p->m->nbeams == 0) {
+        lg_token beam = *lg_parse_peek(p); /* after the '(' */
+        if (lg_parse_refused(p, &beam)) return false;
+    }
     if (p->m->nbeams == 0)
         return lg_parse_error_at(p, fname,
                                  "%s() needs a beam declared with `beam` (%s(BEAM, X)), and "
@@ -422,6 +428,7 @@ bool lg_parse_frame_named(parser *p, const char *context, const char *instead, i
     const char *s = lg_parse_tok_text(p, &t);
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e && lg_parse_tok_is(p, &t, "N")) e = &inertial_entry;
+    if (e && lg_parse_refused(p, &t)) return false;
     if (!e)
         return lg_parse_error_at(p, &t,
                                  "unknown frame '%.*s': declare it before this line, with "

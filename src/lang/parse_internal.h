@@ -48,14 +48,16 @@ typedef enum name_kind {
     NAME_POINT,
     NAME_BEAM,
     NAME_FRAME,
-    NAME_BODY
+    NAME_BODY,
+    NAME_REFUSED /* a declaration that failed after its name (refuse_name) */
 } name_kind;
 
 typedef struct name_entry {
     char *name; /* owned; NULL marks an empty slot */
     size_t len;
     name_kind kind;
-    int index;     /* into params, coords, points, beams, frames or bodies */
+    int index;     /* into params, coords, points, beams, frames or bodies;
+                      NAME_REFUSED: the kind it was to be */
     lg_ex ex;      /* a param's or coordinate's symbol, a let's expression */
     int line, col; /* where it was declared */
 } name_entry;
@@ -158,6 +160,14 @@ bool lg_parse_declared_name(parser *p, const char *what, lg_token *out);
 bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
                             int index, lg_ex ex);
 bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex);
+/* A declaration of kind `kind` failed after its name `t` was read (its
+ * error is reported): the name is kept as refused, so that a later use
+ * says once that it was refused instead of "unknown" on every line. */
+void lg_parse_refuse_name(parser *p, const lg_token *t, name_kind kind);
+/* Whether the name at t is a refused declaration; the first use reports
+ * it, later ones are silent (the error above stands for them).  A caller
+ * that gets true returns false. */
+bool lg_parse_refused(parser *p, const lg_token *t);
 char *lg_parse_copy_token(parser *p, const lg_token *t, const char *suffix);
 bool lg_parse_unit_of(parser *p, const lg_token *u, double *scale, char **text);
 bool lg_parse_numeric_value(parser *p, lg_ex e, span at, const char *what, double *out);

@@ -80,6 +80,7 @@ const char *lg_parse_kind_article(name_kind k)
     case NAME_BEAM: return "a beam";
     case NAME_FRAME: return "a frame";
     case NAME_BODY: return "a body";
+    case NAME_REFUSED: return "a declaration refused above";
     }
     return "a name";
 }
@@ -271,6 +272,32 @@ bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
                                  e->col);
     lg_parse_advance(p);
     *out = t;
+    return true;
+}
+
+void lg_parse_refuse_name(parser *p, const lg_token *t, name_kind kind)
+{
+    const char *s = lg_parse_tok_text(p, t);
+    if (p->el.nomem || t->kind != LG_TK_NAME || lg_parse_names_find(&p->names, s, t->len))
+        return;
+    /* ex is LG_EX_NONE until the first use has reported it */
+    name_entry e = {(char *)s, t->len, NAME_REFUSED, (int)kind, LG_EX_NONE, t->line, t->col};
+    if (!names_add(&p->names, e)) p->el.nomem = true;
+}
+
+bool lg_parse_refused(parser *p, const lg_token *t)
+{
+    const char *s = lg_parse_tok_text(p, t);
+    if (p->names.cap == 0 || t->kind != LG_TK_NAME) return false;
+    name_entry *e = names_slot(&p->names, s, t->len);
+    if (!e->name || e->kind != NAME_REFUSED) return false;
+    if (e->ex == LG_EX_NONE)
+        lg_parse_error_at(p, t,
+                          "'%.*s' was refused where it is declared (%d:%d, the error "
+                          "above): fix that declaration; later uses of '%.*s' are not "
+                          "reported again",
+                          (int)t->len, s, e->line, e->col, (int)t->len, s);
+    e->ex = 1;
     return true;
 }
 

@@ -217,12 +217,10 @@ static bool add_beam(parser *p, const lg_token *name, const beam_spec *bs,
 }
 
 /* beam_stmt = "beam" NAME beam_item { "," beam_item } */
-bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
+/* The beam statement after its name. */
+static bool beam_after_name(parser *p, const lg_token *name_tok)
 {
-    (void)kw;
-    p->saw_coord = true; /* it declares coordinates, even if it fails */
-    lg_token name;
-    if (!lg_parse_declared_name(p, "a beam", &name)) return false;
+    lg_token name = *name_tok;
     beam_spec bs;
     memset(&bs, 0, sizeof bs);
     bs.kind = LG_BEAM_NORMAL;
@@ -248,6 +246,17 @@ bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
             &err);
     }
     return add_beam(p, &name, &bs, basis);
+}
+
+bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    p->saw_coord = true; /* it declares coordinates, even if it fails */
+    lg_token name;
+    if (!lg_parse_declared_name(p, "a beam", &name)) return false;
+    if (beam_after_name(p, &name)) return true;
+    lg_parse_refuse_name(p, &name, NAME_BEAM);
+    return false;
 }
 
 /* beam_load_stmt = "beam_load" NAME ":" expr   (force per unit length, of x, t, ...) */

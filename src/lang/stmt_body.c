@@ -117,6 +117,7 @@ static bool body_point(parser *p, int *k)
                                  "unknown point '%.*s': a body is at its mass centre, a point "
                                  "declared before it (`point %.*s = ...`)",
                                  (int)t.len, s, (int)t.len, s);
+    if (lg_parse_refused(p, &t)) return false;
     if (e->kind != NAME_POINT)
         return lg_parse_error_at(
             p, &t,
@@ -198,12 +199,10 @@ static bool add_body(parser *p, const lg_token *name, body_spec *bs)
     return lg_parse_add_name(p, name, NAME_BODY, m->nbodies++, LG_EX_NONE);
 }
 
-/* body_stmt = "body" NAME body_item { "," body_item } */
-bool lg_parse_body_stmt(parser *p, const lg_token *kw)
+/* The body statement after its name. */
+static bool body_after_name(parser *p, const lg_token *name_tok)
 {
-    (void)kw;
-    lg_token name;
-    if (!lg_parse_declared_name(p, "a body", &name)) return false;
+    lg_token name = *name_tok;
     body_spec bs;
     memset(&bs, 0, sizeof bs);
     for (;;) {
@@ -219,6 +218,17 @@ bool lg_parse_body_stmt(parser *p, const lg_token *kw)
                                      "at = G`)",
                                      body_keys[k], (int)name.len, lg_parse_tok_text(p, &name));
     return body_values(p, &bs) && add_body(p, &name, &bs);
+}
+
+/* body_stmt = "body" NAME body_item { "," body_item } */
+bool lg_parse_body_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    lg_token name;
+    if (!lg_parse_declared_name(p, "a body", &name)) return false;
+    if (body_after_name(p, &name)) return true;
+    lg_parse_refuse_name(p, &name, NAME_BODY);
+    return false;
 }
 
 /* torque_stmt = "torque" expr "on" FRAME */

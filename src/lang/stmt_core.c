@@ -213,7 +213,10 @@ static bool coord_item(parser *p)
         return lg_parse_error_at(p, &name, "too many coordinates (the limit is %d)",
                                  LG_MAX_COORDS);
     char *unit = NULL;
-    if (p->tok.kind == LG_TK_UNIT && !coord_unit(p, &unit)) return false;
+    if (p->tok.kind == LG_TK_UNIT && !coord_unit(p, &unit))
+        /* declared anyway, without the unit, so that the lines using it add
+         * no "unknown coordinate" to the unit's error */
+        return !p->el.nomem && add_coord(p, &name, NULL);
     return add_coord(p, &name, unit);
 }
 
@@ -291,12 +294,10 @@ bool lg_parse_force_stmt(parser *p, const lg_token *kw)
 
 /* ---- points, masses, gravity, loads ------------------------------------------ */
 
-/* point_stmt = "point" NAME "=" expr   (a vector of coordinates and t) */
-bool lg_parse_point_stmt(parser *p, const lg_token *kw)
+/* The point statement after its name. */
+static bool point_after_name(parser *p, const lg_token *name_tok)
 {
-    (void)kw;
-    lg_token name;
-    if (!lg_parse_declared_name(p, "a point", &name)) return false;
+    lg_token name = *name_tok;
     if (!lg_parse_expect(p, LG_TK_EQUALS, "after the point's name")) return false;
     value v;
     p->defining = lg_parse_tok_text(p, &name);
@@ -320,6 +321,17 @@ bool lg_parse_point_stmt(parser *p, const lg_token *kw)
     return lg_parse_add_name(p, &name, NAME_POINT, m->npoints++, LG_EX_NONE);
 }
 
+/* point_stmt = "point" NAME "=" expr   (a vector of coordinates and t) */
+bool lg_parse_point_stmt(parser *p, const lg_token *kw)
+{
+    (void)kw;
+    lg_token name;
+    if (!lg_parse_declared_name(p, "a point", &name)) return false;
+    if (point_after_name(p, &name)) return true;
+    lg_parse_refuse_name(p, &name, NAME_POINT);
+    return false;
+}
+
 /* at_point = "at" NAME   (a declared point) */
 static bool at_point(parser *p, const char *what, int *k)
 {
@@ -333,6 +345,7 @@ static bool at_point(parser *p, const char *what, int *k)
     const char *s = lg_parse_tok_text(p, &t);
     const name_entry *e = lg_parse_names_find(&p->names, s, t.len);
     if (!e) return lg_parse_error_at(p, &t, "%s at unknown point '%.*s'", what, (int)t.len, s);
+    if (lg_parse_refused(p, &t)) return false;
     if (e->kind != NAME_POINT)
         return lg_parse_error_at(p, &t, "%s at '%.*s', which is %s, not a point", what,
                                  (int)t.len, s, lg_parse_kind_article(e->kind));

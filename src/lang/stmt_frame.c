@@ -92,10 +92,12 @@ bool lg_parse_frame_stmt(parser *p, const lg_token *kw)
     lg_token name;
     int parent = 0, axis = 0;
     lg_ex angle;
-    if (!lg_parse_declared_name(p, "a frame", &name) ||
-        !lg_parse_expect(p, LG_TK_EQUALS, "after the frame's name") ||
-        !rotation(p, &parent, &axis, &angle))
+    if (!lg_parse_declared_name(p, "a frame", &name)) return false;
+    if (!lg_parse_expect(p, LG_TK_EQUALS, "after the frame's name") ||
+        !rotation(p, &parent, &axis, &angle)) {
+        lg_parse_refuse_name(p, &name, NAME_FRAME);
         return false;
+    }
     lg_model *m = p->m;
     lg_frame f;
     if (!lg_frame_rotate(p->ar, parent == LG_FRAME_N ? NULL : &m->frames[parent], axis, angle,
