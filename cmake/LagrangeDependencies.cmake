@@ -1,7 +1,8 @@
 # LagrangeDependencies.cmake - find LAPACKE + OpenBLAS and SUNDIALS.
 #
 # Defines two imported interface targets:
-#   lg::lapack    LAPACKE on top of OpenBLAS (only src/ eigen module uses it)
+#   lg::lapack    LAPACKE on top of OpenBLAS (src/num/: eigen, eigen_complex and linalg
+#                 call it, loaded at run time by lapack_load.c)
 #   lg::sundials  ARKODE, CVODE, IDA with serial vectors and dense solvers
 # and fails configure with the Debian package to install when one is missing.
 # Plain find_library/find_path rather than pkg-config or SUNDIALSConfig.cmake:

@@ -1,8 +1,8 @@
 /* ode.h - time integration of first-order systems y' = F(t, y), and
  * Newmark's average-acceleration scheme for linear structural systems.
  *
- * The only module that includes SUNDIALS (6.x API: SUNContext, ERKStep,
- * CVODE).  It knows nothing of the rest of lagrange: the system comes in
+ * With num/dae.c (IDA, for the constrained DAE), the only module that
+ * includes SUNDIALS (6.x API: SUNContext, ERKStep, CVODE).  It knows nothing of the rest of lagrange: the system comes in
  * as callbacks, the results go out through a callback, and every failure
  * comes back as a status with a message that names the time reached.
  *
