@@ -266,9 +266,10 @@ int cli_cmd_simulate(const cli_args *a)
     char *err = NULL;
     lg_status st = problem ? LG_ERR_USAGE : run(s, &o, &w, &err);
     if (path) {
-        st = cli_outfile_close(&csv, st, true);
-        /* Complete rows only (see writer): what was integrated stays usable. */
-        if (st != LG_OK && !csv.in_place)
+        /* Complete rows only (see writer): what was integrated stays usable;
+         * a run refused before it began leaves nothing. */
+        st = cli_outfile_close(&csv, st, !problem);
+        if (st != LG_OK && !csv.in_place && !problem)
             fprintf(stderr, "lagrange: %s not written; the %ld complete rows are in %s\n",
                     path, w.rows, csv.partial);
         /* Only beside a regular file: not beside a FIFO or /dev/null. */
