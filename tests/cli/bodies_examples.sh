@@ -20,7 +20,8 @@
 #   rolling_disk.lgr    straight upright rolling is exact (simulate), the
 #                       energy is conserved, the lean oscillates at
 #                       omega^2 = (4/5)(3 w^2 - g/R) and falls below
-#                       w^2 = g/(3R).
+#                       w^2 = g/(3R); derive: the steady turn's condition
+#                       and its friction force (the multipliers).
 #   example3_airplane_body.lgr  modes: two rigid modes and the two elastic
 #                       frequencies of example3_airplane.lgr's header.
 set -u
@@ -321,6 +322,52 @@ for w1 in (w, 1.2 * math.sqrt(gd / (3 * R))):
     c.check("rolling disk w=%.4g: the lean oscillates" % w1, om is not None)
     if om:
         c.rel("rolling disk w=%.4g: lean omega^2 = (4/5)(3 w^2 - g/R)" % w1, om, want, 1e-4)
+# steady turning: lean th0, h' = Om, ph' = w from the header's condition
+# g s/R + (5/4) Om^2 s c + (3/2) Om w c = 0; the contact point turns on
+# a circle (x'' = -R w Om sin h, y'' = R w Om cos h) and the multipliers
+# are the friction force m Om^2 (R w/Om + R s) A.y.
+md = 0.2
+for th0, Om, hd in ((-0.3, 2.0, 0.4), (0.5, -3.0, -1.1)):
+    s, co = math.sin(th0), math.cos(th0)
+    wt = -(gd * s / R + 1.25 * Om ** 2 * s * co) / (1.5 * Om * co)
+    j = derive_at(DISK, {"x": 0.1, "y": 0.2, "h": hd, "th": th0, "ph": 0.5,
+                         "x'": R * wt * math.cos(hd), "y'": R * wt * math.sin(hd),
+                         "h'": Om, "th'": 0.0, "ph'": wt})
+    if not j:
+        continue
+    label = "rolling disk, steady turn th=%g Om=%g" % (th0, Om)
+    acc = j["accelerations"]
+    c.near(label + ": h'' = th'' = ph'' = 0", max(abs(v) for v in acc[2:]), 0.0,
+           1e-12 * abs(wt * Om))
+    c.vec(label + ": x'', y'' of the circle", acc[:2],
+          [-R * wt * Om * math.sin(hd), R * wt * Om * math.cos(hd)], 1e-12)
+    fr = md * Om ** 2 * (R * wt / Om + R * s)
+    c.vec(label + ": multipliers = the friction force", j["multipliers"],
+          [-fr * math.sin(hd), fr * math.cos(hd)], 1e-12)
+    j = derive_at(DISK, {"x": 0.1, "y": 0.2, "h": hd, "th": th0, "ph": 0.5,
+                         "x'": R * 1.02 * wt * math.cos(hd), "y'": R * 1.02 * wt * math.sin(hd),
+                         "h'": Om, "th'": 0.0, "ph'": 1.02 * wt})
+    if j:
+        c.check(label + ": at 1.02 w the lean changes", abs(j["accelerations"][3]) > 1e-3,
+                "th'' = %r" % j["accelerations"][3])
+# held upright (th = th' = 0), the disk is constrained_rolling_disk.lgr's,
+# written by hand (its th the heading h here, the same m, R): M's rows and
+# columns of x, y, h, ph and the constraint Jacobian agree.
+HAND = example("constrained_rolling_disk.lgr")
+for hd, dh, dph in ((0.7, 0.5, 2.0), (-2.1, -1.3, 0.4)):
+    a = derive_at(DISK, {"h": hd, "h'": dh, "ph'": dph, "x'": 0.3 * dph * math.cos(hd),
+                         "y'": 0.3 * dph * math.sin(hd)}, ["m=2", "R=0.3"])
+    b = derive_at(HAND, {"th": hd, "th'": dh, "ph'": dph, "x'": 0.3 * dph * math.cos(hd),
+                         "y'": 0.3 * dph * math.sin(hd)})
+    if a and b:
+        keep = [0, 1, 2, 4]                     # x, y, h, ph of (x, y, h, th, ph)
+        c.vec("rolling disk upright = constrained_rolling_disk.lgr: M at h=%g" % hd,
+              [[a["mass_matrix"][i][k] for k in keep] for i in keep], b["mass_matrix"], 1e-12)
+        c.vec("rolling disk upright = constrained_rolling_disk.lgr: G at h=%g" % hd,
+              [[row[k] for k in keep] for row in a["constraint_jacobian"]],
+              b["constraint_jacobian"], 1e-12)
+        c.vec("rolling disk upright = constrained_rolling_disk.lgr: q'' at h=%g" % hd,
+              [a["accelerations"][k] for k in keep], b["accelerations"], 1e-12)
 h, rows = simulate(LEAN, 3, 0.01, ["--set", "w=%r" % (0.8 * math.sqrt(gd / (3 * R)))])
 if rows:
     k = h.index("th")
