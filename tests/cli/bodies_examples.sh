@@ -4,7 +4,8 @@
 #
 #   heavy_top.lgr       steady precession: derive gives th'' = 0 at
 #                       m g l = W (I3 n - I1 W cos th0), not at 1.01 W;
-#                       simulate keeps th at th0 to 1e-6 for 5 s.
+#                       simulate keeps th at th0 to 1e-6 for 5 s; the
+#                       C of `lagrange codegen`, compiled, gives the same.
 #   sleeping_top.lgr    the upright top's linearization about the spin
 #                       c' = w3 (from derive's f by central differences):
 #                       the precession rates (I3 w3 +- sqrt(I3^2 w3^2 -
@@ -24,12 +25,17 @@
 #                       and its friction force (the multipliers).
 #   example3_airplane_body.lgr  modes: two rigid modes and the two elastic
 #                       frequencies of example3_airplane.lgr's header.
+#   slider_crank.lgr    every simulated row against the closed-form
+#                       kinematics and energy; derive's th'' against the
+#                       one-degree-of-freedom energy equation.
 set -u
 . "$(dirname "$0")/lib/common.bash"
 exec "$PYTHON" - <<'PY'
 import cmath
 import math
-from lgcheck import Checker, example, at_arg, parse_csv, tmpfile
+import os
+import subprocess
+from lgcheck import Checker, example, at_arg, parse_csv, tmpfile, TMP
 
 c = Checker()
 
@@ -110,6 +116,48 @@ if rows:
     worst = max(abs(r[k] - th0) for r in rows)
     c.check("heavy top: simulate keeps th at th0 to 1e-6 for 5 s", len(rows) > 400 and worst < 1e-6,
             "max |th - th0| = %g over %d rows" % (worst, len(rows)))
+
+# codegen: the generated C for the body model, compiled, gives the same
+# closed forms (M[th,th] = I1, f[th] at W and at 1.01 W).
+CC = os.environ.get("CC_FOR_TESTS", "cc")
+DRIVER = r"""
+#include <stdio.h>
+#include <stdlib.h>
+#include "heavy_top.c"
+int main(int argc, char **argv)
+{
+    heavy_top_params p;
+    double q[3], v[3], M[9], f[3];
+    int k;
+    if (argc != 7) return 2;
+    for (k = 0; k < 3; k++) { q[k] = atof(argv[1 + k]); v[k] = atof(argv[4 + k]); }
+    heavy_top_params_default(&p);
+    heavy_top_mass(&p, q, 0.0, M);
+    heavy_top_forcing(&p, q, v, 0.0, f);
+    printf("%.17g %.17g %.17g %.17g\n", M[4], f[0], f[1], f[2]);
+    return 0;
+}
+"""
+src = os.path.join(TMP, "heavy_top.c")
+r = c.call("codegen heavy_top.lgr", ["codegen", TOP, "-o", src])
+if r:
+    drv = tmpfile("heavy_top_driver.c", DRIVER)
+    exe = os.path.join(TMP, "heavy_top_driver")
+    p = subprocess.run([CC, "-std=c99", "-Wall", "-Wextra", "-Wpedantic", "-Werror", "-I", TMP,
+                        drv, "-o", exe, "-lm"], capture_output=True, text=True)
+    if c.check("codegen heavy_top: compiles as strict C99", p.returncode == 0, p.stderr[:400]):
+        for rate in (W, 1.01 * W):
+            st = top_state(rate)
+            p = subprocess.run([exe] + ["%r" % st[k] for k in
+                                        ("ph", "th", "ps", "ph'", "th'", "ps'")],
+                               capture_output=True, text=True)
+            out = [float(x) for x in p.stdout.split()] if p.returncode == 0 else []
+            if not c.check("codegen heavy_top: the driver runs", len(out) == 4, p.stderr[:300]):
+                continue
+            want = (I1 * rate ** 2 * math.cos(th0) - I3 * n * rate + m * g * l) * math.sin(th0)
+            c.rel("codegen heavy_top: M[th,th] = I1", out[0], I1, 1e-14)
+            c.near("codegen heavy_top: f[th] at %.4g W = the closed form" % (rate / W), out[2],
+                   want, 1e-12 * scale + 1e-9 * abs(want))
 
 # ---- sleeping_top.lgr: the upright top, stable iff I3^2 w3^2 > 4 I1 m g l ----
 SLEEP = example("sleeping_top.lgr")
@@ -391,5 +439,66 @@ if j:
           math.sqrt(k / mt + 2 * k * b * b / J), 1e-9)
     c.vec("airplane body: M = diag(m, M, J, m)", j["mass_matrix"],
           [[mt, 0, 0, 0], [0, M, 0, 0], [0, 0, J, 0], [0, 0, 0, mt]], 1e-14)
+
+# ---- slider_crank.lgr ---------------------------------------------------------
+CRANK = example("slider_crank.lgr")
+m1, m2, m3, gs, rc, Lc = 1.0, 2.0, 1.5, 9.81, 0.1, 0.3
+
+
+def crank_kin(th):
+    """be, s and their derivatives d/dth (closed form), G2's d/dth."""
+    be = math.asin(-rc * math.sin(th) / Lc)
+    dbe = -rc * math.cos(th) / (Lc * math.cos(be))
+    ds = -rc * math.sin(th) - Lc * math.sin(be) * dbe
+    dg2 = (-rc * math.sin(th) - Lc / 2 * math.sin(be) * dbe,
+           rc * math.cos(th) + Lc / 2 * math.cos(be) * dbe)
+    return be, rc * math.cos(th) + Lc * math.cos(be), dbe, ds, dg2
+
+
+def crank_J(th):
+    """The generalized inertia: T = 1/2 J(th) th'^2."""
+    be, s_, dbe, ds, dg2 = crank_kin(th)
+    return (m1 * rc ** 2 / 3 + m2 * (dg2[0] ** 2 + dg2[1] ** 2)
+            + m2 * Lc ** 2 / 12 * dbe ** 2 + m3 * ds ** 2)
+
+
+def crank_V(th):
+    be = crank_kin(th)[0]
+    return gs * (m1 * rc / 2 * math.sin(th) + m2 * (rc * math.sin(th) + Lc / 2 * math.sin(be)))
+
+
+def crank_E(th, dth):
+    return 0.5 * crank_J(th) * dth ** 2 + crank_V(th)
+
+
+h, rows = simulate(CRANK, 2, 0.002, ["--energy"])
+if rows:
+    col = {name: h.index(name) for name in h}
+    worst_s = worst_be = worst_ds = 0.0
+    for r in rows:
+        be, s_, dbe, ds, dg2 = crank_kin(r[col["th"]])
+        worst_s = max(worst_s, abs(r[col["s"]] - s_))
+        worst_be = max(worst_be, abs(r[col["be"]] - be))
+        worst_ds = max(worst_ds, abs(r[col["s'"]] - ds * r[col["th'"]]))
+    c.near("slider-crank: s = r cos th + sqrt(L^2 - r^2 sin^2 th) at every row", worst_s, 0.0, 1e-9)
+    c.near("slider-crank: sin be = -r sin th / L at every row", worst_be, 0.0, 1e-9)
+    c.near("slider-crank: s' = ds/dth th' at every row", worst_ds, 0.0, 1e-9)
+    E0 = crank_E(rows[0][col["th"]], rows[0][col["th'"]])
+    c.rel("slider-crank: the program's T+V = the closed form's at t = 0", rows[0][col["T+V"]], E0,
+          1e-12)
+    drift = max(abs(crank_E(r[col["th"]], r[col["th'"]]) - E0) for r in rows) / E0
+    # measured 1.2e-8 at rtol 1e-10 over 2 s (IDA's BDF)
+    c.near("slider-crank: the closed form's T+V conserved to 5e-8 relative", drift, 0.0, 5e-8)
+# th'' at a state from the energy: J th'' + 1/2 J'(th) th'^2 + V'(th) = 0
+for th, dth in ((0.3, 20.0), (2.2, -7.0)):
+    be, s_, dbe, ds, dg2 = crank_kin(th)
+    j = derive_at(CRANK, {"th": th, "be": be, "s": s_, "th'": dth, "be'": dbe * dth,
+                          "s'": ds * dth})
+    if j:
+        hh = 1e-5
+        dJ = (crank_J(th + hh) - crank_J(th - hh)) / (2 * hh)
+        dV = (crank_V(th + hh) - crank_V(th - hh)) / (2 * hh)
+        want = -(0.5 * dJ * dth ** 2 + dV) / crank_J(th)
+        c.rel("slider-crank: th'' at th=%g from the energy" % th, j["accelerations"][0], want, 1e-7)
 raise SystemExit(c.summary())
 PY
