@@ -125,6 +125,14 @@ static bool body_point(parser *p, int *k)
             "`point G = ...` and write at = G)",
             (int)t.len, s, lg_parse_kind_article(e->kind));
     lg_parse_advance(p);
+    lg_token next = p->tok;
+    if (next.kind != LG_TK_COMMA && next.kind != LG_TK_NEWLINE && next.kind != LG_TK_SEMI &&
+        next.kind != LG_TK_EOF)
+        return lg_parse_error_at(p, &next,
+                                 "a body's `at` is the name of its mass centre, a point: for "
+                                 "an expression, declare it first (`point G = %.*s ...`) and "
+                                 "write at = G",
+                                 (int)t.len, s);
     *k = e->index;
     return true;
 }

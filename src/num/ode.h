@@ -2,9 +2,9 @@
  * Newmark's average-acceleration scheme for linear structural systems.
  *
  * With num/dae.c (IDA, for the constrained DAE), the only module that
- * includes SUNDIALS (6.x API: SUNContext, ERKStep, CVODE).  It knows nothing of the rest of lagrange: the system comes in
- * as callbacks, the results go out through a callback, and every failure
- * comes back as a status with a message that names the time reached.
+ * includes SUNDIALS (6.x API: SUNContext, ERKStep, CVODE).  It knows nothing of the rest of
+ * lagrange: the system comes in as callbacks, the results go out through a callback, and every
+ * failure comes back as a status with a message that names the time reached.
  *
  * Methods:
  *   LG_ODE_ERK  adaptive explicit Runge-Kutta, ARKODE's ERKStep with the
