@@ -160,10 +160,21 @@ bool lg_parse_declared_name(parser *p, const char *what, lg_token *out);
 bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
                             int index, lg_ex ex);
 bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex);
+/* The KEY "=" of a statement's `KEY = value` items (beam, body): the
+ * current token must be one of keys[0..nkeys) not yet in have[]; consumes
+ * KEY and '=', marks have[k] and returns k, or reports and returns -1.
+ * owner ("beam") and list ("length, mass, ...") word the messages. */
+int lg_parse_property_key(parser *p, const char *const *keys, int nkeys, bool *have,
+                          const char *owner, const char *list);
 /* A declaration of kind `kind` failed after its name `t` was read (its
  * error is reported): the name is kept as refused, so that a later use
  * says once that it was refused instead of "unknown" on every line. */
 void lg_parse_refuse_name(parser *p, const lg_token *t, name_kind kind);
+/* A declaration "NAME rest": the name (lg_parse_declared_name, `what` "a
+ * beam"), then rest(p, &name); when rest fails, the name stays refused
+ * (lg_parse_refuse_name) as kind. */
+bool lg_parse_declaration(parser *p, const char *what, name_kind kind,
+                          bool (*rest)(parser *p, const lg_token *name));
 /* Whether the name at t is a refused declaration; the first use reports
  * it, later ones are silent (the error above stands for them).  A caller
  * that gets true returns false. */

@@ -275,6 +275,31 @@ bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
     return true;
 }
 
+int lg_parse_property_key(parser *p, const char *const *keys, int nkeys, bool *have,
+                          const char *owner, const char *list)
+{
+    lg_token key = p->tok;
+    char buf[64];
+    int k = -1;
+    for (int i = 0; i < nkeys && key.kind == LG_TK_NAME; i++)
+        if (lg_parse_tok_is(p, &key, keys[i])) k = i;
+    if (k < 0) {
+        lg_parse_error_at(p, &key, "expected a %s property (%s), got %s", owner, list,
+                          lg_parse_describe(p, &key, buf, sizeof buf));
+        return -1;
+    }
+    if (have[k]) {
+        lg_parse_error_at(p, &key, "the %s's %s is already given", owner, keys[k]);
+        return -1;
+    }
+    lg_parse_advance(p);
+    char context[64];
+    snprintf(context, sizeof context, "after the %s property's name", owner);
+    if (!lg_parse_expect(p, LG_TK_EQUALS, context)) return -1;
+    have[k] = true;
+    return k;
+}
+
 void lg_parse_refuse_name(parser *p, const lg_token *t, name_kind kind)
 {
     const char *s = lg_parse_tok_text(p, t);
@@ -283,6 +308,16 @@ void lg_parse_refuse_name(parser *p, const lg_token *t, name_kind kind)
     /* ex is LG_EX_NONE until the first use has reported it */
     name_entry e = {(char *)s, t->len, NAME_REFUSED, (int)kind, LG_EX_NONE, t->line, t->col};
     if (!names_add(&p->names, e)) p->el.nomem = true;
+}
+
+bool lg_parse_declaration(parser *p, const char *what, name_kind kind,
+                          bool (*rest)(parser *p, const lg_token *name))
+{
+    lg_token name;
+    if (!lg_parse_declared_name(p, what, &name)) return false;
+    if (rest(p, &name)) return true;
+    lg_parse_refuse_name(p, &name, kind);
+    return false;
 }
 
 bool lg_parse_refused(parser *p, const lg_token *t)

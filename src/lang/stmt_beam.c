@@ -108,21 +108,9 @@ static bool beam_basis(parser *p, int *out)
 /* beam_item = KEY "=" value   (KEY one of beam_keys) */
 static bool beam_item(parser *p, beam_spec *b)
 {
-    lg_token key = p->tok;
-    char buf[64];
-    int k = -1;
-    for (int i = 0; i < KEY_COUNT && key.kind == LG_TK_NAME; i++)
-        if (lg_parse_tok_is(p, &key, beam_keys[i])) k = i;
-    if (k < 0)
-        return lg_parse_error_at(p, &key,
-                                 "expected a beam property (length, mass, EI, support, modes "
-                                 "or basis), got %s",
-                                 lg_parse_describe(p, &key, buf, sizeof buf));
-    if (b->have[k])
-        return lg_parse_error_at(p, &key, "the beam's %s is already given", beam_keys[k]);
-    lg_parse_advance(p);
-    if (!lg_parse_expect(p, LG_TK_EQUALS, "after the beam property's name")) return false;
-    b->have[k] = true;
+    int k = lg_parse_property_key(p, beam_keys, KEY_COUNT, b->have, "beam",
+                                  "length, mass, EI, support, modes or basis");
+    if (k < 0) return false;
     b->at[k] = p->tok;
     switch (k) {
     case KEY_LENGTH: return beam_length(p, &b->length);
@@ -252,11 +240,7 @@ bool lg_parse_beam_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
     p->saw_coord = true; /* it declares coordinates, even if it fails */
-    lg_token name;
-    if (!lg_parse_declared_name(p, "a beam", &name)) return false;
-    if (beam_after_name(p, &name)) return true;
-    lg_parse_refuse_name(p, &name, NAME_BEAM);
-    return false;
+    return lg_parse_declaration(p, "a beam", NAME_BEAM, beam_after_name);
 }
 
 /* beam_load_stmt = "beam_load" NAME ":" expr   (force per unit length, of x, t, ...) */

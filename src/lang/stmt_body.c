@@ -140,20 +140,9 @@ static bool body_point(parser *p, int *k)
 /* body_item = KEY "=" value   (KEY one of body_keys) */
 static bool body_item(parser *p, body_spec *bs)
 {
-    lg_token key = p->tok;
-    char buf[64];
-    int k = -1;
-    for (int i = 0; i < KEY_COUNT && key.kind == LG_TK_NAME; i++)
-        if (lg_parse_tok_is(p, &key, body_keys[i])) k = i;
-    if (k < 0)
-        return lg_parse_error_at(
-            p, &key, "expected a body property (mass, inertia, frame or at), got %s",
-            lg_parse_describe(p, &key, buf, sizeof buf));
-    if (bs->have[k])
-        return lg_parse_error_at(p, &key, "the body's %s is already given", body_keys[k]);
-    lg_parse_advance(p);
-    if (!lg_parse_expect(p, LG_TK_EQUALS, "after the body property's name")) return false;
-    bs->have[k] = true;
+    int k = lg_parse_property_key(p, body_keys, KEY_COUNT, bs->have, "body",
+                                  "mass, inertia, frame or at");
+    if (k < 0) return false;
     lg_token first = p->tok;
     bool ok;
     switch (k) {
@@ -232,11 +221,7 @@ static bool body_after_name(parser *p, const lg_token *name_tok)
 bool lg_parse_body_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
-    lg_token name;
-    if (!lg_parse_declared_name(p, "a body", &name)) return false;
-    if (body_after_name(p, &name)) return true;
-    lg_parse_refuse_name(p, &name, NAME_BODY);
-    return false;
+    return lg_parse_declaration(p, "a body", NAME_BODY, body_after_name);
 }
 
 /* torque_stmt = "torque" expr "on" FRAME */

@@ -325,11 +325,7 @@ static bool point_after_name(parser *p, const lg_token *name_tok)
 bool lg_parse_point_stmt(parser *p, const lg_token *kw)
 {
     (void)kw;
-    lg_token name;
-    if (!lg_parse_declared_name(p, "a point", &name)) return false;
-    if (point_after_name(p, &name)) return true;
-    lg_parse_refuse_name(p, &name, NAME_POINT);
-    return false;
+    return lg_parse_declaration(p, "a point", NAME_POINT, point_after_name);
 }
 
 /* at_point = "at" NAME   (a declared point) */
