@@ -4,6 +4,7 @@
 #include "report.h"
 
 #include <errno.h>
+#include <float.h>
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -14,7 +15,9 @@ bool cli_parse_double(const char *s, double *out)
     char *end;
     errno = 0;
     double v = strtod(s, &end);
-    if (end == s || *end != '\0' || errno == ERANGE || !isfinite(v)) return false;
+    /* ERANGE on underflow still gives the subnormal (or 0) that was meant */
+    bool overflow = errno == ERANGE && !(fabs(v) <= DBL_MIN);
+    if (end == s || *end != '\0' || overflow || !isfinite(v)) return false;
     *out = v;
     return true;
 }

@@ -1,6 +1,7 @@
 /* load.c - loading a command's model and applying --set (see load.h). */
 #include "load.h"
 
+#include "outfile.h"
 #include "report.h"
 
 #include <stdbool.h>
@@ -34,6 +35,7 @@ int cli_load(const cli_args *a, lg_system **out)
 {
     *out = NULL;
     if (!a->model) return cli_fail(LG_ERR_USAGE, "no MODEL given (see --help)");
+    if (strcmp(a->model, "-") != 0) cli_outfile_protect(a->model);
     char *err = NULL;
     lg_status st = lg_system_load_file(a->model, out, &err);
     if (st != LG_OK) return cli_report(st, err);
@@ -48,6 +50,12 @@ int cli_load(const cli_args *a, lg_system **out)
             return cli_fail(LG_ERR_USAGE, "--set expects NAME=NUMBER, got '%s'", kv);
         }
         char name[256];
+        if ((size_t)(eq - kv) >= sizeof name) {
+            lg_system_free(*out);
+            *out = NULL;
+            return cli_fail(LG_ERR_USAGE, "--set: the name '%.40s...' is longer than %d bytes",
+                            kv, (int)sizeof name - 1);
+        }
         snprintf(name, sizeof name, "%.*s", (int)(eq - kv), kv);
         /* The option's words are the program's: the library's message
          * for an unknown name speaks of the parameter, not of --set.  (A

@@ -13,7 +13,18 @@
 #include <stdio.h>
 #include <string.h>
 
-int main(int argc, char **argv)
+/* What went to standard output must have arrived: `--help > /dev/full`
+ * is a failure to write (exit 4), not a success. */
+static int finish(int rc)
+{
+    if (fflush(stdout) != 0 || ferror(stdout)) {
+        fprintf(stderr, "lagrange: cannot write the standard output\n");
+        return rc ? rc : LG_ERR_IO;
+    }
+    return rc;
+}
+
+static int dispatch(int argc, char **argv)
 {
     if (argc < 2) {
         cli_command_usage(stderr);
@@ -44,3 +55,5 @@ int main(int argc, char **argv)
     args.known = cmd->options;
     return cmd->run(&args);
 }
+
+int main(int argc, char **argv) { return finish(dispatch(argc, argv)); }

@@ -134,6 +134,21 @@ static int make_temp(cli_outfile *o)
     return fd;
 }
 
+static struct stat protected_file;
+static bool protecting;
+
+void cli_outfile_protect(const char *input_path)
+{
+    protecting = input_path && stat(input_path, &protected_file) == 0;
+}
+
+static bool is_protected(const char *target)
+{
+    struct stat sb;
+    return protecting && stat(target, &sb) == 0 && sb.st_dev == protected_file.st_dev &&
+           sb.st_ino == protected_file.st_ino;
+}
+
 int cli_outfile_open(cli_outfile *o, const char *path)
 {
     memset(o, 0, sizeof *o);
@@ -142,6 +157,9 @@ int cli_outfile_open(cli_outfile *o, const char *path)
     bool special;
     if (!resolve(path, o->target, &special))
         return cli_fail(LG_ERR_USAGE, "the file name '%s' is too long, or its links loop",
+                        path);
+    if (is_protected(o->target))
+        return cli_fail(LG_ERR_USAGE, "%s is the model being read: write the output elsewhere",
                         path);
     struct stat sb;
     o->in_place = special || (stat(o->target, &sb) == 0 && !S_ISREG(sb.st_mode));

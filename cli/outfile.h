@@ -31,6 +31,8 @@ typedef struct cli_outfile {
                                            failed run's text ends up */
 } cli_outfile;
 
+/* The model file being read: no output may replace it (`--csv MODEL`). */
+void cli_outfile_protect(const char *input_path);
 /* 0, or the exit code of a failure it has reported. */
 int cli_outfile_open(cli_outfile *o, const char *path);
 /* Closes the file; when st is LG_OK and all was written, puts it in place

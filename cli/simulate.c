@@ -147,6 +147,9 @@ static const char *sim_opts_problem(const lg_sim_opts *o)
 {
     if (!(o->t_end > 0) || !isfinite(o->t_end)) return "--t-end must be a positive number";
     if (!(o->dt >= 0) || !isfinite(o->dt)) return "--dt must be a positive number";
+    if (o->t_end < 1e-100 || (o->dt > 0 && o->dt < 1e-100))
+        return "--t-end and --dt must be at least 1e-100 (time steps below it underflow): "
+               "write the model in larger units of time";
     if (!(o->rtol > 0) || !(o->atol >= 0) || !isfinite(o->rtol) || !isfinite(o->atol))
         return "--rtol must be > 0 and --atol >= 0";
     return NULL;

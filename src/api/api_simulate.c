@@ -21,12 +21,20 @@ lg_sim_opts lg_sim_default_opts(void)
     return o;
 }
 
+#define LG_SIM_MIN_TIME 1e-100
+
 static lg_status check_opts(const lg_sim_opts *o, char **err)
 {
     if (!(o->t_end > 0) || !isfinite(o->t_end))
         return lg_api_fail(err, LG_ERR_USAGE, "t_end must be > 0");
     if (!(o->dt >= 0) || !isfinite(o->dt))
         return lg_api_fail(err, LG_ERR_USAGE, "dt must be > 0, or 0 for t_end/1000");
+    /* Below this the integrators' step sizes underflow (ARKODE then says
+     * "tstop is behind current t"): a model in such units wants rescaling. */
+    if (o->t_end < LG_SIM_MIN_TIME || (o->dt > 0 && o->dt < LG_SIM_MIN_TIME))
+        return lg_api_fail(err, LG_ERR_USAGE,
+                           "t_end and dt must be at least 1e-100 (time steps below it "
+                           "underflow): write the model in larger units of time");
     if (!(o->rtol > 0) || !(o->atol >= 0) || !isfinite(o->rtol) || !isfinite(o->atol))
         return lg_api_fail(err, LG_ERR_USAGE, "rtol must be > 0 and atol >= 0");
     double dt = o->dt > 0 ? o->dt : o->t_end / 1000;

@@ -4,7 +4,7 @@
  * make the N-th allocation fail (lg_alloc_fail_after) and check that each
  * failure becomes a clean error with nothing leaked.  The hook is process
  * wide by necessity (it stands in for malloc); it is for tests only, and the
- * library itself keeps no other global state.
+ * library itself keeps no other global state (the hooks are atomic).
  *
  * Prefix: lg_ (allocation), lg_alloc_ (test controls).
  */

@@ -13,7 +13,9 @@
 #     run's text whole (same rows, no torn line), and no temporary is left;
 #   - SIGTERM, SIGINT, SIGHUP and SIGQUIT mid-run: the process dies of the
 #     signal, the old FILE is untouched and no temporary is left;
-#   - --csv "" is a usage error (exit 2) and creates nothing.
+#   - --csv "" is a usage error (exit 2) and creates nothing; --csv MODEL
+#     (or a link to it) is refused; --help > /dev/full fails (exit 4); a
+#     subnormal --set value is a number.
 set -u
 . "$(dirname "$0")/lib/common.bash"
 exec "$PYTHON" - <<'PY'
@@ -99,6 +101,25 @@ for sig in (signal.SIGTERM, signal.SIGINT, signal.SIGHUP, signal.SIGQUIT):
     c.check("%s mid-run: the process dies of it" % name, rc == -sig, "rc %r" % rc)
     c.check("%s mid-run: the old file untouched" % name, open("keep.csv").read() == "old\n")
     c.check("%s mid-run: no temporary left" % name, leftovers() == [], str(leftovers()))
+
+import shutil
+shutil.copy(MODEL, "model.lgr")
+r = subprocess.run([LAGRANGE, "simulate", "model.lgr", "--t-end", "1", "--csv", "model.lgr"],
+                   capture_output=True, text=True, timeout=60)
+c.check("--csv MODEL: refused (exit 2), the model intact",
+        r.returncode == 2 and open("model.lgr").read() == open(MODEL).read(), r.stderr)
+os.symlink("model.lgr", "model-link.lgr")
+r = subprocess.run([LAGRANGE, "codegen", "model.lgr", "-o", "model-link.lgr"],
+                   capture_output=True, text=True, timeout=60)
+c.check("codegen -o LINK-TO-MODEL: refused, the model intact",
+        r.returncode == 2 and open("model.lgr").read() == open(MODEL).read(), r.stderr)
+r = subprocess.run([LAGRANGE, "--help"], stdout=open("/dev/full", "w"),
+                   stderr=subprocess.PIPE, text=True, timeout=60)
+c.check("--help > /dev/full: exit 4, said", r.returncode == 4 and "standard output" in r.stderr,
+        "rc %d %s" % (r.returncode, r.stderr))
+r = subprocess.run([LAGRANGE, "derive", MODEL, "--set", "m1=4.9e-320", "--format", "json",
+                    "--at", "th1=0.1"], capture_output=True, text=True, timeout=60)
+c.check("--set with a subnormal value is a number", r.returncode == 0, r.stderr)
 
 before = set(os.listdir("."))
 r = sim("")
