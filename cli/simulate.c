@@ -29,6 +29,7 @@ typedef struct writer {
     int m;            /* --reactions: the number of multipliers, else 0 */
     lg_outputs *outs; /* --outputs: the model's output statements ... */
     double *ovals;    /* ... and their values at the row; else NULL */
+    char bad[300];    /* why a row was refused (a value not finite), or "" */
 } writer;
 
 static double elapsed(const struct timespec *t0)
@@ -78,10 +79,37 @@ static void header(writer *w)
     fputc('\n', w->out);
 }
 
+/* A row's derived values (outputs, energies) are all computed and checked
+ * before any of it is written: a value that is not finite ends the run
+ * with its name and time (w->bad), never a torn row or "inf" in a CSV. */
+static bool row_values_finite(writer *w, double t, const double *q, const double *v,
+                              const double *energy)
+{
+    if (w->outs) {
+        lg_state st = {q, v, t};
+        bool ok = lg_outputs_eval(w->outs, st, w->ovals, NULL) == LG_OK;
+        for (int k = 0; k < lg_system_noutputs(w->sys); k++) {
+            if (ok && isfinite(w->ovals[k])) continue;
+            snprintf(w->bad, sizeof w->bad, "the output '%s' is not finite at t = %.9g",
+                     lg_system_output_name(w->sys, k), t);
+            return false;
+        }
+    }
+    if (energy &&
+        !(isfinite(energy[0]) && isfinite(energy[1]) && isfinite(energy[0] + energy[1]))) {
+        snprintf(w->bad, sizeof w->bad,
+                 "the energy (T = %g, V = %g) is not finite at t = %.9g", energy[0], energy[1],
+                 t);
+        return false;
+    }
+    return true;
+}
+
 static int row(double t, const double *q, const double *v, const double *energy,
                const double *lambda, void *user)
 {
     writer *w = user;
+    if (!row_values_finite(w, t, q, v, energy)) return 1;
     if (w->rows == 0)
         header(w); /* only once the run has started: a
                       rejected run writes nothing */
@@ -91,15 +119,8 @@ static int row(double t, const double *q, const double *v, const double *energy,
     for (int k = 0; k < w->n; k++) fprintf(w->out, "%s%.16g", sep, q[k]);
     for (int k = 0; k < w->n; k++) fprintf(w->out, "%s%.16g", sep, v[k]);
     for (int k = 0; lambda && k < w->m; k++) fprintf(w->out, "%s%.16g", sep, lambda[k]);
-    if (w->outs) {
-        lg_state st = {q, v, t};
-        if (lg_outputs_eval(w->outs, st, w->ovals, NULL) != LG_OK) {
-            fprintf(stderr, "lagrange: an output is not finite at t = %.9g\n", t);
-            return 1;
-        }
-        for (int k = 0; k < lg_system_noutputs(w->sys); k++)
-            fprintf(w->out, "%s%.16g", sep, w->ovals[k]);
-    }
+    for (int k = 0; w->outs && k < lg_system_noutputs(w->sys); k++)
+        fprintf(w->out, "%s%.16g", sep, w->ovals[k]);
     if (energy)
         fprintf(w->out, "%s%.16g%s%.16g%s%.16g", sep, energy[0], sep, energy[1], sep,
                 energy[0] + energy[1]);
@@ -161,6 +182,7 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, writer *w, char **err)
     lg_sim_stats stats;
     lg_status st = lg_system_simulate(s, o, row, w, &stats, err);
     cli_note(stats.note);
+    if (w->bad[0]) st = LG_ERR_NUMERIC; /* the row callback stopped it (w->bad says why) */
     if (w->json && w->rows) fputs("]}\n", w->out);
     if (fflush(w->out) != 0 && st == LG_OK) {
         st = LG_ERR_IO;
@@ -246,7 +268,8 @@ int cli_cmd_simulate(const cli_args *a)
                 -1,
                 0,
                 NULL,
-                NULL};
+                NULL,
+                ""};
     if ((rc = reactions_columns(a, s, &w, &o)) != 0 || (rc = output_columns(a, s, &w)) != 0) {
         writer_free(&w);
         lg_system_free(s);
@@ -278,8 +301,14 @@ int cli_cmd_simulate(const cli_args *a)
         /* Only beside a regular file: not beside a FIFO or /dev/null. */
         if (st == LG_OK && !csv.in_place) st = write_units_sidecar(s, &o, &w, path, &err);
     }
+    char bad[sizeof w.bad];
+    memcpy(bad, w.bad, sizeof bad);
     writer_free(&w);
     lg_system_free(s);
     if (problem) return cli_error(st, "%s", problem);
+    if (bad[0]) {
+        lg_string_free(err);
+        return cli_error(LG_ERR_NUMERIC, "%s", bad);
+    }
     return cli_report(st, err);
 }

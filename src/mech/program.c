@@ -61,7 +61,7 @@ lg_prog *lg_prog_new_folded(const lg_model *m, size_t nout, const lg_ex *outputs
         lg_ex_status st = lg_ex_error(m->ar);
         if (st != LG_EX_OK) {
             lg_err_set(err, lg_ex_status_code(st),
-                       "with the parameters' values the equations have %s",
+                       "with the parameters' values substituted, the equations fail: %s",
                        lg_ex_status_message(st));
             lg_ex_clear_error(m->ar); /* the model itself is unharmed */
         } else {
