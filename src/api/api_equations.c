@@ -6,6 +6,8 @@
 #include "base/alloc.h"
 #include "sym/print.h"
 
+#include <string.h>
+
 /* ---- derive ---------------------------------------------------------------------- */
 
 /* sum_k M_jk q_k'' as an expression (the zero entries cost nothing). */
@@ -26,28 +28,60 @@ static lg_ex inertia_side(lg_system *s, int j)
     return acc;
 }
 
+/* The where block of names, before the equations (nothing without names). */
+static void write_where(lg_print_names *nm, lg_strbuf *b, bool latex)
+{
+    size_t n = lg_print_names_count(nm);
+    if (n == 0) return;
+    lg_strbuf_puts(b, latex ? "% where\n" : "where\n");
+    for (size_t i = 0; i < n; i++) {
+        if (!latex) lg_strbuf_puts(b, "  ");
+        lg_print_names_name(nm, i, b);
+        lg_strbuf_puts(b, latex ? " &= " : " = ");
+        lg_print_names_define(nm, i, b);
+        lg_strbuf_puts(b, latex ? " \\\\\n" : "\n");
+    }
+}
+
 static void write_text_equations(lg_system *s, lg_strbuf *b, bool latex)
 {
     lg_model *m = s->model;
+    int n = m->ncoords;
+    /* both sides of every equation, in print order: the names are chosen
+     * over all of them */
+    lg_ex *sides = lg_malloc(2 * (size_t)(n ? n : 1) * sizeof *sides);
+    if (!sides) {
+        (void)lg_ex_fail(m->ar, LG_EX_ENOMEM);
+        return;
+    }
+    for (int j = 0; j < n; j++) {
+        sides[2 * j] = inertia_side(s, j);
+        sides[2 * j + 1] = lg_api_constrained_force(s, j);
+    }
+    lg_print_names *nm = lg_ex_error(m->ar) != LG_EX_OK
+                             ? NULL
+                             : lg_print_names_new(m->ar, 2 * (size_t)n, sides, latex, b);
     if (latex) lg_strbuf_puts(b, "\\begin{align*}\n");
     else
         lg_strbuf_printf(b, "# M(q, t) q'' = f(q, q', t)%s for %s\n",
                          s->cons ? " + G^T lambda" : "", s->file);
     if (!latex) lg_api_units_text_comment(s, b);
-    for (int j = 0; j < m->ncoords; j++) {
-        lg_ex lhs = inertia_side(s, j);
+    write_where(nm, b, latex);
+    for (int j = 0; j < n; j++) {
         if (latex) {
-            lg_print_latex(m->ar, lhs, b);
+            lg_print_latex_named(m->ar, nm, sides[2 * j], b);
             lg_strbuf_puts(b, " &= ");
-            lg_print_latex(m->ar, lg_api_constrained_force(s, j), b);
-            lg_strbuf_puts(b, j + 1 < m->ncoords || s->cons ? " \\\\\n" : "\n");
+            lg_print_latex_named(m->ar, nm, sides[2 * j + 1], b);
+            lg_strbuf_puts(b, j + 1 < n || s->cons ? " \\\\\n" : "\n");
         } else {
-            lg_print_text(m->ar, lhs, b);
+            lg_print_named(m->ar, nm, sides[2 * j], b);
             lg_strbuf_puts(b, " = ");
-            lg_print_text(m->ar, lg_api_constrained_force(s, j), b);
+            lg_print_named(m->ar, nm, sides[2 * j + 1], b);
             lg_strbuf_puts(b, "\n");
         }
     }
+    lg_print_names_free(nm);
+    lg_free(sides);
     lg_api_write_constraint_equations(s, b, latex);
     if (latex) lg_strbuf_puts(b, "\\end{align*}\n");
 }
@@ -60,16 +94,76 @@ static void json_coordinates(lg_json *j, const lg_model *m)
     lg_json_end_array(j);
 }
 
-/* "mass_matrix" and "forcing" as expressions, on the line or a member each. */
+/* One expression as a JSON string, with the names. */
+static void json_named(lg_json *j, const lg_arena *a, lg_print_names *nm, lg_ex e)
+{
+    lg_strbuf text;
+    lg_strbuf_init(&text);
+    if (lg_print_named(a, nm, e, &text) == 0) lg_json_string(j, lg_strbuf_cstr(&text));
+    else lg_strbuf_fail(j->out, text.status, "%s", text.message);
+    lg_strbuf_free(&text);
+}
+
+static void json_named_array(lg_json *j, const lg_arena *a, lg_print_names *nm, const lg_ex *e,
+                             int n)
+{
+    lg_json_begin_array(j);
+    for (int i = 0; i < n; i++) json_named(j, a, nm, e[i]);
+    lg_json_end_array(j);
+}
+
+/* "where": [["x1", "EXPR"], ...], present only when there are names. */
+static void json_where(lg_json *j, lg_print_names *nm, bool members)
+{
+    size_t n = lg_print_names_count(nm);
+    if (n == 0) return;
+    if (members) lg_api_json_member(j, "where");
+    else lg_json_key(j, "where");
+    lg_json_begin_array(j);
+    lg_strbuf text;
+    lg_strbuf_init(&text);
+    for (size_t i = 0; i < n; i++) {
+        lg_strbuf_reset(&text);
+        lg_json_begin_array(j);
+        lg_print_names_name(nm, i, &text);
+        lg_json_string(j, lg_strbuf_cstr(&text));
+        lg_strbuf_reset(&text);
+        if (lg_print_names_define(nm, i, &text) == 0) lg_json_string(j, lg_strbuf_cstr(&text));
+        else lg_strbuf_fail(j->out, text.status, "%s", text.message);
+        lg_json_end_array(j);
+    }
+    lg_strbuf_free(&text);
+    lg_json_end_array(j);
+}
+
+/* "mass_matrix" and "forcing" as expressions, on the line or a member each,
+ * after the "where" of the names they use. */
 static void json_eom_exprs(lg_json *j, const lg_system *s, bool members)
 {
     const lg_model *m = s->model;
+    int n = m->ncoords;
+    size_t nn = (size_t)n * (size_t)n;
+    /* M then f, as they are printed: the names are chosen over all of them */
+    lg_ex *roots = lg_malloc((nn + (size_t)n + 1) * sizeof *roots);
+    if (!roots) {
+        lg_strbuf_fail(j->out, LG_STRBUF_ENOMEM, "out of memory");
+        return;
+    }
+    memcpy(roots, s->eom->M, nn * sizeof *roots);
+    memcpy(roots + nn, s->eom->f, (size_t)n * sizeof *roots);
+    lg_print_names *nm = lg_print_names_new(m->ar, nn + (size_t)n, roots, false, j->out);
+    lg_free(roots);
+    json_where(j, nm, members);
     if (members) lg_api_json_member(j, "mass_matrix");
     else lg_json_key(j, "mass_matrix");
-    lg_api_json_expr_matrix(j, m->ar, s->eom->M, m->ncoords, m->ncoords);
+    lg_json_begin_array(j);
+    for (int r = 0; r < n; r++)
+        json_named_array(j, m->ar, nm, s->eom->M + (size_t)r * (size_t)n, n);
+    lg_json_end_array(j);
     if (members) lg_api_json_member(j, "forcing");
     else lg_json_key(j, "forcing");
-    lg_api_json_expr_array(j, m->ar, s->eom->f, m->ncoords);
+    json_named_array(j, m->ar, nm, s->eom->f, n);
+    lg_print_names_free(nm);
 }
 
 static void write_json_equations(lg_system *s, lg_strbuf *b)

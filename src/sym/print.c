@@ -78,7 +78,16 @@ typedef struct printer {
     size_t map_cap, map_used;
     lg_ex *pool;
     size_t pool_len, pool_cap;
+    /* Named sub-expressions (see "Named sub-expressions" below), or NULL.
+     * Printing, a named node other than `self` prints as its name; laying
+     * out, every node the body being laid out would print is recorded
+     * instead of printed. */
+    struct lg_print_names *names;
+    bool layout;
+    lg_ex self;
 } printer;
+
+static bool print_as_name(printer *pr, lg_ex e, int min_prec);
 
 static bool ok(const printer *pr) { return pr->out->status == LG_STRBUF_OK; }
 
@@ -711,6 +720,7 @@ static void text_body(printer *pr, lg_ex e)
 
 static void text_node(printer *pr, lg_ex e, int min_prec)
 {
+    if (print_as_name(pr, e, min_prec)) return;
     if (!enter(pr)) return;
     bool paren = prec_of(pr, e) < min_prec;
     if (paren) put(pr, "(");
@@ -1017,6 +1027,7 @@ static void tex_body(printer *pr, lg_ex e)
 
 static void tex_node(printer *pr, lg_ex e, int min_prec)
 {
+    if (print_as_name(pr, e, min_prec)) return;
     if (!enter(pr)) return;
     bool paren = prec_of(pr, e) < min_prec;
     if (paren) put(pr, "\\left(");
@@ -1028,25 +1039,32 @@ static void tex_node(printer *pr, lg_ex e, int min_prec)
 /* ---------------------------------------------------------------------------
  * Entry points.
  * ------------------------------------------------------------------------- */
-static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
+/* Prints e with a printer the caller set up (its memo may be reused). */
+static int print_with(printer *pr, lg_ex e, lg_strbuf *out)
 {
     if (out->status != LG_STRBUF_OK) return -1;
-    if (e == LG_EX_NONE || e > lg_arena_size(a))
+    if (e == LG_EX_NONE || e > lg_arena_size(pr->a))
         return lg_strbuf_fail(out, LG_STRBUF_EINVAL, "nothing to print (no expression)");
-    printer pr = {0};
-    pr.a = a;
-    pr.out = out;
-    pr.latex = latex;
+    pr->out = out;
     size_t start = out->len;
-    if (latex) tex_node(&pr, e, PREC_TOP);
-    else text_node(&pr, e, PREC_TOP);
-    printer_free(&pr);
+    if (pr->latex) tex_node(pr, e, PREC_TOP);
+    else text_node(pr, e, PREC_TOP);
     if (out->status == LG_STRBUF_OK) return 0;
     if (out->status == LG_STRBUF_ETOOLARGE)
         snprintf(out->message, sizeof out->message,
                  "expression too large to print (more than %zu characters)", out->limit);
     if (out->data) lg_strbuf_truncate(out, start);
     return -1;
+}
+
+static int print_expr(const lg_arena *a, lg_ex e, lg_strbuf *out, bool latex)
+{
+    printer pr = {0};
+    pr.a = a;
+    pr.latex = latex;
+    int rc = print_with(&pr, e, out);
+    printer_free(&pr);
+    return rc;
 }
 
 int lg_print_text(const lg_arena *a, lg_ex e, lg_strbuf *out)
@@ -1059,20 +1077,443 @@ int lg_print_latex(const lg_arena *a, lg_ex e, lg_strbuf *out)
     return print_expr(a, e, out, true);
 }
 
+/* The text `text` printed (0) or failed to print (-1) as a JSON string. */
+static int json_of_text(int rc, lg_strbuf *text, lg_strbuf *out)
+{
+    if (rc == 0) {
+        rc = lg_print_json_string_n(lg_strbuf_cstr(text), text->len, out);
+    } else {
+        out->status = text->status;
+        memcpy(out->message, text->message, sizeof out->message);
+    }
+    lg_strbuf_free(text);
+    return rc;
+}
+
+/* A buffer for the text of a JSON string: it may take only what is left
+ * of `out`, quotes aside. */
+static void json_text_init(lg_strbuf *text, const lg_strbuf *out)
+{
+    lg_strbuf_init(text);
+    lg_strbuf_set_limit(text, out->limit > out->len + 2 ? out->limit - out->len - 2 : 0);
+}
+
 int lg_print_json_expr(const lg_arena *a, lg_ex e, lg_strbuf *out)
 {
     if (out->status != LG_STRBUF_OK) return -1;
     lg_strbuf text;
-    lg_strbuf_init(&text);
-    /* The text may take only what is left, quotes aside. */
-    lg_strbuf_set_limit(&text, out->limit > out->len + 2 ? out->limit - out->len - 2 : 0);
-    int rc = lg_print_text(a, e, &text);
-    if (rc == 0) {
-        rc = lg_print_json_string_n(lg_strbuf_cstr(&text), text.len, out);
-    } else {
-        out->status = text.status;
-        memcpy(out->message, text.message, sizeof out->message);
+    json_text_init(&text, out);
+    return json_of_text(lg_print_text(a, e, &text), &text, out);
+}
+
+/* ---------------------------------------------------------------------------
+ * Named sub-expressions.
+ *
+ * Layout: every node the printer would print through text_node/tex_node
+ * (the nodes a name could stand for) is visited once, depth first from the
+ * roots in print order; its body is printed once into a scratch buffer with
+ * each such child recorded instead of printed, which gives the node's own
+ * length and its children, with multiplicity, exactly as the printer sees
+ * them.  So the selection works on a graph with one vertex per DAG node,
+ * never on the tree, and the printer's own code decides what a name may
+ * replace.
+ *
+ * Selection, on that graph (see choose()):
+ *   1. occ: how often each node is printed in the trees of all roots
+ *      (parents before children, multiplicities, saturating);
+ *   2. children before parents: size = own length + the children's sizes,
+ *      a named child counting as its name; name the node when occ >= 2 and
+ *      worth() says so;
+ *   3. parents before children: the uses each node really has once its
+ *      named ancestors print their names; a named node left with one use
+ *      is printed in place after all (that only shortens the output).
+ * Every node printed more than once is then shorter than LG_PRINT_NAME_MIN
+ * characters (LaTeX: LG_PRINT_NAME_MIN_LATEX), so the output is at most about
+ * LG_PRINT_NAME_MIN times the number of edges of the DAG: linear, never exponential.
+ * ------------------------------------------------------------------------- */
+
+#define NAME_COST 4u /* a name's characters, about (x123) */
+#define DEF_COST  8u /* a definition's own line: "  x123 = " and a newline */
+
+typedef struct pnode {
+    lg_ex e;
+    uint64_t own;       /* characters of the body, children aside */
+    size_t kids, nkids; /* its children: nm->kids[kids .. kids + nkids) */
+    uint64_t occ, size;
+    bool named;
+} pnode;
+
+struct lg_print_names {
+    printer pr; /* one print order memo for the layout and every print */
+    lg_strbuf scratch;
+    /* node id -> index into nodes + 1 (open addressing, 0 = free) */
+    lg_ex *keys;
+    uint32_t *vals;
+    size_t map_cap, map_used;
+    pnode *nodes;
+    size_t nnodes, nodes_cap;
+    uint32_t *kids; /* node ids while recorded, then node indices */
+    size_t nkids, kids_cap;
+    uint32_t *finish; /* node indices, children before parents */
+    size_t nfinish, finish_cap;
+    lg_ex *pending; /* children recorded while one body is laid out */
+    size_t npending, pending_cap;
+    uint32_t *roots; /* node index of each root, with repeats */
+    size_t nroots;
+    uint32_t *defs;    /* node index of each name, in definition order */
+    uint32_t *numbers; /* the number k of each name x<k> */
+    uint32_t *name_of; /* node index -> position in defs + 1, or 0 */
+    size_t ndefs;
+};
+
+static uint64_t sat_add(uint64_t x, uint64_t y)
+{
+    return x > UINT64_MAX - y ? UINT64_MAX : x + y;
+}
+
+static uint64_t sat_mul(uint64_t x, uint64_t y)
+{
+    return y != 0 && x > UINT64_MAX / y ? UINT64_MAX : x * y;
+}
+
+/* Naming a node printed `occ` times shortens the output by about
+ * (occ - 1) * size - occ * NAME_COST - DEF_COST; short nodes stay in
+ * place whatever they save, so that small models print as they always did
+ * (see LG_PRINT_NAME_MIN in print.h). */
+static bool worth(uint64_t size, uint64_t occ, bool latex)
+{
+    if (occ < 2 || size < (latex ? LG_PRINT_NAME_MIN_LATEX : LG_PRINT_NAME_MIN)) return false;
+    return sat_mul(occ - 1, size) > sat_add(sat_mul(occ, NAME_COST), DEF_COST);
+}
+
+static size_t names_slot(const lg_print_names *nm, lg_ex e)
+{
+    size_t mask = nm->map_cap - 1, i = (size_t)lg_hash_mix64(e) & mask;
+    while (nm->keys[i] && nm->keys[i] != e) i = (i + 1) & mask;
+    return i;
+}
+
+/* The node index + 1 of e, or 0 when the layout never reached it. */
+static uint32_t names_find(const lg_print_names *nm, lg_ex e)
+{
+    if (!nm->map_cap) return 0;
+    size_t i = names_slot(nm, e);
+    return nm->keys[i] == e ? nm->vals[i] : 0;
+}
+
+static bool names_map_grow(lg_print_names *nm)
+{
+    size_t cap = nm->map_cap ? nm->map_cap * 2 : 256;
+    lg_ex *keys = lg_calloc(cap, sizeof *keys);
+    uint32_t *vals = lg_malloc(cap * sizeof *vals);
+    if (!keys || !vals) {
+        lg_free(keys);
+        lg_free(vals);
+        return false;
     }
-    lg_strbuf_free(&text);
+    lg_print_names bigger = {.keys = keys, .vals = vals, .map_cap = cap};
+    for (size_t i = 0; i < nm->map_cap; i++) {
+        if (!nm->keys[i]) continue;
+        size_t j = names_slot(&bigger, nm->keys[i]);
+        keys[j] = nm->keys[i];
+        vals[j] = nm->vals[i];
+    }
+    lg_free(nm->keys);
+    lg_free(nm->vals);
+    nm->keys = keys;
+    nm->vals = vals;
+    nm->map_cap = cap;
+    return true;
+}
+
+static bool names_insert(lg_print_names *nm, lg_ex e, uint32_t val)
+{
+    if (2 * (nm->map_used + 1) > nm->map_cap && !names_map_grow(nm)) return false;
+    size_t i = names_slot(nm, e);
+    nm->keys[i] = e;
+    nm->vals[i] = val;
+    nm->map_used++;
+    return true;
+}
+
+/* The number k of a named node's name x<k>, or 0. */
+static uint32_t number_of(const lg_print_names *nm, lg_ex e)
+{
+    if (!nm->name_of) return 0;
+    uint32_t v = names_find(nm, e);
+    return v && nm->name_of[v - 1] ? nm->numbers[nm->name_of[v - 1] - 1] : 0;
+}
+
+/* The hook of text_node and tex_node: true when e was printed as a name
+ * (or, laying out, recorded as a child). */
+static bool print_as_name(printer *pr, lg_ex e, int min_prec)
+{
+    lg_print_names *nm = pr->names;
+    if (!nm || !ok(pr)) return false;
+    if (pr->layout) {
+        if (!lg_grow((void **)&nm->pending, &nm->pending_cap, nm->npending + 1,
+                     sizeof *nm->pending))
+            return nomem(pr);
+        nm->pending[nm->npending++] = e;
+        if (prec_of(pr, e) < min_prec) put(pr, "()"); /* its parentheses, when in place */
+        return true;
+    }
+    uint32_t k = e == pr->self ? 0 : number_of(nm, e);
+    if (!k) return false;
+    lg_strbuf_printf(pr->out, pr->latex ? "x_{%" PRIu32 "}" : "x%" PRIu32, k);
+    return true;
+}
+
+/* Lays out e and what it prints (see above); returns its node index + 1,
+ * or 0 on failure (the scratch buffer says why). */
+static uint32_t layout(lg_print_names *nm, lg_ex e)
+{
+    uint32_t found = names_find(nm, e);
+    if (found) return found;
+    printer *pr = &nm->pr;
+    if (!enter(pr)) return 0;
+    size_t start = nm->scratch.len;
+    if (pr->latex) tex_body(pr, e);
+    else text_body(pr, e);
+    uint64_t own = nm->scratch.len - start;
+    if (nm->scratch.data) lg_strbuf_truncate(&nm->scratch, start);
+    uint32_t idx = (uint32_t)nm->nnodes;
+    size_t off = nm->nkids, nk = nm->npending;
+    if (!ok(pr) || nm->nnodes >= UINT32_MAX - 1 ||
+        !lg_grow((void **)&nm->nodes, &nm->nodes_cap, nm->nnodes + 1, sizeof *nm->nodes) ||
+        !lg_grow((void **)&nm->kids, &nm->kids_cap, off + nk, sizeof *nm->kids) ||
+        !names_insert(nm, e, idx + 1)) {
+        if (ok(pr)) nomem(pr);
+        leave(pr);
+        return 0;
+    }
+    memcpy(nm->kids + off, nm->pending, nk * sizeof *nm->kids);
+    nm->npending = 0;
+    nm->nnodes++;
+    nm->nkids += nk;
+    nm->nodes[idx] = (pnode){e, own, off, nk, 0, 0, false};
+    for (size_t k = 0; k < nk; k++) {
+        uint32_t c = layout(nm, nm->kids[off + k]);
+        if (!c) {
+            leave(pr);
+            return 0;
+        }
+        nm->kids[off + k] = c - 1;
+    }
+    leave(pr);
+    if (!lg_grow((void **)&nm->finish, &nm->finish_cap, nm->nfinish + 1, sizeof *nm->finish)) {
+        nomem(pr);
+        return 0;
+    }
+    nm->finish[nm->nfinish++] = idx;
+    return idx + 1;
+}
+
+/* Steps 1-3 of the selection (see above). */
+static void choose(lg_print_names *nm)
+{
+    pnode *v = nm->nodes;
+    const uint32_t *kid = nm->kids;
+    for (size_t r = 0; r < nm->nroots; r++)
+        v[nm->roots[r]].occ = sat_add(v[nm->roots[r]].occ, 1);
+    for (size_t i = nm->nfinish; i-- > 0;) {
+        const pnode *p = &v[nm->finish[i]];
+        for (size_t k = 0; k < p->nkids; k++)
+            v[kid[p->kids + k]].occ = sat_add(v[kid[p->kids + k]].occ, p->occ);
+    }
+    for (size_t i = 0; i < nm->nfinish; i++) {
+        pnode *p = &v[nm->finish[i]];
+        uint64_t size = p->own;
+        for (size_t k = 0; k < p->nkids; k++) {
+            const pnode *c = &v[kid[p->kids + k]];
+            size = sat_add(size, c->named ? NAME_COST : c->size);
+        }
+        p->size = size;
+        p->named = worth(size, p->occ, nm->pr.latex);
+    }
+    /* occ becomes the uses left once named ancestors print their names */
+    for (size_t i = 0; i < nm->nnodes; i++) v[i].occ = 0;
+    for (size_t r = 0; r < nm->nroots; r++)
+        v[nm->roots[r]].occ = sat_add(v[nm->roots[r]].occ, 1);
+    for (size_t i = nm->nfinish; i-- > 0;) {
+        pnode *p = &v[nm->finish[i]];
+        if (p->named && p->occ < 2) p->named = false;
+        uint64_t uses = p->named ? 1 : p->occ;
+        for (size_t k = 0; k < p->nkids; k++)
+            v[kid[p->kids + k]].occ = sat_add(v[kid[p->kids + k]].occ, uses);
+    }
+}
+
+/* Numbers taken by the model: k where a symbol is named x<k> or x_<k>
+ * (which LaTeX would typeset as the name x_{k}). */
+static bool number_taken(const lg_arena *a, uint32_t k)
+{
+    char plain[24], sub[24];
+    snprintf(plain, sizeof plain, "x%" PRIu32, k);
+    snprintf(sub, sizeof sub, "x_%" PRIu32, k);
+    for (uint32_t i = 0; i < lg_sym_count(a); i++) {
+        const char *name = lg_sym_name(a, lg_sym_by_number(a, i));
+        if (name[0] == 'x' && (strcmp(name, plain) == 0 || strcmp(name, sub) == 0))
+            return true;
+    }
+    return false;
+}
+
+/* The named nodes in definition order (children before parents, as the
+ * layout finished them) and their numbers 1, 2, ... skipping taken ones. */
+static bool number_names(lg_print_names *nm)
+{
+    size_t count = 0;
+    for (size_t i = 0; i < nm->nnodes; i++) count += nm->nodes[i].named;
+    nm->name_of = lg_calloc(nm->nnodes ? nm->nnodes : 1, sizeof *nm->name_of);
+    nm->defs = lg_malloc((count ? count : 1) * sizeof *nm->defs);
+    nm->numbers = lg_malloc((count ? count : 1) * sizeof *nm->numbers);
+    if (!nm->name_of || !nm->defs || !nm->numbers) return false;
+    uint32_t k = 0;
+    for (size_t i = 0; i < nm->nfinish; i++) {
+        uint32_t idx = nm->finish[i];
+        if (!nm->nodes[idx].named) continue;
+        do k++;
+        while (number_taken(nm->pr.a, k));
+        nm->defs[nm->ndefs] = idx;
+        nm->numbers[nm->ndefs] = k;
+        nm->name_of[idx] = (uint32_t)++nm->ndefs;
+    }
+    return true;
+}
+
+/* What the layout needed and printing does not. */
+static void names_trim(lg_print_names *nm)
+{
+    lg_free(nm->kids);
+    lg_free(nm->finish);
+    lg_free(nm->pending);
+    lg_free(nm->roots);
+    nm->kids = nm->finish = nm->roots = NULL;
+    nm->pending = NULL;
+    lg_strbuf_free(&nm->scratch);
+}
+
+void lg_print_names_free(lg_print_names *nm)
+{
+    if (!nm) return;
+    names_trim(nm);
+    printer_free(&nm->pr);
+    lg_free(nm->keys);
+    lg_free(nm->vals);
+    lg_free(nm->nodes);
+    lg_free(nm->defs);
+    lg_free(nm->numbers);
+    lg_free(nm->name_of);
+    lg_free(nm);
+}
+
+lg_print_names *lg_print_names_new(const lg_arena *a, size_t n, const lg_ex *roots, bool latex,
+                                   lg_strbuf *err)
+{
+    if (err->status != LG_STRBUF_OK) return NULL;
+    for (size_t i = 0; i < n; i++)
+        if (roots[i] == LG_EX_NONE || roots[i] > lg_arena_size(a)) {
+            (void)lg_strbuf_fail(err, LG_STRBUF_EINVAL, "nothing to print (no expression)");
+            return NULL;
+        }
+    lg_print_names *nm = lg_calloc(1, sizeof *nm);
+    if (!nm) {
+        (void)lg_strbuf_fail(err, LG_STRBUF_ENOMEM, "out of memory while printing");
+        return NULL;
+    }
+    nm->pr.a = a;
+    nm->pr.latex = latex;
+    nm->pr.names = nm;
+    nm->pr.layout = true;
+    lg_strbuf_init(&nm->scratch);
+    nm->pr.out = &nm->scratch;
+    nm->roots = lg_malloc((n ? n : 1) * sizeof *nm->roots);
+    if (!nm->roots) nomem(&nm->pr);
+    for (size_t i = 0; i < n && ok(&nm->pr); i++) {
+        uint32_t idx = layout(nm, roots[i]);
+        if (idx) nm->roots[nm->nroots++] = idx - 1;
+    }
+    if (ok(&nm->pr)) {
+        choose(nm);
+        if (!number_names(nm)) nomem(&nm->pr);
+    }
+    if (!ok(&nm->pr)) {
+        (void)lg_strbuf_fail(err, nm->scratch.status, "%s", nm->scratch.message);
+        lg_print_names_free(nm);
+        return NULL;
+    }
+    names_trim(nm);
+    nm->pr.layout = false;
+    nm->pr.out = NULL;
+    return nm;
+}
+
+size_t lg_print_names_count(const lg_print_names *nm) { return nm ? nm->ndefs : 0; }
+
+lg_ex lg_print_names_expr(const lg_print_names *nm, size_t i)
+{
+    return nm && i < nm->ndefs ? nm->nodes[nm->defs[i]].e : LG_EX_NONE;
+}
+
+int lg_print_names_name(const lg_print_names *nm, size_t i, lg_strbuf *out)
+{
+    if (!nm || i >= nm->ndefs)
+        return lg_strbuf_fail(out, LG_STRBUF_EINVAL, "no such named sub-expression");
+    return lg_strbuf_printf(out, nm->pr.latex ? "x_{%" PRIu32 "}" : "x%" PRIu32,
+                            nm->numbers[i]);
+}
+
+/* e printed with the names, except that `self` prints in full. */
+static int print_named(lg_print_names *nm, lg_ex e, lg_ex self, lg_strbuf *out)
+{
+    nm->pr.self = self;
+    int rc = print_with(&nm->pr, e, out);
+    nm->pr.self = LG_EX_NONE;
+    nm->pr.out = NULL;
     return rc;
+}
+
+int lg_print_names_define(lg_print_names *nm, size_t i, lg_strbuf *out)
+{
+    lg_ex e = lg_print_names_expr(nm, i);
+    if (e == LG_EX_NONE)
+        return lg_strbuf_fail(out, LG_STRBUF_EINVAL, "no such named sub-expression");
+    return print_named(nm, e, e, out);
+}
+
+static int wrong_printer(lg_strbuf *out)
+{
+    return lg_strbuf_fail(out, LG_STRBUF_EINVAL, "names chosen for the other printer");
+}
+
+int lg_print_named(const lg_arena *a, lg_print_names *nm, lg_ex e, lg_strbuf *out)
+{
+    if (!nm) return lg_print_text(a, e, out);
+    if (nm->pr.latex) return wrong_printer(out);
+    return print_named(nm, e, LG_EX_NONE, out);
+}
+
+int lg_print_latex_named(const lg_arena *a, lg_print_names *nm, lg_ex e, lg_strbuf *out)
+{
+    if (!nm) return lg_print_latex(a, e, out);
+    if (!nm->pr.latex) return wrong_printer(out);
+    return print_named(nm, e, LG_EX_NONE, out);
+}
+
+int lg_print_json_named(const lg_arena *a, lg_print_names *nm, lg_ex e, lg_strbuf *out)
+{
+    if (out->status != LG_STRBUF_OK) return -1;
+    lg_strbuf text;
+    json_text_init(&text, out);
+    return json_of_text(lg_print_named(a, nm, e, &text), &text, out);
+}
+
+int lg_print_json_define(lg_print_names *nm, size_t i, lg_strbuf *out)
+{
+    if (out->status != LG_STRBUF_OK) return -1;
+    if (nm && nm->pr.latex) return wrong_printer(out);
+    lg_strbuf text;
+    json_text_init(&text, out);
+    return json_of_text(lg_print_names_define(nm, i, &text), &text, out);
 }

@@ -38,6 +38,20 @@
  * LG_STRBUF_ETOOLARGE.  Nesting deeper than LG_PRINT_MAX_DEPTH fails with
  * LG_STRBUF_EDEPTH instead of exhausting the stack.
  *
+ * Named sub-expressions.  The engine's expressions are DAGs, and a tree
+ * printed from a DAG can be exponentially longer (a 3-D chain of rigid
+ * bodies).  lg_print_names_new looks at a set of roots printed together and
+ * names the sub-expressions printed more than once whose text has at least
+ * LG_PRINT_NAME_MIN characters (LaTeX: LG_PRINT_NAME_MIN_LATEX; and whose naming shortens the
+ * output); the _named printers then print those as their names, and each definition
+ * (lg_print_names_define) uses only earlier names.  The output is then
+ * linear in the size of the DAG.  The choice works on the DAG with
+ * multiplicities, never on the tree, in time linear in the nodes the
+ * printer reaches.  Names are x1, x2, ... (LaTeX x_{1}, ...) in definition
+ * order, skipping every k for which the arena has a symbol x<k> or x_<k>.
+ * With no names chosen the _named printers print exactly what the plain
+ * ones do.
+ *
  * The buffer itself is base/strbuf.h (included here for the printers' users).
  *
  * Prefix: lg_print_.
@@ -52,6 +66,17 @@
 #include <stdio.h>
 
 #define LG_PRINT_MAX_DEPTH 10000 /* expression nesting */
+/* The shortest text (in characters, its named parts counted as names) a
+ * named sub-expression may have, in text (and JSON) and in LaTeX.  Chosen
+ * so that the equations of the example models stay as they were: their
+ * longest shared sub-expression that naming would shorten has 110-114
+ * characters in text and 305-309 in LaTeX (triple_pendulum.lgr; measured by
+ * lowering the threshold until the first example changed), and a margin
+ * of about 40% keeps models of that size from changing.  Lower thresholds
+ * shorten the big outputs only a little: a 3-D chain of 10 rods prints
+ * 5.5 MB of text at 80, 6.0 MB at 160 and 6.7 MB at 240. */
+#define LG_PRINT_NAME_MIN       160
+#define LG_PRINT_NAME_MIN_LATEX 400
 
 /* ---- printers: each appends to `out` and returns 0, or -1 (see out->status)
  * ------------------------------------------------------------------------ */
@@ -71,5 +96,27 @@ int lg_print_json_number(double v, lg_strbuf *out);
 /* The shortest decimal that strtod reads back as exactly v ("0.1", "1e-300",
  * "9007199254740994"); -0 prints as "0"; non-finite fails. */
 int lg_print_double(double v, lg_strbuf *out);
+
+/* ---- named sub-expressions ------------------------------------------------ */
+typedef struct lg_print_names lg_print_names;
+/* Names chosen for the n roots printed together by the text printer (JSON
+ * uses the text) or, `latex`, the LaTeX printer.  NULL on failure, with
+ * err's status and message set (out of memory, nesting too deep). */
+lg_print_names *lg_print_names_new(const lg_arena *a, size_t n, const lg_ex *roots, bool latex,
+                                   lg_strbuf *err);
+void lg_print_names_free(lg_print_names *nm);          /* NULL is a no-op */
+size_t lg_print_names_count(const lg_print_names *nm); /* 0 for NULL */
+/* The i-th name in definition order: its node, its name ("x3" or
+ * "x_{3}"), and its definition printed with the earlier names. */
+lg_ex lg_print_names_expr(const lg_print_names *nm, size_t i);
+int lg_print_names_name(const lg_print_names *nm, size_t i, lg_strbuf *out);
+int lg_print_names_define(lg_print_names *nm, size_t i, lg_strbuf *out);
+/* The printers above with the names (nm NULL: no names, the plain printer);
+ * nm must have been chosen for the same printer. */
+int lg_print_named(const lg_arena *a, lg_print_names *nm, lg_ex e, lg_strbuf *out);
+int lg_print_latex_named(const lg_arena *a, lg_print_names *nm, lg_ex e, lg_strbuf *out);
+int lg_print_json_named(const lg_arena *a, lg_print_names *nm, lg_ex e, lg_strbuf *out);
+/* The i-th definition as a JSON string (text names). */
+int lg_print_json_define(lg_print_names *nm, size_t i, lg_strbuf *out);
 
 #endif
