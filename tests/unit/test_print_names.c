@@ -217,6 +217,67 @@ TEST(exponential_tree_prints_in_linear_room)
     lg_print_names_free(nm);
 }
 
+/* Everything printed with the names of `roots`, in one string. */
+static char *all_named(lg_arena *ar, size_t n, const lg_ex *roots)
+{
+    lg_strbuf out, err;
+    lg_strbuf_init(&out);
+    lg_strbuf_init(&err);
+    lg_print_names *nm = lg_print_names_new(ar, n, roots, false, &err);
+    bool chosen = nm != NULL;
+    for (size_t i = 0; i < lg_print_names_count(nm); i++) {
+        lg_print_names_name(nm, i, &out);
+        lg_strbuf_puts(&out, " = ");
+        lg_print_names_define(nm, i, &out);
+        lg_strbuf_puts(&out, "\n");
+    }
+    for (size_t i = 0; i < n; i++) {
+        lg_print_named(ar, nm, roots[i], &out);
+        lg_strbuf_puts(&out, "\n");
+    }
+    lg_print_names_free(nm);
+    lg_strbuf_free(&err);
+    return take(out.status == LG_STRBUF_OK && chosen ? 0 : -1, &out);
+}
+
+/* Two roots of nested sin/cos levels over the symbols p, r, s. */
+static void two_roots(lg_arena *ar, const lg_ex *sy, lg_ex *roots)
+{
+    lg_ex e = lg_ex_int(ar, 0);
+    for (int k = 1; k <= 6; k++)
+        e = lg_ex_add(
+            ar, e,
+            lg_ex_mul(ar, lg_ex_int(ar, k),
+                      lg_ex_fn1(ar, LG_FN_COS, lg_ex_add(ar, sy[0], lg_ex_int(ar, k)))));
+    for (int k = 0; k < 12; k++)
+        e = lg_ex_mul(ar, lg_ex_fn1(ar, LG_FN_SIN, lg_ex_add(ar, e, sy[1])),
+                      lg_ex_fn1(ar, LG_FN_COS, lg_ex_add(ar, e, sy[2])));
+    roots[0] = lg_ex_mul(ar, sy[1], e);
+    roots[1] = lg_ex_add(ar, e, sy[2]);
+}
+
+TEST(names_independent_of_creation_order)
+{
+    const char *names[3] = {"p", "r", "s"};
+    char *text[2] = {NULL, NULL};
+    for (int pass = 0; pass < 2; pass++) {
+        lg_arena *ar = lg_arena_new();
+        lg_ex sy[3];
+        for (int i = 0; i < 3; i++) {
+            int k = pass ? 2 - i : i;
+            sy[k] = lg_sym(ar, names[k], LG_SYM_PARAM, k);
+        }
+        if (pass) (void)lg_ex_fn1(ar, LG_FN_SIN, lg_ex_add(ar, sy[2], sy[1])); /* other ids */
+        lg_ex roots[2];
+        two_roots(ar, sy, roots);
+        text[pass] = all_named(ar, 2, roots);
+        lg_arena_free(ar);
+    }
+    CHECK(text[0] && strstr(text[0], "x1 = ") == text[0]);
+    CHECK_STR(text[1], text[0]);
+    free(text[0]), free(text[1]);
+}
+
 TEST(bad_roots_fail)
 {
     lg_strbuf err;
@@ -237,6 +298,7 @@ int main(void)
     RUN(nothing_worth_naming_prints_as_plain);
     RUN(names_skip_the_models_symbols);
     RUN(exponential_tree_prints_in_linear_room);
+    RUN(names_independent_of_creation_order);
     RUN(bad_roots_fail);
     lg_arena_free(A);
     return harness_summary();
