@@ -123,13 +123,14 @@ static void json_where(lg_json *j, lg_print_names *nm, bool members)
     lg_strbuf text;
     lg_strbuf_init(&text);
     for (size_t i = 0; i < n; i++) {
-        lg_strbuf_reset(&text);
         lg_json_begin_array(j);
-        lg_print_names_name(nm, i, &text);
-        lg_json_string(j, lg_strbuf_cstr(&text));
-        lg_strbuf_reset(&text);
-        if (lg_print_names_define(nm, i, &text) == 0) lg_json_string(j, lg_strbuf_cstr(&text));
-        else lg_strbuf_fail(j->out, text.status, "%s", text.message);
+        for (int side = 0; side < 2; side++) {
+            lg_strbuf_reset(&text);
+            int rc = side == 0 ? lg_print_names_name(nm, i, &text)
+                               : lg_print_names_define(nm, i, &text);
+            if (rc == 0) lg_json_string(j, lg_strbuf_cstr(&text));
+            else lg_strbuf_fail(j->out, text.status, "%s", text.message);
+        }
         lg_json_end_array(j);
     }
     lg_strbuf_free(&text);

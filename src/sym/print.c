@@ -3,7 +3,9 @@
  * Layout: number formatting; JSON; the print order (a
  * structural comparison, with each sum's and product's sorted operand list
  * memoized per call, since node ids follow creation order and must not show
- * in the output); the text printer; the LaTeX printer.
+ * in the output); the text printer; the LaTeX printer; the entry points;
+ * the named sub-expressions (a layout of what the printers print, the
+ * choice of names on it, and the printers with names).
  *
  * Both printers work from one precedence scale.  A node is printed inside
  * parentheses exactly when its own precedence is below what its place needs.
