@@ -204,7 +204,7 @@ def gen_models(kind, ns):
     """Writes the models into the work folder; {n: path}."""
     sys.path.insert(0, HERE)
     import gen_models as gm
-    make = gm.pendulum if kind == "pendulum" else gm.chain
+    make = gm.KINDS[kind]
     out = {}
     for n in ns:
         path = os.path.join(work_dir(), f"{kind}_{n}.lg")

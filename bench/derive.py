@@ -1,5 +1,6 @@
 #!/usr/bin/python3
-"""Benchmark 1: deriving the equations of an n-link planar pendulum.
+"""Benchmark 1: deriving the equations of an n-link planar pendulum, and
+(case `rigid`) of an n-link 3-D chain of rigid rods.
 
 `lagrange derive MODEL` (text to /dev/null, the whole process: load, derive,
 print), median of 5, against SymPy in the same run through the peer
@@ -25,19 +26,38 @@ process start, dynamic linking, reading the model); the same on CPU time
 (user + system), which waiting for a core on a shared machine does not
 lengthen.
 
-Usage: bench/derive.py [--ns 2,3,...] [--reps 5]   (environment: benchlib.py)
+Rigid case (issue 16): gen_models.py's rigid_chain, n rods on universal
+joints (two relative angles a_i, b_i per joint), n = 2..10 (2..4 with
+BENCH_QUICK=1, SymPy then to n = 3).  The peer rigid_chain_sympy.py builds
+the same chain with ReferenceFrame/RigidBody/LagrangesMethod, one process
+per n, killed at --sympy-timeout (300 s); after the first n it does not
+finish no larger n is tried.  Checked before timing, for every n SymPy
+finished: lagrange's M, f (`derive --format json --at`) equal SymPy's at a
+random state to 1e-9 norm-wise.  lagrange is timed as in the pendulum
+case; a `derive` that fails (today: "expression too large to print" from
+n = 6) is reported as failed, with no time and no op count.  Op counts as
+above, in a child process stopped at --ops-timeout (300 s); with named
+sub-expressions in the JSON ("where": [[name, expr], ...]) each
+definition counts once and a use of a name counts 0.
+
+Usage: bench/derive.py [--ns 2,3,...] [--reps 5] [--cases pendulum,rigid]
+                       [--rigid-ns 2,3,...] [--sympy-timeout S] [--ops-timeout S]
+(environment: benchlib.py)
 """
 import argparse
 import json
 import math
 import os
+import random
 import re
+import subprocess
 import sys
 
 import benchlib as bl
 
 DEFAULT_NS = [2, 3, 4, 5, 6, 8, 10, 12, 15, 20, 25, 30]
 MECH_MAX, PLAIN_MAX, QUICK_MAX = 10, 30, 6
+RIGID_TIMEOUT = 300.0
 G = 9.81
 
 
@@ -77,7 +97,12 @@ def lagrange_omegas(n, path):
 
 
 def count_ops(equations):
-    """sympy.count_ops of M (all entries) and f, as the peer counts its own."""
+    """sympy.count_ops of M (all entries), f and the named sub-expressions,
+    as the peer counts its own: (ops_M, ops_f, ops_where).
+
+    Two shapes of `equations`: {"mass_matrix", "forcing"} alone, or with
+    "where": [[name, expr], ...] (each name defined once, in order, using
+    earlier ones).  A name counts 0 where it is used, its definition once."""
     import sympy as sp
     from sympy.parsing.sympy_parser import (convert_xor, parse_expr,
                                             standard_transformations)
@@ -95,7 +120,8 @@ def count_ops(equations):
 
     ops_M = sum(sp.count_ops(parse(s)) for row in equations["mass_matrix"] for s in row)
     ops_f = sum(sp.count_ops(parse(s)) for s in equations["forcing"])
-    return int(ops_M), int(ops_f)
+    ops_w = sum(sp.count_ops(parse(s)) for _, s in equations.get("where", []))
+    return int(ops_M), int(ops_f), int(ops_w)
 
 
 def run_sympy(method, ns):
@@ -114,13 +140,7 @@ def run_sympy(method, ns):
     return res
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__,
-                                 formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--ns", default=",".join(map(str, DEFAULT_NS)))
-    ap.add_argument("--reps", type=int, default=5)
-    a = ap.parse_args()
-    bl.require_program()
+def pendulum_case(a):
     ns = [int(v) for v in a.ns.split(",")]
     bl.banner("derive: n-link pendulum, lagrange derive vs SymPy (lagrange_pendulum.py)")
     bl.machine_note()
@@ -219,6 +239,207 @@ def main():
                        slope_10_30_less_fixed=slope_net, slope_cpu_10_30=slope_cpu,
                        slope_cpu_10_30_less_fixed=slope_cpu_net, slope_plain_10_30=slope_p),
                   fh, indent=1)
+
+
+# ---- the rigid-body case: an n-link 3-D chain of rods (issue 16) ----------
+
+RIGID_NS, RIGID_QUICK_NS, RIGID_QUICK_SYMPY_MAX = list(range(2, 11)), [2, 3, 4], 3
+
+
+def rigid_state(n):
+    """A random (seeded by n) state: a1, b1, ..., then their rates."""
+    rng = random.Random(1000 + n)
+    return [rng.uniform(-1.0, 1.0) for _ in range(4 * n)]
+
+
+def rigid_names(n):
+    return [f"{c}{i}" for i in range(1, n + 1) for c in ("a", "b")]
+
+
+def rigid_sympy(n, timeout):
+    """The peer's record for one n, or {"error": why}; the peer runs in its
+    own process, killed at the timeout (its record is kept if the timeout
+    fell in its op count, after the timed part)."""
+    out = bl.result_path(f"derive_rigid_sympy_{n}.json")
+    if os.path.exists(out):
+        os.remove(out)
+    argv = [bl.PYTHON, os.path.join(bl.HERE, "rigid_chain_sympy.py"), str(n), out,
+            ",".join(repr(v) for v in rigid_state(n))]
+    try:
+        p = subprocess.run(argv, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                           text=True, timeout=timeout)
+        why = None if p.returncode == 0 else f"exit {p.returncode}: {p.stdout[-300:]}"
+    except subprocess.TimeoutExpired:
+        why = f"timed out at {timeout:.0f} s"
+    rec = bl.load_json(out) or {}
+    if "total" not in rec:
+        return {"error": why or "no result"}
+    if why:
+        rec["ops_error"] = why
+    return rec
+
+
+def rigid_check(n, path, ref):
+    """Norm-wise relative difference of lagrange's M, f from SymPy's at the
+    peer's state, or (None, why) when derive fails."""
+    st = rigid_state(n)
+    names = rigid_names(n)
+    at = ",".join([f"{k}={v!r}" for k, v in zip(names, st[:2 * n])] +
+                  [f"{k}'={v!r}" for k, v in zip(names, st[2 * n:])])
+    try:
+        d = json.loads(bl.capture([bl.LAGRANGE, "derive", path, "--format", "json",
+                                   "--at", at]))
+    except bl.CommandFailed as e:
+        return None, str(e)
+    def rel(got, want):
+        g, w = sum(got, []) if isinstance(got[0], list) else got, \
+            sum(want, []) if isinstance(want[0], list) else want
+        return max(abs(x - y) for x, y in zip(g, w)) / max(abs(y) for y in w)
+    return max(rel(d["mass_matrix"], ref["M"]), rel(d["forcing"], ref["f"])), None
+
+
+def count_ops_bounded(path, timeout):
+    """count_ops of `derive --format json` in a child process, stopped at
+    the timeout: ((ops_M, ops_f, ops_where), None) or (None, why)."""
+    js = os.path.join(bl.work_dir(), os.path.basename(path) + ".json")
+    try:
+        with open(js, "w") as fh:
+            fh.write(bl.capture([bl.LAGRANGE, "derive", path, "--format", "json"]))
+    except bl.CommandFailed as e:
+        return None, "derive failed: " + str(e)
+    size = os.path.getsize(js)
+    try:
+        text = subprocess.run([bl.PYTHON, os.path.abspath(__file__), "--count-ops", js],
+                              stdout=subprocess.PIPE, text=True, check=True,
+                              timeout=timeout).stdout
+    except subprocess.TimeoutExpired:
+        return None, f"counting {size / 1e6:.1f} MB of JSON timed out at {timeout:.0f} s"
+    finally:
+        os.remove(js)
+    return tuple(json.loads(text)), None
+
+
+def rigid_case(a):
+    if a.rigid_ns:
+        ns = [int(v) for v in a.rigid_ns.split(",")]
+    else:
+        ns = RIGID_QUICK_NS if bl.QUICK else RIGID_NS
+    sympy_max = RIGID_QUICK_SYMPY_MAX if bl.QUICK else max(ns)
+    bl.banner("derive: n-link 3-D chain of rigid rods on universal joints,"
+              " lagrange derive vs SymPy (rigid_chain_sympy.py)")
+    bl.machine_note()
+    models = bl.gen_models("rigid_chain", ns)
+
+    print(f"\nSymPy (ReferenceFrame/RigidBody/LagrangesMethod), one process per n,"
+          f" {a.sympy_timeout:.0f} s each; stops at the first n it does not finish", flush=True)
+    sym = {}
+    for n in ns:
+        if n > sympy_max:
+            break
+        sym[n] = rigid_sympy(n, a.sympy_timeout)
+        rec = sym[n]
+        if "error" in rec:
+            print(f"  n={n:3d}: {rec['error']}", flush=True)
+            break
+        print(f"  n={n:3d}: total {rec['total']:.3f} s (build {rec['build']:.3f},"
+              f" form {rec['form']:.3f})" + (f"; op count: {rec['ops_error']}"
+                                              if "ops_error" in rec else ""), flush=True)
+    finished = [n for n in ns if n in sym and "error" not in sym[n]]
+
+    print("\nchecks (before timing): lagrange's M, f at a random state vs SymPy's (1e-9)",
+          flush=True)
+    failed = {}
+    for n in ns:
+        if n not in finished:
+            continue
+        err, why = rigid_check(n, models[n], sym[n])
+        if why:
+            failed[n] = why
+            print(f"  n={n:3d}: derive failed: {why}", flush=True)
+            continue
+        status = "ok" if err <= 1e-9 else "FAILED"
+        print(f"  n={n:3d}: max rel diff {err:.1e} {status}", flush=True)
+        if status != "ok":
+            sys.exit("derive: lagrange's rigid-chain equations disagree with SymPy's")
+
+    print(f"\ntiming lagrange derive (text to /dev/null, median of {a.reps}) ...", flush=True)
+    lag = {}
+    for n in ns:
+        if n in failed:
+            continue
+        try:
+            lag[n], _ = bl.median_wall_cpu([bl.LAGRANGE, "derive", models[n]], a.reps)
+            print(f"  n={n:3d}: {lag[n]:.4f} s" +
+                  ("" if n in finished else " (not checked: SymPy did not finish)"), flush=True)
+        except bl.CommandFailed as e:
+            failed[n] = str(e)
+            print(f"  n={n:3d}: derive failed: {e}", flush=True)
+
+    print(f"\nop counts of lagrange's equations (SymPy parse_expr + count_ops,"
+          f" {a.ops_timeout:.0f} s each) ...", flush=True)
+    ops = {}
+    for n in ns:
+        if n in failed:
+            continue
+        ops[n], why = count_ops_bounded(models[n], a.ops_timeout)
+        if why:
+            print(f"  n={n:3d}: not counted: {why}", flush=True)
+
+    print("\nresults (wall seconds; lagrange = whole process `derive MODEL`;"
+          " SymPy = build + LagrangesMethod + form_lagranges_equations + M, f;"
+          " ops = count_ops of M and f (lagrange: + its named sub-expressions))")
+    headers = ["n", "lagrange s", "SymPy s", "SymPy/lag", "ops lag", "ops SymPy", "lag/SymPy ops"]
+    rows, summary = [], {}
+    for n in ns:
+        rec = sym.get(n, {})
+        ts = rec.get("total")
+        ol = sum(ops[n]) if ops.get(n) else None
+        osy = rec["ops_M"] + rec["ops_f"] if "ops_M" in rec else None
+        lag_cell = "failed" if n in failed else bl.fmt(lag.get(n), ".4f")
+        rows.append([n, lag_cell, bl.fmt(ts, ".3f"), bl.fmt(bl.ratio(ts, lag.get(n)), ".0f"),
+                     bl.fmt(ol, "d"), bl.fmt(osy, "d"), bl.fmt(bl.ratio(ol, osy), ".2f")])
+        summary[n] = dict(lagrange_s=lag.get(n), lagrange_error=failed.get(n),
+                          sympy_s=ts, sympy_error=rec.get("error"),
+                          ops_lagrange=list(ops[n]) if ops.get(n) else None, ops_sympy=osy)
+    bl.print_table(headers, rows, [3, 10, 9, 9, 10, 10, 13])
+    for n, why in failed.items():
+        print(f"  n={n}: lagrange derive failed: {why[:200]}")
+    if finished:
+        big = max(finished)
+        r = bl.ratio(sym[big]["total"], lag.get(big))
+        print(f"\nlargest n SymPy finished: {big}; lagrange is "
+              f"{bl.fmt(r, '.0f')}x faster there (target: 1000x)")
+    else:
+        print("\nSymPy finished no n")
+    with open(bl.result_path("lagrange_derive_rigid.json"), "w") as fh:
+        json.dump(dict(cases=summary, sympy_timeout_s=a.sympy_timeout), fh, indent=1)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--ns", default=",".join(map(str, DEFAULT_NS)))
+    ap.add_argument("--reps", type=int, default=5)
+    ap.add_argument("--cases", default="pendulum,rigid",
+                    help="which cases, of pendulum and rigid (default both)")
+    ap.add_argument("--rigid-ns", default=None,
+                    help="chain sizes of the rigid case (default 2..10; 2..4 quick)")
+    ap.add_argument("--sympy-timeout", type=float, default=RIGID_TIMEOUT,
+                    help="seconds SymPy may take per n in the rigid case")
+    ap.add_argument("--ops-timeout", type=float, default=RIGID_TIMEOUT,
+                    help="seconds counting lagrange's ops may take per n (rigid case)")
+    ap.add_argument("--count-ops", metavar="JSON", help=argparse.SUPPRESS)
+    a = ap.parse_args()
+    if a.count_ops:             # the child process of count_ops_bounded
+        with open(a.count_ops) as fh:
+            print(json.dumps(count_ops(json.load(fh)["equations"])))
+        return
+    bl.require_program()
+    cases = a.cases.split(",")
+    if "pendulum" in cases:
+        pendulum_case(a)
+    if "rigid" in cases:
+        rigid_case(a)
 
 
 if __name__ == "__main__":

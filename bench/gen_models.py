@@ -14,6 +14,7 @@
 Usage:
   gen_models.py DIR pendulum 2,3,4      -> DIR/pendulum_2.lg ...
   gen_models.py DIR chain 500,1000      -> DIR/chain_500.lg ...
+  gen_models.py DIR rigid_chain 2,3     -> DIR/rigid_chain_2.lg ...
 Prints the paths written, one a line.
 
 The chain's energies go one term per `kinetic`/`potential` line (the lines
@@ -53,12 +54,32 @@ def chain(n):
     return "\n".join(lines) + "\n"
 
 
+def rigid_chain(n):
+    lines = [f"# {n}-link 3-D chain of rods on universal joints, as rigid_chain_sympy.py",
+             "param m = 1, l = 1, g = 9.81",
+             "param Ia = m*l^2/12",
+             "coord " + ", ".join(f"a{i}, b{i}" for i in range(1, n + 1)),
+             "point P0 = (0, 0, 0)"]
+    for i in range(1, n + 1):
+        parent = "N" if i == 1 else f"B{i - 1}"
+        lines.append(f"frame A{i} = rotate({parent}, x, a{i})")
+        lines.append(f"frame B{i} = rotate(A{i}, y, b{i})")
+        lines.append(f"point G{i} = P{i - 1} - l/2*B{i}.z")
+        lines.append(f"point P{i} = P{i - 1} - l*B{i}.z")
+        lines.append(f"body rod{i} mass = m, inertia = (Ia, Ia, 0), frame = B{i}, at = G{i}")
+    lines.append("gravity (0, 0, -g)")
+    return "\n".join(lines) + "\n"
+
+
+KINDS = {"pendulum": pendulum, "chain": chain, "rigid_chain": rigid_chain}
+
+
 def main(argv):
-    if len(argv) != 4 or argv[2] not in ("pendulum", "chain"):
+    if len(argv) != 4 or argv[2] not in KINDS:
         sys.stderr.write(__doc__)
         return 2
     outdir, kind = argv[1], argv[2]
-    make = pendulum if kind == "pendulum" else chain
+    make = KINDS[kind]
     os.makedirs(outdir, exist_ok=True)
     for tok in argv[3].split(","):
         n = int(tok)
