@@ -28,6 +28,7 @@ static const cli_option derive_options[] = {
 static const cli_option modes_options[] = {
     {"--json", NULL, "the contract's JSON instead of the table"},
     {"--about", "NAME=VALUE,...", "the Newton starting point (coordinates)"},
+    {"--t0", "T", "the time of the linearization (default 0)"},
     {"--shapes", "K", "beams: sample each mode's deflection at K points"},
     {"--shapes-csv", "FILE", "beams: the mode shapes w(x) as CSV"},
     {"--plot", "FILE.svg", "beams: the mode shapes drawn as SVG"},
@@ -83,12 +84,14 @@ static const cli_command commands[] = {
      derive_options},
     {"modes", cli_cmd_modes,
      "  lagrange modes    MODEL [--json] [--about NAME=VALUE,...] [--set NAME=VALUE]...\n"
-     "                          [--shapes K] [--shapes-csv FILE] [--plot FILE.svg]\n",
+     "                          [--t0 T] [--shapes K] [--shapes-csv FILE] [--plot FILE.svg]\n",
      "lagrange modes MODEL [options]\n"
      "  Finds the static equilibrium (Newton from the init values or --about),\n"
      "  linearizes about it and prints the natural frequencies and mode shapes.\n"
      "  --json                     the contract's JSON instead of the table\n"
      "  --about NAME=VALUE,...     the Newton starting point (coordinates)\n"
+     "  --t0 T                     the time of the linearization (default 0), where the\n"
+     "                             equations depend on t explicitly\n"
      "  --shapes K                 beams: sample each mode's deflection at K points\n"
      "                             (in the JSON, or a section of the table)\n"
      "  --shapes-csv FILE          beams: the mode shapes w(x) as CSV (201 points, or K)\n"

@@ -1,4 +1,6 @@
-/* modes.c - `lagrange modes`, with the beams' mode shapes: --shapes K
+/* modes.c - `lagrange modes` (--t0 T: the time of a time-dependent
+ * model's linearization, noted on standard error), with the beams' mode
+ * shapes: --shapes K
  * (sampled in the JSON or the table), --shapes-csv FILE and --plot FILE.svg.
  * Files are written to FILE.partial and renamed when complete, so FILE is
  * whole or absent. */
@@ -53,6 +55,29 @@ static int shape_points(const cli_args *a, int *points)
     return 0;
 }
 
+static int parse_t0(const cli_args *a, double *t0)
+{
+    const char *text = cli_opt(a, "--t0");
+    *t0 = 0;
+    if (text && !cli_parse_double(text, t0))
+        return cli_fail(LG_ERR_USAGE, "--t0 expects a time (a finite number), got '%s'", text);
+    return 0;
+}
+
+/* The equations depend on t: their modes are those of one instant. */
+static void time_note(const lg_modes *md)
+{
+    if (!lg_modes_time_dependent(md)) return;
+    char note[512];
+    snprintf(note, sizeof note,
+             "the equations depend on the time t explicitly (a moving support or a "
+             "time-varying force): linearized at t = %g (--t0 T sets it), so these modes "
+             "are those of the system frozen at that instant; the response to a periodic "
+             "excitation needs `lagrange simulate` (or `lagrange response`)",
+             lg_modes_t0(md));
+    cli_note(note);
+}
+
 typedef struct shape_file {
     const lg_modes *md;
     int points;
@@ -100,6 +125,10 @@ int cli_cmd_modes(const cli_args *a)
     lg_system *s;
     if ((rc = cli_load(a, &s)) != 0) return rc;
     lg_modes_opts o = lg_modes_default_opts();
+    if ((rc = parse_t0(a, &o.t0)) != 0) {
+        lg_system_free(s);
+        return rc;
+    }
     cli_state about = {NULL, NULL, 0};
     const char *about_text = cli_opt(a, "--about");
     if (about_text) {
@@ -113,6 +142,7 @@ int cli_cmd_modes(const cli_args *a)
     char *err = NULL;
     lg_modes *md = NULL;
     lg_status st = lg_system_modes(s, &o, &md, &err);
+    if (st == LG_OK) time_note(md);
     rc = st == LG_OK ? write_outputs(a, md, points) : cli_report(st, err);
     lg_modes_free(md);
     if (about_text) cli_state_free(&about);

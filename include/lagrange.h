@@ -250,6 +250,10 @@ typedef struct lg_modes_opts {
     const double *about; /**< Newton's starting point (n values), NULL: the model's
                               init values */
     int nlowest;         /**< 0: all modes, else the lowest nlowest */
+    double t0;           /**< the time the equations are frozen at (default 0;
+                              matters only where they depend on t explicitly,
+                              see lg_modes_time_dependent(); 0 for a model
+                              with constraints) */
 } lg_modes_opts;
 
 /** The defaults: from the init values, all modes. */
@@ -278,6 +282,30 @@ LG_API const double *lg_modes_equilibrium(const lg_modes *md);
 /** The linearized matrix `which` (n*n); NULL for a value outside
  *  ::lg_matrix_kind. */
 LG_API const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which);
+/** Whether the equations depend on t explicitly (a moving support, a
+ *  time-varying force): the modes are then those of the system frozen at
+ *  lg_modes_opts::t0, not a property of the motion. */
+LG_API bool lg_modes_time_dependent(const lg_modes *md);
+/** The time the equations were linearized at (lg_modes_opts::t0). */
+LG_API double lg_modes_t0(const lg_modes *md);
+/** The number of free directions at the equilibrium: the null space of K
+ *  (combinations of coordinates without stiffness: rigid-body motions, a
+ *  cart's position, neutral directions). */
+LG_API int lg_modes_nfree(const lg_modes *md);
+/** Free direction i (n values) in reduced row echelon form: its leading
+ *  entry 1 in a coordinate no other free direction uses. */
+LG_API const double *lg_modes_free_direction(const lg_modes *md, int i);
+/** Mode i's eigenvalue lambda = re + i im (im >= 0): for an undamped
+ *  symmetric solve re = 0 and im = omega, or, unstable, re = sqrt(-omega^2)
+ *  and im = 0. */
+LG_API void lg_modes_eigenvalue(const lg_modes *md, int i, double *re, double *im);
+/** Whether mode i oscillates (a complex pair or an undamped mode): false
+ *  for a real root of a state-space solve (overdamped, or a divergence). */
+LG_API bool lg_modes_oscillatory(const lg_modes *md, int i);
+/** Mode i's complex shape's imaginary part (n values, the real part being
+ *  lg_modes_shape()), for a state-space solve; NULL for an undamped
+ *  symmetric solve, whose shapes are real. */
+LG_API const double *lg_modes_shape_imag(const lg_modes *md, int i);
 /** Options of lg_modes_write(). */
 typedef struct lg_modes_write_opts {
     lg_format format; /**< ::LG_FORMAT_TEXT (the table, the default) or

@@ -10,6 +10,7 @@
 #include "mech/program.h"
 #include "model/beam.h"
 #include "num/eigen.h"
+#include "num/newton.h"
 
 #include <math.h>
 #include <string.h>
@@ -23,7 +24,7 @@ struct lg_modes {
 
 lg_modes_opts lg_modes_default_opts(void)
 {
-    lg_modes_opts o = {NULL, 0};
+    lg_modes_opts o = {NULL, 0, 0.0};
     return o;
 }
 
@@ -54,11 +55,19 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
     for (int k = 0; k < n; k++) start[k] = o && o->about ? o->about[k] : m->coords[k].q0;
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
+    lo.t0 = o ? o->t0 : 0.0;
     lg_err e = LG_ERR_INIT;
-    if (m->nconstraints > 0) { /* projected onto the null space of G: api_constraint.c */
+    if (m->nconstraints > 0 && lo.t0 != 0) {
+        st = lg_api_fail(err, LG_ERR_USAGE,
+                         "error: the modes of a model with constraints are taken at t0 = 0 "
+                         "only, not at %g",
+                         lo.t0);
+    } else if (m->nconstraints >
+               0) { /* projected onto the null space of G: api_constraint.c */
         if (lg_api_constrained_modes(s, start, o ? o->nlowest : 0, &md->lin, &md->eig,
                                      &md->cons, &e) != LG_OK)
             st = lg_api_fail_err(err, s, &e);
+        md->lin.time_dependent = lg_linear_time_dependent(m, s->eom);
     } else if (lg_linear_about(m, s->eom, &lo, &md->lin, &e) != LG_OK) {
         st = lg_api_fail_err(err, s, &e);
     } else {
@@ -98,6 +107,51 @@ double lg_modes_damping_ratio(const lg_modes *md, int i)
 }
 const double *lg_modes_shape(const lg_modes *md, int i) { return md->eig.modes[i].shape; }
 const double *lg_modes_equilibrium(const lg_modes *md) { return md->lin.q0; }
+bool lg_modes_time_dependent(const lg_modes *md) { return md->lin.time_dependent; }
+double lg_modes_t0(const lg_modes *md) { return md->lin.t0; }
+int lg_modes_nfree(const lg_modes *md) { return md->lin.nfree; }
+const double *lg_modes_free_direction(const lg_modes *md, int i)
+{
+    return md->lin.free_dirs + (size_t)i * (size_t)md->lin.n;
+}
+
+/* An undamped symmetric solve's eig_re is omega^2: lambda = +-sqrt(-omega^2)
+ * (the growing root, re > 0) when it is negative, else i omega. */
+static void mode_eigenvalue(const lg_eig_mode *e, bool state_space, double *re, double *im)
+{
+    if (state_space) {
+        *re = e->eig_re;
+        *im = e->eig_im;
+    } else if (e->eig_re < 0) {
+        *re = sqrt(-e->eig_re);
+        *im = 0;
+    } else {
+        *re = 0;
+        *im = sqrt(e->eig_re);
+    }
+}
+
+static bool state_space(const lg_modes *md) { return md->eig.method == LG_EIG_STATE_SPACE; }
+
+/* A real root: a state-space mode with Im(lambda) = 0, or an unstable or
+ * rigid undamped one. */
+static bool real_root(const lg_eig_mode *e, bool ss)
+{
+    return ss ? e->real_root : e->unstable || e->rigid;
+}
+
+void lg_modes_eigenvalue(const lg_modes *md, int i, double *re, double *im)
+{
+    mode_eigenvalue(&md->eig.modes[i], state_space(md), re, im);
+}
+bool lg_modes_oscillatory(const lg_modes *md, int i)
+{
+    return !real_root(&md->eig.modes[i], state_space(md));
+}
+const double *lg_modes_shape_imag(const lg_modes *md, int i)
+{
+    return md->eig.modes[i].shape_imag;
+}
 
 const double *lg_modes_matrix(const lg_modes *md, lg_matrix_kind which)
 {
@@ -415,15 +469,22 @@ void lg_outputs_free(lg_outputs *o)
 
 /* ---- JSON ---------------------------------------------------------------------- */
 
-static void json_mode(lg_json *j, const lg_eig_mode *md, int n)
+/* A real root's time scale: the time constant -1/lambda of a decay (> 0),
+ * or the time ln 2 / lambda a growth takes to double; 0 for lambda = 0. */
+static double time_scale(double re) { return re < 0 ? -1 / re : re > 0 ? log(2.0) / re : 0; }
+
+static void json_mode(lg_json *j, const lg_eig_mode *md, int n, bool ss)
 {
+    double re, im;
+    mode_eigenvalue(md, ss, &re, &im);
+    bool real = real_root(md, ss);
     lg_json_begin_object(j);
     lg_json_key(j, "omega");
     lg_json_number(j, md->omega);
     lg_json_key(j, "frequency_hz");
     lg_json_number(j, md->freq_hz);
     lg_json_key(j, "damping_ratio");
-    lg_json_number(j, md->damping_ratio);
+    lg_json_number(j, md->damping_ratio + 0.0);
     if (md->unstable) {
         lg_json_key(j, "unstable");
         lg_json_bool(j, true);
@@ -432,6 +493,18 @@ static void json_mode(lg_json *j, const lg_eig_mode *md, int n)
         lg_json_key(j, "rigid");
         lg_json_bool(j, true);
     }
+    lg_json_key(j, "eigenvalue");
+    double lambda[2] = {re + 0.0, im + 0.0};
+    lg_json_number_array(j, lambda, 2);
+    lg_json_key(j, "oscillatory");
+    lg_json_bool(j, !real);
+    if (real && re < 0) {
+        lg_json_key(j, "time_constant");
+        lg_json_number(j, time_scale(re));
+    } else if (real && re > 0) {
+        lg_json_key(j, "time_to_double");
+        lg_json_number(j, time_scale(re));
+    }
     lg_json_key(j, "generalized_mass");
     lg_json_number(j, md->gen_mass);
     lg_json_key(j, "generalized_stiffness");
@@ -439,7 +512,41 @@ static void json_mode(lg_json *j, const lg_eig_mode *md, int n)
     lg_json_break(j, 3);
     lg_json_key(j, "shape");
     lg_json_number_array(j, md->shape, (size_t)n);
+    if (md->shape_imag) {
+        lg_json_break(j, 3);
+        lg_json_key(j, "shape_imag");
+        lg_json_number_array(j, md->shape_imag, (size_t)n);
+    }
     lg_json_end_object(j);
+}
+
+/* The equilibrium with rounding noise (|q_k| below 1e-14 of the largest
+ * entry, or of 1) written as 0: a Newton iterate's 1.8e-20 is an exact 0. */
+static void clean_equilibrium(const lg_linear *lin, double *q)
+{
+    double big = fmax(1.0, lg_newton_max_abs(lin->q0, lin->n));
+    for (int k = 0; k < lin->n; k++) q[k] = fabs(lin->q0[k]) <= 1e-14 * big ? 0.0 : lin->q0[k];
+}
+
+static void json_free_directions(const lg_modes *md, lg_json *j)
+{
+    const lg_model *m = md->sys->model;
+    int n = m->ncoords;
+    lg_api_json_member(j, "free_directions");
+    lg_json_begin_array(j);
+    for (int i = 0; i < md->lin.nfree; i++) {
+        char comb[256];
+        const double *v = lg_modes_free_direction(md, i);
+        lg_linear_combination(m, v, n, comb, sizeof comb);
+        lg_json_break(j, 2);
+        lg_json_begin_object(j);
+        lg_json_key(j, "combination");
+        lg_json_string(j, comb);
+        lg_json_key(j, "vector");
+        lg_json_number_array(j, v, (size_t)n);
+        lg_json_end_object(j);
+    }
+    lg_json_end_array(j);
 }
 
 static void member(lg_json *j, const char *key) { lg_api_json_member(j, key); }
@@ -457,7 +564,15 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     for (int k = 0; k < n; k++) lg_json_string(&j, m->coords[k].name);
     lg_json_end_array(&j);
     member(&j, "equilibrium");
-    lg_json_number_array(&j, md->lin.q0, nn);
+    double *q0 = lg_malloc((nn ? nn : 1) * sizeof *q0);
+    if (q0) clean_equilibrium(&md->lin, q0);
+    lg_json_number_array(&j, q0 ? q0 : md->lin.q0, nn);
+    lg_free(q0);
+    member(&j, "t0");
+    lg_json_number(&j, md->lin.t0);
+    member(&j, "time_dependent");
+    lg_json_bool(&j, md->lin.time_dependent);
+    json_free_directions(md, &j);
     member(&j, "mass_matrix");
     lg_json_number_matrix(&j, md->lin.M, nn, nn);
     member(&j, "damping_matrix");
@@ -477,7 +592,7 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     lg_json_begin_array(&j);
     for (int i = 0; i < md->eig.nmodes; i++) {
         lg_json_break(&j, 2);
-        json_mode(&j, &md->eig.modes[i], n);
+        json_mode(&j, &md->eig.modes[i], n, state_space(md));
     }
     lg_json_end_array(&j);
     if (bs) json_beam_shapes(md, bs, points, &j);
@@ -488,14 +603,16 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
 
 /* ---- table ---------------------------------------------------------------------- */
 
-/* The names of the coordinates whose entries are at least half the largest. */
-static void dominant(const lg_model *m, const double *shape, int n, lg_strbuf *b)
+/* The names of the coordinates whose entries are at least half the largest
+ * (in magnitude, with the imaginary parts when there are any). */
+static void dominant(const lg_model *m, const double *shape, const double *imag, int n,
+                     lg_strbuf *b)
 {
     double big = 0;
-    for (int k = 0; k < n; k++) big = fmax(big, fabs(shape[k]));
+    for (int k = 0; k < n; k++) big = fmax(big, hypot(shape[k], imag ? imag[k] : 0));
     int listed = 0;
     for (int k = 0; k < n && listed < 3; k++) {
-        if (fabs(shape[k]) < 0.5 * big) continue;
+        if (hypot(shape[k], imag ? imag[k] : 0) < 0.5 * big) continue;
         lg_strbuf_printf(b, "%s%s", listed ? ", " : "", m->coords[k].name);
         listed++;
     }
@@ -512,40 +629,104 @@ static void table_matrix(lg_strbuf *b, const lg_model *m, const char *title, con
     }
 }
 
+/* A real root of a state-space solve: its root where omega would be, its
+ * time constant or time to double where the period would be, and no
+ * frequency or damping ratio (neither means anything for an exponential). */
+static void table_real_root(const lg_eig_mode *e, lg_strbuf *b)
+{
+    char root[32], scale[32];
+    snprintf(root, sizeof root, "%.7g (real)", e->eig_re + 0.0);
+    if (e->eig_re < 0) snprintf(scale, sizeof scale, "tau %.6g", time_scale(e->eig_re));
+    else if (e->eig_re > 0) snprintf(scale, sizeof scale, "x2 in %.6g", time_scale(e->eig_re));
+    else snprintf(scale, sizeof scale, "(rigid)");
+    lg_strbuf_printf(b, "%-14s  %-13s  %-13s  %-7s  ", root, "-", scale, "-");
+}
+
 static void table_modes(const lg_modes *md, lg_strbuf *b)
 {
     const lg_model *m = md->sys->model;
+    bool ss = state_space(md), any_real = false;
     lg_strbuf_puts(b, "mode  omega [rad/s]   freq [Hz]      period [s]     damping  "
                       "gen. mass     gen. stiffness  dominant\n");
     for (int i = 0; i < md->eig.nmodes; i++) {
         const lg_eig_mode *e = &md->eig.modes[i];
         double period = e->omega != 0 ? 2 * LG_PI / fabs(e->omega) : INFINITY;
-        lg_strbuf_printf(b, "%4d  %-14.8g  %-13.7g  ", i + 1, e->omega, e->freq_hz);
-        if (isfinite(period) && !e->unstable) lg_strbuf_printf(b, "%-13.7g  ", period);
-        else lg_strbuf_printf(b, "%-13s  ", e->unstable ? "(unstable)" : "(rigid)");
-        lg_strbuf_printf(b, "%-7.4g  %-12.6g  %-14.6g  ", e->damping_ratio, e->gen_mass,
-                         e->gen_stiff);
-        dominant(m, e->shape, m->ncoords, b);
+        lg_strbuf_printf(b, "%4d  ", i + 1);
+        if (ss && e->real_root && !e->rigid) {
+            table_real_root(e, b);
+            any_real = true;
+        } else {
+            lg_strbuf_printf(b, "%-14.8g  %-13.7g  ", e->omega, e->freq_hz);
+            if (isfinite(period) && !e->unstable) lg_strbuf_printf(b, "%-13.7g  ", period);
+            else lg_strbuf_printf(b, "%-13s  ", e->unstable ? "(unstable)" : "(rigid)");
+            lg_strbuf_printf(b, "%-7.4g  ", e->damping_ratio + 0.0);
+        }
+        lg_strbuf_printf(b, "%-12.6g  %-14.6g  ", e->gen_mass, e->gen_stiff);
+        dominant(m, e->shape, e->shape_imag, m->ncoords, b);
         lg_strbuf_puts(b, "\n");
     }
+    if (any_real)
+        lg_strbuf_puts(b, "(real): a real root lambda [1/s], no oscillation: the motion is "
+                          "exp(lambda t); tau = -1/lambda, the time constant of a decay; "
+                          "x2 in ln(2)/lambda, the time a growth takes to double\n");
+}
+
+/* A complex shape entry as re+imi in at most 15 characters ("1",
+ * "-0.6651i", "0.3-0.2i"); a real one as before. */
+static void complex_entry(double re, double im, char *buf, size_t size)
+{
+    re += 0.0;
+    im += 0.0;
+    if (im == 0) snprintf(buf, size, "%.7g", re);
+    else if (re == 0) snprintf(buf, size, "%.6gi", im);
+    else snprintf(buf, size, "%.5g%+.5gi", re, im);
 }
 
 static void table_shapes(const lg_modes *md, lg_strbuf *b)
 {
     const lg_model *m = md->sys->model;
     int n = m->ncoords, shown = md->eig.nmodes < 8 ? md->eig.nmodes : 8;
+    bool ss = state_space(md);
     lg_strbuf_printf(b, "shapes (%s):\n  %-10s",
-                     md->eig.damped ? "real parts, largest entry 1" : "mass-normalized", "");
+                     ss               ? "complex re+im i, largest entry 1"
+                     : md->eig.damped ? "real parts, largest entry 1"
+                                      : "mass-normalized",
+                     "");
     for (int i = 0; i < shown; i++) lg_strbuf_printf(b, " %13s%-2d", "mode ", i + 1);
     lg_strbuf_puts(b, "\n");
     for (int k = 0; k < n; k++) {
         lg_strbuf_printf(b, "  %-10.10s", m->coords[k].name);
-        for (int i = 0; i < shown; i++)
-            lg_strbuf_printf(b, " %15.7g", md->eig.modes[i].shape[k] + 0.0);
+        for (int i = 0; i < shown; i++) {
+            const lg_eig_mode *e = &md->eig.modes[i];
+            if (e->shape_imag) {
+                char c[64];
+                complex_entry(e->shape[k], e->shape_imag[k], c, sizeof c);
+                lg_strbuf_printf(b, " %15s", c);
+            } else {
+                lg_strbuf_printf(b, " %15.7g", e->shape[k] + 0.0);
+            }
+        }
         const char *unit = lg_api_units_coord(md->sys, k);
         if (unit) lg_strbuf_printf(b, "  [%s]", unit);
         lg_strbuf_puts(b, "\n");
     }
+}
+
+/* "free: x1 + x2 (...)", the free directions at the equilibrium. */
+static void table_free(const lg_modes *md, lg_strbuf *b)
+{
+    const lg_model *m = md->sys->model;
+    int n = m->ncoords;
+    if (md->lin.nfree == 0) return;
+    lg_strbuf_puts(b, "free:");
+    for (int i = 0; i < md->lin.nfree; i++) {
+        char comb[256];
+        lg_linear_combination(m, lg_modes_free_direction(md, i), n, comb, sizeof comb);
+        lg_strbuf_printf(b, "%s %s", i ? ";" : "", comb);
+    }
+    lg_strbuf_printf(b, " (no stiffness at the equilibrium: %s, omega = 0)\n",
+                     md->lin.nfree == 1 ? "a rigid or neutral motion"
+                                        : "rigid or neutral motions");
 }
 
 static void write_table(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
@@ -554,12 +735,17 @@ static void write_table(const lg_modes *md, const beam_samples *bs, int points, 
     int n = m->ncoords;
     lg_strbuf_printf(b, "equilibrium (Newton, %d iteration%s, max |f| = %.3g):",
                      md->lin.iterations, md->lin.iterations == 1 ? "" : "s", md->lin.residual);
+    double q0[12];
+    lg_linear shown = md->lin;
+    shown.n = n < 12 ? n : 12;
+    clean_equilibrium(&shown, q0); /* the noise measured on the entries shown */
     for (int k = 0; k < n && k < 12; k++) {
         const char *unit = lg_api_units_coord(md->sys, k);
-        lg_strbuf_printf(b, "%s %s = %.10g%s%s", k ? "," : "", m->coords[k].name,
-                         md->lin.q0[k] + 0.0, unit ? " " : "", unit ? unit : "");
+        lg_strbuf_printf(b, "%s %s = %.10g%s%s", k ? "," : "", m->coords[k].name, q0[k] + 0.0,
+                         unit ? " " : "", unit ? unit : "");
     }
     lg_strbuf_puts(b, n > 12 ? ", ...\n" : "\n");
+    table_free(md, b);
     lg_strbuf_printf(b, "eigenproblem: %s, %d mode%s", lg_eig_method_name(md->eig.method),
                      md->eig.nmodes, md->eig.nmodes == 1 ? "" : "s");
     if (md->eig.ncondensed)

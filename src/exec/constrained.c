@@ -358,14 +358,48 @@ static int project_matrix(const double *A, const double *N, int n, int r, double
  * largest-magnitude entry positive; damped ones are scaled so it is 1.
  * The new storage comes from malloc because lg_eig_result_free releases
  * it with free (eigen.c's allocator). */
+/* phi = N psi for a complex state-space shape (re, im), divided by its
+ * largest-magnitude entry so that entry is 1, as eigen.h's shapes are. */
+static void expand_complex(const double *N, size_t nn, size_t rr, const double *psi,
+                           const double *psi_im, double *phi, double *phi_im)
+{
+    size_t p = 0;
+    for (size_t k = 0; k < nn; k++) {
+        double s = 0, si = 0;
+        for (size_t b = 0; b < rr; b++) {
+            s += N[k * rr + b] * psi[b];
+            si += N[k * rr + b] * psi_im[b];
+        }
+        phi[k] = s;
+        phi_im[k] = si;
+        if (hypot(s, si) > hypot(phi[p], phi_im[p])) p = k;
+    }
+    double a = phi[p], b = phi_im[p], mag2 = a * a + b * b;
+    if (!(mag2 > 0)) return;
+    for (size_t k = 0; k < nn; k++) {
+        double re = phi[k], im = phi_im[k];
+        phi[k] = (re * a + im * b) / mag2 + 0.0;
+        phi_im[k] = (im * a - re * b) / mag2 + 0.0;
+    }
+    phi[p] = 1.0;
+    phi_im[p] = 0.0;
+}
+
 static int expand_shapes(lg_eig_result *eig, int n, int r, const double *N)
 {
     size_t nn = (size_t)n, rr = (size_t)r, count = (size_t)eig->nmodes;
-    double *storage = malloc((count ? count : 1) * nn * sizeof *storage);
+    bool complex_shapes = eig->shape_imag_storage != NULL;
+    double *storage =
+        malloc((count ? count : 1) * nn * (complex_shapes ? 2 : 1) * sizeof *storage);
     if (!storage) return -2;
+    double *imag = complex_shapes ? storage + (count ? count : 1) * nn : NULL;
     for (size_t i = 0; i < count; i++) {
         const double *psi = eig->modes[i].shape;
         double *phi = storage + i * nn, big = 0;
+        if (complex_shapes) {
+            expand_complex(N, nn, rr, psi, eig->modes[i].shape_imag, phi, imag + i * nn);
+            continue;
+        }
         for (size_t k = 0; k < nn; k++) {
             double s = 0;
             for (size_t b = 0; b < rr; b++) s += N[k * rr + b] * psi[b];
@@ -375,9 +409,14 @@ static int expand_shapes(lg_eig_result *eig, int n, int r, const double *N)
         double scale = eig->damped ? (big != 0 ? 1.0 / big : 1.0) : (big < 0 ? -1.0 : 1.0);
         for (size_t k = 0; k < nn; k++) phi[k] = phi[k] * scale + 0.0;
     }
-    for (size_t i = 0; i < count; i++) eig->modes[i].shape = storage + i * nn;
+    for (size_t i = 0; i < count; i++) {
+        eig->modes[i].shape = storage + i * nn;
+        if (complex_shapes) eig->modes[i].shape_imag = imag + i * nn;
+    }
     free(eig->shape_storage);
+    free(eig->shape_imag_storage);
     eig->shape_storage = storage;
+    eig->shape_imag_storage = NULL; /* one block now: storage holds both */
     eig->n = n;
     return 0;
 }

@@ -13,7 +13,7 @@
 /* The nonzero entries of M, C = -df/dq' and K = -df/dq as expressions, and
  * where each goes: one program evaluates f and all of them. */
 typedef struct entries {
-    lg_ex *ex;  /* f_1..f_n first, then the matrix entries */
+    lg_ex *ex;  /* f_1..f_n first, then Q_1..Q_n, then the matrix entries */
     int *where; /* per matrix entry: matrix * n*n + j*n + k */
     size_t count, capex, capwhere;
 } entries;
@@ -37,6 +37,8 @@ static bool collect(const lg_model *m, const lg_eom *e, entries *es)
     int n = e->n;
     for (int j = 0; j < n; j++)
         if (!push(es, e->f[j], -1)) return false;
+    for (int j = 0; j < n; j++) /* to tell a free direction's applied force from gravity */
+        if (!push(es, e->Q ? e->Q[j] : lg_ex_num(a, 0), -1)) return false;
     for (int j = 0; j < n; j++) {
         for (int k = 0; k < n; k++) {
             lg_ex mjk = e->M[j * n + k];
@@ -63,10 +65,43 @@ static void scatter(const entries *es, const double *vals, int n, double *f, dou
     size_t nn = (size_t)n * (size_t)n;
     for (int i = 0; i < 3; i++) memset(mats[i], 0, nn * sizeof(double));
     memcpy(f, vals, (size_t)n * sizeof *f);
-    for (size_t i = (size_t)n; i < es->count; i++) {
+    for (size_t i = 2 * (size_t)n; i < es->count; i++) {
         int w = es->where[i];
         mats[w / (int)nn][w % (int)nn] = vals[i];
     }
+}
+
+/* The SVD of K, allocated on the first singular step. */
+typedef struct svd_work {
+    double *U, *s, *VT; /* s has 2n entries: the singular values, then scratch */
+    int rank;           /* singular values above LG_LINEAR_FREE_RTOL * s[0] */
+} svd_work;
+
+static lg_status svd_of(svd_work *w, int n, const double *K, lg_err *err)
+{
+    size_t nn = (size_t)n * (size_t)n;
+    if (!w->U) {
+        w->U = lg_malloc(nn * sizeof *w->U);
+        w->VT = lg_malloc(nn * sizeof *w->VT);
+        w->s = lg_malloc(2 * (size_t)n * sizeof *w->s);
+        if (!w->U || !w->VT || !w->s) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    }
+    if (lg_lapack_require(err) != LG_OK) return LG_ERR_NUMERIC;
+    int rc = lg_la_svd(n, K, w->U, w->s, w->VT);
+    if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    if (rc != 0)
+        return lg_err_set(err, LG_ERR_NUMERIC,
+                          "LAPACK's SVD of the stiffness matrix failed (a non-finite entry?)");
+    w->rank = 0;
+    while (w->rank < n && w->s[w->rank] > LG_LINEAR_FREE_RTOL * w->s[0]) w->rank++;
+    return LG_OK;
+}
+
+static void svd_free(svd_work *w)
+{
+    lg_free(w->U);
+    lg_free(w->s);
+    lg_free(w->VT);
 }
 
 typedef struct newton {
@@ -77,6 +112,7 @@ typedef struct newton {
     double t0;
     double *vals, *f, *mats[3];
     double tol; /* |f| counting as zero, fixed at the start (< 0: not yet) */
+    svd_work svd;
 } newton;
 
 /* Evaluates everything at q; fails with a message in err (may be NULL: the
@@ -99,7 +135,68 @@ static lg_status forces_at(void *user, const double *q, double *F, lg_err *err)
     return LG_OK;
 }
 
-/* The Newton step K^-1 f (K = -df/dq) at the last evaluation. */
+/* What drives a free direction v (its left partner u): the applied forces
+ * Q (force lines, loads, dampers) when they make most of u.f, else the
+ * potential (gravity, when the model has it). */
+static const char *free_cause(const newton *nw, const double *u, double uf)
+{
+    const double *Q = nw->vals + nw->n;
+    double uq = 0;
+    for (int k = 0; k < nw->n; k++) uq += u[k] * Q[k];
+    if (fabs(uq) >= 0.5 * fabs(uf)) return "an applied force (a force line or a load)";
+    return nw->m->has_gravity ? "gravity (or another potential force)" : "a potential force";
+}
+
+/* No step can cancel the part of f along the left null vector u of K: a
+ * force drives the free motion v, or the start is a point where the
+ * stiffness happens to vanish. */
+static lg_status driven_free_motion(const newton *nw, const double *u, const double *v,
+                                    double uf, lg_err *err)
+{
+    char comb[256];
+    lg_linear_combination(nw->m, v, nw->n, comb, sizeof comb);
+    return lg_err_set(err, LG_ERR_NUMERIC,
+                      "no static equilibrium: %s drives a free motion, %s (a generalized "
+                      "force %.3g along it and no stiffness against it); if that motion "
+                      "should be restrained, add a spring or a constraint, or if the "
+                      "stiffness only vanishes at this start, try another (the `about` "
+                      "option)",
+                      free_cause(nw, u, uf), comb, uf);
+}
+
+/* The minimum-norm least-squares step K^+ f from the SVD of K (the free
+ * directions, whose singular values count as zero, are left where they
+ * are, so Newton converges to the equilibrium nearest the start); fails
+ * when f has a part K cannot balance. */
+static lg_status min_norm_step(newton *nw, const double *f, double *step, lg_err *err)
+{
+    int n = nw->n;
+    svd_work *w = &nw->svd;
+    lg_status st = svd_of(w, n, nw->mats[MAT_K], err);
+    if (st != LG_OK) return st;
+    memset(step, 0, (size_t)n * sizeof *step);
+    int worst = -1;
+    double worst_uf = 0;
+    for (int i = 0; i < n; i++) {
+        double uf = 0;
+        for (int k = 0; k < n; k++) uf += w->U[k * n + i] * f[k];
+        if (i >= w->rank) {
+            if (fabs(uf) > fabs(worst_uf)) worst = i, worst_uf = uf;
+            continue;
+        }
+        for (int k = 0; k < n; k++) step[k] += w->VT[i * n + k] * uf / w->s[i];
+    }
+    if (worst >= 0 && fabs(worst_uf) > nw->tol) {
+        double *u = w->s + n; /* column `worst` of U, contiguous */
+        for (int k = 0; k < n; k++) u[k] = w->U[k * n + worst];
+        return driven_free_motion(nw, u, w->VT + (size_t)worst * (size_t)n, worst_uf, err);
+    }
+    return LG_OK;
+}
+
+/* The Newton step K^-1 f (K = -df/dq) at the last evaluation: by LU where
+ * K is regular (every model without a free direction, unchanged), else the
+ * minimum-norm step. */
 static lg_status stiffness_step(void *user, const double *q, const double *f, double *step,
                                 lg_err *err)
 {
@@ -109,13 +206,7 @@ static lg_status stiffness_step(void *user, const double *q, const double *f, do
     memcpy(step, f, (size_t)n * sizeof *step);
     int rc = lg_la_lu_solve_once(n, nw->mats[MAT_K], step);
     if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    if (rc != 0)
-        return lg_err_set(
-            err, LG_ERR_NUMERIC,
-            "no static equilibrium: the stiffness matrix is singular and the "
-            "generalized forces do not vanish (max |f| = %.3g); a constant force "
-            "on a coordinate without stiffness?",
-            lg_newton_max_abs(f, n));
+    if (rc != 0) return min_norm_step(nw, f, step, err);
     return LG_OK;
 }
 
@@ -155,6 +246,84 @@ static lg_status newton_solve(newton *nw, double *q, int max_iter, int *iters, l
     return st == LG_NEWTON_OK ? LG_OK : st == LG_NEWTON_NOMEM ? LG_ERR_NOMEM : LG_ERR_NUMERIC;
 }
 
+/* The free directions of K at the equilibrium (its null space, the right
+ * singular vectors beyond the rank) in reduced row echelon form: each has a
+ * leading 1 in a coordinate the others do not use, so the basis reads as
+ * coordinate combinations ("x1 + x2") rather than as SVD's arbitrary
+ * rotation of them.  Only called when LU finds K singular. */
+static lg_status free_directions(newton *nw, lg_linear *out, lg_err *err)
+{
+    int n = nw->n;
+    lg_status st = svd_of(&nw->svd, n, nw->mats[MAT_K], err);
+    if (st != LG_OK) return st;
+    int k = n - nw->svd.rank;
+    if (k == 0) return LG_OK;
+    double *B = lg_malloc((size_t)k * (size_t)n * sizeof *B);
+    if (!B) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    memcpy(B, nw->svd.VT + (size_t)nw->svd.rank * (size_t)n,
+           (size_t)k * (size_t)n * sizeof *B);
+    int row = 0;
+    for (int col = 0; col < n && row < k; col++) { /* Gauss-Jordan, partial pivoting */
+        int p = row;
+        for (int r = row + 1; r < k; r++)
+            if (fabs(B[r * n + col]) > fabs(B[p * n + col])) p = r;
+        if (fabs(B[p * n + col]) < 1e-8) continue;
+        for (int c = 0; c < n; c++) {
+            double t = B[row * n + c];
+            B[row * n + c] = B[p * n + c];
+            B[p * n + c] = t;
+        }
+        double d = B[row * n + col];
+        for (int c = 0; c < n; c++) B[row * n + c] /= d;
+        for (int r = 0; r < k; r++) {
+            double g = B[r * n + col];
+            if (r == row || g == 0) continue;
+            for (int c = 0; c < n; c++) B[r * n + c] -= g * B[row * n + c];
+        }
+        row++;
+    }
+    for (int i = 0; i < k * n; i++) /* rounding noise of the elimination */
+        if (fabs(B[i]) < 1e-12) B[i] = 0;
+    out->nfree = k;
+    out->free_dirs = B;
+    return LG_OK;
+}
+
+void lg_linear_combination(const lg_model *m, const double *v, int n, char *buf, size_t size)
+{
+    double big = lg_newton_max_abs(v, n);
+    int lead = -1;
+    for (int k = 0; k < n && lead < 0; k++)
+        if (fabs(v[k]) > 1e-9 * big) lead = k;
+    size_t used = 0;
+    buf[0] = 0;
+    if (lead < 0) return;
+    double scale = 1 / v[lead]; /* the first entry becomes +1, as in the echelon form */
+    for (int k = lead; k < n && used < size; k++) {
+        double c = v[k] * scale;
+        if (fabs(c) < 1e-9 * big * fabs(scale)) continue;
+        const char *sign = c < 0 ? (used ? " - " : "-") : (used ? " + " : "");
+        if (fabs(fabs(c) - 1) < 1e-9)
+            used += (size_t)snprintf(buf + used, size - used, "%s%s", sign, m->coords[k].name);
+        else
+            used += (size_t)snprintf(buf + used, size - used, "%s%.6g*%s", sign, fabs(c),
+                                     m->coords[k].name);
+    }
+}
+
+bool lg_linear_time_dependent(const lg_model *m, const lg_eom *e)
+{
+    /* not eom's rheonomic flag alone: a T with t in it (the spinning hoop's
+     * moving constraint) can still give equations free of t */
+    int n = e->n;
+    for (int j = 0; j < n; j++) {
+        if (lg_ex_flags(m->ar, e->f[j]) & LG_DEP_TIME) return true;
+        for (int k = 0; e->rheonomic && k < n; k++)
+            if (lg_ex_flags(m->ar, e->M[j * n + k]) & LG_DEP_TIME) return true;
+    }
+    return false;
+}
+
 lg_linear_opts lg_linear_default_opts(void)
 {
     lg_linear_opts o = {NULL, 0.0, 100};
@@ -183,7 +352,7 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
 {
     int n = e->n;
     entries es = {0};
-    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, -1.0};
+    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, -1.0, {0}};
     double *q = NULL;
     lg_status st =
         lg_linear_alloc(out, n) == LG_OK && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
@@ -208,6 +377,11 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
         out->t0 = o->t0;
         out->residual = lg_newton_max_abs(nw.f, n);
         out->damped = lg_newton_max_abs(out->C, n * n) > 0;
+        /* nw.f is spent: the right-hand side of the regularity test */
+        if (lg_la_lu_solve_once(n, out->K, nw.f) != 0) st = free_directions(&nw, out, err);
+    }
+    if (st == LG_OK) {
+        out->time_dependent = lg_linear_time_dependent(m, e);
     } else {
         lg_linear_free(out);
     }
@@ -217,6 +391,7 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
     lg_free(q);
     lg_free(es.ex);
     lg_free(es.where);
+    svd_free(&nw.svd);
     return st;
 }
 
@@ -226,5 +401,6 @@ void lg_linear_free(lg_linear *l)
     lg_free(l->M);
     lg_free(l->C);
     lg_free(l->K);
+    lg_free(l->free_dirs);
     memset(l, 0, sizeof *l);
 }

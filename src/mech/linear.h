@@ -6,6 +6,15 @@
  * all from symbolic derivatives, so centrifugal stiffening, gravity
  * stiffness and gyroscopic terms come out exactly.
  *
+ * Free directions: where K is singular (a rigid-body motion, a cart's
+ * position, a neutral direction), the Newton step is the minimum-norm
+ * least-squares solution of K s = f (SVD, num/linalg.h), which leaves the
+ * free directions where the start put them: the equilibrium found is the
+ * one nearest the start (exactly so where f is linear).  A part of f that K
+ * cannot balance (gravity or a constant force along a free motion) is an
+ * error naming the motion and its cause.  At the equilibrium the free
+ * directions (K's null space) are reported as coordinate combinations.
+ *
  * Prefix: lg_linear_.
  */
 #ifndef LG_LINEAR_H
@@ -21,7 +30,16 @@ typedef struct lg_linear {
     int iterations;    /* Newton iterations taken */
     double residual;   /* max |f_j(q0, 0, t0)| */
     bool damped;       /* C has a nonzero entry */
+    /* K's null space at q0 (singular values <= LG_LINEAR_FREE_RTOL times the
+     * largest), in reduced row echelon form: nfree rows of n, row-major;
+     * NULL when K is regular. */
+    int nfree;
+    double *free_dirs;
+    bool time_dependent; /* f or M depends on t explicitly */
 } lg_linear;
+
+/* A singular value of K at most this times the largest is a free direction. */
+#define LG_LINEAR_FREE_RTOL 1e-10
 
 typedef struct lg_linear_opts {
     const double *q_start; /* Newton's starting point (n), NULL: zeros */
@@ -40,4 +58,13 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
  * got for lg_linear_free. */
 lg_status lg_linear_alloc(lg_linear *l, int n);
 void lg_linear_free(lg_linear *l);
+
+/* Whether f or M depends on t explicitly (then the linearization, frozen
+ * at t0, describes only that instant). */
+bool lg_linear_time_dependent(const lg_model *m, const lg_eom *e);
+
+/* Writes the combination of coordinates v (n entries) as text, scaled so
+ * its first entry is +1: "x1 + x2", "x1 - 0.5*x2" (entries below 1e-9 of
+ * the largest left out). */
+void lg_linear_combination(const lg_model *m, const double *v, int n, char *buf, size_t size);
 #endif

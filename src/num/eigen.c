@@ -109,8 +109,10 @@ void lg_eig_result_free(lg_eig_result *r)
     if (!r) return;
     free(r->modes);
     free(r->shape_storage);
+    free(r->shape_imag_storage);
     r->modes = NULL;
     r->shape_storage = NULL;
+    r->shape_imag_storage = NULL;
     r->nmodes = 0;
 }
 
@@ -929,8 +931,9 @@ typedef struct ss_eig {
 } ss_eig;
 
 /* The q-part shape: phase turned so the dominant entry is real positive,
- * then the real part, scaled so that entry is 1. */
-static void ss_shape(const double *VR, int n, const ss_eig *ev, double *phi,
+ * and scaled so that entry is 1: its real part in phi, its imaginary part
+ * in phi_im. */
+static void ss_shape(const double *VR, int n, const ss_eig *ev, double *phi, double *phi_im,
                      double *scratch_im)
 {
     int N = 2 * n;
@@ -941,10 +944,15 @@ static void ss_shape(const double *VR, int n, const ss_eig *ev, double *phi,
     }
     int p = dominant_index(phi, scratch_im, n);
     double a = phi[p], b = scratch_im[p], mag2 = a * a + b * b;
+    memcpy(phi_im, scratch_im, (size_t)n * sizeof *phi_im);
     if (!(mag2 > 0.0)) return;
-    /* Re(v_i conj(v_p)) / |v_p|^2: v_p becomes 1 (set exactly, not to within rounding) */
-    for (int i = 0; i < n; i++) phi[i] = (phi[i] * a + scratch_im[i] * b) / mag2;
+    /* v_i conj(v_p) / |v_p|^2: v_p becomes 1 (set exactly, not to within rounding) */
+    for (int i = 0; i < n; i++) {
+        phi_im[i] = (scratch_im[i] * a - phi[i] * b) / mag2;
+        phi[i] = (phi[i] * a + scratch_im[i] * b) / mag2;
+    }
     phi[p] = 1.0;
+    phi_im[p] = 0.0;
 }
 
 /* Rigid modes of a damped system come from defective zero eigenvalues and
@@ -1020,6 +1028,7 @@ static void fill_ss_mode(lg_eig_mode *md, const ss_eig *v)
     md->damping_ratio = mag > 0.0 ? -v->re / mag : 0.0;
     md->rigid = mag == 0.0;
     md->unstable = v->re > 0.0;
+    md->real_root = v->im == 0.0;
 }
 
 static double quad_form(const double *A, int n, const double *x)
@@ -1030,15 +1039,23 @@ static double quad_form(const double *A, int n, const double *x)
     return s;
 }
 
+/* The real part of s^H A s for the complex shape s = re + i im. */
+static double hermitian_form(const double *A, int n, const double *re, const double *im)
+{
+    return quad_form(A, n, re) + quad_form(A, n, im);
+}
+
 /* Builds the modes from the eigenpairs: shapes, rigid de-duplication,
- * generalized mass and stiffness, sorting, the lowest nlowest. */
+ * generalized mass and stiffness (from the complex shape), sorting, the
+ * lowest nlowest. */
 static int ss_modes(int n, const double *M, const double *K, const double *VR,
                     const ss_eig *ev, int cnt, const lg_eig_opts *o, lg_eig_result *out)
 {
     double *scratch = alloc_doubles((size_t)n);
     double **kept = malloc((size_t)(cnt > 0 ? cnt : 1) * sizeof *kept);
     int status = alloc_modes(out, n, cnt);
-    if (!scratch || !kept || status != LG_EIG_OK) {
+    out->shape_imag_storage = alloc_doubles(count2(n, cnt));
+    if (!scratch || !kept || status != LG_EIG_OK || !out->shape_imag_storage) {
         free(scratch);
         free(kept);
         return LG_EIG_ENOMEM;
@@ -1046,14 +1063,15 @@ static int ss_modes(int n, const double *M, const double *K, const double *VR,
     int m = 0, nkept = 0;
     for (int t = 0; t < cnt; t++) {
         lg_eig_mode *md = &out->modes[m];
-        ss_shape(VR, n, &ev[t], md->shape, scratch);
+        md->shape_imag = out->shape_imag_storage + count2(n, m);
+        ss_shape(VR, n, &ev[t], md->shape, md->shape_imag, scratch);
         fill_ss_mode(md, &ev[t]);
         if (md->rigid) {
             if (!independent_rigid(kept, nkept, md->shape, n, scratch)) continue;
             kept[nkept++] = md->shape;
         }
-        md->gen_mass = quad_form(M, n, md->shape);
-        md->gen_stiff = quad_form(K, n, md->shape);
+        md->gen_mass = hermitian_form(M, n, md->shape, md->shape_imag);
+        md->gen_stiff = hermitian_form(K, n, md->shape, md->shape_imag);
         m++;
     }
     /* shape pointers give the original order as the last sort key */

@@ -22,7 +22,9 @@
  *    with Im >= 0) and one per real eigenvalue (overdamped: damping ratio
  *    +-1); omega = |lambda|, damping ratio -Re/|lambda|; the shape is the
  *    q-part of the eigenvector turned so its largest-magnitude entry is real
- *    positive, then its real part scaled so that entry is 1.  Infinite
+ *    positive and scaled so that entry is 1 (shape its real part,
+ *    shape_imag its imaginary part; generalized mass and stiffness are the
+ *    real part of s^H M s and s^H K s).  Infinite
  *    eigenvalues (massless directions) are dropped and counted; a rigid
  *    mode (a defective zero eigenvalue) is listed once per independent shape.
  *    Costs O((2n)^3) with a large constant: 0.5 s at n = 200, 4 s at
@@ -98,26 +100,31 @@ typedef struct lg_eig_mode {
     bool unstable;         /* omega^2 < 0, or Re(lambda) > 0 */
     bool rigid;            /* omega (or lambda) snapped to exactly 0 */
     double *shape;         /* n entries, owned by the result */
+    double *shape_imag;    /* state space: the shape's imaginary part (n, owned
+                            * by the result); NULL for an undamped solve */
+    bool real_root;        /* state space: Im(lambda) = 0 (overdamped, a
+                            * divergence or a rigid mode) */
 } lg_eig_mode;
 
 typedef struct lg_eig_result {
     int n; /* coordinates */
     int nmodes;
-    int ncondensed;        /* massless directions condensed out statically
-                            * (undamped; 0 in state space) */
-    int ninfinite;         /* state space: infinite eigenvalues dropped (what
-                            * massless directions become there) */
-    int halfband;          /* half-bandwidth of the reduced M, K (undamped;
-                            * -1 in state space) */
-    bool damped;           /* C given and not all zero */
-    lg_eig_method method;  /* what was solved */
-    double ortho_residual; /* max |shape_i^T M shape_j|, i != j (undamped;
-                            * 0 in state space or with skip_ortho) */
-    char note[200];        /* why state space was used for an undamped system
-                            * (which entry is not symmetric), else empty */
-    lg_eig_mode *modes;    /* sorted by ascending omega */
-    double *shape_storage; /* the shapes' memory (not in mode order after the
-                            * state-space sort: use modes[i].shape) */
+    int ncondensed;             /* massless directions condensed out statically
+                                 * (undamped; 0 in state space) */
+    int ninfinite;              /* state space: infinite eigenvalues dropped (what
+                                 * massless directions become there) */
+    int halfband;               /* half-bandwidth of the reduced M, K (undamped;
+                                 * -1 in state space) */
+    bool damped;                /* C given and not all zero */
+    lg_eig_method method;       /* what was solved */
+    double ortho_residual;      /* max |shape_i^T M shape_j|, i != j (undamped;
+                                 * 0 in state space or with skip_ortho) */
+    char note[200];             /* why state space was used for an undamped system
+                                 * (which entry is not symmetric), else empty */
+    lg_eig_mode *modes;         /* sorted by ascending omega */
+    double *shape_storage;      /* the shapes' memory (not in mode order after the
+                                 * state-space sort: use modes[i].shape) */
+    double *shape_imag_storage; /* state space: the imaginary parts' memory */
 } lg_eig_result;
 
 /* Solves for the modes.  Returns LG_EIG_OK, or a status with err filled

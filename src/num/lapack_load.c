@@ -135,6 +135,10 @@ FORWARD(0, li, LAPACKE_zggev,
 FORWARD(0, double, LAPACKE_dlamch, (char cmach), (cmach))
 FORWARD(0, double, LAPACKE_dlange, (int ml, char norm, li m, li n, const double *a, li lda),
         (ml, norm, m, n, a, lda))
+FORWARD(0, li, LAPACKE_dgesvd,
+        (int ml, char jobu, char jobvt, li m, li n, double *a, li lda, double *s, double *u,
+         li ldu, double *vt, li ldvt, double *superb),
+        (ml, jobu, jobvt, m, n, a, lda, s, u, ldu, vt, ldvt, superb))
 FORWARD(0, li, LAPACKE_dpotrf_work, (int ml, char uplo, li n, double *a, li lda),
         (ml, uplo, n, a, lda))
 FORWARD(0, li, LAPACKE_dpotrs_work,

@@ -238,3 +238,19 @@ int lg_la_lu_solve_once(int n, const double *A, double *b_inout)
     lg_la_lu_free(lu);
     return k;
 }
+
+int lg_la_svd(int n, const double *A, double *U, double *s, double *VT)
+{
+    size_t nn = (size_t)n * (size_t)n;
+    double *a = lg_malloc(nn * sizeof *a), *superb = lg_malloc((size_t)n * sizeof *superb);
+    int rc = -2;
+    if (a && superb) {
+        memcpy(a, A, nn * sizeof *a);
+        lapack_int info =
+            LAPACKE_dgesvd(LAPACK_ROW_MAJOR, 'A', 'A', n, n, a, n, s, U, n, VT, n, superb);
+        rc = info == 0 ? 0 : -1;
+    }
+    lg_free(a);
+    lg_free(superb);
+    return rc;
+}

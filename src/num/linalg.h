@@ -83,6 +83,16 @@ void lg_la_lu_solve(lg_la_lu *lu, double *b_inout);
  * lg_la_lu_factor, or -2 when out of memory (b then untouched). */
 int lg_la_lu_solve_once(int n, const double *A, double *b_inout);
 
+/* The singular value decomposition A = U diag(s) V^T of a square n x n
+ * matrix (LAPACK dgesvd; row-major, A untouched): U and VT n*n, s the n
+ * singular values in descending order.  Row i of VT is the right singular
+ * vector of s_i, column i of U the left one; those of the s_i that count as
+ * zero span A's null space and the complement of its range (the Newton
+ * step of a singular stiffness, mech/linear.c).  Returns 0, -1 when LAPACK
+ * fails (no convergence, a non-finite entry) or -2 when out of memory.
+ * Call lg_lapack_require first. */
+int lg_la_svd(int n, const double *A, double *U, double *s, double *VT);
+
 /* Loads LAPACKE and OpenBLAS (once; they are opened on first use, see
  * lapack_load.c).  Returns LG_OK, or LG_ERR_NUMERIC with the reason in err. */
 lg_status lg_lapack_require(lg_err *err);
