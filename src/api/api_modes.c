@@ -634,12 +634,11 @@ static void table_matrix(lg_strbuf *b, const lg_model *m, const char *title, con
  * frequency or damping ratio (neither means anything for an exponential). */
 static void table_real_root(const lg_eig_mode *e, lg_strbuf *b)
 {
-    char root[32], scale[32];
-    snprintf(root, sizeof root, "%.7g (real)", e->eig_re + 0.0);
+    char scale[32];
     if (e->eig_re < 0) snprintf(scale, sizeof scale, "tau %.6g", time_scale(e->eig_re));
-    else if (e->eig_re > 0) snprintf(scale, sizeof scale, "x2 in %.6g", time_scale(e->eig_re));
-    else snprintf(scale, sizeof scale, "(rigid)");
-    lg_strbuf_printf(b, "%-14s  %-13s  %-13s  %-7s  ", root, "-", scale, "-");
+    else snprintf(scale, sizeof scale, "x2 in %.6g", time_scale(e->eig_re));
+    lg_strbuf_printf(b, "%-14.8g  %-13s  %-13s  %-7s  ", e->eig_re + 0.0, "(real root)", scale,
+                     "-");
 }
 
 static void table_modes(const lg_modes *md, lg_strbuf *b)
@@ -666,9 +665,10 @@ static void table_modes(const lg_modes *md, lg_strbuf *b)
         lg_strbuf_puts(b, "\n");
     }
     if (any_real)
-        lg_strbuf_puts(b, "(real): a real root lambda [1/s], no oscillation: the motion is "
-                          "exp(lambda t); tau = -1/lambda, the time constant of a decay; "
-                          "x2 in ln(2)/lambda, the time a growth takes to double\n");
+        lg_strbuf_puts(b, "(real root): the root lambda [1/s] in place of omega, a motion "
+                          "exp(lambda t) without oscillation; tau = -1/lambda [s], the time "
+                          "constant of a decay; x2 in ln(2)/lambda [s], the time a growth "
+                          "takes to double\n");
 }
 
 /* A complex shape entry as re+imi in at most 15 characters ("1",
