@@ -125,7 +125,12 @@ int cli_cmd_modes(const cli_args *a)
     lg_system *s;
     if ((rc = cli_load(a, &s)) != 0) return rc;
     lg_modes_opts o = lg_modes_default_opts();
-    if ((rc = parse_t0(a, &o.t0)) != 0) {
+    if ((rc = parse_t0(a, &o.t0)) == 0 && o.t0 != 0 && lg_system_nconstraints(s) > 0)
+        rc = cli_fail(LG_ERR_USAGE,
+                      "--t0 %g: the modes of a model with constraints are taken at t = 0 "
+                      "only",
+                      o.t0);
+    if (rc) {
         lg_system_free(s);
         return rc;
     }

@@ -59,8 +59,8 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
     lg_err e = LG_ERR_INIT;
     if (m->nconstraints > 0 && lo.t0 != 0) {
         st = lg_api_fail(err, LG_ERR_USAGE,
-                         "error: the modes of a model with constraints are taken at t0 = 0 "
-                         "only, not at %g",
+                         "error: t0 = %g: the modes of a model with constraints are taken at "
+                         "t = 0 only",
                          lo.t0);
     } else if (m->nconstraints >
                0) { /* projected onto the null space of G: api_constraint.c */

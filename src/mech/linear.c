@@ -135,6 +135,15 @@ static lg_status forces_at(void *user, const double *q, double *F, lg_err *err)
     return LG_OK;
 }
 
+/* The first entry of v above 1e-9 of its largest, -1 for v = 0. */
+static int leading_entry(const double *v, int n)
+{
+    double big = lg_newton_max_abs(v, n);
+    for (int k = 0; k < n; k++)
+        if (fabs(v[k]) > 1e-9 * big) return k;
+    return -1;
+}
+
 /* What drives a free direction v (its left partner u): the applied forces
  * Q (force lines, loads, dampers) when they make most of u.f, else the
  * potential (gravity, when the model has it). */
@@ -150,18 +159,22 @@ static const char *free_cause(const newton *nw, const double *u, double uf)
 /* No step can cancel the part of f along the left null vector u of K: a
  * force drives the free motion v, or the start is a point where the
  * stiffness happens to vanish. */
-static lg_status driven_free_motion(const newton *nw, const double *u, const double *v,
-                                    double uf, lg_err *err)
+static lg_status driven_free_motion(const newton *nw, const double *f, const double *u,
+                                    const double *v, double uf, lg_err *err)
 {
     char comb[256];
     lg_linear_combination(nw->m, v, nw->n, comb, sizeof comb);
+    /* the generalized force along the combination as written (first entry 1) */
+    double vf = 0;
+    for (int k = 0; k < nw->n; k++) vf += v[k] * f[k];
+    int lead = leading_entry(v, nw->n);
     return lg_err_set(err, LG_ERR_NUMERIC,
                       "no static equilibrium: %s drives a free motion, %s (a generalized "
                       "force %.3g along it and no stiffness against it); if that motion "
                       "should be restrained, add a spring or a constraint, or if the "
                       "stiffness only vanishes at this start, try another (the `about` "
                       "option)",
-                      free_cause(nw, u, uf), comb, uf);
+                      free_cause(nw, u, uf), comb, lead >= 0 ? vf / v[lead] : uf);
 }
 
 /* The minimum-norm least-squares step K^+ f from the SVD of K (the free
@@ -189,7 +202,7 @@ static lg_status min_norm_step(newton *nw, const double *f, double *step, lg_err
     if (worst >= 0 && fabs(worst_uf) > nw->tol) {
         double *u = w->s + n; /* column `worst` of U, contiguous */
         for (int k = 0; k < n; k++) u[k] = w->U[k * n + worst];
-        return driven_free_motion(nw, u, w->VT + (size_t)worst * (size_t)n, worst_uf, err);
+        return driven_free_motion(nw, f, u, w->VT + (size_t)worst * (size_t)n, worst_uf, err);
     }
     return LG_OK;
 }
@@ -292,9 +305,7 @@ static lg_status free_directions(newton *nw, lg_linear *out, lg_err *err)
 void lg_linear_combination(const lg_model *m, const double *v, int n, char *buf, size_t size)
 {
     double big = lg_newton_max_abs(v, n);
-    int lead = -1;
-    for (int k = 0; k < n && lead < 0; k++)
-        if (fabs(v[k]) > 1e-9 * big) lead = k;
+    int lead = leading_entry(v, n);
     size_t used = 0;
     buf[0] = 0;
     if (lead < 0) return;

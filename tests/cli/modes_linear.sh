@@ -99,7 +99,7 @@ for start, th0, sign in (("th=0.05", 0.0, -1), ("th=3", pi, 1), ("th=-3", -pi, 1
         if sign < 0:
             c.check(label + ": the unstable root is real (oscillatory false)",
                     el[0].get("oscillatory") is False, repr(el[0]))
-            c.rel(label + ": its eigenvalue +sqrt((M+m) g/(M l))", el[0]["eigenvalue"][0],
+            c.rel(label + ": its eigenvalue +sqrt((M+m) g/(M l))", (el[0].get("eigenvalue") or [None])[0],
                   sqrt(w2), RTOL)
 
 # ---- free mass under gravity ----------------------------------------------
@@ -162,7 +162,7 @@ if j:
     for i, (md, w) in enumerate(zip(j["modes"], ws)):
         lab = "turntable mode %d" % (i + 1)
         c.rel(lab + ": omega", md["omega"], w, RTOL)
-        c.vec(lab + ": eigenvalue i omega", md["eigenvalue"], [0.0, w], RTOL)
+        c.vec(lab + ": eigenvalue i omega", md.get("eigenvalue"), [0.0, w], RTOL)
         c.check(lab + ": oscillatory", md.get("oscillatory") is True, repr(md))
         X, Y = 1.0, -1j * (a - tm * w * w) / (2 * tm * W * w)
         if abs(Y) > abs(X):
@@ -193,7 +193,7 @@ if j:
     c.check("overdamped: two modes", len(j["modes"]) == 2, repr(j["modes"]))
     for i, (md, lam) in enumerate(zip(j["modes"], roots)):
         lab = "overdamped root %d" % (i + 1)
-        c.vec(lab + ": eigenvalue (%g, 0)" % lam, md["eigenvalue"], [lam, 0.0], RTOL)
+        c.vec(lab + ": eigenvalue (%g, 0)" % lam, md.get("eigenvalue"), [lam, 0.0], RTOL)
         c.check(lab + ": oscillatory false", md.get("oscillatory") is False, repr(md))
         c.rel(lab + ": time constant -1/lambda", md.get("time_constant"), -1 / lam, RTOL)
 r = run(["modes", over])
