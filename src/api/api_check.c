@@ -31,6 +31,32 @@ static void check_forces(lg_strbuf *b, const lg_system *s)
     if (!any) lg_strbuf_puts(b, "  none\n");
 }
 
+/* The inputs, and a warning for one that no generalized force uses (its
+ * response would be zero). */
+static void check_inputs(lg_strbuf *b, const lg_system *s)
+{
+    const lg_model *m = s->model;
+    if (m->ninputs == 0) return;
+    lg_strbuf_printf(b, "inputs (%d):", m->ninputs);
+    for (int i = 0; i < m->ninputs; i++) {
+        const lg_param *p = &m->params[m->inputs[i]];
+        lg_strbuf_printf(b, "%s %s%s%s%s", i ? "," : "", p->name, p->unit ? " [" : "",
+                         p->unit ? p->unit : "", p->unit ? "]" : "");
+    }
+    lg_strbuf_puts(b, "\n");
+    for (int i = 0; i < m->ninputs; i++) {
+        const lg_param *p = &m->params[m->inputs[i]];
+        bool used = false;
+        for (int j = 0; j < m->ncoords && !used; j++)
+            used = lg_ex_contains(m->ar, s->eom->Q[j], p->sym);
+        if (!used)
+            lg_strbuf_printf(b,
+                             "%s:%d:%d: warning: input '%s' is used by no force: nothing "
+                             "responds to it (use it in force, load, torque or beam_load)\n",
+                             s->file, p->loc.line, p->loc.col, p->name);
+    }
+}
+
 lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
 {
     lg_status rc = lg_system_derive(s, err);
@@ -44,13 +70,15 @@ lg_status lg_system_write_check(lg_system *s, FILE *out, char **err)
         lg_strbuf_printf(
             &b, "%s %s%s%s%s", k ? "," : "", m->coords[k].name, m->coords[k].unit ? " [" : "",
             m->coords[k].unit ? m->coords[k].unit : "", m->coords[k].unit ? "]" : "");
-    lg_strbuf_printf(&b, "\nparameters (%d):", m->nparams);
-    for (int k = 0; k < m->nparams; k++) {
-        lg_strbuf_printf(&b, "%s %s = ", k ? "," : "", m->params[k].name);
+    lg_strbuf_printf(&b, "\nparameters (%d):", m->nparams - m->ninputs);
+    for (int k = 0, i = 0; k < m->nparams; k++) {
+        if (m->params[k].input) continue;
+        lg_strbuf_printf(&b, "%s %s = ", i++ ? "," : "", m->params[k].name);
         lg_print_double(m->params[k].value, &b);
         lg_api_units_param(s, k, &b);
     }
     lg_strbuf_puts(&b, "\n");
+    check_inputs(&b, s);
     lg_frame_write_list(m->frames, m->nframes, m->ar, &b);
     double *vals = lg_model_symbol_values(m);
     lg_body_write_list(m, vals, &b);

@@ -62,6 +62,8 @@ static const struct statement {
     {"init", lg_parse_init_stmt},
     {"output", lg_parse_output_stmt},
     {"constraint", lg_parse_constraint_stmt},
+    /* stmt_input.c */
+    {"input", lg_parse_input_stmt},
     /* stmt_frame.c */
     {"frame", lg_parse_frame_stmt},
     /* stmt_body.c */
@@ -155,6 +157,7 @@ static bool finish_model(parser *p)
         return lg_parse_error_at(p, &p->tok,
                                  "the model declares no coordinates (a `coord` or `beam` "
                                  "statement is needed)");
+    if (!stopped(p)) lg_parse_check_inputs(p);
     if (p->diags->errors > p->errors_before || stopped(p)) return false;
     lg_elab_at end = lg_parse_at_token(&p->tok);
     return lg_elab_assemble(&p->el, end) && lg_parse_aero_lags(p, end) &&

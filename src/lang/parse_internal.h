@@ -48,7 +48,8 @@ typedef enum name_kind {
     NAME_POINT,
     NAME_BEAM,
     NAME_FRAME,
-    NAME_BODY
+    NAME_BODY,
+    NAME_INPUT /* a param of value 0 (stmt_input.c) */
 } name_kind;
 
 typedef struct name_entry {
@@ -104,7 +105,7 @@ typedef struct parser {
     ex_list stack;  /* terms of the + and * runs being collected */
     lg_ex *qs, *vs; /* coordinate and velocity symbols, for der() */
     size_t capcoords, capparams, cappoints, capmasses, caploads, capinits, capbeams;
-    size_t capoutputs, capconstraints, capframes, capbodies, captorques;
+    size_t capoutputs, capconstraints, capframes, capbodies, captorques, capinputs;
     double *values;    /* symbol values while params are evaluated */
     size_t nvalues;    /* entries of values (new ones zeroed) */
     bool *initialized; /* [2*k + velocity]: an init was given */
@@ -201,6 +202,12 @@ bool lg_parse_load_stmt(parser *p, const lg_token *kw);
 bool lg_parse_init_stmt(parser *p, const lg_token *kw);
 bool lg_parse_output_stmt(parser *p, const lg_token *kw);
 bool lg_parse_constraint_stmt(parser *p, const lg_token *kw);
+
+/* stmt_input.c */
+bool lg_parse_input_stmt(parser *p, const lg_token *kw);
+/* After the whole model is read: no input in T, V, D, a point, a mass,
+ * gravity, a frame's angle or a constraint (each place reported). */
+bool lg_parse_check_inputs(parser *p);
 
 /* stmt_frame.c */
 bool lg_parse_frame_stmt(parser *p, const lg_token *kw);

@@ -80,6 +80,7 @@ const char *lg_parse_kind_article(name_kind k)
     case NAME_BEAM: return "a beam";
     case NAME_FRAME: return "a frame";
     case NAME_BODY: return "a body";
+    case NAME_INPUT: return "an input";
     }
     return "a name";
 }

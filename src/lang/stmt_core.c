@@ -60,7 +60,7 @@ static bool add_param(parser *p, const lg_token *name, lg_ex def, double si, dou
     int k = m->nparams++;
     lg_param *pa = &m->params[k];
     *pa = (lg_param){lg_parse_copy_token(p, name, ""), LG_EX_NONE, def, si, scale, unit, false,
-                     {name->line, name->col}};
+                     {name->line, name->col},          false};
     if (!pa->name) return false;
     pa->sym = lg_sym(p->ar, pa->name, LG_SYM_PARAM, k);
     if (!lg_parse_built(p, pa->sym, name) || !lg_parse_values_cover_symbols(p)) return false;

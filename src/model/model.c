@@ -29,6 +29,7 @@ void lg_model_free(lg_model *m)
     for (int i = 0; i < m->nframes; i++) lg_free(m->frames[i].name);
     for (int i = 0; i < m->nbodies; i++) lg_free(m->bodies[i].name);
     lg_free(m->bodies);
+    lg_free(m->inputs);
     lg_free(m->torques);
     lg_free(m->frames);
     lg_free(m->beams);
@@ -173,6 +174,13 @@ int lg_model_set_param(lg_model *m, const char *name, double value, lg_diags *di
         return -1;
     }
     lg_param *pk = &m->params[k];
+    if (pk->input) {
+        if (diags)
+            lg_diag_add(diags, LG_DIAG_ERROR, 0, 0, 1,
+                        "'%s' is an input, not a param: it is 0 unless a simulation drives it",
+                        name);
+        return -1;
+    }
     double si = value * pk->unit_scale;
     if (!isfinite(si)) {
         if (diags)

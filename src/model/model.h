@@ -46,6 +46,7 @@ typedef struct lg_param {
     char *unit;        /* unit text as written, or NULL */
     bool overridden;   /* set by --set: value no longer follows def */
     lg_loc loc;
+    bool input; /* an `input` (value 0, def 0): see lg_model.inputs */
 } lg_param;
 
 typedef struct lg_point {
@@ -191,6 +192,10 @@ typedef struct lg_model {
     int nbodies;
     lg_torque *torques;
     int ntorques;
+    int *inputs; /* "input NAME [UNIT]": params[inputs[i]] is input i (statement
+                    order), a symbol like a param's whose value is 0 unless a
+                    simulation drives it (an external force's amplitude u) */
+    int ninputs;
     struct lg_lifting *lifting; /* airfoils, torsion, lifting surfaces and the air
                                    (lifting.h), or NULL */
 
@@ -217,6 +222,13 @@ typedef struct lg_model {
 int lg_model_parse(const char *file, const char *text, size_t len, lg_diags *diags,
                    lg_model **out);
 void lg_model_free(lg_model *m);
+/* Parses a drive of an input (simulate --drive): an expression of t,
+ * numbers and the model's params, in the model language (lang/stmt_input.c),
+ * built into m's arena.  Returns as lg_model_parse: 0 and *out, or the
+ * number of errors (in diags, which the caller initializes with the
+ * drive's text), or LG_DIAG_NOMEM; *out is LG_EX_NONE on failure. */
+int lg_model_parse_drive(lg_model *m, const char *text, size_t len, lg_diags *diags,
+                         lg_ex *out);
 
 int lg_model_find_coord(const lg_model *m, const char *name);
 int lg_model_find_param(const lg_model *m, const char *name);
