@@ -370,6 +370,15 @@ LG_API lg_status lg_system_simulate(lg_system *s, const lg_sim_opts *o, lg_sim_r
 LG_API lg_status lg_system_write_column_units(lg_system *s, const lg_sim_opts *o, FILE *out,
                                               char **err);
 
+/** Drives input `name` (an `input` statement) in later simulations by
+ *  `expr`, an expression of t, numbers and the model's parameters in the
+ *  model language ("0.01*sin(2*pi*f*t)"), in the input's SI unit; `expr`
+ *  NULL makes it 0 again.  Other analyses (modes, statespace, response)
+ *  ignore drives.
+ *  @return ::LG_ERR_USAGE for a name that is not an input, ::LG_ERR_MODEL
+ *          for an expression that does not parse (messages located in it) */
+LG_API lg_status lg_system_drive(lg_system *s, const char *name, const char *expr, char **err);
+
 /* ---- code generation ------------------------------------------------------------------ */
 
 /** Options of lg_system_write_c(). */
@@ -556,6 +565,86 @@ LG_API lg_status lg_flutter_write(const lg_flutter *f, lg_format fmt, FILE *out,
 /** Writes the V-g and V-f diagrams as one SVG document. */
 LG_API lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FILE *out,
                                       char **err);
+
+/* ---- inputs, state space and frequency response ----------------------------------- */
+
+/** The number of `input` statements' inputs (each an external force's
+ *  amplitude u: 0 unless a simulation drives it). */
+LG_API int lg_system_ninputs(const lg_system *s);
+/** Input i's name (0 <= i < ninputs), owned by the system. */
+LG_API const char *lg_system_input_name(const lg_system *s, int i);
+
+/** The state-space form about the static equilibrium (from the init
+ *  values): x = (q, q'), x' = A x + B u, y = C x + D u for the `output`s. */
+typedef struct lg_statespace lg_statespace;
+/** Linearizes about the static equilibrium (lg_system_linearize()) and
+ *  forms A = [[0, I], [-M^-1 K, -M^-1 C]], B = [[0], [M^-1 dQ/du]] and, for
+ *  the outputs y (their deviations from the equilibrium values), C = [dy/dq,
+ *  dy/dq'] and D = dy/du, every derivative symbolic.  The result refers to
+ *  `s` for names: free it first.
+ *  @return ::LG_ERR_NUMERIC (no equilibrium, M not positive definite there) */
+LG_API lg_status lg_system_statespace(lg_system *s, lg_statespace **out, char **err);
+LG_API void lg_statespace_free(lg_statespace *ss);
+/** The number of states (2n), inputs and outputs. */
+LG_API int lg_statespace_nstates(const lg_statespace *ss);
+LG_API int lg_statespace_ninputs(const lg_statespace *ss);
+LG_API int lg_statespace_noutputs(const lg_statespace *ss);
+/** Which matrix lg_statespace_matrix() returns. */
+typedef enum lg_ss_matrix {
+    LG_SS_A, /**< nstates x nstates */
+    LG_SS_B, /**< nstates x ninputs */
+    LG_SS_C, /**< noutputs x nstates */
+    LG_SS_D  /**< noutputs x ninputs */
+} lg_ss_matrix;
+/** A matrix, row-major; NULL for a value outside ::lg_ss_matrix. */
+LG_API const double *lg_statespace_matrix(const lg_statespace *ss, lg_ss_matrix which);
+/** How lg_statespace_write() writes. */
+typedef enum lg_ss_format {
+    LG_SS_TEXT,  /**< the matrices as tables */
+    LG_SS_JSON,  /**< the contract's JSON */
+    LG_SS_OCTAVE /**< a MATLAB/Octave script assigning A, B (and C, D) */
+} lg_ss_format;
+LG_API lg_status lg_statespace_write(const lg_statespace *ss, lg_ss_format fmt, FILE *out,
+                                     char **err);
+
+/** Options of lg_system_response(). */
+typedef struct lg_response_opts {
+    const char *input;   /**< the input's name (required) */
+    double f0_hz, f1_hz; /**< the frequencies, 0 <= f0 <= f1 */
+    int nfreqs;          /**< >= 1 equally spaced frequencies from f0 to f1 (1: f0) */
+} lg_response_opts;
+/** The defaults: no input, 0 to 0 Hz, 1 frequency. */
+LG_API lg_response_opts lg_response_default_opts(void);
+/** The complex frequency response to one input about the static equilibrium. */
+typedef struct lg_response lg_response;
+/** X(i w) = (K - w^2 M + i w C)^-1 dQ/du for every coordinate and
+ *  Y = (Cq + i w Cv) X + Dy for every output, at each frequency, and the
+ *  peaks of |X_j| refined between grid frequencies.  The result refers to
+ *  `s` for names: free it first.
+ *  @return ::LG_ERR_USAGE (bad options, a name that is not an input),
+ *          ::LG_ERR_NUMERIC (no equilibrium; a frequency at an undamped
+ *          resonance, whose mode the message names) */
+LG_API lg_status lg_system_response(lg_system *s, const lg_response_opts *o,
+                                    lg_response **out, char **err);
+LG_API void lg_response_free(lg_response *r);
+LG_API int lg_response_nfreqs(const lg_response *r);
+/** The frequencies in Hz (nfreqs values). */
+LG_API const double *lg_response_frequencies(const lg_response *r);
+/** The response of quantity k (coordinates 0..n-1, then the outputs) at
+ *  frequency i, per unit input. */
+LG_API void lg_response_value(const lg_response *r, int k, int i, double *re, double *im);
+/** The refined peaks: their number, and peak p's quantity (a coordinate),
+ *  frequency in Hz and magnitude. */
+LG_API int lg_response_npeaks(const lg_response *r);
+LG_API void lg_response_peak(const lg_response *r, int p, int *k, double *freq_hz,
+                             double *magnitude);
+/** Writes the table (::LG_FORMAT_TEXT) or the contract's JSON (::LG_FORMAT_JSON). */
+LG_API lg_status lg_response_write(const lg_response *r, lg_format fmt, FILE *out, char **err);
+/** Writes CSV: frequency_hz, then per quantity NAME_mag and NAME_phase_deg. */
+LG_API lg_status lg_response_write_csv(const lg_response *r, FILE *out, char **err);
+/** Writes a Bode plot (magnitude in dB, phase in degrees) as an SVG document. */
+LG_API lg_status lg_response_write_svg(const lg_response *r, const char *title, FILE *out,
+                                       char **err);
 
 #ifdef __cplusplus
 }

@@ -148,6 +148,7 @@ void lg_system_free(lg_system *s)
     lg_eom_free(s->eom);
     lg_cons_free(s->cons);
     lg_outunits_free(s->units);
+    lg_free(s->drives);
     lg_model_free(s->model);
     lg_free(s->file);
     lg_free(s->text);

@@ -24,12 +24,16 @@ struct lg_system {
     char *text;                /* the model text (for diagnostics) */
     struct lg_outunits *units; /* the units of the outputs (outunits.h), made
                                   on first use; NULL until then */
+    lg_ex *drives;             /* per input: what drives it in a simulation
+                                  (lg_system_drive), LG_EX_NONE for 0; NULL when
+                                  none is driven */
 };
 
 /* Sets *err to a formatted message (when err is not NULL); returns st. */
 lg_status lg_api_fail(char **err, lg_status st, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 3, 4)))
+
 #endif
     ;
 /* "FILE: error: MSG" from an lg_err (base/error.h) with its code: how the
@@ -101,4 +105,23 @@ lg_status lg_api_constrained_modes(lg_system *s, const double *start, int nlowes
  * "constraint_jacobian" (nothing when cm->m is 0), and the table's lines. */
 void lg_api_cons_modes_json(const lg_constrained_result *cm, int n, lg_json *j);
 void lg_api_cons_modes_table(const lg_constrained_result *cm, lg_strbuf *b);
+
+/* ---- inputs, state space, frequency response (api_statespace.c) ---- */
+/* The linear input-output pieces about the static equilibrium from the
+ * init values: M q'' + C q' + K q = G u, y = Cq q + Cv q' + Dy u (the
+ * outputs' deviations from their values there). */
+typedef struct lg_api_linio {
+    int n, ni, ny;
+    double t0;
+    double *q0, *M, *C, *K; /* the linearization (mech/linear.h) */
+    double *G;              /* n*ni: dQ/du */
+    double *Cq, *Cv, *Dy;   /* ny*n, ny*n, ny*ni */
+    void *lin;              /* the lg_linear that owns q0, M, C, K */
+} lg_api_linio;
+lg_status lg_api_linio_build(lg_system *s, lg_api_linio *io, char **err);
+void lg_api_linio_free(lg_api_linio *io);
+/* The equations the simulation integrates: s->eom with every driven input
+ * replaced by its drive in f (*out a shallow copy of s->eom with its own f,
+ * *f_owned to lg_free after the run), or s->eom itself (*f_owned NULL). */
+lg_status lg_api_driven_eom(lg_system *s, lg_eom *out, lg_ex **f_owned, char **err);
 #endif

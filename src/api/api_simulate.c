@@ -102,11 +102,18 @@ static lg_status run(lg_system *s, const lg_sim_opts *o, lg_sim_row_fn row, void
     if (o->reactions && fw.m > 0 && !(fw.lambda = lg_calloc((size_t)fw.m, sizeof *fw.lambda)))
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     lg_err e = LG_ERR_INIT;
-    lg_status st;
+    lg_eom driven; /* the inputs replaced by their drives (api_statespace.c) */
+    lg_ex *f_owned = NULL;
+    lg_status st = lg_api_driven_eom(s, &driven, &f_owned, err);
+    if (st != LG_OK) {
+        lg_free(fw.lambda);
+        return st;
+    }
     if (fw.m > 0)
-        st = lg_simulate_dae_run(s->model, s->eom, s->cons, s->file, &eo, forward_row,
+        st = lg_simulate_dae_run(s->model, &driven, s->cons, s->file, &eo, forward_row,
                                  fw.lambda ? forward_reactions : NULL, &fw, &es, &e);
-    else st = lg_simulate_run(s->model, s->eom, s->file, &eo, forward_row, &fw, &es, &e);
+    else st = lg_simulate_run(s->model, &driven, s->file, &eo, forward_row, &fw, &es, &e);
+    lg_free(f_owned);
     lg_free(fw.lambda);
     copy_stats(&es, stats);
     return st == LG_OK ? LG_OK : lg_api_fail(err, st, "%s", e.msg);

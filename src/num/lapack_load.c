@@ -128,12 +128,19 @@ FORWARD(0, li, LAPACKE_dggev,
          double *alphar, double *alphai, double *beta, double *vl, li ldvl, double *vr,
          li ldvr),
         (ml, jobvl, jobvr, n, a, lda, b, ldb, alphar, alphai, beta, vl, ldvl, vr, ldvr))
+FORWARD(0, li, LAPACKE_zgecon,
+        (int ml, char norm, li n, const lcd *a, li lda, double anorm, double *rcond),
+        (ml, norm, n, a, lda, anorm, rcond))
+FORWARD(0, li, LAPACKE_zgesv, (int ml, li n, li nrhs, lcd *a, li lda, li *ipiv, lcd *b, li ldb),
+        (ml, n, nrhs, a, lda, ipiv, b, ldb))
 FORWARD(0, li, LAPACKE_zggev,
         (int ml, char jobvl, char jobvr, li n, lcd *a, li lda, lcd *b, li ldb, lcd *alpha,
          lcd *beta, lcd *vl, li ldvl, lcd *vr, li ldvr),
         (ml, jobvl, jobvr, n, a, lda, b, ldb, alpha, beta, vl, ldvl, vr, ldvr))
 FORWARD(0, double, LAPACKE_dlamch, (char cmach), (cmach))
 FORWARD(0, double, LAPACKE_dlange, (int ml, char norm, li m, li n, const double *a, li lda),
+        (ml, norm, m, n, a, lda))
+FORWARD(0, double, LAPACKE_zlange, (int ml, char norm, li m, li n, const lcd *a, li lda),
         (ml, norm, m, n, a, lda))
 FORWARD(0, li, LAPACKE_dpotrf_work, (int ml, char uplo, li n, double *a, li lda),
         (ml, uplo, n, a, lda))
