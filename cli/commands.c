@@ -46,6 +46,7 @@ static const cli_option simulate_options[] = {
     {"--jit", NULL, "compile the right-hand side with the system's C compiler"},
     {"--reactions", NULL, "add the Lagrange multipliers of the constraints"},
     {"--outputs", NULL, "add a column per `output NAME = EXPR` statement"},
+    {"--drive", "NAME=EXPR", "drive input NAME by EXPR of t, numbers, params (repeatable)"},
     SET_OPTION,
     END_OPTIONS};
 
@@ -66,6 +67,21 @@ static const cli_option flutter_options[] = {
     {"--speed-unit", "UNIT", "the unit of the speeds in and out (default m/s)"},
     {"--json", NULL, "JSON instead of the table"},
     {"--plot", "FILE.svg", "the V-g and V-f diagrams as SVG"},
+    SET_OPTION,
+    END_OPTIONS};
+
+static const cli_option statespace_options[] = {
+    {"--json", NULL, "the contract's JSON instead of the tables"},
+    {"--octave", "FILE.m", "write A, B (C, D) as a MATLAB/Octave script"},
+    SET_OPTION,
+    END_OPTIONS};
+
+static const cli_option response_options[] = {
+    {"--input", "NAME", "the input driven (required)"},
+    {"--freqs", "F0:F1:N", "N equally spaced frequencies from F0 to F1 Hz (required)"},
+    {"--json", NULL, "the contract's JSON instead of the table"},
+    {"--csv", "FILE", "magnitude and phase per coordinate and output as CSV"},
+    {"--plot", "FILE.svg", "a Bode plot (magnitude in dB, phase) as SVG"},
     SET_OPTION,
     END_OPTIONS};
 
@@ -118,6 +134,8 @@ static const cli_command commands[] = {
      "  --jit                      compile the right-hand side with the system's C\n"
      "                             compiler (cc on PATH) and run it natively; without\n"
      "                             a compiler, a note on stderr and the usual tape\n"
+     "  --drive NAME=EXPR          drive the input NAME by EXPR, an expression of t,\n"
+     "                             numbers and params (repeatable; else inputs are 0)\n"
      "  --set NAME=VALUE           override a parameter (repeatable)\n",
      simulate_options},
     {"check", cli_cmd_check, "  lagrange check    MODEL [--set NAME=VALUE]...\n",
@@ -161,6 +179,32 @@ static const cli_command commands[] = {
      "  --plot FILE.svg            the V-g and V-f diagrams as SVG\n"
      "  --set NAME=VALUE           override a parameter (repeatable)\n",
      flutter_options},
+    {"statespace", cli_cmd_statespace,
+     "  lagrange statespace MODEL [--json] [--octave FILE.m] [--set NAME=VALUE]...\n",
+     "lagrange statespace MODEL [options]\n"
+     "  The state-space form about the static equilibrium (Newton from the init\n"
+     "  values): x = (q, q'), x' = A x + B u with A = [[0, I], [-M^-1 K, -M^-1 C]]\n"
+     "  and B = [[0], [M^-1 dQ/du]] for the model's inputs u, and y = C x + D u for\n"
+     "  its outputs.\n"
+     "  --json                     the contract's JSON instead of the tables\n"
+     "  --octave FILE.m            write A, B (and C, D) as a MATLAB/Octave script\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     statespace_options},
+    {"response", cli_cmd_response,
+     "  lagrange response MODEL --input NAME --freqs F0:F1:N [--json] [--csv FILE]\n"
+     "                          [--plot FILE.svg] [--set NAME=VALUE]...\n",
+     "lagrange response MODEL --input NAME --freqs F0:F1:N [options]\n"
+     "  The complex frequency response q(i w)/u = (K - w^2 M + i w C)^-1 dQ/du of\n"
+     "  every coordinate and output to the input NAME about the static\n"
+     "  equilibrium, at N equally spaced frequencies from F0 to F1 Hz, with the\n"
+     "  peaks refined between them.\n"
+     "  --input NAME               the input (an `input` statement; required)\n"
+     "  --freqs F0:F1:N            0 <= F0 <= F1 in Hz, N >= 1 (required)\n"
+     "  --json                     the contract's JSON instead of the table\n"
+     "  --csv FILE                 magnitude and phase (degrees) as CSV\n"
+     "  --plot FILE.svg            a Bode plot (magnitude in dB, phase) as SVG\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     response_options},
 };
 
 #define NCOMMANDS (sizeof commands / sizeof commands[0])

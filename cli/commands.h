@@ -37,4 +37,6 @@ int cli_cmd_simulate(const cli_args *a);
 int cli_cmd_check(const cli_args *a);
 int cli_cmd_codegen(const cli_args *a);
 int cli_cmd_flutter(const cli_args *a);
+int cli_cmd_statespace(const cli_args *a); /* statespace.c */
+int cli_cmd_response(const cli_args *a);   /* response.c */
 #endif

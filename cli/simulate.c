@@ -223,6 +223,28 @@ static int output_columns(const cli_args *a, lg_system *s, writer *w)
     return 0;
 }
 
+/* --drive NAME=EXPR (repeatable): the input NAME follows EXPR, a function
+ * of t, numbers and params, in the model language. */
+static int apply_drives(const cli_args *a, lg_system *s)
+{
+    for (int i = 0; i < a->nopts; i++) {
+        if (strcmp(a->opts[i].key, "--drive") != 0) continue;
+        const char *kv = a->opts[i].value;
+        const char *eq = kv ? strchr(kv, '=') : NULL;
+        if (!eq || eq == kv || !eq[1])
+            return cli_fail(LG_ERR_USAGE, "--drive expects NAME=EXPR, got '%s'", kv ? kv : "");
+        char name[256];
+        snprintf(name, sizeof name, "%.*s", (int)(eq - kv), kv);
+        char *err = NULL;
+        lg_status st = lg_system_drive(s, name, eq + 1, &err);
+        if (st != LG_OK) {
+            fprintf(stderr, "error: --drive %s:\n", kv);
+            return cli_report(st == LG_ERR_MODEL ? LG_ERR_USAGE : st, err);
+        }
+    }
+    return 0;
+}
+
 int cli_cmd_simulate(const cli_args *a)
 {
     int rc = cli_check_known(a);
@@ -231,6 +253,10 @@ int cli_cmd_simulate(const cli_args *a)
     if (rc) return rc;
     lg_system *s;
     if ((rc = cli_load(a, &s)) != 0) return rc;
+    if ((rc = apply_drives(a, s)) != 0) {
+        lg_system_free(s);
+        return rc;
+    }
     writer w = {s,
                 stdout,
                 lg_system_ncoords(s),

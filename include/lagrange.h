@@ -624,8 +624,8 @@ typedef struct lg_response lg_response;
  *  @return ::LG_ERR_USAGE (bad options, a name that is not an input),
  *          ::LG_ERR_NUMERIC (no equilibrium; a frequency at an undamped
  *          resonance, whose mode the message names) */
-LG_API lg_status lg_system_response(lg_system *s, const lg_response_opts *o,
-                                    lg_response **out, char **err);
+LG_API lg_status lg_system_response(lg_system *s, const lg_response_opts *o, lg_response **out,
+                                    char **err);
 LG_API void lg_response_free(lg_response *r);
 LG_API int lg_response_nfreqs(const lg_response *r);
 /** The frequencies in Hz (nfreqs values). */

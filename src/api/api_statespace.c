@@ -60,9 +60,9 @@ lg_status lg_system_drive(lg_system *s, const char *name, const char *expr, char
         int k = lg_model_find_param(m, name);
         return lg_api_fail(err, LG_ERR_USAGE, "%s: error: '%s' is %s, not an input", s->file,
                            name,
-                           k >= 0 ? "a param" : lg_model_find_coord(m, name) >= 0
-                                                    ? "a coordinate"
-                                                    : "not a name of the model");
+                           k >= 0                              ? "a param"
+                           : lg_model_find_coord(m, name) >= 0 ? "a coordinate"
+                                                               : "not a name of the model");
     }
     if (!s->drives && !(s->drives = lg_calloc((size_t)m->ninputs, sizeof *s->drives)))
         return lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
@@ -104,7 +104,8 @@ lg_status lg_api_driven_eom(lg_system *s, lg_eom *out, lg_ex **f_owned, char **e
             from[i] = m->params[m->inputs[i]].sym;
             to[i] = s->drives[i] ? s->drives[i] : lg_ex_int(m->ar, 0);
         }
-        for (int j = 0; j < n; j++) f[j] = lg_ex_subst(m->ar, s->eom->f[j], (size_t)ni, from, to);
+        for (int j = 0; j < n; j++)
+            f[j] = lg_ex_subst(m->ar, s->eom->f[j], (size_t)ni, from, to);
         lg_ex_status es = lg_ex_error(m->ar);
         if (es != LG_EX_OK) {
             lg_ex_clear_error(m->ar);
@@ -466,8 +467,9 @@ static void write_octave(const lg_statespace *ss, lg_strbuf *b)
     const lg_model *m = ss->s->model;
     int ns = 2 * ss->n;
     char buf[300];
-    lg_strbuf_printf(b, "%% state space of %s about its static equilibrium (lagrange "
-                        "statespace)\n%% x' = A x + B u, y = C x + D u\n%% states:",
+    lg_strbuf_printf(b,
+                     "%% state space of %s about its static equilibrium (lagrange "
+                     "statespace)\n%% x' = A x + B u, y = C x + D u\n%% states:",
                      ss->s->file);
     for (int k = 0; k < ns; k++) {
         state_name(ss, k, buf, sizeof buf);

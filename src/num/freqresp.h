@@ -21,7 +21,7 @@
  * an undamped resonance (100 n eps: the rounding of omega^2 alone leaves
  * rcond near n eps there, while a damping ratio of 1e-10 leaves about
  * 1e-10). */
-#define LG_FRF_SINGULAR_RCOND(n) (100.0 * (n) * 2.220446049250313e-16)
+#define LG_FRF_SINGULAR_RCOND(n) (100.0 * (n)*2.220446049250313e-16)
 
 typedef struct lg_frf {
     int n;

@@ -131,7 +131,8 @@ FORWARD(0, li, LAPACKE_dggev,
 FORWARD(0, li, LAPACKE_zgecon,
         (int ml, char norm, li n, const lcd *a, li lda, double anorm, double *rcond),
         (ml, norm, n, a, lda, anorm, rcond))
-FORWARD(0, li, LAPACKE_zgesv, (int ml, li n, li nrhs, lcd *a, li lda, li *ipiv, lcd *b, li ldb),
+FORWARD(0, li, LAPACKE_zgesv,
+        (int ml, li n, li nrhs, lcd *a, li lda, li *ipiv, lcd *b, li ldb),
         (ml, n, nrhs, a, lda, ipiv, b, ldb))
 FORWARD(0, li, LAPACKE_zggev,
         (int ml, char jobvl, char jobvr, li n, lcd *a, li lda, lcd *b, li ldb, lcd *alpha,
