@@ -63,7 +63,7 @@ static lg_status check_opts(const lg_system *s, const lg_response_opts *o, int *
     if (*input < 0) {
         const char *what = lg_model_find_param(m, o->input) >= 0   ? "a param"
                            : lg_model_find_coord(m, o->input) >= 0 ? "a coordinate"
-                                                                    : NULL;
+                                                                   : NULL;
         if (what)
             return lg_api_fail(err, LG_ERR_USAGE,
                                "%s: error: '%s' is %s, not an input (declare it with `input "
@@ -159,9 +159,10 @@ static lg_status add_peak(lg_response *r, int k, double w, double mag, char **er
 static lg_status refine(lg_response *r, const lg_api_linio *io, lg_frf *f, const double *g,
                         int k, double lo, double hi, char **err)
 {
+    (void)io;
     double wp, mag;
     if (lg_frf_refine_peak(f, g, k, lo, hi, &wp, &mag) != LG_OK)
-        return at_resonance(r->s, io, 0.5 * (lo + hi) / (2 * LG_PI), err);
+        return add_peak(r, k, wp, INFINITY, err); /* an undamped resonance in between */
     if (wp - lo <= 1e-9 * hi || hi - wp <= 1e-9 * hi) return LG_OK;
     return add_peak(r, k, wp, mag, err);
 }
@@ -192,7 +193,8 @@ static lg_status find_peaks(lg_response *r, const lg_api_linio *io, lg_frf *f, c
         const lg_eig_mode *md = &eig.modes[m];
         double w = fabs(md->eig_im != 0 ? md->eig_im : md->omega);
         double half = w * (4 * md->damping_ratio + 1e-3); /* the peak lies within ~zeta w */
-        if (md->unstable || md->rigid || w <= w0 || w >= w1) continue;
+        if (md->unstable || md->rigid || md->damping_ratio <= 0 || w <= w0 || w >= w1)
+            continue;
         for (int k = 0; st == LG_OK && k < r->n; k++)
             st = refine(r, io, f, g, k, fmax(w - half, w0), fmin(w + half, w1), err);
     }
@@ -241,8 +243,9 @@ lg_status lg_system_response(lg_system *s, const lg_response_opts *o, lg_respons
     if (!r || !r->freqs || !r->z) st = lg_api_fail(err, LG_ERR_NOMEM, "out of memory");
     else {
         for (int i = 0; i < o->nfreqs; i++)
-            r->freqs[i] = o->nfreqs == 1 ? o->f0_hz
-                                         : o->f0_hz + (o->f1_hz - o->f0_hz) * i / (o->nfreqs - 1);
+            r->freqs[i] = o->nfreqs == 1
+                              ? o->f0_hz
+                              : o->f0_hz + (o->f1_hz - o->f0_hz) * i / (o->nfreqs - 1);
         st = compute(r, &io, err);
     }
     lg_api_linio_free(&io);
@@ -350,14 +353,20 @@ static void write_peaks(const lg_response *r, lg_strbuf *b)
     }
     lg_strbuf_puts(b, "peaks (refined between the frequencies):\n");
     for (int p = 0; p < r->npeaks; p++)
-        lg_strbuf_printf(b, "  %-12s %.10g Hz   |X| = %.9g\n", quantity_name(r, r->peaks[p].k),
-                         r->peaks[p].freq_hz, r->peaks[p].mag);
+        if (isfinite(r->peaks[p].mag))
+            lg_strbuf_printf(b, "  %-12s %.10g Hz   |X| = %.9g\n",
+                             quantity_name(r, r->peaks[p].k), r->peaks[p].freq_hz,
+                             r->peaks[p].mag);
+        else
+            lg_strbuf_printf(b, "  %-12s %.10g Hz   |X| infinite (an undamped resonance)\n",
+                             quantity_name(r, r->peaks[p].k), r->peaks[p].freq_hz);
 }
 
 static void write_text(const lg_response *r, lg_strbuf *b)
 {
-    lg_strbuf_printf(b, "frequency response to %s about the static equilibrium "
-                        "(magnitude per unit input, phase in degrees)\n%-14s",
+    lg_strbuf_printf(b,
+                     "frequency response to %s about the static equilibrium "
+                     "(magnitude per unit input, phase in degrees)\n%-14s",
                      input_name(r), "freq [Hz]");
     for (int k = 0; k < r->n + r->ny; k++) {
         char head[300];
@@ -411,8 +420,7 @@ lg_status lg_response_write_csv(const lg_response *r, FILE *out, char **err)
 
 /* The Bode plot: a magnitude panel (dB) over a phase panel (degrees),
  * one curve per coordinate and output. */
-lg_status lg_response_write_svg(const lg_response *r, const char *title, FILE *out,
-                                char **err)
+lg_status lg_response_write_svg(const lg_response *r, const char *title, FILE *out, char **err)
 {
     int nq = r->n + r->ny;
     size_t nf = (size_t)r->nf, cells = nf * (size_t)nq;
@@ -433,8 +441,8 @@ lg_status lg_response_write_svg(const lg_response *r, const char *title, FILE *o
             ph[(size_t)k * nf + i] = phase_deg(z);
         }
         curves[k] = (lg_svg_curve){quantity_name(r, k), r->nf, r->freqs, db + (size_t)k * nf};
-        curves[nq + k] = (lg_svg_curve){quantity_name(r, k), r->nf, r->freqs,
-                                        ph + (size_t)k * nf};
+        curves[nq + k] =
+            (lg_svg_curve){quantity_name(r, k), r->nf, r->freqs, ph + (size_t)k * nf};
     }
     char head[300];
     snprintf(head, sizeof head, "magnitude per unit %s [dB]", input_name(r));

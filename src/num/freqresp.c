@@ -42,11 +42,13 @@ lg_status lg_frf_solve(lg_frf *f, double w, const double *g, double complex *x, 
     return info == 0 && rc > LG_FRF_SINGULAR_RCOND(n) ? LG_OK : LG_ERR_NUMERIC;
 }
 
+/* |x_j(w)|; on a singular solve *w_peak is w (where the search stopped). */
 static lg_status magnitude(lg_frf *f, const double *g, int j, double w, double complex *x,
-                           double *mag)
+                           double *mag, double *w_peak)
 {
     lg_status st = lg_frf_solve(f, w, g, x, NULL);
     *mag = st == LG_OK ? cabs(x[j]) : INFINITY;
+    if (st != LG_OK) *w_peak = w;
     return st;
 }
 
@@ -57,26 +59,26 @@ lg_status lg_frf_refine_peak(lg_frf *f, const double *g, int j, double lo, doubl
     double complex *x = lg_malloc((size_t)f->n * sizeof *x);
     if (!x) return LG_ERR_NOMEM;
     double a = lo, b = hi, c = b - r * (b - a), d = a + r * (b - a), fc, fd;
-    lg_status st = magnitude(f, g, j, c, x, &fc);
-    if (st == LG_OK) st = magnitude(f, g, j, d, x, &fd);
+    lg_status st = magnitude(f, g, j, c, x, &fc, w_peak);
+    if (st == LG_OK) st = magnitude(f, g, j, d, x, &fd, w_peak);
     while (st == LG_OK && b - a > 1e-12 * b) {
         if (fc > fd) {
             b = d;
             d = c;
             fd = fc;
             c = b - r * (b - a);
-            st = magnitude(f, g, j, c, x, &fc);
+            st = magnitude(f, g, j, c, x, &fc, w_peak);
         } else {
             a = c;
             c = d;
             fc = fd;
             d = a + r * (b - a);
-            st = magnitude(f, g, j, d, x, &fd);
+            st = magnitude(f, g, j, d, x, &fd, w_peak);
         }
     }
     if (st == LG_OK) {
         *w_peak = 0.5 * (a + b);
-        st = magnitude(f, g, j, *w_peak, x, mag_peak);
+        st = magnitude(f, g, j, *w_peak, x, mag_peak, w_peak);
     }
     lg_free(x);
     return st;

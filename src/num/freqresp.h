@@ -42,7 +42,8 @@ lg_status lg_frf_solve(lg_frf *f, double w, const double *g, double complex *x, 
 
 /* The maximum of |x_j(w)| on [lo, hi] (a peak bracketed by grid points) by
  * golden-section search to a relative width of 1e-12: *w_peak and
- * *mag_peak.  LG_ERR_NUMERIC when a solve in the bracket is singular. */
+ * *mag_peak.  LG_ERR_NUMERIC when a solve in the bracket is singular (an
+ * undamped resonance: *w_peak is then where). */
 lg_status lg_frf_refine_peak(lg_frf *f, const double *g, int j, double lo, double hi,
                              double *w_peak, double *mag_peak);
 #endif
