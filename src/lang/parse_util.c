@@ -81,6 +81,7 @@ const char *lg_parse_kind_article(name_kind k)
     case NAME_FRAME: return "a frame";
     case NAME_BODY: return "a body";
     case NAME_REFUSED: return "a declaration refused above";
+    case NAME_INPUT: return "an input";
     }
     return "a name";
 }
