@@ -50,7 +50,7 @@ typedef enum name_kind {
     NAME_FRAME,
     NAME_BODY,
     NAME_REFUSED, /* a declaration that failed after its name (refuse_name) */
-    NAME_INPUT /* a param of value 0 (stmt_input.c) */
+    NAME_INPUT    /* a param of value 0 (stmt_input.c) */
 } name_kind;
 
 typedef struct name_entry {
