@@ -42,11 +42,12 @@ static size_t slot_T(const build *b) { return slot_Q(b, b->n); }
  * its parent's (a DAG of linear size whose tree doubles per rotation):
  * multiplying that out is exponential in the chain's length (3.3 s and
  * 130 MB for a 4-link 3-D chain of rods without a bound).  Every model of
- * examples/ derives byte-identically with any bound from 200 up (100
+ * examples/ derives byte-identically with any bound from 200 up (120
  * leaves the spherical pendulum's and the spinning hoop's sin^2 + cos^2
- * unfolded); `modes` of a 10-link chain takes 4.75 s at 2000, 2.66 s at
- * 500, 2.48 s at 200: 500 keeps a margin above the examples. */
-#define DOT_EXPAND_BUDGET 500
+ * unfolded).  Measured on the 3-link chain of rods (callgrind, derive to
+ * text): 123 M instructions at 500, 31 M at 200, and the printed
+ * equations' operations 11397 at 500, 10045 at 200 (SymPy's 79130). */
+#define DOT_EXPAND_BUDGET 200
 
 static lg_ex plain_dot(lg_arena *a, const lg_vec *x, const lg_vec *y)
 {
