@@ -69,6 +69,13 @@ static const cli_option flutter_options[] = {
     SET_OPTION,
     END_OPTIONS};
 
+static const cli_option report_options[] = {
+    {"-o", "FILE.html", "write the report to FILE.html (required)"},
+    {"--t-end", "T", "the time response's final time (default 5)"},
+    {"--speeds", "U0:U1:N", "lifting surfaces: the flutter sweep's speeds"},
+    SET_OPTION,
+    END_OPTIONS};
+
 static const cli_command commands[] = {
     {"derive", cli_cmd_derive,
      "  lagrange derive   MODEL [--format text|latex|json] [--at NAME=VALUE,...] [--set "
@@ -161,6 +168,21 @@ static const cli_command commands[] = {
      "  --plot FILE.svg            the V-g and V-f diagrams as SVG\n"
      "  --set NAME=VALUE           override a parameter (repeatable)\n",
      flutter_options},
+    {"report", cli_cmd_report,
+     "  lagrange report   MODEL -o FILE.html [--t-end T] [--speeds U0:U1:N] [--set "
+     "NAME=VALUE]...\n",
+     "lagrange report MODEL -o FILE.html [options]\n"
+     "  Writes one self-contained HTML page (it works offline, from a file:// URL):\n"
+     "  the model, check's summary, the equations typeset (KaTeX, inlined), the\n"
+     "  modes with their shapes drawn, the time response plotted, the mechanism\n"
+     "  animated (models with points), and V-g/V-f diagrams with --speeds.  Needs\n"
+     "  Debian's libjs-katex and fonts-katex (or LAGRANGE_KATEX_DIR).\n"
+     "  -o FILE.html               the report (whole or not at all; required)\n"
+     "  --t-end T                  the time response's final time (default 5)\n"
+     "  --speeds U0:U1:N           lifting surfaces: N speeds from U0 to U1 (m/s)\n"
+     "                             for the flutter diagrams\n"
+     "  --set NAME=VALUE           override a parameter (repeatable)\n",
+     report_options},
 };
 
 #define NCOMMANDS (sizeof commands / sizeof commands[0])

@@ -141,6 +141,10 @@ LG_API void lg_system_free(lg_system *s);
  *          non-finite (the system is then unchanged) */
 LG_API lg_status lg_system_set_param(lg_system *s, const char *name, double value, char **err);
 
+/** The model text as loaded (NUL-terminated), owned by the system (added
+ *  in 0.3.0). */
+LG_API const char *lg_system_source(const lg_system *s);
+
 /** The number of generalized coordinates n (>= 1). */
 LG_API int lg_system_ncoords(const lg_system *s);
 /** Coordinate k's name (0 <= k < n), owned by the system. */
@@ -452,6 +456,29 @@ LG_API lg_status lg_outputs_eval(lg_outputs *o, lg_state st, double *values, cha
 /** Frees an evaluator (NULL is ignored). */
 LG_API void lg_outputs_free(lg_outputs *o);
 
+/* ---- points: the mechanism's geometry (added in 0.3.0) ---------------------------- */
+
+/** The number of `point` statements (bodies' points included). */
+LG_API int lg_system_npoints(const lg_system *s);
+/** Point k's name (0 <= k < npoints), owned by the system. */
+LG_API const char *lg_system_point_name(const lg_system *s, int k);
+/** 3 when some point of the model is a 3-D vector, else 2 (also without
+ *  points). */
+LG_API int lg_system_dimension(const lg_system *s);
+
+/** A compiled evaluator of the points' positions (for one thread at a time). */
+typedef struct lg_points lg_points;
+/** Compiles the positions r(q, t) of every point with the parameters'
+ *  current values (make a new one after lg_system_set_param()).  Valid
+ *  while `s` lives. */
+LG_API lg_status lg_points_new(lg_system *s, lg_points **out, char **err);
+/** The positions at a state, into xyz[0 .. 3*npoints): x, y, z of point 0,
+ *  then point 1, ... in SI units (z = 0 for a 2-D point).
+ *  @return ::LG_ERR_NUMERIC, naming the point, when a value is not finite */
+LG_API lg_status lg_points_eval(lg_points *p, lg_state st, double *xyz, char **err);
+/** Frees an evaluator (NULL is ignored). */
+LG_API void lg_points_free(lg_points *p);
+
 /* ---- constraint equations and their forces (docs/constraints.md) ------------------ */
 
 /** The number m of `constraint` statements; constraint k (0 <= k < m) has
@@ -556,6 +583,40 @@ LG_API lg_status lg_flutter_write(const lg_flutter *f, lg_format fmt, FILE *out,
 /** Writes the V-g and V-f diagrams as one SVG document. */
 LG_API lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FILE *out,
                                       char **err);
+
+/* ---- the HTML report (added in 0.3.0) ---------------------------------------------- */
+
+/** Options of lg_system_write_report(); make them with lg_report_default_opts(). */
+typedef struct lg_report_opts {
+    const char *title;       /**< the model file as the user wrote it (the page's
+                                  title and the figures'); NULL: "model" */
+    double t_end;            /**< the time response's final time, > 0 (default 5) */
+    int nspeeds;             /**< >= 2: the flutter sweep of a model with lifting
+                                  surfaces, from speed_min to speed_max (m/s); 0: none */
+    double speed_min, speed_max;
+    const char *katex_js;    /**< the text of KaTeX's katex.min.js (required: the
+                                  equations are typeset in the page by it) */
+    const char *katex_css;   /**< KaTeX's CSS with its fonts inlined as data: URLs
+                                  (required) */
+} lg_report_opts;
+
+/** The defaults: no title, t_end 5, no flutter, no KaTeX (to be set). */
+LG_API lg_report_opts lg_report_default_opts(void);
+
+/** Writes one self-contained HTML page (no network at view time): the model
+ *  text, the check summary, the equations (one typeset element per
+ *  coordinate, class "lg-eq"), the modes table with each mode's shape drawn
+ *  (beams as curves; points as the mechanism displaced, animated), the time
+ *  response to o->t_end (coordinates, energies, outputs), the V-g/V-f
+ *  diagrams when o->nspeeds is set and the model has lifting surfaces, and
+ *  for a model with points an animation of the mechanism (play/pause, a time
+ *  slider) with its positions precomputed.  Every figure is a
+ *  `<figure class="lg-fig">`.  A part that fails (no equilibrium, a failed
+ *  integration) shows its message in its place; the page is still written.
+ *  Nothing is written on failure.
+ *  @return ::LG_ERR_USAGE for bad options, ::LG_ERR_MODEL (units), ::LG_ERR_IO */
+LG_API lg_status lg_system_write_report(lg_system *s, const lg_report_opts *o, FILE *out,
+                                        char **err);
 
 #ifdef __cplusplus
 }

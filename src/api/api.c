@@ -176,6 +176,7 @@ lg_status lg_system_set_param(lg_system *s, const char *name, double value, char
     return st;
 }
 
+const char *lg_system_source(const lg_system *s) { return s->text; }
 int lg_system_ncoords(const lg_system *s) { return s->model->ncoords; }
 const char *lg_system_coord_name(const lg_system *s, int k)
 {

@@ -1,0 +1,82 @@
+/* htmlreport.c - `lagrange report MODEL -o FILE.html [--t-end T]
+ * [--speeds U0:U1:N] [--set NAME=VALUE]...`: the model's self-contained
+ * HTML report (lg_system_write_report), KaTeX read from Debian's packages
+ * (katex.h), FILE written whole or not at all (outfile.h).  (report.c is
+ * the program's error reporting, hence the name.) */
+#include "commands.h"
+#include "katex.h"
+#include "load.h"
+#include "outfile.h"
+#include "report.h"
+
+#include <stdio.h>
+#include <string.h>
+
+#define DEFAULT_T_END 5.0
+
+/* "U0:U1:N" with 0 < U0 < U1 and N a whole number >= 2 (as flutter's). */
+static int parse_speeds(const char *text, lg_report_opts *o)
+{
+    char buf[256];
+    double n = 0;
+    if (strlen(text) < sizeof buf) {
+        strcpy(buf, text);
+        char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+        if (c1 && c2) {
+            *c1 = *c2 = '\0';
+            if (cli_parse_double(buf, &o->speed_min) &&
+                cli_parse_double(c1 + 1, &o->speed_max) && cli_parse_double(c2 + 1, &n) &&
+                n == (double)(int)n && n >= 2 && n <= 100000 && o->speed_min > 0 &&
+                o->speed_max > o->speed_min) {
+                o->nspeeds = (int)n;
+                return 0;
+            }
+        }
+    }
+    return cli_fail(LG_ERR_USAGE,
+                    "--speeds expects U0:U1:N with 0 < U0 < U1 and a whole N "
+                    "from 2 to 100000, got '%s'",
+                    text);
+}
+
+static int parse_options(const cli_args *a, lg_report_opts *o)
+{
+    int rc = cli_check_known(a);
+    if (rc) return rc;
+    *o = lg_report_default_opts();
+    o->title = a->model;
+    const char *out = cli_opt(a, "-o");
+    if (!out || !*out) return cli_fail(LG_ERR_USAGE, "report needs -o FILE.html (see --help)");
+    o->t_end = DEFAULT_T_END;
+    const char *t = cli_opt(a, "--t-end");
+    if (t && (!cli_parse_double(t, &o->t_end) || !(o->t_end > 0)))
+        return cli_fail(LG_ERR_USAGE, "--t-end must be a number > 0, got '%s'", t);
+    const char *speeds = cli_opt(a, "--speeds");
+    return speeds ? parse_speeds(speeds, o) : 0;
+}
+
+int cli_cmd_report(const cli_args *a)
+{
+    lg_report_opts o;
+    int rc = parse_options(a, &o);
+    if (rc) return rc;
+    cli_katex k;
+    if ((rc = cli_katex_load(&k)) != 0) return rc;
+    o.katex_js = k.js;
+    o.katex_css = k.css;
+    lg_system *s;
+    if ((rc = cli_load(a, &s)) != 0) {
+        cli_katex_free(&k);
+        return rc;
+    }
+    cli_outfile out;
+    rc = cli_outfile_open(&out, cli_opt(a, "-o"));
+    if (rc == 0) {
+        char *err = NULL;
+        lg_status st = lg_system_write_report(s, &o, out.f, &err);
+        rc = cli_report(cli_outfile_close(&out, st, false), err);
+    }
+    lg_system_free(s);
+    cli_katex_free(&k);
+    return rc;
+}
