@@ -74,7 +74,8 @@ static void put_base64(text *t, const unsigned char *in, size_t n)
         if (i + 1 < n) v |= (unsigned)in[i + 1] << 8;
         if (i + 2 < n) v |= in[i + 2];
         char out[4] = {digits[v >> 18 & 63], digits[v >> 12 & 63],
-                       i + 1 < n ? digits[v >> 6 & 63] : '=', i + 2 < n ? digits[v & 63] : '='};
+                       i + 1 < n ? digits[v >> 6 & 63] : '=',
+                       i + 2 < n ? digits[v & 63] : '='};
         put(t, out, 4);
     }
 }

@@ -588,16 +588,16 @@ LG_API lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FI
 
 /** Options of lg_system_write_report(); make them with lg_report_default_opts(). */
 typedef struct lg_report_opts {
-    const char *title;       /**< the model file as the user wrote it (the page's
-                                  title and the figures'); NULL: "model" */
-    double t_end;            /**< the time response's final time, > 0 (default 5) */
-    int nspeeds;             /**< >= 2: the flutter sweep of a model with lifting
-                                  surfaces, from speed_min to speed_max (m/s); 0: none */
+    const char *title; /**< the model file as the user wrote it (the page's
+                            title and the figures'); NULL: "model" */
+    double t_end;      /**< the time response's final time, > 0 (default 5) */
+    int nspeeds;       /**< >= 2: the flutter sweep of a model with lifting
+                            surfaces, from speed_min to speed_max (m/s); 0: none */
     double speed_min, speed_max;
-    const char *katex_js;    /**< the text of KaTeX's katex.min.js (required: the
-                                  equations are typeset in the page by it) */
-    const char *katex_css;   /**< KaTeX's CSS with its fonts inlined as data: URLs
-                                  (required) */
+    const char *katex_js;  /**< the text of KaTeX's katex.min.js (required: the
+                                equations are typeset in the page by it) */
+    const char *katex_css; /**< KaTeX's CSS with its fonts inlined as data: URLs
+                                (required) */
 } lg_report_opts;
 
 /** The defaults: no title, t_end 5, no flutter, no KaTeX (to be set). */

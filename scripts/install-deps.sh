@@ -12,9 +12,13 @@
 set -euo pipefail
 
 # gcc only recommends libc6-dev, and we install without recommends.
+# libjs-katex + fonts-katex: `lagrange report` inlines KaTeX and its fonts
+# into the page at run time (cli/katex.c), so the program needs them.
 BUILD_PACKAGES=(cmake gcc libc6-dev make pkg-config
-                liblapacke-dev libopenblas-dev libsundials-dev)
-# chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium;
+                liblapacke-dev libopenblas-dev libsundials-dev
+                libjs-katex fonts-katex)
+# chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium,
+#   tests/cli/report_browser.sh the reports;
 # clang + libclang-rt-dev (libFuzzer): `make test` runs each fuzz target (fuzz/)
 # clang-format: the format test (scripts/check_format.sh, .clang-format)
 # python3-sympy: tests/cli/frames_sympy.sh checks frames against physics.mechanics

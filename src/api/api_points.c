@@ -16,7 +16,10 @@ struct lg_points {
 };
 
 int lg_system_npoints(const lg_system *s) { return s->model->npoints; }
-const char *lg_system_point_name(const lg_system *s, int k) { return s->model->points[k].name; }
+const char *lg_system_point_name(const lg_system *s, int k)
+{
+    return s->model->points[k].name;
+}
 
 int lg_system_dimension(const lg_system *s)
 {

@@ -11,8 +11,8 @@
  * so in its place, so that a report of a model whose equilibrium is not
  * found still shows its equations and its motion.
  */
-#include "api/api.h"
 #include "api/api_report.h"
+#include "api/api.h"
 #include "base/alloc.h"
 
 #include <math.h>
@@ -28,29 +28,6 @@ lg_report_opts lg_report_default_opts(void)
 }
 
 /* ---- text ------------------------------------------------------------------------- */
-
-void lg_api_report_escaped(lg_strbuf *b, const char *s)
-{
-    for (; s && *s; s++) {
-        size_t run = strcspn(s, "&<>\"");
-        lg_strbuf_append(b, s, run);
-        s += run;
-        if (!*s) break;
-        lg_strbuf_puts(b, *s == '&'   ? "&amp;"
-                          : *s == '<' ? "&lt;"
-                          : *s == '>' ? "&gt;"
-                                      : "&quot;");
-    }
-}
-
-void lg_api_report_inline_svg(lg_strbuf *b, const char *svg)
-{
-    if (strncmp(svg, "<?xml", 5) == 0) {
-        const char *end = strstr(svg, "?>");
-        if (end) svg = end + 2 + (end[2] == '\n');
-    }
-    lg_strbuf_puts(b, svg);
-}
 
 /* Script text inline: a "</script" inside would end the element early. */
 static void put_script_text(lg_strbuf *b, const char *js)
@@ -101,7 +78,8 @@ static const char page_js[] =
     " g.querySelector('.lg-link').setAttribute('points',pts.join(' '));}\n"
     "var anims=[];\n"
     "document.querySelectorAll('script.lg-frames').forEach(function(s){\n"
-    " var d=JSON.parse(s.textContent),g=document.getElementById(s.getAttribute('data-target'));\n"
+    " var "
+    "d=JSON.parse(s.textContent),g=document.getElementById(s.getAttribute('data-target'));\n"
     " anims.push({g:g,d:d,i:0});});\n"
     "var slider=document.getElementById('lg-slider'),label=document.getElementById('lg-time'),"
     "button=document.getElementById('lg-play'),playing=true;\n"
@@ -187,7 +165,8 @@ static void section_equations(lg_system *s, lg_strbuf *b)
 {
     lg_strbuf_puts(b, "<h2>Equations of motion</h2>\n<p>M(q, t) q'' = f(q, q', t), one "
                       "equation per coordinate");
-    if (lg_system_nconstraints(s) > 0) lg_strbuf_puts(b, " (with G<sup>T</sup> &lambda;), then the constraints");
+    if (lg_system_nconstraints(s) > 0)
+        lg_strbuf_puts(b, " (with G<sup>T</sup> &lambda;), then the constraints");
     lg_strbuf_puts(b, ":</p>\n");
     FILE *f = tmpfile();
     char *err = NULL;
@@ -282,8 +261,8 @@ static int on_row(double t, const double *q, const double *v, const double *ener
     r->energy[2 * i] = energy[0];
     r->energy[2 * i + 1] = energy[1];
     lg_state st = {q, v, t};
-    if (c->outputs &&
-        lg_outputs_eval(c->outputs, st, r->outputs + i * (size_t)r->nout, c->err ? NULL : &c->err))
+    if (c->outputs && lg_outputs_eval(c->outputs, st, r->outputs + i * (size_t)r->nout,
+                                      c->err ? NULL : &c->err))
         return 1;
     if (c->points && lg_points_eval(c->points, st, r->xyz + i * 3 * (size_t)r->npoints,
                                     c->err ? NULL : &c->err))
@@ -304,11 +283,20 @@ static void run_free(lg_api_run *r)
 static void section_time(lg_system *s, const lg_report_opts *o, const char *title,
                          lg_strbuf *b)
 {
-    lg_strbuf_printf(b, "<h2>Time response</h2>\n<p>From the initial values to t = %g s "
-                        "(adaptive Runge-Kutta, %d intervals).</p>\n",
+    lg_strbuf_printf(b,
+                     "<h2>Time response</h2>\n<p>From the initial values to t = %g s "
+                     "(adaptive Runge-Kutta, %d intervals).</p>\n",
                      o->t_end, ROWS_PER_RUN);
-    lg_api_run r = {lg_system_ncoords(s), lg_system_noutputs(s), lg_system_npoints(s), 0, 0,
-                    NULL, NULL, NULL, NULL, NULL};
+    lg_api_run r = {lg_system_ncoords(s),
+                    lg_system_noutputs(s),
+                    lg_system_npoints(s),
+                    0,
+                    0,
+                    NULL,
+                    NULL,
+                    NULL,
+                    NULL,
+                    NULL};
     run_ctx c = {&r, NULL, NULL, NULL};
     char *err = NULL;
     lg_status st = LG_OK;
@@ -368,7 +356,8 @@ static void section_flutter(lg_system *s, const lg_report_opts *o, const char *t
     if (table) fclose(table);
 }
 
-/* ---- the page ---------------------------------------------------------------------------- */
+/* ---- the page ----------------------------------------------------------------------------
+ */
 
 static lg_status check_opts(const lg_report_opts *o, char **err)
 {

@@ -1,7 +1,8 @@
 /* api_report.h - what the HTML report's two files share (not installed):
- * api_report.c writes the page (text, equations, tables, the script) and
+ * api_report.c writes the page (text, equations, tables, the script);
  * api_report_draw.c its figures (the time response, the mechanism in its
- * modes and in motion), all on base/svg.h and the public API.
+ * modes and in motion) and the text helpers both use, all on base/svg.h
+ * and the public API; api_report.c depends on it, never the reverse.
  *
  * Every figure is a <figure class="lg-fig">.  A drawing that moves is a
  * <g class="lg-mech" id=ID> (one <polyline class="lg-link"> through the

@@ -16,9 +16,34 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define MODE_FRAMES   40 /* frames of one back-and-forth of a mode */
-#define MAX_MODE_DRAW 12 /* mode shapes drawn (the table lists all) */
+#define MODE_FRAMES   40   /* frames of one back-and-forth of a mode */
+#define MAX_MODE_DRAW 12   /* mode shapes drawn (the table lists all) */
 #define MODE_SWING    0.15 /* a mode's largest displacement, of the drawing's size */
+
+/* ---- text ------------------------------------------------------------------------ */
+
+void lg_api_report_escaped(lg_strbuf *b, const char *s)
+{
+    for (; s && *s; s++) {
+        size_t run = strcspn(s, "&<>\"");
+        lg_strbuf_append(b, s, run);
+        s += run;
+        if (!*s) break;
+        lg_strbuf_puts(b, *s == '&'   ? "&amp;"
+                          : *s == '<' ? "&lt;"
+                          : *s == '>' ? "&gt;"
+                                      : "&quot;");
+    }
+}
+
+void lg_api_report_inline_svg(lg_strbuf *b, const char *svg)
+{
+    if (strncmp(svg, "<?xml", 5) == 0) {
+        const char *end = strstr(svg, "?>");
+        if (end) svg = end + 2 + (end[2] == '\n');
+    }
+    lg_strbuf_puts(b, svg);
+}
 
 /* ---- the mechanism's view ------------------------------------------------------- */
 
@@ -62,7 +87,11 @@ static lg_svg_plot mech_plot(int dim, int count, int npts, const double *xyz, do
     span *= 1.15;
     if (!isfinite(lo[0])) lo[0] = hi[0] = lo[1] = hi[1] = 0;
     double step = lg_svg_nice_axis(0, span).step;
-    lg_svg_plot p = {x0, y0, size, size, axis_from((lo[0] + hi[0]) / 2, span, step),
+    lg_svg_plot p = {x0,
+                     y0,
+                     size,
+                     size,
+                     axis_from((lo[0] + hi[0]) / 2, span, step),
                      axis_from((lo[1] + hi[1]) / 2, span, step)};
     double L = fmax(p.x.hi - p.x.lo, p.y.hi - p.y.lo); /* the same length: one scale */
     p.x.hi = p.x.lo + L;
@@ -83,7 +112,8 @@ static void px_list(lg_strbuf *b, const lg_svg_plot *p, int dim, int npts, const
 }
 
 /* The equilibrium as a grey dashed line under a mode's motion. */
-static void mech_ghost(lg_strbuf *b, const lg_svg_plot *p, int dim, int npts, const double *xyz)
+static void mech_ghost(lg_strbuf *b, const lg_svg_plot *p, int dim, int npts,
+                       const double *xyz)
 {
     lg_strbuf_puts(b, "  <polyline class=\"lg-ghost\" fill=\"none\" stroke=\"#aaa\" "
                       "stroke-dasharray=\"4 3\" stroke-width=\"1.5\" points=\"");
@@ -120,12 +150,14 @@ static void mech_frames(lg_strbuf *b, const lg_system *s, const char *id, const 
                         int nframes, const double *xyz, const double *times)
 {
     int dim = lg_system_dimension(s), npts = lg_system_npoints(s);
-    lg_strbuf_printf(b, "<script type=\"application/json\" class=\"lg-frames\" "
-                        "data-target=\"%s\">{",
+    lg_strbuf_printf(b,
+                     "<script type=\"application/json\" class=\"lg-frames\" "
+                     "data-target=\"%s\">{",
                      id);
     if (times) {
         lg_strbuf_puts(b, "\"t\":[");
-        for (int i = 0; i < nframes; i++) lg_strbuf_printf(b, "%s%.6g", i ? "," : "", times[i]);
+        for (int i = 0; i < nframes; i++)
+            lg_strbuf_printf(b, "%s%.6g", i ? "," : "", times[i]);
         lg_strbuf_puts(b, "],");
     }
     lg_strbuf_puts(b, "\"frames\":[");
@@ -324,7 +356,8 @@ void lg_api_report_mode_figures(lg_system *s, const lg_modes *md, const char *ti
     if (lg_modes_nmodes(md) == 0) return;
     if (lg_system_nbeams(s) > 0) beam_modes(md, title, b);
     if (lg_system_npoints(s) > 0) mechanism_modes(s, md, title, b);
-    if (lg_system_nbeams(s) == 0 && lg_system_npoints(s) == 0) coordinate_modes(s, md, title, b);
+    if (lg_system_nbeams(s) == 0 && lg_system_npoints(s) == 0)
+        coordinate_modes(s, md, title, b);
 }
 
 /* ---- the time response ---------------------------------------------------------- */
@@ -350,7 +383,11 @@ static void time_panel(lg_strbuf *b, const lg_api_run *r, double top, const char
                        int stride, int ncols, const double *v, const char *const *labels,
                        double *ybuf)
 {
-    lg_svg_plot p = {80, top, 560, 200, lg_svg_nice_axis(r->t[0], r->t[r->nrows - 1]),
+    lg_svg_plot p = {80,
+                     top,
+                     560,
+                     200,
+                     lg_svg_nice_axis(r->t[0], r->t[r->nrows - 1]),
                      column_axis(r->nrows, stride, 0, ncols, v)};
     p.x.lo = r->t[0]; /* the run's own span, not widened */
     lg_svg_axes(b, &p, title, "t [s]", NULL);
