@@ -19,7 +19,8 @@
 #
 # Options: LG_WERROR (default ON when CI is set at first configure), LG_SANITIZE
 # (ASan + UBSan, use a separate build dir), LG_BUILD_SHARED (build and install
-# liblagrange.so, default ON), LG_BUILD_TESTS (default ON), LG_FUZZ (default OFF).
+# liblagrange.so, default ON), LG_BUILD_TESTS (default ON), LG_FUZZ (default OFF),
+# LG_WITH_MPI (MPI in the program for `sweep`, default ON when MPI is found).
 
 cmake_minimum_required(VERSION 3.18)
 
@@ -93,7 +94,11 @@ if(NOT LG_CLI_SOURCES)
     message(FATAL_ERROR "lagrange: no program sources in ${PROJECT_SOURCE_DIR}/cli/*.c")
 endif()
 add_executable(lagrange ${LG_CLI_SOURCES})
-target_link_libraries(lagrange PRIVATE lg_build_flags lagrange_core)
+target_link_libraries(lagrange PRIVATE lg_build_flags lagrange_core Threads::Threads)
+if(LG_WITH_MPI)   # `sweep` under mpirun (cli/sweep_mpi.c); never the library
+    target_link_libraries(lagrange PRIVATE MPI::MPI_C)
+    target_compile_definitions(lagrange PRIVATE LG_WITH_MPI=1)
+endif()
 set_target_properties(lagrange PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")   # build/lagrange exactly
 

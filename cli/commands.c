@@ -69,6 +69,16 @@ static const cli_option flutter_options[] = {
     SET_OPTION,
     END_OPTIONS};
 
+static const cli_option sweep_options[] = {
+    {"--vary", "NAME=SPEC", "a parameter's range LO:HI:N, or its distribution (repeatable)"},
+    {"--run", "COMMAND ARGS", "modes or flutter with its options, run per case"},
+    {"--sample", "N", "N cases of a Latin hypercube sample of the distributions"},
+    {"--seed", "S", "the sample's seed (default 1)"},
+    {"--out", "FILE.csv", "write the rows to FILE as cases finish"},
+    {"--resume", NULL, "run only the cases FILE lacks"},
+    {"--jobs", "J", "J threads (default 1)"},
+    END_OPTIONS};
+
 static const cli_command commands[] = {
     {"derive", cli_cmd_derive,
      "  lagrange derive   MODEL [--format text|latex|json] [--at NAME=VALUE,...] [--set "
@@ -161,6 +171,30 @@ static const cli_command commands[] = {
      "  --plot FILE.svg            the V-g and V-f diagrams as SVG\n"
      "  --set NAME=VALUE           override a parameter (repeatable)\n",
      flutter_options},
+    {"sweep", cli_cmd_sweep,
+     "  lagrange sweep    MODEL --vary NAME=LO:HI:N... --run \"COMMAND ARGS\" [--out "
+     "FILE.csv]\n"
+     "                          [--resume] [--jobs J] [--sample N --seed S]\n",
+     "lagrange sweep MODEL --vary NAME=SPEC... --run \"COMMAND ARGS\" [options]\n"
+     "  Runs COMMAND (modes or flutter, with its own options) on the model derived\n"
+     "  once, for every case: one CSV row per case, `case`, the varied parameters,\n"
+     "  `status` (ok, or the failure and its message), then flutter_speed,\n"
+     "  flutter_omega, flutter_k, divergence_speed (SI) or omega_1..omega_K.\n"
+     "  Under `mpirun -np P` the ranks share the cases; rank 0 writes.\n"
+     "  --vary NAME=LO:HI:N        N values from LO to HI; the cases are the grid of\n"
+     "                             every --vary, the last varying fastest\n"
+     "  --sample N                 N cases of a Latin hypercube instead; each --vary\n"
+     "                             is then NAME=uniform:LO:HI, NAME=normal:MEAN:SD or\n"
+     "                             NAME=lognormal:MEDIAN:SIGMA (ln NAME is normal)\n"
+     "  --seed S                   the sample's seed, a whole number (default 1)\n"
+     "  --run \"COMMAND ARGS\"       e.g. \"flutter --speeds 50:250:41\" or \"modes\";\n"
+     "                             --set there fixes a parameter for every case\n"
+     "  --out FILE.csv             write the rows to FILE as the cases finish (whole\n"
+     "                             rows; FILE.sweep records what the sweep is)\n"
+     "  --resume                   run only the cases FILE lacks; refuses a FILE from\n"
+     "                             another sweep and says what differs\n"
+     "  --jobs J                   J threads, each with its own system (default 1)\n",
+     sweep_options},
 };
 
 #define NCOMMANDS (sizeof commands / sizeof commands[0])

@@ -37,4 +37,5 @@ int cli_cmd_simulate(const cli_args *a);
 int cli_cmd_check(const cli_args *a);
 int cli_cmd_codegen(const cli_args *a);
 int cli_cmd_flutter(const cli_args *a);
+int cli_cmd_sweep(const cli_args *a); /* sweep.c */
 #endif

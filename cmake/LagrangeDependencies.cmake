@@ -1,6 +1,7 @@
 # LagrangeDependencies.cmake - find LAPACKE + OpenBLAS and SUNDIALS.
 #
-# Defines two imported interface targets:
+# Defines two imported interface targets (and finds Threads and, optionally,
+# MPI for the program's `sweep`: see the end):
 #   lg::lapack    LAPACKE on top of OpenBLAS (src/num/: eigen, eigen_complex and linalg
 #                 call it, loaded at run time by lapack_load.c)
 #   lg::sundials  ARKODE, CVODE, IDA with serial vectors and dense solvers
@@ -87,6 +88,25 @@ find_library(LG_MATH_LIBRARY m)
 if(NOT LG_MATH_LIBRARY)
     # Some C libraries have the math functions in libc itself.
     set(LG_MATH_LIBRARY "")
+endif()
+
+# --- threads and MPI, for the program's `sweep` (cli/sweep*.c) ------------------
+# Threads for --jobs.  MPI (Open MPI: Debian's libopenmpi-dev) is optional:
+# LG_WITH_MPI is ON when it is found, and the program alone links it (the
+# library stays MPI-free).  Without it `lagrange sweep` runs serially or on
+# threads and says so when it is started by mpirun.
+find_package(Threads REQUIRED)
+find_package(MPI COMPONENTS C QUIET)
+option(LG_WITH_MPI "Link MPI into the program for `lagrange sweep` under mpirun" ${MPI_C_FOUND})
+if(LG_WITH_MPI AND NOT MPI_C_FOUND)
+    message(FATAL_ERROR "lagrange: LG_WITH_MPI is ON but no MPI for C was found.\n"
+                        "Install the Debian packages 'openmpi-bin' and 'libopenmpi-dev', "
+                        "or configure with -DLG_WITH_MPI=OFF.")
+endif()
+if(LG_WITH_MPI)
+    message(STATUS "lagrange: MPI ${MPI_C_VERSION} for sweep (${MPI_C_LIBRARIES})")
+else()
+    message(STATUS "lagrange: no MPI (sweep runs on threads only)")
 endif()
 
 message(STATUS "lagrange: LAPACKE ${LG_LAPACKE_LIBRARY}, OpenBLAS ${LG_OPENBLAS_LIBRARY}")

@@ -12,8 +12,11 @@
 set -euo pipefail
 
 # gcc only recommends libc6-dev, and we install without recommends.
+# openmpi-bin + libopenmpi-dev: `lagrange sweep` under mpirun (optional in
+# CMake, LG_WITH_MPI; installed so that the build has it and the test runs).
 BUILD_PACKAGES=(cmake gcc libc6-dev make pkg-config
-                liblapacke-dev libopenblas-dev libsundials-dev)
+                liblapacke-dev libopenblas-dev libsundials-dev
+                openmpi-bin libopenmpi-dev)
 # chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium;
 # clang + libclang-rt-dev (libFuzzer): `make test` runs each fuzz target (fuzz/)
 # clang-format: the format test (scripts/check_format.sh, .clang-format)
