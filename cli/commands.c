@@ -77,6 +77,7 @@ static const cli_option sweep_options[] = {
     {"--out", "FILE.csv", "write the rows to FILE as cases finish"},
     {"--resume", NULL, "run only the cases FILE lacks"},
     {"--jobs", "J", "J threads (default 1)"},
+    {"--plot", "FILE.svg", "the first result against each varied parameter"},
     END_OPTIONS};
 
 static const cli_command commands[] = {
@@ -174,7 +175,8 @@ static const cli_command commands[] = {
     {"sweep", cli_cmd_sweep,
      "  lagrange sweep    MODEL --vary NAME=LO:HI:N... --run \"COMMAND ARGS\" [--out "
      "FILE.csv]\n"
-     "                          [--resume] [--jobs J] [--sample N --seed S]\n",
+     "                          [--resume] [--jobs J] [--sample N --seed S] [--plot "
+     "FILE.svg]\n",
      "lagrange sweep MODEL --vary NAME=SPEC... --run \"COMMAND ARGS\" [options]\n"
      "  Runs COMMAND (modes or flutter, with its own options) on the model derived\n"
      "  once, for every case: one CSV row per case, `case`, the varied parameters,\n"
@@ -193,7 +195,9 @@ static const cli_command commands[] = {
      "                             rows; FILE.sweep records what the sweep is)\n"
      "  --resume                   run only the cases FILE lacks; refuses a FILE from\n"
      "                             another sweep and says what differs\n"
-     "  --jobs J                   J threads, each with its own system (default 1)\n",
+     "  --jobs J                   J threads, each with its own system (default 1)\n"
+     "  --plot FILE.svg            flutter_speed (or omega_1) against each varied\n"
+     "                             parameter, every case in FILE\n",
      sweep_options},
 };
 

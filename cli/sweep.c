@@ -12,9 +12,9 @@
  * used by two threads at once (docs/internals.md, "Threads").
  */
 #define _POSIX_C_SOURCE 200809L
+#include "sweep.h"
 #include "commands.h"
 #include "report.h"
-#include "sweep.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -23,11 +23,11 @@
 #include <string.h>
 #include <time.h>
 
-#define MAX_JOBS   256
-#define MODEL_MAX  (16u << 20) /* the library's own limit on model text */
+#define MAX_JOBS  256
+#define MODEL_MAX (16u << 20) /* the library's own limit on model text */
 
 typedef struct sweep_options {
-    const char *out;
+    const char *out, *plot;
     bool resume;
     int jobs;
 } sweep_options;
@@ -39,6 +39,8 @@ static int parse_options(const cli_args *a, sweep_options *o)
     o->out = cli_opt(a, "--out");
     if (o->out && !*o->out) return cli_fail(LG_ERR_USAGE, "--out needs a file name");
     o->resume = cli_flag(a, "--resume");
+    o->plot = cli_opt(a, "--plot");
+    if (o->plot && !*o->plot) return cli_fail(LG_ERR_USAGE, "--plot needs a file name");
     o->jobs = 1;
     const char *jobs = cli_opt(a, "--jobs");
     double j;
@@ -181,7 +183,8 @@ static int prepare(const cli_args *a, sweep_state *st, int size)
 {
     int rc = parse_options(a, &st->opt);
     if (rc == 0 && size > 1 && st->opt.jobs > 1)
-        rc = cli_fail(LG_ERR_USAGE, "--jobs with mpirun: give the cores to ranks (-np) instead");
+        rc = cli_fail(LG_ERR_USAGE,
+                      "--jobs with mpirun: give the cores to ranks (-np) instead");
     if (rc == 0) rc = sweep_run_parse(cli_opt(a, "--run"), &st->run);
     if (rc) return rc;
     if (!(st->text = read_model(a->model, &st->len))) return LG_ERR_IO;
@@ -200,6 +203,8 @@ static int open_output(const cli_args *a, sweep_state *st)
     if (!st->done || !st->todo) return cli_fail(LG_ERR_NOMEM, "out of memory");
     sweep_identity id = {a->model, sweep_hash(st->text, st->len), st->run.text, &st->plan};
     int ncol = sweep_run_ncolumns(&st->run, lg_system_ncoords(st->w.s));
+    if (st->opt.plot && sweep_sink_keep_points(&st->sink, st->plan.ncases) != 0)
+        return LG_ERR_NOMEM;
     int rc = sweep_sink_open(&st->sink, st->opt.out, st->opt.resume, &id, &st->run, ncol,
                              st->done, &st->ndone);
     if (rc) return rc;
@@ -234,11 +239,19 @@ static int sweep(const cli_args *a, int rank, int size)
         if (size > 1) {
             rc = sweep_mpi_run(rank, size, &st.w, st.todo, st.ntodo, &st.sink);
         } else {
-            pool p = {.todo = st.todo, .ntodo = st.ntodo, .k = &st.sink, .file = file,
-                      .text = st.text, .len = st.len, .plan = &st.plan, .run = &st.run};
+            pool p = {.todo = st.todo,
+                      .ntodo = st.ntodo,
+                      .k = &st.sink,
+                      .file = file,
+                      .text = st.text,
+                      .len = st.len,
+                      .plan = &st.plan,
+                      .run = &st.run};
             rc = run_threads(&p, &st.w, st.opt.jobs);
         }
     }
+    if (rc == 0 && rank == 0 && st.opt.plot)
+        rc = sweep_sink_plot(&st.sink, st.opt.plot, a->model);
     if (st.sink_open)
         sweep_sink_close(&st.sink, now() - t0, size > 1 ? size : st.opt.jobs, st.ndone);
     release(&st);

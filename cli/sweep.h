@@ -66,13 +66,13 @@ typedef enum sweep_kind { SWEEP_MODES, SWEEP_FLUTTER } sweep_kind;
 
 typedef struct sweep_run {
     sweep_kind kind;
-    char text[1024];                  /* --run as given */
-    lg_flutter_run_opts flutter;      /* flutter's options */
-    char speed_unit[32], theory[32];  /* what flutter's pointers point to */
-    int nsets;                        /* --set inside --run: fixed overrides */
+    char text[1024];                 /* --run as given */
+    lg_flutter_run_opts flutter;     /* flutter's options */
+    char speed_unit[32], theory[32]; /* what flutter's pointers point to */
+    int nsets;                       /* --set inside --run: fixed overrides */
     char set_names[32][64];
     double set_values[32];
-    char about[512];                  /* modes --about, "" when none */
+    char about[512]; /* modes --about, "" when none */
 } sweep_run;
 
 /* What one case gave. */
@@ -113,7 +113,7 @@ void sweep_worker_case(sweep_worker *w, long c, sweep_result *out);
 
 /* ---- the output (sweep_file.c) --------------------------------------------- */
 typedef struct sweep_sink {
-    int fd;         /* where rows go (the file, or standard output) */
+    int fd;           /* where rows go (the file, or standard output) */
     const char *path; /* --out FILE, NULL: standard output */
     const sweep_plan *plan;
     int ncolumns;
@@ -124,6 +124,8 @@ typedef struct sweep_sink {
     double seconds; /* the sum of the cases' times */
     double lowest[SWEEP_MAX_VALUES];
     long lowest_case[SWEEP_MAX_VALUES]; /* -1: no value yet */
+    /* for --plot: every case's first result (NaN: none), from the file too */
+    double *plot_y;
 } sweep_sink;
 
 /* The identity of a sweep: what --resume must find again. */
@@ -141,6 +143,11 @@ int sweep_sink_open(sweep_sink *k, const char *path, bool resume, const sweep_id
                     const sweep_run *run, int ncolumns, unsigned char *done, long *ndone);
 /* Writes one row (one write(2)) and counts it in the summary. */
 int sweep_sink_put(sweep_sink *k, const sweep_result *r);
+/* Keeps every case's first result for sweep_sink_plot (before open). */
+int sweep_sink_keep_points(sweep_sink *k, long ncases);
+/* The SVG of the first result against each varied parameter, whole or not
+ * at all (outfile.h).  0 or the reported exit code. */
+int sweep_sink_plot(const sweep_sink *k, const char *path, const char *title);
 /* The summary on standard error; closes the file. */
 void sweep_sink_close(sweep_sink *k, double wall_seconds, int jobs, long skipped);
 /* FNV-1a, 64 bits: the model's identity in the record. */

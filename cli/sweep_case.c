@@ -2,12 +2,14 @@
  * sweep.h).
  *
  * --run "COMMAND ARGS" is split at spaces (no quoting: no option of modes
- * or flutter takes a value with a space) and held against the command's own
- * options in the command table, so `--run "flutter --speds 1:2:3"` is the
- * unknown option it would be for `lagrange flutter`.  The options that
- * write files or change the output (--json, --plot, --shapes...) mean
- * nothing per case and are refused.  Each case is run through the public
- * API on the worker's system, derived once: lg_system_set_param for the
+ * or flutter takes a value with a space) and held against the lists below,
+ * the command's options as commands.c lists them (kept here, not taken
+ * from the table: the table calls the sweep, and the layers check forbids
+ * the cycle; an option added to modes or flutter is added here too), so
+ * `--run "flutter --speds 1:2:3"` is the unknown option it would be for
+ * `lagrange flutter`.  The options that write files or change the output
+ * (--json, --plot, --shapes...) mean nothing per case and are refused.  Each case is run
+ * through the public API on the worker's system, derived once: lg_system_set_param for the
  * varied parameters (--set semantics: those defined from them follow), then
  * lg_system_modes or lg_system_flutter, which linearize at the current
  * values on every call.
@@ -15,7 +17,6 @@
 #define _POSIX_C_SOURCE 200809L
 #include "sweep.h"
 
-#include "commands.h"
 #include "report.h"
 #include "state.h"
 
@@ -27,9 +28,32 @@
 
 #define MAX_WORDS 64
 
+static const cli_option modes_options[] = {{"--json", NULL, NULL},
+                                           {"--about", "NAME=VALUE,...", NULL},
+                                           {"--shapes", "K", NULL},
+                                           {"--shapes-csv", "FILE", NULL},
+                                           {"--plot", "FILE.svg", NULL},
+                                           {"--set", "NAME=VALUE", NULL},
+                                           {NULL, NULL, NULL}};
+
+static const cli_option flutter_options[] = {
+    {"--speeds", "U0:U1:N", NULL},  {"--method", "pk|k", NULL}, {"--theory", "T", NULL},
+    {"--speed-unit", "UNIT", NULL}, {"--json", NULL, NULL},     {"--plot", "FILE.svg", NULL},
+    {"--set", "NAME=VALUE", NULL},  {NULL, NULL, NULL}};
+
+static bool takes_value(const char *name)
+{
+    for (const cli_option *o = modes_options; o->name; o++)
+        if (o->value && strcmp(o->name, name) == 0) return true;
+    for (const cli_option *o = flutter_options; o->name; o++)
+        if (o->value && strcmp(o->name, name) == 0) return true;
+    return false;
+}
+
 static int refuse_outputs(const cli_args *a, const char *cmd)
 {
-    static const char *const per_run[] = {"--json", "--plot", "--shapes", "--shapes-csv", NULL};
+    static const char *const per_run[] = {"--json", "--plot", "--shapes", "--shapes-csv",
+                                          NULL};
     for (int i = 0; per_run[i]; i++)
         if (cli_opt(a, per_run[i]))
             return cli_fail(LG_ERR_USAGE,
@@ -70,7 +94,8 @@ static int parse_speeds(const char *text, lg_flutter_run_opts *o)
 static int copy_word(char *dst, size_t size, const char *src, const char *what)
 {
     if (!src) return 0;
-    if (strlen(src) >= size) return cli_fail(LG_ERR_USAGE, "--run: %s '%s' is too long", what, src);
+    if (strlen(src) >= size)
+        return cli_fail(LG_ERR_USAGE, "--run: %s '%s' is too long", what, src);
     snprintf(dst, size, "%s", src);
     return 0;
 }
@@ -128,14 +153,15 @@ int sweep_run_parse(const char *text, sweep_run *r)
     if (strcmp(cmd, "modes") == 0) r->kind = SWEEP_MODES;
     else if (strcmp(cmd, "flutter") == 0) r->kind = SWEEP_FLUTTER;
     else
-        return cli_fail(LG_ERR_USAGE, "--run: '%s' is not a command a sweep runs (modes or "
-                                      "flutter)",
+        return cli_fail(LG_ERR_USAGE,
+                        "--run: '%s' is not a command a sweep runs (modes or "
+                        "flutter)",
                         cmd);
     cli_args *a = malloc(sizeof *a); /* large: 256 options */
     if (!a) return cli_fail(LG_ERR_NOMEM, "out of memory");
-    int rc = cli_args_parse(n - 1, words + 1, cli_command_takes_value, a);
+    int rc = cli_args_parse(n - 1, words + 1, takes_value, a);
     if (rc == 0) {
-        a->known = cli_command_find(cmd)->options;
+        a->known = r->kind == SWEEP_FLUTTER ? flutter_options : modes_options;
         rc = cli_check_known(a);
     }
     if (rc == 0) rc = refuse_outputs(a, cmd);
@@ -266,7 +292,8 @@ void sweep_worker_case(sweep_worker *w, long c, sweep_result *out)
     for (int j = 0; st == LG_OK && j < w->plan->nvars; j++)
         st = lg_system_set_param(w->s, w->plan->vars[j].name, v[j], &err);
     if (st == LG_OK)
-        st = w->run->kind == SWEEP_FLUTTER ? run_flutter(w, out, &err) : run_modes(w, out, &err);
+        st = w->run->kind == SWEEP_FLUTTER ? run_flutter(w, out, &err)
+                                           : run_modes(w, out, &err);
     if (st != LG_OK) {
         for (int k = 0; k < out->nvalues; k++) out->values[k] = NAN;
         take_message(out, st, err);

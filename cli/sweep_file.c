@@ -113,6 +113,7 @@ static void count(sweep_sink *k, const sweep_result *r)
     k->written++;
     k->seconds += r->seconds;
     if (r->status != LG_OK) k->failures++;
+    if (k->plot_y && r->nvalues > 0) k->plot_y[r->c] = r->values[0];
     for (int j = 0; j < k->ncolumns && j < r->nvalues; j++)
         if (isfinite(r->values[j]) && (k->lowest_case[j] < 0 || r->values[j] < k->lowest[j])) {
             k->lowest[j] = r->values[j];
@@ -126,8 +127,8 @@ int sweep_sink_put(sweep_sink *k, const sweep_result *r)
     size_t len = format_row(k, r, buf, sizeof buf);
     count(k, r);
     if (write_all(k->fd, buf, len) != 0)
-        return cli_fail(LG_ERR_IO, "cannot write %s: %s", k->path ? k->path : "standard output",
-                        strerror(errno));
+        return cli_fail(LG_ERR_IO, "cannot write %s: %s",
+                        k->path ? k->path : "standard output", strerror(errno));
     return 0;
 }
 
@@ -160,7 +161,8 @@ static void format_record(const sweep_identity *id, char *buf, size_t size)
                                 p->vars[j].spec);
     if (len < size) {
         if (p->sampled)
-            snprintf(buf + len, size - len, "cases sample %ld seed %llu\n", p->ncases, p->seed);
+            snprintf(buf + len, size - len, "cases sample %ld seed %llu\n", p->ncases,
+                     p->seed);
         else snprintf(buf + len, size - len, "cases grid %ld\n", p->ncases);
     }
 }
@@ -207,8 +209,8 @@ static void record_line(const char *text, const char *key, int nth, char *out, s
     for (const char *p = text; p && *p; p = strchr(p, '\n'), p = p ? p + 1 : NULL) {
         if (strncmp(p, key, klen) != 0 || p[klen] != ' ' || nth-- > 0) continue;
         const char *e = strchr(p, '\n');
-        snprintf(out, size, "%.*s", (int)(e ? e - p - (long)klen - 1 : (long)strlen(p + klen + 1)),
-                 p + klen + 1);
+        snprintf(out, size, "%.*s",
+                 (int)(e ? e - p - (long)klen - 1 : (long)strlen(p + klen + 1)), p + klen + 1);
         return;
     }
 }
@@ -249,6 +251,19 @@ static int compare_record(const char *path, const char *old, const char *now)
 
 /* ---- resuming ---------------------------------------------------------------------- */
 
+/* The number after the status field that starts at p ("ok" or quoted);
+ * NaN when it is empty. */
+static double first_value(const char *p)
+{
+    if (*p == '"')
+        for (p++; *p && !(p[0] == '"' && p[1] != '"'); p += p[0] == '"' ? 2 : 1) continue;
+    p = strchr(p, ',');
+    if (!p) return NAN;
+    char *end;
+    double v = strtod(p + 1, &end);
+    return end == p + 1 ? NAN : v;
+}
+
 /* Checks one row against the plan and marks its case done. */
 static int take_row(const sweep_sink *k, const char *path, long lineno, const char *line,
                     unsigned char *done, long *ndone)
@@ -256,9 +271,10 @@ static int take_row(const sweep_sink *k, const char *path, long lineno, const ch
     char *end;
     long c = strtol(line, &end, 10);
     if (end == line || *end != ',' || c < 0 || c >= k->plan->ncases)
-        return cli_fail(LG_ERR_USAGE,
-                        "--resume: %s line %ld: not a row of this sweep (case '%.20s' of 0..%ld)",
-                        path, lineno, line, k->plan->ncases - 1);
+        return cli_fail(
+            LG_ERR_USAGE,
+            "--resume: %s line %ld: not a row of this sweep (case '%.20s' of 0..%ld)", path,
+            lineno, line, k->plan->ncases - 1);
     double want[SWEEP_MAX_VARS];
     sweep_plan_values(k->plan, c, want);
     for (int j = 0; j < k->plan->nvars; j++) {
@@ -268,11 +284,12 @@ static int take_row(const sweep_sink *k, const char *path, long lineno, const ch
             return cli_fail(LG_ERR_USAGE,
                             "--resume: %s line %ld: case %ld has %s=%.*s where this sweep has "
                             "%.17g: a different sweep",
-                            path, lineno, c, k->plan->vars[j].name,
-                            (int)strcspn(field, ",\n"), field, want[j]);
+                            path, lineno, c, k->plan->vars[j].name, (int)strcspn(field, ",\n"),
+                            field, want[j]);
     }
     if (!done[c]) (*ndone)++;
     done[c] = 1;
+    if (k->plot_y) k->plot_y[c] = first_value(end + 1);
     return 0;
 }
 
@@ -281,7 +298,8 @@ static int read_rows(const sweep_sink *k, const char *path, unsigned char *done,
 {
     size_t len;
     char *text = read_text(path, &len), header[LINE_MAX_LEN];
-    if (!text) return cli_fail(LG_ERR_IO, "--resume: cannot read %s: %s", path, strerror(errno));
+    if (!text)
+        return cli_fail(LG_ERR_IO, "--resume: cannot read %s: %s", path, strerror(errno));
     format_header(k, header, sizeof header);
     int rc = 0;
     size_t hlen = strlen(header);
@@ -340,10 +358,20 @@ static int open_resume(sweep_sink *k, const char *path, const char *record_path,
     return rc;
 }
 
+int sweep_sink_keep_points(sweep_sink *k, long ncases)
+{
+    k->plot_y = malloc(sizeof(double) * (size_t)ncases);
+    if (!k->plot_y) return cli_fail(LG_ERR_NOMEM, "out of memory");
+    for (long c = 0; c < ncases; c++) k->plot_y[c] = NAN;
+    return 0;
+}
+
 int sweep_sink_open(sweep_sink *k, const char *path, bool resume, const sweep_identity *id,
                     const sweep_run *run, int ncolumns, unsigned char *done, long *ndone)
 {
+    double *plot_y = k->plot_y; /* kept by sweep_sink_keep_points */
     memset(k, 0, sizeof *k);
+    k->plot_y = plot_y;
     k->fd = -1;
     k->path = path;
     k->plan = id->plan;
@@ -373,10 +401,51 @@ int sweep_sink_open(sweep_sink *k, const char *path, bool resume, const sweep_id
         return cli_fail(LG_ERR_USAGE,
                         "%s exists: continue that sweep with --resume, or remove it first",
                         path);
-    int rc = write_record(record_path, record);
-    if (rc == 0) rc = open_append(k, path, true);
+    /* FILE first: an unwritable path is then named as the user wrote it */
+    int rc = open_append(k, path, true);
     if (rc == 0 && write_all(k->fd, header, hlen) != 0)
         rc = cli_fail(LG_ERR_IO, "cannot write %s: %s", path, strerror(errno));
+    if (rc == 0) rc = write_record(record_path, record);
+    if (rc != 0 && k->fd >= 0) {
+        close(k->fd);
+        k->fd = -1;
+        unlink(path); /* new and empty: no sweep without its record */
+    }
+    return rc;
+}
+
+/* ---- the plot ---------------------------------------------------------------------- */
+
+static lg_status write_plot(const sweep_sink *k, const char *title, double *x, FILE *out,
+                            char **err)
+{
+    const sweep_plan *p = k->plan;
+    lg_points_panel panels[SWEEP_MAX_VARS];
+    double v[SWEEP_MAX_VARS];
+    for (long c = 0; c < p->ncases; c++) {
+        sweep_plan_values(p, c, v);
+        for (int j = 0; j < p->nvars; j++) x[j * p->ncases + c] = v[j];
+    }
+    for (int j = 0; j < p->nvars; j++)
+        panels[j] = (lg_points_panel){k->columns[0],  p->vars[j].name,   k->columns[0],
+                                      (int)p->ncases, x + j * p->ncases, k->plot_y};
+    return lg_write_points_svg(title, p->nvars, panels, out, err);
+}
+
+int sweep_sink_plot(const sweep_sink *k, const char *path, const char *title)
+{
+    if (k->plan->ncases > 1000000)
+        return cli_fail(LG_ERR_LIMIT, "--plot draws at most 1000000 cases");
+    double *x = malloc(sizeof(double) * (size_t)k->plan->ncases * (size_t)k->plan->nvars);
+    if (!x) return cli_fail(LG_ERR_NOMEM, "out of memory for the plot");
+    cli_outfile o;
+    int rc = cli_outfile_open(&o, path);
+    if (rc == 0) {
+        char *err = NULL;
+        lg_status st = cli_outfile_close(&o, write_plot(k, title, x, o.f, &err), false);
+        rc = cli_report(st, err);
+    }
+    free(x);
     return rc;
 }
 
@@ -402,6 +471,8 @@ void sweep_sink_close(sweep_sink *k, double wall_seconds, int jobs, long skipped
 {
     if (k->path && k->fd >= 0) close(k->fd);
     k->fd = -1;
+    free(k->plot_y);
+    k->plot_y = NULL;
     double per = k->written ? k->seconds / (double)k->written : 0;
     fprintf(stderr,
             "sweep: %ld cases: %ld run now (%ld failed), %ld already in the file; %.3f s, "

@@ -72,8 +72,7 @@ int sweep_mpi_init(int *rank)
 {
     *rank = 0;
     if (!sweep_mpi_launched()) return 1; /* serial: no MPI_Init, no MPI start-up cost */
-    if (MPI_Init(NULL, NULL) != MPI_SUCCESS)
-        return -cli_fail(LG_ERR_IO, "MPI_Init failed");
+    if (MPI_Init(NULL, NULL) != MPI_SUCCESS) return -cli_fail(LG_ERR_IO, "MPI_Init failed");
     initialized = true;
     int size;
     MPI_Comm_rank(MPI_COMM_WORLD, rank);
@@ -96,7 +95,10 @@ int sweep_mpi_share(int rc)
     return rc;
 }
 
-static void send_case(int to, long c) { MPI_Send(&c, 1, MPI_LONG, to, TAG_CASE, MPI_COMM_WORLD); }
+static void send_case(int to, long c)
+{
+    MPI_Send(&c, 1, MPI_LONG, to, TAG_CASE, MPI_COMM_WORLD);
+}
 
 static void compute(sweep_worker *w)
 {

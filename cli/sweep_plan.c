@@ -51,8 +51,9 @@ static int parse_grid(sweep_var *v, char *f[3], int nf)
     double n;
     if (nf != 3 || !cli_parse_double(f[0], &v->a) || !cli_parse_double(f[1], &v->b) ||
         !cli_parse_double(f[2], &n) || n != floor(n) || n < 1 || n > SWEEP_MAX_CASES)
-        return bad_spec(v, "expected LO:HI:N with a whole N from 1 to 10000000 (or, with "
-                           "--sample, uniform:LO:HI, normal:MEAN:SD or lognormal:MEDIAN:SIGMA)");
+        return bad_spec(v,
+                        "expected LO:HI:N with a whole N from 1 to 10000000 (or, with "
+                        "--sample, uniform:LO:HI, normal:MEAN:SD or lognormal:MEDIAN:SIGMA)");
     if (n == 1 && v->a != v->b) return bad_spec(v, "one value (N = 1) needs LO = HI");
     if (n > 1 && !(v->b > v->a)) return bad_spec(v, "needs LO < HI");
     v->dist = SWEEP_GRID;
@@ -122,13 +123,15 @@ static int parse_sample(const cli_args *a, sweep_plan *p)
     if (seed) {
         if (!n) return cli_fail(LG_ERR_USAGE, "--seed goes with --sample N");
         if (!cli_parse_double(seed, &v) || v != floor(v) || v < 0 || v > 9007199254740992.0)
-            return cli_fail(LG_ERR_USAGE, "--seed expects a whole number >= 0, got '%s'", seed);
+            return cli_fail(LG_ERR_USAGE, "--seed expects a whole number >= 0, got '%s'",
+                            seed);
         p->seed = (unsigned long long)v;
     }
     if (!n) return 0;
     if (!cli_parse_double(n, &v) || v != floor(v) || v < 1 || v > SWEEP_MAX_CASES)
-        return cli_fail(LG_ERR_USAGE, "--sample expects a whole number of cases from 1 to "
-                                      "10000000, got '%s'",
+        return cli_fail(LG_ERR_USAGE,
+                        "--sample expects a whole number of cases from 1 to "
+                        "10000000, got '%s'",
                         n);
     p->sampled = true;
     p->ncases = (long)v;
@@ -164,7 +167,10 @@ static uint64_t rng_next(rng *r)
 }
 
 /* Uniform on (0, 1), never 0 or 1 (53 random bits, offset by half a step). */
-static double rng_open01(rng *r) { return ((double)(rng_next(r) >> 11) + 0.5) / 9007199254740992.0; }
+static double rng_open01(rng *r)
+{
+    return ((double)(rng_next(r) >> 11) + 0.5) / 9007199254740992.0;
+}
 
 /* Uniform on 0..n-1 without modulo bias (Lemire's rejection). */
 static long rng_below(rng *r, long n)
@@ -200,7 +206,8 @@ static double normal_quantile(double p)
         x = (((((a[0] * r + a[1]) * r + a[2]) * r + a[3]) * r + a[4]) * r + a[5]) * u /
             (((((b[0] * r + b[1]) * r + b[2]) * r + b[3]) * r + b[4]) * r + 1);
     }
-    double e = 0.5 * erfc(-x / sqrt(2.0)) - p, u = e * 2.5066282746310002 /* sqrt(2 pi) */ * exp(x * x / 2);
+    double e = 0.5 * erfc(-x / sqrt(2.0)) - p,
+           u = e * 2.5066282746310002 /* sqrt(2 pi) */ * exp(x * x / 2);
     return x - u / (1 + x * u / 2);
 }
 
@@ -290,9 +297,8 @@ void sweep_plan_values(const sweep_plan *p, long c, double *out)
         long i = c % v->n;
         c /= v->n;
         /* the ends exactly: HI is HI, not LO + (HI - LO) rounded */
-        out[j] = v->n == 1 ? v->a
-                 : i == v->n - 1
-                     ? v->b
-                     : v->a + (v->b - v->a) * (double)i / (double)(v->n - 1);
+        out[j] = v->n == 1       ? v->a
+                 : i == v->n - 1 ? v->b
+                                 : v->a + (v->b - v->a) * (double)i / (double)(v->n - 1);
     }
 }

@@ -557,6 +557,24 @@ LG_API lg_status lg_flutter_write(const lg_flutter *f, lg_format fmt, FILE *out,
 LG_API lg_status lg_flutter_write_svg(const lg_flutter *f, const char *title, FILE *out,
                                       char **err);
 
+/* ---- plots of points ------------------------------------------------------------------ */
+
+/** One panel of lg_write_points_svg(): the points (x[i], y[i]), i < n; a
+ *  point with a non-finite coordinate is left out. */
+typedef struct lg_points_panel {
+    const char *title, *xlabel, *ylabel; /**< any may be NULL */
+    int n;
+    const double *x, *y;
+} lg_points_panel;
+
+/** Writes an SVG document of scatter panels, two to a row, each scaled to
+ *  its points (what `lagrange sweep --plot` draws: a result against each
+ *  varied parameter).  Every panel is a `<g class="panel">`, every point a
+ *  mark of class "point".  `title` may be NULL.
+ *  @return ::LG_ERR_USAGE when npanels < 1, ::LG_ERR_IO */
+LG_API lg_status lg_write_points_svg(const char *title, int npanels,
+                                     const lg_points_panel *panels, FILE *out, char **err);
+
 #ifdef __cplusplus
 }
 #endif

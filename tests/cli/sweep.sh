@@ -21,6 +21,7 @@
 #   - --jobs 2 writes the serial sweep's rows; under mpirun -np 3 too, and
 #     a rank killed mid-sweep is completed by --resume (skipped, and said,
 #     when there is no mpirun or the build has no MPI);
+#   - --plot draws a panel per varied parameter with a point per case;
 #   - bad --vary and --run: exit 2 before any case, nothing written.
 set -u
 . "$(dirname "$0")/lib/common.bash"
@@ -114,6 +115,15 @@ if c.check("flutter: lagrange flutter --set of case 3 runs", p.rc == 0, p.descri
     j = json.loads(p.out)
     c.rel("flutter: case 3's flutter_speed is flutter's", float(r[4]), j["flutter"]["speed"],
           1e-12)
+
+# ---- --plot: the first result against each varied parameter --------------------------
+svg = os.path.join(TMP, "sweep.svg")
+rc, out, err = sweep([GOLAND, "--vary", "GJ=2e6:3e6:3", "--vary", "rho=0.002:0.0025:2",
+                      "--run", FLUTTER, "--plot", svg])
+text = read(svg) if os.path.exists(svg) else ""
+c.check("--plot: one panel per varied parameter, a point per case in each",
+        rc == 0 and text.count('class="panel"') == 2 and text.count('class="point"') == 12,
+        err)
 
 # ---- the sampler --------------------------------------------------------------------
 N = 200
