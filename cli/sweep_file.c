@@ -426,8 +426,11 @@ static lg_status write_plot(const sweep_sink *k, const char *title, double *x, F
         sweep_plan_values(p, c, v);
         for (int j = 0; j < p->nvars; j++) x[j * p->ncases + c] = v[j];
     }
+    char ylabel[64];
+    snprintf(ylabel, sizeof ylabel, "%s [%s]", k->columns[0],
+             strcmp(k->columns[0], "flutter_speed") == 0 ? "m/s" : "rad/s");
     for (int j = 0; j < p->nvars; j++)
-        panels[j] = (lg_points_panel){k->columns[0],  p->vars[j].name,   k->columns[0],
+        panels[j] = (lg_points_panel){k->columns[0],  p->vars[j].name,   ylabel,
                                       (int)p->ncases, x + j * p->ncases, k->plot_y};
     return lg_write_points_svg(title, p->nvars, panels, out, err);
 }

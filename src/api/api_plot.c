@@ -23,8 +23,8 @@ static lg_svg_axis finite_axis(int n, const double *v)
 
 static void panel(lg_strbuf *b, const lg_points_panel *p, double x0, double y0)
 {
-    lg_svg_plot plot = {x0, y0, PANEL_W, PANEL_H, finite_axis(p->n, p->x),
-                        finite_axis(p->n, p->y)};
+    lg_svg_plot plot = {
+        x0, y0, PANEL_W, PANEL_H, finite_axis(p->n, p->x), finite_axis(p->n, p->y)};
     lg_svg_axes(b, &plot, p->title, p->xlabel, p->ylabel);
     for (int i = 0; i < p->n; i++)
         if (isfinite(p->x[i]) && isfinite(p->y[i]))
@@ -41,7 +41,8 @@ lg_status lg_write_points_svg(const char *title, int npanels, const lg_points_pa
     lg_strbuf b;
     lg_strbuf_init(&b);
     lg_svg_begin(&b, LEFT + cols * (PANEL_W + GAP), TOP + rows * (PANEL_H + GAP));
-    if (title) lg_svg_text(&b, LEFT, 24, (lg_svg_font){16, "start", NULL, "heading", 0}, title);
+    if (title)
+        lg_svg_text(&b, LEFT, 24, (lg_svg_font){16, "start", NULL, "heading", 0}, title);
     for (int k = 0; k < npanels; k++)
         panel(&b, &panels[k], LEFT + (k % COLUMNS) * (PANEL_W + GAP),
               TOP + (k / COLUMNS) * (PANEL_H + GAP));
