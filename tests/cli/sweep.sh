@@ -9,6 +9,9 @@
 #   - the Goland wing: divergence_speed in every row equals the torsion
 #     closed form sqrt(2 q_D / rho), q_D = pi^2 GJ / (4 e c 2 pi l^2), to
 #     1e-6, and a row equals `lagrange flutter --set ...` of that case;
+#   - a parameter set after deriving (the sweep) gives what --set before
+#     it gives (flutter and modes), for every parameter of the Goland wing,
+#     its length, chord and axis too, to 1e-12;
 #   - the sampler: the same --seed gives the same rows, another seed other
 #     values; Latin hypercube: each of the N strata of equal probability
 #     (by the uniform, normal and log-normal CDFs, from math.erf) holds
@@ -26,7 +29,7 @@
 set -u
 . "$(dirname "$0")/lib/common.bash"
 exec "$PYTHON" - <<'PY'
-import csv, hashlib, io, math, os, shutil, signal, subprocess, time
+import csv, hashlib, io, json, math, os, shutil, signal, subprocess, time
 from lgcheck import Checker, example, run, tmpfile, LAGRANGE, TMP
 
 c = Checker()
@@ -111,10 +114,33 @@ r = by_case(rows)[3]
 p = run(["flutter", GOLAND, "--speeds", "100:300:21", "--json", "--set", "GJ=" + r[1],
          "--set", "rho=" + r[2]])
 if c.check("flutter: lagrange flutter --set of case 3 runs", p.rc == 0, p.describe()):
-    import json
     j = json.loads(p.out)
     c.rel("flutter: case 3's flutter_speed is flutter's", float(r[4]), j["flutter"]["speed"],
           1e-12)
+
+# ---- a set after deriving is --set before it: every Goland parameter, geometry too -----
+for name, spec in [("l", "18:22:2"), ("b", "2.5:3.5:2"), ("a", "-0.4:-0.3:2"),
+                   ("d", "0.4:0.8:2"), ("m", "0.7:0.8:2"), ("Ia", "1.8:2.1:2"),
+                   ("EI", "20e6:27e6:2"), ("GJ", "2e6:3e6:2"), ("rho", "0.002:0.0025:2")]:
+    rc, out, err = sweep([GOLAND, "--vary", "%s=%s" % (name, spec), "--run", FLUTTER])
+    _, rows = rows_of(out)
+    last = by_case(rows)[-1] if rc == 0 and rows else None
+    p = run(["flutter", GOLAND, "--speeds", "100:300:21", "--json", "--set",
+             "%s=%s" % (name, last[1] if last else "1")])
+    if c.check("set after derive: %s: the sweep and flutter --set run" % name,
+               last is not None and p.rc == 0, err + p.err):
+        j = json.loads(p.out)
+        c.vec("set after derive: %s: flutter speed, omega, k, divergence" % name,
+              [float(v) for v in last[3:7]],
+              [j["flutter"]["speed"], j["flutter"]["omega"], j["flutter"]["k"],
+               j["divergence"]["speed"]], 1e-12)
+rc, out, err = sweep([GOLAND, "--vary", "l=18:22:2", "--run", "modes"])
+_, rows = rows_of(out)
+p = run(["modes", GOLAND, "--json", "--set", "l=22"])
+if c.check("set after derive: modes with l varied", rc == 0 and p.rc == 0, err + p.err):
+    c.vec("set after derive: modes: omega_1..6 of l = 22 are modes --set l=22's",
+          [float(v) for v in by_case(rows)[-1][3:9]],
+          [m["omega"] for m in json.loads(p.out)["modes"]], 1e-12)
 
 # ---- --plot: the first result against each varied parameter --------------------------
 svg = os.path.join(TMP, "sweep.svg")
