@@ -19,12 +19,14 @@
  * program was started by mpirun with more than one rank, instead of every
  * rank running the whole sweep into one file.
  */
+#define _POSIX_C_SOURCE 200809L
 #include "sweep.h"
 
 #include "report.h"
 
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #ifdef LG_WITH_MPI
 #include <mpi.h>
@@ -64,7 +66,7 @@ int sweep_mpi_run(int rank, int size, sweep_worker *w, const long *todo, long nt
 
 #else
 
-enum { TAG_CASE = 1, TAG_RESULT = 2, QUEUE = 3 };
+enum { TAG_CASE = 1, TAG_RESULT = 2, QUEUE = 4 };
 
 static bool initialized;
 
@@ -95,6 +97,21 @@ int sweep_mpi_share(int rc)
     return rc;
 }
 
+/* Waits for a message by probing and sleeping 0.2 ms between probes: a
+ * blocking receive of Open MPI spins, and on a machine with more ranks
+ * than free cores (a shared node, --oversubscribe) the spinning rank takes
+ * the core from one that computes (measured: mpirun -np 2 used 1.7 times
+ * the serial sweep's CPU time with spinning receives). */
+static void wait_message(int source, int tag, MPI_Status *st)
+{
+    const struct timespec pause = {0, 200000};
+    for (int flag = 0;;) {
+        MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, st);
+        if (flag) return;
+        nanosleep(&pause, NULL);
+    }
+}
+
 static void send_case(int to, long c)
 {
     MPI_Send(&c, 1, MPI_LONG, to, TAG_CASE, MPI_COMM_WORLD);
@@ -104,6 +121,8 @@ static void compute(sweep_worker *w)
 {
     for (;;) {
         long c;
+        MPI_Status st;
+        wait_message(0, TAG_CASE, &st);
         MPI_Recv(&c, 1, MPI_LONG, 0, TAG_CASE, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
         if (c < 0) return;
         sweep_result r;
@@ -139,7 +158,8 @@ static void receive(master *m, bool wait)
     for (;;) {
         int flag = 1;
         MPI_Status st;
-        if (!wait) MPI_Iprobe(MPI_ANY_SOURCE, TAG_RESULT, MPI_COMM_WORLD, &flag, &st);
+        if (wait) wait_message(MPI_ANY_SOURCE, TAG_RESULT, &st);
+        else MPI_Iprobe(MPI_ANY_SOURCE, TAG_RESULT, MPI_COMM_WORLD, &flag, &st);
         if (!flag) return;
         sweep_result r;
         MPI_Recv(&r, (int)sizeof r, MPI_BYTE, MPI_ANY_SOURCE, TAG_RESULT, MPI_COMM_WORLD, &st);

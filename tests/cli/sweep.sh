@@ -179,9 +179,9 @@ c.check("sample: log-normal k, one case per stratum of the CDF",
         rc == 0 and strata([phi(math.log(float(r[1]) / 4) / 0.3) for r in rows]))
 
 # ---- the reference for the rest: a serial run to a file --------------------------------
-BIG = [GOLAND, "--vary", "EI=20e6:27e6:4", "--vary", "GJ=2e6:3e6:5", "--vary",
+BIG = [GOLAND, "--vary", "EI=20e6:27e6:8", "--vary", "GJ=2e6:3e6:5", "--vary",
        "rho=0.002:0.0025:4", "--run", FLUTTER]
-NBIG = 80
+NBIG = 160
 ref = os.path.join(TMP, "ref.csv")
 rc, _, err = sweep(BIG + ["--out", ref])
 ref_head, ref_rows = rows_of(read(ref))
@@ -250,7 +250,7 @@ other_model = tmpfile("goland2.lgr", read(GOLAND) + "\n# changed\n")
 for what, args, says in [
         ("the model", [other_model] + BIG[1:], "the model's text differs"),
         ("--run", BIG[:-1] + ["flutter --speeds 100:300:22"], "the --run command differs"),
-        ("--vary", BIG[:2] + ["EI=20e6:28e6:4"] + BIG[3:], "the --vary parameters")]:
+        ("--vary", BIG[:2] + ["EI=20e6:28e6:8"] + BIG[3:], "the --vary parameters")]:
     rc, out, err = sweep(args + ["--out", path, "--resume"])
     c.check("--resume with another %s: refused, saying so" % what,
             rc == 2 and says in err and out == "", err)
@@ -302,7 +302,7 @@ else:
     p = subprocess.run(MPI + [LAGRANGE, "sweep"] + BIG + ["--out", path], capture_output=True,
                        text=True, env=env, timeout=300)
     c.check("mpirun -np 3: exit 0", p.returncode == 0, p.stderr[-400:])
-    c.check("mpirun -np 3: one summary (rank 0's)", p.stderr.count("sweep: 80 cases") == 1,
+    c.check("mpirun -np 3: one summary (rank 0's)", p.stderr.count("sweep: 160 cases") == 1,
             p.stderr[-400:])
     complete(path, "mpirun -np 3")
 
