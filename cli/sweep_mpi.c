@@ -98,10 +98,9 @@ int sweep_mpi_share(int rc)
 }
 
 /* Waits for a message by probing and sleeping 0.2 ms between probes: a
- * blocking receive of Open MPI spins, and on a machine with more ranks
- * than free cores (a shared node, --oversubscribe) the spinning rank takes
- * the core from one that computes (measured: mpirun -np 2 used 1.7 times
- * the serial sweep's CPU time with spinning receives). */
+ * blocking receive of Open MPI spins, and on a node with more ranks than
+ * free cores (a shared node, --oversubscribe) the spinning rank takes the
+ * core from one that computes.  0.2 ms is a few percent of a case. */
 static void wait_message(int source, int tag, MPI_Status *st)
 {
     const struct timespec pause = {0, 200000};
