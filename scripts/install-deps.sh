@@ -14,9 +14,11 @@ set -euo pipefail
 # gcc only recommends libc6-dev, and we install without recommends.
 # libjs-katex + fonts-katex: `lagrange report` inlines KaTeX and its fonts
 # into the page at run time (cli/katex.c), so the program needs them.
+# openmpi-bin + libopenmpi-dev: `lagrange sweep` under mpirun (optional in
+# CMake, LG_WITH_MPI; installed so that the build has it and the test runs).
 BUILD_PACKAGES=(cmake gcc libc6-dev make pkg-config
                 liblapacke-dev libopenblas-dev libsundials-dev
-                libjs-katex fonts-katex)
+                libjs-katex fonts-katex openmpi-bin libopenmpi-dev)
 # chromium: tests/cli/svg_render.sh opens the mode-shape SVG in headless Chromium,
 #   tests/cli/report_browser.sh the reports;
 # clang + libclang-rt-dev (libFuzzer): `make test` runs each fuzz target (fuzz/)
