@@ -27,8 +27,10 @@ static const cli_option derive_options[] = {
 
 static const cli_option modes_options[] = {
     {"--json", NULL, "the contract's JSON instead of the table"},
-    {"--about", "NAME=VALUE,...", "the Newton starting point (coordinates)"},
+    {"--about", "NAME=VALUE,...", "the Newton starting point; velocities: a steady motion"},
     {"--t0", "T", "the time of the linearization (default 0)"},
+    {"--count", "K", "only the K lowest modes"},
+    {"--no-shapes", NULL, "the JSON without the modes' shapes"},
     {"--shapes", "K", "beams: sample each mode's deflection at K points"},
     {"--shapes-csv", "FILE", "beams: the mode shapes w(x) as CSV"},
     {"--plot", "FILE.svg", "beams: the mode shapes drawn as SVG"},
@@ -118,14 +120,19 @@ static const cli_command commands[] = {
      derive_options},
     {"modes", cli_cmd_modes,
      "  lagrange modes    MODEL [--json] [--about NAME=VALUE,...] [--set NAME=VALUE]...\n"
-     "                          [--t0 T] [--shapes K] [--shapes-csv FILE] [--plot FILE.svg]\n",
+     "                          [--t0 T] [--count K] [--no-shapes] [--shapes K]\n"
+     "                          [--shapes-csv FILE] [--plot FILE.svg]\n",
      "lagrange modes MODEL [options]\n"
      "  Finds the static equilibrium (Newton from the init values or --about),\n"
      "  linearizes about it and prints the natural frequencies and mode shapes.\n"
      "  --json                     the contract's JSON instead of the table\n"
-     "  --about NAME=VALUE,...     the Newton starting point (coordinates)\n"
+     "  --about NAME=VALUE,...     the Newton starting point (coordinates); velocities\n"
+     "                             of cyclic coordinates (q'=W) make it a steady motion,\n"
+     "                             linearized about in the Routhian's sense\n"
      "  --t0 T                     the time of the linearization (default 0), where the\n"
      "                             equations depend on t explicitly\n"
+     "  --count K                  only the K lowest modes (ascending omega)\n"
+     "  --no-shapes                the JSON without the modes' shapes\n"
      "  --shapes K                 beams: sample each mode's deflection at K points\n"
      "                             (in the JSON, or a section of the table)\n"
      "  --shapes-csv FILE          beams: the mode shapes w(x) as CSV (201 points, or K)\n"

@@ -27,7 +27,7 @@ int cli_cmd_derive(const cli_args *a)
     lg_status st;
     if (f == LG_FORMAT_JSON) {
         cli_state state;
-        rc = cli_parse_state(s, at, true, &state);
+        rc = cli_parse_state(s, at, CLI_STATE_FULL, &state);
         if (rc) {
             lg_system_free(s);
             return rc;

@@ -10,6 +10,7 @@
 #include "report.h"
 #include "state.h"
 
+#include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
@@ -52,6 +53,19 @@ static int shape_points(const cli_args *a, int *points)
                         "1000000, got '%s'",
                         text);
     *points = (int)v;
+    return 0;
+}
+
+/* --count K: a whole number K >= 1 (the library's nlowest). */
+static int parse_count(const cli_args *a, int *count)
+{
+    const char *text = cli_opt(a, "--count");
+    double k = 0;
+    *count = 0;
+    if (!text) return 0;
+    if (!cli_parse_double(text, &k) || k < 1 || k != floor(k) || k > 1e9)
+        return cli_fail(LG_ERR_USAGE, "--count expects a whole number >= 1, got '%s'", text);
+    *count = (int)k;
     return 0;
 }
 
@@ -114,6 +128,7 @@ static int write_outputs(const cli_args *a, const lg_modes *md, int points)
     lg_modes_write_opts o = lg_modes_write_default_opts();
     o.format = cli_flag(a, "--json") ? LG_FORMAT_JSON : LG_FORMAT_TEXT;
     o.shape_points = cli_opt(a, "--shapes") ? points : 0;
+    o.no_shapes = cli_flag(a, "--no-shapes");
     lg_status st = lg_modes_write(md, &o, stdout, &err); /* before err is read */
     return cli_report(st, err);
 }
@@ -125,7 +140,8 @@ int cli_cmd_modes(const cli_args *a)
     lg_system *s;
     if ((rc = cli_load(a, &s)) != 0) return rc;
     lg_modes_opts o = lg_modes_default_opts();
-    if ((rc = parse_t0(a, &o.t0)) == 0 && o.t0 != 0 && lg_system_nconstraints(s) > 0)
+    if ((rc = parse_count(a, &o.nlowest)) == 0 && (rc = parse_t0(a, &o.t0)) == 0 &&
+        o.t0 != 0 && lg_system_nconstraints(s) > 0)
         rc = cli_fail(LG_ERR_USAGE,
                       "--t0 %g: the modes of a model with constraints are taken at t = 0 "
                       "only",
@@ -137,12 +153,13 @@ int cli_cmd_modes(const cli_args *a)
     cli_state about = {NULL, NULL, 0};
     const char *about_text = cli_opt(a, "--about");
     if (about_text) {
-        rc = cli_parse_state(s, about_text, false, &about);
+        rc = cli_parse_state(s, about_text, CLI_STATE_QV, &about);
         if (rc) {
             lg_system_free(s);
             return rc;
         }
         o.about = about.q;
+        o.about_velocities = about.v;
     }
     char *err = NULL;
     lg_modes *md = NULL;

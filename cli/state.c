@@ -17,7 +17,7 @@ static int find_coord(const lg_system *s, const char *name, size_t len)
 }
 
 /* One NAME=VALUE item of length len. */
-static int parse_item(const lg_system *s, const char *item, size_t len, bool full,
+static int parse_item(const lg_system *s, const char *item, size_t len, cli_state_kind kind,
                       cli_state *st)
 {
     const char *eq = memchr(item, '=', len);
@@ -34,20 +34,22 @@ static int parse_item(const lg_system *s, const char *item, size_t len, bool ful
     if (!cli_parse_double(value, &v))
         return cli_fail(LG_ERR_USAGE, "'%s' is not a finite number (in '%.*s')", value,
                         (int)len, item);
-    if (full && nlen == 1 && item[0] == 't') {
+    if (kind == CLI_STATE_FULL && nlen == 1 && item[0] == 't') {
         st->t = v;
         return 0;
     }
     bool vel = nlen > 1 && item[nlen - 1] == '\'';
     int k = find_coord(s, item, vel ? nlen - 1 : nlen);
-    if (k < 0 || (vel && !full))
+    static const char *const what[] = {"coordinate", "coordinate or velocity",
+                                       "coordinate, velocity or t"};
+    if (k < 0 || (vel && kind == CLI_STATE_Q))
         return cli_fail(LG_ERR_USAGE, "'%.*s' is not a %s of the model", (int)nlen, item,
-                        full ? "coordinate, velocity or t" : "coordinate");
+                        what[kind]);
     (vel ? st->v : st->q)[k] = v;
     return 0;
 }
 
-int cli_parse_state(const lg_system *s, const char *text, bool full, cli_state *st)
+int cli_parse_state(const lg_system *s, const char *text, cli_state_kind kind, cli_state *st)
 {
     size_t n = (size_t)lg_system_ncoords(s);
     st->q = calloc(n ? n : 1, sizeof *st->q);
@@ -60,7 +62,7 @@ int cli_parse_state(const lg_system *s, const char *text, bool full, cli_state *
     for (const char *p = text; p && *p;) {
         const char *comma = strchr(p, ',');
         size_t len = comma ? (size_t)(comma - p) : strlen(p);
-        int rc = parse_item(s, p, len, full, st);
+        int rc = parse_item(s, p, len, kind, st);
         if (rc) {
             cli_state_free(st);
             return rc;

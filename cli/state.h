@@ -15,7 +15,14 @@ typedef struct cli_state { /* a state from --at or --about */
     double *q, *v, t;
 } cli_state;
 
-/* Parses "q1=0.1,q1'=2,t=0.5" (velocities and t only when `full`). */
-int cli_parse_state(const lg_system *s, const char *text, bool full, cli_state *out);
+/* What a NAME=VALUE list may name. */
+typedef enum cli_state_kind {
+    CLI_STATE_Q,   /* coordinates */
+    CLI_STATE_QV,  /* coordinates and velocities (--about: a steady motion) */
+    CLI_STATE_FULL /* coordinates, velocities and t (--at) */
+} cli_state_kind;
+
+/* Parses "q1=0.1,q1'=2,t=0.5" (what `kind` allows). */
+int cli_parse_state(const lg_system *s, const char *text, cli_state_kind kind, cli_state *out);
 void cli_state_free(cli_state *st);
 #endif

@@ -261,7 +261,7 @@ static lg_status run_modes(sweep_worker *w, sweep_result *out, char **err)
     cli_state about = {NULL, NULL, 0};
     if (w->run->about[0]) {
         /* checked by the probe case before the sweep; quiet per case */
-        if (cli_parse_state(w->s, w->run->about, false, &about) != 0) {
+        if (cli_parse_state(w->s, w->run->about, CLI_STATE_Q, &about) != 0) {
             *err = NULL;
             return LG_ERR_USAGE;
         }

@@ -251,17 +251,24 @@ typedef struct lg_modes lg_modes;
 
 /** Options of lg_system_modes(). */
 typedef struct lg_modes_opts {
-    const double *about; /**< Newton's starting point (n values), NULL: the model's
-                              init values */
-    int nlowest;         /**< 0: all modes, else the lowest nlowest */
-    double t0;           /**< the time the equations are frozen at (default 0;
-                              matters only where they depend on t explicitly,
-                              see lg_modes_time_dependent(); 0 for a model
-                              with constraints) */
+    const double *about;            /**< Newton's starting point (n values), NULL: the model's
+                                         init values */
+    int nlowest;                    /**< 0: all modes, else the lowest nlowest */
+    double t0;                      /**< the time the equations are frozen at (default 0;
+                                         matters only where they depend on t explicitly,
+                                         see lg_modes_time_dependent(); 0 for a model
+                                         with constraints) */
+    const double *about_velocities; /**< a steady motion (n values; NULL: at rest):
+                                         the velocities of cyclic coordinates (absent
+                                         from M and f, such as a top's precession and
+                                         spin angles), held constant; the modes are
+                                         those about the steady motion */
 } lg_modes_opts;
 
-/** The defaults: from the init values, all modes. */
+/** The defaults: from the init values, at rest, all modes. */
 LG_API lg_modes_opts lg_modes_default_opts(void);
+/** The steady motion's velocities (n values; all 0 for a static equilibrium). */
+LG_API const double *lg_modes_steady_velocities(const lg_modes *md);
 
 /** Static equilibrium, linearization (M, C, K) and the eigenproblem.  `o`
  *  may be NULL.  The result refers to `s` for names: free it before `s`.
@@ -317,6 +324,7 @@ typedef struct lg_modes_write_opts {
     int shape_points; /**< > 1: sample every beam's deflection at this many
                            equally spaced points: the JSON gains "beam_shapes"
                            (see docs/beams.md), the table a section; 0: none */
+    bool no_shapes;   /**< JSON: leave the modes' "shape" and "shape_imag" out */
 } lg_modes_write_opts;
 
 /** The defaults: the table, no beam shapes. */

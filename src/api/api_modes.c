@@ -24,7 +24,7 @@ struct lg_modes {
 
 lg_modes_opts lg_modes_default_opts(void)
 {
-    lg_modes_opts o = {NULL, 0, 0.0};
+    lg_modes_opts o = {NULL, 0, 0.0, NULL};
     return o;
 }
 
@@ -55,9 +55,14 @@ lg_status lg_system_modes(lg_system *s, const lg_modes_opts *o, lg_modes **out, 
     for (int k = 0; k < n; k++) start[k] = o && o->about ? o->about[k] : m->coords[k].q0;
     lg_linear_opts lo = lg_linear_default_opts();
     lo.q_start = start;
+    lo.v_steady = o ? o->about_velocities : NULL;
     lo.t0 = o ? o->t0 : 0.0;
     lg_err e = LG_ERR_INIT;
-    if (m->nconstraints > 0 && lo.t0 != 0) {
+    if (m->nconstraints > 0 && lo.v_steady && lg_newton_max_abs(lo.v_steady, n) > 0) {
+        st = lg_api_fail(err, LG_ERR_USAGE,
+                         "a steady motion of a model with constraints: its modes are taken "
+                         "about a static equilibrium only");
+    } else if (m->nconstraints > 0 && lo.t0 != 0) {
         st = lg_api_fail(err, LG_ERR_USAGE,
                          "error: t0 = %g: the modes of a model with constraints are taken at "
                          "t = 0 only",
@@ -107,6 +112,7 @@ double lg_modes_damping_ratio(const lg_modes *md, int i)
 }
 const double *lg_modes_shape(const lg_modes *md, int i) { return md->eig.modes[i].shape; }
 const double *lg_modes_equilibrium(const lg_modes *md) { return md->lin.q0; }
+const double *lg_modes_steady_velocities(const lg_modes *md) { return md->lin.v0; }
 bool lg_modes_time_dependent(const lg_modes *md) { return md->lin.time_dependent; }
 double lg_modes_t0(const lg_modes *md) { return md->lin.t0; }
 int lg_modes_nfree(const lg_modes *md) { return md->lin.nfree; }
@@ -473,7 +479,7 @@ void lg_outputs_free(lg_outputs *o)
  * or the time ln 2 / lambda a growth takes to double; 0 for lambda = 0. */
 static double time_scale(double re) { return re < 0 ? -1 / re : re > 0 ? log(2.0) / re : 0; }
 
-static void json_mode(lg_json *j, const lg_eig_mode *md, int n, bool ss)
+static void json_mode(lg_json *j, const lg_eig_mode *md, int n, bool ss, bool shapes)
 {
     double re, im;
     mode_eigenvalue(md, ss, &re, &im);
@@ -509,6 +515,10 @@ static void json_mode(lg_json *j, const lg_eig_mode *md, int n, bool ss)
     lg_json_number(j, md->gen_mass);
     lg_json_key(j, "generalized_stiffness");
     lg_json_number(j, md->gen_stiff);
+    if (!shapes) {
+        lg_json_end_object(j);
+        return;
+    }
     lg_json_break(j, 3);
     lg_json_key(j, "shape");
     lg_json_number_array(j, md->shape, (size_t)n);
@@ -551,7 +561,8 @@ static void json_free_directions(const lg_modes *md, lg_json *j)
 
 static void member(lg_json *j, const char *key) { lg_api_json_member(j, key); }
 
-static void write_json(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
+static void write_json(const lg_modes *md, const beam_samples *bs, int points, bool shapes,
+                       lg_strbuf *b)
 {
     const lg_model *m = md->sys->model;
     int n = m->ncoords;
@@ -568,6 +579,8 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     if (q0) clean_equilibrium(&md->lin, q0);
     lg_json_number_array(&j, q0 ? q0 : md->lin.q0, nn);
     lg_free(q0);
+    member(&j, "steady_velocities");
+    lg_json_number_array(&j, md->lin.v0, nn);
     member(&j, "t0");
     lg_json_number(&j, md->lin.t0);
     member(&j, "time_dependent");
@@ -592,7 +605,7 @@ static void write_json(const lg_modes *md, const beam_samples *bs, int points, l
     lg_json_begin_array(&j);
     for (int i = 0; i < md->eig.nmodes; i++) {
         lg_json_break(&j, 2);
-        json_mode(&j, &md->eig.modes[i], n, state_space(md));
+        json_mode(&j, &md->eig.modes[i], n, state_space(md), shapes);
     }
     lg_json_end_array(&j);
     if (bs) json_beam_shapes(md, bs, points, &j);
@@ -729,12 +742,29 @@ static void table_free(const lg_modes *md, lg_strbuf *b)
                                         : "rigid or neutral motions");
 }
 
+/* "steady velocities: ph' = 3 rad/s, ps' = 50 rad/s" for a steady motion. */
+static void table_steady(const lg_modes *md, lg_strbuf *b)
+{
+    if (!md->lin.steady) return;
+    const lg_model *m = md->sys->model;
+    lg_strbuf_puts(b, "steady velocities (held; the cyclic coordinates are free):");
+    bool first = true;
+    for (int k = 0; k < m->ncoords; k++) {
+        if (md->lin.v0[k] == 0) continue;
+        lg_strbuf_printf(b, "%s %s' = %.10g", first ? "" : ",", m->coords[k].name,
+                         md->lin.v0[k]);
+        first = false;
+    }
+    lg_strbuf_puts(b, "\n");
+}
+
 static void write_table(const lg_modes *md, const beam_samples *bs, int points, lg_strbuf *b)
 {
     const lg_model *m = md->sys->model;
     int n = m->ncoords;
-    lg_strbuf_printf(b, "equilibrium (Newton, %d iteration%s, max |f| = %.3g):",
-                     md->lin.iterations, md->lin.iterations == 1 ? "" : "s", md->lin.residual);
+    lg_strbuf_printf(b, "%s (Newton, %d iteration%s, max |f| = %.3g):",
+                     md->lin.steady ? "steady motion" : "equilibrium", md->lin.iterations,
+                     md->lin.iterations == 1 ? "" : "s", md->lin.residual);
     double q0[12];
     lg_linear shown = md->lin;
     shown.n = n < 12 ? n : 12;
@@ -745,6 +775,7 @@ static void write_table(const lg_modes *md, const beam_samples *bs, int points, 
                          unit ? " " : "", unit ? unit : "");
     }
     lg_strbuf_puts(b, n > 12 ? ", ...\n" : "\n");
+    table_steady(md, b);
     table_free(md, b);
     lg_strbuf_printf(b, "eigenproblem: %s, %d mode%s", lg_eig_method_name(md->eig.method),
                      md->eig.nmodes, md->eig.nmodes == 1 ? "" : "s");
@@ -776,7 +807,7 @@ static void write_table(const lg_modes *md, const beam_samples *bs, int points, 
 
 lg_modes_write_opts lg_modes_write_default_opts(void)
 {
-    lg_modes_write_opts o = {LG_FORMAT_TEXT, 0};
+    lg_modes_write_opts o = {LG_FORMAT_TEXT, 0, false};
     return o;
 }
 
@@ -796,7 +827,7 @@ lg_status lg_modes_write(const lg_modes *md, const lg_modes_write_opts *o, FILE 
     lg_strbuf b;
     lg_strbuf_init(&b);
     b.sink = out; /* a 2000-coordinate JSON streams, in bounded memory */
-    if (o->format == LG_FORMAT_JSON) write_json(md, bs, o->shape_points, &b);
+    if (o->format == LG_FORMAT_JSON) write_json(md, bs, o->shape_points, !o->no_shapes, &b);
     else write_table(md, bs, o->shape_points, &b);
     samples_free(bs, nbeams);
     return lg_api_flush(&b, out, err);

@@ -573,6 +573,19 @@ static bool product_operands(parser *p, const lg_token *fname, const value args[
     return true;
 }
 
+/* The name of an input that value v depends on, or NULL. */
+static const char *input_in(parser *p, const value *v)
+{
+    const lg_model *m = p->m;
+    for (int i = 0; i < m->ninputs; i++) {
+        lg_ex u = m->params[m->inputs[i]].sym;
+        for (int c = 0; c < (v->dim ? v->dim : 1); c++)
+            if (v->c[c] != LG_EX_NONE && lg_ex_contains(p->ar, v->c[c], u))
+                return m->params[m->inputs[i]].name;
+    }
+    return NULL;
+}
+
 /* dot(U, V), cross(U, V), norm(U), der(EXPR): of the parsed arguments */
 static bool apply_vector_function(parser *p, fn_kind kind, const lg_token *fname,
                                   const value args[2], value *out)
@@ -582,6 +595,14 @@ static bool apply_vector_function(parser *p, fn_kind kind, const lg_token *fname
     const value *u = &args[0];
     *out = (value){u->dim, {LG_EX_NONE, LG_EX_NONE, LG_EX_NONE}, -1, at};
     bool ok = true;
+    const char *input = kind == FN_DER ? input_in(p, u) : NULL;
+    if (input)
+        return lg_parse_error_at(p, fname,
+                                 "der() of an expression of the input '%s': an input's rate "
+                                 "is not known to the model (it is 0 unless driven, and a "
+                                 "drive is given later); declare the rate as an input of its "
+                                 "own",
+                                 input);
     if (kind == FN_DER && u->dim) {
         ok = lg_vec3_total_dt(a, u->dim, u->c, (size_t)p->m->ncoords, p->qs, p->vs, out->c);
     } else if (kind == FN_DER) {

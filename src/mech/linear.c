@@ -110,6 +110,7 @@ typedef struct newton {
     const entries *es;
     int n;
     double t0;
+    const double *v0; /* the steady motion's velocities, or NULL (zeros) */
     double *vals, *f, *mats[3];
     double tol; /* |f| counting as zero, fixed at the start (< 0: not yet) */
     svd_work svd;
@@ -122,7 +123,7 @@ static lg_status forces_at(void *user, const double *q, double *F, lg_err *err)
 {
     newton *nw = user;
     char why[200];
-    if (lg_prog_eval_checked(nw->prog, q, NULL, nw->t0, nw->vals, why, sizeof why)) {
+    if (lg_prog_eval_checked(nw->prog, q, nw->v0, nw->t0, nw->vals, why, sizeof why)) {
         char at[200] = "";
         size_t used = 0;
         for (int k = 0; k < nw->n && k < 6 && used < sizeof at; k++)
@@ -337,7 +338,7 @@ bool lg_linear_time_dependent(const lg_model *m, const lg_eom *e)
 
 lg_linear_opts lg_linear_default_opts(void)
 {
-    lg_linear_opts o = {NULL, 0.0, 100};
+    lg_linear_opts o = {NULL, NULL, 0.0, 100};
     return o;
 }
 
@@ -350,7 +351,45 @@ lg_status lg_linear_alloc(lg_linear *l, int n)
     l->M = lg_calloc(nn, sizeof *l->M);
     l->C = lg_calloc(nn, sizeof *l->C);
     l->K = lg_calloc(nn, sizeof *l->K);
-    return l->q0 && l->M && l->C && l->K ? LG_OK : LG_ERR_NOMEM;
+    l->v0 = lg_calloc((size_t)n ? (size_t)n : 1, sizeof *l->v0);
+    return l->q0 && l->M && l->C && l->K && l->v0 ? LG_OK : LG_ERR_NOMEM;
+}
+
+/* Whether coordinate k is cyclic: no entry of M or f contains it (exactly:
+ * lg_ex_contains, not the Bloom filter), so that it can move steadily. */
+static bool cyclic(const lg_model *m, const lg_eom *e, int k)
+{
+    lg_ex q = m->coords[k].q;
+    int n = e->n;
+    for (int i = 0; i < n * n; i++)
+        if (lg_ex_contains(m->ar, e->M[i], q)) return false;
+    for (int j = 0; j < n; j++)
+        if (lg_ex_contains(m->ar, e->f[j], q)) return false;
+    return true;
+}
+
+/* A steady motion moves cyclic coordinates only: a coordinate on which the
+ * equations depend would not keep its rate (its acceleration changes as it
+ * moves), so its velocity there is refused, naming the ones that may move. */
+static lg_status steady_velocities(const lg_model *m, const lg_eom *e, const double *v,
+                                   lg_err *err)
+{
+    for (int k = 0; k < e->n; k++) {
+        if (v[k] == 0 || cyclic(m, e, k)) continue;
+        char may[400] = "";
+        size_t used = 0;
+        for (int c = 0; c < e->n && used < sizeof may; c++)
+            if (cyclic(m, e, c))
+                used += (size_t)snprintf(may + used, sizeof may - used, "%s%s",
+                                         used ? ", " : "", m->coords[c].name);
+        return lg_err_set(err, LG_ERR_USAGE,
+                          "%s' = %g is no steady motion: the equations depend on %s (it is "
+                          "not cyclic), so its rate would not stay constant; a steady "
+                          "motion moves cyclic coordinates only (%s)",
+                          m->coords[k].name, v[k], m->coords[k].name,
+                          used ? may : "this model has none");
+    }
+    return LG_OK;
 }
 
 static lg_prog *new_prog(const lg_model *m, const entries *es, lg_err *err)
@@ -363,7 +402,7 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
 {
     int n = e->n;
     entries es = {0};
-    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, {NULL, NULL, NULL}, -1.0, {0}};
+    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, NULL, {NULL, NULL, NULL}, -1.0, {0}};
     double *q = NULL;
     lg_status st =
         lg_linear_alloc(out, n) == LG_OK && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
@@ -378,6 +417,14 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
         nw.mats[MAT_K] = out->K;
         if (!nw.vals || !nw.f || !q)
             st = lg_err_set(err, LG_ERR_NOMEM, "out of memory while linearizing");
+    }
+    if (st == LG_OK && o->v_steady) {
+        st = steady_velocities(m, e, o->v_steady, err);
+        if (st == LG_OK) {
+            memcpy(out->v0, o->v_steady, (size_t)n * sizeof *out->v0);
+            out->steady = lg_newton_max_abs(out->v0, n) > 0;
+            nw.v0 = out->v0;
+        }
     }
     if (st == LG_OK) {
         if (o->q_start) memcpy(q, o->q_start, (size_t)n * sizeof *q);
@@ -413,5 +460,6 @@ void lg_linear_free(lg_linear *l)
     lg_free(l->C);
     lg_free(l->K);
     lg_free(l->free_dirs);
+    lg_free(l->v0);
     memset(l, 0, sizeof *l);
 }

@@ -36,20 +36,32 @@ typedef struct lg_linear {
     int nfree;
     double *free_dirs;
     bool time_dependent; /* f or M depends on t explicitly */
+    double *v0;          /* the steady motion's velocities (n; zeros for a
+                            static equilibrium) */
+    bool steady;         /* some velocity of v0 is not 0 */
 } lg_linear;
 
 /* A singular value of K at most this times the largest is a free direction. */
 #define LG_LINEAR_FREE_RTOL 1e-10
 
 typedef struct lg_linear_opts {
-    const double *q_start; /* Newton's starting point (n), NULL: zeros */
-    double t0;             /* the time frozen for the equilibrium */
-    int max_iterations;    /* default 100 */
+    const double *q_start;  /* Newton's starting point (n), NULL: zeros */
+    const double *v_steady; /* a steady motion's velocities (n), NULL: zeros.
+                             * Only cyclic coordinates (absent from M and f,
+                             * like a top's precession and spin angles) may
+                             * move: the equilibrium is then f(q0, v0) = 0,
+                             * and M, C, K are taken at (q0, v0), which is
+                             * the linearization about the steady motion
+                             * (the Routhian's, with the cyclic coordinates'
+                             * positions and momenta as zero roots). */
+    double t0;              /* the time frozen for the equilibrium */
+    int max_iterations;     /* default 100 */
 } lg_linear_opts;
 
 lg_linear_opts lg_linear_default_opts(void);
 /* Returns LG_OK, or with err filled (base/error.h) LG_ERR_NUMERIC (no
- * convergence, no equilibrium, a non-finite value at some state) or
+ * convergence, no equilibrium, a non-finite value at some state),
+ * LG_ERR_USAGE (a steady velocity of a coordinate that is not cyclic) or
  * LG_ERR_NOMEM. */
 lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_opts *o,
                           lg_linear *out, lg_err *err);

@@ -119,6 +119,45 @@ if fr:
     c.check("FRF of x1, x2, d, v2 against (K - w^2 M + i w C)^-1 b to 1e-10",
             worst <= 1e-10 * scale, "max error %.3g of %.3g" % (worst, scale))
 
+# ---- the source's Example 2 with a tip force as its input --------------------
+# examples/example2_cantilever_tip.lgr's structure (a weightless cantilever
+# EI, l with a tip mass m and rotary inertia I; q1 the tip deflection, q2
+# its slope) with its harmonic force replaced by an input P on q1.
+EI, l, me, Ie = 2.0e4, 1.2, 3.0, 0.02
+EX2 = tmpfile("ex2.lgr", """
+param EI = 2.0e4 [N*m^2], l = 1.2 [m], m = 3.0 [kg], I = 0.02 [kg*m^2]
+let K11 = 12*EI/l^3
+let K12 = -6*EI/l^2
+let K22 = 4*EI/l
+coord q1 [m], q2 [rad]
+input P [N]
+kinetic   1/2*m*q1'^2 + 1/2*I*q2'^2
+potential 1/2*K11*q1^2 + K12*q1*q2 + 1/2*K22*q2^2
+force q1: P
+""")
+K2 = [[12 * EI / l ** 3, -6 * EI / l ** 2], [-6 * EI / l ** 2, 4 * EI / l]]
+M2 = [[me, 0.0], [0.0, Ie]]
+ss2 = c.json("Example 2: statespace --json", ["statespace", EX2, "--json"])
+if ss2:
+    want_A = [[0, 0, 1, 0], [0, 0, 0, 1],
+              [-K2[0][0] / me, -K2[0][1] / me, 0, 0], [-K2[1][0] / Ie, -K2[1][1] / Ie, 0, 0]]
+    c.vec("Example 2: A = [[0, I], [-M^-1 K, 0]] to 1e-10", ss2["A"], want_A, 1e-10)
+    c.vec("Example 2: B = [[0], [M^-1 e1]] to 1e-10", ss2["B"], [[0], [0], [1 / me], [0]],
+          1e-10)
+fr2 = c.json("Example 2: response --json", ["response", EX2, "--input", "P", "--freqs",
+                                            "1:200:37", "--json"])
+if fr2:
+    worst, scale = 0.0, 0.0
+    for i, f in enumerate(fr2["frequencies_hz"]):
+        w = 2 * math.pi * f
+        x = frf(M2, [[0, 0], [0, 0]], K2, [1.0, 0.0], w)
+        for name, want in (("q1", x[0]), ("q2", x[1])):
+            got = complex(fr2["response"][name]["re"][i], fr2["response"][name]["im"][i])
+            worst = max(worst, abs(got - want))
+            scale = max(scale, abs(want))
+    c.check("Example 2: FRF against (K - w^2 M)^-1 B to 1e-10", worst <= 1e-10 * scale,
+            "max error %.3g of %.3g" % (worst, scale))
+
 # ---- a refined peak ----------------------------------------------------------
 mm, kk, cc = 1.5, 600.0, 3.0
 ONE = tmpfile("one.lgr", """
