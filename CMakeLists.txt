@@ -96,8 +96,13 @@ endif()
 add_executable(lagrange ${LG_CLI_SOURCES})
 target_link_libraries(lagrange PRIVATE lg_build_flags lagrange_core Threads::Threads)
 if(LG_WITH_MPI)   # `sweep` under mpirun (cli/sweep_mpi.c); never the library
-    target_link_libraries(lagrange PRIVATE MPI::MPI_C)
-    target_compile_definitions(lagrange PRIVATE LG_WITH_MPI=1)
+    # MPI's headers only: the library is loaded (dlopen) when a sweep runs
+    # under mpirun, so that no other run pays its start-up (cli/sweep_mpi.c)
+    list(GET MPI_C_LIBRARIES 0 LG_MPI_LIBRARY)
+    target_include_directories(lagrange PRIVATE ${MPI_C_INCLUDE_DIRS})
+    target_link_libraries(lagrange PRIVATE ${CMAKE_DL_LIBS})
+    target_compile_definitions(lagrange PRIVATE LG_WITH_MPI=1
+                               LG_MPI_LIBRARY="${LG_MPI_LIBRARY}")
 endif()
 set_target_properties(lagrange PROPERTIES
     RUNTIME_OUTPUT_DIRECTORY "${PROJECT_BINARY_DIR}")   # build/lagrange exactly

@@ -29,7 +29,9 @@
 #include <time.h>
 
 #ifdef LG_WITH_MPI
+#include <dlfcn.h>
 #include <mpi.h>
+#include <stdio.h>
 #endif
 
 bool sweep_mpi_launched(void)
@@ -68,23 +70,89 @@ int sweep_mpi_run(int rank, int size, sweep_worker *w, const long *todo, long nt
 
 enum { TAG_CASE = 1, TAG_RESULT = 2, QUEUE = 4 };
 
+/* Open MPI is loaded when a sweep runs under mpirun, not linked: linking it
+ * (libmpi, hwloc, libevent, PMIx) cost every run of every command 1.3 to
+ * 1.9 ms of start-up (lagrange --version: 1.1 ms without it, 2.4 to 3.1
+ * with it), as LAPACK would (src/num/lapack_load.c).  RTLD_GLOBAL: Open
+ * MPI's own plugins, which it dlopens, resolve their symbols in libmpi. */
+static struct {
+    void *lib;
+    int (*Init)(int *, char ***);
+    int (*Finalize)(void);
+    int (*Comm_rank)(MPI_Comm, int *);
+    int (*Comm_size)(MPI_Comm, int *);
+    int (*Bcast)(void *, int, MPI_Datatype, int, MPI_Comm);
+    int (*Abort)(MPI_Comm, int);
+    int (*Iprobe)(int, int, MPI_Comm, int *, MPI_Status *);
+    int (*Send)(const void *, int, MPI_Datatype, int, int, MPI_Comm);
+    int (*Recv)(void *, int, MPI_Datatype, int, int, MPI_Comm, MPI_Status *);
+    MPI_Comm world;
+    MPI_Datatype t_int, t_long, t_byte;
+} mpi;
+
+/* One symbol of the loaded library into *slot; false when it is missing. */
+static bool bind(const char *name, void *slot)
+{
+    void *sym = dlsym(mpi.lib, name);
+    memcpy(slot, &sym, sizeof sym); /* a data pointer into a function pointer */
+    return sym != NULL;
+}
+
+static bool load_mpi(char *why, size_t n)
+{
+    mpi.lib = dlopen(LG_MPI_LIBRARY, RTLD_NOW | RTLD_GLOBAL);
+    if (!mpi.lib) {
+        snprintf(why, n, "cannot load %s (%s): install the Debian package libopenmpi-dev",
+                 LG_MPI_LIBRARY, dlerror());
+        return false;
+    }
+    static const char *const fns[] = {"MPI_Init",      "MPI_Finalize", "MPI_Comm_rank",
+                                      "MPI_Comm_size", "MPI_Bcast",    "MPI_Abort",
+                                      "MPI_Iprobe",    "MPI_Send",     "MPI_Recv"};
+    void *slots[] = {&mpi.Init,  &mpi.Finalize, &mpi.Comm_rank, &mpi.Comm_size, &mpi.Bcast,
+                     &mpi.Abort, &mpi.Iprobe,   &mpi.Send,      &mpi.Recv};
+    for (size_t i = 0; i < sizeof fns / sizeof fns[0]; i++)
+        if (!bind(fns[i], slots[i])) {
+            snprintf(why, n, "%s lacks %s", LG_MPI_LIBRARY, fns[i]);
+            return false;
+        }
+#ifdef OPEN_MPI /* the predefined handles are the addresses of these objects */
+    mpi.world = (MPI_Comm)dlsym(mpi.lib, "ompi_mpi_comm_world");
+    mpi.t_int = (MPI_Datatype)dlsym(mpi.lib, "ompi_mpi_int");
+    mpi.t_long = (MPI_Datatype)dlsym(mpi.lib, "ompi_mpi_long");
+    mpi.t_byte = (MPI_Datatype)dlsym(mpi.lib, "ompi_mpi_byte");
+    if (!mpi.world || !mpi.t_int || !mpi.t_long || !mpi.t_byte) {
+        snprintf(why, n, "%s lacks Open MPI's predefined handles", LG_MPI_LIBRARY);
+        return false;
+    }
+#else           /* MPICH and its kin: the handles are constants */
+    mpi.world = MPI_COMM_WORLD;
+    mpi.t_int = MPI_INT;
+    mpi.t_long = MPI_LONG;
+    mpi.t_byte = MPI_BYTE;
+#endif
+    return true;
+}
+
 static bool initialized;
 
 int sweep_mpi_init(int *rank)
 {
     *rank = 0;
     if (!sweep_mpi_launched()) return 1; /* serial: no MPI_Init, no MPI start-up cost */
-    if (MPI_Init(NULL, NULL) != MPI_SUCCESS) return -cli_fail(LG_ERR_IO, "MPI_Init failed");
+    char why[600];
+    if (!load_mpi(why, sizeof why)) return -cli_fail(LG_ERR_IO, "MPI: %s", why);
+    if (mpi.Init(NULL, NULL) != MPI_SUCCESS) return -cli_fail(LG_ERR_IO, "MPI_Init failed");
     initialized = true;
     int size;
-    MPI_Comm_rank(MPI_COMM_WORLD, rank);
-    MPI_Comm_size(MPI_COMM_WORLD, &size);
+    mpi.Comm_rank(mpi.world, rank);
+    mpi.Comm_size(mpi.world, &size);
     return size;
 }
 
 void sweep_mpi_finalize(void)
 {
-    if (initialized) MPI_Finalize();
+    if (initialized) mpi.Finalize();
     initialized = false;
 }
 
@@ -92,8 +160,8 @@ int sweep_mpi_share(int rc)
 {
     if (!initialized) return rc;
     int mine = rc;
-    MPI_Bcast(&rc, 1, MPI_INT, 0, MPI_COMM_WORLD);
-    if (mine && !rc) MPI_Abort(MPI_COMM_WORLD, mine); /* rank 0 would wait for it */
+    mpi.Bcast(&rc, 1, mpi.t_int, 0, mpi.world);
+    if (mine && !rc) mpi.Abort(mpi.world, mine); /* rank 0 would wait for it */
     return rc;
 }
 
@@ -105,16 +173,13 @@ static void wait_message(int source, int tag, MPI_Status *st)
 {
     const struct timespec pause = {0, 200000};
     for (int flag = 0;;) {
-        MPI_Iprobe(source, tag, MPI_COMM_WORLD, &flag, st);
+        mpi.Iprobe(source, tag, mpi.world, &flag, st);
         if (flag) return;
         nanosleep(&pause, NULL);
     }
 }
 
-static void send_case(int to, long c)
-{
-    MPI_Send(&c, 1, MPI_LONG, to, TAG_CASE, MPI_COMM_WORLD);
-}
+static void send_case(int to, long c) { mpi.Send(&c, 1, mpi.t_long, to, TAG_CASE, mpi.world); }
 
 static void compute(sweep_worker *w)
 {
@@ -122,11 +187,11 @@ static void compute(sweep_worker *w)
         long c;
         MPI_Status st;
         wait_message(0, TAG_CASE, &st);
-        MPI_Recv(&c, 1, MPI_LONG, 0, TAG_CASE, MPI_COMM_WORLD, MPI_STATUS_IGNORE);
+        mpi.Recv(&c, 1, mpi.t_long, 0, TAG_CASE, mpi.world, MPI_STATUS_IGNORE);
         if (c < 0) return;
         sweep_result r;
         sweep_worker_case(w, c, &r);
-        MPI_Send(&r, (int)sizeof r, MPI_BYTE, 0, TAG_RESULT, MPI_COMM_WORLD);
+        mpi.Send(&r, (int)sizeof r, mpi.t_byte, 0, TAG_RESULT, mpi.world);
     }
 }
 
@@ -158,10 +223,10 @@ static void receive(master *m, bool wait)
         int flag = 1;
         MPI_Status st;
         if (wait) wait_message(MPI_ANY_SOURCE, TAG_RESULT, &st);
-        else MPI_Iprobe(MPI_ANY_SOURCE, TAG_RESULT, MPI_COMM_WORLD, &flag, &st);
+        else mpi.Iprobe(MPI_ANY_SOURCE, TAG_RESULT, mpi.world, &flag, &st);
         if (!flag) return;
         sweep_result r;
-        MPI_Recv(&r, (int)sizeof r, MPI_BYTE, MPI_ANY_SOURCE, TAG_RESULT, MPI_COMM_WORLD, &st);
+        mpi.Recv(&r, (int)sizeof r, mpi.t_byte, MPI_ANY_SOURCE, TAG_RESULT, mpi.world, &st);
         m->queued[st.MPI_SOURCE]--;
         m->pending--;
         if (m->rc == 0) m->rc = sweep_sink_put(m->k, &r);
@@ -173,7 +238,7 @@ static void receive(master *m, bool wait)
 static int lead(sweep_worker *w, const long *todo, long ntodo, int size, sweep_sink *k)
 {
     master m = {todo, ntodo, 0, 0, size, calloc((size_t)size, sizeof(int)), k, 0};
-    if (!m.queued) MPI_Abort(MPI_COMM_WORLD, LG_ERR_NOMEM);
+    if (!m.queued) mpi.Abort(mpi.world, LG_ERR_NOMEM);
     for (int q = 0; q < QUEUE; q++)
         for (int to = 1; to < size; to++)
             if (q == 0 || m.queued[to] > 0) hand_out(&m, to);

@@ -1289,7 +1289,7 @@ static uint32_t layout(lg_print_names *nm, lg_ex e)
         leave(pr);
         return 0;
     }
-    memcpy(nm->kids + off, nm->pending, nk * sizeof *nm->kids);
+    if (nk) memcpy(nm->kids + off, nm->pending, nk * sizeof *nm->kids); /* none: NULLs */
     nm->npending = 0;
     nm->nnodes++;
     nm->nkids += nk;

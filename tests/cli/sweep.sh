@@ -287,6 +287,15 @@ c.check("bad: an unwritable FILE: exit 4, before any case", rc == 4 and "cannot"
 # ---- MPI -------------------------------------------------------------------------------
 mpirun = shutil.which("mpirun")
 MPI = [mpirun, "--allow-run-as-root", "--oversubscribe", "-np", "3"] if mpirun else None
+# The sanitizer build: its options reach the ranks only when forwarded
+# (-x).  Leaks are not checked in the ranks: Open MPI keeps allocations made
+# in MPI_Init past MPI_Finalize, in plugins it has unloaded by then, so no
+# suppression can name them (the serial and --jobs runs above are checked).
+if MPI and "ASAN_OPTIONS" in env:
+    env["ASAN_OPTIONS"] += ":detect_leaks=0"
+for var in ("ASAN_OPTIONS", "UBSAN_OPTIONS"):
+    if MPI and var in env:
+        MPI[1:1] = ["-x", var]
 if MPI:
     probe = subprocess.run(MPI[:-1] + ["2", LAGRANGE, "sweep", CHAIN, "--vary", "k=3:4:2",
                                        "--run", "modes"], capture_output=True, text=True,
