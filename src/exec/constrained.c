@@ -13,6 +13,7 @@
 #include "base/alloc.h"
 #include "base/error.h"
 #include "base/grow.h"
+#include "mech/linear.h"
 #include "mech/program.h"
 #include "num/linalg.h"
 #include "num/newton.h"
@@ -257,6 +258,62 @@ static void newton_matrix(newton *nw, const double *z)
     lg_free(K);
 }
 
+/* [K_t G^T; G 0] is singular: a motion the constraints allow meets no
+ * stiffness (a free direction: a rigid-body motion of a constrained
+ * mechanism), or the constraints are dependent.  The step is then the
+ * minimum-norm one, -J^+ F by the SVD (as mech/linear.c's for K alone),
+ * which leaves the free directions where the start put them; a part of F
+ * that J cannot balance (along a left null vector) is a force driving the
+ * free motion, and the error names the motion, its q part as a
+ * coordinate combination. */
+static lg_status min_norm_step(newton *nw, const double *F, double *step, lg_err *err)
+{
+    const cmodes *cm = nw->cm;
+    int n = cm->n, N = cm->n + cm->m;
+    size_t NN = (size_t)N * (size_t)N;
+    if (lg_lapack_require(err) != LG_OK) return LG_ERR_NUMERIC;
+    double *U = lg_malloc(2 * NN * sizeof *U + (size_t)N * sizeof *U);
+    if (!U) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    double *VT = U + NN, *sv = VT + NN;
+    int rc = lg_la_svd(N, nw->J, U, sv, VT);
+    if (rc != 0) {
+        lg_free(U);
+        return lg_err_set(err, rc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                          "no constrained static equilibrium: the SVD of [K_t G^T; G 0] "
+                          "failed");
+    }
+    memset(step, 0, (size_t)N * sizeof *step);
+    double fbig = lg_newton_max_abs(F, N), worst = 0;
+    int worst_i = -1;
+    for (int i = 0; i < N; i++) {
+        double uf = 0;
+        for (int k = 0; k < N; k++) uf += U[k * N + i] * F[k];
+        if (sv[i] <= LG_LINEAR_FREE_RTOL * sv[0]) {
+            if (fabs(uf) > fabs(worst)) worst = uf, worst_i = i;
+            continue;
+        }
+        for (int k = 0; k < N; k++) step[k] -= VT[i * N + k] * uf / sv[i];
+    }
+    lg_status st = LG_OK;
+    if (worst_i >= 0 && fabs(worst) > 1e-9 * fmax(1.0, fbig)) {
+        char comb[300];
+        double vq = lg_newton_max_abs(VT + (size_t)worst_i * (size_t)N, n);
+        if (vq > 0)
+            lg_linear_combination(cm->model, VT + (size_t)worst_i * (size_t)N, n, comb,
+                                  sizeof comb);
+        st = vq > 0 ? lg_err_set(err, LG_ERR_NUMERIC,
+                                 "no constrained static equilibrium: a force (or gravity) "
+                                 "drives a motion that the constraints allow and nothing "
+                                 "resists, %s",
+                                 comb)
+                    : lg_err_set(err, LG_ERR_NUMERIC,
+                                 "no constrained static equilibrium: the constraints are "
+                                 "dependent and ask for what they cannot all give");
+    }
+    lg_free(U);
+    return st;
+}
+
 /* The Newton step -J^-1 F at z, the last evaluation. */
 static lg_status newton_step(void *user, const double *z, const double *F, double *step,
                              lg_err *err)
@@ -267,12 +324,7 @@ static lg_status newton_step(void *user, const double *z, const double *F, doubl
     for (size_t i = 0; i < N; i++) step[i] = -F[i];
     int rc = lg_la_lu_solve_once((int)N, nw->J, step);
     if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    if (rc != 0)
-        return lg_err_set(
-            err, LG_ERR_NUMERIC,
-            "no constrained static equilibrium: [K_t G^T; G 0] is singular (a "
-            "motion the constraints allow meets no stiffness, or the constraints "
-            "are dependent)");
+    if (rc != 0) return min_norm_step(nw, F, step, err);
     return LG_OK;
 }
 

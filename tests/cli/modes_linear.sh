@@ -23,6 +23,9 @@
 #                             m^2 w^4 - (m (a + b) + 4 m^2 W^2) w^2 + a b = 0,
 #                             shape Y/X = -i (a - m w^2)/(2 m W w), largest
 #                             entry 1; gen. mass s^H M s
+#   constrained pair          x2 - x1 = 1 with nothing else: from (0, 1.3) the
+#                             nearest equilibrium (0.15, 1.15) and a rigid mode;
+#                             pushed by a force, the free motion x1 + x2 named
 #   overdamped oscillator     zeta = 2: real roots -zeta w +- w sqrt(zeta^2 - 1),
 #                             "oscillatory": false, time constants -1/lambda
 set -u
@@ -202,5 +205,25 @@ c.check("overdamped: the table shows real roots with tau, no frequency or period
         r.rc == 0 and len(rows) == 2 and all("(real root)" in ln and "tau " in ln
                                              for ln in rows), r.out[:600])
 
+# ---- a constrained pair with a free motion ----------------------------------------
+# x2 - x1 = 1 leaves x1 + x2 free: from (0, 1.3) the nearest equilibrium on
+# the constraint is (0.15, 1.15) (the minimum-norm step), with a rigid mode;
+# a force on x1 drives that motion: no equilibrium, the motion named.
+PAIR = '''coord x1, x2
+kinetic 1/2*x1'^2 + 1/2*x2'^2
+constraint x2 - x1 - 1
+init x2 = 1.3
+'''
+pair = tmpfile("pair.lgr", PAIR)
+j = modes("constrained pair", pair)
+if j:
+    c.vec("constrained pair: the equilibrium nearest the start, (0.15, 1.15)",
+          j["equilibrium"], [0.15, 1.15], RTOL)
+    om = [md["omega"] for md in j["modes"]]
+    c.check("constrained pair: one rigid mode", om == [0.0], repr(om))
+r = run(["modes", tmpfile("pair_forced.lgr", PAIR + "force x1: 1\n")])
+c.check("constrained pair pushed: no equilibrium, the free motion x1 + x2 named (exit 3)",
+        r.rc == 3 and "drives a motion that the constraints allow" in r.err
+        and "x1 + x2" in r.err, r.describe())
 raise SystemExit(c.summary())
 PY
