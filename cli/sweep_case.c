@@ -231,7 +231,7 @@ static double now(void)
 /* The library's message on one line (a CSV field), or the status's name. */
 static void take_message(sweep_result *out, lg_status st, char *err)
 {
-    out->status = st;
+    out->status = (int)st;
     snprintf(out->message, sizeof out->message, "%s", err ? err : lg_status_name(st));
     for (char *p = out->message; *p; p++)
         if (*p == '\n' || *p == '\r') *p = ' ';
