@@ -85,3 +85,26 @@ const char *cli_opt(const cli_args *a, const char *key)
 }
 
 bool cli_flag(const cli_args *a, const char *key) { return cli_opt(a, key) != NULL; }
+
+int cli_parse_speeds(const char *text, const char *context, double *u0, double *u1, int *n)
+{
+    char buf[256];
+    double count = 0;
+    if (strlen(text) < sizeof buf) {
+        snprintf(buf, sizeof buf, "%s", text);
+        char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
+        if (c1 && c2) {
+            *c1 = *c2 = '\0';
+            if (cli_parse_double(buf, u0) && cli_parse_double(c1 + 1, u1) &&
+                cli_parse_double(c2 + 1, &count) && count == floor(count) && count >= 2 &&
+                count <= 100000 && *u0 > 0 && *u1 > *u0) {
+                *n = (int)count;
+                return 0;
+            }
+        }
+    }
+    return cli_fail(LG_ERR_USAGE,
+                    "%s--speeds expects U0:U1:N with 0 < U0 < U1 and a whole N from 2 to "
+                    "100000, got '%s'",
+                    context, text);
+}

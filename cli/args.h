@@ -52,4 +52,9 @@ const char *cli_opt(const cli_args *a, const char *key);
 bool cli_flag(const cli_args *a, const char *key);
 /* A whole finite number, nothing after it. */
 bool cli_parse_double(const char *s, double *out);
+/* --speeds "U0:U1:N" with 0 < U0 < U1 and N a whole number from 2 to
+ * 100000 (flutter, report, sweep's --run flutter); 0, or the exit code of
+ * the failure it reported (`context` begins the message: "" or "--run
+ * flutter: "). */
+int cli_parse_speeds(const char *text, const char *context, double *u0, double *u1, int *n);
 #endif

@@ -13,28 +13,11 @@
 #include <stdlib.h>
 #include <string.h>
 
-/* "U0:U1:N" with 0 < U0 < U1 and N a whole number >= 2. */
+/* --speeds, required. */
 static int parse_speeds(const char *text, lg_flutter_run_opts *o)
 {
-    char buf[256];
-    if (!text || strlen(text) >= sizeof buf)
-        return cli_fail(LG_ERR_USAGE, "flutter needs --speeds U0:U1:N (see --help)");
-    strcpy(buf, text);
-    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
-    double n = 0;
-    if (c1 && c2) {
-        *c1 = *c2 = '\0';
-        if (cli_parse_double(buf, &o->speed_min) && cli_parse_double(c1 + 1, &o->speed_max) &&
-            cli_parse_double(c2 + 1, &n) && n == (double)(int)n && n >= 2 && n <= 100000 &&
-            o->speed_min > 0 && o->speed_max > o->speed_min) {
-            o->nspeeds = (int)n;
-            return 0;
-        }
-    }
-    return cli_fail(LG_ERR_USAGE,
-                    "--speeds expects U0:U1:N with 0 < U0 < U1 and a whole N "
-                    "from 2 to 100000, got '%s'",
-                    text);
+    if (!text) return cli_fail(LG_ERR_USAGE, "flutter needs --speeds U0:U1:N (see --help)");
+    return cli_parse_speeds(text, "", &o->speed_min, &o->speed_max, &o->nspeeds);
 }
 
 static int parse_options(const cli_args *a, lg_flutter_run_opts *o)

@@ -14,31 +14,6 @@
 
 #define DEFAULT_T_END 5.0
 
-/* "U0:U1:N" with 0 < U0 < U1 and N a whole number >= 2 (as flutter's). */
-static int parse_speeds(const char *text, lg_report_opts *o)
-{
-    char buf[256];
-    double n = 0;
-    if (strlen(text) < sizeof buf) {
-        strcpy(buf, text);
-        char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
-        if (c1 && c2) {
-            *c1 = *c2 = '\0';
-            if (cli_parse_double(buf, &o->speed_min) &&
-                cli_parse_double(c1 + 1, &o->speed_max) && cli_parse_double(c2 + 1, &n) &&
-                n == (double)(int)n && n >= 2 && n <= 100000 && o->speed_min > 0 &&
-                o->speed_max > o->speed_min) {
-                o->nspeeds = (int)n;
-                return 0;
-            }
-        }
-    }
-    return cli_fail(LG_ERR_USAGE,
-                    "--speeds expects U0:U1:N with 0 < U0 < U1 and a whole N "
-                    "from 2 to 100000, got '%s'",
-                    text);
-}
-
 static int parse_options(const cli_args *a, lg_report_opts *o)
 {
     int rc = cli_check_known(a);
@@ -52,7 +27,8 @@ static int parse_options(const cli_args *a, lg_report_opts *o)
     if (t && (!cli_parse_double(t, &o->t_end) || !(o->t_end > 0)))
         return cli_fail(LG_ERR_USAGE, "--t-end must be a number > 0, got '%s'", t);
     const char *speeds = cli_opt(a, "--speeds");
-    return speeds ? parse_speeds(speeds, o) : 0;
+    return speeds ? cli_parse_speeds(speeds, "", &o->speed_min, &o->speed_max, &o->nspeeds)
+                  : 0;
 }
 
 int cli_cmd_report(const cli_args *a)

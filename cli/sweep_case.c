@@ -67,28 +67,12 @@ static int refuse_outputs(const cli_args *a, const char *cmd)
     return 0;
 }
 
-/* "U0:U1:N" with 0 < U0 < U1 and N a whole number >= 2, as flutter's. */
+/* --speeds of --run flutter, required. */
 static int parse_speeds(const char *text, lg_flutter_run_opts *o)
 {
-    char buf[256];
-    if (!text || strlen(text) >= sizeof buf)
-        return cli_fail(LG_ERR_USAGE, "--run flutter needs --speeds U0:U1:N");
-    snprintf(buf, sizeof buf, "%s", text);
-    char *c1 = strchr(buf, ':'), *c2 = c1 ? strchr(c1 + 1, ':') : NULL;
-    double n = 0;
-    if (c1 && c2) {
-        *c1 = *c2 = '\0';
-        if (cli_parse_double(buf, &o->speed_min) && cli_parse_double(c1 + 1, &o->speed_max) &&
-            cli_parse_double(c2 + 1, &n) && n == floor(n) && n >= 2 && n <= 100000 &&
-            o->speed_min > 0 && o->speed_max > o->speed_min) {
-            o->nspeeds = (int)n;
-            return 0;
-        }
-    }
-    return cli_fail(LG_ERR_USAGE,
-                    "--run flutter: --speeds expects U0:U1:N with 0 < U0 < U1 and a whole N "
-                    "from 2 to 100000, got '%s'",
-                    text);
+    if (!text) return cli_fail(LG_ERR_USAGE, "--run flutter needs --speeds U0:U1:N");
+    return cli_parse_speeds(text, "--run flutter: ", &o->speed_min, &o->speed_max,
+                            &o->nspeeds);
 }
 
 static int copy_word(char *dst, size_t size, const char *src, const char *what)
