@@ -54,7 +54,7 @@ lg_status lg_api_fail_err(char **err, const lg_system *s, const lg_err *e)
 
 /* ---- loading --------------------------------------------------------------- */
 
-static char *diags_to_string(const lg_diags *d)
+char *lg_api_diags_string(const lg_diags *d)
 {
     char *buf = NULL;
     size_t len = 0;
@@ -91,7 +91,7 @@ lg_status lg_system_load(const char *file, const char *text, size_t len, lg_syst
     lg_status st = LG_OK;
     if (rc != 0) {
         st = d.nomem || rc < 0 ? LG_ERR_NOMEM : LG_ERR_MODEL;
-        if (err) *err = diags_to_string(&d);
+        if (err) *err = lg_api_diags_string(&d);
         lg_system_free(s);
         s = NULL;
     }
@@ -168,7 +168,7 @@ lg_status lg_system_set_param(lg_system *s, const char *name, double value, char
     int rc = lg_model_set_param(s->model, name, value, &d);
     lg_status st = LG_OK;
     if (rc != 0) {
-        char *msg = diags_to_string(&d);
+        char *msg = lg_api_diags_string(&d);
         st = lg_api_fail(err, LG_ERR_USAGE, "parameter '%s' = %g: %s", name, value,
                          msg ? msg : "rejected");
         lg_free(msg);

@@ -39,6 +39,9 @@ lg_status lg_api_fail(char **err, lg_status st, const char *fmt, ...)
 /* "FILE: error: MSG" from an lg_err (base/error.h) with its code: how the
  * API reports a failure of the layers below. */
 lg_status lg_api_fail_err(char **err, const lg_system *s, const lg_err *e);
+/* The diagnostics as text (lg_diags_print), in a string the caller frees
+ * with lg_string_free; NULL when out of memory. */
+char *lg_api_diags_string(const lg_diags *d);
 /* The symbol values (params bound) at a state; lg_free the result. */
 double *lg_api_state_values(lg_system *s, lg_state st);
 /* ---- JSON (api.c), on base/json.h's writer ---- */

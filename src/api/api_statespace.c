@@ -38,20 +38,6 @@ static int find_input(const lg_model *m, const char *name)
 
 /* ---- drives ------------------------------------------------------------------ */
 
-static char *diags_string(const lg_diags *d)
-{
-    char *buf = NULL;
-    size_t len = 0;
-    FILE *mem = open_memstream(&buf, &len);
-    if (!mem) return NULL;
-    lg_diags_print(d, mem);
-    fclose(mem);
-    if (!buf) return NULL;
-    char *copy = lg_strdup(buf);
-    free(buf); /* open_memstream's buffer comes from malloc */
-    return copy;
-}
-
 lg_status lg_system_drive(lg_system *s, const char *name, const char *expr, char **err)
 {
     lg_model *m = s->model;
@@ -79,7 +65,7 @@ lg_status lg_system_drive(lg_system *s, const char *name, const char *expr, char
     lg_status st = LG_OK;
     if (rc != 0) {
         st = d.nomem || rc < 0 ? LG_ERR_NOMEM : LG_ERR_MODEL;
-        if (err) *err = diags_string(&d);
+        if (err) *err = lg_api_diags_string(&d);
     } else {
         s->drives[i] = e;
     }

@@ -161,6 +161,10 @@ bool lg_parse_declared_name(parser *p, const char *what, lg_token *out);
 bool lg_parse_add_name_text(parser *p, const char *s, size_t len, lg_loc at, name_kind kind,
                             int index, lg_ex ex);
 bool lg_parse_add_name(parser *p, const lg_token *t, name_kind kind, int index, lg_ex ex);
+/* The unit after a name (the current token, a UNIT), which must be
+ * coherent SI (scale 1): *unit gets its text; otherwise "RULE, but 1 U is
+ * S in SI units" is reported at it (coordinates, inputs). */
+bool lg_parse_si_unit(parser *p, char **unit, const char *rule);
 /* The KEY "=" of a statement's `KEY = value` items (beam, body): the
  * current token must be one of keys[0..nkeys) not yet in have[]; consumes
  * KEY and '=', marks have[k] and returns k, or reports and returns -1.

@@ -276,6 +276,21 @@ bool lg_parse_declared_name(parser *p, const char *what, lg_token *out)
     return true;
 }
 
+bool lg_parse_si_unit(parser *p, char **unit, const char *rule)
+{
+    lg_token u = p->tok;
+    lg_parse_advance(p);
+    double scale;
+    if (!lg_parse_unit_of(p, &u, &scale, unit)) return false;
+    if (scale == 1.0) return true;
+    lg_free(*unit);
+    *unit = NULL;
+    size_t n;
+    const char *text = lg_lex_unit_text(&p->lx, &u, &n);
+    return lg_parse_error_at(p, &u, "%s, but 1 %.*s is %g in SI units", rule,
+                             (int)(n > 60 ? 60 : n), text, scale);
+}
+
 int lg_parse_property_key(parser *p, const char *const *keys, int nkeys, bool *have,
                           const char *owner, const char *list)
 {

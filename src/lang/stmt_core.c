@@ -137,19 +137,9 @@ static bool grow_coords(parser *p, int k)
 /* The unit after a coordinate's name (the current token). */
 static bool coord_unit(parser *p, char **unit)
 {
-    lg_token u = p->tok;
-    lg_parse_advance(p);
-    double scale;
-    if (!lg_parse_unit_of(p, &u, &scale, unit)) return false;
-    if (scale == 1.0) return true;
-    lg_free(*unit);
-    *unit = NULL;
-    size_t n;
-    const char *text = lg_lex_unit_text(&p->lx, &u, &n);
-    return lg_parse_error_at(p, &u,
-                             "a coordinate's unit must be coherent SI, such as m or rad (the "
-                             "equations are in SI), but 1 %.*s is %g in SI units",
-                             (int)(n > 60 ? 60 : n), text, scale);
+    return lg_parse_si_unit(p, unit,
+                            "a coordinate's unit must be coherent SI, such as m or rad (the "
+                            "equations are in SI)");
 }
 
 static char *concat(parser *p, const char *s, size_t n, const char *suffix)

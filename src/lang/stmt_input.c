@@ -28,17 +28,9 @@
  * drive gives its value in SI. */
 static bool input_unit(parser *p, char **unit)
 {
-    lg_token u = p->tok;
-    lg_parse_advance(p);
-    double scale;
-    if (!lg_parse_unit_of(p, &u, &scale, unit)) return false;
-    if (scale == 1.0) return true;
-    lg_free(*unit);
-    *unit = NULL;
-    return lg_parse_error_at(p, &u,
-                             "an input's unit must be coherent SI, such as N or m (a drive "
-                             "gives its value in SI), but this one is %g in SI units",
-                             scale);
+    return lg_parse_si_unit(p, unit,
+                            "an input's unit must be coherent SI, such as N or m (a drive "
+                            "gives its value in SI)");
 }
 
 /* Appends the input as a param of value 0 (the model then owns `unit`)
