@@ -270,47 +270,30 @@ static lg_status min_norm_step(newton *nw, const double *F, double *step, lg_err
 {
     const cmodes *cm = nw->cm;
     int n = cm->n, N = cm->n + cm->m;
-    size_t NN = (size_t)N * (size_t)N;
     if (lg_lapack_require(err) != LG_OK) return LG_ERR_NUMERIC;
-    double *U = lg_malloc(2 * NN * sizeof *U + (size_t)N * sizeof *U);
-    if (!U) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    double *VT = U + NN, *sv = VT + NN;
-    int rc = lg_la_svd(N, nw->J, U, sv, VT);
-    if (rc != 0) {
-        lg_free(U);
-        return lg_err_set(err, rc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
-                          "no constrained static equilibrium: the SVD of [K_t G^T; G 0] "
-                          "failed");
-    }
-    memset(step, 0, (size_t)N * sizeof *step);
-    double fbig = lg_newton_max_abs(F, N), worst = 0;
-    int worst_i = -1;
-    for (int i = 0; i < N; i++) {
-        double uf = 0;
-        for (int k = 0; k < N; k++) uf += U[k * N + i] * F[k];
-        if (sv[i] <= LG_LINEAR_FREE_RTOL * sv[0]) {
-            if (fabs(uf) > fabs(worst)) worst = uf, worst_i = i;
-            continue;
-        }
-        for (int k = 0; k < N; k++) step[k] -= VT[i * N + k] * uf / sv[i];
-    }
+    double *v = lg_malloc((size_t)N * sizeof *v), unbalanced = 0;
+    if (!v) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    int rc =
+        lg_la_min_norm_solve(N, nw->J, F, LG_LINEAR_FREE_RTOL, step, &unbalanced, NULL, v);
+    for (int k = 0; rc == 0 && k < N; k++) step[k] = -step[k];
     lg_status st = LG_OK;
-    if (worst_i >= 0 && fabs(worst) > 1e-9 * fmax(1.0, fbig)) {
+    if (rc != 0)
+        st = lg_err_set(err, rc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                        "no constrained static equilibrium: the SVD of [K_t G^T; G 0] failed");
+    else if (fabs(unbalanced) > 1e-9 * fmax(1.0, lg_newton_max_abs(F, N))) {
         char comb[300];
-        double vq = lg_newton_max_abs(VT + (size_t)worst_i * (size_t)N, n);
-        if (vq > 0)
-            lg_linear_combination(cm->model, VT + (size_t)worst_i * (size_t)N, n, comb,
-                                  sizeof comb);
-        st = vq > 0 ? lg_err_set(err, LG_ERR_NUMERIC,
-                                 "no constrained static equilibrium: a force (or gravity) "
-                                 "drives a motion that the constraints allow and nothing "
-                                 "resists, %s",
-                                 comb)
-                    : lg_err_set(err, LG_ERR_NUMERIC,
-                                 "no constrained static equilibrium: the constraints are "
-                                 "dependent and ask for what they cannot all give");
+        bool moves = lg_newton_max_abs(v, n) > 0;
+        if (moves) lg_linear_combination(cm->model, v, n, comb, sizeof comb);
+        st = moves
+                 ? lg_err_set(err, LG_ERR_NUMERIC,
+                              "no constrained static equilibrium: a force (or gravity) drives "
+                              "a motion that the constraints allow and nothing resists, %s",
+                              comb)
+                 : lg_err_set(err, LG_ERR_NUMERIC,
+                              "no constrained static equilibrium: the constraints are "
+                              "dependent and ask for what they cannot all give");
     }
-    lg_free(U);
+    lg_free(v);
     return st;
 }
 

@@ -71,39 +71,6 @@ static void scatter(const entries *es, const double *vals, int n, double *f, dou
     }
 }
 
-/* The SVD of K, allocated on the first singular step. */
-typedef struct svd_work {
-    double *U, *s, *VT; /* s has 2n entries: the singular values, then scratch */
-    int rank;           /* singular values above LG_LINEAR_FREE_RTOL * s[0] */
-} svd_work;
-
-static lg_status svd_of(svd_work *w, int n, const double *K, lg_err *err)
-{
-    size_t nn = (size_t)n * (size_t)n;
-    if (!w->U) {
-        w->U = lg_malloc(nn * sizeof *w->U);
-        w->VT = lg_malloc(nn * sizeof *w->VT);
-        w->s = lg_malloc(2 * (size_t)n * sizeof *w->s);
-        if (!w->U || !w->VT || !w->s) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    }
-    if (lg_lapack_require(err) != LG_OK) return LG_ERR_NUMERIC;
-    int rc = lg_la_svd(n, K, w->U, w->s, w->VT);
-    if (rc == -2) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    if (rc != 0)
-        return lg_err_set(err, LG_ERR_NUMERIC,
-                          "LAPACK's SVD of the stiffness matrix failed (a non-finite entry?)");
-    w->rank = 0;
-    while (w->rank < n && w->s[w->rank] > LG_LINEAR_FREE_RTOL * w->s[0]) w->rank++;
-    return LG_OK;
-}
-
-static void svd_free(svd_work *w)
-{
-    lg_free(w->U);
-    lg_free(w->s);
-    lg_free(w->VT);
-}
-
 typedef struct newton {
     const lg_model *m;
     lg_prog *prog;
@@ -113,7 +80,6 @@ typedef struct newton {
     const double *v0; /* the steady motion's velocities, or NULL (zeros) */
     double *vals, *f, *mats[3];
     double tol; /* |f| counting as zero, fixed at the start (< 0: not yet) */
-    svd_work svd;
 } newton;
 
 /* Evaluates everything at q; fails with a message in err (may be NULL: the
@@ -178,34 +144,26 @@ static lg_status driven_free_motion(const newton *nw, const double *f, const dou
                       free_cause(nw, u, uf), comb, lead >= 0 ? vf / v[lead] : uf);
 }
 
-/* The minimum-norm least-squares step K^+ f from the SVD of K (the free
+/* The minimum-norm least-squares step K^+ f (num/linalg.h: the free
  * directions, whose singular values count as zero, are left where they
  * are, so Newton converges to the equilibrium nearest the start); fails
  * when f has a part K cannot balance. */
 static lg_status min_norm_step(newton *nw, const double *f, double *step, lg_err *err)
 {
     int n = nw->n;
-    svd_work *w = &nw->svd;
-    lg_status st = svd_of(w, n, nw->mats[MAT_K], err);
-    if (st != LG_OK) return st;
-    memset(step, 0, (size_t)n * sizeof *step);
-    int worst = -1;
-    double worst_uf = 0;
-    for (int i = 0; i < n; i++) {
-        double uf = 0;
-        for (int k = 0; k < n; k++) uf += w->U[k * n + i] * f[k];
-        if (i >= w->rank) {
-            if (fabs(uf) > fabs(worst_uf)) worst = i, worst_uf = uf;
-            continue;
-        }
-        for (int k = 0; k < n; k++) step[k] += w->VT[i * n + k] * uf / w->s[i];
-    }
-    if (worst >= 0 && fabs(worst_uf) > nw->tol) {
-        double *u = w->s + n; /* column `worst` of U, contiguous */
-        for (int k = 0; k < n; k++) u[k] = w->U[k * n + worst];
-        return driven_free_motion(nw, f, u, w->VT + (size_t)worst * (size_t)n, worst_uf, err);
-    }
-    return LG_OK;
+    if (lg_lapack_require(err) != LG_OK) return LG_ERR_NUMERIC;
+    double *uv = lg_malloc(2 * (size_t)n * sizeof *uv), uf = 0;
+    if (!uv) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    int rc = lg_la_min_norm_solve(n, nw->mats[MAT_K], f, LG_LINEAR_FREE_RTOL, step, &uf, uv,
+                                  uv + n);
+    lg_status st = LG_OK;
+    if (rc == -2) st = lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    else if (rc != 0)
+        st = lg_err_set(err, LG_ERR_NUMERIC,
+                        "LAPACK's SVD of the stiffness matrix failed (a non-finite entry?)");
+    else if (fabs(uf) > nw->tol) st = driven_free_motion(nw, f, uv, uv + n, uf, err);
+    lg_free(uv);
+    return st;
 }
 
 /* The Newton step K^-1 f (K = -df/dq) at the last evaluation: by LU where
@@ -268,14 +226,22 @@ static lg_status newton_solve(newton *nw, double *q, int max_iter, int *iters, l
 static lg_status free_directions(newton *nw, lg_linear *out, lg_err *err)
 {
     int n = nw->n;
-    lg_status st = svd_of(&nw->svd, n, nw->mats[MAT_K], err);
-    if (st != LG_OK) return st;
-    int k = n - nw->svd.rank;
+    size_t nn = (size_t)n * (size_t)n;
+    if (lg_lapack_require(err) != LG_OK) return LG_ERR_NUMERIC;
+    double *U = lg_malloc((2 * nn + (size_t)n) * sizeof *U);
+    if (!U) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
+    double *VT = U + nn, *sv = VT + nn;
+    int rc = lg_la_svd(n, nw->mats[MAT_K], U, sv, VT), rank = 0;
+    while (rc == 0 && rank < n && sv[rank] > LG_LINEAR_FREE_RTOL * sv[0]) rank++;
+    int k = n - rank;
+    double *B = rc == 0 && k > 0 ? lg_malloc((size_t)k * (size_t)n * sizeof *B) : NULL;
+    if (B) memcpy(B, VT + (size_t)rank * (size_t)n, (size_t)k * (size_t)n * sizeof *B);
+    lg_free(U);
+    if (rc != 0)
+        return lg_err_set(err, rc == -2 ? LG_ERR_NOMEM : LG_ERR_NUMERIC,
+                          "LAPACK's SVD of the stiffness matrix failed (a non-finite entry?)");
     if (k == 0) return LG_OK;
-    double *B = lg_malloc((size_t)k * (size_t)n * sizeof *B);
     if (!B) return lg_err_set(err, LG_ERR_NOMEM, "out of memory");
-    memcpy(B, nw->svd.VT + (size_t)nw->svd.rank * (size_t)n,
-           (size_t)k * (size_t)n * sizeof *B);
     int row = 0;
     for (int col = 0; col < n && row < k; col++) { /* Gauss-Jordan, partial pivoting */
         int p = row;
@@ -402,7 +368,7 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
 {
     int n = e->n;
     entries es = {0};
-    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, NULL, {NULL, NULL, NULL}, -1.0, {0}};
+    newton nw = {m, NULL, &es, n, o->t0, NULL, NULL, NULL, {NULL, NULL, NULL}, -1.0};
     double *q = NULL;
     lg_status st =
         lg_linear_alloc(out, n) == LG_OK && collect(m, e, &es) ? LG_OK : LG_ERR_NOMEM;
@@ -449,7 +415,6 @@ lg_status lg_linear_about(const lg_model *m, const lg_eom *e, const lg_linear_op
     lg_free(q);
     lg_free(es.ex);
     lg_free(es.where);
-    svd_free(&nw.svd);
     return st;
 }
 

@@ -254,3 +254,34 @@ int lg_la_svd(int n, const double *A, double *U, double *s, double *VT)
     lg_free(superb);
     return rc;
 }
+
+int lg_la_min_norm_solve(int n, const double *A, const double *b, double rtol, double *x,
+                         double *residual, double *u, double *v)
+{
+    size_t nn = (size_t)n * (size_t)n;
+    double *U = lg_malloc((2 * nn + (size_t)n) * sizeof *U);
+    if (!U) return -2;
+    double *VT = U + nn, *s = VT + nn;
+    int rc = lg_la_svd(n, A, U, s, VT);
+    if (rc == 0) {
+        int worst = -1;
+        double worst_ub = 0;
+        memset(x, 0, (size_t)n * sizeof *x);
+        for (int i = 0; i < n; i++) {
+            double ub = 0;
+            for (int k = 0; k < n; k++) ub += U[k * n + i] * b[k];
+            if (!(s[i] > rtol * s[0])) { /* a zero singular value: no x reaches u_i */
+                if (fabs(ub) > fabs(worst_ub)) worst = i, worst_ub = ub;
+                continue;
+            }
+            for (int k = 0; k < n; k++) x[k] += VT[i * n + k] * ub / s[i];
+        }
+        *residual = worst_ub;
+        for (int k = 0; worst >= 0 && k < n; k++) {
+            if (u) u[k] = U[k * n + worst];
+            if (v) v[k] = VT[(size_t)worst * (size_t)n + (size_t)k];
+        }
+    }
+    lg_free(U);
+    return rc;
+}

@@ -93,6 +93,18 @@ int lg_la_lu_solve_once(int n, const double *A, double *b_inout);
  * Call lg_lapack_require first. */
 int lg_la_svd(int n, const double *A, double *U, double *s, double *VT);
 
+/* x = A^+ b, the minimum-norm least-squares solution of the n x n system
+ * A x = b (row-major, untouched) by the SVD: singular values at most rtol
+ * times the largest count as zero, and x has no part along their right
+ * vectors (a Newton step on a singular Jacobian leaves the free directions
+ * where they are: mech/linear.c, exec/constrained.c).  *residual is the
+ * largest u_i . b over those zero singular values, the part of b no x can
+ * balance (0 when A is regular), and u, v (n each, either may be NULL) get
+ * that left and right singular vector.  Returns 0, -1 when LAPACK fails,
+ * -2 when out of memory.  Call lg_lapack_require first. */
+int lg_la_min_norm_solve(int n, const double *A, const double *b, double rtol, double *x,
+                         double *residual, double *u, double *v);
+
 /* Loads LAPACKE and OpenBLAS (once; they are opened on first use, see
  * lapack_load.c).  Returns LG_OK, or LG_ERR_NUMERIC with the reason in err. */
 lg_status lg_lapack_require(lg_err *err);
