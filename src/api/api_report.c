@@ -51,7 +51,7 @@ static void append_capture(lg_strbuf *b, FILE *f)
 static void failure(lg_strbuf *b, const char *what, const char *msg)
 {
     lg_strbuf_printf(b, "<p class=\"lg-failed\">%s: ", what);
-    lg_api_report_escaped(b, msg ? msg : "failed");
+    lg_strbuf_puts_xml(b, msg ? msg : "failed");
     lg_strbuf_puts(b, "</p>\n");
 }
 
@@ -97,13 +97,13 @@ static void page_head(lg_strbuf *b, const char *title, const lg_report_opts *o)
 {
     lg_strbuf_puts(b, "<!DOCTYPE html>\n<html lang=\"en\">\n<head>\n<meta charset=\"utf-8\">\n"
                       "<title>lagrange report: ");
-    lg_api_report_escaped(b, title);
+    lg_strbuf_puts_xml(b, title);
     lg_strbuf_puts(b, "</title>\n<style>\n");
     lg_strbuf_puts(b, o->katex_css);
     lg_strbuf_printf(b, "\n%s\n</style>\n<script>\n", page_css);
     put_script_text(b, o->katex_js);
     lg_strbuf_puts(b, "\n</script>\n</head>\n<body>\n<h1>");
-    lg_api_report_escaped(b, title);
+    lg_strbuf_puts_xml(b, title);
     lg_strbuf_printf(b, "</h1>\n<p>A report by lagrange %s.</p>\n", lg_version());
 }
 
@@ -112,7 +112,7 @@ static void page_head(lg_strbuf *b, const char *title, const lg_report_opts *o)
 static void section_model(lg_system *s, lg_strbuf *b)
 {
     lg_strbuf_puts(b, "<h2>Model</h2>\n<pre class=\"lg-model\">");
-    lg_api_report_escaped(b, lg_system_source(s));
+    lg_strbuf_puts_xml(b, lg_system_source(s));
     lg_strbuf_puts(b, "</pre>\n");
 }
 
@@ -127,7 +127,7 @@ static void section_check(lg_system *s, lg_strbuf *b)
         lg_strbuf text;
         lg_strbuf_init(&text);
         append_capture(&text, f);
-        lg_api_report_escaped(b, lg_strbuf_cstr(&text));
+        lg_strbuf_puts_xml(b, lg_strbuf_cstr(&text));
         lg_strbuf_free(&text);
         lg_strbuf_puts(b, "</pre>\n");
     } else failure(b, "check", err);
@@ -154,7 +154,7 @@ static void put_equation_rows(lg_system *s, const char *tex, lg_strbuf *b)
         row_tex[body] = '\0';
         lg_strbuf_printf(b, "<div class=\"%s\" data-tex=\"\\begin{aligned}",
                          row < lg_system_ncoords(s) ? "lg-eq" : "lg-constraint");
-        lg_api_report_escaped(b, row_tex);
+        lg_strbuf_puts_xml(b, row_tex);
         lg_strbuf_puts(b, "\\end{aligned}\"></div>\n");
         lg_free(row_tex);
         p += len + 1;
@@ -189,7 +189,7 @@ static void modes_table(const lg_system *s, const lg_modes *md, lg_strbuf *b)
                       "<th>f [Hz]</th><th>&zeta;</th>");
     for (int j = 0; j < n; j++) {
         lg_strbuf_puts(b, "<th>");
-        lg_api_report_escaped(b, lg_system_coord_name(s, j));
+        lg_strbuf_puts_xml(b, lg_system_coord_name(s, j));
         lg_strbuf_puts(b, "</th>");
     }
     lg_strbuf_puts(b, "</tr>\n");
@@ -346,7 +346,7 @@ static void section_flutter(lg_system *s, const lg_report_opts *o, const char *t
                           "</figure>\n<pre class=\"lg-flutter\">");
         lg_strbuf_reset(&text);
         append_capture(&text, table);
-        lg_api_report_escaped(b, lg_strbuf_cstr(&text));
+        lg_strbuf_puts_xml(b, lg_strbuf_cstr(&text));
         lg_strbuf_puts(b, "</pre>\n");
         lg_strbuf_free(&text);
     } else failure(b, "flutter", err);

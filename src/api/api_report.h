@@ -26,8 +26,6 @@ typedef struct lg_api_run {
     double *t, *q, *energy, *outputs, *xyz;
 } lg_api_run;
 
-/* Text with &, <, >, " escaped for HTML. */
-void lg_api_report_escaped(lg_strbuf *b, const char *text);
 /* An SVG document (base/svg.h's) inline in the page: its XML declaration
  * dropped. */
 void lg_api_report_inline_svg(lg_strbuf *b, const char *svg);

@@ -20,22 +20,6 @@
 #define MAX_MODE_DRAW 12   /* mode shapes drawn (the table lists all) */
 #define MODE_SWING    0.15 /* a mode's largest displacement, of the drawing's size */
 
-/* ---- text ------------------------------------------------------------------------ */
-
-void lg_api_report_escaped(lg_strbuf *b, const char *s)
-{
-    for (; s && *s; s++) {
-        size_t run = strcspn(s, "&<>\"");
-        lg_strbuf_append(b, s, run);
-        s += run;
-        if (!*s) break;
-        lg_strbuf_puts(b, *s == '&'   ? "&amp;"
-                          : *s == '<' ? "&lt;"
-                          : *s == '>' ? "&gt;"
-                                      : "&quot;");
-    }
-}
-
 void lg_api_report_inline_svg(lg_strbuf *b, const char *svg)
 {
     if (strncmp(svg, "<?xml", 5) == 0) {
@@ -139,7 +123,7 @@ static void mech_group(lg_strbuf *b, const lg_system *s, const char *id, const l
                          "   <circle class=\"lg-pt\" r=\"5\" cx=\"%.1f\" cy=\"%.1f\" "
                          "fill=\"%s\"><title>",
                          lg_svg_px(p, sx), lg_svg_py(p, sy), lg_svg_color(k));
-        lg_api_report_escaped(b, lg_system_point_name(s, k));
+        lg_strbuf_puts_xml(b, lg_system_point_name(s, k));
         lg_strbuf_puts(b, "</title></circle>\n");
     }
     lg_strbuf_puts(b, "  </g>\n");
@@ -231,7 +215,7 @@ static lg_status mode_frames(lg_points *pts, int n, int npts, const double *q0,
 static void write_failure(lg_strbuf *b, const char *what, const char *msg)
 {
     lg_strbuf_printf(b, "<p class=\"lg-failed\">%s: ", what);
-    lg_api_report_escaped(b, msg ? msg : "failed");
+    lg_strbuf_puts_xml(b, msg ? msg : "failed");
     lg_strbuf_puts(b, "</p>\n");
 }
 

@@ -116,3 +116,17 @@ const char *lg_strbuf_message(const lg_strbuf *b)
 {
     return b->status == LG_STRBUF_OK ? "" : b->message;
 }
+
+void lg_strbuf_puts_xml(lg_strbuf *b, const char *s)
+{
+    for (; s && *s; s++) {
+        size_t run = strcspn(s, "&<>\"");
+        lg_strbuf_append(b, s, run);
+        s += run;
+        if (!*s) break;
+        lg_strbuf_puts(b, *s == '&'   ? "&amp;"
+                          : *s == '<' ? "&lt;"
+                          : *s == '>' ? "&gt;"
+                                      : "&quot;");
+    }
+}

@@ -49,6 +49,9 @@ void lg_strbuf_reset(lg_strbuf *b); /* empty, status cleared, memory kept */
 void lg_strbuf_set_limit(lg_strbuf *b, size_t max_chars);
 int lg_strbuf_append(lg_strbuf *b, const char *s, size_t n);
 int lg_strbuf_puts(lg_strbuf *b, const char *s);
+/* s as XML or HTML text: &, <, > and " escaped, plain runs in one append
+ * (the SVG writer, the HTML report); s may be NULL (nothing). */
+void lg_strbuf_puts_xml(lg_strbuf *b, const char *s);
 int lg_strbuf_printf(lg_strbuf *b, const char *fmt, ...)
 #if defined(__GNUC__)
     __attribute__((format(printf, 2, 3)))

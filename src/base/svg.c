@@ -33,21 +33,6 @@ int lg_svg_end(lg_strbuf *b)
     return lg_strbuf_status(b) == LG_STRBUF_OK ? 0 : -1;
 }
 
-/* Text content with &, <, >, " escaped, plain runs in one append. */
-static void put_escaped(lg_strbuf *b, const char *s)
-{
-    for (; s && *s; s++) {
-        size_t run = strcspn(s, "&<>\"");
-        lg_strbuf_append(b, s, run);
-        s += run;
-        if (!*s) break;
-        lg_strbuf_puts(b, *s == '&'   ? "&amp;"
-                          : *s == '<' ? "&lt;"
-                          : *s == '>' ? "&gt;"
-                                      : "&quot;");
-    }
-}
-
 void lg_svg_text(lg_strbuf *b, double x, double y, lg_svg_font f, const char *text)
 {
     lg_strbuf_puts(b, "  <text");
@@ -58,7 +43,7 @@ void lg_svg_text(lg_strbuf *b, double x, double y, lg_svg_font f, const char *te
     if (f.rotate != 0)
         lg_strbuf_printf(b, " transform=\"rotate(%g %.2f %.2f)\"", f.rotate, x, y);
     lg_strbuf_puts(b, ">");
-    put_escaped(b, text);
+    lg_strbuf_puts_xml(b, text);
     lg_strbuf_puts(b, "</text>\n");
 }
 
