@@ -209,6 +209,31 @@ static int add_particle(build *b, lg_ex mass, int point)
     return 0;
 }
 
+/* I v for the inertia tensor I (row-major 3 x 3) and a body-axes vector v. */
+static lg_vec tensor_times(lg_arena *a, const lg_ex I3[9], const lg_vec *v)
+{
+    lg_vec out = {3, {LG_EX_NONE, LG_EX_NONE, LG_EX_NONE}};
+    for (int r = 0; r < 3; r++) {
+        lg_ex t[3];
+        for (int c = 0; c < 3; c++) t[c] = lg_ex_mul(a, I3[3 * r + c], v->c[c]);
+        out.c[r] = lg_ex_sum(a, 3, t);
+    }
+    return out;
+}
+
+/* de/dt at q'' = 0 for an e linear in the velocities (a body rate):
+ * de/dt + sum_k de/dq_k q_k'.  lg_ex_total_dt refuses velocities, so the
+ * sum is taken here. */
+static lg_ex dt_at_zero_accel(build *b, lg_ex e)
+{
+    lg_arena *a = b->a;
+    lg_ex r = lg_ex_diff(a, e, lg_sym_time(a));
+    for (int k = 0; k < b->n; k++)
+        if (lg_ex_may_contain(a, e, b->q[k]))
+            r = lg_ex_add(a, r, lg_ex_mul(a, lg_ex_diff(a, e, b->q[k]), b->v[k]));
+    return r;
+}
+
 /* The body's rotation, by Euler's equations in its own axes (Kane's form
  * of Lagrange's equations, which is the same for holonomic coordinates):
  * with w its angular velocity in its axes (frame.h's wb), W_j = dw/dq_j'
@@ -216,77 +241,45 @@ static int add_particle(build *b, lg_ex mass, int point)
  *   M_jk += W_j . I W_k,   f_j -= W_j . (I a0 + w x I w),
  *   T += 1/2 w . I w.
  * Summing the products of this form keeps each entry a short sum where
- * differentiating T twice would multiply the direction cosines out. */
+ * differentiating T twice would multiply the direction cosines out.  In
+ * 2-D only the rate about z (w.z) is used. */
 static void add_rotation(build *b, const lg_body *bd)
 {
     lg_arena *a = b->a;
     if (bd->frame == LG_FRAME_N) return; /* N does not turn */
     const lg_frame *f = &b->m->frames[bd->frame];
-    bool planar = bd->ninertia == 1;
-    int lo = planar ? 2 : 0;
+    int lo = bd->ninertia == 1 ? 2 : 0;
     const lg_ex *In = bd->inertia; /* Ixx, Iyy, Izz, Ixy, Iyz, Izx */
     const lg_ex I3[9] = {In[0], In[3], In[5], In[3], In[1], In[4], In[5], In[4], In[2]};
-    lg_ex w[3], a0[3], Iw[3], rhs[3];
     lg_ex zero = lg_ex_int(a, 0);
-    for (int c = 0; c < 3; c++) {
-        w[c] = c >= lo ? f->wb[c] : zero;
-        a0[c] = lg_ex_diff(a, w[c], lg_sym_time(a));
-        for (int k = 0; k < b->n; k++)
-            if (lg_ex_may_contain(a, w[c], b->q[k]))
-                a0[c] =
-                    lg_ex_add(a, a0[c], lg_ex_mul(a, lg_ex_diff(a, w[c], b->q[k]), b->v[k]));
+    lg_vec w = {3, {zero, zero, zero}}, a0 = w;
+    for (int c = lo; c < 3; c++) {
+        w.c[c] = f->wb[c];
+        a0.c[c] = dt_at_zero_accel(b, w.c[c]);
     }
-    for (int r = 0; r < 3; r++) {
-        lg_ex t1[3], t2[3];
-        for (int c = 0; c < 3; c++) {
-            t1[c] = lg_ex_mul(a, I3[3 * r + c], w[c]);
-            t2[c] = lg_ex_mul(a, I3[3 * r + c], a0[c]);
-        }
-        Iw[r] = lg_ex_sum(a, 3, t1);
-        rhs[r] = lg_ex_sum(a, 3, t2);
-    }
-    lg_ex gyro[3];
-    if (!planar && lg_vec3_cross(a, w, Iw, gyro))
-        for (int r = 0; r < 3; r++) rhs[r] = lg_ex_add(a, rhs[r], gyro[r]);
-    lg_ex *W = lg_calloc((size_t)b->n * 3, sizeof *W);
+    lg_vec Iw = tensor_times(a, I3, &w), rhs = tensor_times(a, I3, &a0), gyro;
+    if (lo == 0 && lg_vec3_cross(a, w.c, Iw.c, gyro.c))
+        for (int r = 0; r < 3; r++) rhs.c[r] = lg_ex_add(a, rhs.c[r], gyro.c[r]);
+    lg_vec *W = lg_calloc((size_t)b->n, sizeof *W);
     if (!W) {
         b->oom = true;
         return;
     }
-    bool *moves = lg_calloc((size_t)b->n, sizeof *moves);
-    if (!moves) {
-        lg_free(W);
-        b->oom = true;
-        return;
-    }
-    for (int j = 0; j < b->n; j++)
-        for (int c = 0; c < 3; c++) {
-            W[3 * j + c] = c >= lo && lg_ex_may_contain(a, w[c], b->v[j])
-                               ? lg_ex_diff(a, w[c], b->v[j])
-                               : zero;
-            moves[j] = moves[j] || !lg_ex_is_zero(a, W[3 * j + c]);
-        }
     for (int j = 0; j < b->n; j++) {
-        if (!moves[j]) continue;
-        lg_ex IWj[3];
-        for (int r = 0; r < 3; r++) {
-            lg_ex t[3];
-            for (int c = 0; c < 3; c++) t[c] = lg_ex_mul(a, I3[3 * r + c], W[3 * j + c]);
-            IWj[r] = lg_ex_sum(a, 3, t);
-        }
-        lg_vec iw = {3, {IWj[0], IWj[1], IWj[2]}}, rv = {3, {rhs[0], rhs[1], rhs[2]}};
-        lg_vec wj = {3, {W[3 * j], W[3 * j + 1], W[3 * j + 2]}};
-        for (int k = j; k < b->n; k++)
-            if (moves[k]) {
-                lg_vec wk = {3, {W[3 * k], W[3 * k + 1], W[3 * k + 2]}};
-                add_to(b, slot_M(b, j, k), dot(a, &wk, &iw));
-            }
-        add_to(b, slot_f(b, j), lg_ex_neg(a, dot(a, &wj, &rv)));
+        W[j] = (lg_vec){3, {zero, zero, zero}};
+        for (int c = lo; c < 3; c++)
+            if (lg_ex_may_contain(a, w.c[c], b->v[j]))
+                W[j].c[c] = lg_ex_diff(a, w.c[c], b->v[j]);
     }
-    lg_vec wv = {3, {w[0], w[1], w[2]}}, iwv = {3, {Iw[0], Iw[1], Iw[2]}};
-    add_to(b, slot_T(b), lg_ex_mul(a, lg_ex_rat(a, 1, 2), dot(a, &wv, &iwv)));
+    for (int j = 0; j < b->n; j++) {
+        if (vec_is_zero(a, &W[j])) continue;
+        lg_vec IWj = tensor_times(a, I3, &W[j]);
+        for (int k = j; k < b->n; k++)
+            if (!vec_is_zero(a, &W[k])) add_to(b, slot_M(b, j, k), dot(a, &W[k], &IWj));
+        add_to(b, slot_f(b, j), lg_ex_neg(a, dot(a, &W[j], &rhs)));
+    }
+    add_to(b, slot_T(b), lg_ex_mul(a, lg_ex_rat(a, 1, 2), dot(a, &w, &Iw)));
     lg_free(W);
-    lg_free(moves);
 }
 
 /* A rigid body: its mass at its mass centre, then its rotation. */
