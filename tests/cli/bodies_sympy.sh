@@ -34,7 +34,8 @@ exec "$PYTHON" - <<'PY'
 import random
 import sympy as sp
 import sympy.physics.mechanics as me
-from lgcheck import Checker, tmpfile, at_arg, run
+from lgcheck import Checker, run
+from lgsympy import compare as sympy_compare
 
 RTOL = 1e-10
 c = Checker()
@@ -212,55 +213,15 @@ def sympy_cart():
     return q, T - V, [], N
 
 
-def numeric(q, L, forces, N):
-    """M(q, q', t) and f as functions of (q values, q' values, t)."""
-    lm = me.LagrangesMethod(L, q, forcelist=forces or None, frame=N)
-    lm.form_lagranges_equations()
-    n = len(q)
-    qs = sp.symbols("x0:%d" % n)
-    us = sp.symbols("u0:%d" % n)
-    ts = sp.Symbol("tt")
-    sub = {qi.diff(t): ui for qi, ui in zip(q, us)}
-    sub2 = {qi: xi for qi, xi in zip(q, qs)}
-    M = lm.mass_matrix.subs(sub).subs(sub2).subs(t, ts)
-    f = lm.forcing.subs(sub).subs(sub2).subs(t, ts)
-    return (sp.lambdify([qs, us, ts], M.tolist(), "math"),
-            sp.lambdify([qs, us, ts], list(f), "math"))
-
-
-def compare(label, text, build, names):
-    path = tmpfile(label + ".lgr", text)
-    Mf, ff = numeric(*build())
-    for s in range(3):
-        q = [random.uniform(-1.5, 1.5) for _ in names]
-        v = [random.uniform(-2, 2) for _ in names]
-        tt = random.uniform(0, 3)
-        at = {"t": tt}
-        for name, qk, vk in zip(names, q, v):
-            at[name] = qk
-            at[name + "'"] = vk
-        j = c.json("%s: derive at state %d" % (label, s + 1),
-                   ["derive", path, "--format", "json", "--at", at_arg(at)])
-        if j is None:
-            continue
-        c.check("%s: coordinates" % label, j.get("coordinates") == names,
-                "got %r" % j.get("coordinates"))
-        M = [[float(x) for x in row] for row in Mf(q, v, tt)]
-        f = [float(x) for x in ff(q, v, tt)]
-        c.vec("%s: mass_matrix at state %d" % (label, s + 1), j.get("mass_matrix"), M, RTOL)
-        c.vec("%s: forcing at state %d" % (label, s + 1), j.get("forcing"), f, RTOL)
-    return path
-
-
 moments = sorted(float(e) for e in sp.Matrix(TOP_TENSOR).eigenvals(multiple=True))
 c.check("top-3d: the tensor is physical (principal moments %s)" % moments,
         moments[0] > 0 and moments[0] + moments[1] >= moments[2])
 
 paths = {}
-paths["top"] = compare("top-3d", TOP, sympy_top, ["ps", "th", "ph", "x"])
-paths["gimbal"] = compare("gimbal-3d", GIMBAL, sympy_gimbal, ["th", "ph", "be"])
-paths["links"] = compare("links-2d", LINKS, sympy_links, ["a", "b"])
-paths["cart"] = compare("cart-rod", CART, sympy_cart, ["x", "y", "ph", "th"])
+paths["top"] = sympy_compare(c, "top-3d", TOP, sympy_top, ["ps", "th", "ph", "x"], RTOL)
+paths["gimbal"] = sympy_compare(c, "gimbal-3d", GIMBAL, sympy_gimbal, ["th", "ph", "be"], RTOL)
+paths["links"] = sympy_compare(c, "links-2d", LINKS, sympy_links, ["a", "b"], RTOL)
+paths["cart"] = sympy_compare(c, "cart-rod", CART, sympy_cart, ["x", "y", "ph", "th"], RTOL)
 
 # `check` lists every body: the count, then one line each with its mass,
 # inertia, the chain of frames from N and its point.

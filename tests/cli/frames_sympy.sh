@@ -23,7 +23,8 @@ exec "$PYTHON" - <<'PY'
 import random
 import sympy as sp
 import sympy.physics.mechanics as me
-from lgcheck import Checker, tmpfile, at_arg, run
+from lgcheck import Checker, run
+from lgsympy import compare as sympy_compare
 
 RTOL = 1e-10
 c = Checker()
@@ -110,48 +111,8 @@ def sympy2():
     return q, T - V, [(P1, -cc * v1)], N
 
 
-def numeric(q, L, forces, N):
-    """M(q, q', t) and f as functions of (q values, q' values, t)."""
-    lm = me.LagrangesMethod(L, q, forcelist=forces, frame=N)
-    lm.form_lagranges_equations()
-    n = len(q)
-    qs = sp.symbols("x0:%d" % n)
-    us = sp.symbols("u0:%d" % n)
-    ts = sp.Symbol("tt")
-    sub = {qi.diff(t): ui for qi, ui in zip(q, us)}
-    sub2 = {qi: xi for qi, xi in zip(q, qs)}
-    M = lm.mass_matrix.subs(sub).subs(sub2).subs(t, ts)
-    f = lm.forcing.subs(sub).subs(sub2).subs(t, ts)
-    return (sp.lambdify([qs, us, ts], M.tolist(), "math"),
-            sp.lambdify([qs, us, ts], list(f), "math"))
-
-
-def compare(label, text, build, names):
-    path = tmpfile(label + ".lgr", text)
-    Mf, ff = numeric(*build())
-    for s in range(3):
-        q = [random.uniform(-1.5, 1.5) for _ in names]
-        v = [random.uniform(-2, 2) for _ in names]
-        tt = random.uniform(0, 3)
-        at = {"t": tt}
-        for name, qk, vk in zip(names, q, v):
-            at[name] = qk
-            at[name + "'"] = vk
-        j = c.json("%s: derive at state %d" % (label, s + 1),
-                   ["derive", path, "--format", "json", "--at", at_arg(at)])
-        if j is None:
-            continue
-        c.check("%s: coordinates" % label, j.get("coordinates") == names,
-                "got %r" % j.get("coordinates"))
-        M = [[float(x) for x in row] for row in Mf(q, v, tt)]
-        f = [float(x) for x in ff(q, v, tt)]
-        c.vec("%s: mass_matrix at state %d" % (label, s + 1), j.get("mass_matrix"), M, RTOL)
-        c.vec("%s: forcing at state %d" % (label, s + 1), j.get("forcing"), f, RTOL)
-    return path
-
-
-p3 = compare("euler-3d", MODEL3, sympy3, ["ps", "th", "ph"])
-compare("pendulum-2d", MODEL2, sympy2, ["a", "b"])
+p3 = sympy_compare(c, "euler-3d", MODEL3, sympy3, ["ps", "th", "ph"], RTOL)
+sympy_compare(c, "pendulum-2d", MODEL2, sympy2, ["a", "b"], RTOL)
 
 r = run(["check", p3])
 c.check("check lists the frames",
